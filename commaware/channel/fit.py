@@ -1,0 +1,534 @@
+"""Estimation of the channel parameters of (2.1) from a priori samples (ch. 2.1).
+
+Two estimators, same input (:class:`LinkSamples`), same output (:class:`ChannelFit`):
+
+* :func:`fit_lemma1` — the dissertation's Lemma 1, faithfully: least-squares path loss
+  theta_PL = (H^T H)^-1 H^T Y, total fading variance chi² = |Y_H|²/m, weighted LS fit of
+  ln r̂(l) = ln xi² - l/beta on the acceptable lags L_Q = {l : 0 < r̂(l) < chi²}, and
+  rho² = chi² - xi².
+* :func:`fit_ml` — a refined estimator of the *same* Gaussian model
+  Y = H theta + omega_SH + omega_MP, Cov = xi² exp(-D/beta) + rho² I: restricted (or plain)
+  maximum likelihood with the path-loss drift profiled out by generalised least squares,
+  started from Lemma 1.
+
+Conventions shared by the whole channel package (see :func:`link_distances`): the
+regressor of the path loss is 10 log10 max(||q - q_b||, D_MIN_M) with D_MIN_M = 1 m, the
+reference distance of alpha_PL (the far-field log-distance law (2.1) is not meant for
+d < 1 m, and the clip keeps the point q = q_b finite).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+from scipy.linalg import lapack
+
+from .types import ChannelError, ChannelParams, LinkSamples
+
+__all__ = [
+    "D_MIN_M",
+    "MIN_SAMPLES",
+    "ChannelFit",
+    "link_distances",
+    "design_matrix",
+    "fit_path_loss",
+    "empirical_correlation",
+    "fit_lemma1",
+    "fit_ml",
+]
+
+#: distances below this are clipped in the path-loss regressor (m): PL(d < D_MIN_M) = PL(D_MIN_M).
+D_MIN_M = 1.0
+#: fewest samples any estimator accepts (2 path-loss + 3 covariance parameters).
+MIN_SAMPLES = 5
+#: default largest lag of the Lemma 1 correlation fit, in units of a first-pass beta estimate.
+MAX_LAG_BETAS = 3.0
+#: default number of lag bins over [0, max_lag] (bin width = max_lag / DEFAULT_N_BINS).
+DEFAULT_N_BINS = 30
+#: lag bins with fewer pairs than this are not used by the Lemma 1 fit.
+MIN_PAIRS_PER_BIN = 10
+#: above this many samples fit_ml uses the Vecchia likelihood (exact likelihood below).
+EXACT_MAX_M = 1200
+#: default number of conditioning neighbours of the Vecchia likelihood.
+VECCHIA_NEIGHBORS = 24
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _name(samples: LinkSamples) -> str:
+    return samples.name or "link"
+
+
+def link_distances(q: np.ndarray, q_b: np.ndarray) -> np.ndarray:
+    """||q - q_b|| clipped below at D_MIN_M (m), the distance used in H_Q and H_q of (2.1)-(2.2)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    return np.maximum(np.linalg.norm(q - np.asarray(q_b, dtype=float), axis=1), D_MIN_M)
+
+
+def design_matrix(distances_m: np.ndarray) -> np.ndarray:
+    """H = [1, -10 log10 d] of Lemma 1 / Lemma 2 for the given (already clipped) distances, shape (m, 2)."""
+    d = np.asarray(distances_m, dtype=float).reshape(-1)
+    return np.column_stack([np.ones_like(d), -10.0 * np.log10(d)])
+
+
+def _check_samples(samples: LinkSamples, what: str) -> tuple[np.ndarray, np.ndarray]:
+    if not isinstance(samples, LinkSamples):
+        raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
+    if samples.m < MIN_SAMPLES:
+        raise ChannelError(
+            f"{_name(samples)}: {what} needs at least {MIN_SAMPLES} samples, got {samples.m}"
+        )
+    H = design_matrix(link_distances(samples.q, samples.q_b))
+    dcol = H[:, 1]
+    if np.ptp(dcol) <= 1e-9 * max(1.0, float(np.max(np.abs(dcol)))):
+        raise ChannelError(
+            f"{_name(samples)}: all samples are at the same distance from q_b "
+            f"(H_Q = [1, -D_Q] is singular, the path loss (alpha_PL, n_PL) is not identifiable)"
+        )
+    return H, samples.y_db
+
+
+def _diameter(q: np.ndarray) -> float:
+    return float(np.linalg.norm(np.ptp(q, axis=0)))
+
+
+@dataclasses.dataclass(frozen=True)
+class ChannelFit:
+    """Result of a channel-parameter estimator.
+
+    params: the estimated :class:`ChannelParams`.
+    method: "lemma1", "reml", "ml", "reml-vecchia" or "ml-vecchia".
+    diagnostics: JSON-serialisable details (numbers, lists, bools, strings): n samples,
+        bins used, r̂ per bin, residual statistics, convergence, flags.
+    """
+
+    params: ChannelParams
+    method: str
+    diagnostics: dict
+
+
+# --------------------------------------------------------------------------- Lemma 1
+
+
+def fit_path_loss(samples: LinkSamples) -> tuple[float, float, np.ndarray]:
+    """Least-squares path loss of Lemma 1: theta_PL = (H^T H)^-1 H^T Y.
+
+    Returns (alpha_db, n_pl, residuals) with residuals Y_H = (I - H (H^T H)^-1 H^T) Y (dB).
+    Raises ChannelError (naming the link) for fewer than MIN_SAMPLES samples or when every
+    sample is at the same distance from q_b (H_Q singular).
+    """
+    H, y = _check_samples(samples, "the path-loss fit")
+    theta, *_ = np.linalg.lstsq(H, y, rcond=None)
+    resid = y - H @ theta
+    return float(theta[0]), float(theta[1]), resid
+
+
+def empirical_correlation(
+    q,
+    residuals,
+    bin_width_m: float | None = None,
+    max_lag_m: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Binned empirical spatial correlation r̂(l) of Lemma 1.
+
+    r̂(l) = sum_{(i,j) in A(l)} [Y_H]_i [Y_H]_j / |A(l)|, over unordered pairs i < j.  The
+    dissertation's A(l) collects pairs at exactly distance l (grid data); with continuous
+    positions the pairs are binned: bin k holds the pairs with k w <= ||q_i - q_j|| < (k+1) w,
+    k = 0..ceil(max_lag/w)-1, and its lag is the mean pair distance in the bin (exact
+    distances, not the bin centre).  Empty bins are dropped.
+
+    Defaults: max_lag_m = half the diameter of the sample bounding box; bin_width_m =
+    max_lag_m / DEFAULT_N_BINS.
+
+    Returns (lags_m, r_hat, counts), each (n_bins,).
+    """
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    r = np.asarray(residuals, dtype=float).reshape(-1)
+    if q.shape[0] != r.shape[0]:
+        raise ValueError(f"residuals: {r.shape[0]} values for {q.shape[0]} positions")
+    m = q.shape[0]
+    if max_lag_m is None:
+        max_lag_m = 0.5 * _diameter(q)
+    if not (np.isfinite(max_lag_m) and max_lag_m > 0):
+        raise ValueError(f"max_lag_m: must be a positive finite distance, got {max_lag_m}")
+    if bin_width_m is None:
+        bin_width_m = max_lag_m / DEFAULT_N_BINS
+    if not (np.isfinite(bin_width_m) and bin_width_m > 0):
+        raise ValueError(f"bin_width_m: must be a positive finite distance, got {bin_width_m}")
+    n_bins = max(1, int(math.ceil(max_lag_m / bin_width_m - 1e-12)))
+    sum_prod = np.zeros(n_bins + 1)
+    sum_dist = np.zeros(n_bins + 1)
+    cnt = np.zeros(n_bins + 1)
+    block = max(1, 2_000_000 // max(m, 1))
+    for a in range(0, m, block):
+        b = min(m, a + block)
+        diff = q[a:b, None, :] - q[None, a:, :]
+        dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+        # keep j > i only (upper triangle relative to the block offset)
+        iu = np.arange(b - a)[:, None] < np.arange(m - a)[None, :]
+        idx = np.floor(dist / bin_width_m).astype(np.int64)
+        ok = iu & (idx < n_bins) & (dist <= max_lag_m)
+        k = idx[ok]
+        prod = (r[a:b, None] * r[None, a:])[ok]
+        sum_prod += np.bincount(k, weights=prod, minlength=n_bins + 1)
+        sum_dist += np.bincount(k, weights=dist[ok], minlength=n_bins + 1)
+        cnt += np.bincount(k, minlength=n_bins + 1)
+    sum_prod, sum_dist, cnt = sum_prod[:n_bins], sum_dist[:n_bins], cnt[:n_bins]
+    keep = cnt > 0
+    return sum_dist[keep] / cnt[keep], sum_prod[keep] / cnt[keep], cnt[keep].astype(np.int64)
+
+
+def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name):
+    """WLS of ln r̂(l) on l over L_Q (Lemma 1). Returns (xi2, beta, used_mask)."""
+    acceptable = (r_hat > 0) & (r_hat < chi2) & (lags > 0) & (counts >= MIN_PAIRS_PER_BIN)
+    if np.count_nonzero(acceptable) < 2:
+        raise ChannelError(
+            f"{name}: Lemma 1 needs at least 2 acceptable lags (0 < r̂(l) < chi², >= "
+            f"{MIN_PAIRS_PER_BIN} pairs), found {int(np.count_nonzero(acceptable))}: "
+            "no measurable spatial correlation"
+        )
+    l = lags[acceptable]
+    s = np.log(r_hat[acceptable])
+    if weights == "counts":
+        w = counts[acceptable].astype(float)
+    elif weights == "uniform":
+        w = np.ones_like(l)
+    else:
+        raise ValueError(f"weights: expected 'counts' or 'uniform', got {weights!r}")
+    J = np.column_stack([np.ones_like(l), -l])
+    JW = J * w[:, None]
+    theta = np.linalg.solve(J.T @ JW, JW.T @ s)
+    ln_xi2, inv_beta = float(theta[0]), float(theta[1])
+    if not inv_beta > 0:
+        raise ChannelError(
+            f"{name}: Lemma 1 correlation fit gives 1/beta = {inv_beta:.3g} <= 0 "
+            "(the empirical correlation does not decay over the lags used)"
+        )
+    return math.exp(ln_xi2), 1.0 / inv_beta, acceptable
+
+
+def fit_lemma1(
+    samples: LinkSamples,
+    bin_width_m: float | None = None,
+    max_lag_m: float | None = None,
+    weights: str = "counts",
+) -> ChannelFit:
+    """Lemma 1 (LS estimation of the channel parameters), faithfully.
+
+    1. theta_PL = (H^T H)^-1 H^T Y (:func:`fit_path_loss`), residuals Y_H;
+    2. chi² = Y_H^T Y_H / m;
+    3. r̂(l) from :func:`empirical_correlation`; L_Q = {l : 0 < r̂(l) < chi²} (bins with fewer
+       than MIN_PAIRS_PER_BIN pairs are also left out); theta_SH = [ln xi², 1/beta] =
+       (J^T W J)^-1 J^T W ς with J = [1, -l], ς = ln r̂(l), W = diag(pair counts) by default
+       (``weights="counts"``: a bin's r̂ is an average over |A(l)| products) or I
+       (``weights="uniform"``);
+    4. rho² = chi² - xi², clipped at 0 (``diagnostics["rho2_clipped"]``).
+
+    Lag defaults (``max_lag_m=None``): the correlation of the exponential model is informative
+    over a few beta, and far lags only add noise (and the positive-r̂ selection of L_Q biases
+    them upward), so a first pass over half the sample diameter gives beta_1, and the reported
+    fit uses lags up to min(MAX_LAG_BETAS * beta_1, half the diameter).  ``bin_width_m=None``
+    means max_lag / DEFAULT_N_BINS.  Both passes are recorded in diagnostics.
+
+    Known bias (inherent to Lemma 1, kept): the LS residuals are orthogonal to the drift, so r̂
+    is biased low by roughly the average shadowing covariance over the sampled area; beta and
+    xi² come out somewhat small when beta is not small compared with the area.  fit_ml does
+    not have this bias.
+    """
+    t0 = time.perf_counter()
+    alpha, n_pl, resid = fit_path_loss(samples)
+    name = _name(samples)
+    m = samples.m
+    chi2 = float(resid @ resid / m)
+    if not chi2 > 0:
+        raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
+    half_diam = 0.5 * _diameter(samples.q)
+    passes = []
+    if max_lag_m is None:
+        lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_width_m, half_diam)
+        xi2_1, beta_1, _ = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+        passes.append({"max_lag_m": half_diam, "xi2_db": xi2_1, "beta_m": beta_1})
+        lag_max = min(MAX_LAG_BETAS * beta_1, half_diam)
+    else:
+        lag_max = float(max_lag_m)
+    lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_width_m, lag_max)
+    xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+    passes.append({"max_lag_m": lag_max, "xi2_db": xi2, "beta_m": beta})
+    rho2 = chi2 - xi2
+    clipped = rho2 < 0
+    if clipped:
+        rho2 = 0.0
+    params = ChannelParams(alpha_db=alpha, n_pl=n_pl, xi2_db=xi2, beta_m=beta, rho2_db=rho2)
+    diag = {
+        "n_samples": m,
+        "chi2_db": chi2,
+        "rho2_clipped": bool(clipped),
+        "rho2_unclipped_db": float(chi2 - xi2),
+        "weights": weights,
+        "bin_width_m": float(bin_width_m if bin_width_m is not None else lag_max / DEFAULT_N_BINS),
+        "max_lag_m": float(lag_max),
+        "passes": passes,
+        "lags_m": lags.tolist(),
+        "r_hat_db2": r_hat.tolist(),
+        "pair_counts": counts.tolist(),
+        "lag_used": used.tolist(),
+        "n_lags_used": int(np.count_nonzero(used)),
+        "residual_mean_db": float(np.mean(resid)),
+        "residual_std_db": float(np.std(resid)),
+        "residual_max_abs_db": float(np.max(np.abs(resid))),
+        "converged": True,
+        "time_s": time.perf_counter() - t0,
+    }
+    return ChannelFit(params=params, method="lemma1", diagnostics=diag)
+
+
+# --------------------------------------------------------------------------- likelihood
+
+
+def _pairwise_distances(q: np.ndarray) -> np.ndarray:
+    sq = np.einsum("ij,ij->i", q, q)
+    d2 = sq[:, None] + sq[None, :] - 2.0 * (q @ q.T)
+    np.maximum(d2, 0.0, out=d2)
+    np.sqrt(d2, out=d2)
+    np.fill_diagonal(d2, 0.0)
+    return d2
+
+
+class _ExactProfile:
+    """Profiled (RE)ML objective of Y ~ N(H theta, s² (R_beta + tau I)), exact (one Cholesky).
+
+    s² (= xi²) and theta are profiled out in closed form (GLS), so the objective is a function
+    of (log beta, log tau) only, tau = rho²/xi²; its minimiser is that of the full likelihood
+    over (log xi², log beta, log rho²).
+    """
+
+    def __init__(self, q, y, H, reml):
+        self.D = _pairwise_distances(q)
+        self.y, self.H, self.reml = y, H, reml
+        self.m, self.p = H.shape
+        self.buf = np.empty_like(self.D)
+        self.rhs = np.column_stack([y, H])
+
+    def solve(self, log_beta, log_tau):
+        beta, tau = math.exp(log_beta), math.exp(log_tau)
+        V = self.buf
+        np.multiply(self.D, -1.0 / beta, out=V)
+        np.exp(V, out=V)
+        V.flat[:: self.m + 1] += tau
+        L, info = lapack.dpotrf(V, lower=1, overwrite_a=1, clean=0)
+        if info != 0:
+            return None
+        Z, info = lapack.dtrtrs(L, self.rhs, lower=1)
+        logdet = 2.0 * float(np.sum(np.log(np.diag(L))))
+        return Z, logdet
+
+    def terms(self, log_beta, log_tau):
+        out = self.solve(log_beta, log_tau)
+        if out is None:
+            return None
+        Z, logdet = out
+        return _gls_terms(Z[:, 0], Z[:, 1:], logdet, self.m, self.p, self.reml)
+
+
+def _gls_terms(z, Zh, logdet, m, p, reml):
+    """GLS on whitened data: returns (objective, theta, s2)."""
+    Qm, Rm = np.linalg.qr(Zh)
+    theta = scipy.linalg.solve_triangular(Rm, Qm.T @ z)
+    e = z - Zh @ theta
+    S = float(e @ e)
+    if not S > 0:
+        return None
+    dof = m - p if reml else m
+    obj = dof * math.log(S) + logdet
+    if reml:
+        obj += 2.0 * float(np.sum(np.log(np.abs(np.diag(Rm)))))
+    return obj, theta, S / dof
+
+
+class _VecchiaProfile:
+    """Profiled (RE)ML objective with the Vecchia approximation of the likelihood.
+
+    The samples are put in a fixed pseudo-random order (seed 0, deterministic) and each
+    sample is conditioned on its k nearest predecessors: p(y) ~ prod_i p(y_i | y_N(i)).  This
+    defines a sparse inverse Cholesky factor U (U^T U ~ V^-1): [U y]_i = (y_i - b_i^T y_N(i)) /
+    sqrt(d_i), with b_i = C_NN^-1 c_iN, d_i = 1 + tau - c_iN^T b_i; log|V| ~ sum log d_i.  The
+    drift and scale are profiled exactly as in the exact case with H whitened by the same U.
+    Cost per evaluation O(m k³) (batched k x k solves) instead of O(m³); the approximation is
+    exact for k >= m - 1 and very accurate for exponential covariances with k ~ 20-30
+    (Vecchia 1988; Guinness 2018; Katzfuss & Guinness 2021).
+    """
+
+    def __init__(self, q, y, H, reml, k):
+        m = q.shape[0]
+        order = np.random.default_rng(0).permutation(m)
+        qo = q[order]
+        k = int(min(k, m - 1))
+        nbr = np.full((m, k), -1, dtype=np.int64)
+        block = max(1, 1_000_000 // m)
+        for a in range(1, m, block):
+            b = min(m, a + block)
+            diff = qo[a:b, None, :] - qo[None, :b, :]
+            dist = np.einsum("ijk,ijk->ij", diff, diff)
+            rows = np.arange(a, b)
+            dist = np.where(np.arange(b)[None, :] < rows[:, None], dist, np.inf)  # predecessors only
+            kk = min(k, b - 1)
+            if kk < b:
+                idx = np.argpartition(dist, kk - 1, axis=1)[:, :kk]
+            else:
+                idx = np.argsort(dist, axis=1)[:, :kk]
+            dsel = np.take_along_axis(dist, idx, axis=1)
+            nbr[a:b, :kk] = np.where(np.isfinite(dsel), idx, -1)
+        self.mask = nbr >= 0
+        safe = np.where(self.mask, nbr, 0)
+        qn = qo[safe]  # (m, k, d)
+        dnn = np.linalg.norm(qn[:, :, None, :] - qn[:, None, :, :], axis=-1)
+        din = np.linalg.norm(qn - qo[:, None, :], axis=-1)
+        pair = self.mask[:, :, None] & self.mask[:, None, :]
+        self.dnn = np.where(pair, dnn, np.inf)  # exp(-inf) = 0 for padded entries
+        self.din = np.where(self.mask, din, np.inf)
+        self.pad_diag = (~self.mask).astype(float)  # 1 on the diagonal of padded slots
+        self.eye = np.eye(k)
+        self.yo = y[order]
+        self.Ho = H[order]
+        self.ny = np.where(self.mask, self.yo[safe], 0.0)
+        self.nH = np.where(self.mask[:, :, None], self.Ho[safe], 0.0)
+        self.m, self.p = H.shape
+        self.k = k
+        self.reml = reml
+
+    def terms(self, log_beta, log_tau):
+        beta, tau = math.exp(log_beta), math.exp(log_tau)
+        C = np.exp(self.dnn * (-1.0 / beta))
+        C += self.eye * tau
+        idx = np.arange(self.k)
+        C[:, idx, idx] += self.pad_diag * (1.0 - tau)  # padded slots: unit diagonal, no coupling
+        c = np.exp(self.din * (-1.0 / beta))
+        try:
+            b = np.linalg.solve(C, c[:, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:
+            return None
+        dvar = 1.0 + tau - np.einsum("ij,ij->i", c, b)
+        if not np.all(dvar > 0):
+            return None
+        s = 1.0 / np.sqrt(dvar)
+        z = (self.yo - np.einsum("ij,ij->i", b, self.ny)) * s
+        Zh = (self.Ho - np.einsum("ij,ijk->ik", b, self.nH)) * s[:, None]
+        logdet = float(np.sum(np.log(dvar)))
+        return _gls_terms(z, Zh, logdet, self.m, self.p, self.reml)
+
+
+def fit_ml(
+    samples: LinkSamples,
+    method: str = "reml",
+    init: ChannelParams | None = None,
+    exact_max_m: int = EXACT_MAX_M,
+    vecchia_neighbors: int = VECCHIA_NEIGHBORS,
+    maxiter: int = 200,
+) -> ChannelFit:
+    """Refined estimator: (restricted) maximum likelihood of the Gaussian model of 2.1.
+
+    Model: Y_Q = H_Q theta_PL + omega_SH + omega_MP ~ N(H_Q theta_PL, xi² R_beta + rho² I),
+    [R_beta]_ij = exp(-||q_i - q_j||/beta) — exactly the model under which Lemma 2 predicts.
+
+    * theta_PL is profiled out by GLS, theta(beta, tau) = (H^T V^-1 H)^-1 H^T V^-1 Y
+      (the LS path loss of Lemma 1 ignores the correlation of the residuals);
+    * the scale xi² is profiled out in closed form, xi² = S / (m - 2) (REML) or S / m (ML) with
+      S = e^T V^-1 e, V = R_beta + tau I, tau = rho²/xi²; so the search is over
+      (log beta, log tau) — the concentrated likelihood, whose optimum is the optimum over
+      (log xi², log beta, log rho²);
+    * method "reml" (default) adds log|H^T V^-1 H| (restricted likelihood: removes the
+      downward bias of xi² caused by estimating the drift); "ml" is the plain likelihood;
+    * optimiser: scipy L-BFGS-B on (log beta, log tau), started from Lemma 1 (or ``init``),
+      bounds beta in [1e-3, 10] x sample diameter, tau in [1e-6, 1e3]; one Cholesky per
+      evaluation (exact) for m <= exact_max_m;
+    * for m > exact_max_m the Vecchia approximation (``_VecchiaProfile``: each sample
+      conditioned on its ``vecchia_neighbors`` nearest predecessors in a fixed random order)
+      replaces the exact likelihood: O(m k³) per evaluation, a 3,000-sample link fits in a
+      fraction of a second.  ``method`` is then reported as "reml-vecchia" / "ml-vecchia".
+
+    Diagnostics: start point, optimiser status/iterations/evaluations, objective, whether a
+    bound is active (beta or tau at a bound: e.g. tau at 1e-6 means rho² ~ 0), n samples.
+    """
+    if method not in ("reml", "ml"):
+        raise ValueError(f"method: expected 'reml' or 'ml', got {method!r}")
+    t0 = time.perf_counter()
+    H, y = _check_samples(samples, "the likelihood fit")
+    name = _name(samples)
+    m = samples.m
+    diam = _diameter(samples.q)
+    start_info = {}
+    if init is None:
+        try:
+            lem = fit_lemma1(samples)
+            init = lem.params
+            start_info["start"] = "lemma1"
+        except ChannelError as exc:
+            # no usable Lemma 1 estimate: start from a neutral point (recorded)
+            alpha, n_pl, resid = fit_path_loss(samples)
+            chi2 = float(resid @ resid / m)
+            init = ChannelParams(alpha, n_pl, 0.5 * chi2, max(diam / 10.0, 1e-3), 0.5 * chi2)
+            start_info["start"] = f"neutral (Lemma 1 failed: {exc})"
+    else:
+        start_info["start"] = "init"
+    start_info["start_params"] = init.as_dict()
+    reml = method == "reml"
+    lb_beta, ub_beta = math.log(max(1e-3 * diam, 1e-9)), math.log(max(10.0 * diam, 1e-6))
+    lb_tau, ub_tau = math.log(1e-6), math.log(1e3)
+    b0 = min(max(math.log(max(init.beta_m, 1e-12)), lb_beta + 1e-6), ub_beta - 1e-6)
+    tau0 = init.rho2_db / init.xi2_db if init.xi2_db > 0 else 1.0
+    t0_ = min(max(math.log(max(tau0, 0.02)), lb_tau + 1e-6), ub_tau - 1e-6)
+
+    use_vecchia = m > exact_max_m
+    prof = _VecchiaProfile(samples.q, y, H, reml, vecchia_neighbors) if use_vecchia else _ExactProfile(
+        samples.q, y, H, reml
+    )
+    n_eval = [0]
+
+    def f(x):
+        n_eval[0] += 1
+        out = prof.terms(float(x[0]), float(x[1]))
+        if out is None:
+            return 1e300
+        return out[0]
+
+    res = scipy.optimize.minimize(
+        f,
+        np.array([b0, t0_]),
+        method="L-BFGS-B",
+        bounds=[(lb_beta, ub_beta), (lb_tau, ub_tau)],
+        options={"maxiter": maxiter, "ftol": 1e-10, "gtol": 1e-6, "eps": 1e-5},
+    )
+    out = prof.terms(float(res.x[0]), float(res.x[1]))
+    if out is None:
+        raise ChannelError(f"{name}: likelihood fit failed (covariance not positive definite at optimum)")
+    obj, theta, s2 = out
+    beta = math.exp(res.x[0])
+    tau = math.exp(res.x[1])
+    params = ChannelParams(
+        alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=beta, rho2_db=float(s2 * tau)
+    )
+    tol = 1e-4
+    diag = {
+        "n_samples": m,
+        "likelihood": "vecchia" if use_vecchia else "exact",
+        "vecchia_neighbors": int(prof.k) if use_vecchia else None,
+        **start_info,
+        "objective": float(obj),
+        "converged": bool(res.success),
+        "optimizer_message": str(res.message),
+        "n_iterations": int(res.nit),
+        "n_evaluations": int(n_eval[0]),
+        "beta_at_bound": bool(res.x[0] - lb_beta < tol or ub_beta - res.x[0] < tol),
+        "tau_at_lower_bound": bool(res.x[1] - lb_tau < tol),
+        "tau_at_upper_bound": bool(ub_tau - res.x[1] < tol),
+        "tau": tau,
+        "time_s": time.perf_counter() - t0,
+    }
+    label = method + ("-vecchia" if use_vecchia else "")
+    return ChannelFit(params=params, method=label, diagnostics=diag)

@@ -1,0 +1,558 @@
+"""Workflow edge of the channel stage: one function per workflow step.
+
+Each function reads its inputs from files, calls the channel library, and
+writes its outputs atomically with :mod:`commaware.io`. The Snakemake scripts
+in ``workflow/scripts/channel_*.py`` call exactly one of these.
+
+Artifacts (per campaign ``<c>``):
+
+- ``results/channel/campaigns/<c>.csv`` + ``.yaml`` — canonical RSSI table and metadata;
+- ``results/channel/truth/<c>.npz`` — the true simulated field (simulated campaigns);
+- ``results/channel/fit/<c>.json`` — Lemma 1 and likelihood fits per link, with diagnostics;
+- ``results/channel/predict/<c>.npz`` — predicted mean/variance maps per predictor;
+- figures under ``results/channel/figures/``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .. import io
+from ..claims import evaluate, write_stage
+from ..report import assumption, figure, table, write_section
+from .types import ChannelParams, LinkSamples
+
+log = logging.getLogger(__name__)
+
+__all__ = [
+    "simulate_campaign",
+    "ingest_table",
+    "ingest_real",
+    "fit_campaign",
+    "predict_campaign",
+    "simulated_quality_step",
+    "real_quality_step",
+    "recovery_study",
+    "decomposition_figure",
+    "summarise_stage",
+]
+
+
+def _params(spec: Mapping[str, Any]) -> ChannelParams:
+    return ChannelParams(**{k: float(v) for k, v in spec["params"].items()})
+
+
+def _simulated_field(spec: Mapping[str, Any]):
+    from .simulate import make_grid, simulate_channel
+
+    x0, x1, y0, y1 = (float(v) for v in spec["extent_m"])
+    grid = make_grid(x0, x1, y0, y1, float(spec["step_m"]))
+    rng = np.random.default_rng([int(spec["seed"]), 0])
+    field = simulate_channel(
+        _params(spec),
+        grid,
+        np.asarray(spec["q_b"], dtype=float),
+        rng,
+        multipath=spec.get("multipath", "lognormal"),
+        k_ric=spec.get("k_ric"),
+    )
+    return field, rng
+
+
+def simulate_campaign(out_csv, out_meta, out_truth, name: str, spec: Mapping[str, Any]) -> None:
+    """Simulate a campaign (2.1 model) and write its samples as a canonical table.
+
+    The true field goes to ``out_truth``; the samples (``spec["fraction"]`` of the
+    grid points, as the dissertation's 5 %/10 % a priori samples) go to the
+    canonical table, with rssi_dbm = CNR_dB + tx_power_dbm + noise_dbm.
+    """
+    from .simulate import sample_field
+    from .table import CampaignMeta, validate_frame, write_campaign
+
+    field, rng = _simulated_field(spec)
+    samples, idx = sample_field(field, float(spec["fraction"]), rng)
+    tx_power = float(spec.get("tx_power_dbm", 30.0))
+    noise = float(spec.get("noise_dbm", -104.0))
+    frame = pd.DataFrame(
+        {
+            "x_m": samples.q[:, 0],
+            "y_m": samples.q[:, 1],
+            "rssi_dbm": samples.y_db + tx_power + noise,
+            "tx_id": "tx",
+        }
+    )
+    meta = CampaignMeta(
+        name=name,
+        tx={"tx": tuple(float(v) for v in spec["q_b"])},
+        tx_power_dbm=tx_power,
+        noise_dbm=noise,
+        description=spec.get("description", "simulated campaign"),
+        citation="simulated by commaware (model of 2.1)",
+        license="CC0-1.0",
+    )
+    campaign = validate_frame(frame, meta, source=f"simulated campaign {name}")
+    write_campaign(campaign, out_csv, out_meta)
+    g = field.grid
+    io.write_npz(
+        out_truth,
+        x_m=g.x_m,
+        y_m=g.y_m,
+        q_b=field.q_b,
+        path_loss_db=field.path_loss_db,
+        shadowing_db=field.shadowing_db,
+        multipath_db=field.multipath_db,
+        total_db=field.total_db,
+        sample_idx=np.asarray(idx),
+    )
+    log.info("simulated %s: grid %s, %d samples", name, g.shape, samples.m)
+
+
+def ingest_table(csv_path, meta_path, out_csv, out_meta) -> None:
+    """Validate a user campaign (canonical RSSI table + metadata) and write it normalised."""
+    from .table import read_campaign, write_campaign
+
+    campaign = read_campaign(csv_path, meta_path)
+    log.info("ingested %s: %s", csv_path, campaign.report)
+    write_campaign(campaign, out_csv, out_meta)
+
+
+def ingest_real(dataset: str, root, outputs: Mapping[str, tuple[str, str]]) -> None:
+    """Convert one real dataset into one canonical campaign per link.
+
+    ``outputs`` maps each link id (as listed by the adapter at DAG-build time)
+    to its ``(csv, yaml)`` output pair.
+    """
+    from . import adapters
+    from .table import write_campaign
+
+    loader = {"danis_ble_tetam": adapters.load_danis, "powder_frs_outdoor": adapters.load_powder}[dataset]
+    campaigns = loader(Path(root) / dataset)
+    missing = sorted(set(outputs) - set(campaigns))
+    for link_id in missing:
+        log.warning("%s: link %s has no usable samples", dataset, link_id)
+    for link_id, (csv_path, meta_path) in sorted(outputs.items()):
+        if link_id not in campaigns:
+            raise ValueError(f"{dataset}: the adapter produced no campaign for link {link_id!r}")
+        write_campaign(campaigns[link_id], csv_path, meta_path)
+
+
+def _load_links(csv_path, meta_path) -> dict[str, LinkSamples]:
+    from .table import read_campaign
+
+    return read_campaign(csv_path, meta_path).links()
+
+
+def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
+    """Fit every link of a campaign with Lemma 1 and the likelihood estimator; plot diagnostics."""
+    from .fit import empirical_correlation, fit_lemma1, fit_ml, fit_path_loss
+
+    links = _load_links(csv_path, meta_path)
+    result: dict[str, Any] = {"campaign": campaign, "links": {}}
+    diag_plots = []
+    for link_id, samples in sorted(links.items()):
+        entry: dict[str, Any] = {"n_samples": samples.m}
+        for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml)):
+            t0 = time.perf_counter()
+            try:
+                fit = fitter(samples)
+            except ValueError as exc:  # ChannelError: too few / degenerate samples
+                log.warning("%s/%s: %s fit failed: %s", campaign, link_id, method, exc)
+                entry[method] = {"ok": False, "error": str(exc)}
+                continue
+            entry[method] = {
+                "ok": True,
+                "params": fit.params.as_dict(),
+                "diagnostics": fit.diagnostics,
+                "fit_s": time.perf_counter() - t0,
+            }
+        result["links"][link_id] = entry
+        if entry.get("lemma1", {}).get("ok"):
+            alpha, n_pl, resid = fit_path_loss(samples)
+            lags, r_hat, counts = empirical_correlation(samples.q, resid)
+            diag_plots.append((link_id, samples, alpha, n_pl, lags, r_hat, entry))
+    io.write_json(out_json, result)
+    _plot_fit(out_fig, campaign, diag_plots)
+
+
+def _plot_fit(path, campaign, diag_plots) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = max(1, len(diag_plots))
+    fig, axes = plt.subplots(n, 2, figsize=(10, 3.6 * n), squeeze=False)
+    for row, (link_id, samples, alpha, n_pl, lags, r_hat, entry) in enumerate(diag_plots):
+        ax = axes[row, 0]
+        dlog = 10 * np.log10(samples.distances_m)
+        ax.scatter(dlog, samples.y_db, s=6, alpha=0.5, label="samples")
+        xs = np.linspace(dlog.min(), dlog.max(), 50)
+        ax.plot(xs, alpha - n_pl * xs, "r-", label=f"LS fit: α={alpha:.1f} dB, n={n_pl:.2f}")
+        ax.set_xlabel("10 log10(distance / 1 m)")
+        ax.set_ylabel("CNR (dB)")
+        ax.set_title(f"{campaign} / {link_id}: path loss (Lemma 1)")
+        ax.legend(fontsize=8)
+        ax = axes[row, 1]
+        ok = r_hat > 0
+        ax.semilogy(lags[ok], r_hat[ok], "o", ms=4, label="empirical r̂(l)")
+        ls = np.linspace(0, lags.max() if lags.size else 1.0, 100)
+        for method, style in (("lemma1", "r-"), ("ml", "g--")):
+            p = entry.get(method, {})
+            if p.get("ok"):
+                xi2, beta = p["params"]["xi2_db"], p["params"]["beta_m"]
+                ax.semilogy(ls, xi2 * np.exp(-ls / max(beta, 1e-9)), style,
+                            label=f"{method}: ξ²={xi2:.2f} dB², β={beta:.2f} m")
+        ax.set_xlabel("lag l (m)")
+        ax.set_ylabel("correlation (dB²)")
+        ax.set_title("shadowing correlation")
+        ax.legend(fontsize=8)
+    if not diag_plots:
+        axes[0, 0].text(0.5, 0.5, "no link could be fitted", ha="center")
+    fig.tight_layout()
+    io.save_figure(fig, path)
+
+
+def _prediction_grid(samples: LinkSamples, spec: Mapping[str, Any] | None, cells: int):
+    from .simulate import make_grid
+
+    if spec is not None:
+        x0, x1, y0, y1 = (float(v) for v in spec["extent_m"])
+        return make_grid(x0, x1, y0, y1, float(spec["step_m"]))
+    lo = samples.q[:, :2].min(axis=0)
+    hi = samples.q[:, :2].max(axis=0)
+    step = float(max(hi - lo) / cells)
+    return make_grid(lo[0], hi[0], lo[1], hi[1], step)
+
+
+def predict_campaign(
+    csv_path, meta_path, fit_json, out_npz, out_fig, campaign: str,
+    predictors: Sequence[str], sim_spec: Mapping[str, Any] | None, real_grid_cells: int,
+) -> None:
+    """Predict every link's CNR map with each predictor of 3.1 (Lemma 2), from the likelihood fit."""
+    from .predict import ChannelPredictor
+
+    links = _load_links(csv_path, meta_path)
+    fits = io.read_json(fit_json)["links"]
+    arrays: dict[str, np.ndarray] = {}
+    plots = []
+    for link_id, samples in sorted(links.items()):
+        entry = fits.get(link_id, {})
+        method = "ml" if entry.get("ml", {}).get("ok") else "lemma1"
+        if not entry.get(method, {}).get("ok"):
+            log.warning("%s/%s: no fit, no prediction", campaign, link_id)
+            continue
+        params = ChannelParams(**entry[method]["params"])
+        grid = _prediction_grid(samples, sim_spec, real_grid_cells)
+        points = grid.points
+        z = None
+        if samples.q.shape[1] == 3:
+            z = float(np.mean(samples.q[:, 2]))
+        t0 = time.perf_counter()
+        predictor = ChannelPredictor.from_samples(samples, params)
+        arrays[f"{link_id}__x_m"] = grid.x_m
+        arrays[f"{link_id}__y_m"] = grid.y_m
+        for name in predictors:
+            pred = predictor.predict(points, name, **({"z_m": z} if z is not None else {}))
+            arrays[f"{link_id}__{name}__mean_db"] = pred.mean_db.reshape(grid.shape)
+            arrays[f"{link_id}__{name}__var_db"] = pred.var_db.reshape(grid.shape)
+        log.info("%s/%s: %d points x %d predictors in %.3f s", campaign, link_id, len(points),
+                 len(predictors), time.perf_counter() - t0)
+        plots.append((link_id, samples, grid, arrays, method))
+    io.write_npz(out_npz, **arrays)
+    _plot_maps(out_fig, campaign, plots)
+
+
+def _plot_maps(path, campaign, plots) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = max(1, len(plots))
+    fig, axes = plt.subplots(n, 2, figsize=(11, 4.4 * n), squeeze=False)
+    for row, (link_id, samples, grid, arrays, method) in enumerate(plots):
+        ext = [grid.x_m[0], grid.x_m[-1], grid.y_m[0], grid.y_m[-1]]
+        for col, (key, label, cmap) in enumerate(
+            (("mean_db", "predicted mean CNR (dB), (2.2)", "viridis"),
+             ("var_db", "prediction std (dB), (2.3)", "magma"))
+        ):
+            ax = axes[row, col]
+            data = arrays[f"{link_id}__prob_plsh__{key}"]
+            if key == "var_db":
+                data = np.sqrt(data)
+            im = ax.imshow(data, origin="lower", extent=ext, cmap=cmap, aspect="equal")
+            fig.colorbar(im, ax=ax, shrink=0.85)
+            ax.scatter(samples.q[:, 0], samples.q[:, 1], s=4, c="w", edgecolors="k", linewidths=0.3)
+            ax.plot(*samples.q_b[:2], "r*", ms=12)
+            ax.set_title(f"{campaign}/{link_id}: {label}\n(Prob PL/SH, {method} fit)", fontsize=9)
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("y (m)")
+    if not plots:
+        axes[0, 0].text(0.5, 0.5, "no link could be predicted", ha="center")
+    fig.tight_layout()
+    io.save_figure(fig, path)
+
+
+def simulated_quality_step(truth_npz, csv_path, meta_path, fit_json, out_csv) -> None:
+    """RMSE and 95 % coverage of each fit × predictor against the true simulated field."""
+    from .quality import simulated_quality
+    from .simulate import Grid, SimulatedField
+    from .fit import ChannelFit
+
+    truth = io.read_npz(truth_npz)
+    (link_id, samples), = _load_links(csv_path, meta_path).items()
+    fits_json = io.read_json(fit_json)["links"][link_id]
+    fits = {
+        m: ChannelFit(ChannelParams(**fits_json[m]["params"]), m, fits_json[m]["diagnostics"])
+        for m in ("lemma1", "ml") if fits_json.get(m, {}).get("ok")
+    }
+    grid = Grid(truth["x_m"], truth["y_m"])
+    field = SimulatedField(
+        grid=grid, q_b=truth["q_b"], params=next(iter(fits.values())).params, multipath="",
+        k_ric=None, path_loss_db=truth["path_loss_db"], shadowing_db=truth["shadowing_db"],
+        multipath_db=truth["multipath_db"], total_db=truth["total_db"],
+    )
+    df = simulated_quality(field, samples, truth["sample_idx"], fits)
+    io.write_csv(out_csv, df)
+
+
+def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, dataset: str,
+                      quality: Mapping[str, Any]) -> None:
+    """Blocked k-fold CV and random hold-outs of every method on every link of a real dataset."""
+    from .fit import fit_lemma1
+    from .quality import blocked_kfold_splits, evaluate_methods, random_holdout_splits
+
+    frames = []
+    for link_id, (csv_path, meta_path) in sorted(link_files.items()):
+        (tx, samples), = _load_links(csv_path, meta_path).items()
+        if samples.m < 30:
+            log.warning("%s: %d samples, too few for cross-validation; skipped", link_id, samples.m)
+            continue
+        rng = np.random.default_rng([int(quality["seed"]), len(frames)])
+        try:
+            beta = fit_lemma1(samples).params.beta_m
+        except ValueError as exc:
+            log.warning("%s: skipped (%s)", link_id, exc)
+            continue
+        block = max(float(quality["min_block_m"]), float(quality["block_betas"]) * beta)
+        schemes = [("blocked_kfold", blocked_kfold_splits(samples.q[:, :2], block, int(quality["kfold"]), rng))]
+        for frac in quality["holdout_fractions"]:
+            schemes.append((f"holdout_{int(round(frac * 100))}pct",
+                            random_holdout_splits(samples.m, float(frac), int(quality["holdout_repeats"]), rng)))
+        for scheme, splits in schemes:
+            df = evaluate_methods(samples, splits, ["lemma1/prob_plsh", "ml/prob_plsh", "ml/prob_pl", "gstools/uk"])
+            df.insert(0, "scheme", scheme)
+            df.insert(0, "link", link_id)
+            df.insert(0, "dataset", dataset)
+            frames.append(df)
+    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
+        columns=["dataset", "link", "scheme", "method", "fold", "rmse_db", "coverage95", "fit_s", "predict_s"])
+    io.write_csv(out_csv, out)
+
+
+def recovery_study(out_csv, spec: Mapping[str, Any], seeds: int, n_samples: int) -> None:
+    """Lemma 1 and likelihood fits on ``seeds`` simulated campaigns of ``n_samples`` samples each."""
+    from .fit import fit_lemma1, fit_ml
+    from .simulate import sample_field
+
+    true = _params(spec)
+    rows = []
+    for seed in range(int(seeds)):
+        sub = dict(spec, seed=int(spec["seed"]) * 1000 + seed)
+        field, rng = _simulated_field(sub)
+        frac = min(1.0, n_samples / field.total_db.size)
+        samples, _ = sample_field(field, frac, rng)
+        for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml)):
+            t0 = time.perf_counter()
+            est = fitter(samples).params
+            rows.append({"seed": seed, "method": method, "n_samples": samples.m,
+                         "fit_s": time.perf_counter() - t0,
+                         **{f"true_{k}": v for k, v in true.as_dict().items()},
+                         **{f"est_{k}": v for k, v in est.as_dict().items()}})
+    io.write_csv(out_csv, pd.DataFrame(rows))
+
+
+def decomposition_figure(out_fig, spec: Mapping[str, Any], length_m: float = 14.0, step_m: float = 0.02) -> None:
+    """Fig. 1.1-style plot: a simulated CNR along a straight path and its three components (2.1)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .simulate import simulate_at_points
+
+    s = np.arange(1.0, 1.0 + length_m, step_m)
+    qb = np.asarray(spec["q_b"], dtype=float)
+    points = np.column_stack([qb[0] + s, np.full_like(s, qb[1])])
+    rng = np.random.default_rng([int(spec["seed"]), 11])
+    comp = simulate_at_points(_params(spec), points, qb, rng, multipath=spec.get("multipath", "lognormal"),
+                              k_ric=spec.get("k_ric"))
+    fig, ax = plt.subplots(figsize=(9, 4))
+    ax.plot(s, comp["total_db"], color="tab:blue", lw=0.8, label="received CNR")
+    ax.plot(s, comp["path_loss_db"] + comp["shadowing_db"], color="tab:orange", lw=1.5, label="path loss + shadowing")
+    ax.plot(s, comp["path_loss_db"], color="k", lw=2, label="path loss")
+    ax.set_xlabel("distance to the transmitter (m)")
+    ax.set_ylabel("CNR (dB)")
+    ax.set_title("Multi-scale channel (2.1): path loss, shadowing and multipath along a path")
+    ax.legend()
+    fig.tight_layout()
+    io.save_figure(fig, out_fig)
+
+
+# --------------------------------------------------------------------------------------
+# claims and report section
+
+
+def _lemma3_convexity_check() -> dict[str, Any]:
+    from ..motion import MotionParams, energy_accel
+
+    ok = True
+    worst = np.inf
+    t = np.logspace(-2, 3, 400)
+    for kappa in ((4.39, 24.67, 5.47, 14.77), (0.77, 10.1, 5.47, 4.24), (7.4, 0.29, 1.0, 0.5)):
+        p = MotionParams(kappa1=kappa[0], kappa2=kappa[1], kappa3=kappa[2], kappa4=kappa[3])
+        for d in (0.5, 10.0, 240.0):
+            e = energy_accel(d, t, p)
+            # second differences on a log grid -> convexity in t needs the non-uniform formula
+            h1, h2 = np.diff(t)[:-1], np.diff(t)[1:]
+            second = 2 * (h1 * e[2:] - (h1 + h2) * e[1:-1] + h2 * e[:-2]) / (h1 * h2 * (h1 + h2))
+            scale = np.abs(e[1:-1]) / t[1:-1] ** 2
+            rel = second / scale
+            worst = min(worst, float(rel.min()))
+            ok &= bool(np.all(rel > -1e-9))
+    return {"convex": ok, "min_scaled_second_difference": worst}
+
+
+def summarise_stage(
+    out_claims, out_section, fits: Mapping[str, str], sim_quality: Mapping[str, str],
+    real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
+    sim_specs: Mapping[str, Any], real_root: str, real_present: bool,
+) -> None:
+    """Evaluate the ch. 2 claims and write the channel section of the report."""
+    claims = []
+    # --- recovery of the parameters (Lemma 1) over seeds
+    rec = pd.read_csv(recovery_csv)
+    lem = rec[rec.method == "lemma1"]
+    n_err = np.abs(lem.est_n_pl - lem.true_n_pl)
+    xi_rel = np.abs(lem.est_xi2_db - lem.true_xi2_db) / lem.true_xi2_db
+    beta_rel = np.abs(lem.est_beta_m - lem.true_beta_m) / lem.true_beta_m
+    claims.append(evaluate("ch2.fit_recovers_n_pl", float(n_err.max()),
+                           spread={"mean": float(n_err.mean())}, n_draws=len(lem),
+                           details={"n_samples": int(lem.n_samples.iloc[0])}))
+    claims.append(evaluate("ch2.fit_recovers_shadowing",
+                           float(max(xi_rel.mean(), beta_rel.mean())),
+                           spread={"xi2_mean_rel_err": float(xi_rel.mean()),
+                                   "beta_mean_rel_err": float(beta_rel.mean())},
+                           n_draws=len(lem)))
+    # --- predictor quality on the simulated campaigns
+    qrows = []
+    for name, path in sorted(sim_quality.items()):
+        df = pd.read_csv(path)
+        df.insert(0, "campaign", name)
+        qrows.append(df)
+    simq = pd.concat(qrows, ignore_index=True) if qrows else pd.DataFrame()
+    cov, gain = [], []
+    for name, df in simq.groupby("campaign") if len(simq) else []:
+        ml = df[df.fit == "ml"] if "fit" in df else df
+        get = lambda pred, col: float(ml.loc[ml.predictor == pred, col].iloc[0])  # noqa: E731
+        cov.append(get("prob_plsh", "coverage95"))
+        spec = sim_specs[name]
+        if spec["params"]["xi2_db"] > 0 and spec["params"]["beta_m"] > 0:
+            gain.append(get("prob_pl", "rmse_db") - get("prob_plsh", "rmse_db"))
+    claims.append(evaluate("ch2.prob_predictor_calibrated", cov, n_draws=len(cov),
+                           details={"campaigns": sorted(sim_quality)}))
+    claims.append(evaluate("ch2.shadowing_predictor_beats_path_loss", gain, n_draws=len(gain)))
+    convexity = _lemma3_convexity_check()
+    claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity))
+    # --- real data vs gstools
+    real_rows = []
+    for dataset, path in sorted(real_quality.items()):
+        df = pd.read_csv(path)
+        if len(df):
+            real_rows.append(df)
+    realq = pd.concat(real_rows, ignore_index=True) if real_rows else pd.DataFrame()
+    real_table = None
+    if len(realq):
+        realq = realq.assign(time_s=realq.fit_s + realq.predict_s)
+        summary = (realq.groupby(["dataset", "scheme", "method"])
+                   .agg(rmse_db=("rmse_db", "mean"), coverage95=("coverage95", "mean"),
+                        time_s=("time_s", "sum"),
+                        n_folds=("rmse_db", "size"))
+                   .reset_index())
+        ours, theirs, covs, ratios = [], [], [], []
+        for (dataset, scheme), grp in summary.groupby(["dataset", "scheme"]):
+            g = grp.set_index("method")
+            if "gstools/uk" not in g.index or "ml/prob_plsh" not in g.index:
+                continue
+            best = g.drop(index="gstools/uk").rmse_db.idxmin()
+            ours.append(float(g.loc[best, "rmse_db"] - g.loc["gstools/uk", "rmse_db"]))
+            covs.append(float(g.loc["ml/prob_plsh", "coverage95"]))
+            ratios.append(float(g.loc["gstools/uk", "time_s"] / max(g.loc["ml/prob_plsh", "time_s"], 1e-9)))
+        claims.append(evaluate("ch2.matches_gstools_on_real_data", max(ours) if ours else None,
+                               spread={"rmse_minus_gstools_db": ours}, n_draws=len(ours)))
+        claims.append(evaluate("ch2.real_data_coverage", covs, n_draws=len(covs)))
+        claims.append(evaluate("ch2.faster_than_gstools", min(ratios) if ratios else None,
+                               spread={"ratios": ratios}, n_draws=len(ratios)))
+        real_table = table(
+            "Real campaigns: mean over links and folds of RMSE (dB), 95 % coverage and total "
+            "fit+predict time (s), per dataset, validation scheme and method",
+            list(summary.columns), summary.round(4).values.tolist())
+    write_stage(out_claims, claims)
+
+    # --- report section
+    fit_rows = []
+    for campaign, path in sorted(fits.items()):
+        res = io.read_json(path)
+        for link_id, entry in sorted(res["links"].items()):
+            for method in ("lemma1", "ml"):
+                e = entry.get(method, {})
+                if e.get("ok"):
+                    p = e["params"]
+                    fit_rows.append([campaign, link_id, method, entry["n_samples"],
+                                     round(p["alpha_db"], 2), round(p["n_pl"], 3), round(p["xi2_db"], 2),
+                                     round(p["beta_m"], 2), round(p["rho2_db"], 2)])
+                else:
+                    fit_rows.append([campaign, link_id, method, entry["n_samples"], "failed: " + e.get("error", ""),
+                                     "", "", "", ""])
+    tables = [table("Fitted channel parameters per campaign and link (Lemma 1 and likelihood fit)",
+                    ["campaign", "link", "method", "m", "α (dB)", "n_PL", "ξ² (dB²)", "β (m)", "ρ² (dB²)"],
+                    fit_rows)]
+    if len(simq):
+        tables.append(table("Simulated campaigns: prediction quality against the true field "
+                            "(all unsampled grid points)", ["campaign", *[c for c in simq.columns if c != "campaign"]],
+                            simq.round(4).values.tolist()))
+    if real_table is not None:
+        tables.append(real_table)
+    tables.append(table("Parameter recovery over seeds (simulated, Fig. 3.8 parameters)",
+                        list(rec.columns), rec.round(4).values.tolist()))
+    assumptions = [
+        assumption("α_PL,dB of the Fig. 3.8 campaign", sim_specs.get("sim_fig38", {}).get("params", {}).get("alpha_db"),
+                   "10 log10(α̂_SNR,PL = 3320) of 3.3.3: the SNR intercept used as CNR intercept (1 W)."),
+        assumption("α_PL,dB of the downtown campaign", sim_specs.get("sim_downtown", {}).get("params", {}).get("alpha_db"),
+                   "Not in the text; chosen so that CNR stays in 0–60 dB over the workspace with noise −104 dBm."),
+        assumption("Rician multipath in dB", "10 log10|h|², E|h|² = 1",
+                   "Multipath of Figs 3.5–3.7 and 5.3 is uncorrelated Rician with factor K_ric."),
+        assumption("Correlation bins of Lemma 1", "see commaware.channel.fit.fit_lemma1 defaults",
+                   "Distances are continuous, so A(l) is taken over distance bins."),
+    ]
+    if not real_present:
+        assumptions.append(assumption("real datasets", f"absent ({real_root})",
+                                      "The real-data claims were not evaluated: the folder is not present."))
+    write_section(
+        out_section, stage="channel", order=2,
+        title="Chapter 2 — probabilistic channel prediction",
+        intro=("Channel parameters are fitted with Lemma 1 (least squares) and with a likelihood estimator, "
+               "and the CNR is predicted at unvisited points with Lemma 2, for each predictor of 3.1. "
+               "Quality is measured against the true field on simulated campaigns and by blocked "
+               "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
+               "universal kriging."),
+        figures=[figure(f["path"], f["caption"]) for f in figures],
+        tables=tables,
+        assumptions=assumptions,
+    )

@@ -1,0 +1,650 @@
+"""The canonical RSSI table: reading, validating and writing measured campaigns (2.1).
+
+A *campaign* is a set of a priori channel samples (the set Q of 2.1) measured for one or
+more transmitter/receiver links: a CSV table plus a metadata YAML.
+
+CSV (UTF-8, comma-separated, one header line), columns (schema:
+``commaware/channel/schemas/rssi_table.schema.yaml``)::
+
+    x_m, y_m[, z_m], rssi_dbm[, tx_id, t_s]
+
+- ``x_m, y_m, z_m``: sample (receiver) position, m; ``z_m`` present for 3-D campaigns;
+- ``rssi_dbm``: received signal strength, dBm;
+- ``tx_id``: which transmitter of the metadata (optional when the metadata lists one);
+- ``t_s``: measurement time, s (optional).
+
+Other columns are ignored and listed in ``Campaign.report["ignored_columns"]``.
+
+Metadata YAML (schema: ``commaware/channel/schemas/campaign_meta.schema.yaml``): ``name``,
+``tx`` (tx_id -> [x, y] or [x, y, z], m), ``tx_power_dbm`` (default 30 = 1 W, as in 4.3),
+``noise_dbm`` (receiver noise power; default 0 when unknown, so that CNR = rssi - tx power),
+``frequency_hz``, ``censor_floor_dbm``, ``duplicates``, ``description``, ``citation``,
+``license``.
+
+The channel-to-noise ratio the dissertation works with (2.1; received SNR = CNR x transmit
+power, 2.2) is::
+
+    cnr_db = rssi_dbm - tx_power_dbm - noise_dbm.
+
+Validation (all failures raise :class:`CampaignError`, never a raw pandas traceback):
+
+- file not found, empty file, non-UTF-8 bytes, malformed CSV, duplicate or empty header
+  names, a data row with the wrong number of fields, no data rows;
+- missing required columns (``x_m``, ``y_m``, ``rssi_dbm``; ``tx_id`` when the metadata lists
+  more than one transmitter); a 3-D table with 2-D transmitter positions or vice versa;
+- non-numeric, empty, NaN or infinite values in a numeric column (row and column named);
+- an empty ``tx_id`` or one that the metadata does not list;
+- a position closer than :data:`MIN_DISTANCE_M` to its transmitter (log-distance path loss
+  is undefined at d = 0);
+- with ``duplicates: refuse``, two rows with the same ``tx_id`` and position;
+- no usable reading left (everything censored).
+
+Not errors, but counted in ``Campaign.report``:
+
+- censored readings (``rssi_dbm <= censor_floor_dbm``): excluded *before* duplicates are
+  merged (averaging a floor value into a real reading would bias it);
+- duplicates (same ``tx_id`` and exact same position): with ``duplicates: average`` (the
+  default) merged into one row whose ``rssi_dbm`` is the arithmetic mean of the readings in
+  dB (i.e. a geometric mean of the powers, the estimator of the mean of the log-normal
+  fading terms of 2.1) and whose ``t_s`` is the earliest; with ``keep`` left as they are
+  (e.g. a raw time series at a stationary position).
+
+Row numbers in messages (convention): ``row n`` is the line of the CSV file as a user sees
+it in an editor or spreadsheet: the header is row 1, the first data row is row 2. For an
+in-memory table (:func:`validate_frame`) the same convention applies to the frame as
+``frame.to_csv(index=False)`` would write it (position i -> row i + 2), unless explicit
+``row_numbers`` are given (the adapters pass the rows of the upstream file).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import functools
+import io
+import math
+import os
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from ..io import atomic_path
+from .types import ChannelError, LinkSamples
+
+__all__ = [
+    "CampaignError",
+    "CampaignMeta",
+    "Campaign",
+    "read_meta",
+    "read_campaign",
+    "validate_frame",
+    "write_campaign",
+    "meta_to_dict",
+    "table_schema",
+    "meta_schema",
+    "SCHEMA_DIR",
+    "REQUIRED_COLUMNS",
+    "OPTIONAL_COLUMNS",
+    "NUMERIC_COLUMNS",
+    "MIN_DISTANCE_M",
+    "DUPLICATE_MODES",
+]
+
+#: Package data: the JSON Schemas (as YAML) of the table row and of the metadata.
+SCHEMA_DIR = Path(__file__).with_name("schemas")
+REQUIRED_COLUMNS = ("x_m", "y_m", "rssi_dbm")
+OPTIONAL_COLUMNS = ("z_m", "tx_id", "t_s")
+NUMERIC_COLUMNS = ("x_m", "y_m", "z_m", "rssi_dbm", "t_s")
+#: Smallest accepted sample-to-transmitter distance, m (log10(d) of (2.1) needs d > 0).
+MIN_DISTANCE_M = 1e-3
+DUPLICATE_MODES = ("average", "refuse", "keep")
+_NAN_WORDS = {"nan", "na", "n/a", "null", "none", "#n/a"}
+
+
+class CampaignError(ChannelError):
+    """Bad campaign input. ``str(err)`` is ``"<file>: row <n>, column '<col>': <what>"``.
+
+    Parts that do not apply are left out (``"<file>: column 'tx_id': ..."``,
+    ``"<file>: row 7: ..."``, ``"<file>: key 'tx.a': ..."`` for metadata, ``"<file>: ..."``).
+    ``row`` is the CSV line number (header = row 1, first data row = row 2). The parts are
+    also available as attributes ``source``, ``row``, ``column``, ``key`` and ``what``.
+    """
+
+    def __init__(self, message: str, *, source: str | None = None, row: int | None = None,
+                 column: str | None = None, key: str | None = None, what: str | None = None) -> None:
+        super().__init__(message)
+        self.what = message if what is None else what
+        self.source = source
+        self.row = row
+        self.column = column
+        self.key = key
+
+
+def _fail(source: Any, what: str, *, row: int | None = None, column: str | None = None,
+          key: str | None = None) -> CampaignError:
+    parts = []
+    if row is not None:
+        parts.append(f"row {row}")
+    if column is not None:
+        parts.append(f"column '{column}'")
+    if key is not None:
+        parts.append(f"key '{key}'")
+    where = ", ".join(parts)
+    msg = f"{source}: {where}: {what}" if where else f"{source}: {what}"
+    return CampaignError(msg, source=str(source), row=row, column=column, key=key, what=what)
+
+
+# ----------------------------------------------------------------------------- schemas
+
+
+@functools.lru_cache(maxsize=None)
+def _load_schema(name: str) -> dict:
+    import yaml
+
+    with open(SCHEMA_DIR / name, encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def table_schema() -> dict:
+    """JSON Schema of one canonical table row (a copy)."""
+    import copy
+
+    return copy.deepcopy(_load_schema("rssi_table.schema.yaml"))
+
+
+def meta_schema() -> dict:
+    """JSON Schema of the campaign metadata (a copy)."""
+    import copy
+
+    return copy.deepcopy(_load_schema("campaign_meta.schema.yaml"))
+
+
+def _schema_check(doc: Any, source: str) -> None:
+    """Validate a metadata mapping against the schema; raise the first error, naming the key."""
+    import jsonschema
+
+    validator = jsonschema.Draft202012Validator(_load_schema("campaign_meta.schema.yaml"))
+    errors = sorted(validator.iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
+    if not errors:
+        return
+    err = errors[0]
+    path = [str(p) for p in err.absolute_path]
+    if err.validator == "required" and isinstance(err.instance, dict):
+        missing = [k for k in err.validator_value if k not in err.instance]
+        key = ".".join(path + missing[:1])
+        what = "required key is missing"
+    elif err.validator == "additionalProperties" and isinstance(err.instance, dict):
+        allowed = set(err.schema.get("properties", {}))
+        extra = sorted(str(k) for k in err.instance if k not in allowed)
+        key = ".".join(path + extra[:1])
+        what = f"unknown key (allowed: {', '.join(sorted(allowed))})"
+    else:
+        key = ".".join(path) if path else "<top level>"
+        what = err.message
+    raise _fail(source, what, key=key)
+
+
+# ----------------------------------------------------------------------------- metadata
+
+
+@dataclasses.dataclass(frozen=True)
+class CampaignMeta:
+    """Metadata of a measured campaign (one YAML per campaign).
+
+    Attributes
+    ----------
+    name: campaign identifier (letters, digits, ``_ . -``).
+    tx: transmitter id -> position (x, y) or (x, y, z), m. All of one dimension, which must
+        match the table (``z_m`` column present iff 3-D).
+    tx_power_dbm: transmit power, dBm; 30 dBm (1 W) when unknown, as assumed in 4.3.
+    noise_dbm: receiver noise power, dBm; 0 when unknown, so CNR_dB = rssi - tx power (the
+        unknown offset then only shifts the fitted path-loss intercept alpha, Lemma 1).
+    frequency_hz: carrier frequency, Hz (informative), or None.
+    censor_floor_dbm: readings with rssi_dbm <= this are censored (excluded, counted), or None.
+    description, citation, license: free text carried into reports.
+    duplicates: "average" (default: same tx_id and position merged, rssi averaged in dB),
+        "refuse" (an error) or "keep" (raw time series).
+    """
+
+    name: str
+    tx: dict[str, tuple[float, ...]]
+    tx_power_dbm: float = 30.0
+    noise_dbm: float = 0.0
+    frequency_hz: float | None = None
+    censor_floor_dbm: float | None = None
+    description: str = ""
+    citation: str = ""
+    license: str = ""
+    duplicates: str = "average"
+
+    def __post_init__(self) -> None:
+        source = f"<CampaignMeta {self.name!r}>"
+        if not isinstance(self.tx, Mapping):
+            raise _fail(source, f"must be a mapping tx_id -> position, got {type(self.tx).__name__}", key="tx")
+        tx = {}
+        for k, v in self.tx.items():
+            try:
+                tx[str(k)] = tuple(float(c) for c in v)
+            except (TypeError, ValueError):
+                raise _fail(source, f"position must be a list of 2 or 3 numbers, got {v!r}", key=f"tx.{k}") from None
+        tx = dict(sorted(tx.items()))
+        object.__setattr__(self, "tx", tx)
+        for f in ("tx_power_dbm", "noise_dbm", "frequency_hz", "censor_floor_dbm"):
+            v = getattr(self, f)
+            if v is not None and not isinstance(v, bool):
+                try:
+                    object.__setattr__(self, f, float(v))
+                except (TypeError, ValueError):
+                    raise _fail(source, f"must be a number, got {v!r}", key=f) from None
+        _schema_check(meta_to_dict(self), source)
+        _semantic_meta_check(self, source)
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the transmitter positions (2 or 3)."""
+        return len(next(iter(self.tx.values())))
+
+
+def _semantic_meta_check(meta: CampaignMeta, source: str) -> None:
+    dims = {k: len(v) for k, v in meta.tx.items()}
+    if len(set(dims.values())) > 1:
+        first = next(iter(dims))
+        other = next(k for k, d in dims.items() if d != dims[first])
+        raise _fail(source, f"transmitter '{other}' is {dims[other]}-D but '{first}' is {dims[first]}-D; "
+                    "give all positions with the same number of coordinates", key=f"tx.{other}")
+    for k, v in meta.tx.items():
+        if not all(math.isfinite(c) for c in v):
+            raise _fail(source, f"non-finite coordinate in {list(v)}", key=f"tx.{k}")
+    for f in ("tx_power_dbm", "noise_dbm", "frequency_hz", "censor_floor_dbm"):
+        v = getattr(meta, f)
+        if v is not None and not math.isfinite(v):
+            raise _fail(source, f"must be finite, got {v}", key=f)
+
+
+def meta_to_dict(meta: CampaignMeta) -> dict:
+    """The metadata as the plain mapping its YAML holds (tx positions as lists)."""
+    return {
+        "name": meta.name,
+        "tx": {k: [float(c) for c in v] for k, v in meta.tx.items()},
+        "tx_power_dbm": meta.tx_power_dbm,
+        "noise_dbm": meta.noise_dbm,
+        "frequency_hz": meta.frequency_hz,
+        "censor_floor_dbm": meta.censor_floor_dbm,
+        "duplicates": meta.duplicates,
+        "description": meta.description,
+        "citation": meta.citation,
+        "license": meta.license,
+    }
+
+
+def read_meta(path: str | os.PathLike) -> CampaignMeta:
+    """Read and validate a campaign metadata YAML (JSON Schema ``campaign_meta.schema.yaml``).
+
+    Errors name the file and the offending key (``"<file>: key 'tx.a': ..."``).
+    """
+    import yaml
+
+    source = os.fspath(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise _fail(source, "metadata file not found") from None
+    except OSError as exc:
+        raise _fail(source, f"cannot read metadata file ({exc.strerror})") from None
+    text = _decode(raw, source)
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = None if mark is None else mark.line + 1
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        where = f" (line {line})" if line else ""
+        raise _fail(source, f"not valid YAML{where}: {problem}") from None
+    if doc is None:
+        raise _fail(source, "empty metadata file (needs at least 'name' and 'tx')")
+    if not isinstance(doc, dict):
+        raise _fail(source, f"top level must be a mapping of keys, got {type(doc).__name__}")
+    if isinstance(doc.get("tx"), dict):
+        doc["tx"] = {str(k): v for k, v in doc["tx"].items()}
+    _schema_check(doc, source)
+    fields = {f.name for f in dataclasses.fields(CampaignMeta)}
+    try:
+        meta = CampaignMeta(**{k: v for k, v in doc.items() if k in fields})
+    except CampaignError as exc:
+        raise _fail(source, exc.what, key=exc.key) from None
+    return meta
+
+
+# ----------------------------------------------------------------------------- campaign
+
+
+@dataclasses.dataclass(frozen=True)
+class Campaign:
+    """A validated campaign: metadata, canonical table and what validation did.
+
+    Attributes
+    ----------
+    meta: the campaign's :class:`CampaignMeta`.
+    frame: canonical table, columns ``x_m, y_m[, z_m], rssi_dbm, tx_id[, t_s], cnr_db``
+        (float64 except ``tx_id``; ``tx_id`` always present), censored rows excluded,
+        duplicates handled per ``meta.duplicates``, sorted by ``tx_id`` then ``t_s`` (if
+        present) then position then ``rssi_dbm``, index 0..n-1.
+    report: counts: ``rows_read``, ``censored_excluded``, ``duplicate_rows`` (rows repeating
+        an earlier tx_id and position), ``duplicates_merged`` (rows removed by averaging),
+        ``samples`` (rows of ``frame``), ``ignored_columns``, ``source`` and ``per_tx``
+        (tx_id -> the same counts).
+    """
+
+    meta: CampaignMeta
+    frame: pd.DataFrame
+    report: dict
+
+    @property
+    def dim(self) -> int:
+        """2 or 3: dimension of positions."""
+        return 3 if "z_m" in self.frame.columns else 2
+
+    @property
+    def position_columns(self) -> list[str]:
+        return ["x_m", "y_m", "z_m"] if self.dim == 3 else ["x_m", "y_m"]
+
+    def links(self) -> dict[str, LinkSamples]:
+        """One :class:`LinkSamples` per transmitter that has samples, keyed by tx_id (sorted).
+
+        ``q`` = sample positions (3-D if ``z_m`` is present), ``y_db`` = CNR dB, ``q_b`` =
+        the transmitter position from the metadata, ``name`` = ``"<campaign>/<tx_id>"``.
+        Transmitters without any uncensored reading are left out.
+        """
+        out: dict[str, LinkSamples] = {}
+        cols = self.position_columns
+        for tx_id, sub in self.frame.groupby("tx_id", sort=True):
+            out[str(tx_id)] = LinkSamples(
+                q=sub[cols].to_numpy(dtype=float),
+                y_db=sub["cnr_db"].to_numpy(dtype=float),
+                q_b=np.asarray(self.meta.tx[str(tx_id)], dtype=float),
+                name=f"{self.meta.name}/{tx_id}",
+            )
+        return out
+
+
+def _decode(raw: bytes, source: str) -> str:
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise _fail(source, f"not valid UTF-8 (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+                    "save the file with UTF-8 encoding", row=line) from None
+
+
+def _read_csv_strings(path: str | os.PathLike) -> tuple[pd.DataFrame, np.ndarray]:
+    """Read a CSV as strings, with the line number of every data record."""
+    source = os.fspath(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise _fail(source, "table file not found") from None
+    except IsADirectoryError:
+        raise _fail(source, "is a directory, not a CSV file") from None
+    except OSError as exc:
+        raise _fail(source, f"cannot read table file ({exc.strerror})") from None
+    text = _decode(raw, source)
+    if not text.strip():
+        raise _fail(source, "empty file (expected a header line 'x_m,y_m,rssi_dbm,...' and data rows)")
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    header: list[str] | None = None
+    records: list[list[str]] = []
+    lines: list[int] = []
+    try:
+        for rec in reader:
+            if not rec or all(not f.strip() for f in rec):
+                continue  # blank line
+            if header is None:
+                header = [h.strip() for h in rec]
+                header_line = reader.line_num
+                continue
+            if len(rec) != len(header):
+                raise _fail(source, f"expected {len(header)} fields as in the header, found {len(rec)}",
+                            row=reader.line_num)
+            records.append(rec)
+            lines.append(reader.line_num)
+    except csv.Error as exc:
+        raise _fail(source, f"malformed CSV ({exc})", row=reader.line_num) from None
+    assert header is not None
+    seen: dict[str, int] = {}
+    for i, h in enumerate(header):
+        if not h:
+            raise _fail(source, f"header field {i + 1} is empty", row=header_line)
+        if h in seen:
+            raise _fail(source, f"duplicate header name (fields {seen[h] + 1} and {i + 1})",
+                        row=header_line, column=h)
+        seen[h] = i
+    if not records:
+        raise _fail(source, "the file has a header but no data rows", row=header_line)
+    cols = list(zip(*records))
+    frame = pd.DataFrame({h: pd.Series(c, dtype=object) for h, c in zip(header, cols)})
+    return frame, np.asarray(lines, dtype=np.int64)
+
+
+def _numeric(series: pd.Series, col: str, rows: np.ndarray, source: str) -> np.ndarray:
+    """A column as float64; the first bad value is reported by row and column."""
+    if series.dtype == object or pd.api.types.is_string_dtype(series.dtype):
+        text = series.astype(str).str.strip()
+        values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            v = text.iloc[i]
+            if v == "":
+                what = "missing value"
+            elif v.lower() in _NAN_WORDS:
+                what = f"'{v}' (NaN / missing value) is not allowed"
+            elif np.isinf(values[i]):
+                what = f"'{v}' is infinite"
+            else:
+                what = f"'{v}' is not a number"
+            more = int(bad.sum()) - 1
+            if more:
+                what += f" (and {more} more bad value{'s' if more > 1 else ''} in this column)"
+            raise _fail(source, what, row=int(rows[i]), column=col)
+        return values
+    if pd.api.types.is_bool_dtype(series.dtype) or not pd.api.types.is_numeric_dtype(series.dtype):
+        raise _fail(source, f"values must be numbers, got dtype {series.dtype}", column=col)
+    values = series.to_numpy(dtype=float, na_value=np.nan)
+    bad = ~np.isfinite(values)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        what = "infinite value" if np.isinf(values[i]) else "NaN / missing value"
+        more = int(bad.sum()) - 1
+        if more:
+            what += f" (and {more} more bad value{'s' if more > 1 else ''} in this column)"
+        raise _fail(source, f"{what} is not allowed", row=int(rows[i]), column=col)
+    return values
+
+
+def _tx_counts(tx_ids: Sequence[str], mask: np.ndarray) -> dict[str, int]:
+    s = pd.Series(np.asarray(mask, dtype=np.int64), index=pd.Index(tx_ids))
+    return {str(k): int(v) for k, v in s.groupby(level=0, sort=True).sum().items()}
+
+
+def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<frame>", *,
+                   row_numbers: Sequence[int] | None = None) -> Campaign:
+    """Validate an in-memory table against its metadata and build the :class:`Campaign`.
+
+    The same checks as :func:`read_campaign` (module docstring). ``row_numbers`` gives the
+    row number to report for each frame row (default: position i -> row i + 2, the row
+    ``frame.to_csv(index=False)`` would put it on, header = row 1).
+    """
+    if not isinstance(meta, CampaignMeta):
+        raise TypeError(f"meta must be a CampaignMeta, got {type(meta).__name__}")
+    if not isinstance(frame, pd.DataFrame):
+        raise TypeError(f"frame must be a pandas DataFrame, got {type(frame).__name__}")
+    source = str(source)
+    n = len(frame)
+    rows = np.arange(2, n + 2, dtype=np.int64) if row_numbers is None else np.asarray(row_numbers, dtype=np.int64)
+    if rows.shape != (n,):
+        raise ValueError(f"row_numbers: expected {n} row numbers, got {rows.shape}")
+    names = [str(c).strip() for c in frame.columns]
+    dup = pd.Index(names)[pd.Index(names).duplicated()]
+    if len(dup):
+        raise _fail(source, "duplicate column name", row=1, column=dup[0])
+    frame = frame.set_axis(names, axis=1)
+    for col in REQUIRED_COLUMNS:
+        if col not in frame.columns:
+            raise _fail(source, f"required column is missing (found: {', '.join(names) or 'none'}; "
+                        f"required: {', '.join(REQUIRED_COLUMNS)})", row=1, column=col)
+    if n == 0:
+        raise _fail(source, "the table has no data rows")
+    dim = 3 if "z_m" in frame.columns else 2
+    if dim != meta.dim:
+        tx0 = next(iter(meta.tx))
+        if dim == 3:
+            raise _fail(source, f"the table is 3-D but the metadata's transmitter positions are 2-D "
+                        f"(tx '{tx0}': {list(meta.tx[tx0])}); give [x, y, z] in the metadata", column="z_m")
+        raise _fail(source, f"required column is missing: the metadata's transmitter positions are 3-D "
+                    f"(tx '{tx0}': {list(meta.tx[tx0])}) but the table has no z_m", row=1, column="z_m")
+    pos_cols = ["x_m", "y_m", "z_m"][:dim]
+    has_t = "t_s" in frame.columns
+    numeric_cols = pos_cols + ["rssi_dbm"] + (["t_s"] if has_t else [])
+    data: dict[str, Any] = {c: _numeric(frame[c], c, rows, source) for c in numeric_cols}
+
+    # transmitter ids
+    known = list(meta.tx)
+    if "tx_id" in frame.columns:
+        tx_raw = frame["tx_id"]
+        tx_ids = tx_raw.astype(str).str.strip().to_numpy(dtype=object)
+        missing = tx_raw.isna().to_numpy() | (tx_ids == "")
+        if missing.any():
+            i = int(np.flatnonzero(missing)[0])
+            raise _fail(source, "missing tx_id", row=int(rows[i]), column="tx_id")
+        unknown = ~np.isin(tx_ids.astype(str), np.asarray(known, dtype=str))
+        if unknown.any():
+            i = int(np.flatnonzero(unknown)[0])
+            raise _fail(source, f"tx_id '{tx_ids[i]}' is not in the metadata (known: {', '.join(known)})",
+                        row=int(rows[i]), column="tx_id")
+        tx_ids = tx_ids.astype(str)
+    else:
+        if len(known) != 1:
+            raise _fail(source, f"required column is missing: the metadata lists {len(known)} transmitters "
+                        f"({', '.join(known)}), so every row must say which (tx_id)", row=1, column="tx_id")
+        tx_ids = np.full(n, known[0], dtype=object).astype(str)
+
+    # distance to the transmitter
+    pos = np.column_stack([data[c] for c in pos_cols])
+    tx_pos = np.asarray([meta.tx[t] for t in known], dtype=float)
+    tx_index = pd.Index(known).get_indexer(tx_ids)
+    dist = np.linalg.norm(pos - tx_pos[tx_index], axis=1)
+    close = dist < MIN_DISTANCE_M
+    if close.any():
+        i = int(np.flatnonzero(close)[0])
+        raise _fail(source, f"position {pos[i].tolist()} is {dist[i]:.3g} m from transmitter '{tx_ids[i]}' "
+                    f"at {tx_pos[tx_index[i]].tolist()}; samples must be at least {MIN_DISTANCE_M} m away "
+                    "(path loss 10 n log10(d) is undefined at d = 0)", row=int(rows[i]), column=",".join(pos_cols))
+
+    rows_read = {t: 0 for t in known}
+    rows_read.update(_tx_counts(tx_ids, np.ones(n, dtype=bool)))
+
+    # censoring
+    rssi = data["rssi_dbm"]
+    censored = np.zeros(n, dtype=bool) if meta.censor_floor_dbm is None else rssi <= meta.censor_floor_dbm
+    cens_tx = {t: 0 for t in known}
+    cens_tx.update(_tx_counts(tx_ids, censored))
+    keep = ~censored
+    if not keep.any():
+        raise _fail(source, f"no usable reading: all {n} rows are censored (rssi_dbm <= "
+                    f"{meta.censor_floor_dbm} dBm, the metadata's censor_floor_dbm)", column="rssi_dbm")
+
+    table = pd.DataFrame({c: data[c][keep] for c in pos_cols + ["rssi_dbm"]})
+    table["tx_id"] = pd.Series(tx_ids[keep], dtype=object)
+    if has_t:
+        table["t_s"] = data["t_s"][keep]
+    kept_rows = rows[keep]
+
+    # duplicates (same tx_id and position)
+    key = ["tx_id"] + pos_cols
+    dup_mask = table.duplicated(subset=key, keep="first").to_numpy()
+    dup_tx = {t: 0 for t in known}
+    dup_tx.update(_tx_counts(table["tx_id"].to_numpy(), dup_mask))
+    merged_tx = {t: 0 for t in known}
+    if dup_mask.any():
+        if meta.duplicates == "refuse":
+            i = int(np.flatnonzero(dup_mask)[0])
+            first = table.index[(table[key] == table.loc[table.index[i], key]).all(axis=1)][0]
+            raise _fail(source, f"same tx_id and position as row {int(kept_rows[first])} "
+                        "(the metadata says duplicates: refuse; use 'average' to merge them)",
+                        row=int(kept_rows[i]), column=",".join(pos_cols))
+        if meta.duplicates == "average":
+            agg = {"rssi_dbm": "mean"}
+            if has_t:
+                agg["t_s"] = "min"
+            table = table.groupby(key, sort=False, as_index=False).agg(agg)
+            merged_tx = dict(dup_tx)
+
+    # canonical order and columns
+    order = ["tx_id"] + (["t_s"] if has_t else []) + pos_cols + ["rssi_dbm"]
+    table = table.sort_values(order, kind="mergesort").reset_index(drop=True)
+    table["cnr_db"] = table["rssi_dbm"] - meta.tx_power_dbm - meta.noise_dbm
+    cols = pos_cols + ["rssi_dbm", "tx_id"] + (["t_s"] if has_t else []) + ["cnr_db"]
+    table = table[cols]
+    for c in cols:
+        if c != "tx_id":
+            table[c] = table[c].astype(np.float64)
+    table["tx_id"] = table["tx_id"].astype(object)
+
+    samples_tx = {t: 0 for t in known}
+    samples_tx.update({str(k): int(v) for k, v in table.groupby("tx_id", sort=True).size().items()})
+    ignored = [c for c in frame.columns if c not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS]
+    report = {
+        "source": source,
+        "rows_read": int(n),
+        "censored_excluded": int(censored.sum()),
+        "duplicate_rows": int(dup_mask.sum()),
+        "duplicates_merged": int(sum(merged_tx.values())),
+        "duplicates_mode": meta.duplicates,
+        "samples": int(len(table)),
+        "ignored_columns": ignored,
+        "per_tx": {
+            t: {
+                "rows_read": rows_read[t],
+                "censored_excluded": cens_tx[t],
+                "duplicate_rows": dup_tx[t],
+                "duplicates_merged": merged_tx[t],
+                "samples": samples_tx[t],
+            }
+            for t in known
+        },
+    }
+    return Campaign(meta=meta, frame=table, report=report)
+
+
+def read_campaign(csv_path: str | os.PathLike, meta_path: str | os.PathLike | CampaignMeta) -> Campaign:
+    """Read, validate and canonicalise a campaign CSV with its metadata YAML.
+
+    ``meta_path`` may also be an already built :class:`CampaignMeta`. Every problem raises
+    :class:`CampaignError` naming the file, row (header = row 1) and column.
+    """
+    meta = meta_path if isinstance(meta_path, CampaignMeta) else read_meta(meta_path)
+    frame, lines = _read_csv_strings(csv_path)
+    return validate_frame(frame, meta, source=os.fspath(csv_path), row_numbers=lines)
+
+
+def write_campaign(campaign: Campaign, csv_path: str | os.PathLike, meta_path: str | os.PathLike) -> None:
+    """Write a campaign as canonical CSV + metadata YAML, atomically and deterministically.
+
+    The CSV holds the canonical columns (``cnr_db`` is derived and not written; floats are
+    written with shortest round-trip repr), the YAML the metadata with sorted keys, so that
+    ``read_campaign(csv_path, meta_path)`` gives back the same metadata and frame.
+    """
+    import yaml
+
+    if not isinstance(campaign, Campaign):
+        raise TypeError(f"campaign must be a Campaign, got {type(campaign).__name__}")
+    cols = [c for c in campaign.frame.columns if c != "cnr_db"]
+    text = campaign.frame[cols].to_csv(index=False, lineterminator="\n")
+    meta_text = yaml.safe_dump(meta_to_dict(campaign.meta), sort_keys=True, allow_unicode=True,
+                               default_flow_style=None, width=100)
+    with atomic_path(csv_path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    with atomic_path(meta_path) as tmp:
+        tmp.write_text(meta_text, encoding="utf-8")

@@ -1,0 +1,243 @@
+"""The Sierpinski space-filling curve SF: C = [0, 1) -> W and its inverse SF^-1 (ch. 6.1).
+
+Construction (Platzman & Bartholdi 1989, triangle bisection): the square is cut by its
+diagonal into two right isosceles triangles; a triangle traversed from vertex ``P`` to
+vertex ``Q`` (the ends of its hypotenuse, right angle at ``C``) is bisected through the
+midpoint ``M = (P + Q)/2`` of the hypotenuse into the two halves ``(P, M, C)`` (traversed
+``P -> C``, first half of the parameter interval) and ``(C, M, Q)`` (traversed ``C -> Q``,
+second half). The curve is closed: the two top-level triangles are traversed
+``(0,0) -> (1,1)`` (below the diagonal) and ``(1,1) -> (0,0)`` (above it), so ``C`` is the
+unit *circle* of the text, and every parameter interval of length ``2^-k`` aligned to
+``2^-k`` maps onto one triangle of area ``2^-k`` of the unit square (measure-preserving,
+Lemma 24).
+
+At recursion depth ``L`` the parameter is resolved into ``L`` binary digits; the
+forward map returns the point ``P + r (Q - P)`` of the depth-``L`` triangle, with ``r`` the
+remaining fraction of the parameter (the depth-``L`` polygonal curve, which passes
+through every triangle end point exactly: for parameters with at most ``L`` binary
+digits SF is exact up to floating-point rounding of the workspace scaling). The inverse
+locates the depth-``L`` triangle containing the point with exact sign tests (vertices
+are dyadic rationals, represented exactly in float64) and refines the parameter by the
+projection of the point onto that triangle's hypotenuse. ``L <= 52`` keeps every digit
+inside a float64 parameter; then ``|SF(SF^-1(x)) - x| <= 2^(1 - L/2) S`` (half the
+hypotenuse of a depth-``L`` triangle).
+
+Everything is vectorised over arrays of parameters/points (a Python loop over the
+``L`` levels only).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+__all__ = [
+    "Workspace",
+    "MAX_DEPTH",
+    "C_SF_SIERPINSKI",
+    "sf",
+    "sf_inverse",
+    "curve_mu",
+    "locality_ratio",
+    "curve_polyline",
+]
+
+MAX_DEPTH = 52
+"""Largest recursion depth whose digits all fit into a float64 parameter."""
+
+C_SF_SIERPINSKI = 2.0
+"""The locality constant C_SF of (6.1) for the Sierpinski curve [104, 126]."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Workspace:
+    """The square workspace W = [x0, x0 + S] x [y0, y0 + S] of ch. 6.
+
+    Attributes
+    ----------
+    side_m: side length S, m (> 0).
+    x0_m, y0_m: lower-left corner, m.
+    """
+
+    side_m: float
+    x0_m: float = 0.0
+    y0_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.side_m) and self.side_m > 0):
+            raise ValueError(f"side_m must be a finite positive length in m, got {self.side_m!r}")
+        if not (np.isfinite(self.x0_m) and np.isfinite(self.y0_m)):
+            raise ValueError(f"x0_m, y0_m must be finite, got {self.x0_m!r}, {self.y0_m!r}")
+
+    @property
+    def area_m2(self) -> float:
+        return float(self.side_m) ** 2
+
+    @property
+    def center_m(self) -> np.ndarray:
+        return np.array([self.x0_m + 0.5 * self.side_m, self.y0_m + 0.5 * self.side_m])
+
+    @property
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        return ((self.x0_m, self.x0_m + self.side_m), (self.y0_m, self.y0_m + self.side_m))
+
+    def to_unit(self, points_m: np.ndarray) -> np.ndarray:
+        return (np.asarray(points_m, dtype=float) - [self.x0_m, self.y0_m]) / self.side_m
+
+    def from_unit(self, unit: np.ndarray) -> np.ndarray:
+        return np.asarray(unit, dtype=float) * self.side_m + [self.x0_m, self.y0_m]
+
+    def contains(self, points_m: np.ndarray, tol_m: float = 0.0) -> np.ndarray:
+        p = np.atleast_2d(np.asarray(points_m, dtype=float))
+        (xa, xb), (ya, yb) = self.bounds
+        return (
+            (p[:, 0] >= xa - tol_m) & (p[:, 0] <= xb + tol_m) & (p[:, 1] >= ya - tol_m) & (p[:, 1] <= yb + tol_m)
+        )
+
+
+UNIT = Workspace(1.0)
+
+
+def _check_depth(depth: int) -> int:
+    if isinstance(depth, bool) or not isinstance(depth, (int, np.integer)):
+        raise ValueError(f"depth must be an integer, got {depth!r}")
+    if not 1 <= int(depth) <= MAX_DEPTH:
+        raise ValueError(f"depth must be in 1..{MAX_DEPTH}, got {depth}")
+    return int(depth)
+
+
+def _top_level(bit: np.ndarray):
+    """Vertices (P, C, Q) of the two top-level triangles, per element of ``bit``."""
+    n = bit.shape[0]
+    px = np.where(bit, 1.0, 0.0)
+    py = px.copy()
+    qx = 1.0 - px
+    qy = qx.copy()
+    cx = np.where(bit, 0.0, 1.0)
+    cy = np.where(bit, 1.0, 0.0)
+    del n
+    return px, py, cx, cy, qx, qy
+
+
+def sf(phi, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
+    """SF(phi): points on the Sierpinski curve for parameters ``phi`` on the unit circle C (6.1).
+
+    phi: array of parameters; taken modulo 1 (C = [0, 1) is a circle).
+    depth: recursion depth L (1..52): SF is evaluated on the depth-L polygonal curve, exact at
+        every parameter with at most L binary digits.
+    workspace: the square W (default the unit square).
+    Returns an array of shape ``phi.shape + (2,)`` of points in W, m.
+    """
+    depth = _check_depth(depth)
+    phi_arr = np.asarray(phi, dtype=float)
+    if not np.all(np.isfinite(phi_arr)):
+        raise ValueError("phi must be finite")
+    shape = phi_arr.shape
+    t = np.mod(phi_arr.reshape(-1), 1.0)
+    t = np.where(t >= 1.0, 0.0, t)  # mod of tiny negatives can round to 1.0
+    t = t * 2.0
+    bit = t >= 1.0
+    t = t - bit
+    px, py, cx, cy, qx, qy = _top_level(bit)
+    for _ in range(depth - 1):
+        t = t * 2.0
+        bit = t >= 1.0
+        t = t - bit
+        mx = 0.5 * (px + qx)
+        my = 0.5 * (py + qy)
+        # bit 0 -> (P, M, C); bit 1 -> (C, M, Q)
+        npx = np.where(bit, cx, px)
+        npy = np.where(bit, cy, py)
+        nqx = np.where(bit, qx, cx)
+        nqy = np.where(bit, qy, cy)
+        px, py, qx, qy, cx, cy = npx, npy, nqx, nqy, mx, my
+    x = px + t * (qx - px)
+    y = py + t * (qy - py)
+    unit = np.stack([x, y], axis=-1).reshape(shape + (2,))
+    return workspace.from_unit(unit) if workspace is not UNIT else unit
+
+
+def sf_inverse(points, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
+    """SF^-1(x): curve parameters in [0, 1) of points of the square W (6.1).
+
+    points: array (..., 2) of points in W (m); points outside W raise ValueError.
+    depth: recursion depth L (1..52); the result has L binary digits plus the projection of the
+        point on the hypotenuse of its depth-L triangle, so SF(SF^-1(x)) is within 2^(1-L/2) S of x.
+    Where SF is not one-to-one (triangle edges), one of the pre-images is returned.
+    """
+    depth = _check_depth(depth)
+    p = np.asarray(points, dtype=float)
+    if p.shape[-1:] != (2,):
+        raise ValueError(f"points must have shape (..., 2), got {p.shape}")
+    shape = p.shape[:-1]
+    u = workspace.to_unit(p.reshape(-1, 2))
+    if not np.all(np.isfinite(u)):
+        raise ValueError("points must be finite")
+    tol = 1e-12
+    if np.any((u < -tol) | (u > 1.0 + tol)):
+        raise ValueError("points must lie inside the workspace square")
+    u = np.clip(u, 0.0, 1.0)
+    x = u[:, 0]
+    y = u[:, 1]
+    bit = y > x
+    phi = np.where(bit, 0.5, 0.0)
+    px, py, cx, cy, qx, qy = _top_level(bit)
+    scale = 0.5
+    for _ in range(depth - 1):
+        mx = 0.5 * (px + qx)
+        my = 0.5 * (py + qy)
+        ex = mx - cx
+        ey = my - cy
+        side_x = ex * (y - cy) - ey * (x - cx)
+        side_p = ex * (py - cy) - ey * (px - cx)
+        bit = side_x * side_p < 0.0
+        scale *= 0.5
+        phi = phi + np.where(bit, scale, 0.0)
+        npx = np.where(bit, cx, px)
+        npy = np.where(bit, cy, py)
+        nqx = np.where(bit, qx, cx)
+        nqy = np.where(bit, qy, cy)
+        px, py, qx, qy, cx, cy = npx, npy, nqx, nqy, mx, my
+    hx = qx - px
+    hy = qy - py
+    r = ((x - px) * hx + (y - py) * hy) / (hx * hx + hy * hy)
+    r = np.clip(r, 0.0, 1.0)
+    phi = phi + r * scale
+    phi = np.where(phi >= 1.0, np.nextafter(1.0, 0.0), phi)
+    return phi.reshape(shape)
+
+
+def curve_mu(phi1, phi2) -> np.ndarray:
+    """mu(phi1, phi2) = min(|phi1 - phi2|, 1 - |phi1 - phi2|)^(1/2) of (6.1) (circle distance, square-rooted)."""
+    d = np.abs(np.mod(np.asarray(phi1, float), 1.0) - np.mod(np.asarray(phi2, float), 1.0))
+    return np.sqrt(np.minimum(d, 1.0 - d))
+
+
+def locality_ratio(phi1, phi2, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
+    """||SF(phi1) - SF(phi2)|| / (S mu(phi1, phi2)): (6.1) says this is <= C_SF (= 2 for Sierpinski)."""
+    x1 = sf(phi1, depth, workspace)
+    x2 = sf(phi2, depth, workspace)
+    mu = curve_mu(phi1, phi2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.linalg.norm(x1 - x2, axis=-1) / (workspace.side_m * mu)
+    return np.where(mu > 0, ratio, 0.0)
+
+
+def curve_polyline(level: int, workspace: Workspace = UNIT) -> np.ndarray:
+    """The level-``level`` construction curve of Fig. 6.2: centroids of the 2^level triangles in curve order.
+
+    Returns a closed polyline (2^level + 1, 2) (first point repeated at the end).
+    """
+    level = _check_depth(level)
+    n = 2**level
+    # the centroid of the triangle for interval [k/n, (k+1)/n) is SF of its midpoint moved to C:
+    # compute vertices by evaluating SF at the interval ends and the triangle's right-angle vertex
+    k = np.arange(n, dtype=float)
+    a = sf(k / n, level, UNIT)
+    b = sf((k + 1) / n, level, UNIT)
+    # right-angle vertex: SF at the midpoint of the interval, one level deeper
+    c = sf((k + 0.5) / n, min(level + 1, MAX_DEPTH), UNIT)
+    cent = (a + b + c) / 3.0
+    cent = np.vstack([cent, cent[:1]])
+    return workspace.from_unit(cent) if workspace is not UNIT else cent

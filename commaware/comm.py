@@ -1,0 +1,275 @@
+"""Communication models of the dissertation (ch. 2.2 and 3.3.1).
+
+All functions are numpy-vectorised (inputs broadcast against each other) and
+return ``float`` arrays (0-d arrays are returned as numpy scalars via
+``ndarray[()]``).
+
+Units and conventions
+---------------------
+- ``snr``: received SNR, linear (not dB), dimensionless.
+- ``cnr``: channel-to-noise ratio Υ (or γ), linear, in 1/W: received SNR = CNR × transmit
+  power in W (2.1 / 2.6).  Any consistent power unit works; the returned power is in the
+  reciprocal of the CNR's unit.
+- ``*_db``: decibels; ``var_db`` is a variance in dB², ``sigma_db`` a standard deviation in dB.
+- ``R``: spectral efficiency log2(M), bits/s/Hz.
+- ``p_b_th``: target bit error rate, 0 < p_b_th < 0.2 (the range where K of (2.7) is positive).
+- ``t_tr_s`` / ``times_s``: transmission times in s; energies are in J when powers are in W.
+- ``a = ln(10)/10`` converts dB to nepers-of-power: Υ = exp(a Υ_dB).
+
+Bad input (NaN, negative where not allowed, wrong range) raises ``ValueError`` naming
+the parameter.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "A_DB",
+    "db_to_lin",
+    "lin_to_db",
+    "dbm_to_w",
+    "w_to_dbm",
+    "ber_mqam",
+    "c_coefficient",
+    "k_coefficient",
+    "required_power",
+    "comm_energy",
+    "expected_inverse_cnr",
+    "average_comm_power",
+    "adaptive_rate_energy",
+    "lognormal_moments",
+    "gamma_match",
+    "expected_link_success",
+    "end_to_end_success",
+    "log_end_to_end_success",
+]
+
+#: a = ln(10)/10, so that 10**(x_db/10) = exp(a x_db) (used in 2.13 and 3.32–3.36).
+A_DB = np.log(10.0) / 10.0
+
+
+# ----------------------------------------------------------------------------- validation
+def _arr(x, name: str, *, nonneg: bool = False, positive: bool = False, allow_inf: bool = True):
+    """Float array of ``x``; refuse NaN (and negatives / non-positives / inf when asked)."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {x!r}") from exc
+    if np.any(np.isnan(a)):
+        raise ValueError(f"{name} contains NaN")
+    if not allow_inf and np.any(np.isinf(a)):
+        raise ValueError(f"{name} must be finite")
+    if positive and np.any(a <= 0):
+        raise ValueError(f"{name} must be > 0 (min given: {np.min(a)!r})")
+    if nonneg and np.any(a < 0):
+        raise ValueError(f"{name} must be >= 0 (min given: {np.min(a)!r})")
+    return a
+
+
+def _out(a):
+    a = np.asarray(a, dtype=float)
+    return a[()] if a.ndim == 0 else a
+
+
+# ----------------------------------------------------------------------------- unit helpers
+def db_to_lin(x_db):
+    """10^(x_dB/10): dB -> linear power ratio (±inf allowed: -inf dB -> 0)."""
+    x = _arr(x_db, "x_db")
+    return _out(np.power(10.0, x / 10.0))
+
+
+def lin_to_db(x):
+    """10 log10(x): linear power ratio (>= 0) -> dB (0 -> -inf dB)."""
+    a = _arr(x, "x", nonneg=True)
+    with np.errstate(divide="ignore"):
+        return _out(10.0 * np.log10(a))
+
+
+def dbm_to_w(p_dbm):
+    """Power in dBm -> W: 10^((p_dBm - 30)/10)."""
+    p = _arr(p_dbm, "p_dbm")
+    return _out(np.power(10.0, (p - 30.0) / 10.0))
+
+
+def w_to_dbm(p_w):
+    """Power in W (>= 0) -> dBm: 10 log10(p_W) + 30 (0 W -> -inf dBm)."""
+    p = _arr(p_w, "p_w", nonneg=True)
+    with np.errstate(divide="ignore"):
+        return _out(10.0 * np.log10(p) + 30.0)
+
+
+# ----------------------------------------------------------------------------- (2.6)–(2.12)
+def _check_m(M):
+    m = _arr(M, "M", allow_inf=False)
+    if np.any(m <= 1):
+        raise ValueError(f"M (constellation size) must be > 1 (min given: {np.min(m)!r})")
+    return m
+
+
+def ber_mqam(snr, M):
+    """M-QAM bit error rate approximation (2.6): p_b ≈ 0.2 exp(-1.5/(M-1) · snr).
+
+    snr: received SNR, linear (>= 0); M: constellation size (> 1). Tight within 1 dB for
+    M >= 4 and 0 dB < SNR_dB < 30 dB (text below (2.6)).
+    """
+    s = _arr(snr, "snr", nonneg=True)
+    m = _check_m(M)
+    return _out(0.2 * np.exp(-1.5 / (m - 1.0) * s))
+
+
+def c_coefficient(M):
+    """c = 1.5/(M-1) of (3.11): p_b = 0.2 exp(-c · SNR)."""
+    m = _check_m(M)
+    return _out(1.5 / (m - 1.0))
+
+
+def k_coefficient(p_b_th):
+    """K = -1.5/ln(5 p_b,th) of (2.7); requires 0 < p_b_th < 0.2 (so that K > 0)."""
+    p = _arr(p_b_th, "p_b_th")
+    if np.any((p <= 0) | (p >= 0.2)):
+        raise ValueError(f"p_b_th must satisfy 0 < p_b_th < 0.2 (given: {p!r})")
+    return _out(-1.5 / np.log(5.0 * p))
+
+
+def _two_pow_minus_one(R):
+    """2^R - 1, accurate for small R."""
+    return np.expm1(R * np.log(2.0))
+
+
+def required_power(cnr, R, p_b_th):
+    """Minimum transmit power for target BER p_b_th (2.7): (2^R - 1)/(K γ).
+
+    cnr: CNR γ, linear, 1/W (> 0); R: spectral efficiency, bits/s/Hz (>= 0).
+    Returns the transmit power in W (the reciprocal unit of ``cnr``). Exactly inverts
+    (2.6): ber_mqam(required_power(γ, R, p) · γ, 2^R) = p.
+    """
+    g = _arr(cnr, "cnr", positive=True)
+    r = _arr(R, "R", nonneg=True, allow_inf=False)
+    k = k_coefficient(p_b_th)
+    return _out(_two_pow_minus_one(r) / (k * g))
+
+
+def comm_energy(cnr, R, t_tr_s, p_b_th):
+    """Communication energy (2.8): (2^R - 1)/(K γ) · t_tr, in J (W · s)."""
+    t = _arr(t_tr_s, "t_tr_s", nonneg=True)
+    return _out(required_power(cnr, R, p_b_th) * t)
+
+
+def expected_inverse_cnr(mean_db, var_db):
+    """E{1/Υ} of a lognormal CNR (2.13): exp(a² σ²_dB / 2) / Ῡ, a = ln10/10.
+
+    mean_db: predicted mean Ῡ_dB (dB, finite); var_db: prediction variance σ²_dB (dB², >= 0).
+    Result in the reciprocal unit of Υ (W when Υ is in 1/W). Computed as
+    exp(a²σ²/2 - a Ῡ_dB) to avoid overflow.
+    """
+    m = _arr(mean_db, "mean_db", allow_inf=False)
+    v = _arr(var_db, "var_db", nonneg=True, allow_inf=False)
+    return _out(np.exp(0.5 * A_DB**2 * v - A_DB * m))
+
+
+def average_comm_power(mean_db, var_db, R, p_b_th):
+    """Average communication power (2.9): P_C = ((2^R - 1)/K) · E{1/Υ}, in W."""
+    r = _arr(R, "R", nonneg=True, allow_inf=False)
+    k = k_coefficient(p_b_th)
+    return _out(_two_pow_minus_one(r) / k * expected_inverse_cnr(mean_db, var_db))
+
+
+def adaptive_rate_energy(einv, rates, times_s, p_b_th):
+    """Average communication energy with adaptive rate (2.12), in J.
+
+    E_C = Σ_ℓ (2^{R^ℓ} - 1)/K · E{1/Υ} · t_tr,ℓ.
+
+    einv: E{1/Υ} (W), shape S (broadcastable); rates: the set R^ℓ (bits/s/Hz, >= 0), shape
+    (n,) — the entry R^0 = 0 contributes 0 automatically; times_s: time spent at each rate,
+    shape (..., n) broadcastable against S + (n,). Sums over the last axis.
+    """
+    e = _arr(einv, "einv", nonneg=True)
+    r = _arr(rates, "rates", nonneg=True, allow_inf=False)
+    if r.ndim != 1:
+        raise ValueError(f"rates must be 1-D (the set R^l), got shape {r.shape}")
+    t = _arr(times_s, "times_s", nonneg=True, allow_inf=False)
+    if t.ndim == 0 or t.shape[-1] != r.shape[0]:
+        raise ValueError(
+            f"times_s must have a last axis of length len(rates)={r.shape[0]}, got shape {t.shape}"
+        )
+    k = k_coefficient(p_b_th)
+    weights = _two_pow_minus_one(r) / k  # (n,)
+    return _out(e * np.sum(weights * t, axis=-1))
+
+
+# ----------------------------------------------------------------------------- (3.33)–(3.37)
+def lognormal_moments(mean_lin, sigma_db):
+    """First and second moments of a lognormal SNR (3.33)–(3.34).
+
+    mean_lin: Ῡ = 10^(Ῡ_dB/10), linear (>= 0); sigma_db: σ_dB (>= 0).
+    Returns (E{Υ}, E{Υ²}) = (Ῡ exp(0.5 (aσ)²), Ῡ² exp(2 (aσ)²)).
+    """
+    m = _arr(mean_lin, "mean_lin", nonneg=True)
+    s = _arr(sigma_db, "sigma_db", nonneg=True, allow_inf=False)
+    as2 = (A_DB * s) ** 2
+    return _out(m * np.exp(0.5 * as2)), _out(m**2 * np.exp(2.0 * as2))
+
+
+def gamma_match(sigma_db):
+    """Shape φ and scale factor ϑ of the moment-matched gamma law (3.35).
+
+    φ = 1/(exp((aσ)²) - 1), ϑ = exp(1.5(aσ)²) - exp(0.5(aσ)²), so that a gamma variable of
+    shape φ and scale ϑ Ῡ has the lognormal's mean Ῡ exp(0.5(aσ)²) and second moment
+    Ῡ² exp(2(aσ)²) (3.33–3.34).
+
+    σ_dB = 0 (a deterministic channel): returns φ = +inf and ϑ = 0 (the gamma law
+    degenerates to a point mass at Ῡ, φ ϑ -> 1). Callers should not form (1 + cϑῩ)^(-φ)
+    from these values themselves; use :func:`expected_link_success`, which handles the
+    limit exactly.
+    """
+    s = _arr(sigma_db, "sigma_db", nonneg=True, allow_inf=False)
+    as2 = (A_DB * s) ** 2
+    em1 = np.expm1(as2)
+    with np.errstate(divide="ignore"):
+        phi = np.where(em1 > 0, 1.0 / np.where(em1 > 0, em1, 1.0), np.inf)
+    theta = np.exp(0.5 * as2) * em1
+    return _out(phi), _out(theta)
+
+
+def _neg_log_mgf(mean_snr_db, sigma_db, c):
+    """-ln E{exp(-c Υ)} under the gamma approximation: φ ln(1 + c ϑ Ῡ) (σ = 0: c Ῡ)."""
+    m = _arr(mean_snr_db, "mean_snr_db", allow_inf=False)
+    s = _arr(sigma_db, "sigma_db", nonneg=True, allow_inf=False)
+    cc = _arr(c, "c", positive=True, allow_inf=False)
+    m, s, cc = np.broadcast_arrays(m, s, cc)
+    as2 = (A_DB * s) ** 2
+    em1 = np.expm1(as2)
+    cy = cc * np.exp(A_DB * m)  # c Ῡ
+    safe = np.where(em1 > 0, em1, 1.0)
+    val = np.log1p(cy * np.exp(0.5 * as2) * safe) / safe
+    return np.where(em1 > 0, val, cy)
+
+
+def expected_link_success(mean_snr_db, sigma_db, c):
+    """Per-link factor of (3.36): E{1 - 0.2 exp(-c Υ)} ≈ 1 - 0.2 (1 + c ϑ Ῡ)^(-φ).
+
+    mean_snr_db: Ῡ_SNR,dB, the mean received SNR in dB (transmit power included);
+    sigma_db: its standard deviation σ_dB (>= 0); c = 1.5/(M-1) (> 0, see
+    :func:`c_coefficient`). Uses the gamma approximation (3.35) of the lognormal SNR,
+    evaluated as 1 - 0.2 exp(-φ log1p(cϑῩ)); σ = 0 gives exactly 1 - 0.2 exp(-c Ῡ).
+    """
+    return _out(1.0 - 0.2 * np.exp(-_neg_log_mgf(mean_snr_db, sigma_db, c)))
+
+
+def _log_link_success(mean_snr_db, sigma_db, c):
+    return np.log1p(-0.2 * np.exp(-_neg_log_mgf(mean_snr_db, sigma_db, c)))
+
+
+def end_to_end_success(mean_snr_db, sigma_db, c, axis: int = -1):
+    """E{p_c(RX)} of (3.36): product over the links (along ``axis``) of the per-link factor.
+
+    Links are assumed statistically independent (text below (3.36)). Inputs broadcast;
+    the links run along ``axis`` (default: last).
+    """
+    return _out(np.exp(np.sum(_log_link_success(mean_snr_db, sigma_db, c), axis=axis)))
+
+
+def log_end_to_end_success(mean_snr_db, sigma_db, c, axis: int = -1):
+    """Objective of (3.37): Σ_links ln(1 - 0.2 (1 + c ϑ Ῡ)^(-φ)) (computed with log1p)."""
+    return _out(np.sum(_log_link_success(mean_snr_db, sigma_db, c), axis=axis))

@@ -1,0 +1,1 @@
+"""Chapter 4: communication–motion co-optimization along a fixed trajectory."""

@@ -1,0 +1,538 @@
+"""Communication–motion co-optimization along a fixed trajectory (ch. 4.1).
+
+The trajectory is split into N_SH sub-trajectories T_i of length d_i with predicted
+channel quality E{1/Υ_i} (W, (2.13)). Problem (4.2) chooses, per sub-trajectory, the
+spectral efficiency R_i (bits/s/Hz), the motion time t_mo,i and the stop time t_st,i:
+
+    minimise  Σ_i (2^{R_i} - 1)/K · E{1/Υ_i} · (t_mo,i + t_st,i) + κ1 d_i²/t_mo,i + κ4 t_mo,i
+    s.t.      Σ_i t_mo,i + t_st,i <= T_tot,   Σ_i R_i (t_mo,i + t_st,i) = Q_tot/B,
+              R_i >= 0, t_st,i >= 0, t_mo,i >= d_i/v_max.                          (4.2)
+
+With b_i = R_i T_i (bits/Hz sent along T_i) and T_i = t_mo,i + t_st,i, the communication
+term T_i (2^{b_i/T_i} - 1) is the perspective of 2^b - 1 (an exponential cone), so (4.2)
+is convex in (b, T, t_mo) and is solved exactly with cvxpy/Clarabel. The same change of
+variables makes (4.1) (with a separate transmit time t_tr,i <= T_i) convex as well, which
+is how Lemma 12 is checked numerically.
+
+Also here: the two baselines of 4.3 (no planning; separate optimisation = constant speed
+D/T_tot with water-filled rates), the closed forms of Lemma 16 (heavy load) and the
+property checks of Theorem 2, Corollaries 1–2 and Lemmas 14–17 on a solution.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any
+
+import cvxpy as cp
+import numpy as np
+
+from ..comm import k_coefficient
+from ..motion import MotionParams
+
+__all__ = [
+    "FixedPathProblem",
+    "FixedPathSolution",
+    "solve_coopt",
+    "solve_coopt_general",
+    "no_planning",
+    "separate_optimization",
+    "water_filling_rates",
+    "solution_from_times",
+    "heavy_load_threshold",
+    "heavy_load_solution",
+    "check_theorem2",
+    "check_corollary1",
+    "check_corollary2",
+    "LN2",
+]
+
+LN2 = math.log(2.0)
+
+
+def _vec(x, name: str, *, positive: bool = False) -> np.ndarray:
+    try:
+        a = np.asarray(x, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an array of numbers, got {x!r}") from exc
+    if a.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {a!r}")
+    if positive and np.any(a <= 0):
+        raise ValueError(f"{name} must be > 0, got {a!r}")
+    return a
+
+
+@dataclasses.dataclass(frozen=True)
+class FixedPathProblem:
+    """An instance of (4.1)/(4.2).
+
+    Attributes
+    ----------
+    d_m: (N,) sub-trajectory lengths d_i, m (> 0).
+    einv_w: (N,) predicted E{1/Υ_i}, W (> 0), see (2.13).
+    q_bits_per_hz: Q_tot/B, bits/Hz (> 0).
+    t_tot_s: time budget T_tot, s; must be >= D/v_max (otherwise (4.1) is infeasible).
+    motion: motion model (2.22): kappa1 (W s²/m²), kappa2 (W s/m), kappa4 (W), v_max (m/s).
+    p_b_th: target BER (K = -1.5/ln(5 p_b,th), (2.7)).
+    """
+
+    d_m: np.ndarray
+    einv_w: np.ndarray
+    q_bits_per_hz: float
+    t_tot_s: float
+    motion: MotionParams
+    p_b_th: float = 1e-6
+
+    def __post_init__(self) -> None:
+        d = _vec(self.d_m, "d_m", positive=True)
+        e = _vec(self.einv_w, "einv_w", positive=True)
+        if d.shape != e.shape:
+            raise ValueError(f"d_m has {d.size} sub-trajectories but einv_w has {e.size}")
+        q = float(self.q_bits_per_hz)
+        if not (math.isfinite(q) and q > 0):
+            raise ValueError(f"q_bits_per_hz (Q_tot/B) must be finite and > 0, got {self.q_bits_per_hz!r}")
+        t = float(self.t_tot_s)
+        if not (math.isfinite(t) and t > 0):
+            raise ValueError(f"t_tot_s must be finite and > 0, got {self.t_tot_s!r}")
+        if not isinstance(self.motion, MotionParams):
+            raise ValueError(f"motion must be a commaware.motion.MotionParams, got {type(self.motion).__name__}")
+        t_min = float(d.sum()) / self.motion.v_max
+        if t < t_min * (1.0 - 1e-12):
+            raise ValueError(
+                f"t_tot_s = {t} is below D/v_max = {t_min} s: (4.1) is infeasible (footnote 2 of ch. 4)"
+            )
+        k_coefficient(self.p_b_th)  # validates p_b_th
+        object.__setattr__(self, "d_m", d)
+        object.__setattr__(self, "einv_w", e)
+        object.__setattr__(self, "q_bits_per_hz", q)
+        object.__setattr__(self, "t_tot_s", t)
+        object.__setattr__(self, "p_b_th", float(self.p_b_th))
+
+    @property
+    def n(self) -> int:
+        return int(self.d_m.size)
+
+    @property
+    def length_m(self) -> float:
+        """D = Σ d_i, m."""
+        return float(self.d_m.sum())
+
+    @property
+    def k(self) -> float:
+        """K = -1.5/ln(5 p_b,th)."""
+        return float(k_coefficient(self.p_b_th))
+
+    @property
+    def t_mo_min_s(self) -> np.ndarray:
+        """d_i/v_max (0 when v_max = inf)."""
+        return self.d_m / self.motion.v_max
+
+    @property
+    def v_motion_opt(self) -> float:
+        """√(κ4/κ1), the speed minimising the motion energy (2.24) (inf when κ1 = 0)."""
+        k1, k4 = self.motion.kappa1, self.motion.kappa4
+        return math.inf if k1 == 0 else math.sqrt(k4 / k1)
+
+    def replace(self, **changes: Any) -> "FixedPathProblem":
+        return dataclasses.replace(self, **changes)
+
+
+@dataclasses.dataclass(frozen=True)
+class FixedPathSolution:
+    """A strategy along the trajectory and its (predicted) energies.
+
+    rate: R_i, bits/s/Hz; t_mo_s, t_st_s: motion and stop times, s; t_tr_s: transmit time
+    (= t_mo + t_st for (4.2) and the baselines); speed_mps = d_i/t_mo,i; bits_per_hz = R_i t_tr,i.
+    e_comm_j: (2^{R_i}-1)/K E{1/Υ_i} t_tr,i (average communication energy (2.9)), J;
+    e_motion_j: κ1 d_i²/t_mo,i + κ4 t_mo,i + κ2 d_i ((2.22)), J.
+    objective_j: J_SH of (4.2) (without the constant κ2 D). status: solver status
+    ("optimal", or the solver's word; "closed form" for the baselines).
+    """
+
+    rate: np.ndarray
+    t_mo_s: np.ndarray
+    t_st_s: np.ndarray
+    t_tr_s: np.ndarray
+    speed_mps: np.ndarray
+    bits_per_hz: np.ndarray
+    e_comm_j: np.ndarray
+    e_motion_j: np.ndarray
+    objective_j: float
+    status: str
+    method: str
+    solve_time_s: float = 0.0
+
+    @property
+    def total_energy_j(self) -> float:
+        """Σ E_C,i + Σ E_M,i (including the constant κ2 D), J."""
+        return float(self.e_comm_j.sum() + self.e_motion_j.sum())
+
+    @property
+    def time_s(self) -> np.ndarray:
+        """t_mo,i + t_st,i, s."""
+        return self.t_mo_s + self.t_st_s
+
+    @property
+    def optimal(self) -> bool:
+        return self.status in ("optimal", "closed form")
+
+    def as_dict(self) -> dict[str, Any]:
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["total_energy_j"] = self.total_energy_j
+        return out
+
+
+def _energies(problem: FixedPathProblem, rate, t_mo, t_tr):
+    k = problem.k
+    m = problem.motion
+    e_comm = np.expm1(rate * LN2) / k * problem.einv_w * t_tr
+    e_mot = m.kappa1 * problem.d_m**2 / t_mo + m.kappa4 * t_mo + m.kappa2 * problem.d_m
+    return e_comm, e_mot
+
+
+def solution_from_times(
+    problem: FixedPathProblem,
+    rate,
+    t_mo_s,
+    t_st_s,
+    *,
+    status: str = "closed form",
+    method: str = "given",
+    t_tr_s=None,
+    solve_time_s: float = 0.0,
+) -> FixedPathSolution:
+    """Wrap a strategy (R_i, t_mo,i, t_st,i[, t_tr,i]) with its energies under ``problem``'s E{1/Υ_i}."""
+    rate = np.asarray(rate, dtype=float).reshape(-1)
+    t_mo = np.asarray(t_mo_s, dtype=float).reshape(-1)
+    t_st = np.asarray(t_st_s, dtype=float).reshape(-1)
+    t_tr = t_mo + t_st if t_tr_s is None else np.asarray(t_tr_s, dtype=float).reshape(-1)
+    for name, a in (("rate", rate), ("t_mo_s", t_mo), ("t_st_s", t_st), ("t_tr_s", t_tr)):
+        if a.shape != (problem.n,):
+            raise ValueError(f"{name} must have {problem.n} entries, got shape {a.shape}")
+    if np.any(t_mo <= 0):
+        raise ValueError("t_mo_s must be > 0 for every sub-trajectory")
+    e_comm, e_mot = _energies(problem, rate, t_mo, t_tr)
+    obj = float(e_comm.sum() + (e_mot - problem.motion.kappa2 * problem.d_m).sum())
+    return FixedPathSolution(
+        rate=rate,
+        t_mo_s=t_mo,
+        t_st_s=t_st,
+        t_tr_s=t_tr,
+        speed_mps=problem.d_m / t_mo,
+        bits_per_hz=rate * t_tr,
+        e_comm_j=e_comm,
+        e_motion_j=e_mot,
+        objective_j=obj,
+        status=status,
+        method=method,
+        solve_time_s=float(solve_time_s),
+    )
+
+
+# --------------------------------------------------------------------------- (4.2)
+def _scale(problem: FixedPathProblem) -> float:
+    """A typical energy of the instance (J), used to normalise the objective for the solver."""
+    m = problem.motion
+    v = problem.length_m / problem.t_tot_s
+    e_mot = m.kappa1 * problem.length_m * v + m.kappa4 * problem.t_tot_s
+    e_com = float(np.mean(problem.einv_w)) / problem.k * problem.t_tot_s
+    return max(e_mot, e_com, 1e-12)
+
+
+def _status(prob: cp.Problem, error: str | None = None) -> str:
+    if error is not None:
+        return f"solver_error: {error}"
+    return "optimal" if prob.status == cp.OPTIMAL else str(prob.status)
+
+
+def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
+    """cvxpy form of (4.2) (and of (4.12) when prefix constraints are given)."""
+    n = problem.n
+    s = _scale(problem)
+    m = problem.motion
+    b = cp.Variable(n, nonneg=True, name="b")  # R_i T_i, bits/Hz
+    T = cp.Variable(n, name="T")  # t_mo + t_st, s
+    t_mo = cp.Variable(n, name="t_mo")
+    u = cp.Variable(n, name="u")  # >= T 2^{b/T}
+    c_comm = problem.einv_w / problem.k / s
+    terms = [c_comm @ (u - T)]
+    if m.kappa1 > 0:
+        terms.append((m.kappa1 * problem.d_m**2 / s) @ cp.inv_pos(t_mo))
+    if m.kappa4 > 0:
+        terms.append((m.kappa4 / s) * cp.sum(t_mo))
+    cons = [
+        cp.constraints.ExpCone(LN2 * b, T, u),
+        t_mo >= problem.t_mo_min_s,
+        T >= t_mo,
+        cp.sum(T) <= problem.t_tot_s,
+        cp.sum(b) == problem.q_bits_per_hz,
+    ]
+    if m.kappa1 == 0:
+        cons.append(t_mo >= 0)
+    if prefix_rows is not None and len(prefix_caps):
+        cons.append(prefix_rows @ b <= prefix_caps)
+    return cp.Problem(cp.Minimize(cp.sum(terms)), cons), b, T, t_mo
+
+
+def _solve(prob: cp.Problem, solver: str) -> tuple[float, str | None]:
+    """Solve; a solver failure is returned as an error string (reported in the status)."""
+    t0 = time.perf_counter()
+    error = None
+    try:
+        prob.solve(solver=solver)
+    except cp.error.SolverError as exc:
+        error = str(exc)
+    return time.perf_counter() - t0, error
+
+
+def _finish_42(problem, prob, b, T, t_mo, elapsed, error, method) -> FixedPathSolution:
+    status = _status(prob, error)
+    if error is not None or b.value is None:
+        nan = np.full(problem.n, np.nan)
+        return FixedPathSolution(nan, nan, nan, nan, nan, nan, nan, nan, math.nan, status, method, elapsed)
+    bv = np.maximum(np.asarray(b.value), 0.0)
+    tm = np.maximum(np.asarray(t_mo.value), problem.t_mo_min_s)
+    Tv = np.maximum(np.asarray(T.value), tm)
+    st = Tv - tm
+    st[st < 1e-9 * problem.t_tot_s] = 0.0
+    rate = bv / (tm + st)
+    return solution_from_times(problem, rate, tm, st, status=status, method=method, solve_time_s=elapsed)
+
+
+def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL") -> FixedPathSolution:
+    """Solve (4.2) exactly (exponential-cone program; Lemma 12: same optimum as (4.1)).
+
+    Returns rates, motion/stop times, speeds, energies and the solver status. A solver
+    that does not reach optimality is reported in ``status`` (the values are whatever
+    the solver returned, or NaN).
+    """
+    prob, b, T, t_mo = _build_42(problem)
+    elapsed, error = _solve(prob, solver)
+    return _finish_42(problem, prob, b, T, t_mo, elapsed, error, "co-optimization (4.2)")
+
+
+def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL") -> FixedPathSolution:
+    """Solve (4.1) — separate transmit times t_tr,i <= t_mo,i + t_st,i — exactly.
+
+    With b_i = R̃_i t̃_tr,i the communication term t̃_tr (2^{b/t̃_tr} - 1) is again an
+    exponential-cone perspective, so (4.1) is convex in (b, t_tr, t_mo, t_st). Lemma 12
+    says its optimum equals that of (4.2).
+    """
+    n = problem.n
+    s = _scale(problem)
+    m = problem.motion
+    b = cp.Variable(n, nonneg=True)
+    t_tr = cp.Variable(n, nonneg=True)
+    t_mo = cp.Variable(n)
+    t_st = cp.Variable(n, nonneg=True)
+    u = cp.Variable(n)
+    obj = (problem.einv_w / problem.k / s) @ (u - t_tr) + (m.kappa4 / s) * cp.sum(t_mo)
+    if m.kappa1 > 0:
+        obj = obj + (m.kappa1 * problem.d_m**2 / s) @ cp.inv_pos(t_mo)
+    cons = [
+        cp.constraints.ExpCone(LN2 * b, t_tr, u),
+        t_mo >= problem.t_mo_min_s,
+        t_mo >= 0,
+        t_tr <= t_mo + t_st,
+        cp.sum(t_mo + t_st) <= problem.t_tot_s,
+        cp.sum(b) == problem.q_bits_per_hz,
+    ]
+    prob = cp.Problem(cp.Minimize(obj), cons)
+    elapsed, error = _solve(prob, solver)
+    status = _status(prob, error)
+    if error is not None or b.value is None:
+        nan = np.full(n, np.nan)
+        return FixedPathSolution(nan, nan, nan, nan, nan, nan, nan, nan, math.nan, status, "(4.1)", elapsed)
+    tr = np.maximum(np.asarray(t_tr.value), 0.0)
+    bv = np.maximum(np.asarray(b.value), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = np.where(tr > 1e-12, bv / tr, 0.0)
+    tm = np.maximum(np.asarray(t_mo.value), problem.t_mo_min_s)
+    st = np.maximum(np.asarray(t_st.value), 0.0)
+    return solution_from_times(problem, rate, tm, st, status=status, method="(4.1)", t_tr_s=tr, solve_time_s=elapsed)
+
+
+# ---------------------------------------------------------------------- baselines (4.3)
+def water_filling_rates(einv_w, times_s, q_bits_per_hz) -> np.ndarray:
+    """Optimal rates for fixed times: min Σ (2^{R_i}-1) E_i T_i s.t. Σ R_i T_i = Q, R >= 0.
+
+    KKT (first line of (4.3)): R_i = max(0, log2(μ/E_i)) with the water level μ fixed by
+    Σ R_i T_i = Q; solved exactly over the active sets (sorted E_i).
+    """
+    e = _vec(einv_w, "einv_w", positive=True)
+    t = _vec(times_s, "times_s", positive=True)
+    if e.shape != t.shape:
+        raise ValueError(f"einv_w has {e.size} entries but times_s has {t.size}")
+    q = float(q_bits_per_hz)
+    if not (math.isfinite(q) and q >= 0):
+        raise ValueError(f"q_bits_per_hz must be finite and >= 0, got {q_bits_per_hz!r}")
+    if q == 0:
+        return np.zeros_like(e)
+    order = np.argsort(e, kind="stable")
+    le = np.log2(e[order])
+    ts = t[order]
+    cum_t = np.cumsum(ts)
+    cum_tl = np.cumsum(ts * le)
+    log_mu = (q + cum_tl) / cum_t  # water level if the k+1 best sub-trajectories are active
+    # active set k: log_mu_k > le[k] (k-th active) and (k == n-1 or log_mu_k <= le[k+1])
+    nxt = np.append(le[1:], np.inf)
+    ok = (log_mu > le) & (log_mu <= nxt)
+    k = int(np.flatnonzero(ok)[0]) if ok.any() else len(e) - 1
+    rates_sorted = np.maximum(log_mu[k] - le, 0.0)
+    rates_sorted[k + 1 :] = 0.0
+    rates = np.empty_like(e)
+    rates[order] = rates_sorted
+    return rates
+
+
+def no_planning(problem: FixedPathProblem) -> FixedPathSolution:
+    """Baseline 1 of 4.3: constant speed D/T_tot and constant rate Q_tot/(B T_tot)."""
+    v = problem.length_m / problem.t_tot_s
+    t_mo = problem.d_m / v
+    rate = np.full(problem.n, problem.q_bits_per_hz / problem.t_tot_s)
+    return solution_from_times(problem, rate, t_mo, np.zeros(problem.n), method="no planning")
+
+
+def separate_optimization(problem: FixedPathProblem) -> FixedPathSolution:
+    """Baseline 2 of 4.3: constant speed D/T_tot, rates optimised for the predicted channel."""
+    v = problem.length_m / problem.t_tot_s
+    t_mo = problem.d_m / v
+    rate = water_filling_rates(problem.einv_w, t_mo, problem.q_bits_per_hz)
+    return solution_from_times(problem, rate, t_mo, np.zeros(problem.n), method="separate optimization")
+
+
+# ------------------------------------------------------------------ Lemma 16 (heavy load)
+def heavy_load_threshold(problem: FixedPathProblem) -> float:
+    """The bound of Lemma 16 on Q_tot/(B T_tot), bits/s/Hz: max{log2(E_worst/E_best), η/B} (4.4).
+
+    Terms of η whose argument is not positive impose no condition (they are -inf).
+    Requires v_max > √(κ4/κ1).
+    """
+    e = problem.einv_w
+    kb = int(np.argmin(e))
+    eb = e[kb]
+    m = problem.motion
+    gap = np.log2(e) - np.log2(eb)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        num = problem.k * m.kappa1 * m.v_max**2 - eb + e
+        den = gap * eb * LN2
+        arg = np.where((den > 0) & (num > 0), num / np.where(den > 0, den, 1.0), np.nan)
+        eta = np.where(np.isfinite(arg), np.log2(arg), -np.inf)
+    eta[kb] = -np.inf
+    eta_max = float(np.max(eta)) if eta.size else -math.inf
+    return max(float(gap.max()), eta_max)
+
+
+def heavy_load_solution(problem: FixedPathProblem) -> dict[str, Any]:
+    """Closed form of Lemma 16: v_i = v_max (i != k_best), v_best and t_st,best.
+
+    Returns {"k_best", "speed_mps", "t_st_s", "t_best_s" (= t_mo + t_st at k_best), "applies"}
+    where ``applies`` says whether the lemma's conditions hold for ``problem``.
+    """
+    e = problem.einv_w
+    kb = int(np.argmin(e))
+    m = problem.motion
+    v_opt = problem.v_motion_opt
+    others = problem.length_m - problem.d_m[kb]
+    rest = problem.t_tot_s - others / m.v_max
+    v = np.full(problem.n, m.v_max)
+    v[kb] = max(v_opt, problem.d_m[kb] / rest) if rest > 0 else m.v_max
+    t_st = np.zeros(problem.n)
+    t_st[kb] = max(rest - problem.d_m[kb] / v_opt, 0.0) if math.isfinite(v_opt) and v_opt > 0 else 0.0
+    applies = bool(
+        m.v_max > v_opt
+        and problem.q_bits_per_hz / problem.t_tot_s > heavy_load_threshold(problem)
+    )
+    return {"k_best": kb, "speed_mps": v, "t_st_s": t_st, "t_best_s": float(rest), "applies": applies}
+
+
+# ---------------------------------------------------------------------- property checks
+def _strict_pairs(e: np.ndarray, rel_gap: float):
+    """Index pairs (i, j) with E_i < E_j by more than ``rel_gap`` (relative)."""
+    i, j = np.nonzero(e[:, None] * (1.0 + rel_gap) < e[None, :])
+    return i, j
+
+
+def check_theorem2(
+    problem: FixedPathProblem,
+    sol: FixedPathSolution,
+    *,
+    rtol: float = 1e-4,
+    rel_gap: float = 1e-6,
+    stop_tol_s: float | None = None,
+) -> dict[str, Any]:
+    """Check Theorem 2 on a solution of (4.2).
+
+    - monotone: E_i < E_j  =>  v_i <= v_j and R_i >= R_j (up to ``rtol``);
+    - threshold: the transmitting set {R_i > 0} is {E_i < c} for some c (no R_i = 0 below
+      a transmitting E_j);
+    - single_stop: t_st,i > 0 only where E_i = min_j E_j.
+    Returns booleans, the number of pairs and the worst violations.
+    """
+    e = problem.einv_w
+    v = sol.speed_mps
+    r = sol.rate
+    i, j = _strict_pairs(e, rel_gap)
+    v_tol = rtol * max(float(np.max(v)), 1.0)
+    r_tol = rtol * max(float(np.max(r)), 1.0)
+    dv = v[i] - v[j]  # should be <= 0
+    dr = r[j] - r[i]  # should be <= 0
+    worst_v = float(dv.max()) if dv.size else 0.0
+    worst_r = float(dr.max()) if dr.size else 0.0
+    tx = r > r_tol
+    threshold = bool(not tx.any() or e[~tx].size == 0 or e[~tx].min() >= e[tx].max() * (1 - rel_gap))
+    st_tol = 1e-6 * problem.t_tot_s if stop_tol_s is None else stop_tol_s
+    stops = np.flatnonzero(sol.t_st_s > st_tol)
+    best = e <= e.min() * (1.0 + rel_gap)
+    single = bool(np.all(best[stops]))
+    return {
+        "monotone_speed": bool(worst_v <= v_tol),
+        "monotone_rate": bool(worst_r <= r_tol),
+        "monotone": bool(worst_v <= v_tol and worst_r <= r_tol),
+        "threshold": threshold,
+        "single_stop": single,
+        "n_pairs": int(i.size),
+        "n_stops": int(stops.size),
+        "worst_speed_violation_mps": worst_v,
+        "worst_rate_violation": worst_r,
+    }
+
+
+def check_corollary1(problem: FixedPathProblem, sol: FixedPathSolution, *, rtol: float = 1e-4) -> dict[str, Any]:
+    """Corollary 1: v_i >= √(κ4/κ1) when v_max > √(κ4/κ1); if t_st,best > 0 then v_best = √(κ4/κ1);
+    if v_max <= √(κ4/κ1): v_i = v_max and t_st,best = T_tot - D/v_max."""
+    m = problem.motion
+    v_opt = problem.v_motion_opt
+    kb = int(np.argmin(problem.einv_w))
+    v = sol.speed_mps
+    st_tol = 1e-6 * problem.t_tot_s
+    if m.v_max > v_opt:
+        lower = bool(np.all(v >= v_opt * (1 - rtol)))
+        at_best = bool(sol.t_st_s[kb] <= st_tol or abs(v[kb] - v_opt) <= rtol * v_opt)
+        return {"case": "v_max > v_opt", "lower_bound": lower, "stop_speed": at_best,
+                "holds": lower and at_best, "min_speed_mps": float(v.min()), "v_opt_mps": v_opt}
+    vmax_all = bool(np.all(np.abs(v - m.v_max) <= rtol * m.v_max))
+    expect = problem.t_tot_s - problem.length_m / m.v_max
+    st_ok = bool(abs(sol.t_st_s[kb] - expect) <= rtol * problem.t_tot_s + st_tol)
+    return {"case": "v_max <= v_opt", "all_vmax": vmax_all, "stop_best": st_ok,
+            "holds": vmax_all and st_ok, "min_speed_mps": float(v.min()), "v_opt_mps": v_opt}
+
+
+def check_corollary2(
+    problem: FixedPathProblem, sol: FixedPathSolution, *, rtol: float = 1e-4, rel_gap: float = 1e-6
+) -> dict[str, Any]:
+    """Corollary 2: E_i < E_j => E_M,norm,i <= E_M,norm,j and E_C,norm,i >= E_C,norm,j (per metre)."""
+    e = problem.einv_w
+    m = problem.motion
+    em = (m.kappa1 * problem.d_m / sol.t_mo_s + m.kappa4 * sol.t_mo_s / problem.d_m)
+    ec = sol.e_comm_j / problem.d_m
+    i, j = _strict_pairs(e, rel_gap)
+    tm = rtol * max(float(em.max()), 1.0)
+    tc = rtol * max(float(ec.max()), 1.0)
+    ok_m = bool(np.all(em[i] <= em[j] + tm))
+    ok_c = bool(np.all(ec[i] >= ec[j] - tc))
+    return {"motion_norm": ok_m, "comm_norm": ok_c, "holds": ok_m and ok_c, "n_pairs": int(i.size)}

@@ -1,0 +1,181 @@
+"""Build ``reports/index.html``: one self-contained page from the stages' artifacts.
+
+Inputs are artifacts only (DESIGN.md): the claim results ``results/claims/*.json``,
+the report sections ``results/report/*.json`` (with their figures), and the
+Snakemake benchmark files. Figures are embedded as ``data:`` URIs, the style
+sheet is inlined, so the page works offline; every string goes through
+jinja2's autoescaping.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import importlib.metadata
+import json
+import logging
+import os
+import subprocess
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import jinja2
+import pandas as pd
+
+from ..claims import STATUSES
+from ..io import atomic_path, read_json, to_jsonable, write_json
+
+log = logging.getLogger(__name__)
+
+__all__ = ["build_report", "gather_claims", "read_benchmarks", "provenance"]
+
+_MIME = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
+PACKAGES = ("numpy", "scipy", "pandas", "cvxpy", "clarabel", "pyomo", "highspy", "gstools", "matplotlib",
+            "jinja2", "snakemake", "python-tsp", "ortools")
+
+
+def gather_claims(paths: Iterable[str | os.PathLike]) -> list[dict[str, Any]]:
+    """Read every stage's claim results, check their shape, and sort by id."""
+    claims: list[dict[str, Any]] = []
+    seen: dict[str, str] = {}
+    for path in sorted(map(str, paths)):
+        stage = Path(path).stem
+        for entry in read_json(path):
+            missing = {"id", "source", "statement", "paper", "measured", "rule", "status"} - set(entry)
+            if missing:
+                raise ValueError(f"{path}: claim {entry.get('id')!r} lacks {sorted(missing)}")
+            if entry["status"] not in STATUSES:
+                raise ValueError(f"{path}: claim {entry['id']}: unknown status {entry['status']!r}")
+            if entry["id"] in seen:
+                raise ValueError(f"claim {entry['id']} reported by both {seen[entry['id']]} and {path}")
+            seen[entry["id"]] = path
+            claims.append({**entry, "stage": stage})
+    return sorted(claims, key=lambda c: c["id"])
+
+
+def read_benchmarks(directory: str | os.PathLike) -> pd.DataFrame:
+    """One row per benchmark file under ``directory``: rule/job, wall seconds, max RSS (MB)."""
+    rows = []
+    root = Path(directory)
+    for path in sorted(root.rglob("*.tsv")) if root.is_dir() else []:
+        try:
+            df = pd.read_csv(path, sep="\t")
+        except (pd.errors.EmptyDataError, pd.errors.ParserError) as exc:
+            log.warning("benchmark %s unreadable: %s", path, exc)
+            continue
+        if df.empty or "s" not in df:
+            continue
+        rows.append({
+            "stage": path.parent.relative_to(root).as_posix(),
+            "job": path.stem,
+            "s": float(df["s"].mean()),
+            "max_rss_mb": float(pd.to_numeric(df.get("max_rss"), errors="coerce").mean())
+            if "max_rss" in df else float("nan"),
+        })
+    return pd.DataFrame(rows, columns=["stage", "job", "s", "max_rss_mb"])
+
+
+def _git(root: str | os.PathLike, *args: str) -> str:
+    try:
+        return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, timeout=10,
+                              check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def provenance(root: str | os.PathLike) -> dict[str, Any]:
+    """Git commit (and whether the tree had changes), Python and package versions."""
+    import platform
+
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    status = _git(root, "status", "--porcelain", "--untracked-files=no")
+    return {
+        "commit": _git(root, "rev-parse", "HEAD"),
+        "dirty": bool(status) and status != "unknown",
+        "python": platform.python_version(),
+        "packages": versions,
+    }
+
+
+def _data_uri(path: Path) -> str:
+    mime = _MIME.get(path.suffix.lower(), "application/octet-stream")
+    return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        if len(value) > 8:
+            return "[" + ", ".join(_fmt(v) for v in value[:8]) + f", … ({len(value)} values)]"
+        return "[" + ", ".join(_fmt(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return ", ".join(f"{k}: {_fmt(v)}" for k, v in value.items())
+    return str(value)
+
+
+def build_report(
+    out_html: str | os.PathLike,
+    out_claims: str | os.PathLike,
+    claim_paths: Sequence[str | os.PathLike],
+    section_paths: Sequence[str | os.PathLike],
+    benchmark_dir: str | os.PathLike,
+    config: Mapping[str, Any],
+    datasets: Sequence[Mapping[str, str]] = (),
+    root: str | os.PathLike = ".",
+    title: str = "commaware — reproduction report",
+) -> None:
+    """Render the report page and the gathered claims (both atomically).
+
+    ``datasets``: one mapping per dataset used (name, citation, license, source).
+    Figure paths in sections are resolved against ``root``.
+    """
+    root = Path(root)
+    claims = gather_claims(claim_paths)
+    sections = sorted((read_json(p) for p in section_paths), key=lambda s: (s["order"], s["stage"]))
+    for section in sections:
+        for fig in section["figures"]:
+            path = root / fig["path"]
+            if not path.is_file():
+                raise FileNotFoundError(f"section {section['stage']}: figure {fig['path']} does not exist")
+            fig["src"] = _data_uri(path)
+        for tab in section["tables"]:
+            tab["rows"] = [[_fmt(v) for v in row] for row in tab["rows"]]
+    bench = read_benchmarks(benchmark_dir)
+    per_stage = (bench.groupby("stage").agg(jobs=("job", "size"), s=("s", "sum"), max_rss_mb=("max_rss_mb", "max"))
+                 .reset_index() if len(bench) else pd.DataFrame(columns=["stage", "jobs", "s", "max_rss_mb"]))
+    counts = {s: sum(c["status"] == s for c in claims) for s in STATUSES}
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("commaware.report", "templates"),
+        autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["fmt"] = _fmt
+    html = env.get_template("index.html").render(
+        title=title,
+        css=(Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8"),
+        claims=claims,
+        counts=counts,
+        sections=sections,
+        bench=bench.sort_values(["stage", "job"]).to_dict("records"),
+        per_stage=per_stage.to_dict("records"),
+        total_s=float(bench["s"].sum()) if len(bench) else 0.0,
+        prov=provenance(root),
+        config_text=json.dumps(to_jsonable(config), indent=2, sort_keys=True),
+        datasets=list(datasets),
+        generated=_dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+    )
+    write_json(out_claims, claims)
+    with atomic_path(out_html) as tmp:
+        tmp.write_text(html, encoding="utf-8")

@@ -1,0 +1,248 @@
+"""End-to-end reception objectives of ch. 3 and their gradients.
+
+Chain convention: ``q`` is an ``(m, 2)`` array of node positions in metres, node 0 the
+transmitter (TX, node 1 of the dissertation), node ``m-1`` the receiver (RX, node m),
+and nodes ``1..m-2`` the robotic routers. Link ``k`` (``k = 0..m-2``) joins nodes
+``k`` and ``k+1`` (link ``i-1,i`` of the text with ``i = k+2``).
+
+- Deterministic path loss (3.9): Ῡ_SNR,k = α_SNR,PL,k / d_k^n_PL.
+- Probability of correct end-to-end reception (3.10)–(3.11):
+  p_c(RX) = Π_k (1 − 0.2 exp(−c Υ_k)), c = 1.5/(M − 1).
+- Log objective (3.14): J = Σ_k ln(1 − 0.2 exp(−c Ῡ_k)); with Remark 3, a link of
+  zero length contributes 0 and has zero derivative.
+- Fading (3.36)–(3.38): J̄ = Σ_k ln(1 − 0.2 (1 + c ϑ_k Ῡ_k)^(−φ_k)), with the gamma
+  approximation (3.35) (φ, ϑ from :func:`commaware.comm.gamma_match`); σ_k = 0
+  reduces exactly to (3.14).
+
+All functions are numpy-vectorised and take linear SNRs (not dB) unless the name says ``_db``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import comm
+
+__all__ = [
+    "A_DB",
+    "c_of_m",
+    "link_distances",
+    "mean_snr_det_pl",
+    "log_link_success",
+    "dlog_link_success_dsnr",
+    "chain_objective",
+    "chain_gradient",
+    "end_to_end_ber",
+    "expected_end_to_end_ber",
+    "remark4_threshold_db",
+    "lemma7_sigma_bound_db",
+    "lemma7_threshold",
+    "lemma8_threshold",
+    "remark6_thresholds_db",
+]
+
+A_DB = comm.A_DB
+
+
+def c_of_m(M) -> float:
+    """c = 1.5/(M − 1) of (3.11) (M-QAM constellation size M >= 2)."""
+    return float(comm.c_coefficient(M))
+
+
+def _positions(q, name: str = "q") -> np.ndarray:
+    arr = np.asarray(q, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2:
+        raise ValueError(f"{name} must be an (m, 2) array of node positions with m >= 2, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains non-finite positions")
+    return arr
+
+
+def _link_param(value, n_links: int, name: str, *, positive: bool = False, nonneg: bool = False) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n_links,)).copy() if np.ndim(value) == 0 else np.asarray(value, dtype=float)
+    if arr.shape != (n_links,):
+        raise ValueError(f"{name} must be a scalar or have one value per link ({n_links}), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    if positive and np.any(arr <= 0):
+        raise ValueError(f"{name} must be > 0, got {arr}")
+    if nonneg and np.any(arr < 0):
+        raise ValueError(f"{name} must be >= 0, got {arr}")
+    return arr
+
+
+def _check_scalar(value, name: str, *, positive: bool = True) -> float:
+    v = float(value)
+    if not np.isfinite(v) or (positive and v <= 0):
+        raise ValueError(f"{name} must be a finite positive number, got {value!r}")
+    return v
+
+
+def link_distances(q) -> np.ndarray:
+    """Hop lengths d_k = ‖q_{k+1} − q_k‖ (m) of the chain ``q`` (m, 2)."""
+    p = _positions(q)
+    return np.linalg.norm(np.diff(p, axis=0), axis=1)
+
+
+def mean_snr_det_pl(d_m, alpha_snr, n_pl):
+    """Deterministic path-loss SNR (3.9): α_SNR,PL / d^n_PL (linear; +inf at d = 0)."""
+    d = np.asarray(d_m, dtype=float)
+    if np.any(d < 0) or not np.all(np.isfinite(d)):
+        raise ValueError("d_m must be finite and >= 0")
+    a = np.asarray(alpha_snr, dtype=float)
+    if np.any(a <= 0):
+        raise ValueError("alpha_snr must be > 0")
+    n = _check_scalar(n_pl, "n_pl")
+    with np.errstate(divide="ignore"):
+        return a / d**n
+
+
+def _gamma(sigma_db):
+    s = np.asarray(sigma_db, dtype=float)
+    if np.any(s < 0) or not np.all(np.isfinite(s)):
+        raise ValueError("sigma_db must be finite and >= 0")
+    x = (A_DB * s) ** 2
+    em1 = np.expm1(x)
+    return s, x, em1
+
+
+def _neg_log_mgf(snr, sigma_db, c):
+    """-ln E{exp(-cΥ)}: φ ln(1 + cϑῩ) (gamma law, 3.35–3.36), cῩ when σ = 0; +inf for Ῡ = inf."""
+    s, x, em1 = _gamma(sigma_db)
+    snr = np.asarray(snr, dtype=float)
+    cy = c * snr
+    pos = em1 > 0
+    safe = np.where(pos, em1, 1.0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        val = np.log1p(cy * np.exp(0.5 * x) * safe) / safe
+    return np.where(pos, val, cy)
+
+
+def log_link_success(snr, sigma_db, c):
+    """ln E{1 − 0.2 exp(−cΥ)} of one link (3.14 term; 3.37 term when σ_dB > 0).
+
+    snr: mean received SNR Ῡ (linear; +inf allowed, giving 0 per Remark 3);
+    sigma_db: σ_dB of the SNR (0 = deterministic predictor); c = 1.5/(M−1).
+    """
+    cc = _check_scalar(c, "c")
+    snr = np.asarray(snr, dtype=float)
+    if np.any(snr < 0) or np.any(np.isnan(snr)):
+        raise ValueError("snr must be >= 0 (linear)")
+    return np.log1p(-0.2 * np.exp(-_neg_log_mgf(snr, sigma_db, cc)))
+
+
+def dlog_link_success_dsnr(snr, sigma_db, c):
+    """∂/∂Ῡ of :func:`log_link_success` (used in the gradient law (3.21)).
+
+    σ = 0: 0.2c e^{−cῩ}/(1 − 0.2e^{−cῩ}); σ > 0: 0.2φcϑ(1+cϑῩ)^{−φ−1}/(1 − 0.2(1+cϑῩ)^{−φ}).
+    Zero at Ῡ = inf (Remark 3).
+    """
+    cc = _check_scalar(c, "c")
+    snr = np.asarray(snr, dtype=float)
+    s, x, em1 = _gamma(sigma_db)
+    e = np.exp(-_neg_log_mgf(snr, sigma_db, cc))  # E{exp(-cΥ)}
+    pos = em1 > 0
+    safe = np.where(pos, em1, 1.0)
+    theta = np.exp(0.5 * x) * safe
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        # d/dY of (1+cϑY)^(-φ) = -φcϑ (1+cϑY)^(-φ-1) = -cϑφ e / (1 + cϑY); φϑ = e^{0.5x}
+        deriv_fading = cc * np.exp(0.5 * x) * e / (1.0 + cc * theta * snr)
+    deriv = np.where(pos, deriv_fading, cc * e)
+    out = 0.2 * deriv / (1.0 - 0.2 * e)
+    return np.where(np.isinf(snr), 0.0, out)
+
+
+def chain_objective(q, alpha_snr, n_pl, c, sigma_db=0.0) -> float:
+    """J(q_r) of (3.14) (σ_dB = 0) or J̄(q_r) of (3.37)/(3.38) (σ_dB > 0, per link or scalar).
+
+    q: (m, 2) chain positions; alpha_snr: α_SNR,PL per link (scalar or (m−1,)), linear;
+    n_pl: path-loss exponent; c = 1.5/(M−1). Returns ln E{p_c(RX)}.
+    """
+    d = link_distances(q)
+    alpha = _link_param(alpha_snr, d.size, "alpha_snr", positive=True)
+    sig = _link_param(sigma_db, d.size, "sigma_db", nonneg=True)
+    snr = mean_snr_det_pl(d, alpha, n_pl)
+    return float(np.sum(log_link_success(snr, sig, c)))
+
+
+def chain_gradient(q, alpha_snr, n_pl, c, sigma_db=0.0) -> np.ndarray:
+    """∇_{q_i} J for the routers i = 1..m−2 (rows), the bracket of the control law (3.21).
+
+    ∇_{q_i} J = ∂J_i/∂d_{i−1,i} (q_i − q_{i−1})/d_{i−1,i} + ∂J_{i+1}/∂d_{i,i+1} (q_i − q_{i+1})/d_{i,i+1},
+    where ∂J_k/∂d_k = (∂J_k/∂Ῡ_k)(−n_PL Ῡ_k/d_k); each router needs only its two neighbours.
+    A zero-length link contributes zero (Remark 3). Returns an (m−2, 2) array.
+    """
+    p = _positions(q)
+    diff = np.diff(p, axis=0)  # q_{k+1} - q_k
+    d = np.linalg.norm(diff, axis=1)
+    alpha = _link_param(alpha_snr, d.size, "alpha_snr", positive=True)
+    sig = _link_param(sigma_db, d.size, "sigma_db", nonneg=True)
+    n = _check_scalar(n_pl, "n_pl")
+    snr = mean_snr_det_pl(d, alpha, n)
+    dj_dsnr = dlog_link_success_dsnr(snr, sig, c)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dj_dd = np.where(d > 0, dj_dsnr * (-n * snr / np.where(d > 0, d, 1.0)), 0.0)
+        unit = np.where(d[:, None] > 0, diff / np.where(d > 0, d, 1.0)[:, None], 0.0)  # (q_{k+1}-q_k)/d_k
+    # router j (node j): link j-1 (nodes j-1 -> j) has (q_j - q_{j-1})/d = +unit[j-1];
+    # link j (nodes j -> j+1) has (q_j - q_{j+1})/d = -unit[j]
+    return dj_dd[:-1, None] * unit[:-1] - dj_dd[1:, None] * unit[1:]
+
+
+def end_to_end_ber(snr, c, axis: int = -1):
+    """1 − p_c(RX) of (3.10)–(3.11) for instantaneous linear link SNRs along ``axis``."""
+    cc = _check_scalar(c, "c")
+    s = np.asarray(snr, dtype=float)
+    if np.any(s < 0) or np.any(np.isnan(s)):
+        raise ValueError("snr must be >= 0 (linear)")
+    return -np.expm1(np.sum(np.log1p(-0.2 * np.exp(-cc * s)), axis=axis))
+
+
+def expected_end_to_end_ber(mean_snr, sigma_db, c, axis: int = -1):
+    """1 − E{p_c(RX)} with the gamma approximation (3.36); links along ``axis``."""
+    return -np.expm1(np.sum(log_link_success(mean_snr, sigma_db, c), axis=axis))
+
+
+def remark4_threshold_db(n_pl, M) -> float:
+    """Sufficient SNR of Remark 4 (3.20): (n_PL + 1)/(n_PL c) = (M−1)(n_PL+1)/(1.5 n_PL), in dB."""
+    n = _check_scalar(n_pl, "n_pl")
+    return float(10.0 * np.log10((n + 1.0) / (n * c_of_m(M))))
+
+
+def lemma7_sigma_bound_db(n_pl) -> float:
+    """First condition of Lemma 7: σ_dB < sqrt(ln(n_PL + 1))/a."""
+    n = _check_scalar(n_pl, "n_pl")
+    return float(np.sqrt(np.log(n + 1.0)) / A_DB)
+
+
+def lemma7_threshold(n_pl, sigma_db, c):
+    """Second condition of Lemma 7 (3.39)/(3.41): Ῡ >= (n+1)/(n c) (φϑ − ϑ/n)^{−1} (linear).
+
+    Valid for 0 < σ_dB < :func:`lemma7_sigma_bound_db`; raises ValueError otherwise.
+    """
+    n = _check_scalar(n_pl, "n_pl")
+    cc = _check_scalar(c, "c")
+    s = np.asarray(sigma_db, dtype=float)
+    if np.any(s <= 0) or np.any(s >= lemma7_sigma_bound_db(n)):
+        raise ValueError(f"sigma_db must lie in (0, {lemma7_sigma_bound_db(n):.4g}) dB for Lemma 7, got {sigma_db}")
+    phi, theta = comm.gamma_match(s)
+    return (n + 1.0) / (n * cc) / (phi * theta - theta / n)
+
+
+def lemma8_threshold(sigma_db, c):
+    """Condition (3.43)/(3.48) of Lemma 8 part 2: Ῡ >= (exp(1.5 exp((aσ)²) − 0.5) − 1)/(c ϑ) (linear)."""
+    cc = _check_scalar(c, "c")
+    s = np.asarray(sigma_db, dtype=float)
+    if np.any(s <= 0):
+        raise ValueError(f"sigma_db must be > 0 for Lemma 8, got {sigma_db}")
+    x = (A_DB * s) ** 2
+    _, theta = comm.gamma_match(s)
+    return (np.exp(1.5 * np.exp(x) - 0.5) - 1.0) / (cc * theta)
+
+
+def remark6_thresholds_db(n_pl, sigma_db, M) -> dict:
+    """The SNR thresholds discussed in Remark 6 (dB): Lemma 7 (3.41), Lemma 8 (3.43), and the binding max."""
+    c = c_of_m(M)
+    t7 = float(10 * np.log10(lemma7_threshold(n_pl, sigma_db, c)))
+    t8 = float(10 * np.log10(lemma8_threshold(sigma_db, c)))
+    return {"lemma7_db": t7, "lemma8_db": t8, "binding_db": max(t7, t8),
+            "sigma_bound_db": lemma7_sigma_bound_db(n_pl)}

@@ -1,0 +1,51 @@
+"""Speed of commaware's fit + predict against gstools universal kriging, same samples.
+
+Run explicitly:  python -m pytest tests/bench_quality.py -q --benchmark-enable
+Target (issue): ml/prob_plsh fit + predict >= 10x faster than gstools/uk.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from commaware.channel.kriging_baseline import gstools_universal_kriging
+from commaware.channel.types import LinkSamples
+
+
+def _link(m, seed=0, xi2=16.0, beta=8.0, rho2=2.0):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(0, 60, size=(m, 2))
+    q_b = np.array([-5.0, 30.0])
+    d = np.linalg.norm(q - q_b, axis=1)
+    dist = np.linalg.norm(q[:, None] - q[None], axis=2)
+    cov = xi2 * np.exp(-dist / beta) + rho2 * np.eye(m)
+    y = 30.0 - 25.0 * np.log10(d) + np.linalg.cholesky(cov) @ rng.standard_normal(m)
+    return LinkSamples(q, y, q_b, f"bench{m}")
+
+
+SIZES = [(60, 600), (500, 500)]  # (n_train, n_test): a 10 % hold-out, a CV fold
+
+
+@pytest.mark.parametrize("n_train,n_test", SIZES)
+def test_bench_gstools_uk(benchmark, n_train, n_test):
+    s = _link(n_train + n_test)
+    train, test = s.subset(np.arange(n_train)), s.subset(np.arange(n_train, n_train + n_test))
+    benchmark(gstools_universal_kriging, train, test.q)
+
+
+@pytest.mark.parametrize("n_train,n_test", SIZES)
+@pytest.mark.parametrize("fitter", ["lemma1", "ml"])
+def test_bench_commaware_prob_plsh(benchmark, n_train, n_test, fitter):
+    from commaware.channel import fit
+    from commaware.channel.predict import ChannelPredictor
+
+    s = _link(n_train + n_test)
+    train, test = s.subset(np.arange(n_train)), s.subset(np.arange(n_train, n_train + n_test))
+    fitfun = fit.fit_ml if fitter == "ml" else fit.fit_lemma1
+
+    def run():
+        f = fitfun(train)
+        return ChannelPredictor.from_samples(train, f.params).predict(test.q, "prob_plsh")
+
+    benchmark(run)

@@ -1,0 +1,248 @@
+"""Tests of commaware.channel.quality and the gstools baseline (kriging_baseline)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from commaware.channel.kriging_baseline import gstools_universal_kriging
+from commaware.channel.quality import (
+    blocked_kfold_splits,
+    cv_block_size_m,
+    goal_check,
+    interval_metrics,
+    random_holdout_splits,
+    subsample_link,
+    summarise,
+)
+from commaware.channel.types import ChannelError, LinkSamples
+
+# --------------------------------------------------------------------------- metrics
+
+
+def test_interval_metrics_hand_computed():
+    mean = np.array([0.0, 1.0, 2.0, 3.0])
+    truth = np.array([1.0, 1.0, 0.0, 3.5])
+    var = np.array([1.0, 0.0, 1.0, 0.01])  # sd 1, 0, 1, 0.1
+    m = interval_metrics(mean, var, truth)
+    err = mean - truth  # -1, 0, 2, -0.5
+    assert m["rmse_db"] == pytest.approx(np.sqrt((1 + 0 + 4 + 0.25) / 4))
+    assert m["mae_db"] == pytest.approx((1 + 0 + 2 + 0.5) / 4)
+    assert m["bias_db"] == pytest.approx(err.mean())
+    # |err| <= 1.96 sd: 1<=1.96 yes; 0<=0 yes (exact hit); 2<=1.96 no; 0.5<=0.196 no
+    assert m["coverage95"] == pytest.approx(0.5)
+    assert m["mean_sd_db"] == pytest.approx((1 + 0 + 1 + 0.1) / 4)
+    assert m["n"] == 4
+
+
+def test_interval_metrics_deterministic_coverage_is_exact_hits():
+    rng = np.random.default_rng(0)
+    truth = rng.normal(size=1000)
+    mean = truth + rng.normal(size=1000)
+    mean[:10] = truth[:10]  # ten exact hits
+    m = interval_metrics(mean, 0.0, truth)  # scalar variance broadcasts
+    assert m["coverage95"] == pytest.approx(0.01)
+    assert m["mean_sd_db"] == 0.0
+
+
+def test_interval_metrics_gaussian_calibration():
+    rng = np.random.default_rng(1)
+    sd = rng.uniform(0.5, 3.0, size=200_000)
+    truth = rng.normal(size=sd.size) * sd
+    m = interval_metrics(np.zeros_like(truth), sd**2, truth)
+    assert m["coverage95"] == pytest.approx(0.95, abs=0.003)
+    assert m["rmse_db"] == pytest.approx(np.sqrt(np.mean(sd**2)), rel=0.01)
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        ((np.zeros(3), np.ones(3), np.zeros(4)), "truth_db"),
+        ((np.zeros(3), np.ones(2), np.zeros(3)), "var_db"),
+        ((np.zeros(3), -np.ones(3), np.zeros(3)), "negative"),
+        ((np.zeros(0), np.ones(0), np.zeros(0)), "empty"),
+        ((np.array([np.nan]), np.ones(1), np.zeros(1)), "non-finite"),
+    ],
+)
+def test_interval_metrics_errors(args, match):
+    with pytest.raises(ValueError, match=match):
+        interval_metrics(*args)
+
+
+# --------------------------------------------------------------------------- splits
+
+
+def _grid_q(n=20, step=1.0):
+    x, y = np.meshgrid(np.arange(n) * step, np.arange(n) * step)
+    return np.column_stack([x.ravel(), y.ravel()])
+
+
+def test_blocked_kfold_partition_blocks_and_balance():
+    q = _grid_q(20)  # 400 points, 20 x 20 m
+    rng = np.random.default_rng(3)
+    q = q + rng.uniform(0, 0.5, size=q.shape)
+    block = 4.0
+    splits = blocked_kfold_splits(q, block, 5, np.random.default_rng(7))
+    assert len(splits) == 5
+    tests = [te for _, te in splits]
+    all_test = np.concatenate(tests)
+    assert np.array_equal(np.sort(all_test), np.arange(len(q)))  # cover everything, disjoint
+    cell = np.floor((q - q.min(axis=0)) / block).astype(int)
+    fold_of = np.empty(len(q), dtype=int)
+    for f, (tr, te) in enumerate(splits):
+        assert np.intersect1d(tr, te).size == 0
+        assert tr.size + te.size == len(q)
+        fold_of[te] = f
+    # blocks respected: every block's points are in one fold
+    for c in np.unique(cell, axis=0):
+        in_block = np.all(cell == c, axis=1)
+        assert np.unique(fold_of[in_block]).size == 1
+    sizes = np.array([te.size for te in tests])
+    assert sizes.max() - sizes.min() <= 20  # balanced within about one block (~16-20 points)
+
+
+def test_blocked_kfold_uses_horizontal_plane_only_for_3d():
+    q2 = _grid_q(10)
+    q3 = np.column_stack([q2, np.random.default_rng(0).uniform(0, 100, len(q2))])
+    a = blocked_kfold_splits(q2, 2.5, 3, 11)
+    b = blocked_kfold_splits(q3, 2.5, 3, 11)
+    for (tr_a, te_a), (tr_b, te_b) in zip(a, b):
+        assert np.array_equal(te_a, te_b)
+
+
+def test_blocked_kfold_deterministic_per_seed():
+    q = _grid_q(15)
+    a = blocked_kfold_splits(q, 3.0, 4, 123)
+    b = blocked_kfold_splits(q, 3.0, 4, np.random.default_rng(123))
+    c = blocked_kfold_splits(q, 3.0, 4, 124)
+    assert all(np.array_equal(x[1], y[1]) for x, y in zip(a, b))
+    assert not all(np.array_equal(x[1], y[1]) for x, y in zip(a, c))
+
+
+def test_blocked_kfold_errors():
+    q = _grid_q(4)
+    with pytest.raises(ChannelError, match="block_m"):
+        blocked_kfold_splits(q, 100.0, 3, 0)  # a single block
+    with pytest.raises(ValueError, match="k must"):
+        blocked_kfold_splits(q, 1.0, 1, 0)
+    with pytest.raises(ValueError, match="block_m"):
+        blocked_kfold_splits(q, -1.0, 3, 0)
+
+
+def test_random_holdout_splits():
+    splits = random_holdout_splits(200, 0.05, 4, 5)
+    assert len(splits) == 4
+    for tr, te in splits:
+        assert tr.size == 10 and te.size == 190
+        assert np.intersect1d(tr, te).size == 0
+        assert np.array_equal(np.sort(np.concatenate([tr, te])), np.arange(200))
+    assert not np.array_equal(splits[0][0], splits[1][0])
+    again = random_holdout_splits(200, 0.05, 4, 5)
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(splits, again))
+    with pytest.raises(ValueError, match="train_fraction"):
+        random_holdout_splits(200, 1.0, 1, 0)
+    with pytest.raises(ValueError, match="train_fraction"):
+        random_holdout_splits(10, 0.01, 1, 0)  # rounds to 0 training samples
+    with pytest.raises(ValueError, match="n_repeats"):
+        random_holdout_splits(10, 0.5, 0, 0)
+
+
+def test_cv_block_size_floor_and_cap():
+    q = _grid_q(21, 1.0)  # extent 20 m
+    assert cv_block_size_m(1.0, q, k=5) == pytest.approx(3.0)  # 3 beta
+    assert cv_block_size_m(0.01, q, k=5) == pytest.approx(1.0)  # floor max(1 m, 20/20)
+    assert cv_block_size_m(100.0, q, k=5) == pytest.approx(20.0 / 4)  # cap extent/ceil(sqrt 10)
+    # the cap leaves enough blocks for the folds
+    splits = blocked_kfold_splits(q, cv_block_size_m(100.0, q, 5), 5, 0)
+    assert len(splits) == 5
+
+
+def test_subsample_link_keeps_order_and_is_seeded():
+    q = _grid_q(10)
+    s = LinkSamples(q, np.arange(100.0), np.array([-1.0, -1.0]))
+    a = subsample_link(s, 30, 1)
+    b = subsample_link(s, 30, 1)
+    assert a.m == 30 and np.all(np.diff(a.y_db) > 0)
+    assert np.array_equal(a.y_db, b.y_db)
+    assert subsample_link(s, None, 0) is s
+
+
+# --------------------------------------------------------------------------- gstools baseline
+
+
+def _synthetic_link(m, xi2, beta, rho2, seed, alpha=30.0, n_pl=2.5):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(0, 40, size=(m, 2))
+    q_b = np.array([-5.0, 20.0])
+    d = np.linalg.norm(q - q_b, axis=1)
+    dist = np.linalg.norm(q[:, None] - q[None], axis=2)
+    cov = xi2 * np.exp(-dist / beta) + (rho2 + 1e-9) * np.eye(m)
+    y = alpha - 10 * n_pl * np.log10(d) + np.linalg.cholesky(cov) @ rng.standard_normal(m)
+    drift = alpha - 10 * n_pl * np.log10(d)
+    return LinkSamples(q, y, q_b, "synthetic"), drift
+
+
+def test_gstools_recovers_log_distance_drift():
+    # no shadowing: the kriged mean must be the drift, the variance the nugget
+    s, drift = _synthetic_link(300, xi2=0.0, beta=1.0, rho2=0.25, seed=2)
+    train, test = s.subset(np.arange(200)), s.subset(np.arange(200, 300))
+    mean, var, fit_s, pred_s = gstools_universal_kriging(train, test.q)
+    assert mean.shape == var.shape == (100,)
+    assert np.sqrt(np.mean((mean - drift[200:]) ** 2)) < 0.2
+    assert np.median(var) == pytest.approx(0.25, rel=0.5)
+    assert fit_s > 0 and pred_s > 0
+
+
+def test_gstools_uses_correlation_and_calibrated_variance():
+    s, drift = _synthetic_link(400, xi2=16.0, beta=10.0, rho2=1.0, seed=4)
+    train, test = s.subset(np.arange(300)), s.subset(np.arange(300, 400))
+    mean, var, *_ = gstools_universal_kriging(train, test.q)
+    m_uk = interval_metrics(mean, var, test.y_db)
+    rmse_drift = np.sqrt(np.mean((drift[300:] - test.y_db) ** 2))
+    assert m_uk["rmse_db"] < 0.8 * rmse_drift  # kriging exploits the shadowing correlation
+    assert 0.85 <= m_uk["coverage95"] <= 1.0
+    # the variance is that of a new measurement: at least the nugget everywhere
+    assert np.all(var >= 0.3)
+
+
+def test_gstools_errors():
+    s, _ = _synthetic_link(20, 1.0, 5.0, 0.1, seed=0)
+    with pytest.raises(ChannelError, match="points"):
+        gstools_universal_kriging(s, np.zeros((3, 3)))
+    mean, var, *_ = gstools_universal_kriging(s, s.q_b[None, :])  # d clipped at 1 m: finite
+    assert np.all(np.isfinite(mean)) and np.all(var > 0)
+    with pytest.raises(ChannelError, match=">= 4"):
+        gstools_universal_kriging(s.subset(np.arange(3)), s.q)
+
+
+# --------------------------------------------------------------------------- summaries
+
+
+def _fake_rows():
+    rows = []
+    for fold in range(3):
+        rows.append(dict(method="ml/prob_plsh", fold=fold, rmse_db=2.0, coverage95=0.95, fit_s=0.01, predict_s=0.001, error=""))
+        rows.append(dict(method="gstools/uk", fold=fold, rmse_db=2.5, coverage95=0.9, fit_s=0.2, predict_s=0.02, error=""))
+    rows.append(dict(method="ml/prob_plsh", fold=3, rmse_db=np.nan, coverage95=np.nan, fit_s=np.nan, predict_s=np.nan, error="ChannelError: x"))
+    rows.append(dict(method="gstools/uk", fold=3, rmse_db=1.0, coverage95=0.9, fit_s=0.2, predict_s=0.02, error=""))
+    df = pd.DataFrame(rows)
+    df["dataset"] = "d"
+    return df
+
+
+def test_summarise_and_goal_check():
+    s = summarise(_fake_rows())
+    ml = s[s["method"] == "ml/prob_plsh"].iloc[0]
+    gs = s[s["method"] == "gstools/uk"].iloc[0]
+    assert ml["n_folds"] == 4 and ml["n_failed"] == 1
+    assert ml["mean_rmse_db"] == pytest.approx(2.0)
+    assert gs["mean_rmse_db"] == pytest.approx((2.5 * 3 + 1.0) / 4)
+    # paired only on the folds where both succeeded: 2.0 - 2.5
+    assert ml["paired_rmse_minus_gstools_db"] == pytest.approx(-0.5)
+    assert ml["speedup_vs_gstools"] == pytest.approx(0.22 / 0.011)
+    assert gs["speedup_vs_gstools"] == pytest.approx(1.0)
+    g = goal_check(s)
+    assert bool(g.loc[0, "goal_met"])
+    g2 = goal_check(s, coverage_band=(0.96, 0.97))
+    assert not bool(g2.loc[0, "goal_met"])

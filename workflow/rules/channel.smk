@@ -1,0 +1,272 @@
+"""Channel stage (ch. 2.1, 3.1): ingest -> fit (Lemma 1, likelihood) -> predict (Lemma 2) -> quality -> claims."""
+
+import re
+
+from commaware.channel import adapters as _adapters
+
+CH = config["channel"]
+SIM = sorted(CH["simulated"])
+TABLES = sorted(CH.get("tables", {}))
+REAL_ROOT = os.path.normpath(os.path.join(ROOT, CH["real"]["root"]))
+REAL_PRESENT = bool(CH["real"].get("enabled", True)) and os.path.isdir(REAL_ROOT)
+_LINK_LISTERS = {
+    "danis_ble_tetam": _adapters.danis_link_ids,
+    "powder_frs_outdoor": _adapters.powder_link_ids,
+}
+REAL = {}
+if REAL_PRESENT:
+    for _ds in CH["real"]["datasets"]:
+        if os.path.isdir(os.path.join(REAL_ROOT, _ds)):
+            REAL[_ds] = sorted(_LINK_LISTERS[_ds](os.path.join(REAL_ROOT, _ds)))
+REAL_LINKS = sorted(link for links in REAL.values() for link in links)
+CAMPAIGNS = SIM + TABLES + REAL_LINKS
+
+
+def _alt(names):
+    return "|".join(re.escape(n) for n in names) if names else "(?!x)x"
+
+
+def campaign_files(name):
+    return {
+        "csv": f"results/channel/campaigns/{name}.csv",
+        "meta": f"results/channel/campaigns/{name}.yaml",
+    }
+
+
+rule channel_simulate:
+    output:
+        csv="results/channel/campaigns/{campaign}.csv",
+        meta="results/channel/campaigns/{campaign}.yaml",
+        truth="results/channel/truth/{campaign}.npz",
+    wildcard_constraints:
+        campaign=_alt(SIM),
+    input:
+        code=lib("channel"),
+    params:
+        spec=lambda wc: CH["simulated"][wc.campaign],
+    log:
+        "logs/channel/simulate_{campaign}.log",
+    benchmark:
+        "benchmarks/channel/simulate_{campaign}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_simulate.py"
+
+
+rule channel_ingest_table:
+    output:
+        csv="results/channel/campaigns/{campaign}.csv",
+        meta="results/channel/campaigns/{campaign}.yaml",
+    wildcard_constraints:
+        campaign=_alt(TABLES),
+    input:
+        csv=lambda wc: CH["tables"][wc.campaign]["csv"],
+        meta=lambda wc: CH["tables"][wc.campaign]["meta"],
+        code=lib("channel"),
+    log:
+        "logs/channel/ingest_{campaign}.log",
+    benchmark:
+        "benchmarks/channel/ingest_{campaign}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_ingest_table.py"
+
+
+def _dataset_files(dataset):
+    top = os.path.join(REAL_ROOT, dataset)
+    return sorted(os.path.join(dp, f) for dp, _, fs in os.walk(top) for f in fs)
+
+
+for _ds, _links in REAL.items():
+
+    rule:
+        name:
+            f"channel_ingest_{_ds}"
+        output:
+            csv=[campaign_files(link)["csv"] for link in _links],
+            meta=[campaign_files(link)["meta"] for link in _links],
+        input:
+            data=_dataset_files(_ds),
+            code=lib("channel"),
+        params:
+            dataset=_ds,
+            root=REAL_ROOT,
+            outputs={link: (campaign_files(link)["csv"], campaign_files(link)["meta"]) for link in _links},
+        log:
+            f"logs/channel/ingest_real_{_ds}.log",
+        benchmark:
+            f"benchmarks/channel/ingest_real_{_ds}.tsv"
+        conda:
+            "../envs/commaware.yaml"
+        script:
+            "../scripts/channel_ingest_real.py"
+
+
+rule channel_fit:
+    input:
+        unpack(lambda wc: campaign_files(wc.campaign)),
+        code=lib("channel"),
+    output:
+        fit="results/channel/fit/{campaign}.json",
+        fig="results/channel/figures/fit_{campaign}.png",
+    log:
+        "logs/channel/fit_{campaign}.log",
+    benchmark:
+        "benchmarks/channel/fit_{campaign}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_fit.py"
+
+
+rule channel_predict:
+    input:
+        unpack(lambda wc: campaign_files(wc.campaign)),
+        fit="results/channel/fit/{campaign}.json",
+        code=lib("channel"),
+    output:
+        npz="results/channel/predict/{campaign}.npz",
+        fig="results/channel/figures/map_{campaign}.png",
+    params:
+        predictors=CH["predict"]["predictors"],
+        sim_spec=lambda wc: CH["simulated"].get(wc.campaign),
+        real_grid_cells=CH["predict"]["real_grid_cells"],
+    log:
+        "logs/channel/predict_{campaign}.log",
+    benchmark:
+        "benchmarks/channel/predict_{campaign}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_predict.py"
+
+
+rule channel_quality_sim:
+    input:
+        unpack(lambda wc: campaign_files(wc.campaign)),
+        truth="results/channel/truth/{campaign}.npz",
+        fit="results/channel/fit/{campaign}.json",
+        code=lib("channel"),
+    output:
+        "results/channel/quality/sim_{campaign}.csv",
+    log:
+        "logs/channel/quality_sim_{campaign}.log",
+    benchmark:
+        "benchmarks/channel/quality_sim_{campaign}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_sim.py"
+
+
+rule channel_quality_real:
+    input:
+        csv=lambda wc: [campaign_files(l)["csv"] for l in REAL[wc.dataset]],
+        code=lib("channel"),
+    output:
+        "results/channel/quality/real_{dataset}.csv",
+    wildcard_constraints:
+        dataset=_alt(sorted(REAL)),
+    params:
+        links=lambda wc: {l: (campaign_files(l)["csv"], campaign_files(l)["meta"]) for l in REAL[wc.dataset]},
+        quality=CH["quality"],
+    log:
+        "logs/channel/quality_real_{dataset}.log",
+    benchmark:
+        "benchmarks/channel/quality_real_{dataset}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_real.py"
+
+
+rule channel_recovery:
+    input:
+        code=lib("channel"),
+    output:
+        "results/channel/recovery.csv",
+    params:
+        spec=CH["simulated"]["sim_fig38"] if "sim_fig38" in CH["simulated"] else CH["simulated"][SIM[0]],
+        seeds=CH["recovery"]["seeds"],
+        n_samples=CH["recovery"]["n_samples"],
+    log:
+        "logs/channel/recovery.log",
+    benchmark:
+        "benchmarks/channel/recovery.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_recovery.py"
+
+
+rule channel_decomposition:
+    input:
+        code=lib("channel"),
+    output:
+        "results/channel/figures/decomposition.png",
+    params:
+        spec=CH["simulated"]["sim_fig38"] if "sim_fig38" in CH["simulated"] else CH["simulated"][SIM[0]],
+    log:
+        "logs/channel/decomposition.log",
+    benchmark:
+        "benchmarks/channel/decomposition.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_decomposition.py"
+
+
+def _channel_figures():
+    figs = [{"path": "results/channel/figures/decomposition.png",
+             "caption": "Fig. 1.1-style decomposition of a simulated CNR (Fig. 3.8 parameters) along a path."}]
+    shown = SIM + TABLES + [links[0] for links in REAL.values() if links]
+    for c in shown:
+        figs.append({"path": f"results/channel/figures/fit_{c}.png",
+                     "caption": f"{c}: path-loss scatter with the least-squares fit, and the empirical "
+                                "shadowing correlation with the fitted exponentials (Lemma 1)."})
+        figs.append({"path": f"results/channel/figures/map_{c}.png",
+                     "caption": f"{c}: predicted mean CNR and prediction standard deviation (Lemma 2, "
+                                "Prob PL/SH) with the a priori samples (white) and the transmitter (red star)."})
+    return figs
+
+
+CHANNEL_FIGURES = _channel_figures()
+
+
+rule channel_summary:
+    input:
+        fits=expand("results/channel/fit/{c}.json", c=CAMPAIGNS),
+        maps=expand("results/channel/predict/{c}.npz", c=CAMPAIGNS),
+        sim_quality=expand("results/channel/quality/sim_{c}.csv", c=SIM),
+        real_quality=expand("results/channel/quality/real_{d}.csv", d=sorted(REAL)),
+        recovery="results/channel/recovery.csv",
+        figures=[f["path"] for f in CHANNEL_FIGURES],
+        code=lib("channel", "claims", "report"),
+    output:
+        claims="results/claims/channel.json",
+        section="results/report/channel.json",
+    params:
+        campaigns=CAMPAIGNS,
+        sim=SIM,
+        real=sorted(REAL),
+        figures=CHANNEL_FIGURES,
+        sim_specs=CH["simulated"],
+        real_root=REAL_ROOT,
+        real_present=REAL_PRESENT,
+    log:
+        "logs/channel/summary.log",
+    benchmark:
+        "benchmarks/channel/summary.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_summary.py"
+
+
+REPORT_INPUTS["channel"] = [
+    "results/claims/channel.json",
+    "results/report/channel.json",
+    *[f["path"] for f in CHANNEL_FIGURES],
+]

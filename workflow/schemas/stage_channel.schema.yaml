@@ -1,0 +1,94 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Channel stage (dissertation ch. 2.1, 3.1) — campaigns, fit, prediction, quality.
+type: object
+$defs:
+  params:
+    type: object
+    properties:
+      alpha_db: {type: number, description: "path-loss intercept alpha_PL,dB (CNR at 1 m), dB"}
+      n_pl: {type: number, minimum: 0, description: "path-loss exponent"}
+      xi2_db: {type: number, minimum: 0, description: "shadowing variance, dB^2"}
+      beta_m: {type: number, exclusiveMinimum: 0, description: "shadowing decorrelation distance, m"}
+      rho2_db: {type: number, minimum: 0, description: "multipath variance (lognormal multipath), dB^2"}
+    required: [alpha_db, n_pl, xi2_db, beta_m, rho2_db]
+    additionalProperties: false
+  simulated:
+    type: object
+    properties:
+      description: {type: string, default: ""}
+      params: {$ref: "#/$defs/params"}
+      multipath: {enum: [rician, lognormal, none], default: lognormal}
+      k_ric: {type: [number, "null"], minimum: 0, default: null}
+      extent_m:
+        type: array
+        items: {type: number}
+        minItems: 4
+        maxItems: 4
+        description: "[x_min, x_max, y_min, y_max], m"
+      step_m: {type: number, exclusiveMinimum: 0}
+      q_b:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+      fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+      seed: {type: integer, minimum: 0}
+      tx_power_dbm: {type: number, default: 30.0}
+      noise_dbm: {type: number, default: -104.0}
+    required: [params, extent_m, step_m, q_b, fraction, seed]
+    additionalProperties: false
+properties:
+  seed: {type: integer, minimum: 0, default: 2016}
+  simulated:
+    type: object
+    additionalProperties: {$ref: "#/$defs/simulated"}
+    default: {}
+  tables:
+    type: object
+    additionalProperties:
+      type: object
+      properties:
+        csv: {type: string}
+        meta: {type: string}
+      required: [csv, meta]
+      additionalProperties: false
+    default: {}
+  real:
+    type: object
+    properties:
+      root: {type: string, default: "../shared/data/real"}
+      datasets:
+        type: array
+        items: {enum: [danis_ble_tetam, powder_frs_outdoor]}
+        default: [danis_ble_tetam, powder_frs_outdoor]
+      enabled: {type: boolean, default: true, description: "use the real datasets when the folder exists"}
+    default: {}
+  predict:
+    type: object
+    properties:
+      predictors:
+        type: array
+        items: {enum: [det_pl, prob_pl, det_plsh, prob_plsh]}
+        default: [det_pl, prob_pl, det_plsh, prob_plsh]
+      real_grid_cells: {type: integer, minimum: 10, default: 80}
+    default: {}
+  recovery:
+    type: object
+    properties:
+      seeds: {type: integer, minimum: 1, default: 6}
+      n_samples: {type: integer, minimum: 100, default: 2500}
+    default: {}
+  quality:
+    type: object
+    properties:
+      seed: {type: integer, minimum: 0, default: 7}
+      kfold: {type: integer, minimum: 2, default: 5}
+      block_betas: {type: number, exclusiveMinimum: 0, default: 3.0}
+      min_block_m: {type: number, exclusiveMinimum: 0, default: 2.0}
+      holdout_fractions:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        default: [0.05, 0.10]
+      holdout_repeats: {type: integer, minimum: 1, default: 3}
+    default: {}
+required: [simulated]

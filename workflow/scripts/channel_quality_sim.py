@@ -1,0 +1,6 @@
+from commaware.channel.pipeline import simulated_quality_step
+from commaware.runlog import logged
+
+with logged(snakemake.log[0]):
+    simulated_quality_step(snakemake.input.truth, snakemake.input.csv, snakemake.input.meta,
+                           snakemake.input.fit, snakemake.output[0])

@@ -1,0 +1,5 @@
+from commaware.channel.pipeline import recovery_study
+from commaware.runlog import logged
+
+with logged(snakemake.log[0]):
+    recovery_study(snakemake.output[0], snakemake.params.spec, snakemake.params.seeds, snakemake.params.n_samples)

@@ -1,0 +1,13 @@
+from commaware.channel.pipeline import summarise_stage
+from commaware.runlog import logged
+
+p = snakemake.params
+with logged(snakemake.log[0]):
+    summarise_stage(
+        snakemake.output.claims, snakemake.output.section,
+        fits=dict(zip(p.campaigns, snakemake.input.fits)),
+        sim_quality=dict(zip(p.sim, snakemake.input.sim_quality)),
+        real_quality=dict(zip(p.real, snakemake.input.real_quality)),
+        recovery_csv=snakemake.input.recovery, figures=p.figures, sim_specs=p.sim_specs,
+        real_root=p.real_root, real_present=p.real_present,
+    )
