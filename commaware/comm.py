@@ -43,6 +43,7 @@ __all__ = [
     "expected_link_success",
     "end_to_end_success",
     "log_end_to_end_success",
+    "log_link_success_grad_db",
 ]
 
 #: a = ln(10)/10, so that 10**(x_db/10) = exp(a x_db) (used in 2.13 and 3.32–3.36).
@@ -253,6 +254,15 @@ def expected_link_success(mean_snr_db, sigma_db, c):
     sigma_db: its standard deviation σ_dB (>= 0); c = 1.5/(M-1) (> 0, see
     :func:`c_coefficient`). Uses the gamma approximation (3.35) of the lognormal SNR,
     evaluated as 1 - 0.2 exp(-φ log1p(cϑῩ)); σ = 0 gives exactly 1 - 0.2 exp(-c Ῡ).
+
+    Accuracy against the exact lognormal expectation (Gauss–Hermite, c = 0.5, i.e. M = 4),
+    success probability gamma vs lognormal: σ = 2 dB: within 1.4e-3 (0.9943 vs 0.9956 at
+    10 dB); σ = 4 dB: within 2.0e-2 (0.967 vs 0.987 at 10 dB); σ = 8 dB: off by up to 0.14
+    (0.841 vs 0.968 at 10 dB, 0.854 vs 0.996 at 20 dB). The gamma law is always the
+    pessimistic side here (too much mass near Υ = 0); in BER terms 1 - success is over-
+    estimated by ×1.3 (σ = 2, 10 dB) to ×40–180 (20 dB mean), so the approximation is
+    faithful in the success probability only for small σ (text: "as σ decreases, this
+    approximation becomes better").
     """
     return _out(1.0 - 0.2 * np.exp(-_neg_log_mgf(mean_snr_db, sigma_db, c)))
 
@@ -273,3 +283,25 @@ def end_to_end_success(mean_snr_db, sigma_db, c, axis: int = -1):
 def log_end_to_end_success(mean_snr_db, sigma_db, c, axis: int = -1):
     """Objective of (3.37): Σ_links ln(1 - 0.2 (1 + c ϑ Ῡ)^(-φ)) (computed with log1p)."""
     return _out(np.sum(_log_link_success(mean_snr_db, sigma_db, c), axis=axis))
+
+
+def log_link_success_grad_db(mean_snr_db, sigma_db, c):
+    """∂/∂Ῡ_SNR,dB of one summand of (3.37), ln(1 - 0.2 (1 + cϑῩ)^(-φ)), in 1/dB.
+
+    With L = φ ln(1 + cϑῩ) (L = cῩ at σ = 0): ∂L/∂Ῡ_dB = a φ c ϑ Ῡ/(1 + cϑῩ) and
+    ∂ ln(1 - 0.2 e^{-L})/∂L = 0.2 e^{-L}/(1 - 0.2 e^{-L}). σ_dB is held fixed. The chain
+    rule through Ῡ_dB(q) (path loss, shadowing prediction) is the caller's (ch. 3).
+    """
+    m = _arr(mean_snr_db, "mean_snr_db", allow_inf=False)
+    s = _arr(sigma_db, "sigma_db", nonneg=True, allow_inf=False)
+    cc = _arr(c, "c", positive=True, allow_inf=False)
+    m, s, cc = np.broadcast_arrays(m, s, cc)
+    as2 = (A_DB * s) ** 2
+    em1 = np.expm1(as2)
+    cy = cc * np.exp(A_DB * m)
+    safe = np.where(em1 > 0, em1, 1.0)
+    x = cy * np.exp(0.5 * as2) * safe  # c ϑ Ῡ
+    dl = np.where(em1 > 0, A_DB * (x / safe) / (1.0 + x), A_DB * cy)
+    big_l = _neg_log_mgf(m, s, cc)
+    f = 0.2 * np.exp(-big_l)
+    return _out(f / (1.0 - f) * dl)

@@ -31,7 +31,6 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy import optimize
 
 __all__ = [
     "MotionParams",
@@ -350,7 +349,7 @@ def _h_direct(y: float) -> float:
 
 
 def optimal_control_accel(d_m: float, t_s: float, p: MotionParams) -> AccelControl:
-    """θ1, θ2 of (2.16) and the optimal profile u*(τ), v*(τ), q*(τ) for scalar d > =0, t > 0.
+    """θ1, θ2 of (2.16) and the optimal profile u*(τ), v*(τ), q*(τ) for scalar d >= 0, t > 0.
 
     Requires κ3 > 0 (with κ3 = 0 there is no acceleration cost and the optimum (2.22) is the
     constant-speed, impulsive-acceleration profile). See :class:`AccelControl` for the
@@ -382,8 +381,9 @@ def optimal_control_accel(d_m: float, t_s: float, p: MotionParams) -> AccelContr
 def optimal_time_accel(d_m, p: MotionParams, t_max=None):
     """Motion time minimising (2.17) for each d (convex in t by Lemma 3), in s.
 
-    Solves ∂E_M/∂t = 0 (the derivative is increasing) by bracketing in log t and Brent's
-    method, then clips to ``t_max`` (scalar or broadcastable; None = unbounded). κ4 = 0 makes
+    Solves ∂E_M/∂t = 0 (the derivative is increasing) by a vectorised bracket expansion and
+    bisection in log t (to ~1e-15 relative), then clips to ``t_max`` (scalar or
+    broadcastable; None = unbounded). κ4 = 0 makes
     E_M decreasing in t: the result is ``t_max`` (inf if None). d = 0 gives 0. Requires
     κ1 > 0 or κ3 > 0 (otherwise E_M = κ2 d + κ4 t has no minimiser for d > 0).
     ``v_max`` is ignored (see module docstring).
@@ -394,34 +394,41 @@ def optimal_time_accel(d_m, p: MotionParams, t_max=None):
         raise ValueError("optimal_time_accel needs p.kappa1 > 0 or p.kappa3 > 0")
     tmax = np.inf if t_max is None else _arr(t_max, "t_max", allow_inf=True)
     d, tmax = np.broadcast_arrays(d, np.asarray(tmax, float))
-    out = np.empty(d.shape)
-    for idx in np.ndindex(d.shape):
-        di, tm = float(d[idx]), float(tmax[idx])
-        if di == 0.0:
-            out[idx] = 0.0
-            continue
-        if p.kappa4 == 0.0:
-            out[idx] = tm
-            continue
+    out = np.where(d > 0, tmax, 0.0).astype(float)  # d = 0 -> 0; κ4 = 0 -> t_max
+    act = d > 0
+    if p.kappa4 == 0.0 or not np.any(act):
+        return _out(out)
+    da = d[act]
 
-        def f(logt, di=di):
-            return float(energy_accel_dt(di, math.exp(logt), p))
+    def f(logt):  # ∂E/∂t at t = exp(logt), increasing in logt (Lemma 3)
+        return _accel_terms(da, np.exp(logt), p, 1)[1] + p.kappa4
 
-        # initial guess: max of the two pure regimes (2.23) and 12κ3d²/t³ + κ4 t
-        g = max(
-            math.sqrt(p.kappa1 / p.kappa4) * di if p.kappa1 > 0 else 0.0,
-            (36.0 * p.kappa3 * di**2 / p.kappa4) ** 0.25 if p.kappa3 > 0 else 0.0,
-        )
-        lo = hi = math.log(g)
-        while f(lo) > 0:
-            lo -= 1.0
-        while f(hi) < 0:
-            hi += 1.0
-        if lo == hi:
-            tstar = g
-        else:
-            tstar = math.exp(optimize.brentq(f, lo, hi, xtol=1e-14, rtol=1e-13))
-        out[idx] = min(tstar, tm)
+    # initial guess: the larger of the two pure regimes, (2.23) and 12κ3d²/t³ + κ4 t
+    g = np.maximum(
+        math.sqrt(p.kappa1 / p.kappa4) * da if p.kappa1 > 0 else 0.0,
+        (36.0 * p.kappa3 * da**2 / p.kappa4) ** 0.25 if p.kappa3 > 0 else 0.0,
+    )
+    lo = np.log(g)
+    hi = lo.copy()
+    while True:  # expand the bracket (vectorised; terminates since f -> -inf / κ4 > 0)
+        m = f(lo) > 0
+        if not m.any():
+            break
+        lo[m] -= 2.0
+    while True:
+        m = f(hi) < 0
+        if not m.any():
+            break
+        hi[m] += 2.0
+    for _ in range(200):  # vectorised bisection in log t, down to adjacent floats
+        mid = 0.5 * (lo + hi)
+        pos = f(mid) > 0
+        hi = np.where(pos, mid, hi)
+        lo = np.where(pos, lo, mid)
+        if np.all(hi - lo <= 4e-16 * np.maximum(1.0, np.abs(lo))):
+            break
+    tstar = np.exp(0.5 * (lo + hi))
+    out[act] = np.minimum(tstar, tmax[act])
     return _out(out)
 
 

@@ -221,6 +221,17 @@ def test_end_to_end_product_and_log_objective():
     assert np.isfinite(comm.log_end_to_end_success([-40.0, 60.0], [8.0, 0.0], c))
 
 
+def test_log_link_success_gradient_matches_finite_differences():
+    m = np.array([-3.0, 2.0, 9.0, 16.0])
+    for s_db in (0.0, 1e-7, 2.0, 4.66, 8.0):
+        g = comm.log_link_success_grad_db(m, s_db, 0.5)
+        h = 1e-5
+        fd = (comm.log_end_to_end_success((m + h)[:, None], s_db, 0.5)
+              - comm.log_end_to_end_success((m - h)[:, None], s_db, 0.5)) / (2 * h)
+        np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-13)
+        assert np.all(g > 0)  # better mean SNR, better link
+
+
 # ----------------------------------------------------------------------------- error paths
 @pytest.mark.parametrize("bad", [0.0, 0.2, 0.5, -1e-3, np.nan, [1e-3, 0.25]])
 def test_bad_target_ber(bad):

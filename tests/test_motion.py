@@ -148,10 +148,20 @@ def test_lemma3_convexity(p, d):
     e = motion.energy_accel(d, t, p)
     s1 = np.diff(e) / np.diff(t)
     dd2 = np.diff(s1) / (t[2:] - t[:-2])
-    # allow only rounding noise where the function is flat (relative to its scale)
-    noise = 1e-9 * np.abs(e[1:-1]) / (t[2:] - t[:-2]) ** 2
+    # rounding noise of E (relative 1e-15) in a second divided difference
+    noise = 1e-13 * np.abs(e[1:-1]) / np.minimum(np.diff(t)[1:], np.diff(t)[:-1]) ** 2
     assert np.all(dd2 > -noise)
-    assert np.sum(dd2 > 0) >= 0.95 * dd2.size
+    # strictly positive wherever the curvature is resolvable above that noise
+    d2_exact = motion.energy_accel_d2t(d, t[1:-1], p)
+    resolvable = d2_exact > 100 * noise
+    assert resolvable.sum() > 0.3 * resolvable.size
+    assert np.all(dd2[resolvable] > 0)
+    # the same test without κ2 d + κ4 t (affine in t, so it does not change convexity):
+    # strictly positive on the whole grid
+    p1 = MotionParams(kappa1=p.kappa1, kappa2=0.0, kappa3=p.kappa3, kappa4=0.0)
+    e1 = motion.energy_accel(d, t, p1)
+    dd2_1 = np.diff(np.diff(e1) / np.diff(t)) / (t[2:] - t[:-2])
+    assert np.all(dd2_1 > 0)
     # the analytic second derivative (2.18) is strictly positive
     d2 = motion.energy_accel_d2t(d, t, p)
     assert np.all(d2 > 0)
@@ -163,8 +173,8 @@ def test_derivatives_match_high_precision(p):
     for t in [1e-3, 0.05, 0.7, 9.0, 500.0]:
         with mp.workdps(60):
             f = lambda s: _e_ref(d, s, p, dps=60)  # noqa: E731
-            d1 = float(mp.diff(f, mp.mpf(t), 1))
-            d2 = float(mp.diff(f, mp.mpf(t), 2))
+            d1 = float(mp.diff(f, mp.mpf(t), 1, h=mp.mpf(t) * mp.mpf("1e-15")))
+            d2 = float(mp.diff(f, mp.mpf(t), 2, h=mp.mpf(t) * mp.mpf("1e-15")))
         assert motion.energy_accel_dt(d, t, p) == pytest.approx(d1, rel=1e-10, abs=1e-12)
         assert motion.energy_accel_d2t(d, t, p) == pytest.approx(d2, rel=1e-10)
         # the text's form of the numerator: 2 g2 (e^x - 1)/(e^x + 1)^3, x = ωt
@@ -172,10 +182,11 @@ def test_derivatives_match_high_precision(p):
         x = om * t
         if x < 50:
             with mp.workdps(60):
-                xm = mp.mpf(x)
+                omm = mp.sqrt(mp.mpf(p.kappa1) / mp.mpf(p.kappa3))
+                xm = omm * mp.mpf(t)
                 g2 = mp.exp(2 * xm) - 2 * xm * mp.exp(xm) - 1
                 num = 2 * g2 * (mp.exp(xm) - 1) / (mp.exp(xm) + 1) ** 3
-                g1 = mp.mpf(t) - 2 / om * (mp.exp(xm) - 1) / (mp.exp(xm) + 1)
+                g1 = mp.mpf(t) - 2 / omm * (mp.exp(xm) - 1) / (mp.exp(xm) + 1)
                 d2_text = float(p.kappa1 * d**2 * num / g1**3)
             assert motion.energy_accel_d2t(d, t, p) == pytest.approx(d2_text, rel=1e-10)
 
@@ -186,10 +197,13 @@ def test_derivatives_match_high_precision(p):
 def test_optimal_control_boundary_conditions_and_cost(p, d, t):
     ctl = motion.optimal_control_accel(d, t, p)
     # integrate u* numerically: v(t) = 0, q(t) = d
-    tau = np.linspace(0.0, t, 4001)
-    u = ctl.u(tau)
-    v_num = integrate.cumulative_simpson(u, x=tau, initial=0.0)
-    q_num = integrate.cumulative_simpson(v_num, x=tau, initial=0.0)
+    tau = np.linspace(0.0, t, 201)
+    sol = integrate.solve_ivp(
+        lambda s, x: [float(ctl.u(s)), x[0]], (0.0, t), [0.0, 0.0],
+        method="DOP853", rtol=1e-12, atol=1e-14 * d, t_eval=tau,
+    )
+    assert sol.success
+    v_num, q_num = sol.y
     scale_v = d / t
     assert abs(v_num[-1]) <= 1e-7 * scale_v
     assert q_num[-1] == pytest.approx(d, rel=1e-7)
@@ -330,6 +344,6 @@ def test_linear_model_minimum_2_26(v_max):
         # minimize_scalar over the feasible interval agrees
         if math.isfinite(v_max):
             res = optimize.minimize_scalar(
-                lambda t: float(motion.energy_linear(di, t, p)), bounds=(tmin, tmin + 100), method="bounded"
+                lambda t: float(motion.energy_linear(di, t, p)), bounds=(tmin, tmin + 100), method="bounded", options={"xatol": 1e-12}
             )
             assert res.fun == pytest.approx(ei, rel=1e-6, abs=1e-6)

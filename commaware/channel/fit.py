@@ -50,6 +50,8 @@ MIN_SAMPLES = 5
 MAX_LAG_BETAS = 3.0
 #: default number of lag bins over [0, max_lag] (bin width = max_lag / DEFAULT_N_BINS).
 DEFAULT_N_BINS = 30
+#: sub-bins per default bin of the fine pair histogram used by fit_lemma1's two passes.
+FINE_PER_BIN = 64
 #: lag bins with fewer pairs than this are not used by the Lemma 1 fit.
 MIN_PAIRS_PER_BIN = 10
 #: above this many samples fit_ml uses the Vecchia likelihood (exact likelihood below).
@@ -129,6 +131,41 @@ def fit_path_loss(samples: LinkSamples) -> tuple[float, float, np.ndarray]:
     return float(theta[0]), float(theta[1]), resid
 
 
+def _pair_sums(q: np.ndarray, r: np.ndarray, width: float, n_bins: int, max_lag: float):
+    """Per lag bin k (k w <= d < (k+1) w, d <= max_lag) over unordered pairs i < j: the sums of
+    r_i r_j and of d, and the pair count.  Blockwise (memory O(block x m)), no m² arrays."""
+    from scipy.spatial.distance import cdist
+
+    m = q.shape[0]
+    sp = np.zeros(n_bins + 1)
+    sd = np.zeros(n_bins + 1)
+    ct = np.zeros(n_bins + 1)
+    inv_w = 1.0 / width
+
+    def acc(dd, pp):
+        k = (dd * inv_w).astype(np.int64)
+        k[(dd > max_lag) | (k > n_bins)] = n_bins
+        np.minimum(k, n_bins, out=k)
+        sp[:] += np.bincount(k, weights=pp, minlength=n_bins + 1)
+        sd[:] += np.bincount(k, weights=dd, minlength=n_bins + 1)
+        ct[:] += np.bincount(k, minlength=n_bins + 1)
+
+    block = max(16, min(1024, 1_000_000 // max(m, 1)))
+    for a in range(0, m, block):
+        b = min(m, a + block)
+        if b - a > 1:
+            iu = np.triu_indices(b - a, 1)
+            acc(cdist(q[a:b], q[a:b])[iu], np.multiply.outer(r[a:b], r[a:b])[iu])
+        if b < m:
+            acc(cdist(q[a:b], q[b:]).ravel(), np.multiply.outer(r[a:b], r[b:]).ravel())
+    return sp[:n_bins], sd[:n_bins], ct[:n_bins]
+
+
+def _finish(sp, sd, ct):
+    keep = ct > 0
+    return sd[keep] / ct[keep], sp[keep] / ct[keep], ct[keep].astype(np.int64)
+
+
 def empirical_correlation(
     q,
     residuals,
@@ -139,8 +176,8 @@ def empirical_correlation(
 
     r̂(l) = sum_{(i,j) in A(l)} [Y_H]_i [Y_H]_j / |A(l)|, over unordered pairs i < j.  The
     dissertation's A(l) collects pairs at exactly distance l (grid data); with continuous
-    positions the pairs are binned: bin k holds the pairs with k w <= ||q_i - q_j|| < (k+1) w,
-    k = 0..ceil(max_lag/w)-1, and its lag is the mean pair distance in the bin (exact
+    positions the pairs are binned: bin k holds the pairs with k w <= ||q_i - q_j|| < (k+1) w
+    and ||q_i - q_j|| <= max_lag_m, and its lag is the mean pair distance in the bin (exact
     distances, not the bin centre).  Empty bins are dropped.
 
     Defaults: max_lag_m = half the diameter of the sample bounding box; bin_width_m =
@@ -152,7 +189,6 @@ def empirical_correlation(
     r = np.asarray(residuals, dtype=float).reshape(-1)
     if q.shape[0] != r.shape[0]:
         raise ValueError(f"residuals: {r.shape[0]} values for {q.shape[0]} positions")
-    m = q.shape[0]
     if max_lag_m is None:
         max_lag_m = 0.5 * _diameter(q)
     if not (np.isfinite(max_lag_m) and max_lag_m > 0):
@@ -161,32 +197,20 @@ def empirical_correlation(
         bin_width_m = max_lag_m / DEFAULT_N_BINS
     if not (np.isfinite(bin_width_m) and bin_width_m > 0):
         raise ValueError(f"bin_width_m: must be a positive finite distance, got {bin_width_m}")
-    n_bins = max(1, int(math.ceil(max_lag_m / bin_width_m - 1e-12)))
-    sum_prod = np.zeros(n_bins + 1)
-    sum_dist = np.zeros(n_bins + 1)
-    cnt = np.zeros(n_bins + 1)
-    block = max(1, 2_000_000 // max(m, 1))
-    for a in range(0, m, block):
-        b = min(m, a + block)
-        diff = q[a:b, None, :] - q[None, a:, :]
-        dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
-        # keep j > i only (upper triangle relative to the block offset)
-        iu = np.arange(b - a)[:, None] < np.arange(m - a)[None, :]
-        idx = np.floor(dist / bin_width_m).astype(np.int64)
-        ok = iu & (idx < n_bins) & (dist <= max_lag_m)
-        k = idx[ok]
-        prod = (r[a:b, None] * r[None, a:])[ok]
-        sum_prod += np.bincount(k, weights=prod, minlength=n_bins + 1)
-        sum_dist += np.bincount(k, weights=dist[ok], minlength=n_bins + 1)
-        cnt += np.bincount(k, minlength=n_bins + 1)
-    sum_prod, sum_dist, cnt = sum_prod[:n_bins], sum_dist[:n_bins], cnt[:n_bins]
-    keep = cnt > 0
-    return sum_dist[keep] / cnt[keep], sum_prod[keep] / cnt[keep], cnt[keep].astype(np.int64)
+    n_bins = max(1, int(math.ceil(max_lag_m / bin_width_m - 1e-9)))
+    return _finish(*_pair_sums(q, r, float(bin_width_m), n_bins, float(max_lag_m)))
 
 
-def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name):
-    """WLS of ln r̂(l) on l over L_Q (Lemma 1). Returns (xi2, beta, used_mask)."""
+def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=False):
+    """WLS of ln r̂(l) on l over L_Q (Lemma 1). Returns (xi2, beta, used_mask).
+
+    prefix=True (pilot pass) also drops every lag beyond the first bin with r̂ <= 0.
+    """
     acceptable = (r_hat > 0) & (r_hat < chi2) & (lags > 0) & (counts >= MIN_PAIRS_PER_BIN)
+    if prefix:
+        nonpos = np.flatnonzero(r_hat <= 0)
+        if nonpos.size:
+            acceptable[nonpos[0]:] = False
     if np.count_nonzero(acceptable) < 2:
         raise ChannelError(
             f"{name}: Lemma 1 needs at least 2 acceptable lags (0 < r̂(l) < chi², >= "
@@ -232,9 +256,11 @@ def fit_lemma1(
 
     Lag defaults (``max_lag_m=None``): the correlation of the exponential model is informative
     over a few beta, and far lags only add noise (and the positive-r̂ selection of L_Q biases
-    them upward), so a first pass over half the sample diameter gives beta_1, and the reported
-    fit uses lags up to min(MAX_LAG_BETAS * beta_1, half the diameter).  ``bin_width_m=None``
-    means max_lag / DEFAULT_N_BINS.  Both passes are recorded in diagnostics.
+    them upward), so a pilot pass over half the sample diameter, using the lags up to the first
+    bin with r̂ <= 0, gives beta_1, and the reported fit uses lags up to
+    min(MAX_LAG_BETAS * beta_1, half the diameter) (MAX_LAG_BETAS = 3).  ``bin_width_m=None``
+    means max_lag / DEFAULT_N_BINS (30 bins) in each pass.  Both passes are recorded in
+    diagnostics["passes"].  With an explicit ``max_lag_m`` a single pass is made.
 
     Known bias (inherent to Lemma 1, kept): the LS residuals are orthogonal to the drift, so r̂
     is biased low by roughly the average shadowing covariance over the sampled area; beta and
@@ -249,17 +275,39 @@ def fit_lemma1(
     if not chi2 > 0:
         raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
     half_diam = 0.5 * _diameter(samples.q)
+    if not half_diam > 0:
+        raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
     passes = []
     if max_lag_m is None:
-        lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_width_m, half_diam)
-        xi2_1, beta_1, _ = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
-        passes.append({"max_lag_m": half_diam, "xi2_db": xi2_1, "beta_m": beta_1})
+        # one pass over the pairs into a fine histogram (FINE_PER_BIN sub-bins per default
+        # bin); both passes aggregate whole sub-bins, so their bin edges are multiples of the
+        # sub-bin width (half diameter / (DEFAULT_N_BINS * FINE_PER_BIN)).
+        n_fine = DEFAULT_N_BINS * FINE_PER_BIN
+        w_f = half_diam / n_fine
+        sp, sd, ct = _pair_sums(samples.q, resid, w_f, n_fine, half_diam)
+        csp = np.concatenate([[0.0], np.cumsum(sp)])
+        csd = np.concatenate([[0.0], np.cumsum(sd)])
+        cct = np.concatenate([[0.0], np.cumsum(ct)])
+
+        def coarse(width, lag_max):
+            g = max(1, int(round(width / w_f)))
+            n_use = min(n_fine, int(math.ceil(lag_max / w_f - 1e-9)))
+            edges = np.unique(np.concatenate([np.arange(0, n_use, g), [n_use]]))
+            return _finish(np.diff(csp[edges]), np.diff(csd[edges]), np.diff(cct[edges])), g * w_f
+
+        width1 = bin_width_m if bin_width_m is not None else half_diam / DEFAULT_N_BINS
+        (lags, r_hat, counts), w1 = coarse(width1, half_diam)
+        xi2_1, beta_1, _ = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=True)
+        passes.append({"max_lag_m": half_diam, "bin_width_m": w1, "xi2_db": xi2_1, "beta_m": beta_1})
         lag_max = min(MAX_LAG_BETAS * beta_1, half_diam)
+        width2 = bin_width_m if bin_width_m is not None else lag_max / DEFAULT_N_BINS
+        (lags, r_hat, counts), bin_w = coarse(width2, lag_max)
     else:
         lag_max = float(max_lag_m)
-    lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_width_m, lag_max)
+        bin_w = float(bin_width_m) if bin_width_m is not None else lag_max / DEFAULT_N_BINS
+        lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_w, lag_max)
     xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
-    passes.append({"max_lag_m": lag_max, "xi2_db": xi2, "beta_m": beta})
+    passes.append({"max_lag_m": lag_max, "bin_width_m": bin_w, "xi2_db": xi2, "beta_m": beta})
     rho2 = chi2 - xi2
     clipped = rho2 < 0
     if clipped:
@@ -271,7 +319,7 @@ def fit_lemma1(
         "rho2_clipped": bool(clipped),
         "rho2_unclipped_db": float(chi2 - xi2),
         "weights": weights,
-        "bin_width_m": float(bin_width_m if bin_width_m is not None else lag_max / DEFAULT_N_BINS),
+        "bin_width_m": float(bin_w),
         "max_lag_m": float(lag_max),
         "passes": passes,
         "lags_m": lags.tolist(),
@@ -351,24 +399,61 @@ def _gls_terms(z, Zh, logdet, m, p, reml):
     return obj, theta, S / dof
 
 
+def _batched_cholesky(A: np.ndarray) -> np.ndarray | None:
+    """Lower Cholesky factors of a batch of SPD matrices stored as (K, K, m) (batch last).
+
+    Column-by-column (Cholesky-Banachiewicz) with every step vectorised over the batch; only
+    the lower triangle of A is read.  Returns None if a matrix is not positive definite.
+    """
+    K = A.shape[0]
+    L = np.zeros_like(A)
+    for j in range(K):
+        s = A[j, j] - np.einsum("pm,pm->m", L[j, :j], L[j, :j]) if j else A[j, j].copy()
+        if not np.all(s > 0):
+            return None
+        dj = np.sqrt(s)
+        L[j, j] = dj
+        if j + 1 < K:
+            if j:
+                L[j + 1 :, j] = (A[j + 1 :, j] - np.einsum("ipm,pm->im", L[j + 1 :, :j], L[j, :j])) / dj
+            else:
+                L[j + 1 :, j] = A[j + 1 :, j] / dj
+    return L
+
+
+def _batched_forward_last(L: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Last row of L^-1 rhs for a batch: L (K, K, m), rhs (K, c, m) -> (c, m)."""
+    K = L.shape[0]
+    w = np.empty_like(rhs)
+    for j in range(K):
+        if j:
+            w[j] = (rhs[j] - np.einsum("pm,pcm->cm", L[j, :j], w[:j])) / L[j, j]
+        else:
+            w[j] = rhs[j] / L[j, j]
+    return w[K - 1]
+
+
 class _VecchiaProfile:
     """Profiled (RE)ML objective with the Vecchia approximation of the likelihood.
 
     The samples are put in a fixed pseudo-random order (seed 0, deterministic) and each
-    sample is conditioned on its k nearest predecessors: p(y) ~ prod_i p(y_i | y_N(i)).  This
-    defines a sparse inverse Cholesky factor U (U^T U ~ V^-1): [U y]_i = (y_i - b_i^T y_N(i)) /
-    sqrt(d_i), with b_i = C_NN^-1 c_iN, d_i = 1 + tau - c_iN^T b_i; log|V| ~ sum log d_i.  The
-    drift and scale are profiled exactly as in the exact case with H whitened by the same U.
-    Cost per evaluation O(m k³) (batched k x k solves) instead of O(m³); the approximation is
-    exact for k >= m - 1 and very accurate for exponential covariances with k ~ 20-30
-    (Vecchia 1988; Guinness 2018; Katzfuss & Guinness 2021).
+    sample is conditioned on its k nearest predecessors: p(y) ~ prod_i p(y_i | y_N(i))
+    (Vecchia 1988; random orderings are much better than coordinate orderings, Guinness 2018).
+    For sample i the (k+1) x (k+1) correlation matrix of [y_N(i), y_i] (plus tau I) is
+    factorised, L_i; the last row of L_i^-1 [y_N(i), y_i] is (y_i - b_i^T y_N(i)) / sqrt(d_i),
+    i.e. the i-th entry of U y for the sparse inverse Cholesky factor U (U^T U ~ V^-1), and
+    [L_i]_{kk}² = d_i is the conditional variance, so log|V| ~ sum log d_i.  The drift and the
+    scale are profiled exactly as in the exact case, with H whitened by the same U.  Cost per
+    evaluation O(m k³) vectorised over the samples (no m x m matrix); the approximation is exact
+    for k >= m - 1.  Padded slots (the first samples have fewer than k predecessors) are
+    independent dummies with value 0 and do not change the result.
     """
 
     def __init__(self, q, y, H, reml, k):
         m = q.shape[0]
         order = np.random.default_rng(0).permutation(m)
         qo = q[order]
-        k = int(min(k, m - 1))
+        k = int(max(1, min(k, m - 1)))
         nbr = np.full((m, k), -1, dtype=np.int64)
         block = max(1, 1_000_000 // m)
         for a in range(1, m, block):
@@ -378,49 +463,38 @@ class _VecchiaProfile:
             rows = np.arange(a, b)
             dist = np.where(np.arange(b)[None, :] < rows[:, None], dist, np.inf)  # predecessors only
             kk = min(k, b - 1)
-            if kk < b:
-                idx = np.argpartition(dist, kk - 1, axis=1)[:, :kk]
-            else:
-                idx = np.argsort(dist, axis=1)[:, :kk]
+            idx = np.argpartition(dist, kk - 1, axis=1)[:, :kk]
             dsel = np.take_along_axis(dist, idx, axis=1)
             nbr[a:b, :kk] = np.where(np.isfinite(dsel), idx, -1)
-        self.mask = nbr >= 0
-        safe = np.where(self.mask, nbr, 0)
-        qn = qo[safe]  # (m, k, d)
-        dnn = np.linalg.norm(qn[:, :, None, :] - qn[:, None, :, :], axis=-1)
-        din = np.linalg.norm(qn - qo[:, None, :], axis=-1)
-        pair = self.mask[:, :, None] & self.mask[:, None, :]
-        self.dnn = np.where(pair, dnn, np.inf)  # exp(-inf) = 0 for padded entries
-        self.din = np.where(self.mask, din, np.inf)
-        self.pad_diag = (~self.mask).astype(float)  # 1 on the diagonal of padded slots
-        self.eye = np.eye(k)
-        self.yo = y[order]
-        self.Ho = H[order]
-        self.ny = np.where(self.mask, self.yo[safe], 0.0)
-        self.nH = np.where(self.mask[:, :, None], self.Ho[safe], 0.0)
+        mask = np.concatenate([nbr >= 0, np.ones((m, 1), dtype=bool)], axis=1)  # (m, K), self last
+        full = np.concatenate([np.where(nbr >= 0, nbr, 0), np.arange(m)[:, None]], axis=1)
+        qn = qo[full]  # (m, K, d)
+        D = np.linalg.norm(qn[:, :, None, :] - qn[:, None, :, :], axis=-1)
+        pair = mask[:, :, None] & mask[:, None, :]
+        D = np.where(pair, D, np.inf)
+        K = k + 1
+        D[:, np.arange(K), np.arange(K)] = 0.0
+        self.D = np.ascontiguousarray(D.transpose(1, 2, 0))  # (K, K, m)
+        yo, Ho = y[order], H[order]
+        rhs = np.concatenate([yo[:, None], Ho], axis=1)[full]  # (m, K, 1 + p)
+        rhs = np.where(mask[:, :, None], rhs, 0.0)
+        self.rhs = np.ascontiguousarray(rhs.transpose(1, 2, 0))  # (K, 1 + p, m)
+        self.diag = np.arange(K)
         self.m, self.p = H.shape
         self.k = k
         self.reml = reml
 
     def terms(self, log_beta, log_tau):
         beta, tau = math.exp(log_beta), math.exp(log_tau)
-        C = np.exp(self.dnn * (-1.0 / beta))
-        C += self.eye * tau
-        idx = np.arange(self.k)
-        C[:, idx, idx] += self.pad_diag * (1.0 - tau)  # padded slots: unit diagonal, no coupling
-        c = np.exp(self.din * (-1.0 / beta))
-        try:
-            b = np.linalg.solve(C, c[:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:
+        C = np.exp(self.D * (-1.0 / beta))
+        C[self.diag, self.diag] += tau
+        L = _batched_cholesky(C)
+        if L is None:
             return None
-        dvar = 1.0 + tau - np.einsum("ij,ij->i", c, b)
-        if not np.all(dvar > 0):
-            return None
-        s = 1.0 / np.sqrt(dvar)
-        z = (self.yo - np.einsum("ij,ij->i", b, self.ny)) * s
-        Zh = (self.Ho - np.einsum("ij,ijk->ik", b, self.nH)) * s[:, None]
-        logdet = float(np.sum(np.log(dvar)))
-        return _gls_terms(z, Zh, logdet, self.m, self.p, self.reml)
+        w = _batched_forward_last(L, self.rhs)
+        dsd = L[-1, -1]
+        logdet = 2.0 * float(np.sum(np.log(dsd)))
+        return _gls_terms(w[0], w[1:].T, logdet, self.m, self.p, self.reml)
 
 
 def fit_ml(

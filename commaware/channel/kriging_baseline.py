@@ -15,7 +15,8 @@ variance rho²_dB). Steps, all with gstools' public API:
    `fit.D_MIN_M` = 1 m like everywhere in the channel package);
 2. the empirical (Matheron) variogram of the residuals, `gstools.vario_estimate`
    with gstools' standard bins (Sturges' rule up to a third of the bounding-box
-   diameter), empty bins dropped;
+   diameter), empty bins dropped; if fewer than MIN_BINS = 3 bins are non-empty (a
+   handful of samples), MIN_BINS + 2 equal bins over the whole diameter instead;
 3. `gstools.Exponential(dim=d).fit_variogram(..., nugget=True)`;
 4. `gstools.krige.Universal` with the drift function log10 ||q - q_b|| (the
    constant term is the unbiasedness condition), non-exact with the nugget as
@@ -38,6 +39,8 @@ __all__ = ["gstools_universal_kriging", "MAX_VARIO_PAIRS_POINTS"]
 #: above this many training points, the empirical variogram is estimated on a seeded
 #: random subset of this size (gstools ``sampling_size``); kriging still uses every point.
 MAX_VARIO_PAIRS_POINTS = 2000
+#: fewest non-empty variogram bins accepted for the 3-parameter (var, len_scale, nugget) fit
+MIN_BINS = 3
 
 
 def _log10_distance(points: np.ndarray, q_b: np.ndarray) -> np.ndarray:
@@ -91,8 +94,16 @@ def gstools_universal_kriging(
         pos, resid, sampling_size=sampling, sampling_seed=vario_seed, return_counts=True
     )
     keep = counts > 0
-    if np.count_nonzero(keep) < 3:
-        raise ChannelError(f"train: {train.name or 'link'}: fewer than 3 non-empty variogram bins")
+    if np.count_nonzero(keep) < MIN_BINS:
+        # small training sets (a few samples): gstools' default bins (up to a third of the
+        # bounding-box diameter) leave too few non-empty bins for the 3-parameter fit; use
+        # MIN_BINS + 2 bins over the whole diameter instead, as a user would.
+        diam = float(np.linalg.norm(train.q.max(axis=0) - train.q.min(axis=0)))
+        edges = np.linspace(0.0, diam * (1.0 + 1e-9), MIN_BINS + 3)
+        bin_center, gamma, counts = gs.vario_estimate(pos, resid, edges, return_counts=True)
+        keep = counts > 0
+    if np.count_nonzero(keep) < MIN_BINS:
+        raise ChannelError(f"train: {train.name or 'link'}: fewer than {MIN_BINS} non-empty variogram bins")
     model = gs.Exponential(dim=d)
     try:
         model.fit_variogram(bin_center[keep], gamma[keep], nugget=True)

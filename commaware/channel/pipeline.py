@@ -122,7 +122,7 @@ def ingest_table(csv_path, meta_path, out_csv, out_meta) -> None:
     write_campaign(campaign, out_csv, out_meta)
 
 
-def ingest_real(dataset: str, root, outputs: Mapping[str, tuple[str, str]]) -> None:
+def ingest_real(dataset: str, dataset_dir, outputs: Mapping[str, tuple[str, str]]) -> None:
     """Convert one real dataset into one canonical campaign per link.
 
     ``outputs`` maps each link id (as listed by the adapter at DAG-build time)
@@ -132,7 +132,7 @@ def ingest_real(dataset: str, root, outputs: Mapping[str, tuple[str, str]]) -> N
     from .table import write_campaign
 
     loader = {"danis_ble_tetam": adapters.load_danis, "powder_frs_outdoor": adapters.load_powder}[dataset]
-    campaigns = loader(Path(root) / dataset)
+    campaigns = loader(Path(dataset_dir))
     missing = sorted(set(outputs) - set(campaigns))
     for link_id in missing:
         log.warning("%s: link %s has no usable samples", dataset, link_id)

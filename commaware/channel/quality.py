@@ -528,40 +528,49 @@ def run_link_comparison(
     min_block_m: float = MIN_BLOCK_M,
     train_fractions: Sequence[float] = (0.05, 0.10),
     n_repeats: int = 5,
-    max_points: int | None = 600,
+    max_cv_points: int | None = 400,
+    max_link_points: int | None = None,
     seed=0,
 ) -> pd.DataFrame:
     """Blocked k-fold CV and random hold-outs of one link, every method on the same samples.
 
-    The block side is `cv_block_size_m` of the decorrelation distance fitted (``fit_ml``)
-    on the whole (subsampled) link; if that fit fails, Lemma 1's beta is used and the
-    row's ``beta_source`` says so. Adds columns scheme, block_m, beta_full_m,
-    beta_source, n_link.
+    * The link is first reduced to ``max_link_points`` (seeded random subset; None: all).
+    * Blocked CV runs on a seeded random subset of at most ``max_cv_points`` samples (its
+      training sets are ~(k-1)/k of the link, and gstools' kriging system is O(m³)); the
+      block side is `cv_block_size_m` of the decorrelation distance fitted by ``fit_ml`` on
+      that subset (Lemma 1's beta if the likelihood fit fails; column ``beta_source``).
+    * Random hold-outs use the whole (reduced) link: train on round(f·m) random samples
+      for each f in ``train_fractions``, test on all the others, ``n_repeats`` times.
+
+    Adds columns scheme ("blocked_k<k>", "random_<f>pct"), block_m, beta_full_m,
+    beta_source and n_link (samples the scheme drew from).
     """
     g = np.random.default_rng(seed)
-    link = subsample_link(samples, max_points, g)
+    link = subsample_link(samples, max_link_points, g)
+    cv_link = subsample_link(link, max_cv_points, g)
     beta_source = "ml"
     try:
-        beta = float(_fitter("ml")(link).params.beta_m)
+        beta = float(_fitter("ml")(cv_link).params.beta_m)
     except _FAILURES:
         beta_source = "lemma1"
-        beta = float(_fitter("lemma1")(link).params.beta_m)
-    block_m = cv_block_size_m(beta, link.q, k, block_factor, min_block_m)
+        beta = float(_fitter("lemma1")(cv_link).params.beta_m)
+    block_m = cv_block_size_m(beta, cv_link.q, k, block_factor, min_block_m)
     frames = []
-    splits = blocked_kfold_splits(link.q, block_m, k, g)
-    df = evaluate_methods(link, splits, methods)
+    splits = blocked_kfold_splits(cv_link.q, block_m, k, g)
+    df = evaluate_methods(cv_link, splits, methods)
     df.insert(0, "scheme", f"blocked_k{k}")
+    df["n_link"] = cv_link.m
     frames.append(df)
     for f in train_fractions:
         splits = random_holdout_splits(link.m, f, n_repeats, g)
         df = evaluate_methods(link, splits, methods)
         df.insert(0, "scheme", f"random_{round(100 * f):d}pct")
+        df["n_link"] = link.m
         frames.append(df)
     out = pd.concat(frames, ignore_index=True)
     out["block_m"] = block_m
     out["beta_full_m"] = beta
     out["beta_source"] = beta_source
-    out["n_link"] = link.m
     return out
 
 
@@ -610,8 +619,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     default_root = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "real"
     ap.add_argument("--root", type=Path, default=default_root, help="folder with the real datasets")
-    ap.add_argument("--max-points", type=int, default=600)
-    ap.add_argument("--n-repeats", type=int, default=5)
+    ap.add_argument("--max-cv-points", type=int, default=400)
+    ap.add_argument("--n-repeats", type=int, default=3)
     ap.add_argument("--k", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--datasets", nargs="*", default=None)
@@ -626,7 +635,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             continue
         t0 = time.perf_counter()
         df = run_real_comparison(
-            links, name, seed=args.seed, max_points=args.max_points, n_repeats=args.n_repeats, k=args.k
+            links, name, seed=args.seed, max_cv_points=args.max_cv_points, n_repeats=args.n_repeats, k=args.k
         )
         print(f"# {name}: {len(links)} links, {time.perf_counter() - t0:.1f} s", flush=True)
         frames.append(df)

@@ -279,10 +279,29 @@ def meta_to_dict(meta: CampaignMeta) -> dict:
     }
 
 
+@functools.lru_cache(maxsize=None)
+def _yaml_loader():
+    """PyYAML's SafeLoader, plus YAML 1.2 floats: ``2.4e9`` and ``1e-3`` are numbers, not strings."""
+    import re
+
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+        list("-+0123456789"),
+    )
+    return Loader
+
+
 def read_meta(path: str | os.PathLike) -> CampaignMeta:
     """Read and validate a campaign metadata YAML (JSON Schema ``campaign_meta.schema.yaml``).
 
-    Errors name the file and the offending key (``"<file>: key 'tx.a': ..."``).
+    Errors name the file and the offending key (``"<file>: key 'tx.a': ..."``). Numbers in
+    exponent notation without a dot (``2.4e9``, ``1e-3``) are read as numbers (YAML 1.2).
     """
     import yaml
 
@@ -295,7 +314,7 @@ def read_meta(path: str | os.PathLike) -> CampaignMeta:
         raise _fail(source, f"cannot read metadata file ({exc.strerror})") from None
     text = _decode(raw, source)
     try:
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=_yaml_loader())  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = None if mark is None else mark.line + 1

@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from ..motion import MotionParams, energy_accel
+
 __all__ = [
     "MotionTimes",
     "energy_accel_j",
@@ -35,6 +37,8 @@ __all__ = [
 
 
 def _kappas(motion) -> tuple[float, float, float, float]:
+    if not isinstance(motion, MotionParams):
+        raise ValueError(f"motion must be a commaware.motion.MotionParams, got {type(motion).__name__}")
     k = tuple(float(getattr(motion, f"kappa{i}")) for i in (1, 2, 3, 4))
     names = ("kappa1", "kappa2", "kappa3", "kappa4")
     for name, v in zip(names, k):
@@ -73,23 +77,16 @@ def _g1(t: np.ndarray, c: float) -> np.ndarray:
 
 
 def energy_accel_j(d_m, t_s, motion) -> np.ndarray:
-    """E_M(d, t) of (2.17), J, vectorised; E_M(0, t) = 0 when t = 0 and +inf when t = 0 < d.
+    """E_M(d, t) of (2.17), J, vectorised (delegates to :func:`commaware.motion.energy_accel`).
 
-    Uses the stable form g1 = t - 2c tanh(t/(2c)), c = sqrt(kappa3/kappa1), which equals
-    t - 2c (e^{t/c} - 1)/(e^{t/c} + 1) of (2.17).
+    E_M(0, 0) = 0 (the robot does not move) and E_M(d, 0) = +inf for d > 0.
     """
-    k1, k2, k3, k4 = _kappas(motion)
+    _kappas(motion)
     d = np.asarray(d_m, dtype=float)
     t = np.asarray(t_s, dtype=float)
     if np.any(d < 0) or np.any(t < 0):
         raise ValueError("d_m and t_s must be >= 0")
-    c = math.sqrt(k3 / k1)
-    g1 = _g1(t, c)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        first = np.where(d > 0, k1 * d * d / g1, 0.0)
-    first = np.where((d > 0) & (t <= 0), np.inf, first)
-    moving = (d > 0) | (t > 0)
-    return np.where(moving, first + k2 * d + k4 * t, 0.0)
+    return np.asarray(energy_accel(d, t, motion), dtype=float)
 
 
 def energy_accel_upper_j(d_m, t_s, motion) -> np.ndarray:

@@ -37,6 +37,7 @@ __all__ = [
     "FixedPathSolution",
     "solve_coopt",
     "solve_coopt_general",
+    "solve_coopt_kkt",
     "no_planning",
     "separate_optimization",
     "water_filling_rates",
@@ -100,6 +101,8 @@ class FixedPathProblem:
             raise ValueError(f"t_tot_s must be finite and > 0, got {self.t_tot_s!r}")
         if not isinstance(self.motion, MotionParams):
             raise ValueError(f"motion must be a commaware.motion.MotionParams, got {type(self.motion).__name__}")
+        if self.motion.kappa1 == 0 and math.isinf(self.motion.v_max):
+            raise ValueError("motion.v_max must be finite when motion.kappa1 = 0 (else the speed is unbounded)")
         t_min = float(d.sum()) / self.motion.v_max
         if t < t_min * (1.0 - 1e-12):
             raise ValueError(
@@ -354,6 +357,91 @@ def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL") 
     tm = np.maximum(np.asarray(t_mo.value), problem.t_mo_min_s)
     st = np.maximum(np.asarray(t_st.value), 0.0)
     return solution_from_times(problem, rate, tm, st, status=status, method="(4.1)", t_tr_s=tr, solve_time_s=elapsed)
+
+
+# ------------------------------------------------------------- (4.2) through its KKT (4.3)
+def _bisect(f, lo: float, hi: float, n_iter: int = 200) -> float:
+    """Root of an increasing function f on [lo, hi] (f(lo) <= 0 <= f(hi)) by bisection."""
+    for _ in range(n_iter):
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        if f(mid) < 0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _kkt_primal(problem: FixedPathProblem, lam: float):
+    """Primal point minimising the Lagrangian of (4.2) for multiplier λ (rate constraint), with
+    ν (time budget) chosen so that the time budget holds (stop only at k_best, Theorem 2)."""
+    e = problem.einv_w
+    k = problem.k
+    m = problem.motion
+    d = problem.d_m
+    t_min = problem.t_mo_min_s
+    # per-second communication term of the Lagrangian, minimised over R >= 0 (first line of (4.3))
+    rate = np.maximum(np.log2(np.maximum(lam * k / (e * LN2), 1e-300)), 0.0)
+    g = e / k * np.expm1(rate * LN2) - lam * rate  # <= 0
+    kb = int(np.argmin(e))
+    nu0 = max(-float(g.min()), 0.0)
+
+    def t_mo(nu: float) -> np.ndarray:
+        a = m.kappa4 + nu + g
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(a > 0, d * np.sqrt(m.kappa1 / np.where(a > 0, a, 1.0)), np.inf)
+        if m.kappa1 == 0:
+            t = np.zeros_like(d)
+        return np.maximum(t, t_min)
+
+    tm = t_mo(nu0)
+    t_st = np.zeros_like(d)
+    if tm.sum() <= problem.t_tot_s:
+        t_st[kb] = problem.t_tot_s - tm.sum()  # ν = -g_best: the slack is a stop at k_best
+    else:
+        hi = max(1.0, nu0)
+        while t_mo(nu0 + hi).sum() > problem.t_tot_s * (1 + 1e-13) and hi < 1e300:
+            hi *= 2.0
+        nu = _bisect(lambda x: problem.t_tot_s - t_mo(nu0 + x).sum(), 0.0, hi)
+        tm = t_mo(nu0 + nu)
+        tm *= min(1.0, problem.t_tot_s / tm.sum())  # remove the bisection residue
+        tm = np.maximum(tm, t_min)
+    return rate, tm, t_st
+
+
+def solve_coopt_kkt(problem: FixedPathProblem) -> FixedPathSolution:
+    """Solve (4.2) through its KKT conditions (4.3): bisection on λ, inner bisection on ν.
+
+    For a multiplier λ of the rate constraint the Lagrangian separates over sub-trajectories:
+    R_i = max(0, log2(λK/(ln2 E{1/Υ_i}))), t_mo,i = max(d_i √(κ1/(κ4 + ν + g_i)), d_i/v_max)
+    with g_i = (2^{R_i}-1)E_i/K - λ R_i, and ν >= -min_i g_i fixed by the time budget (a stop
+    at k_best absorbs the slack when ν = -g_best, Theorem 2). λ is then set so that Σ R_i T_i =
+    Q_tot/B. Exact up to floating point; used to cross-check and to polish the conic solution.
+    """
+    t0 = time.perf_counter()
+    e = problem.einv_w
+    lam_lo = float(e.min()) * LN2 / problem.k  # below this nothing is sent
+
+    def bits(lam: float) -> float:
+        r, tm, st = _kkt_primal(problem, lam)
+        return float(np.sum(r * (tm + st)))
+
+    hi = lam_lo * 2.0
+    while bits(hi) < problem.q_bits_per_hz:
+        hi *= 2.0
+        if hi > 1e300:
+            raise ValueError("solve_coopt_kkt: could not bracket the rate multiplier λ")
+    lg = _bisect(lambda x: bits(math.exp(x)) - problem.q_bits_per_hz, math.log(lam_lo), math.log(hi), 300)
+    rate, tm, st = _kkt_primal(problem, math.exp(lg))
+    T = tm + st
+    sent = float(np.sum(rate * T))
+    if sent > 0:
+        rate = rate * (problem.q_bits_per_hz / sent)  # remove the bisection residue (~1e-15)
+    return solution_from_times(
+        problem, rate, tm, st, status="optimal", method="co-optimization (4.2), KKT",
+        solve_time_s=time.perf_counter() - t0,
+    )
 
 
 # ---------------------------------------------------------------------- baselines (4.3)

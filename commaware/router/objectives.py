@@ -39,6 +39,7 @@ __all__ = [
     "lemma7_threshold",
     "lemma8_threshold",
     "remark6_thresholds_db",
+    "lognormal_link_success",
 ]
 
 A_DB = comm.A_DB
@@ -246,3 +247,20 @@ def remark6_thresholds_db(n_pl, sigma_db, M) -> dict:
     t8 = float(10 * np.log10(lemma8_threshold(sigma_db, c)))
     return {"lemma7_db": t7, "lemma8_db": t8, "binding_db": max(t7, t8),
             "sigma_bound_db": lemma7_sigma_bound_db(n_pl)}
+
+
+def lognormal_link_success(snr, sigma_db, c, n_nodes: int = 96):
+    """E{1 − 0.2 exp(−cΥ)} under the exact log-normal law (3.32) (Gauss–Hermite quadrature).
+
+    The reference against which the gamma approximation (3.36) is checked; ``snr`` is the
+    median Ῡ = 10^(Ῡ_dB/10) (linear), ``sigma_db`` the dB standard deviation.
+    """
+    cc = _check_scalar(c, "c")
+    snr = np.asarray(snr, dtype=float)
+    s = np.asarray(sigma_db, dtype=float)
+    if np.any(s < 0):
+        raise ValueError("sigma_db must be >= 0")
+    x, w = np.polynomial.hermite_e.hermegauss(n_nodes)  # ∫ f(z) φ(z) dz with weight e^{-z²/2}
+    w = w / np.sqrt(2 * np.pi)
+    y = snr[..., None] * np.exp(A_DB * s[..., None] * x)
+    return 1.0 - 0.2 * np.sum(w * np.exp(-cc * y), axis=-1)

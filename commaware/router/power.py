@@ -124,7 +124,7 @@ def solve_power_problem(alpha_pl, snr_th, n_pl, D_m) -> PowerSolution:
     coef = t * D_m**n_pl / (a * scale_p)
     cons = [cp.multiply(coef, cp.power(x, n_pl)) <= y, cp.sum(x) == 1]
     prob = cp.Problem(cp.Minimize(cp.sum(y)), cons)
-    prob.solve(solver=cp.CLARABEL)
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
     if x.value is None:
         return PowerSolution(np.full(k, np.nan), np.full(k, np.nan), float("nan"), str(prob.status), "CLARABEL")
     d = np.asarray(x.value) * D_m

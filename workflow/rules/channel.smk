@@ -22,24 +22,13 @@ REAL_LINKS = sorted(link for links in REAL.values() for link in links)
 CAMPAIGNS = SIM + TABLES + REAL_LINKS
 
 
-def _alt(names):
-    return "|".join(re.escape(n) for n in names) if names else "(?!x)x"
-
-
-def campaign_files(name):
-    return {
-        "csv": f"results/channel/campaigns/{name}.csv",
-        "meta": f"results/channel/campaigns/{name}.yaml",
-    }
-
-
 rule channel_simulate:
     output:
         csv="results/channel/campaigns/{campaign}.csv",
         meta="results/channel/campaigns/{campaign}.yaml",
         truth="results/channel/truth/{campaign}.npz",
     wildcard_constraints:
-        campaign=_alt(SIM),
+        campaign=alt_names(SIM),
     input:
         code=lib("channel"),
     params:
@@ -59,7 +48,7 @@ rule channel_ingest_table:
         csv="results/channel/campaigns/{campaign}.csv",
         meta="results/channel/campaigns/{campaign}.yaml",
     wildcard_constraints:
-        campaign=_alt(TABLES),
+        campaign=alt_names(TABLES),
     input:
         csv=lambda wc: CH["tables"][wc.campaign]["csv"],
         meta=lambda wc: CH["tables"][wc.campaign]["meta"],
@@ -74,11 +63,6 @@ rule channel_ingest_table:
         "../scripts/channel_ingest_table.py"
 
 
-def _dataset_files(dataset):
-    top = os.path.join(REAL_ROOT, dataset)
-    return sorted(os.path.join(dp, f) for dp, _, fs in os.walk(top) for f in fs)
-
-
 for _ds, _links in REAL.items():
 
     rule:
@@ -88,11 +72,11 @@ for _ds, _links in REAL.items():
             csv=[campaign_files(link)["csv"] for link in _links],
             meta=[campaign_files(link)["meta"] for link in _links],
         input:
-            data=_dataset_files(_ds),
+            data=dataset_files(REAL_ROOT, _ds),
             code=lib("channel"),
         params:
             dataset=_ds,
-            root=REAL_ROOT,
+            dataset_dir=lambda w, input: os.path.commonpath(input.data),
             outputs={link: (campaign_files(link)["csv"], campaign_files(link)["meta"]) for link in _links},
         log:
             f"logs/channel/ingest_real_{_ds}.log",
@@ -168,7 +152,7 @@ rule channel_quality_real:
     output:
         "results/channel/quality/real_{dataset}.csv",
     wildcard_constraints:
-        dataset=_alt(sorted(REAL)),
+        dataset=alt_names(sorted(REAL)),
     params:
         links=lambda wc: {l: (campaign_files(l)["csv"], campaign_files(l)["meta"]) for l in REAL[wc.dataset]},
         quality=CH["quality"],
@@ -218,21 +202,7 @@ rule channel_decomposition:
         "../scripts/channel_decomposition.py"
 
 
-def _channel_figures():
-    figs = [{"path": "results/channel/figures/decomposition.png",
-             "caption": "Fig. 1.1-style decomposition of a simulated CNR (Fig. 3.8 parameters) along a path."}]
-    shown = SIM + TABLES + [links[0] for links in REAL.values() if links]
-    for c in shown:
-        figs.append({"path": f"results/channel/figures/fit_{c}.png",
-                     "caption": f"{c}: path-loss scatter with the least-squares fit, and the empirical "
-                                "shadowing correlation with the fitted exponentials (Lemma 1)."})
-        figs.append({"path": f"results/channel/figures/map_{c}.png",
-                     "caption": f"{c}: predicted mean CNR and prediction standard deviation (Lemma 2, "
-                                "Prob PL/SH) with the a priori samples (white) and the transmitter (red star)."})
-    return figs
-
-
-CHANNEL_FIGURES = _channel_figures()
+CHANNEL_FIGURES = channel_figures(SIM, TABLES, REAL)
 
 
 rule channel_summary:

@@ -1,0 +1,341 @@
+"""Algorithms 1, 2 and 3 of ch. 6: curve-based initial clustering, iterative refinement, non-uniform extension.
+
+All three minimise the total cost of (6.3)
+
+    E_tot = E_C,tot(Q, Voronoi cells) + varpi * sum_e E_M(d_e, t_e)
+
+with the communication cost of :mod:`.cost` evaluated on a :class:`~.cost.Demand` (the
+density p(x) for planning, or realised sensors), the motion cost (2.17) along the closed tour,
+and optimal motion times from :func:`.motion_times.optimal_motion_times` (6.11)/(6.22).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .bounds import n_c_star
+from .cost import ClusteringParams, Demand, assign_cells, comm_cost_j
+from .motion_times import MotionTimes, _g1, optimal_motion_times
+from .sfc import sf, sf_inverse
+from .tours import curve_tour, tour_legs_m, two_opt
+
+__all__ = [
+    "Plan",
+    "evaluate_plan",
+    "algorithm1",
+    "algorithm2",
+    "algorithm3",
+    "optimal_single_stop",
+    "no_clustering_plan",
+    "visit_all_plan",
+    "optimize_stops",
+    "TOUR_METHODS",
+]
+
+TOUR_METHODS = ("sfc", "sfc_2opt", "keep")
+
+
+@dataclasses.dataclass(frozen=True)
+class Plan:
+    """A data-collection plan: stops in visiting order, leg times, and its cost (6.3).
+
+    stops_m: (N, 2) stops in tour order (leg i goes from stop i to stop i+1, the last leg closes);
+    times_s: (N,) optimal motion time per leg; comm_j: E_C,tot; motion_j: E_M,tot (unweighted);
+    total_j: comm_j + varpi motion_j; motion: the MotionTimes solution; history: total cost per
+    iteration (Algorithm 2) or per tested N (Algorithm 1: dict N -> total); info: extra diagnostics.
+    """
+
+    stops_m: np.ndarray
+    times_s: np.ndarray
+    comm_j: float
+    motion_j: float
+    total_j: float
+    motion: MotionTimes
+    history: tuple = ()
+    info: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def n_stops(self) -> int:
+        return int(self.stops_m.shape[0])
+
+    @property
+    def tour_length_m(self) -> float:
+        return float(tour_legs_m(self.stops_m).sum())
+
+
+def evaluate_plan(params: ClusteringParams, demand: Demand, stops_m, history=(), info=None) -> Plan:
+    """Optimal motion times for the tour through ``stops_m`` (in the given order) and the total cost (6.3)."""
+    stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
+    legs = tour_legs_m(stops)
+    mt = optimal_motion_times(legs, params.motion_budget_s, params.motion)
+    comm = comm_cost_j(params, demand, stops)
+    total = comm + params.varpi * mt.total_j
+    return Plan(stops, mt.times_s, comm, mt.total_j, total, mt, tuple(history), dict(info or {}))
+
+
+def no_clustering_plan(params: ClusteringParams, demand: Demand, stop_m=None) -> Plan:
+    """N = 1: one stop (default the centre of W, optimal for uniform sensors, (6.4)); no motion."""
+    q = params.workspace.center_m if stop_m is None else np.asarray(stop_m, dtype=float)
+    return evaluate_plan(params, demand, q[None, :], info={"algorithm": "no clustering"})
+
+
+def algorithm1(
+    params: ClusteringParams,
+    demand: Demand,
+    n_max: int | None = None,
+    depth: int = 40,
+) -> Plan:
+    """Algorithm 1 (initial phase): N* equally spaced curve stops phi_i = (2i-1)/(2N), N in 1..N_max.
+
+    N_max defaults to ceil(N_c*) of (6.15). For each N the tour is the curve order and the
+    motion times solve (6.11) exactly; N = 1 is the centre of W (6.4). Returns the best plan;
+    ``history`` holds (N, total_j, comm_j, motion_j) for every N tried.
+    """
+    if n_max is None:
+        n_max = int(math.ceil(n_c_star(params)))
+    if isinstance(n_max, bool) or int(n_max) != n_max or n_max < 1:
+        raise ValueError(f"n_max must be a positive integer, got {n_max!r}")
+    best = no_clustering_plan(params, demand)
+    hist = [(1, best.total_j, best.comm_j, best.motion_j)]
+    for n in range(2, int(n_max) + 1):
+        phi = (2.0 * np.arange(1, n + 1) - 1.0) / (2.0 * n)
+        plan = evaluate_plan(params, demand, sf(phi, depth, params.workspace))
+        hist.append((n, plan.total_j, plan.comm_j, plan.motion_j))
+        if plan.total_j < best.total_j:
+            best = plan
+    info = {"algorithm": "1", "n_max": int(n_max), "n_star": best.n_stops}
+    return dataclasses.replace(best, history=tuple(hist), info=info)
+
+
+def optimize_stops(
+    params: ClusteringParams,
+    demand: Demand,
+    stops_m: np.ndarray,
+    cells: np.ndarray,
+    times_s: np.ndarray,
+    maxiter: int = 200,
+) -> tuple[np.ndarray, dict]:
+    """Step 3 of Algorithm 2: optimal stops for fixed cells, motion times and tour (a convex problem).
+
+    minimise  m c sum_j w_j ||x_j - q_cell(j)||^n + varpi sum_e (kappa1 d_e^2/g1(t_e) + kappa2 d_e)
+    over q in W, d_e = ||q_{e+1} - q_e||: convex (norm powers n >= 1 and nondecreasing convex
+    functions of norms of affine maps). Solved by L-BFGS-B with the analytic gradient from the
+    current stops (a descent method on a convex problem: the result is never worse than the start).
+    """
+    q0 = np.atleast_2d(np.asarray(stops_m, dtype=float))
+    n = q0.shape[0]
+    x = demand.points_m
+    w = demand.weights * params.m_sensors * params.comm_coeff_j
+    cells = np.asarray(cells, dtype=int)
+    k = params.n_pl
+    mo = params.motion
+    c = math.sqrt(mo.kappa3 / mo.kappa1)
+    g1 = _g1(np.asarray(times_s, dtype=float), c)
+    with np.errstate(divide="ignore"):
+        a_e = np.where(g1 > 0, mo.kappa1 / np.maximum(g1, 1e-300), 1e12)
+    a_e = np.minimum(a_e, 1e12)
+    vp = params.varpi
+    nxt = np.roll(np.arange(n), -1)
+
+    def fun(z):
+        q = z.reshape(n, 2)
+        diff = q[cells] - x
+        r2 = np.einsum("ij,ij->i", diff, diff)
+        r = np.sqrt(r2)
+        comm = np.dot(w, r**k)
+        gcoef = w * k * np.where(r > 0, r ** (k - 2), 0.0)
+        grad = np.zeros((n, 2))
+        grad[:, 0] = np.bincount(cells, gcoef * diff[:, 0], minlength=n)
+        grad[:, 1] = np.bincount(cells, gcoef * diff[:, 1], minlength=n)
+        if n > 1:
+            e = q[nxt] - q
+            d = np.sqrt(np.einsum("ij,ij->i", e, e))
+            mot = vp * np.dot(a_e, d * d) + vp * mo.kappa2 * d.sum()
+            coef = vp * (2 * a_e + np.where(d > 0, mo.kappa2 / np.maximum(d, 1e-300), 0.0))
+            ge = coef[:, None] * e  # derivative w.r.t. q[nxt]; minus for q
+            np.add.at(grad, nxt, ge)
+            grad -= ge
+        else:
+            mot = 0.0
+        return comm + mot, grad.ravel()
+
+    f0, _ = fun(q0.ravel())
+    scale = max(abs(f0), 1e-300)
+
+    def sfun(z):
+        f, g = fun(z)
+        return f / scale, g / scale
+
+    (xa, xb), (ya, yb) = params.workspace.bounds
+    bounds = [(xa, xb), (ya, yb)] * n
+    res = minimize(sfun, q0.ravel(), jac=True, method="L-BFGS-B", bounds=bounds,
+                   options={"maxiter": maxiter, "ftol": 1e-13, "gtol": 1e-10})
+    f1 = res.fun * scale
+    if not (f1 <= f0):
+        return q0, {"status": "no improvement", "message": str(res.message), "objective_j": f0}
+    return res.x.reshape(n, 2), {"status": "converged" if res.success else "stopped", "message": str(res.message),
+                                 "objective_j": float(f1), "start_objective_j": float(f0), "nit": int(res.nit)}
+
+
+def _new_tour(params: ClusteringParams, stops: np.ndarray, method: str, depth: int) -> np.ndarray:
+    if method == "keep":
+        return np.arange(stops.shape[0])
+    order = curve_tour(stops, params.workspace, depth)
+    if method == "sfc_2opt":
+        order = two_opt(stops, order)
+    return order
+
+
+def algorithm2(
+    params: ClusteringParams,
+    demand: Demand,
+    initial: Plan,
+    tour_method: str = "sfc_2opt",
+    max_iter: int = 50,
+    rtol: float = 1e-9,
+    depth: int = 40,
+) -> Plan:
+    """Algorithm 2: Lloyd-type refinement of stops, Voronoi cells, tour and motion times (fixed N).
+
+    Each iteration: optimise the stops for the current cells/times/tour (convex, :func:`optimize_stops`),
+    take the Voronoi cells of the new stops (Lemma 23), build a new tour (``tour_method``: the
+    curve order of the new stops, optionally improved by 2-opt, or "keep"), solve the motion times
+    (6.11); the new tour is accepted only if the total cost does not increase compared with the
+    last iteration, otherwise the old tour is kept and the times are solved again. Stops when the
+    total cost decreases by less than ``rtol`` (relative). ``history`` is the total cost per iteration
+    (non-increasing by construction); ``info['tour_rejections']`` counts rejected tours.
+    """
+    if tour_method not in TOUR_METHODS:
+        raise ValueError(f"tour_method must be one of {TOUR_METHODS}, got {tour_method!r}")
+    if initial.n_stops == 1:
+        return dataclasses.replace(initial, history=(initial.total_j,), info={**initial.info, "algorithm": "2",
+                                                                               "iterations": 0, "tour_rejections": 0})
+    cur = initial
+    hist = [cur.total_j]
+    rejections = 0
+    stop_status = []
+    it = 0
+    for it in range(1, max_iter + 1):
+        cells, _ = assign_cells(demand, cur.stops_m)
+        q_new, st = optimize_stops(params, demand, cur.stops_m, cells, cur.times_s)
+        stop_status.append(st["status"])
+        keep_plan = evaluate_plan(params, demand, q_new)  # old tour (same order), new cells, new times
+        order = _new_tour(params, q_new, tour_method, depth)
+        if np.array_equal(order, np.arange(q_new.shape[0])):
+            cand = keep_plan
+        else:
+            new_plan = evaluate_plan(params, demand, q_new[order])
+            if new_plan.total_j <= cur.total_j and new_plan.total_j <= keep_plan.total_j:
+                cand = new_plan
+            else:
+                rejections += 1
+                cand = keep_plan
+        if cand.total_j > cur.total_j:
+            break  # cannot happen for an exact step 3; guards against solver noise
+        decrease = cur.total_j - cand.total_j
+        cur = cand
+        hist.append(cur.total_j)
+        if decrease <= rtol * abs(hist[0]):
+            break
+    info = {**initial.info, "algorithm": "2", "iterations": it, "tour_rejections": rejections,
+            "tour_method": tour_method, "stop_step_status": stop_status}
+    return dataclasses.replace(cur, history=tuple(hist), info=info)
+
+
+def optimal_single_stop(params: ClusteringParams, demand: Demand) -> np.ndarray:
+    """q_1* of (6.21): argmin_q int p(x) ||x - q||^n dx over W (convex; L-BFGS-B from the density mean)."""
+    x = demand.points_m
+    w = demand.weights
+    k = params.n_pl
+    q0 = np.clip(w @ x, *zip(*params.workspace.bounds)) if False else w @ x
+    scale = float(np.dot(w, np.linalg.norm(x - q0, axis=1) ** k)) or 1.0
+
+    def fun(q):
+        diff = q - x
+        r = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        f = np.dot(w, r**k)
+        g = (w * k * np.where(r > 0, r ** (k - 2), 0.0)) @ diff
+        return f / scale, g / scale
+
+    res = minimize(fun, q0, jac=True, method="L-BFGS-B", bounds=list(params.workspace.bounds),
+                   options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 500})
+    return np.asarray(res.x, dtype=float)
+
+
+def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_rounds: int = 60) -> Plan:
+    """Algorithm 3 (non-uniform sensors): add curve stops at arc centres while (6.22) does not increase.
+
+    Starts from q_1* of (6.21) with SF^-1(q_1*) as the origin of the curve parameter; each round
+    tries the centre of every arc between adjacent stops (in curve order), keeping it if the
+    optimal value of (6.22) (Voronoi communication cost + varpi * optimal motion cost along the
+    curve-ordered tour) does not increase, and splitting the arc. Stops when a round adds nothing.
+    ``info['rounds']``, ``info['tested']`` count the work; ``history`` the accepted totals.
+    """
+    q1 = optimal_single_stop(params, demand)
+    phi0 = float(sf_inverse(q1, depth, params.workspace))
+    base = no_clustering_plan(params, demand, q1)
+    k = params.n_pl
+    wcoef = demand.weights * params.m_sensors * params.comm_coeff_j
+    best_d = np.linalg.norm(demand.points_m - q1, axis=1)
+    stops_phi = [0.0]  # shifted curve parameters (q1 at 0)
+    stops_q = [q1]
+    arcs = [(0.0, 1.0)]
+    cur_total = base.total_j
+    cur_plan = base
+    hist = [cur_total]
+    tested = 0
+    rounds = 0
+    divide = True
+    while divide and rounds < max_rounds:
+        rounds += 1
+        divide = False
+        new_arcs = []
+        for a, b in arcs:
+            mid = 0.5 * (a + b)
+            q_new = sf((phi0 + mid) % 1.0, depth, params.workspace)
+            phis = np.array(stops_phi + [mid])
+            qs = np.vstack(stops_q + [q_new])
+            order = np.argsort(phis, kind="stable")
+            d_new = np.linalg.norm(demand.points_m - q_new, axis=1)
+            dist = np.minimum(best_d, d_new)
+            comm = float(np.dot(wcoef, dist**k))
+            legs = tour_legs_m(qs[order])
+            mt = optimal_motion_times(legs, params.motion_budget_s, params.motion)
+            total = comm + params.varpi * mt.total_j
+            tested += 1
+            if total <= cur_total:
+                cur_total = total
+                best_d = dist
+                stops_phi.append(mid)
+                stops_q.append(q_new)
+                new_arcs += [(a, mid), (mid, b)]
+                divide = True
+                hist.append(total)
+            else:
+                new_arcs.append((a, b))
+        arcs = new_arcs
+    order = np.argsort(np.array(stops_phi), kind="stable")
+    stops = np.vstack(stops_q)[order]
+    plan = evaluate_plan(params, demand, stops)
+    cur_plan = plan
+    info = {"algorithm": "3", "rounds": rounds, "tested": tested, "q1_star_m": q1.tolist(),
+            "phi0": phi0, "n_star": plan.n_stops, "no_clustering_j": base.total_j}
+    return dataclasses.replace(cur_plan, history=tuple(hist), info=info)
+
+
+def visit_all_plan(params: ClusteringParams, sensors_m, depth: int = 40) -> Plan:
+    """Baseline of Fig. 6.6/6.7: the robot stops at every sensor (curve tour, optimal times (6.11)).
+
+    Every sensor then transmits over distance 0, so its communication cost (6.2) is zero; the total
+    is varpi times the motion cost.
+    """
+    s = np.asarray(sensors_m, dtype=float)
+    order = curve_tour(s, params.workspace, depth)
+    stops = s[order]
+    legs = tour_legs_m(stops)
+    mt = optimal_motion_times(legs, params.motion_budget_s, params.motion)
+    return Plan(stops, mt.times_s, 0.0, mt.total_j, params.varpi * mt.total_j, mt, (), {"algorithm": "visit all"})

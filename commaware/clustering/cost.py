@@ -1,0 +1,257 @@
+"""Costs of ch. 6: the communication cost over Voronoi cells (6.2)-(6.4), (6.21) and the total (6.3)/(6.11).
+
+The sensors are i.i.d. with density p(x) on the square W. The robot, stopped at q_i,
+receives from every sensor of its Voronoi cell W_i (Lemma 23). With the uncorrelated
+channel of 6.2, E{1/Upsilon(x, q)} = alpha ||x - q||^n_PL with
+alpha = exp((ln10/10)^2 chi^2_dB / 2) / alpha_PL (6.2), so the average communication power
+is P_C(x, q) = ((2^R - 1)/K) alpha ||x - q||^n_PL (2.9), and the total communication energy
+per period is
+
+    E_C,tot = m sum_i int_{W_i} p(x) P_C(x, q_i) rho T_tot / (B R) dx.          (6.3)
+
+The integral is evaluated on a :class:`Demand`: weighted points (x_j, w_j) with
+sum_j w_j = 1, either a midpoint quadrature rule of the density p(x) over W (the planning
+cost of the text, where the robot knows only p(x)), or the m realised sensor positions with
+w_j = 1/m (the realised cost of one draw). The Voronoi cells are implicit: every point goes to
+its nearest stop.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Callable
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..comm import average_comm_power
+from ..motion import MotionParams
+from .sfc import Workspace
+
+__all__ = [
+    "ClusteringParams",
+    "Demand",
+    "uniform_density",
+    "gaussian_mixture_density",
+    "density_demand",
+    "sensor_demand",
+    "sample_sensors",
+    "comm_cost_j",
+    "assign_cells",
+    "c1_constant",
+    "no_clustering_cost_uniform_j",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class ClusteringParams:
+    """Parameters of the data-collection problem (6.3) (defaults: none; see 6.6 for the paper's values).
+
+    Attributes
+    ----------
+    workspace: the square W (side S, m).
+    m_sensors: number of sensors m.
+    n_pl: path-loss exponent n_PL.
+    chi2_db: total fading variance chi^2_dB = xi^2 + rho^2, dB^2 (uncorrelated channel, 6.2).
+    alpha_pl_db: path-loss intercept alpha_PL,dB = CNR at 1 m, dB (CNR in 1/W: channel gain / noise power).
+    rate_bits: spectral efficiency R, bits/s/Hz.
+    p_b_th: target BER.
+    bandwidth_hz: B, Hz.
+    sensing_rate_bps: rho, bits/s per sensor.
+    t_tot_s: period T_tot, s.
+    varpi: weight of the motion cost in (6.3).
+    motion: motion parameters kappa1..kappa4 of (2.17).
+    """
+
+    workspace: Workspace
+    m_sensors: int
+    n_pl: float
+    chi2_db: float
+    alpha_pl_db: float
+    rate_bits: float
+    p_b_th: float
+    bandwidth_hz: float
+    sensing_rate_bps: float
+    t_tot_s: float
+    varpi: float
+    motion: MotionParams
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.workspace, Workspace):
+            raise ValueError("workspace must be a commaware.clustering.Workspace")
+        if not isinstance(self.motion, MotionParams):
+            raise ValueError("motion must be a commaware.motion.MotionParams")
+        if isinstance(self.m_sensors, bool) or int(self.m_sensors) != self.m_sensors or self.m_sensors < 1:
+            raise ValueError(f"m_sensors must be a positive integer, got {self.m_sensors!r}")
+        for name in ("n_pl", "rate_bits", "bandwidth_hz", "sensing_rate_bps", "t_tot_s", "varpi"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+        if not (math.isfinite(self.chi2_db) and self.chi2_db >= 0):
+            raise ValueError(f"chi2_db must be finite and >= 0, got {self.chi2_db!r}")
+        if not math.isfinite(self.alpha_pl_db):
+            raise ValueError(f"alpha_pl_db must be finite, got {self.alpha_pl_db!r}")
+        if not 0 < self.p_b_th < 0.2:
+            raise ValueError(f"p_b_th must be in (0, 0.2), got {self.p_b_th!r}")
+        if self.m_sensors * self.sensing_rate_bps >= self.bandwidth_hz * self.rate_bits:
+            raise ValueError(
+                "infeasible: m_sensors * sensing_rate_bps must be < bandwidth_hz * rate_bits (B R > m rho, 6.2); "
+                f"got {self.m_sensors * self.sensing_rate_bps:g} >= {self.bandwidth_hz * self.rate_bits:g}"
+            )
+
+    def replace(self, **changes) -> "ClusteringParams":
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def side_m(self) -> float:
+        return float(self.workspace.side_m)
+
+    @property
+    def power_at_1m_w(self) -> float:
+        """((2^R - 1)/K) alpha: average communication power at 1 m, W (2.9) with (6.2) at ||x - q|| = 1."""
+        return float(average_comm_power(self.alpha_pl_db, self.chi2_db, self.rate_bits, self.p_b_th))
+
+    @property
+    def comm_coeff_j(self) -> float:
+        """alpha (2^R - 1) rho T_tot / (K B R): energy per sensor per m^n_PL of distance, J/m^n (6.4)."""
+        return self.power_at_1m_w * self.sensing_rate_bps * self.t_tot_s / (self.bandwidth_hz * self.rate_bits)
+
+    @property
+    def motion_budget_s(self) -> float:
+        """T_mo = T_tot (1 - m rho/(B R)): time left for motion (constraint 4 of (6.3))."""
+        return self.t_tot_s * (1.0 - self.m_sensors * self.sensing_rate_bps / (self.bandwidth_hz * self.rate_bits))
+
+
+@dataclasses.dataclass(frozen=True)
+class Demand:
+    """Weighted points (x_j, w_j), sum w_j = 1, representing p(x) (quadrature) or realised sensors.
+
+    points_m: (n, 2), m; weights: (n,), >= 0, summing to 1; kind: "density" or "sensors".
+    """
+
+    points_m: np.ndarray
+    weights: np.ndarray
+    kind: str = "density"
+
+    def __post_init__(self) -> None:
+        p = np.asarray(self.points_m, dtype=float)
+        w = np.asarray(self.weights, dtype=float).reshape(-1)
+        if p.ndim != 2 or p.shape[1] != 2:
+            raise ValueError(f"points_m must have shape (n, 2), got {p.shape}")
+        if p.shape[0] != w.shape[0] or p.shape[0] == 0:
+            raise ValueError(f"points_m and weights must have the same non-zero length, got {p.shape[0]}, {w.shape[0]}")
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(w))) or np.any(w < 0):
+            raise ValueError("points_m must be finite and weights finite and >= 0")
+        if not abs(w.sum() - 1.0) < 1e-9:
+            raise ValueError(f"weights must sum to 1, got {w.sum()!r}")
+        if self.kind not in ("density", "sensors"):
+            raise ValueError(f"kind must be 'density' or 'sensors', got {self.kind!r}")
+        object.__setattr__(self, "points_m", p)
+        object.__setattr__(self, "weights", w)
+
+
+def uniform_density(workspace: Workspace) -> Callable[[np.ndarray], np.ndarray]:
+    """p(x) = 1/S^2 on W (6.3)."""
+    area = workspace.area_m2
+    return lambda x: np.full(np.asarray(x).shape[0], 1.0 / area)
+
+
+def gaussian_mixture_density(means_m, sigma_m: float, weights=None) -> Callable[[np.ndarray], np.ndarray]:
+    """Unnormalised p~(x) = sum_i w_i N(x; eta_i, sigma^2 I) of 6.6 (normalised over W by the quadrature)."""
+    mu = np.atleast_2d(np.asarray(means_m, dtype=float))
+    if mu.shape[1] != 2:
+        raise ValueError(f"means_m must have shape (k, 2), got {mu.shape}")
+    if not (math.isfinite(sigma_m) and sigma_m > 0):
+        raise ValueError(f"sigma_m must be > 0, got {sigma_m!r}")
+    w = np.full(mu.shape[0], 1.0 / mu.shape[0]) if weights is None else np.asarray(weights, dtype=float)
+
+    def pdf(x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        r2 = ((x[:, None, :] - mu[None, :, :]) ** 2).sum(-1)
+        return (np.exp(-0.5 * r2 / sigma_m**2) * w).sum(-1) / (2 * math.pi * sigma_m**2)
+
+    return pdf
+
+
+def density_demand(pdf: Callable[[np.ndarray], np.ndarray], workspace: Workspace, n_grid: int) -> Demand:
+    """Midpoint quadrature of p(x) on an n_grid x n_grid grid of W; p is normalised over W (6.6)."""
+    if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 2:
+        raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
+    n = int(n_grid)
+    h = workspace.side_m / n
+    c = (np.arange(n) + 0.5) * h
+    xx, yy = np.meshgrid(workspace.x0_m + c, workspace.y0_m + c)
+    pts = np.column_stack([xx.ravel(), yy.ravel()])
+    w = np.asarray(pdf(pts), dtype=float)
+    if np.any(~np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
+        raise ValueError("pdf must return finite, non-negative values with a positive integral over W")
+    return Demand(pts, w / w.sum(), "density")
+
+
+def sensor_demand(sensors_m) -> Demand:
+    """The m realised sensor positions with weight 1/m each."""
+    s = np.asarray(sensors_m, dtype=float)
+    if s.ndim != 2 or s.shape[0] == 0:
+        raise ValueError(f"sensors_m must have shape (m, 2) with m >= 1, got {s.shape}")
+    return Demand(s, np.full(s.shape[0], 1.0 / s.shape[0]), "sensors")
+
+
+def sample_sensors(
+    rng: np.random.Generator,
+    m: int,
+    workspace: Workspace,
+    means_m=None,
+    sigma_m: float | None = None,
+) -> np.ndarray:
+    """Draw m i.i.d. sensors: uniform on W, or from the equal-weight Gaussian mixture truncated to W (6.6)."""
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError("rng must be a numpy.random.Generator")
+    if int(m) != m or m < 1:
+        raise ValueError(f"m must be a positive integer, got {m!r}")
+    if means_m is None:
+        return workspace.from_unit(rng.random((int(m), 2)))
+    mu = np.atleast_2d(np.asarray(means_m, dtype=float))
+    out = np.empty((0, 2))
+    while out.shape[0] < m:
+        k = rng.integers(0, mu.shape[0], size=2 * int(m))
+        pts = mu[k] + sigma_m * rng.standard_normal((2 * int(m), 2))
+        pts = pts[workspace.contains(pts)]
+        out = np.vstack([out, pts])
+    return out[: int(m)]
+
+
+def assign_cells(demand: Demand, stops_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Voronoi assignment (Lemma 23): (nearest stop index, distance to it, m) for every demand point."""
+    stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
+    if stops.shape[0] == 1:
+        return np.zeros(demand.points_m.shape[0], dtype=int), np.linalg.norm(demand.points_m - stops[0], axis=1)
+    dist, idx = cKDTree(stops).query(demand.points_m)
+    return idx.astype(int), dist
+
+
+def comm_cost_j(params: ClusteringParams, demand: Demand, stops_m: np.ndarray, cells=None) -> float:
+    """E_C,tot of (6.3): m (alpha (2^R-1)/K) (rho T/(B R)) sum_i int_{W_i} p(x) ||x - q_i||^n dx, J.
+
+    cells: optional fixed assignment of the demand points to stops (default: the Voronoi cells of the stops).
+    """
+    stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
+    if cells is None:
+        _, dist = assign_cells(demand, stops)
+    else:
+        dist = np.linalg.norm(demand.points_m - stops[np.asarray(cells)], axis=1)
+    return float(params.m_sensors * params.comm_coeff_j * np.dot(demand.weights, dist**params.n_pl))
+
+
+def c1_constant(n_pl: float, n_gauss: int = 200) -> float:
+    """C_1 = int_{[-1/2, 1/2]^2} ||x||^n_PL dx of (6.4) (Gauss-Legendre on the four quadrant squares)."""
+    g, wg = np.polynomial.legendre.leggauss(n_gauss)
+    u = 0.25 * (g + 1.0)  # nodes on [0, 1/2]
+    wu = 0.25 * wg
+    xx, yy = np.meshgrid(u, u)
+    return float(4.0 * np.einsum("i,j,ij->", wu, wu, (xx**2 + yy**2) ** (0.5 * n_pl)))
+
+
+def no_clustering_cost_uniform_j(params: ClusteringParams) -> float:
+    """E_tot,noCl,unif of (6.4): m alpha S^n (2^R - 1) rho T C_1/(K B R), J (stop at the centre of W)."""
+    return float(params.m_sensors * params.comm_coeff_j * params.side_m**params.n_pl * c1_constant(params.n_pl))

@@ -1,0 +1,158 @@
+"""Localized window search of 3.3.3, the jitter strategy and localization errors (3.5.1).
+
+One router between a fixed TX and RX on a grid (the cells of a simulated or measured map).
+From the channel predictions of 3.1 (mean and variance of the CNR in dB from TX and from
+RX at every cell; the RX link by reciprocity), :func:`objective_map` gives the value of
+(3.14) (deterministic predictors, variance 0) or (3.37) (probabilistic predictors) at every
+cell. :func:`window_search` then moves the router, one grid step at a time, towards the
+best cell of the square window centred on it, until the best cell of the window is its own.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .objectives import log_link_success
+
+__all__ = [
+    "objective_map",
+    "true_ber_map",
+    "window_search",
+    "WindowPath",
+    "jitter_select",
+    "localization_perturb",
+    "window_cells",
+]
+
+
+def _check_maps(*maps):
+    shape = np.shape(maps[0])
+    if len(shape) != 2:
+        raise ValueError(f"maps must be 2-D (ny, nx), got shape {shape}")
+    for k, m in enumerate(maps):
+        if np.shape(m) != shape:
+            raise ValueError(f"map {k} has shape {np.shape(m)}, expected {shape}")
+    return shape
+
+
+def objective_map(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db, c, p_tx_db=0.0) -> np.ndarray:
+    """ln E{p_c(RX)} for one router at every cell: TX→cell and cell→RX links.
+
+    mean_*_db, var_*_db: predicted CNR mean (dB) and variance (dB²) maps (ny, nx) of the
+    two links (variance 0 for the deterministic predictors); p_tx_db: transmit power in dB
+    (SNR = P_C · CNR, both links). Returns the map of (3.14)/(3.37).
+    """
+    _check_maps(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db)
+    out = np.zeros(np.shape(mean_tx_db))
+    for mean, var in ((mean_tx_db, var_tx_db), (mean_rx_db, var_rx_db)):
+        v = np.asarray(var, dtype=float)
+        if np.any(v < -1e-9):
+            raise ValueError("prediction variances must be >= 0")
+        snr = 10.0 ** ((np.asarray(mean, dtype=float) + p_tx_db) / 10.0)
+        out += log_link_success(snr, np.sqrt(np.clip(v, 0.0, None)), c)
+    return out
+
+
+def true_ber_map(total_tx_db, total_rx_db, c, p_tx_db=0.0) -> np.ndarray:
+    """End-to-end BER (3.10)–(3.11) at every cell from the true CNR maps (dB) of both links."""
+    _check_maps(total_tx_db, total_rx_db)
+    s1 = 10.0 ** ((np.asarray(total_tx_db, dtype=float) + p_tx_db) / 10.0)
+    s2 = 10.0 ** ((np.asarray(total_rx_db, dtype=float) + p_tx_db) / 10.0)
+    return -np.expm1(np.log1p(-0.2 * np.exp(-c * s1)) + np.log1p(-0.2 * np.exp(-c * s2)))
+
+
+def window_cells(window_m: float, step_m: float) -> int:
+    """Half-width (in cells) of a square window of side ``window_m`` on a grid of ``step_m``."""
+    if not window_m > 0 or not step_m > 0:
+        raise ValueError(f"window_m and step_m must be > 0, got {window_m}, {step_m}")
+    return max(1, int(round(0.5 * window_m / step_m)))
+
+
+@dataclasses.dataclass(frozen=True)
+class WindowPath:
+    """Cells visited (n, 2) as (row, col), and whether the search stopped at a window optimum."""
+
+    cells: np.ndarray
+    converged: bool
+
+    @property
+    def final(self) -> tuple[int, int]:
+        return int(self.cells[-1, 0]), int(self.cells[-1, 1])
+
+
+def window_search(obj, start, half_cells: int, max_steps: int, valid=None) -> WindowPath:
+    """Localized window search (3.3.3) on an objective map ``obj`` (ny, nx).
+
+    start: (row, col); half_cells: window half-width in cells (window side 2h+1 cells);
+    valid: optional boolean map of admissible cells (e.g. outside obstacles). Each step
+    moves one cell (8-neighbourhood) in the direction of the best admissible cell of the
+    window; ties break towards the first cell in row-major order (deterministic).
+    """
+    o = np.asarray(obj, dtype=float)
+    if o.ndim != 2:
+        raise ValueError(f"obj must be 2-D, got shape {o.shape}")
+    ny, nx = o.shape
+    r, cidx = int(start[0]), int(start[1])
+    if not (0 <= r < ny and 0 <= cidx < nx):
+        raise ValueError(f"start {start} outside the map of shape {o.shape}")
+    if half_cells < 1:
+        raise ValueError(f"half_cells must be >= 1, got {half_cells}")
+    if max_steps < 0:
+        raise ValueError(f"max_steps must be >= 0, got {max_steps}")
+    ok = np.ones_like(o, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    if not ok[r, cidx]:
+        raise ValueError(f"start {start} is not an admissible cell")
+    masked = np.where(ok & np.isfinite(o), o, -np.inf)
+    cells = [(r, cidx)]
+    converged = False
+    for _ in range(max_steps):
+        r0, r1 = max(0, r - half_cells), min(ny, r + half_cells + 1)
+        c0, c1 = max(0, cidx - half_cells), min(nx, cidx + half_cells + 1)
+        win = masked[r0:r1, c0:c1]
+        k = int(np.argmax(win))
+        br, bc = r0 + k // win.shape[1], c0 + k % win.shape[1]
+        if win.flat[k] <= masked[r, cidx]:
+            converged = True
+            break
+        nr, nc = r + int(np.sign(br - r)), cidx + int(np.sign(bc - cidx))
+        if not ok[nr, nc]:  # blocked diagonal/straight step: try the axis moves
+            for cand in ((r + int(np.sign(br - r)), cidx), (r, cidx + int(np.sign(bc - cidx)))):
+                if cand != (r, cidx) and ok[cand]:
+                    nr, nc = cand
+                    break
+            else:
+                converged = True
+                break
+        r, cidx = nr, nc
+        cells.append((r, cidx))
+    return WindowPath(np.asarray(cells, dtype=int), converged)
+
+
+def jitter_select(measured_obj, cell, half_cells: int, valid=None) -> tuple[int, int]:
+    """Jitter strategy (3.1): measure the channel in the small square around ``cell`` and move
+    to the cell of best *measured* objective (``measured_obj`` is the objective computed from
+    the measured CNRs, multipath included)."""
+    o = np.asarray(measured_obj, dtype=float)
+    ny, nx = o.shape
+    r, c = int(cell[0]), int(cell[1])
+    if half_cells < 0:
+        raise ValueError(f"half_cells must be >= 0, got {half_cells}")
+    ok = np.ones_like(o, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    r0, r1 = max(0, r - half_cells), min(ny, r + half_cells + 1)
+    c0, c1 = max(0, c - half_cells), min(nx, c + half_cells + 1)
+    win = np.where(ok[r0:r1, c0:c1], o[r0:r1, c0:c1], -np.inf)
+    k = int(np.argmax(win))
+    return r0 + k // win.shape[1], c0 + k % win.shape[1]
+
+
+def localization_perturb(cell, sigma_m: float, step_m: float, shape, rng: np.random.Generator) -> tuple[int, int]:
+    """True cell reached when the router aims at ``cell`` with an additive zero-mean Gaussian
+    localization error of standard deviation ``sigma_m`` per axis (3.5.1), snapped to the grid."""
+    if sigma_m < 0:
+        raise ValueError(f"sigma_m must be >= 0, got {sigma_m}")
+    err = rng.normal(0.0, sigma_m, size=2) / step_m if sigma_m > 0 else np.zeros(2)
+    r = int(np.clip(np.rint(cell[0] + err[0]), 0, shape[0] - 1))
+    c = int(np.clip(np.rint(cell[1] + err[1]), 0, shape[1] - 1))
+    return r, c

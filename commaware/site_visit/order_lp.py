@@ -1,0 +1,160 @@
+"""The LP that remains of (5.26) once the visiting order and the final stop are fixed.
+
+With the order, the final route and its final acceptable index N_k fixed, Theorem 6.1
+fixes every motion time at l/v_max and the binaries of (5.26) are all determined; what is
+left is a linear program in the transmission times t_{h,l} and stop times s_h:
+
+    min  sum_h sum_l (2^{R^l}-1)/K E{1/Upsilon_h} t_{h,l}
+    s.t. sum_l t_{h,l} - s_h <= tau_mo,h                (5.26: 6, 8, 9, 10)
+         sum_h s_h <= T_tot - L / v_max                  (5.26: 1)
+         sum_h sum_l R^l t_{h,l} >= Q_tot / B             (5.26: 3, 4)
+         sum_{h in legs 0..r} sum_l R^l t_{h,l} <= sum_{u<=r} Q_{order_u}/B   (5.26: 2, 3)
+
+Stop variables are kept only on sub-routes where (5.26) allows a stop and whose channel is
+strictly better than that of every later such sub-route (Theorem 6.2: a stop elsewhere can
+be moved, with its bits, to the later better sub-route at no extra cost).
+
+The LP is built as numpy arrays and passed to HiGHS through ``highspy`` directly: the
+decomposition solves up to thousands of these small LPs, and building a Pyomo model costs
+~20-50 ms each, versus ~1 ms for the whole highspy solve.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import scipy.sparse as sp
+
+from .problem import SiteVisitProblem, Trajectory
+
+__all__ = ["OrderLPResult", "stop_candidates", "solve_order_lp", "relaxed_order_bound"]
+
+
+@dataclasses.dataclass(frozen=True)
+class OrderLPResult:
+    """Result of the fixed-order LP: ``status`` (HiGHS model status), communication energy (J),
+    motion energy kappa_M L (J), per-sub-route t_tr (H, n_r + 1) and stop times (H,), and
+    the dual price of one normalised bit (J per bit/Hz)."""
+
+    status: str
+    comm_energy_j: float
+    motion_energy_j: float
+    t_tr: np.ndarray
+    t_st: np.ndarray
+    bit_price: float
+
+    @property
+    def energy_j(self) -> float:
+        return self.comm_energy_j + self.motion_energy_j
+
+
+def stop_candidates(tr: Trajectory) -> np.ndarray:
+    """Indices of the sub-routes that keep a stop variable (Theorem 6.2 reduction)."""
+    idx = np.flatnonzero(tr.stop_ok)
+    e = tr.einv[idx]
+    later_min = np.minimum.accumulate(e[::-1])[::-1]
+    keep = np.ones(idx.size, dtype=bool)
+    keep[:-1] = e[:-1] < later_min[1:]
+    return idx[keep]
+
+
+_HIGHS = None
+
+
+def _highs():
+    global _HIGHS
+    if _HIGHS is None:
+        import highspy
+
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("threads", 1)
+        _HIGHS = h
+    return _HIGHS
+
+
+def solve_order_lp(p: SiteVisitProblem, tr: Trajectory) -> OrderLPResult:
+    """Solve the fixed-order LP of ``tr`` exactly with HiGHS (dual simplex)."""
+    import highspy
+
+    r = p.comm.r
+    nr = r.size - 1
+    H = tr.d_m.size
+    v = p.motion.v_max
+    motion = p.motion.kappa_m * tr.length_m
+    slack = p.t_tot_s - tr.length_m / v
+    if slack < -1e-9:
+        return OrderLPResult("infeasible_time", math.inf, motion, np.zeros((H, nr + 1)), np.zeros(H), math.nan)
+    slack = max(slack, 0.0)
+    stops = stop_candidates(tr)
+    ns = stops.size
+    w = tr.einv / p.comm.k
+    c = np.exp2(r[1:]) - 1.0
+    cost = np.concatenate([(w[:, None] * c[None, :]).ravel(), np.zeros(ns)])
+    nt = H * nr
+    # rows: H time rows, 1 stop budget, 1 demand, n_legs causality
+    legs = tr.leg_end.size
+    rows, cols, vals = [], [], []
+    tcol = np.arange(nt)
+    th = np.repeat(np.arange(H), nr)
+    tl = np.tile(np.arange(nr), H)
+    rows.append(th); cols.append(tcol); vals.append(np.ones(nt))
+    rows.append(stops); cols.append(nt + np.arange(ns)); vals.append(-np.ones(ns))
+    rows.append(np.full(ns, H)); cols.append(nt + np.arange(ns)); vals.append(np.ones(ns))
+    rows.append(np.full(nt, H + 1)); cols.append(tcol); vals.append(r[1:][tl])
+    for k in range(legs):
+        sel = th <= tr.leg_end[k]
+        rows.append(np.full(int(sel.sum()), H + 2 + k)); cols.append(tcol[sel]); vals.append(r[1:][tl[sel]])
+    A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(H + 2 + legs, nt + ns))
+    qcum = np.cumsum(p.q_norm[list(tr.order)])[:legs]
+    inf = highspy.kHighsInf
+    row_lo = np.concatenate([np.full(H, -inf), [-inf, p.q_tot_norm], np.full(legs, -inf)])
+    row_hi = np.concatenate([tr.tau_mo_s, [slack, inf], qcum])
+    lp = highspy.HighsLp()
+    lp.num_col_ = nt + ns
+    lp.num_row_ = H + 2 + legs
+    lp.col_cost_ = cost
+    lp.col_lower_ = np.zeros(nt + ns)
+    lp.col_upper_ = np.full(nt + ns, inf)
+    lp.row_lower_ = row_lo
+    lp.row_upper_ = row_hi
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = A.indptr
+    lp.a_matrix_.index_ = A.indices
+    lp.a_matrix_.value_ = A.data
+    lp.a_matrix_.num_col_ = nt + ns
+    lp.a_matrix_.num_row_ = H + 2 + legs
+    h = _highs()
+    h.clearModel()
+    h.passModel(lp)
+    h.run()
+    status = h.modelStatusToString(h.getModelStatus())
+    t_tr = np.zeros((H, nr + 1))
+    t_st = np.zeros(H)
+    if status != "Optimal":
+        return OrderLPResult(status, math.inf, motion, t_tr, t_st, math.nan)
+    sol = h.getSolution()
+    x = np.asarray(sol.col_value)
+    t_tr[:, 1:] = np.clip(x[:nt].reshape(H, nr), 0.0, None)
+    t_st[stops] = np.clip(x[nt:], 0.0, None)
+    price = float(np.asarray(sol.row_dual)[H + 1])
+    comm = float(h.getInfo().objective_function_value)
+    return OrderLPResult("optimal", comm, motion, t_tr, t_st, abs(price))
+
+
+def relaxed_order_bound(p: SiteVisitProblem, tr: Trajectory) -> float:
+    """Exact value of the fixed-order LP without the causality rows (a lower bound on it):
+    all slack time goes to the best allowed stop and the pieces are filled greedily."""
+    from .go_or_not import greedy_comm
+
+    slack = p.t_tot_s - tr.length_m / p.motion.v_max
+    if slack < -1e-9:
+        return math.inf
+    dur = tr.tau_mo_s.copy()
+    ok = np.flatnonzero(tr.stop_ok)
+    dur[ok[np.argmin(tr.einv[ok])]] += max(slack, 0.0)
+    cost, _ = greedy_comm(tr.einv / p.comm.k, dur, p.q_tot_norm, p.comm.rates)
+    return cost + p.motion.kappa_m * tr.length_m

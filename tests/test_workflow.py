@@ -1,0 +1,135 @@
+"""End-to-end runs of the Snakemake workflow on a tiny configuration in a temporary folder.
+
+Checks the incremental-rerun contract: a no-op rerun runs nothing; changing one
+campaign's data file reruns exactly that campaign's jobs and the report; changing
+one config value reruns exactly the jobs that use it.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import REPO
+
+pytestmark = pytest.mark.workflow
+
+TINY = {
+    "stages": ["channel"],
+    "channel": {
+        "simulated": {
+            "sim_fig38": {
+                "params": {"alpha_db": 35.21, "n_pl": 2.32, "xi2_db": 11.68, "beta_m": 1.2, "rho2_db": 9.99},
+                "multipath": "lognormal", "extent_m": [-5.0, 5.0, -5.0, 5.0], "step_m": 0.25,
+                "q_b": [0.0, 0.0], "fraction": 0.2, "seed": 1,
+            },
+            "sim_downtown": {
+                "params": {"alpha_db": 94.0, "n_pl": 4.4, "xi2_db": 6.76, "beta_m": 22.6, "rho2_db": 0.0},
+                "multipath": "rician", "k_ric": 3.9, "extent_m": [0.0, 40.0, 0.0, 40.0], "step_m": 1.0,
+                "q_b": [0.0, 0.0], "fraction": 0.1, "seed": 2,
+            },
+        },
+        "real": {"enabled": False},
+        "recovery": {"seeds": 1, "n_samples": 300},
+    },
+}
+
+
+def _snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", "tiny.yaml", *args]
+    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=900,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    if proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-6000:]}")
+    return proc
+
+
+def _snapshot(workdir: Path) -> dict[str, int]:
+    out = {}
+    for top in ("results", "reports"):
+        for p in (workdir / top).rglob("*"):
+            if p.is_file():
+                out[p.relative_to(workdir).as_posix()] = p.stat().st_mtime_ns
+    return out
+
+
+def _changed(before: dict[str, int], after: dict[str, int]) -> set[str]:
+    return {k for k, v in after.items() if before.get(k) != v}
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory) -> Path:
+    wd = tmp_path_factory.mktemp("wf")
+    for name in ("Snakefile", "workflow", "config", "data", "commaware", "profiles"):
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, wd / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, wd / name)
+    (wd / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    _snakemake(wd, "all")
+    return wd
+
+
+def test_full_run_produces_report(workdir):
+    html = (workdir / "reports" / "index.html").read_text()
+    assert "claims-table" in html
+    assert (workdir / "results" / "claims" / "channel.json").is_file()
+    assert (workdir / "benchmarks" / "channel" / "fit_example.tsv").is_file()
+    assert (workdir / "logs" / "channel" / "fit_example.log").is_file()
+
+
+def test_noop_rerun_runs_nothing(workdir):
+    proc = _snakemake(workdir, "-n", "all")
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+def test_changed_campaign_file_reruns_exactly_its_jobs(workdir):
+    csv = workdir / "data" / "example" / "example.csv"
+    lines = csv.read_text().splitlines()
+    header = lines[0].split(",")
+    col = header.index("rssi_dbm")
+    row = lines[1].split(",")
+    row[col] = f"{float(row[col]) - 1.0:.3f}"
+    lines[1] = ",".join(row)
+    csv.write_text("\n".join(lines) + "\n")
+    before = _snapshot(workdir)
+    _snakemake(workdir, "all")
+    changed = _changed(before, _snapshot(workdir))
+    assert changed == {
+        "results/channel/campaigns/example.csv", "results/channel/campaigns/example.yaml",
+        "results/channel/fit/example.json", "results/channel/figures/fit_example.png",
+        "results/channel/predict/example.npz", "results/channel/figures/map_example.png",
+        "results/claims/channel.json", "results/report/channel.json",
+        "reports/index.html", "reports/claims.json",
+    }
+
+
+def test_changed_config_value_reruns_exactly_what_uses_it(workdir):
+    cfg = yaml.safe_load((workdir / "tiny.yaml").read_text())
+    cfg["channel"]["simulated"]["sim_downtown"]["fraction"] = 0.12
+    (workdir / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+    before = _snapshot(workdir)
+    _snakemake(workdir, "all")
+    changed = _changed(before, _snapshot(workdir))
+    assert changed == {
+        "results/channel/campaigns/sim_downtown.csv", "results/channel/campaigns/sim_downtown.yaml",
+        "results/channel/truth/sim_downtown.npz",
+        "results/channel/fit/sim_downtown.json", "results/channel/figures/fit_sim_downtown.png",
+        "results/channel/predict/sim_downtown.npz", "results/channel/figures/map_sim_downtown.png",
+        "results/channel/quality/sim_sim_downtown.csv",
+        "results/claims/channel.json", "results/report/channel.json",
+        "reports/index.html", "reports/claims.json",
+    }
+
+
+def test_lint_is_clean(workdir):
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint", "--configfile", "tiny.yaml"],
+                          cwd=workdir, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]

@@ -1,0 +1,57 @@
+"""Helper functions of the workflow (kept apart from the rules, as Snakemake's linter asks)."""
+
+import glob
+import os
+import re
+
+
+BASE_MODULES = ["__init__.py", "io.py", "runlog.py", "comm.py", "motion.py"]
+
+
+def lib(*names):
+    """Library source files of a step: the base modules plus the named packages/modules."""
+    files = [os.path.join("commaware", m) for m in BASE_MODULES]
+    for name in names:
+        path = os.path.join("commaware", name)
+        if os.path.isdir(os.path.join(ROOT, path)):
+            files += sorted(
+                os.path.relpath(p, ROOT)
+                for p in glob.glob(os.path.join(ROOT, path, "**", "*.py"), recursive=True)
+            )
+        else:
+            files.append(path if path.endswith(".py") else f"{path}.py")
+    return [f for f in dict.fromkeys(files) if os.path.exists(os.path.join(ROOT, f))]
+
+
+def alt_names(names):
+    """A regex alternation matching exactly one of ``names`` (nothing when empty)."""
+    return "|".join(re.escape(n) for n in names) if names else "(?!x)x"
+
+
+def campaign_files(name):
+    """The canonical table and metadata of a campaign."""
+    return {
+        "csv": f"results/channel/campaigns/{name}.csv",
+        "meta": f"results/channel/campaigns/{name}.yaml",
+    }
+
+
+def dataset_files(real_root, dataset):
+    """Every file of a real dataset folder (the ingestion job's inputs)."""
+    top = os.path.join(real_root, dataset)
+    return sorted(os.path.join(dp, f) for dp, _, fs in os.walk(top) for f in fs)
+
+
+def channel_figures(sim, tables, real):
+    """The channel figures shown in the report: every simulated/table campaign, one link per real dataset."""
+    figs = [{"path": "results/channel/figures/decomposition.png",
+             "caption": "Fig. 1.1-style decomposition of a simulated CNR (Fig. 3.8 parameters) along a path."}]
+    shown = sim + tables + [links[0] for links in real.values() if links]
+    for c in shown:
+        figs.append({"path": f"results/channel/figures/fit_{c}.png",
+                     "caption": f"{c}: path-loss scatter with the least-squares fit, and the empirical "
+                                "shadowing correlation with the fitted exponentials (Lemma 1)."})
+        figs.append({"path": f"results/channel/figures/map_{c}.png",
+                     "caption": f"{c}: predicted mean CNR and prediction standard deviation (Lemma 2, "
+                                "Prob PL/SH) with the a priori samples (white) and the transmitter (red star)."})
+    return figs
