@@ -32,3 +32,63 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 1
+
+fixed_path:
+  seed: 2016
+  n_draws: 3
+  path: {length_m: 240.0, segment_m: 10.0, step_m: 0.5, station_xy_m: [120.0, -200.0]}
+  channel: {alpha_db: 101.2, n_pl: 4.4, xi_db: 2.6, beta_m: 22.6, k_ric: 3.9}
+  noise_dbm: -80.0
+  sample_fraction: 0.1
+  predictor: prob_plsh
+  fit: reml
+  p_b_th: 1.0e-6
+  motion: {kappa1: 4.39, kappa2: 24.67, kappa4: 14.77, v_max: 6.0}
+  cases:
+    default: {q_bits_per_hz: 250.0, t_tot_s: 120.0}
+    heavy: {q_bits_per_hz: 1000.0, t_tot_s: 200.0}
+    light: {q_bits_per_hz: 10.0, t_tot_s: 200.0}
+  sensing: {poi_m: [60.0, 120.0, 180.0], q0_bits_per_hz: 62.5, poi_bits_per_hz: [62.5, 62.5, 62.5], t_tot_s: 120.0}
+  alpha_offsets_db: [-20.0, -10.0, 0.0, 10.0]
+  dp: {n_values: 8, n_units: 5, n_random: 5}
+
+clustering:
+  seed: 6
+  n_draws: 2
+  n_grid: 40
+  depth: 40
+  tour_method: sfc_2opt
+  max_iter: 8
+  setup:
+    side_m: 1000.0
+    m_sensors: 500
+    n_pl: 4.57
+    chi2_db: 64.0
+    path_gain_1m_db: 0.0
+    noise_dbw_per_hz: -204.0
+    rate_bits: 2.0
+    p_b_th: 1.0e-6
+    bandwidth_hz: 5.0e+8
+    t_tot_s: 3600.0
+    varpi: 0.1
+    kappa: [0.77, 10.1, 5.47, 4.24]
+  uniform:
+    sensing_rate_bps: 8.0e+5
+  nonuniform:
+    sensing_rate_bps: 8.0e+4
+    means_m: [[250.0, 250.0], [750.0, 250.0], [250.0, 750.0]]
+    sigma_m: 125.0
+  sweep:
+    uniform: {rates_bps: [2.0e+5, 8.0e+5, 1.6e+6], chi2_db: [32.0, 64.0, 80.0], rate_for_chi2_bps: 8.0e+5}
+    nonuniform: {rates_bps: [8.0e+4, 2.0e+5, 1.0e+6], chi2_db: [32.0, 64.0, 80.0], rate_for_chi2_bps: 1.0e+6}
+  curve: {depth: 52, n_pairs: 2000, n_uniform: 5000, fig_level: 4, fig_points: 12}
+  tours: {exact_sizes: [8], heuristic_sizes: [30], large_sizes: [500], reps: 1, ortools_time_s: 0.5}
+
+router:
+  obstacles: {n_steps: 150}
+  fading_obstacles: {n_steps: 60}
+  closed_forms:
+    lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 1, alpha_snr: 2500.0, n_steps: 400, alpha_unequal: [2500.0, 1200.0, 4000.0]}
+  window:
+    n_draws: 2
+    common: {step_m: 1.0, n_starts: 3, max_steps: 30}

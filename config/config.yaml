@@ -50,3 +50,170 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 3
+
+fixed_path:
+  # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown
+  # parameters of 5.3; alpha_db and the station position are not in the dissertation (see the
+  # report's assumptions): the station is 200 m from the path, and alpha_db puts the path-loss
+  # CNR at the closest point at 0 dB (-80 dBm received with 1 W).
+  seed: 2016
+  n_draws: 30
+  path: {length_m: 240.0, segment_m: 10.0, step_m: 0.5, station_xy_m: [120.0, -200.0]}
+  channel: {alpha_db: 101.2, n_pl: 4.4, xi_db: 2.6, beta_m: 22.6, k_ric: 3.9}
+  noise_dbm: -80.0
+  sample_fraction: 0.1
+  predictor: prob_plsh
+  fit: reml
+  p_b_th: 1.0e-6
+  motion: {kappa1: 4.39, kappa2: 24.67, kappa4: 14.77, v_max: 6.0}
+  cases:
+    default: {q_bits_per_hz: 250.0, t_tot_s: 120.0}
+    heavy: {q_bits_per_hz: 1000.0, t_tot_s: 200.0}
+    light: {q_bits_per_hz: 10.0, t_tot_s: 200.0}
+  sensing: {poi_m: [60.0, 120.0, 180.0], q0_bits_per_hz: 62.5, poi_bits_per_hz: [62.5, 62.5, 62.5], t_tot_s: 120.0}
+  alpha_offsets_db: [-20.0, -10.0, 0.0, 10.0]
+  dp: {n_values: 12, n_units: 8, n_random: 20}
+
+clustering:
+  seed: 6
+  n_draws: 5
+  n_grid: 80
+  depth: 40
+  tour_method: sfc_2opt
+  max_iter: 30
+  setup:
+    side_m: 1000.0
+    m_sensors: 500
+    n_pl: 4.57
+    chi2_db: 64.0
+    path_gain_1m_db: 0.0      # not in the text: channel gain normalised to 0 dB at 1 m (alpha_PL,dB = 117 dB)
+    noise_dbw_per_hz: -204.0
+    rate_bits: 2.0
+    p_b_th: 1.0e-6
+    bandwidth_hz: 5.0e+8
+    t_tot_s: 3600.0
+    varpi: 0.1
+    kappa: [0.77, 10.1, 5.47, 4.24]
+  uniform:
+    sensing_rate_bps: 8.0e+5
+  nonuniform:
+    sensing_rate_bps: 8.0e+4
+    means_m: [[250.0, 250.0], [750.0, 250.0], [250.0, 750.0]]
+    sigma_m: 125.0            # the text's covariance "125" read as a standard deviation of 125 m
+  sweep:
+    uniform: {rates_bps: [1.0e+5, 2.0e+5, 4.0e+5, 8.0e+5, 1.6e+6], chi2_db: [16.0, 32.0, 48.0, 64.0, 80.0], rate_for_chi2_bps: 8.0e+5}
+    nonuniform: {rates_bps: [4.0e+4, 8.0e+4, 2.0e+5, 5.0e+5, 1.0e+6], chi2_db: [16.0, 32.0, 48.0, 64.0, 80.0], rate_for_chi2_bps: 1.0e+6}
+  curve: {depth: 52, n_pairs: 20000, n_uniform: 20000, fig_level: 4, fig_points: 12}
+  tours: {exact_sizes: [8, 10, 12], heuristic_sizes: [50, 100, 200], large_sizes: [2000, 10000], reps: 2, ortools_time_s: 2.0}
+
+router:
+  # Chapter 3 (robotic router formation). Default sizes keep the whole stage near 2.5 min on 2 cores.
+  # Paper scale (config/paper.yaml): window.n_draws: 100, window.common.n_starts: 20 (step_m stays 0.4).
+  seed: 2012
+  M: 4
+  obstacles:  # Figs 3.2-3.4: path loss only, alpha_SNR,PL 2500, r 1 m, r-bar 35.4 m (3.2.3)
+    env: {bounds_m: [0.0, 50.0, -20.0, 20.0], rectangles: [[18.0, 30.0, -6.0, 20.0], [8.0, 14.0, -20.0, -13.0]]}
+    tx_m: [0.0, 0.0]
+    rx_m: [50.0, 0.0]
+    routers0_m: [[4.0, -10.0], [16.0, -16.0], [26.0, -14.0], [36.0, -12.0]]
+    alpha_snr: 2500.0
+    n_pl: 2.0
+    r_sat_m: 1.0
+    r_cut_m: 35.4
+    n_steps: 600
+    max_step_m: 0.5
+  fading_obstacles:  # Figs 3.9-3.10 and footnote 3: parameters fitted in 3.3.3
+    env: {bounds_m: [0.0, 16.0, 0.0, 12.0], rectangles: [[3.0, 16.0, 3.0, 12.0]]}
+    tx_m: [1.5, 11.0]
+    rx_m: [15.0, 1.5]
+    routers0_m: [[0.8, 7.5], [2.2, 4.0], [6.0, 1.0], [10.5, 2.2]]
+    routers0_three_m: [[1.0, 7.0], [3.5, 1.5], [9.5, 2.0]]
+    alpha_snr: 3320.0
+    n_pl: 2.32
+    xi2_db: 11.68
+    rho2_db: 9.99
+    r_sat_m: 1.0
+    r_cut_m: 35.4
+    n_steps: 400
+    max_step_m: 0.25
+  closed_forms:
+    lemma9_cases:
+      - {alpha_pl: [1.0e-3, 2.0e-3, 0.5e-3, 1.5e-3], p_b_th: [1.0e-3, 1.0e-4, 1.0e-3, 1.0e-5], n_pl: 2.0, D_m: 80.0}
+      - {alpha_pl: [1.0e-3, 2.0e-3, 0.5e-3, 1.5e-3], p_b_th: [1.0e-3, 1.0e-4, 1.0e-3, 1.0e-5], n_pl: 2.5, D_m: 80.0}
+      - {alpha_pl: [1.0e-3, 1.0e-3, 1.0e-3], p_b_th: [1.0e-3, 1.0e-3, 1.0e-3], n_pl: 3.0, D_m: 40.0}
+      - {alpha_pl: [3.0e-3, 1.0e-3, 2.0e-3, 1.0e-3, 0.7e-3], p_b_th: [1.0e-4, 1.0e-3, 1.0e-3, 1.0e-6, 1.0e-3], n_pl: 4.0, D_m: 100.0}
+    fig311_spec: {p_b_end_th: 1.0e-3, n_pl: [2.0, 3.0, 4.0], m_min: 2, m_max: 10}
+    fig312_spec: {p_b_th: 1.0e-3, c: 0.5, sigma12_range_db: [0.0, 8.0], n_points: 41, sigma23_db: [2.0, 4.0, 6.0, 8.0]}
+    fig313_spec:
+      T_s: 10.0
+      n_t: 201
+      tx_m: [0.0, 0.0]
+      rx_m: [40.0, 0.0]
+      routers0_m: [[5.0, 15.0], [20.0, -12.0], [30.0, 10.0]]
+      cases:
+        - {M: 4, p_b_th: 1.0e-3, alpha_pl: 1.0e-3, varpi: 5.0e+6}
+        - {M: 16, p_b_th: 1.0e-6, alpha_pl: 1.0e-3, varpi: 1.0e+3}
+    lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 3, alpha_snr: 2500.0, n_steps: 1500, alpha_unequal: [2500.0, 1200.0, 4000.0]}
+    remark_spec: {n_pl: 2.32, xi2_db: 11.68, rho2_db: 9.99}
+  window:  # Figs 3.5-3.7, 3.16: one router, localized window search, one job per channel draw
+    n_draws: 5
+    common:
+      alpha_snr_db: 35.21
+      n_pl: 2.0
+      beta_m: 10.0
+      extent_m: [0.0, 40.0, 0.0, 40.0]
+      step_m: 0.4
+      tx_m: [5.0, 20.0]
+      rx_m: [35.0, 20.0]
+      fraction: 0.05
+      M: 4
+      n_starts: 10
+      max_steps: 80
+    experiments:
+      fig3_5:
+        figure: fig3_5
+        index: 0
+        xi_db: 10.0
+        k_ric: 5.0
+        strategies:
+          - {name: det_pl, predictor: det_pl, window_m: 16.0}
+          - {name: prob_pl, predictor: prob_pl, window_m: 16.0}
+          - {name: prob_plsh, predictor: prob_plsh, window_m: 16.0}
+      fig3_6:
+        figure: fig3_6
+        index: 1
+        xi_db: 8.0
+        k_ric: 5.0
+        strategies:
+          - {name: det_plsh_small, predictor: det_plsh, window_m: 8.0}
+          - {name: prob_plsh_small, predictor: prob_plsh, window_m: 8.0}
+          - {name: det_plsh_large, predictor: det_plsh, window_m: 16.0}
+          - {name: prob_plsh_large, predictor: prob_plsh, window_m: 16.0}
+      fig3_7:
+        figure: fig3_7
+        index: 2
+        xi_db: 4.0
+        k_ric: 2.0
+        strategies:
+          - {name: prob_plsh, predictor: prob_plsh, window_m: 16.0}
+          - {name: prob_plsh_jitter, predictor: prob_plsh, window_m: 16.0, jitter_m: 1.6}
+      fig3_16_shadowing:
+        figure: fig3_16
+        index: 3
+        label: "xi 8 dB, K_ric 20 (multipath negligible)"
+        xi_db: 8.0
+        k_ric: 20.0
+        strategies:
+          - {name: prob_plsh, predictor: prob_plsh, window_m: 16.0}
+        localization_m: [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
+        localization_strategy: prob_plsh
+      fig3_16_multipath:
+        figure: fig3_16
+        index: 4
+        label: "xi 2 dB, K_ric 0 (multipath dominated)"
+        xi_db: 2.0
+        k_ric: 0.0
+        strategies:
+          - {name: prob_plsh, predictor: prob_plsh, window_m: 16.0}
+        localization_m: [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
+        localization_strategy: prob_plsh

@@ -1,6 +1,8 @@
 """Speed of commaware's fit + predict against gstools universal kriging, same samples.
 
-Run explicitly:  python -m pytest tests/bench_quality.py -q --benchmark-enable
+Run explicitly:  OPENBLAS_NUM_THREADS=1 python -m pytest tests/bench_quality.py -q --benchmark-enable
+(single-threaded BLAS: on a shared 2-core machine multi-threaded OpenBLAS makes the small
+Cholesky/SVD calls of both methods 10-30x slower and the comparison meaningless).
 Target (issue): ml/prob_plsh fit + predict >= 10x faster than gstools/uk.
 """
 
@@ -13,7 +15,7 @@ from commaware.channel.kriging_baseline import gstools_universal_kriging
 from commaware.channel.types import LinkSamples
 
 
-def _link(m, seed=0, xi2=16.0, beta=8.0, rho2=2.0):
+def _link(m, seed=1, xi2=16.0, beta=8.0, rho2=2.0):
     rng = np.random.default_rng(seed)
     q = rng.uniform(0, 60, size=(m, 2))
     q_b = np.array([-5.0, 30.0])
@@ -24,7 +26,7 @@ def _link(m, seed=0, xi2=16.0, beta=8.0, rho2=2.0):
     return LinkSamples(q, y, q_b, f"bench{m}")
 
 
-SIZES = [(60, 600), (500, 500)]  # (n_train, n_test): a 10 % hold-out, a CV fold
+SIZES = [(100, 900), (240, 60), (500, 500)]  # (n_train, n_test): a 10 % hold-out, powder CV folds
 
 
 @pytest.mark.parametrize("n_train,n_test", SIZES)

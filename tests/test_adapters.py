@@ -172,6 +172,7 @@ def danis():
     return load_danis(root)
 
 
+@pytest.mark.realdata
 def test_danis_link_ids_and_campaigns(danis):
     ids = danis_link_ids(REAL)
     assert len(ids) == 12 and ids[0] == "danis_sensor10" and ids == sorted(ids)
@@ -193,8 +194,11 @@ def test_danis_link_ids_and_campaigns(danis):
         np.testing.assert_allclose(link.y_db, camp.frame["rssi_dbm"] - 30.0)
         assert np.corrcoef(np.log10(d3), link.y_db)[0, 1] < 0  # weaker further away
     assert danis["danis_sensor10"].meta.tx["sensor10"] == (7.0, 7.09, 1.22)
+    for camp in danis.values():  # PROVENANCE: median per-point temporal std 2.4-3.7 dB
+        assert 2.0 < camp.report["point_std_db_median"] < 4.5 and camp.report["raw_samples"] > 100_000
 
 
+@pytest.mark.realdata
 def test_danis_set_selection_and_unknown_set():
     root = _need(DANIS_DIR)
     one = load_danis(root, sets=("set_2",))
@@ -203,6 +207,7 @@ def test_danis_set_selection_and_unknown_set():
         load_danis(root, sets=("set_9",))
 
 
+@pytest.mark.realdata
 def test_danis_round_trip_through_the_canonical_files(danis, tmp_path):
     camp = danis["danis_sensor31"]
     write_campaign(camp, tmp_path / "s.csv", tmp_path / "s.yaml")
@@ -211,6 +216,7 @@ def test_danis_round_trip_through_the_canonical_files(danis, tmp_path):
     assert back.meta == camp.meta
 
 
+@pytest.mark.realdata
 def test_danis_tracks():
     root = _need(DANIS_DIR)
     ids = danis_track_ids(root)
@@ -238,6 +244,7 @@ def powder():
     return load_powder(root, min_samples=0)
 
 
+@pytest.mark.realdata
 def test_powder_link_ids_deduplicated_each_receiver_its_own_link():
     root = _need(POWDER_DIR)
     ids = powder_link_ids(root)
@@ -250,6 +257,7 @@ def test_powder_link_ids_deduplicated_each_receiver_its_own_link():
     assert {"powder_law73-nuc1-b210", "powder_law73-nuc2-b210"} <= set(ids)
 
 
+@pytest.mark.realdata
 def test_powder_campaigns(powder):
     root = REAL
     ids = powder_link_ids(root)
@@ -276,6 +284,7 @@ def test_powder_campaigns(powder):
     assert np.corrcoef(np.log10(link.distances_m), link.y_db)[0, 1] < -0.5
 
 
+@pytest.mark.realdata
 def test_powder_min_samples_filters_consistently_with_link_ids():
     root = _need(POWDER_DIR)
     camps = load_powder(root, min_samples=500)

@@ -112,7 +112,8 @@ def test_expected_online_energy_4_9():
 
 def test_errors():
     with pytest.raises(ValueError, match="var_db"):
-        nested_expectations(0.0, 0.0, 3)
+        nested_expectations(0.0, -1.0, 3)
+    assert np.allclose(nested_expectations(10.0, 0.0, 3), 0.1)  # deterministic: c_k = 1/Ῡ
     with pytest.raises(ValueError, match="n_steps"):
         nested_expectations(0.0, 1.0, 0)
     with pytest.raises(ValueError, match="c must be > 0"):

@@ -246,3 +246,65 @@ def test_summarise_and_goal_check():
     assert bool(g.loc[0, "goal_met"])
     g2 = goal_check(s, coverage_band=(0.96, 0.97))
     assert not bool(g2.loc[0, "goal_met"])
+
+
+# --------------------------------------------------------------------------- with the channel stack
+
+
+def _sim_link(seed=0, beta=12.0, xi2=25.0, rho2=1.0, fraction=0.12, n=40):
+    sim = pytest.importorskip("commaware.channel.simulate")
+    from commaware.channel.types import ChannelParams
+
+    params = ChannelParams(alpha_db=30.0, n_pl=2.5, xi2_db=xi2, beta_m=beta, rho2_db=rho2)
+    grid = sim.make_grid(0.0, n - 1.0, 0.0, n - 1.0, 1.0)
+    rng = np.random.default_rng(seed)
+    field = sim.simulate_channel(params, grid, np.array([-3.0, n / 2]), rng, multipath="lognormal")
+    samples, idx = sim.sample_field(field, fraction, rng)
+    return params, field, samples, idx
+
+
+def test_simulated_quality_true_params_calibrated_and_ordered():
+    pytest.importorskip("commaware.channel.predict")
+    from commaware.channel.quality import simulated_quality
+
+    params, field, samples, idx = _sim_link(seed=1)
+    df = simulated_quality(field, samples, idx, {"true": params})
+    r = df.set_index("predictor")
+    n_unsampled = field.total_db.size - idx.size
+    assert (df["n"] == n_unsampled).all()
+    # Lemma 2 with the true parameters of a Gaussian channel: calibrated 95 % interval
+    assert 0.90 <= r.loc["prob_plsh", "coverage95"] <= 0.99
+    # conditioning on the samples beats the path-loss-only mean on a strongly correlated channel
+    assert r.loc["prob_plsh", "rmse_db"] < 0.8 * r.loc["prob_pl", "rmse_db"]
+    # det_* share the mean of their prob_* counterpart; their interval is the point itself
+    assert r.loc["det_plsh", "rmse_db"] == pytest.approx(r.loc["prob_plsh", "rmse_db"])
+    assert r.loc["det_pl", "rmse_db"] == pytest.approx(r.loc["prob_pl", "rmse_db"])
+    assert r.loc["det_pl", "coverage95"] < 0.01 and r.loc["det_plsh", "coverage95"] < 0.01
+    # sample_idx must match the samples
+    with pytest.raises(ValueError, match="sample_idx"):
+        simulated_quality(field, samples, idx[:-1], {"true": params})
+
+
+def test_evaluate_methods_runs_and_orders_sensibly():
+    pytest.importorskip("commaware.channel.predict")
+    from commaware.channel.quality import evaluate_methods
+
+    _, _, samples, _ = _sim_link(seed=2, fraction=0.1, n=36)
+    splits = random_holdout_splits(samples.m, 0.6, 2, 0)
+    methods = ["ml/det_pl", "ml/prob_plsh", "lemma1/prob_plsh", "gstools/uk"]
+    df = evaluate_methods(samples, splits, methods)
+    assert len(df) == len(methods) * len(splits)
+    assert set(df["method"]) == set(methods)
+    ok = df[df["error"] == ""]
+    assert set(ok["method"]) >= {"ml/det_pl", "ml/prob_plsh", "gstools/uk"}
+    assert (ok["n_train"] + ok["n_test"] == samples.m).all()
+    assert (ok["fit_s"] > 0).all() and (ok["predict_s"] > 0).all()
+    rm = ok.groupby("method")["rmse_db"].mean()
+    assert rm["ml/prob_plsh"] < rm["ml/det_pl"]
+    # the ml fit is shared by its predictors within a fold
+    for _, grp in ok[ok["fitter"] == "ml"].groupby("fold"):
+        assert grp["fit_s"].nunique() == 1
+    with pytest.raises(ValueError, match="unknown method"):
+        evaluate_methods(samples, splits, ["ml/oracle"])
+    with pytest.raises(ValueError, match="overlap"):
+        evaluate_methods(samples, [(np.arange(5), np.arange(4, 9))], ["ml/det_pl"])

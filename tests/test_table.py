@@ -365,6 +365,10 @@ def test_schemas_are_the_single_source_of_truth():
     assert set(ms["properties"]) == {f.name for f in dataclasses.fields(CampaignMeta)}
     assert ms["properties"]["tx_power_dbm"]["default"] == CampaignMeta.tx_power_dbm == 30.0
     assert ms["properties"]["noise_dbm"]["default"] == CampaignMeta.noise_dbm == 0.0
+    for f in dataclasses.fields(CampaignMeta):  # schema defaults == dataclass defaults
+        if f.default is not dataclasses.MISSING:
+            assert ms["properties"][f.name]["default"] == f.default, f.name
+    assert ms["properties"]["duplicates"]["enum"] == ["average", "refuse", "keep"]
     # the workflow schemas only refer to the library's files
     for name in ("rssi_table.schema.yaml", "campaign_meta.schema.yaml"):
         wf = yaml.safe_load((REPO / "workflow" / "schemas" / name).read_text())
@@ -400,3 +404,24 @@ def test_worked_example_is_valid_and_reproducible(tmp_path):
         assert slope < -10.0
     assert meta_to_dict(c.meta)["noise_dbm"] == -95.0
     assert MIN_DISTANCE_M > 0
+
+
+def test_round_trip_property_any_finite_floats(tmp_path_factory):
+    """write_campaign -> read_campaign is the identity on any finite values (shortest repr floats)."""
+    hypothesis = pytest.importorskip("hypothesis")
+    st = hypothesis.strategies
+    floats = st.floats(allow_nan=False, allow_infinity=False, width=64, min_value=-1e12, max_value=1e12)
+
+    @hypothesis.settings(max_examples=30, deadline=None, database=None, derandomize=True)
+    @hypothesis.given(st.lists(st.tuples(floats, floats, floats, floats), min_size=1, max_size=8))
+    def check(rows):
+        meta = CampaignMeta("h", {"a": (1e13, 1e13)})  # far from every sample
+        f = pd.DataFrame(rows, columns=["x_m", "y_m", "rssi_dbm", "t_s"])
+        c = validate_frame(f, meta)
+        d = tmp_path_factory.mktemp("h")
+        write_campaign(c, d / "c.csv", d / "c.yaml")
+        back = read_campaign(d / "c.csv", d / "c.yaml")
+        pd.testing.assert_frame_equal(back.frame, c.frame, check_exact=True)
+        assert back.meta == meta
+
+    check()

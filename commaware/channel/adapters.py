@@ -157,12 +157,14 @@ def load_danis(root: str | os.PathLike, sets: Sequence[str] = ("set_1", "set_2")
     parked beacon position) at the beacon position (bx, by, bz); transmitter: the sensor at its
     tetam.dev position (checked against the file's sx, sy, sz to 1 cm). ``sets`` selects the
     measurement days (set_1: 81 points, set_2: 45 points). Keys: ``"danis_<sensor>"``, sorted.
+    The report adds ``raw_samples`` (sum of n) and ``point_std_db_median`` (median over points
+    of the temporal std of the raw samples, dB: an estimate of the multipath spread rho_dB).
     """
     folder = _dataset_dir(root, DANIS_DIR, "tetam.dev")
     sensors, _ = _danis_sensors(folder)
     by_alias = {alias: pos for alias, pos in sensors.values()}
     path = folder / "fingerprint_point_stats_DERIVED.csv"
-    need = ["set", "sensor", "sx", "sy", "sz", "bx", "by", "bz", "mean_dBm"]
+    need = ["set", "sensor", "sx", "sy", "sz", "bx", "by", "bz", "n", "mean_dBm", "std_dB"]
     table = _read_upstream_csv(path, need)
     if isinstance(sets, str):
         sets = (sets,)
@@ -191,7 +193,15 @@ def load_danis(root: str | os.PathLike, sets: Sequence[str] = ("set_1", "set_2")
         meta = _danis_meta(name, {alias: by_alias[alias]},
                            f"sensor {alias}, mean RSSI per reference point ({', '.join(sets)})", "average")
         camp = validate_frame(frame, meta, source=f"{path} [sensor {alias}]", row_numbers=rows[mask])
-        out[name] = _with_report(camp, sets=list(sets), dataset=DANIS_DIR)
+        std = pd.to_numeric(sub["std_dB"], errors="coerce").to_numpy(dtype=float)
+        n_raw = pd.to_numeric(sub["n"], errors="coerce").to_numpy(dtype=float)
+        out[name] = _with_report(
+            camp, sets=list(sets), dataset=DANIS_DIR,
+            raw_samples=int(np.nansum(n_raw)),
+            # temporal spread of the raw samples at a parked position: a direct estimate of the
+            # multipath (fast-fading) standard deviation rho_dB of 2.1
+            point_std_db_median=float(np.nanmedian(std)) if np.isfinite(std).any() else None,
+        )
     return out
 
 
@@ -347,8 +357,23 @@ def powder_link_ids(root: str | os.PathLike, min_samples: int = 0) -> list[str]:
     header = set(_powder_header(folder / "single_tx.csv"))
     names = [r for r in rx if r in header]
     if min_samples > 0:
-        return sorted(load_powder(folder, min_samples=min_samples))
+        counts = _powder_sample_counts(folder / "single_tx.csv", names, POWDER_CENSOR_DBM)
+        names = [r for r in names if counts[r] >= min_samples]
     return sorted(f"powder_{r}" for r in names)
+
+
+def _powder_sample_counts(path: Path, names: list[str], floor_dbm: float) -> dict[str, int]:
+    """Usable samples per receiver as :func:`load_powder` counts them (uncensored readings at
+    distinct GPS positions), without building the campaigns."""
+    try:
+        table = pd.read_csv(path, usecols=["tx_x_coord", "tx_y_coord"] + names, encoding="utf-8")
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        raise _fail(path, f"cannot read ({exc})") from None
+    out = {}
+    for r in names:
+        ok = table[r].to_numpy(dtype=float) > floor_dbm
+        out[r] = int((~table.loc[ok, ["tx_x_coord", "tx_y_coord"]].duplicated()).sum())
+    return out
 
 
 def load_powder(root: str | os.PathLike, min_samples: int = 30, *,

@@ -47,17 +47,26 @@ D_MIN_M = 1.0
 #: fewest samples any estimator accepts (2 path-loss + 3 covariance parameters).
 MIN_SAMPLES = 5
 #: default largest lag of the Lemma 1 correlation fit, in units of a first-pass beta estimate.
-MAX_LAG_BETAS = 3.0
+MAX_LAG_BETAS = 2.0
 #: default number of lag bins over [0, max_lag] (bin width = max_lag / DEFAULT_N_BINS).
 DEFAULT_N_BINS = 30
 #: sub-bins per default bin of the fine pair histogram used by fit_lemma1's two passes.
 FINE_PER_BIN = 64
+#: weightings W of the Lemma 1 correlation fit.
+LEMMA1_WEIGHTS = ("counts", "inverse_variance", "uniform")
 #: lag bins with fewer pairs than this are not used by the Lemma 1 fit.
 MIN_PAIRS_PER_BIN = 10
 #: above this many samples fit_ml uses the Vecchia likelihood (exact likelihood below).
-EXACT_MAX_M = 1200
+EXACT_MAX_M = 800
 #: default number of conditioning neighbours of the Vecchia likelihood.
-VECCHIA_NEIGHBORS = 24
+VECCHIA_NEIGHBORS = 16
+#: size of the deterministic subsample on which fit_ml scans for its start point.
+SCAN_M = 300
+#: the start scan uses the exact likelihood up to this many samples, Vecchia above.
+SCAN_EXACT_MAX_M = 300
+#: start-scan grid: number of beta values and the tau = rho²/xi² values.
+SCAN_BETAS = 5
+SCAN_TAUS = (0.1, 0.5, 2.5)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -223,8 +232,12 @@ def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=False):
         w = counts[acceptable].astype(float)
     elif weights == "uniform":
         w = np.ones_like(l)
+    elif weights == "inverse_variance":
+        # delta method: Var[ln r̂] ~ Var[r̂] / r² with Var[r̂] ~ (chi⁴ + r²) / |A(l)|
+        ra = r_hat[acceptable]
+        w = counts[acceptable] * ra**2 / (chi2**2 + ra**2)
     else:
-        raise ValueError(f"weights: expected 'counts' or 'uniform', got {weights!r}")
+        raise ValueError(f"weights: expected one of {LEMMA1_WEIGHTS}, got {weights!r}")
     J = np.column_stack([np.ones_like(l), -l])
     JW = J * w[:, None]
     theta = np.linalg.solve(J.T @ JW, JW.T @ s)
@@ -237,11 +250,30 @@ def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=False):
     return math.exp(ln_xi2), 1.0 / inv_beta, acceptable
 
 
+def _efolding_distance(lags, r_hat, counts) -> float | None:
+    """Pilot decorrelation distance: the lag where r̂ first falls below r̂(first bin)/e (linear
+    interpolation between bins), using bins with >= MIN_PAIRS_PER_BIN pairs; None if r̂ never
+    falls that low or the first bin is not positive."""
+    ok = (counts >= MIN_PAIRS_PER_BIN) & (lags > 0)
+    l, r = lags[ok], r_hat[ok]
+    if l.size < 2 or not r[0] > 0:
+        return None
+    target = r[0] / math.e
+    below = np.flatnonzero(r <= target)
+    if below.size == 0:
+        return None
+    j = int(below[0])
+    if j == 0:
+        return float(l[0])
+    l0, l1, r0, r1 = l[j - 1], l[j], r[j - 1], r[j]
+    return float(l0 + (r0 - target) * (l1 - l0) / (r0 - r1))
+
+
 def fit_lemma1(
     samples: LinkSamples,
     bin_width_m: float | None = None,
     max_lag_m: float | None = None,
-    weights: str = "counts",
+    weights: str = "inverse_variance",
 ) -> ChannelFit:
     """Lemma 1 (LS estimation of the channel parameters), faithfully.
 
@@ -249,16 +281,21 @@ def fit_lemma1(
     2. chi² = Y_H^T Y_H / m;
     3. r̂(l) from :func:`empirical_correlation`; L_Q = {l : 0 < r̂(l) < chi²} (bins with fewer
        than MIN_PAIRS_PER_BIN pairs are also left out); theta_SH = [ln xi², 1/beta] =
-       (J^T W J)^-1 J^T W ς with J = [1, -l], ς = ln r̂(l), W = diag(pair counts) by default
-       (``weights="counts"``: a bin's r̂ is an average over |A(l)| products) or I
-       (``weights="uniform"``);
+       (J^T W J)^-1 J^T W ς with J = [1, -l], ς = ln r̂(l) and W "chosen based on the
+       assessment of the accuracy of r̂(l)" (Lemma 1): by default (``"inverse_variance"``) the
+       delta-method inverse variance of ln r̂, W_ll = |A(l)| r̂(l)² / (chi⁴ + r̂(l)²)
+       (Var r̂ ~ (chi⁴ + r²)/|A(l)| for products of Gaussians); ``"counts"`` (W = |A(l)|) and
+       ``"uniform"`` (W = I) are available.  With counts alone the many pairs at far lags,
+       where ln r̂ is noisiest, dominate the fit (on simulated data: errors of xi² and beta
+       2-4x larger), hence the default;
     4. rho² = chi² - xi², clipped at 0 (``diagnostics["rho2_clipped"]``).
 
     Lag defaults (``max_lag_m=None``): the correlation of the exponential model is informative
     over a few beta, and far lags only add noise (and the positive-r̂ selection of L_Q biases
-    them upward), so a pilot pass over half the sample diameter, using the lags up to the first
-    bin with r̂ <= 0, gives beta_1, and the reported fit uses lags up to
-    min(MAX_LAG_BETAS * beta_1, half the diameter) (MAX_LAG_BETAS = 3).  ``bin_width_m=None``
+    them upward), so a pilot pass over half the sample diameter gives beta_1 = the e-folding
+    distance of r̂ (first lag where r̂ <= r̂(first bin)/e, interpolated; half the diameter / 3
+    if r̂ never falls that low), and the reported fit uses lags up to
+    min(MAX_LAG_BETAS * beta_1, half the diameter) (MAX_LAG_BETAS = 2).  ``bin_width_m=None``
     means max_lag / DEFAULT_N_BINS (30 bins) in each pass.  Both passes are recorded in
     diagnostics["passes"].  With an explicit ``max_lag_m`` a single pass is made.
 
@@ -297,8 +334,10 @@ def fit_lemma1(
 
         width1 = bin_width_m if bin_width_m is not None else half_diam / DEFAULT_N_BINS
         (lags, r_hat, counts), w1 = coarse(width1, half_diam)
-        xi2_1, beta_1, _ = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=True)
-        passes.append({"max_lag_m": half_diam, "bin_width_m": w1, "xi2_db": xi2_1, "beta_m": beta_1})
+        beta_1 = _efolding_distance(lags, r_hat, counts)
+        if beta_1 is None:
+            beta_1 = half_diam / MAX_LAG_BETAS
+        passes.append({"max_lag_m": half_diam, "bin_width_m": w1, "beta_m": beta_1, "rule": "e-folding"})
         lag_max = min(MAX_LAG_BETAS * beta_1, half_diam)
         width2 = bin_width_m if bin_width_m is not None else lag_max / DEFAULT_N_BINS
         (lags, r_hat, counts), bin_w = coarse(width2, lag_max)
@@ -399,25 +438,31 @@ def _gls_terms(z, Zh, logdet, m, p, reml):
     return obj, theta, S / dof
 
 
-def _batched_cholesky(A: np.ndarray) -> np.ndarray | None:
-    """Lower Cholesky factors of a batch of SPD matrices stored as (K, K, m) (batch last).
+def _batched_cholesky(P: np.ndarray, K: int, L: np.ndarray) -> np.ndarray | None:
+    """Lower Cholesky factors of a batch of SPD K x K matrices, batch last.
 
-    Column-by-column (Cholesky-Banachiewicz) with every step vectorised over the batch; only
-    the lower triangle of A is read.  Returns None if a matrix is not positive definite.
+    P holds the lower triangles packed column by column, shape (K(K+1)/2, m): column j
+    (rows j..K-1) is P[s_j : s_j + K - j], s_j = j K - j(j-1)/2.  Cholesky-Banachiewicz,
+    every step vectorised over the batch; the factor is written into L (K, K, m), whose strict
+    upper triangle is never read.  Returns None if a matrix is not positive definite.
     """
-    K = A.shape[0]
-    L = np.zeros_like(A)
     for j in range(K):
-        s = A[j, j] - np.einsum("pm,pm->m", L[j, :j], L[j, :j]) if j else A[j, j].copy()
+        sj = j * K - (j * (j - 1)) // 2
+        col = P[sj : sj + K - j]
+        if j:
+            Lj = L[j, :j]
+            s = col[0] - np.einsum("pm,pm->m", Lj, Lj)
+        else:
+            s = col[0]
         if not np.all(s > 0):
             return None
         dj = np.sqrt(s)
         L[j, j] = dj
         if j + 1 < K:
             if j:
-                L[j + 1 :, j] = (A[j + 1 :, j] - np.einsum("ipm,pm->im", L[j + 1 :, :j], L[j, :j])) / dj
+                L[j + 1 :, j] = (col[1:] - np.einsum("ipm,pm->im", L[j + 1 :, :j], Lj)) / dj
             else:
-                L[j + 1 :, j] = A[j + 1 :, j] / dj
+                L[j + 1 :, j] = col[1:] / dj
     return L
 
 
@@ -431,6 +476,45 @@ def _batched_forward_last(L: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         else:
             w[j] = rhs[j] / L[j, j]
     return w[K - 1]
+
+
+def _predecessor_neighbors(qo: np.ndarray, k: int) -> np.ndarray:
+    """For each i, the indices of its k nearest points among qo[:i] (-1 padded), exactly.
+
+    Doubling blocks: the points i in [2^j, 2^(j+1)) query a KD-tree of qo[:2^(j+1)] for
+    their kq = 3k + 1 nearest points and keep the first k with index < i (exact whenever
+    at least k of the kq are predecessors); the rare rows with too few are redone by brute
+    force over their predecessors.
+    """
+    from scipy.spatial import cKDTree
+
+    m = qo.shape[0]
+    nbr = np.full((m, k), -1, dtype=np.int64)
+    small = min(m, 2 * k + 2)
+    for i in range(1, small):  # the first points: all predecessors (at most k)
+        d = np.sum((qo[:i] - qo[i]) ** 2, axis=1)
+        sel = np.argsort(d, kind="stable")[:k]
+        nbr[i, : sel.size] = sel
+    lo = small
+    while lo < m:
+        hi = min(m, 2 * lo)
+        tree = cKDTree(qo[:hi])
+        kq = min(hi, 3 * k + 1)
+        _, idx = tree.query(qo[lo:hi], k=kq)
+        idx = np.asarray(idx).reshape(hi - lo, kq)
+        rows = np.arange(lo, hi)
+        ok = idx < rows[:, None]
+        rank = np.cumsum(ok, axis=1)
+        take = ok & (rank <= k)
+        full = rank[:, -1] >= k
+        r_i, c_i = np.nonzero(take & full[:, None])
+        nbr[lo + r_i, rank[r_i, c_i] - 1] = idx[r_i, c_i]
+        for r in np.flatnonzero(~full):  # fallback: brute force over the predecessors
+            i = lo + r
+            d = np.sum((qo[:i] - qo[i]) ** 2, axis=1)
+            nbr[i] = np.argsort(d, kind="stable")[:k]
+        lo = hi
+    return nbr
 
 
 class _VecchiaProfile:
@@ -454,32 +538,27 @@ class _VecchiaProfile:
         order = np.random.default_rng(0).permutation(m)
         qo = q[order]
         k = int(max(1, min(k, m - 1)))
-        nbr = np.full((m, k), -1, dtype=np.int64)
-        block = max(1, 1_000_000 // m)
-        for a in range(1, m, block):
-            b = min(m, a + block)
-            diff = qo[a:b, None, :] - qo[None, :b, :]
-            dist = np.einsum("ijk,ijk->ij", diff, diff)
-            rows = np.arange(a, b)
-            dist = np.where(np.arange(b)[None, :] < rows[:, None], dist, np.inf)  # predecessors only
-            kk = min(k, b - 1)
-            idx = np.argpartition(dist, kk - 1, axis=1)[:, :kk]
-            dsel = np.take_along_axis(dist, idx, axis=1)
-            nbr[a:b, :kk] = np.where(np.isfinite(dsel), idx, -1)
+        nbr = _predecessor_neighbors(qo, k)
         mask = np.concatenate([nbr >= 0, np.ones((m, 1), dtype=bool)], axis=1)  # (m, K), self last
         full = np.concatenate([np.where(nbr >= 0, nbr, 0), np.arange(m)[:, None]], axis=1)
         qn = qo[full]  # (m, K, d)
-        D = np.linalg.norm(qn[:, :, None, :] - qn[:, None, :, :], axis=-1)
-        pair = mask[:, :, None] & mask[:, None, :]
-        D = np.where(pair, D, np.inf)
         K = k + 1
-        D[:, np.arange(K), np.arange(K)] = 0.0
-        self.D = np.ascontiguousarray(D.transpose(1, 2, 0))  # (K, K, m)
+        ii, jj = [], []
+        for j in range(K):  # packed lower triangle, column by column
+            ii.extend(range(j, K))
+            jj.extend([j] * (K - j))
+        ii, jj = np.array(ii), np.array(jj)
+        D = np.linalg.norm(qn[:, ii, :] - qn[:, jj, :], axis=-1)  # (m, n_tri)
+        D = np.where(mask[:, ii] & mask[:, jj], D, np.inf)  # padded slots uncoupled
+        D[:, ii == jj] = 0.0
+        self.D = np.ascontiguousarray(D.T)  # (n_tri, m)
+        self.diag_rows = np.flatnonzero(ii == jj)
+        self.K = K
+        self.L = np.zeros((K, K, m))
         yo, Ho = y[order], H[order]
         rhs = np.concatenate([yo[:, None], Ho], axis=1)[full]  # (m, K, 1 + p)
         rhs = np.where(mask[:, :, None], rhs, 0.0)
         self.rhs = np.ascontiguousarray(rhs.transpose(1, 2, 0))  # (K, 1 + p, m)
-        self.diag = np.arange(K)
         self.m, self.p = H.shape
         self.k = k
         self.reml = reml
@@ -487,14 +566,20 @@ class _VecchiaProfile:
     def terms(self, log_beta, log_tau):
         beta, tau = math.exp(log_beta), math.exp(log_tau)
         C = np.exp(self.D * (-1.0 / beta))
-        C[self.diag, self.diag] += tau
-        L = _batched_cholesky(C)
+        C[self.diag_rows] += tau
+        L = _batched_cholesky(C, self.K, self.L)
         if L is None:
             return None
         w = _batched_forward_last(L, self.rhs)
         dsd = L[-1, -1]
         logdet = 2.0 * float(np.sum(np.log(dsd)))
         return _gls_terms(w[0], w[1:].T, logdet, self.m, self.p, self.reml)
+
+
+def _make_profile(q, y, H, reml, exact_max_m, k):
+    if q.shape[0] > exact_max_m:
+        return _VecchiaProfile(q, y, H, reml, k), True
+    return _ExactProfile(q, y, H, reml), False
 
 
 def fit_ml(
@@ -518,50 +603,87 @@ def fit_ml(
       (log xi², log beta, log rho²);
     * method "reml" (default) adds log|H^T V^-1 H| (restricted likelihood: removes the
       downward bias of xi² caused by estimating the drift); "ml" is the plain likelihood;
-    * optimiser: scipy L-BFGS-B on (log beta, log tau), started from Lemma 1 (or ``init``),
-      bounds beta in [1e-3, 10] x sample diameter, tau in [1e-6, 1e3]; one Cholesky per
-      evaluation (exact) for m <= exact_max_m;
+    * start: the likelihood can have a spurious local optimum (short beta, no nugget), so
+      the start is the best, on a deterministic subsample of at most SCAN_M samples, of the
+      Lemma 1 estimate of that subsample, ``init`` (if given) and a SCAN_BETAS x SCAN_TAUS grid
+      (beta log-spaced from half the median nearest-neighbour spacing to half the diameter,
+      tau in SCAN_TAUS); recorded in diagnostics["start"];
+    * optimiser: scipy L-BFGS-B on (log beta, log tau), bounds beta in [1e-3, 10] x sample
+      diameter, tau in [1e-6, 1e3]; one Cholesky per evaluation (exact) for m <= exact_max_m;
     * for m > exact_max_m the Vecchia approximation (``_VecchiaProfile``: each sample
       conditioned on its ``vecchia_neighbors`` nearest predecessors in a fixed random order)
-      replaces the exact likelihood: O(m k³) per evaluation, a 3,000-sample link fits in a
-      fraction of a second.  ``method`` is then reported as "reml-vecchia" / "ml-vecchia".
+      replaces the exact likelihood: O(m k³) per evaluation, so a 3,000-sample link fits in
+      well under a second.  ``method`` is then reported as "reml-vecchia" / "ml-vecchia".
 
-    Diagnostics: start point, optimiser status/iterations/evaluations, objective, whether a
-    bound is active (beta or tau at a bound: e.g. tau at 1e-6 means rho² ~ 0), n samples.
+    Diagnostics: start point, optimiser status/iterations/evaluations, objective (-2 log
+    profile likelihood up to a constant), whether a bound is active (tau at 1e-6 means
+    rho² ~ 0), n samples, time.
     """
     if method not in ("reml", "ml"):
         raise ValueError(f"method: expected 'reml' or 'ml', got {method!r}")
+    if init is not None and not isinstance(init, ChannelParams):
+        raise TypeError(f"init: expected ChannelParams or None, got {type(init).__name__}")
     t0 = time.perf_counter()
     H, y = _check_samples(samples, "the likelihood fit")
     name = _name(samples)
     m = samples.m
-    diam = _diameter(samples.q)
-    start_info = {}
-    if init is None:
-        try:
-            lem = fit_lemma1(samples)
-            init = lem.params
-            start_info["start"] = "lemma1"
-        except ChannelError as exc:
-            # no usable Lemma 1 estimate: start from a neutral point (recorded)
-            alpha, n_pl, resid = fit_path_loss(samples)
-            chi2 = float(resid @ resid / m)
-            init = ChannelParams(alpha, n_pl, 0.5 * chi2, max(diam / 10.0, 1e-3), 0.5 * chi2)
-            start_info["start"] = f"neutral (Lemma 1 failed: {exc})"
-    else:
-        start_info["start"] = "init"
-    start_info["start_params"] = init.as_dict()
+    q = samples.q
+    diam = _diameter(q)
+    if not diam > 0:
+        raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
     reml = method == "reml"
-    lb_beta, ub_beta = math.log(max(1e-3 * diam, 1e-9)), math.log(max(10.0 * diam, 1e-6))
+    lb_beta, ub_beta = math.log(1e-3 * diam), math.log(10.0 * diam)
     lb_tau, ub_tau = math.log(1e-6), math.log(1e3)
-    b0 = min(max(math.log(max(init.beta_m, 1e-12)), lb_beta + 1e-6), ub_beta - 1e-6)
-    tau0 = init.rho2_db / init.xi2_db if init.xi2_db > 0 else 1.0
-    t0_ = min(max(math.log(max(tau0, 0.02)), lb_tau + 1e-6), ub_tau - 1e-6)
 
-    use_vecchia = m > exact_max_m
-    prof = _VecchiaProfile(samples.q, y, H, reml, vecchia_neighbors) if use_vecchia else _ExactProfile(
-        samples.q, y, H, reml
-    )
+    def clip(x):
+        return np.array([min(max(x[0], lb_beta), ub_beta), min(max(x[1], lb_tau), ub_tau)])
+
+    # ---- start point: scan on a deterministic subsample
+    if m > SCAN_M:
+        sub = np.sort(np.random.default_rng(0).permutation(m)[:SCAN_M])
+    else:
+        sub = np.arange(m)
+    sub_samples = samples.subset(sub)
+    sprof, _ = _make_profile(q[sub], y[sub], H[sub], reml, SCAN_EXACT_MAX_M, vecchia_neighbors)
+    from scipy.spatial import cKDTree
+
+    dnn, _ = cKDTree(q[sub]).query(q[sub], k=2)
+    h = float(np.median(dnn[:, 1]))
+    h = h if h > 0 else 1e-3 * diam
+    cands: list[tuple[str, np.ndarray]] = []
+    if init is not None:
+        tau_i = init.rho2_db / init.xi2_db if init.xi2_db > 0 else 1.0
+        cands.append(("init", clip([math.log(max(init.beta_m, 1e-300)), math.log(max(tau_i, 1e-6))])))
+    try:
+        lem = fit_lemma1(sub_samples).params
+        tau_l = lem.rho2_db / lem.xi2_db
+        cands.append(("lemma1", clip([math.log(lem.beta_m), math.log(max(tau_l, 0.02))])))
+    except ChannelError as exc:
+        lem = None
+        lem_error = str(exc)
+    for b in np.geomspace(0.5 * h, 0.5 * diam, SCAN_BETAS):
+        for t in SCAN_TAUS:
+            cands.append(("scan", clip([math.log(b), math.log(t)])))
+    best, best_f = None, math.inf
+    for label, x in cands:
+        out = sprof.terms(float(x[0]), float(x[1]))
+        if out is not None and out[0] < best_f:
+            best, best_f = (label, x), out[0]
+    if best is None:
+        raise ChannelError(f"{name}: likelihood not finite at any start point")
+    x0 = best[1]
+    start_info = {
+        "start": best[0],
+        "start_beta_m": math.exp(x0[0]),
+        "start_tau": math.exp(x0[1]),
+        "scan_subsample": int(sub.size),
+        "lemma1_start": None if lem is None else lem.as_dict(),
+    }
+    if lem is None:
+        start_info["lemma1_error"] = lem_error
+
+    # ---- full optimisation
+    prof, use_vecchia = _make_profile(q, y, H, reml, exact_max_m, vecchia_neighbors)
     n_eval = [0]
 
     def f(x):
@@ -571,16 +693,17 @@ def fit_ml(
             return 1e300
         return out[0]
 
+    x0 = clip([min(max(x0[0], lb_beta + 1e-6), ub_beta - 1e-6), min(max(x0[1], lb_tau + 1e-6), ub_tau - 1e-6)])
     res = scipy.optimize.minimize(
         f,
-        np.array([b0, t0_]),
+        x0,
         method="L-BFGS-B",
         bounds=[(lb_beta, ub_beta), (lb_tau, ub_tau)],
-        options={"maxiter": maxiter, "ftol": 1e-10, "gtol": 1e-6, "eps": 1e-5},
+        options={"maxiter": maxiter, "ftol": 1e-9, "gtol": 1e-2, "eps": 1e-6},
     )
     out = prof.terms(float(res.x[0]), float(res.x[1]))
     if out is None:
-        raise ChannelError(f"{name}: likelihood fit failed (covariance not positive definite at optimum)")
+        raise ChannelError(f"{name}: likelihood fit failed (covariance not positive definite at the optimum)")
     obj, theta, s2 = out
     beta = math.exp(res.x[0])
     tau = math.exp(res.x[1])

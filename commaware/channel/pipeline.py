@@ -122,7 +122,7 @@ def ingest_table(csv_path, meta_path, out_csv, out_meta) -> None:
     write_campaign(campaign, out_csv, out_meta)
 
 
-def ingest_real(dataset: str, dataset_dir, outputs: Mapping[str, tuple[str, str]]) -> None:
+def ingest_real(dataset: str, dataset_dir, outputs: Mapping[str, tuple[str, str]], min_samples: int = 30) -> None:
     """Convert one real dataset into one canonical campaign per link.
 
     ``outputs`` maps each link id (as listed by the adapter at DAG-build time)
@@ -131,8 +131,12 @@ def ingest_real(dataset: str, dataset_dir, outputs: Mapping[str, tuple[str, str]
     from . import adapters
     from .table import write_campaign
 
-    loader = {"danis_ble_tetam": adapters.load_danis, "powder_frs_outdoor": adapters.load_powder}[dataset]
-    campaigns = loader(Path(dataset_dir))
+    if dataset == "danis_ble_tetam":
+        campaigns = adapters.load_danis(Path(dataset_dir))
+    elif dataset == "powder_frs_outdoor":
+        campaigns = adapters.load_powder(Path(dataset_dir), min_samples=int(min_samples))
+    else:
+        raise ValueError(f"unknown real dataset {dataset!r} (known: danis_ble_tetam, powder_frs_outdoor)")
     missing = sorted(set(outputs) - set(campaigns))
     for link_id in missing:
         log.warning("%s: link %s has no usable samples", dataset, link_id)
@@ -325,7 +329,7 @@ def simulated_quality_step(truth_npz, csv_path, meta_path, fit_json, out_csv) ->
 def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, dataset: str,
                       quality: Mapping[str, Any]) -> None:
     """Blocked k-fold CV and random hold-outs of every method on every link of a real dataset."""
-    from .fit import fit_lemma1
+    from .fit import fit_ml
     from .quality import blocked_kfold_splits, evaluate_methods, random_holdout_splits
 
     frames = []
@@ -336,7 +340,7 @@ def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, datase
             continue
         rng = np.random.default_rng([int(quality["seed"]), len(frames)])
         try:
-            beta = fit_lemma1(samples).params.beta_m
+            beta = fit_ml(samples).params.beta_m  # decorrelation distance of the whole link sets the block size
         except ValueError as exc:
             log.warning("%s: skipped (%s)", link_id, exc)
             continue

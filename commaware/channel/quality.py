@@ -480,8 +480,17 @@ def goal_check(
     coverage_band: tuple[float, float] = (0.92, 0.97),
     min_speedup: float = 10.0,
 ) -> pd.DataFrame:
-    """The issue's goal per summary group: RMSE <= gstools (paired), coverage in band, >= 10x faster."""
+    """The issue's goal per summary group: RMSE <= gstools (paired), coverage in band, >= 10x faster.
+
+    ``summary`` is the output of `summarise`; the gstools/uk figures of the same group are
+    joined as ``gstools_*`` columns so that one row shows both methods side by side.
+    """
+    by = [c for c in ("dataset", "scheme") if c in summary.columns]
     s = summary[summary["method"] == method].copy()
+    gs = summary[summary["method"] == GSTOOLS_METHOD][by + ["mean_rmse_db", "mean_coverage95", "mean_total_s", "n_failed"]]
+    gs = gs.rename(columns={c: f"gstools_{c}" for c in gs.columns if c not in by})
+    if by:
+        s = s.merge(gs, on=by, how="left")
     s["rmse_ok"] = s["paired_rmse_minus_gstools_db"] <= 0.0
     s["coverage_ok"] = s["mean_coverage95"].between(*coverage_band)
     s["speed_ok"] = s["speedup_vs_gstools"] >= min_speedup
@@ -506,6 +515,12 @@ def subsample_link(samples: LinkSamples, max_points: int | None, rng) -> LinkSam
     return samples.subset(idx)
 
 
+#: default cap of a link's samples for every scheme (runtime budget ~60 s per dataset on one
+#: core: gstools' kriging system is O(m³) and its prediction O(n m²)); None = all samples.
+MAX_LINK_POINTS = 1000
+#: default cap of the samples the blocked CV draws its folds from (training sets ~80 % of it).
+MAX_CV_POINTS = 300
+
 DEFAULT_METHODS = (
     "lemma1/det_pl",
     "lemma1/prob_pl",
@@ -527,9 +542,9 @@ def run_link_comparison(
     block_factor: float = BLOCK_FACTOR,
     min_block_m: float = MIN_BLOCK_M,
     train_fractions: Sequence[float] = (0.05, 0.10),
-    n_repeats: int = 5,
-    max_cv_points: int | None = 400,
-    max_link_points: int | None = None,
+    n_repeats: int = 3,
+    max_cv_points: int | None = MAX_CV_POINTS,
+    max_link_points: int | None = MAX_LINK_POINTS,
     seed=0,
 ) -> pd.DataFrame:
     """Blocked k-fold CV and random hold-outs of one link, every method on the same samples.
@@ -578,12 +593,19 @@ def run_real_comparison(
     links: Mapping[str, LinkSamples],
     dataset: str,
     seed: int = 0,
+    progress=None,
     **kwargs,
 ) -> pd.DataFrame:
-    """`run_link_comparison` on every link of a dataset (seed per link: [seed, i])."""
+    """`run_link_comparison` on every link of a dataset (seed per link: [seed, i]).
+
+    ``progress``: optional callable receiving one line of text per finished link.
+    """
     frames = []
     for i, (name, s) in enumerate(sorted(links.items())):
+        t0 = time.perf_counter()
         df = run_link_comparison(s, seed=[seed, i], **kwargs)
+        if progress is not None:
+            progress(f"{dataset}/{name}: m = {s.m}, {time.perf_counter() - t0:.1f} s")
         df.insert(0, "link", name)
         df.insert(0, "dataset", dataset)
         frames.append(df)
@@ -615,11 +637,16 @@ def _load_real(root: Path) -> dict[str, dict[str, LinkSamples]]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the real-data comparison table (``python -m commaware.channel.quality``)."""
     import argparse
+    import sys
+    import warnings
+
+    warnings.filterwarnings("ignore", module="scipy.optimize")  # gstools' curve_fit chatter
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     default_root = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "real"
     ap.add_argument("--root", type=Path, default=default_root, help="folder with the real datasets")
-    ap.add_argument("--max-cv-points", type=int, default=400)
+    ap.add_argument("--max-cv-points", type=int, default=MAX_CV_POINTS)
+    ap.add_argument("--max-link-points", type=int, default=MAX_LINK_POINTS, help="0: no cap")
     ap.add_argument("--n-repeats", type=int, default=3)
     ap.add_argument("--k", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
@@ -635,7 +662,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             continue
         t0 = time.perf_counter()
         df = run_real_comparison(
-            links, name, seed=args.seed, max_cv_points=args.max_cv_points, n_repeats=args.n_repeats, k=args.k
+            links,
+            name,
+            seed=args.seed,
+            max_cv_points=args.max_cv_points or None,
+            max_link_points=args.max_link_points or None,
+            n_repeats=args.n_repeats,
+            k=args.k,
+            progress=lambda msg: print(msg, file=sys.stderr, flush=True),
         )
         print(f"# {name}: {len(links)} links, {time.perf_counter() - t0:.1f} s", flush=True)
         frames.append(df)

@@ -53,8 +53,12 @@ __all__ = [
 MULTIPATH_MODELS = ("rician", "lognormal", "none")
 #: variance of 10 log10 |h|² for Rayleigh fading (K_ric = 0), dB²: (10/ln10)² pi²/6.
 RAYLEIGH_DB_VAR = (10.0 / math.log(10.0)) ** 2 * math.pi**2 / 6.0
-#: largest number of points simulate_at_points factorises densely.
+#: largest number of points simulate_at_points factorises densely (also the grid-size limit of
+#: the exact dense fallback of shadowing_on_grid).
 MAX_DENSE_POINTS = 6000
+#: padding factors tried by the circulant embedding, and its eigenvalue tolerance (relative).
+PADDING_FACTORS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)
+EIG_TOL = 1e-10
 
 
 @dataclasses.dataclass(frozen=True)
@@ -252,17 +256,13 @@ def _embedding_sqrt_eigs(nx: int, ny: int, dx: float, dy: float, beta_m: float) 
 
     The (ny, nx) grid is embedded in a (My, Mx) torus, M >= 2(n - 1); the base of the block
     circulant matrix is the correlation at the wrapped lags min(i, M - i) * step.  If the
-    embedding has negative eigenvalues (possible in 2-D when beta is large relative to the grid),
-    the torus is enlarged (padding factor 1, 1.5, 2, 3, 4, 6, 8, 12, 16); eigenvalues in
-    [-1e-10 max, 0) are round-off and set to 0.  If even the largest padding (16x, reached only
-    when beta is several times the grid size) leaves negative eigenvalues, they are set to 0,
-    silently if they are above -1e-6 max (the covariance changes by less than 1e-6 xi²), else
-    with a RuntimeWarning (the field is then an
-    approximation).  Returns (sqrt(lambda / (Mx My)), padding index used, most negative
-    relative eigenvalue clipped).
+    embedding has negative eigenvalues (possible in 2-D when beta is not small relative to the
+    grid), the torus is enlarged (padding factor 1, 1.5, 2, 3, 4, 6, 8, 12, 16) until the most
+    negative eigenvalue is above -1e-10 of the largest (round-off, set to 0).  Returns
+    (sqrt(max(lambda, 0) / (Mx My)), padding index used, min lambda / max lambda).
     """
     last = None
-    for i, f in enumerate((1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)):
+    for i, f in enumerate(PADDING_FACTORS):
         Mx = 1 if nx == 1 else scipy.fft.next_fast_len(int(math.ceil(2 * (nx - 1) * f)))
         My = 1 if ny == 1 else scipy.fft.next_fast_len(int(math.ceil(2 * (ny - 1) * f)))
         ix = np.arange(Mx)
@@ -271,23 +271,23 @@ def _embedding_sqrt_eigs(nx: int, ny: int, dx: float, dy: float, beta_m: float) 
         ly = np.minimum(iy, My - iy) * dy
         base = np.exp(-np.hypot(ly[:, None], lx[None, :]) / beta_m)
         lam = scipy.fft.fft2(base).real
-        lmax = float(lam.max())
-        lmin = float(lam.min())
-        last = (lam, i, lmin / lmax)
-        if lmin >= -1e-10 * lmax:
-            break
-        if nx == 1 and ny == 1:
+        rel = float(lam.min()) / float(lam.max())
+        last = (lam, i, rel)
+        if rel >= -EIG_TOL or (nx == 1 and ny == 1):
             break
     lam, i, rel = last
-    if rel < -1e-6:
-        warnings.warn(
-            f"shadowing_on_grid: circulant embedding has negative eigenvalues (min/max = {rel:.2e}) even "
-            "with 16x padding; clipped to 0, the field covariance is approximate",
-            RuntimeWarning,
-            stacklevel=3,
-        )
     lam = np.maximum(lam, 0.0)
     return np.sqrt(lam / lam.size), i, min(rel, 0.0)
+
+
+@functools.lru_cache(maxsize=8)
+def _dense_grid_factor(nx: int, ny: int, dx: float, dy: float, beta_m: float) -> np.ndarray:
+    """Cholesky factor of the unit-variance grid correlation (fallback for small grids)."""
+    X, Y = np.meshgrid(np.arange(nx) * dx, np.arange(ny) * dy)
+    p = np.column_stack([X.ravel(), Y.ravel()])
+    C = np.exp(-np.linalg.norm(p[:, None, :] - p[None, :, :], axis=-1) / beta_m)
+    C.flat[:: C.shape[0] + 1] += 1e-12
+    return scipy.linalg.cholesky(C, lower=True, check_finite=False)
 
 
 def shadowing_on_grid(grid: Grid, xi2_db: float, beta_m: float, rng: np.random.Generator) -> np.ndarray:
@@ -297,9 +297,15 @@ def shadowing_on_grid(grid: Grid, xi2_db: float, beta_m: float, rng: np.random.G
     is the top-left block of a block-circulant covariance on a padded torus, diagonalised by the
     2-D FFT; with lambda its eigenvalues and Z = Z1 + i Z2 complex white noise,
     X = FFT2(sqrt(lambda / M) Z) has real part with exactly the wanted covariance.  O(M log M),
-    no m x m Cholesky.  Negative eigenvalues are handled by enlarging the torus (see
-    ``_embedding_sqrt_eigs``).  Eigenvalues are cached per (grid, beta), so Monte Carlo draws
+    no Cholesky of the grid.  Eigenvalues are cached per (grid, beta), so Monte Carlo draws
     on the same grid cost one FFT each.
+
+    Negative eigenvalues (the embedding is not guaranteed non-negative definite in 2-D): the
+    torus is enlarged step by step up to 16x (``_embedding_sqrt_eigs``), which suffices unless
+    beta is several times the grid extent.  If even 16x is not enough, grids of at most
+    MAX_DENSE_POINTS cells are drawn exactly with a Cholesky factor of the grid covariance
+    (they are small); larger grids keep the embedding with the negative eigenvalues set to 0
+    and a RuntimeWarning saying so (the covariance is then approximate).
     """
     if not (np.isfinite(xi2_db) and xi2_db >= 0):
         raise ChannelError(f"xi2_db: must be finite and >= 0, got {xi2_db}")
@@ -309,7 +315,17 @@ def shadowing_on_grid(grid: Grid, xi2_db: float, beta_m: float, rng: np.random.G
     if xi2_db == 0.0:
         return np.zeros((ny, nx))
     dx, dy = grid.step_m
-    s, _, _ = _embedding_sqrt_eigs(nx, ny, float(dx), float(dy), float(beta_m))
+    s, _, rel = _embedding_sqrt_eigs(nx, ny, float(dx), float(dy), float(beta_m))
+    if rel < -EIG_TOL:
+        if nx * ny <= MAX_DENSE_POINTS:
+            L = _dense_grid_factor(nx, ny, float(dx), float(dy), float(beta_m))
+            return math.sqrt(xi2_db) * (L @ rng.standard_normal(nx * ny)).reshape(ny, nx)
+        warnings.warn(
+            f"shadowing_on_grid: circulant embedding has negative eigenvalues (min/max = {rel:.2e}) even "
+            "with 16x padding; set to 0, the field covariance is approximate",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     z = rng.standard_normal(s.shape) + 1j * rng.standard_normal(s.shape)
     field = scipy.fft.fft2(s * z).real[:ny, :nx]
     return math.sqrt(xi2_db) * field

@@ -161,11 +161,18 @@ def meta_schema() -> dict:
     return copy.deepcopy(_load_schema("campaign_meta.schema.yaml"))
 
 
-def _schema_check(doc: Any, source: str) -> None:
-    """Validate a metadata mapping against the schema; raise the first error, naming the key."""
+@functools.lru_cache(maxsize=None)
+def _meta_validator():
     import jsonschema
 
-    validator = jsonschema.Draft202012Validator(_load_schema("campaign_meta.schema.yaml"))
+    schema = _load_schema("campaign_meta.schema.yaml")
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+def _schema_check(doc: Any, source: str) -> None:
+    """Validate a metadata mapping against the schema; raise the first error, naming the key."""
+    validator = _meta_validator()
     errors = sorted(validator.iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
     if not errors:
         return
@@ -240,6 +247,10 @@ class CampaignMeta:
                     raise _fail(source, f"must be a number, got {v!r}", key=f) from None
         _schema_check(meta_to_dict(self), source)
         _semantic_meta_check(self, source)
+
+    def __hash__(self) -> int:  # tx is a dict: hash its items
+        return hash((self.name, tuple(self.tx.items()), self.tx_power_dbm, self.noise_dbm, self.frequency_hz,
+                     self.censor_floor_dbm, self.description, self.citation, self.license, self.duplicates))
 
     @property
     def dim(self) -> int:
@@ -339,7 +350,7 @@ def read_meta(path: str | os.PathLike) -> CampaignMeta:
 # ----------------------------------------------------------------------------- campaign
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Campaign:
     """A validated campaign: metadata, canonical table and what validation did.
 
@@ -353,7 +364,9 @@ class Campaign:
     report: counts: ``rows_read``, ``censored_excluded``, ``duplicate_rows`` (rows repeating
         an earlier tx_id and position), ``duplicates_merged`` (rows removed by averaging),
         ``samples`` (rows of ``frame``), ``ignored_columns``, ``source`` and ``per_tx``
-        (tx_id -> the same counts).
+        (tx_id -> the same counts); adapters add dataset-specific entries.
+
+    Compared by identity (a DataFrame has no truth value); compare ``meta`` and ``frame``.
     """
 
     meta: CampaignMeta
@@ -449,12 +462,11 @@ def _read_csv_strings(path: str | os.PathLike) -> tuple[pd.DataFrame, np.ndarray
 def _numeric(series: pd.Series, col: str, rows: np.ndarray, source: str) -> np.ndarray:
     """A column as float64; the first bad value is reported by row and column."""
     if series.dtype == object or pd.api.types.is_string_dtype(series.dtype):
-        text = series.astype(str).str.strip()
-        values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+        values = pd.to_numeric(series, errors="coerce").to_numpy(dtype=float)  # tolerates spaces
         bad = ~np.isfinite(values)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            v = text.iloc[i]
+            v = str(series.iloc[i]).strip()
             if v == "":
                 what = "missing value"
             elif v.lower() in _NAN_WORDS:
@@ -483,8 +495,10 @@ def _numeric(series: pd.Series, col: str, rows: np.ndarray, source: str) -> np.n
 
 
 def _tx_counts(tx_ids: Sequence[str], mask: np.ndarray) -> dict[str, int]:
-    s = pd.Series(np.asarray(mask, dtype=np.int64), index=pd.Index(tx_ids))
-    return {str(k): int(v) for k, v in s.groupby(level=0, sort=True).sum().items()}
+    """Number of True entries of ``mask`` per transmitter id."""
+    uniq, inv = np.unique(np.asarray(tx_ids, dtype=str), return_inverse=True)
+    counts = np.bincount(inv.reshape(-1), weights=np.asarray(mask, dtype=float), minlength=len(uniq))
+    return {str(k): int(round(v)) for k, v in zip(uniq, counts)}
 
 
 def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<frame>", *,

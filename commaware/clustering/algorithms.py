@@ -117,7 +117,7 @@ def optimize_stops(
     stops_m: np.ndarray,
     cells: np.ndarray,
     times_s: np.ndarray,
-    maxiter: int = 200,
+    maxiter: int = 60,
 ) -> tuple[np.ndarray, dict]:
     """Step 3 of Algorithm 2: optimal stops for fixed cells, motion times and tour (a convex problem).
 
@@ -145,9 +145,9 @@ def optimize_stops(
         q = z.reshape(n, 2)
         diff = q[cells] - x
         r2 = np.einsum("ij,ij->i", diff, diff)
-        r = np.sqrt(r2)
-        comm = np.dot(w, r**k)
-        gcoef = w * k * np.where(r > 0, r ** (k - 2), 0.0)
+        rk2 = np.where(r2 > 0, r2 ** (0.5 * k - 1.0), 0.0)  # ||.||^(n-2)
+        comm = np.dot(w, rk2 * r2)
+        gcoef = (w * k) * rk2
         grad = np.zeros((n, 2))
         grad[:, 0] = np.bincount(cells, gcoef * diff[:, 0], minlength=n)
         grad[:, 1] = np.bincount(cells, gcoef * diff[:, 1], minlength=n)
@@ -195,8 +195,8 @@ def algorithm2(
     demand: Demand,
     initial: Plan,
     tour_method: str = "sfc_2opt",
-    max_iter: int = 50,
-    rtol: float = 1e-9,
+    max_iter: int = 30,
+    rtol: float = 1e-4,
     depth: int = 40,
 ) -> Plan:
     """Algorithm 2: Lloyd-type refinement of stops, Voronoi cells, tour and motion times (fixed N).
@@ -239,7 +239,7 @@ def algorithm2(
         decrease = cur.total_j - cand.total_j
         cur = cand
         hist.append(cur.total_j)
-        if decrease <= rtol * abs(hist[0]):
+        if decrease <= rtol * abs(cur.total_j):
             break
     info = {**initial.info, "algorithm": "2", "iterations": it, "tour_rejections": rejections,
             "tour_method": tour_method, "stop_step_status": stop_status}

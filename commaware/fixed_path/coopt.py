@@ -253,53 +253,69 @@ def _status(prob: cp.Problem, error: str | None = None) -> str:
 
 
 def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
-    """cvxpy form of (4.2) (and of (4.12) when prefix constraints are given)."""
+    """cvxpy form of (4.2) (and of (4.12) when prefix constraints A b <= c are given).
+
+    Variables are scaled for the solver: times in units of t_s = T_tot/N, bits in units of
+    b_s = (Q_tot/B)/N, energies in units of :func:`_scale`. The returned handles (b, T, t_mo, t_s, b_s) are scaled;
+    :func:`_finish_42` undoes the scaling.
+    """
     n = problem.n
     s = _scale(problem)
+    ts = problem.t_tot_s / n
+    bs = problem.q_bits_per_hz / n
     m = problem.motion
-    b = cp.Variable(n, nonneg=True, name="b")  # R_i T_i, bits/Hz
-    T = cp.Variable(n, name="T")  # t_mo + t_st, s
-    t_mo = cp.Variable(n, name="t_mo")
-    u = cp.Variable(n, name="u")  # >= T 2^{b/T}
-    c_comm = problem.einv_w / problem.k / s
-    terms = [c_comm @ (u - T)]
+    b = cp.Variable(n, nonneg=True, name="b")  # R_i T_i / b_s
+    T = cp.Variable(n, name="T")  # (t_mo + t_st) / t_s
+    t_mo = cp.Variable(n, name="t_mo")  # t_mo / t_s
+    u = cp.Variable(n, name="u")  # >= T 2^{b b_s/(T t_s)}
+    terms = [(problem.einv_w / problem.k * ts / s) @ (u - T)]
     if m.kappa1 > 0:
-        terms.append((m.kappa1 * problem.d_m**2 / s) @ cp.inv_pos(t_mo))
+        terms.append((m.kappa1 * problem.d_m**2 / (ts * s)) @ cp.inv_pos(t_mo))
     if m.kappa4 > 0:
-        terms.append((m.kappa4 / s) * cp.sum(t_mo))
+        terms.append((m.kappa4 * ts / s) * cp.sum(t_mo))
     cons = [
-        cp.constraints.ExpCone(LN2 * b, T, u),
-        t_mo >= problem.t_mo_min_s,
+        cp.constraints.ExpCone((LN2 * bs / ts) * b, T, u),
+        t_mo >= problem.t_mo_min_s / ts,
         T >= t_mo,
-        cp.sum(T) <= problem.t_tot_s,
-        cp.sum(b) == problem.q_bits_per_hz,
+        cp.sum(T) <= problem.t_tot_s / ts,
+        cp.sum(b) == problem.q_bits_per_hz / bs,
     ]
     if m.kappa1 == 0:
         cons.append(t_mo >= 0)
     if prefix_rows is not None and len(prefix_caps):
-        cons.append(prefix_rows @ b <= prefix_caps)
-    return cp.Problem(cp.Minimize(cp.sum(terms)), cons), b, T, t_mo
+        cons.append(prefix_rows @ b <= np.asarray(prefix_caps, dtype=float) / bs)
+    prob = cp.Problem(cp.Minimize(cp.sum(terms)), cons)
+    return prob, (b, T, t_mo, ts, bs)
+
+
+#: Clarabel tolerances used by default: tighter than Clarabel's 1e-8 defaults, because the
+#: objective of (4.2) is very flat in some directions (the split of t_mo/t_st at the stop
+#: sub-trajectory, stops at non-transmitting sub-trajectories under light load), and the
+#: properties of Theorem 2 are about the exact optimum.
+CLARABEL_OPTS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 
 
 def _solve(prob: cp.Problem, solver: str) -> tuple[float, str | None]:
     """Solve; a solver failure is returned as an error string (reported in the status)."""
     t0 = time.perf_counter()
     error = None
+    opts = CLARABEL_OPTS if solver.upper() == "CLARABEL" else {}
     try:
-        prob.solve(solver=solver)
+        prob.solve(solver=solver, **opts)
     except cp.error.SolverError as exc:
         error = str(exc)
     return time.perf_counter() - t0, error
 
 
-def _finish_42(problem, prob, b, T, t_mo, elapsed, error, method) -> FixedPathSolution:
+def _finish_42(problem, prob, handles, elapsed, error, method) -> FixedPathSolution:
+    b, T, t_mo, ts, bs = handles
     status = _status(prob, error)
     if error is not None or b.value is None:
         nan = np.full(problem.n, np.nan)
         return FixedPathSolution(nan, nan, nan, nan, nan, nan, nan, nan, math.nan, status, method, elapsed)
-    bv = np.maximum(np.asarray(b.value), 0.0)
-    tm = np.maximum(np.asarray(t_mo.value), problem.t_mo_min_s)
-    Tv = np.maximum(np.asarray(T.value), tm)
+    bv = np.maximum(np.asarray(b.value) * bs, 0.0)
+    tm = np.maximum(np.asarray(t_mo.value) * ts, problem.t_mo_min_s)
+    Tv = np.maximum(np.asarray(T.value) * ts, tm)
     st = Tv - tm
     st[st < 1e-9 * problem.t_tot_s] = 0.0
     rate = bv / (tm + st)
@@ -313,9 +329,9 @@ def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL") -> Fixed
     that does not reach optimality is reported in ``status`` (the values are whatever
     the solver returned, or NaN).
     """
-    prob, b, T, t_mo = _build_42(problem)
+    prob, handles = _build_42(problem)
     elapsed, error = _solve(prob, solver)
-    return _finish_42(problem, prob, b, T, t_mo, elapsed, error, "co-optimization (4.2)")
+    return _finish_42(problem, prob, handles, elapsed, error, "co-optimization (4.2)")
 
 
 def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL") -> FixedPathSolution:

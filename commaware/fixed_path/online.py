@@ -42,15 +42,15 @@ def _check_lognormal(mean_db, var_db):
     v = float(var_db)
     if not math.isfinite(m):
         raise ValueError(f"mean_db must be finite, got {mean_db!r}")
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"var_db must be finite and > 0, got {var_db!r}")
+    if not (math.isfinite(v) and v >= 0):
+        raise ValueError(f"var_db must be finite and >= 0, got {var_db!r}")
     return m, v
 
 
 def expected_min_inverse(mean_db: float, var_db: float, c) -> np.ndarray:
     """E{min{1/Υ, c}} for a lognormal Υ (Υ_dB ~ N(mean_db, var_db)) by (4.11), Θ = Q function.
 
-    c: threshold(s) in W (> 0), broadcast.
+    c: threshold(s) in W (> 0), broadcast. var_db = 0 (a deterministic predictor) gives min{1/Ῡ, c}.
     """
     m, v = _check_lognormal(mean_db, var_db)
     c = np.asarray(c, dtype=float)
@@ -58,6 +58,8 @@ def expected_min_inverse(mean_db: float, var_db: float, c) -> np.ndarray:
         raise ValueError(f"c must be > 0, got {c!r}")
     sigma = math.sqrt(v)
     ups_bar = 10.0 ** (m / 10.0)
+    if sigma == 0.0:  # deterministic channel: min{1/Ῡ, c}
+        return np.minimum(1.0 / ups_bar, c)
     z = np.log(c * ups_bar) / (A_DB * sigma)
     q = lambda x: ndtr(-x)  # noqa: E731  Θ(x) = 1 - Φ(x)
     return c * q(z) + math.exp(0.5 * (A_DB * sigma) ** 2) / ups_bar * q(-z + A_DB * sigma)

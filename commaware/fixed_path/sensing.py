@@ -94,9 +94,9 @@ class SensingProblem:
 def solve_online_sensing(problem: SensingProblem, *, solver: str = "CLARABEL") -> FixedPathSolution:
     """Solve (4.12) (exponential-cone program); status reported as for :func:`solve_coopt`."""
     A, c = problem.prefix_constraints()
-    prob, b, T, t_mo = _build_42(problem.base, A if A.size else None, c)
+    prob, handles = _build_42(problem.base, A if A.size else None, c)
     elapsed, error = _solve(prob, solver)
-    return _finish_42(problem.base, prob, b, T, t_mo, elapsed, error, "online sensing (4.12)")
+    return _finish_42(problem.base, prob, handles, elapsed, error, "online sensing (4.12)")
 
 
 def local_areas(n: int, poi_index) -> list[np.ndarray]:

@@ -49,6 +49,7 @@ from .power import (
     total_power_closed_form,
     z_matrix,
 )
+from .montecarlo import Strategy, WindowExperiment, run_window_draw
 from .window import jitter_select, localization_perturb, objective_map, true_ber_map, window_cells, window_search
 
 __all__ = [name for name in dir() if not name.startswith("_")]

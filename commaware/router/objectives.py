@@ -40,6 +40,7 @@ __all__ = [
     "lemma8_threshold",
     "remark6_thresholds_db",
     "lognormal_link_success",
+    "dlognormal_link_success_dsnr",
 ]
 
 A_DB = comm.A_DB
@@ -153,26 +154,42 @@ def dlog_link_success_dsnr(snr, sigma_db, c):
     return np.where(np.isinf(snr), 0.0, out)
 
 
-def chain_objective(q, alpha_snr, n_pl, c, sigma_db=0.0) -> float:
+def _check_law(law: str) -> str:
+    if law not in ("gamma", "lognormal"):
+        raise ValueError(f"law must be 'gamma' (3.37) or 'lognormal' (3.31), got {law!r}")
+    return law
+
+
+def chain_objective(q, alpha_snr, n_pl, c, sigma_db=0.0, law: str = "gamma") -> float:
     """J(q_r) of (3.14) (σ_dB = 0) or J̄(q_r) of (3.37)/(3.38) (σ_dB > 0, per link or scalar).
 
     q: (m, 2) chain positions; alpha_snr: α_SNR,PL per link (scalar or (m−1,)), linear;
-    n_pl: path-loss exponent; c = 1.5/(M−1). Returns ln E{p_c(RX)}.
+    n_pl: path-loss exponent; c = 1.5/(M−1); law: ``"gamma"`` — the gamma approximation
+    (3.36)–(3.37), or ``"lognormal"`` — the exact log-normal average of (3.31) with
+    independent links (Gauss–Hermite quadrature). Returns ln E{p_c(RX)}.
     """
+    _check_law(law)
     d = link_distances(q)
     alpha = _link_param(alpha_snr, d.size, "alpha_snr", positive=True)
     sig = _link_param(sigma_db, d.size, "sigma_db", nonneg=True)
     snr = mean_snr_det_pl(d, alpha, n_pl)
+    if law == "lognormal":
+        fin = np.isfinite(snr)
+        val = np.zeros(d.size)
+        val[fin] = np.log(lognormal_link_success(snr[fin], sig[fin], c))
+        return float(np.sum(val))
     return float(np.sum(log_link_success(snr, sig, c)))
 
 
-def chain_gradient(q, alpha_snr, n_pl, c, sigma_db=0.0) -> np.ndarray:
+def chain_gradient(q, alpha_snr, n_pl, c, sigma_db=0.0, law: str = "gamma") -> np.ndarray:
     """∇_{q_i} J for the routers i = 1..m−2 (rows), the bracket of the control law (3.21).
 
     ∇_{q_i} J = ∂J_i/∂d_{i−1,i} (q_i − q_{i−1})/d_{i−1,i} + ∂J_{i+1}/∂d_{i,i+1} (q_i − q_{i+1})/d_{i,i+1},
     where ∂J_k/∂d_k = (∂J_k/∂Ῡ_k)(−n_PL Ῡ_k/d_k); each router needs only its two neighbours.
-    A zero-length link contributes zero (Remark 3). Returns an (m−2, 2) array.
+    A zero-length link contributes zero (Remark 3). ``law`` as in :func:`chain_objective`.
+    Returns an (m−2, 2) array.
     """
+    _check_law(law)
     p = _positions(q)
     diff = np.diff(p, axis=0)  # q_{k+1} - q_k
     d = np.linalg.norm(diff, axis=1)
@@ -180,7 +197,12 @@ def chain_gradient(q, alpha_snr, n_pl, c, sigma_db=0.0) -> np.ndarray:
     sig = _link_param(sigma_db, d.size, "sigma_db", nonneg=True)
     n = _check_scalar(n_pl, "n_pl")
     snr = mean_snr_det_pl(d, alpha, n)
-    dj_dsnr = dlog_link_success_dsnr(snr, sig, c)
+    if law == "lognormal":
+        fin = np.isfinite(snr)
+        dj_dsnr = np.zeros(d.size)
+        dj_dsnr[fin] = dlognormal_link_success_dsnr(snr[fin], sig[fin], c) / lognormal_link_success(snr[fin], sig[fin], c)
+    else:
+        dj_dsnr = dlog_link_success_dsnr(snr, sig, c)
     with np.errstate(invalid="ignore", divide="ignore"):
         dj_dd = np.where(d > 0, dj_dsnr * (-n * snr / np.where(d > 0, d, 1.0)), 0.0)
         unit = np.where(d[:, None] > 0, diff / np.where(d > 0, d, 1.0)[:, None], 0.0)  # (q_{k+1}-q_k)/d_k
@@ -249,7 +271,7 @@ def remark6_thresholds_db(n_pl, sigma_db, M) -> dict:
             "sigma_bound_db": lemma7_sigma_bound_db(n_pl)}
 
 
-def lognormal_link_success(snr, sigma_db, c, n_nodes: int = 96):
+def lognormal_link_success(snr, sigma_db, c, n_nodes: int = 64):
     """E{1 − 0.2 exp(−cΥ)} under the exact log-normal law (3.32) (Gauss–Hermite quadrature).
 
     The reference against which the gamma approximation (3.36) is checked; ``snr`` is the
@@ -264,3 +286,14 @@ def lognormal_link_success(snr, sigma_db, c, n_nodes: int = 96):
     w = w / np.sqrt(2 * np.pi)
     y = snr[..., None] * np.exp(A_DB * s[..., None] * x)
     return 1.0 - 0.2 * np.sum(w * np.exp(-cc * y), axis=-1)
+
+
+def dlognormal_link_success_dsnr(snr, sigma_db, c, n_nodes: int = 64):
+    """∂/∂Ῡ of :func:`lognormal_link_success`: 0.2 c E{e^{aσz} exp(−cῩe^{aσz})} (Gauss–Hermite)."""
+    cc = _check_scalar(c, "c")
+    snr = np.asarray(snr, dtype=float)
+    s = np.asarray(sigma_db, dtype=float)
+    x, w = np.polynomial.hermite_e.hermegauss(n_nodes)
+    w = w / np.sqrt(2 * np.pi)
+    g = np.exp(A_DB * s[..., None] * x)
+    return 0.2 * cc * np.sum(w * g * np.exp(-cc * snr[..., None] * g), axis=-1)

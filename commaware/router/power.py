@@ -224,8 +224,8 @@ def _hdot(eps, t, T):
 def _setup(q_tx, q_rx, q0, C, varpi):
     q0 = np.asarray(q0, dtype=float)
     c = _vec(C, "C")
-    if q0.ndim != 2 or q0.shape != (c.size - 1, 2):
-        raise ValueError(f"q0 must be ({c.size - 1}, 2) router positions, got shape {q0.shape}")
+    if q0.ndim != 2 or q0.shape[0] != c.size - 1:
+        raise ValueError(f"q0 must be ({c.size - 1}, dim) router positions, got shape {q0.shape}")
     Z = z_matrix(c, varpi)
     V = np.zeros_like(q0)
     V[0] += c[0] * np.asarray(q_tx, dtype=float) / varpi

@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from .order_lp import OrderLPResult, relaxed_order_bound, solve_order_lp
+from .order_lp import OrderLPResult, g_price, order_dual_bound, relaxed_order_bound, solve_order_lp
 from .problem import SiteVisitProblem, Trajectory, trajectory
 
 __all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "evaluate_order"]
@@ -92,186 +92,205 @@ def evaluate_order(p: SiteVisitProblem, order, final_route: int = 0, final_pos: 
     return best
 
 
-def _g(w: np.ndarray, lam: float, r: np.ndarray) -> np.ndarray:
-    c = np.exp2(r[1:]) - 1.0
-    return np.minimum(0.0, np.min(w[:, None] * c[None, :] - lam * r[1:][None, :], axis=1))
+def _suffix(nu: np.ndarray, n: int) -> np.ndarray:
+    """pi_k = sum_{r >= k} nu_r for k = 0..n (pi_n = 0)."""
+    nu_full = np.zeros(n)
+    k = min(n, np.asarray(nu).size)
+    nu_full[:k] = np.clip(np.asarray(nu, dtype=float)[:k], 0.0, None)
+    return np.append(np.cumsum(nu_full[::-1])[::-1], 0.0)
 
 
-def lagrangian_tables(p: SiteVisitProblem, lam: float):
-    """Leg weights W (m, m), final weights F[i][j] (per acceptable index) and the constant
-    lambda Q/B - mu T of the additive Lagrangian bound (module docstring)."""
+class _Flat:
+    """All E sub-routes of an instance concatenated (for vectorised leg weights)."""
+
+    def __init__(self, p: SiteVisitProblem):
+        self.arcs = sorted(p.edges)
+        self.w = np.concatenate([p.edges[a].einv for a in self.arcs]) / p.comm.k
+        self.d = np.concatenate([p.edges[a].d_m for a in self.arcs])
+        sizes = np.array([p.edges[a].n for a in self.arcs])
+        self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        self.ii = np.array([a[0] for a in self.arcs])
+        self.jj = np.array([a[1] for a in self.arcs])
+
+
+def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None = None,
+                      mu: float | None = None, s_max: float | None = None):
+    """Leg weights W (n_legs, m, m) by leg position, final weights F[i][j] (per acceptable
+    index) and the constant lambda Q/B - mu T - Q_1/B pi_0 of the additive Lagrangian bound
+    (module docstring; nu are the causality prices by leg position).
+
+    ``mu=None`` takes mu = max(-g) over every sub-route (then no stop term is needed);
+    otherwise each stop-capable sub-route adds s_max * min(0, g + mu), with s_max >= the
+    stop budget T - L/v_max of every order (valid because each s_h <= s_max)."""
+    flat = flat or _Flat(p)
     r, v, km = p.comm.r, p.motion.v_max, p.motion.kappa_m
-    gmin = 0.0
-    for e in p.edges.values():
-        gmin = min(gmin, float(_g(e.einv / p.comm.k, lam, r).min()))
-    for fl in p.finals:
-        for fr in fl:
-            last = int(fr.n_acpt[-1])
-            gmin = min(gmin, float(_g(fr.einv[: last + 1] / p.comm.k, lam, r).min()))
-    mu = -gmin
-    W = np.full((p.m, p.m), np.inf)
-    for (i, j), e in p.edges.items():
-        g = _g(e.einv / p.comm.k, lam, r)
-        W[i, j] = float(np.sum(km * e.d_m + e.d_m / v * (g + mu)))
-    F = []
-    for fl in p.finals:
-        row = []
-        for fr in fl:
-            g = _g(fr.einv / p.comm.k, lam, r)
-            per = km * fr.d_m + fr.d_m / v * (g + mu)
-            cum = np.concatenate([[0.0], np.cumsum(per)])
-            row.append(cum[fr.n_acpt])  # motion up to (not through) N_k
-        F.append(row)
-    const = lam * p.q_tot_norm - mu * p.t_tot_s
+    n = p.m - 1
+    pi = _suffix(np.asarray(nu, dtype=float), n)
+    fins = [(i, j, fr) for i, fl in enumerate(p.finals) for j, fr in enumerate(fl)]
+    gfin = [g_price(fr.einv / p.comm.k, lam, r) for (_, _, fr) in fins]
+    g_pos = [g_price(flat.w, lam - pi[k], r) for k in range(n)]
+    if mu is None:
+        gmin = min(0.0, min(float(g[: int(fr.n_acpt[-1]) + 1].min()) for g, (_, _, fr) in zip(gfin, fins)))
+        for g in g_pos:
+            gmin = min(gmin, float(g.min()))
+        mu, smax = -gmin, 0.0
+    else:
+        mu, smax = max(float(mu), 0.0), float(s_max)
+    W = np.full((n, p.m, p.m), np.inf)
+    for k in range(n):
+        per = km * flat.d + flat.d / v * (g_pos[k] + mu) + smax * np.minimum(0.0, g_pos[k] + mu)
+        sums = np.add.reduceat(per, flat.starts)
+        W[k, flat.ii, flat.jj] = sums - p.q_norm[flat.jj] * pi[k + 1]
+    F = [[None] * len(fl) for fl in p.finals]
+    for g, (i, j, fr) in zip(gfin, fins):
+        per = km * fr.d_m + fr.d_m / v * (g + mu)
+        cum = np.concatenate([[0.0], np.cumsum(per)])
+        stop_term = np.cumsum(smax * np.minimum(0.0, g[fr.n_acpt] + mu))
+        F[i][j] = cum[fr.n_acpt] + stop_term  # motion up to (not through) N_k, stops at N_1..N_k
+    const = lam * p.q_tot_norm - mu * p.t_tot_s - p.q_norm[0] * pi[0]
     return W, F, const
 
 
 def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
     """C[S, v]: min weight of a path from node v through all POIs in bit-set S (POI u = bit u-1),
-    then the final weight f[last]."""
-    m = W.shape[0]
+    then the final weight f[last]; the leg leaving v has position n - |S| (W[position])."""
+    m = W.shape[1]
     n = m - 1
     C = np.full((1 << n, m), np.inf)
     C[0, :] = f
-    bits = [np.array([u for u in range(n) if (S >> u) & 1], dtype=int) for S in range(1 << n)]
     for S in range(1, 1 << n):
-        b = bits[S]
+        b = np.array([u for u in range(n) if (S >> u) & 1], dtype=int)
         nodes = b + 1
         sub = S ^ (1 << b)
-        C[S, :] = np.min(W[:, nodes] + C[sub, nodes][None, :], axis=1)
+        C[S, :] = np.min(W[n - b.size][:, nodes] + C[sub, nodes][None, :], axis=1)
     return C
 
 
-def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_lambdas: int = 6,
-                     time_limit_s: float = 600.0) -> SiteVisitSolution:
+def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 12,
+                     time_limit_s: float = 600.0, stop_price_tables: bool = True) -> SiteVisitSolution:
     """Solve (5.26) exactly by branch and bound over visiting orders (module docstring)."""
     t0 = time.perf_counter()
     m = p.m
     n = m - 1
-    if n > 16:
-        raise ValueError(f"xy_m: {n} POIs is beyond the exact order search (<= 16)")
+    if n > 14:
+        raise ValueError(f"xy_m: {n} POIs is beyond the exact order search (<= 14)")
     L = p.length_matrix()
-    fl_len = np.array([min(fr.d_m[: int(fr.n_acpt[0])].sum() for fr in fl) for fl in p.finals])
-    Clen = _held_karp(np.where(np.isfinite(L), L, np.inf), np.zeros(m))
+    full = (1 << n) - 1
+    Clen = _held_karp(np.broadcast_to(L, (n, m, m)), np.zeros(m))
     vt = p.motion.v_max * p.t_tot_s
+    flat = _Flat(p)
 
-    tables: list = []  # (lam, W, F, fmin, C, const)
+    tables: list = []  # dicts: lam, nu, W, F, C, const
 
-    def add_lambda(lam):
-        if any(abs(lam - t[0]) <= 1e-9 * max(1.0, abs(lam)) for t in tables):
-            return
-        W, F, const = lagrangian_tables(p, lam)
+    s_max = max(0.0, p.t_tot_s - Clen[full, 0] / p.motion.v_max)
+
+    def make(lam, nu, mu=None):
+        W, F, const = lagrangian_tables(p, lam, nu, flat, mu, s_max)
         fmin = np.array([min(float(np.min(x)) for x in row) for row in F])
-        C = _held_karp(W, fmin)
-        tables.append((lam, W, F, fmin, C, const))
+        return {"lam": lam, "nu": np.asarray(nu, dtype=float), "W": W, "F": F, "const": const, "auto": mu is None,
+                "C": _held_karp(W, fmin)}
 
-    def root_bound(lam):
-        W, F, const = lagrangian_tables(p, lam)
-        fmin = np.array([min(float(np.min(x)) for x in row) for row in F])
-        return _held_karp(W, fmin)[(1 << n) - 1, 0] + const
+    def root(lam):
+        t = make(lam, ())
+        return t["C"][full, 0] + t["const"], t
 
-    # lambda range: up to the largest marginal cost per bit anywhere
+    # lambda for the root table: maximise the (concave) root bound, golden section on log(lambda)
     a_max = float(np.max(np.diff(np.exp2(p.comm.r)) / np.diff(p.comm.r)))
-    w_all = np.concatenate([e.einv for e in p.edges.values()] + [fr.einv for fl in p.finals for fr in fl]) / p.comm.k
-    lo, hi = 0.0, float(w_all.min() * a_max * 4.0)
-    # golden section on log-lambda (bound is concave in lambda)
+    w_min = min(float(flat.w.min()), min(float(fr.einv.min()) for fl in p.finals for fr in fl) / p.comm.k)
     gr = (math.sqrt(5) - 1) / 2
-    a_, b_ = math.log(max(hi * 1e-6, 1e-300)), math.log(hi)
+    a_, b_ = math.log(w_min * 1e-3), math.log(w_min * a_max * 4.0)
     x1, x2 = b_ - gr * (b_ - a_), a_ + gr * (b_ - a_)
-    f1, f2 = root_bound(math.exp(x1)), root_bound(math.exp(x2))
-    for _ in range(24):
+    (f1, t1), (f2, t2) = root(math.exp(x1)), root(math.exp(x2))
+    for _ in range(20):
         if f1 < f2:
-            a_, x1, f1 = x1, x2, f2
+            a_, x1, f1, t1 = x1, x2, f2, t2
             x2 = a_ + gr * (b_ - a_)
-            f2 = root_bound(math.exp(x2))
+            f2, t2 = root(math.exp(x2))
         else:
-            b_, x2, f2 = x2, x1, f1
+            b_, x2, f2, t2 = x2, x1, f1, t1
             x1 = b_ - gr * (b_ - a_)
-            f1 = root_bound(math.exp(x1))
-    add_lambda(math.exp(x1 if f1 >= f2 else x2))
-    add_lambda(lo)
+            f1, t1 = root(math.exp(x1))
+    tables.append(t1 if f1 >= f2 else t2)
 
     best = {"energy": math.inf, "tr": None, "res": None}
-    stats = {"lp": 0, "nodes": 0, "pruned_bound": math.inf}
-    full = (1 << n) - 1
-
-    def bound_at(v, S, prefix):
-        return max(prefix[t] + tab[4][S, v] + tab[5] for t, tab in enumerate(tables))
+    stats = {"lp": 0, "nodes": 0, "pruned": math.inf}
 
     def thresh():
-        return best["energy"] - rel_gap * abs(best["energy"]) if math.isfinite(best["energy"]) else math.inf
+        e = best["energy"]
+        return e - rel_gap * abs(e) if math.isfinite(e) else math.inf
 
-    def record_pruned(b):
-        stats["pruned_bound"] = min(stats["pruned_bound"], b)
+    def prune(b):
+        if b >= thresh():
+            stats["pruned"] = min(stats["pruned"], b)
+            return True
+        return False
+
+    def prefix_of(order, t):
+        W = t["W"]
+        return float(sum(W[r, order[r], order[r + 1]] for r in range(len(order) - 1)))
+
+    def sync(order, prefix):
+        while len(prefix) < len(tables):
+            prefix.append(prefix_of(order, tables[len(prefix)]))
 
     def leaf(order, prefix):
         v = order[-1]
         cands = []
         for j, fr in enumerate(p.finals[v]):
             for k in range(fr.n_acpt.size):
-                b = max(prefix[t] + tab[2][v][j][k] + tab[5] for t, tab in enumerate(tables))
-                cands.append((b, j, k))
+                cands.append((max(prefix[t] + tab["F"][v][j][k] + tab["const"] for t, tab in enumerate(tables)), j, k))
         cands.sort()
         for b, j, k in cands:
-            if b >= thresh():
-                record_pruned(b)
+            if prune(b):
                 continue
             tr = trajectory(p, order, j, k)
-            rb = relaxed_order_bound(p, tr)
-            if rb >= thresh():
-                record_pruned(rb)
+            if prune(max(order_dual_bound(p, tr, t["lam"], t["nu"]) for t in tables[-4:] if t["auto"])):
+                continue
+            if prune(relaxed_order_bound(p, tr)):
                 continue
             res = solve_order_lp(p, tr)
             stats["lp"] += 1
-            if res.status != "optimal" and res.status != "infeasible_time" and res.status != "Infeasible":
+            if res.status not in ("optimal", "infeasible_time", "Infeasible"):
                 raise RuntimeError(f"fixed-order LP of {order} ended with status {res.status}")
             if res.energy_j < best["energy"]:
                 best.update(energy=res.energy_j, tr=tr, res=res)
-                if len(tables) < max_lambdas and math.isfinite(res.bit_price):
-                    add_lambda(res.bit_price)
-                    prefix.extend(_prefix_for(order, len(tables) - 1))
-
-    prefix_cache = {}
-
-    def _prefix_for(order, t):
-        W = tables[t][1]
-        return [float(sum(W[order[r], order[r + 1]] for r in range(len(order) - 1)))]
+                if len(tables) < max_tables and math.isfinite(res.bit_price):
+                    tables.append(make(res.bit_price, res.causal_prices))
+                    if stop_price_tables:
+                        tables.append(make(res.bit_price, res.causal_prices, res.stop_price))
+                    sync(order, prefix)
 
     def dfs(order, S, prefix, length):
         stats["nodes"] += 1
         if time.perf_counter() - t0 > time_limit_s:
             raise TimeoutError
         v = order[-1]
-        # prefix may lag behind newly added tables: extend it
-        while len(prefix) < len(tables):
-            prefix.extend(_prefix_for(order, len(prefix)))
-        if length + Clen[S, v] + fl_len[v] * 0 > vt + 1e-9:
+        sync(order, prefix)
+        if length + Clen[S, v] > vt + 1e-9:
             return
-        b = bound_at(v, S, prefix)
-        if b >= thresh():
-            record_pruned(b)
+        if prune(max(prefix[t] + tab["C"][S, v] + tab["const"] for t, tab in enumerate(tables))):
             return
         if S == 0:
             leaf(order, prefix)
             return
-        t_main = tables[0]
+        pos = len(order) - 1
         kids = [u for u in range(1, m) if (S >> (u - 1)) & 1]
-        kids.sort(key=lambda u: t_main[1][v, u] + t_main[4][S ^ (1 << (u - 1)), u])
+        guide = [t for t in tables if t["auto"]][-1]
+        kids.sort(key=lambda u: guide["W"][pos, v, u] + guide["C"][S ^ (1 << (u - 1)), u])
         for u in kids:
-            while len(prefix) < len(tables):
-                prefix.extend(_prefix_for(order, len(prefix)))
-            new_prefix = [prefix[t] + tables[t][1][v, u] for t in range(len(tables))]
-            dfs(order + (u,), S ^ (1 << (u - 1)), new_prefix, length + L[v, u])
+            sync(order, prefix)
+            dfs(order + (u,), S ^ (1 << (u - 1)),
+                [prefix[t] + tab["W"][pos, v, u] for t, tab in enumerate(tables)], length + L[v, u])
 
     status = "optimal"
     try:
-        dfs((0,), full, [0.0] * len(tables), 0.0)
+        dfs((0,), full, [0.0], 0.0)
     except TimeoutError:
         status = "time_limit"
     if best["tr"] is None:
         raise ValueError("t_tot_s: no visiting order fits in the time budget (or the demand is too high)")
     inc = best["energy"]
-    lb = min(inc, stats["pruned_bound"]) if status == "optimal" else -math.inf
+    lb = min(inc, stats["pruned"]) if status == "optimal" else -math.inf
     gap = max(0.0, (inc - lb) / max(abs(inc), 1e-12)) if math.isfinite(lb) else math.inf
     res, tr = best["res"], best["tr"]
     return SiteVisitSolution(tr.order, tr.final_route, tr.final_pos, tr, res.t_tr, res.t_st, res.energy_j,

@@ -169,42 +169,47 @@ def acceptable_indices(einv) -> np.ndarray:
     return np.flatnonzero(mask)
 
 
-def greedy_comm(einv_over_k, durations_s, q_norm: float, rates) -> tuple[float, np.ndarray]:
+def greedy_comm(einv_over_k, durations_s, q_norm: float, rates, cost_only: bool = False
+                ) -> tuple[float, np.ndarray | None]:
     """Exact minimum of sum_i einv_i/K * J(q_i, tau_i) s.t. sum_i q_i = q (fixed durations).
 
     The objective is separable, convex and piecewise linear (Lemma 20: J = max_l a_l q - b_l T),
     so filling the pieces (i, l) of capacity tau_i (R^{l+1} - R^l) in order of increasing
-    marginal cost einv_i a_l / K is optimal. Returns (cost, t_tr (n, n_r + 1)); cost is
-    ``inf`` if the demand does not fit in the durations.
+    marginal cost einv_i a_l / K is optimal. Returns (cost, t_tr (n, n_r + 1)) (``t_tr`` is
+    None with ``cost_only``); cost is ``inf`` if the demand does not fit in the durations.
     """
-    r = validate_rates(rates)
+    r = np.asarray(rates, dtype=float)
     w = np.asarray(einv_over_k, dtype=float).reshape(-1)
     tau = np.asarray(durations_s, dtype=float).reshape(-1)
-    a, _ = rate_coefficients(r)
+    dr = np.diff(r)
+    a = np.diff(np.exp2(r)) / dr
     n, nr = w.size, r.size - 1
-    t_tr = np.zeros((n, nr + 1))
     if q_norm <= 0:
-        return 0.0, t_tr
+        return 0.0, (None if cost_only else np.zeros((n, nr + 1)))
     if q_norm > r[-1] * tau.sum() * (1 + 1e-12):
-        return math.inf, t_tr
+        return math.inf, (None if cost_only else np.zeros((n, nr + 1)))
     marg = (w[:, None] * a[None, :]).ravel()
-    cap = (tau[:, None] * np.diff(r)[None, :]).ravel()
-    order = np.lexsort((np.tile(np.arange(nr), n), marg))  # ties: lower rate piece first
+    cap = (tau[:, None] * dr[None, :]).ravel()
+    order = np.argsort(marg, kind="stable")  # ties: lower rate piece first (a_l increasing)
     cum = np.cumsum(cap[order])
     k = int(np.searchsorted(cum, q_norm, side="left"))
     fill = np.zeros(marg.size)
     fill[order[:k]] = cap[order[:k]]
     if k < order.size:
         fill[order[k]] = q_norm - (cum[k - 1] if k > 0 else 0.0)
-    fill = fill.reshape(n, nr)
-    cost = float(np.sum(fill * (w[:, None] * a[None, :])))
-    # per sub-route bits -> Lemma 20 times
-    q_i = fill.sum(axis=1)
-    for i in np.flatnonzero(q_i > 0):
-        l = int(np.searchsorted(r, q_i[i] / tau[i], side="right") - 1)
-        l = min(max(l, 0), nr - 1)
-        t_tr[i, l] = (r[l + 1] * tau[i] - q_i[i]) / (r[l + 1] - r[l])
-        t_tr[i, l + 1] = (q_i[i] - r[l] * tau[i]) / (r[l + 1] - r[l])
+    cost = float(fill @ marg)
+    if cost_only:
+        return cost, None
+    # per sub-route bits -> Lemma 20 time split (5.3)-(5.4)
+    q_i = fill.reshape(n, nr).sum(axis=1)
+    t_tr = np.zeros((n, nr + 1))
+    pos = tau > 0
+    x = np.where(pos, q_i / np.where(pos, tau, 1.0), 0.0)
+    l = np.clip(np.searchsorted(r, x, side="right") - 1, 0, nr - 1)
+    rows = np.flatnonzero(q_i > 0)
+    lo, hi = r[l[rows]], r[l[rows] + 1]
+    t_tr[rows, l[rows]] = (hi * tau[rows] - q_i[rows]) / (hi - lo)
+    t_tr[rows, l[rows] + 1] = (q_i[rows] - lo * tau[rows]) / (hi - lo)
     t_tr[:, 0] = 0.0
     return cost, np.clip(t_tr, 0.0, None)
 

@@ -29,14 +29,14 @@ import scipy.sparse as sp
 
 from .problem import SiteVisitProblem, Trajectory
 
-__all__ = ["OrderLPResult", "stop_candidates", "solve_order_lp", "relaxed_order_bound"]
+__all__ = ["OrderLPResult", "stop_candidates", "solve_order_lp", "relaxed_order_bound", "order_dual_bound", "g_price"]
 
 
 @dataclasses.dataclass(frozen=True)
 class OrderLPResult:
     """Result of the fixed-order LP: ``status`` (HiGHS model status), communication energy (J),
     motion energy kappa_M L (J), per-sub-route t_tr (H, n_r + 1) and stop times (H,), and
-    the dual price of one normalised bit (J per bit/Hz)."""
+    the dual prices of one normalised bit (J per bit/Hz) and of the causality rows (by leg)."""
 
     status: str
     comm_energy_j: float
@@ -44,6 +44,8 @@ class OrderLPResult:
     t_tr: np.ndarray
     t_st: np.ndarray
     bit_price: float
+    causal_prices: np.ndarray
+    stop_price: float = math.nan
 
     @property
     def energy_j(self) -> float:
@@ -86,7 +88,8 @@ def solve_order_lp(p: SiteVisitProblem, tr: Trajectory) -> OrderLPResult:
     motion = p.motion.kappa_m * tr.length_m
     slack = p.t_tot_s - tr.length_m / v
     if slack < -1e-9:
-        return OrderLPResult("infeasible_time", math.inf, motion, np.zeros((H, nr + 1)), np.zeros(H), math.nan)
+        return OrderLPResult("infeasible_time", math.inf, motion, np.zeros((H, nr + 1)), np.zeros(H), math.nan,
+                             np.zeros(0), math.nan)
     slack = max(slack, 0.0)
     stops = stop_candidates(tr)
     ns = stops.size
@@ -135,14 +138,17 @@ def solve_order_lp(p: SiteVisitProblem, tr: Trajectory) -> OrderLPResult:
     t_tr = np.zeros((H, nr + 1))
     t_st = np.zeros(H)
     if status != "Optimal":
-        return OrderLPResult(status, math.inf, motion, t_tr, t_st, math.nan)
+        return OrderLPResult(status, math.inf, motion, t_tr, t_st, math.nan, np.zeros(0), math.nan)
     sol = h.getSolution()
     x = np.asarray(sol.col_value)
     t_tr[:, 1:] = np.clip(x[:nt].reshape(H, nr), 0.0, None)
     t_st[stops] = np.clip(x[nt:], 0.0, None)
-    price = float(np.asarray(sol.row_dual)[H + 1])
+    duals = np.asarray(sol.row_dual)
+    price = abs(float(duals[H + 1]))
+    causal = np.abs(duals[H + 2:])
+    stop_price = abs(float(duals[H]))
     comm = float(h.getInfo().objective_function_value)
-    return OrderLPResult("optimal", comm, motion, t_tr, t_st, abs(price))
+    return OrderLPResult("optimal", comm, motion, t_tr, t_st, price, causal, stop_price)
 
 
 def relaxed_order_bound(p: SiteVisitProblem, tr: Trajectory) -> float:
@@ -156,5 +162,36 @@ def relaxed_order_bound(p: SiteVisitProblem, tr: Trajectory) -> float:
     dur = tr.tau_mo_s.copy()
     ok = np.flatnonzero(tr.stop_ok)
     dur[ok[np.argmin(tr.einv[ok])]] += max(slack, 0.0)
-    cost, _ = greedy_comm(tr.einv / p.comm.k, dur, p.q_tot_norm, p.comm.rates)
+    cost, _ = greedy_comm(tr.einv / p.comm.k, dur, p.q_tot_norm, p.comm.r, cost_only=True)
     return cost + p.motion.kappa_m * tr.length_m
+
+
+def g_price(w: np.ndarray, lam_eff: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """g = min(0, min_l (w (2^{R^l} - 1) - lam_eff R^l)): the Lagrangian value of one second
+    of transmission on a sub-route with channel w = E{1/Upsilon}/K at bit price lam_eff."""
+    c = np.exp2(r[1:]) - 1.0
+    lam_eff = np.broadcast_to(np.asarray(lam_eff, dtype=float), w.shape)
+    return np.minimum(0.0, np.min(w[:, None] * c[None, :] - lam_eff[:, None] * r[1:][None, :], axis=1))
+
+
+def order_dual_bound(p: SiteVisitProblem, tr: Trajectory, lam: float, nu: np.ndarray) -> float:
+    """Weak-duality lower bound on the fixed-order LP (plus motion) for prices lam (demand row)
+    and nu >= 0 (causality rows, by leg position; missing entries are 0):
+
+        lam Q/B - sum_u Q_{order_u}/B pi_u + sum_h tau_h g_h + S min_{h stop} g_h + kappa_M L,
+        pi_k = sum_{r >= k} nu_r,  g_h = g(w_h, lam - pi_{leg(h)}).
+    """
+    n_legs = tr.leg_end.size
+    nu_full = np.zeros(n_legs)
+    k = min(n_legs, np.asarray(nu).size)
+    nu_full[:k] = np.clip(np.asarray(nu, dtype=float)[:k], 0.0, None)
+    pi = np.append(np.cumsum(nu_full[::-1])[::-1], 0.0)  # pi[n_legs] = 0: final route
+    slack = p.t_tot_s - tr.length_m / p.motion.v_max
+    if slack < -1e-9:
+        return math.inf
+    leg = np.where(tr.edge_of >= 0, tr.edge_of, n_legs)
+    g = g_price(tr.einv / p.comm.k, lam - pi[leg], p.comm.r)
+    gstop = float(g[tr.stop_ok].min())
+    qn = p.q_norm[list(tr.order)]
+    val = lam * p.q_tot_norm - float(qn[:n_legs] @ pi[:n_legs]) + float(tr.tau_mo_s @ g) + max(slack, 0.0) * gstop
+    return val + p.motion.kappa_m * tr.length_m

@@ -10,8 +10,8 @@ TABLES = sorted(CH.get("tables", {}))
 REAL_ROOT = os.path.normpath(os.path.join(ROOT, CH["real"]["root"]))
 REAL_PRESENT = bool(CH["real"].get("enabled", True)) and os.path.isdir(REAL_ROOT)
 _LINK_LISTERS = {
-    "danis_ble_tetam": _adapters.danis_link_ids,
-    "powder_frs_outdoor": _adapters.powder_link_ids,
+    "danis_ble_tetam": lambda root: _adapters.danis_link_ids(root),
+    "powder_frs_outdoor": lambda root: _adapters.powder_link_ids(root, min_samples=CH["real"]["min_samples"]),
 }
 REAL = {}
 if REAL_PRESENT:
@@ -76,6 +76,7 @@ for _ds, _links in REAL.items():
             code=lib("channel"),
         params:
             dataset=_ds,
+            min_samples=CH["real"]["min_samples"],
             dataset_dir=lambda w, input: os.path.commonpath(input.data),
             outputs={link: (campaign_files(link)["csv"], campaign_files(link)["meta"]) for link in _links},
         log:

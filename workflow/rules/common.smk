@@ -16,7 +16,8 @@ def lib(*names):
         if os.path.isdir(os.path.join(ROOT, path)):
             files += sorted(
                 os.path.relpath(p, ROOT)
-                for p in glob.glob(os.path.join(ROOT, path, "**", "*.py"), recursive=True)
+                for ext in ("py", "yaml", "html", "css")
+                for p in glob.glob(os.path.join(ROOT, path, "**", f"*.{ext}"), recursive=True)
             )
         else:
             files.append(path if path.endswith(".py") else f"{path}.py")

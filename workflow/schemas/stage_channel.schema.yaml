@@ -62,6 +62,7 @@ properties:
         items: {enum: [danis_ble_tetam, powder_frs_outdoor]}
         default: [danis_ble_tetam, powder_frs_outdoor]
       enabled: {type: boolean, default: true, description: "use the real datasets when the folder exists"}
+      min_samples: {type: integer, minimum: 5, default: 30, description: "links with fewer uncensored samples are left out"}
     default: {}
   predict:
     type: object

@@ -1,0 +1,83 @@
+"""Channel framework of ch. 2.1 / 3.1: data types, RSSI tables, simulator, Lemma 1 fit, Lemma 2 prediction.
+
+- :mod:`.types` — ChannelParams, LinkSamples, ChannelError
+- :mod:`.table` — canonical RSSI table ingestion/validation (CampaignMeta, read_campaign, ...)
+- :mod:`.simulate` — the probabilistic channel simulator (path loss + exponentially correlated
+  shadowing by circulant embedding + Rician / log-normal multipath)
+- :mod:`.fit` — Lemma 1 (fit_lemma1) and the refined (RE)ML estimator (fit_ml)
+- :mod:`.predict` — Lemma 2 and the four predictors of 3.1 (ChannelPredictor, PREDICTORS)
+"""
+
+from .types import ChannelError, ChannelParams, LinkSamples
+from .simulate import (
+    Grid,
+    SimulatedField,
+    make_grid,
+    rician_db_moments,
+    rician_k_for_variance,
+    sample_field,
+    shadowing_on_grid,
+    simulate_at_points,
+    simulate_channel,
+)
+from .fit import (
+    ChannelFit,
+    D_MIN_M,
+    design_matrix,
+    empirical_correlation,
+    fit_lemma1,
+    fit_ml,
+    fit_path_loss,
+    link_distances,
+)
+from .predict import PREDICTORS, ChannelPredictor, Prediction, expected_inverse_cnr_from_db
+
+__all__ = [
+    "ChannelError",
+    "ChannelParams",
+    "LinkSamples",
+    "Grid",
+    "SimulatedField",
+    "make_grid",
+    "rician_db_moments",
+    "rician_k_for_variance",
+    "sample_field",
+    "shadowing_on_grid",
+    "simulate_at_points",
+    "simulate_channel",
+    "ChannelFit",
+    "D_MIN_M",
+    "design_matrix",
+    "empirical_correlation",
+    "fit_lemma1",
+    "fit_ml",
+    "fit_path_loss",
+    "link_distances",
+    "PREDICTORS",
+    "ChannelPredictor",
+    "Prediction",
+    "expected_inverse_cnr_from_db",
+]
+
+try:  # table.py (another engineer's module) needs its schema files; keep the core importable without it
+    from .table import (
+        Campaign,
+        CampaignError,
+        CampaignMeta,
+        read_campaign,
+        read_meta,
+        validate_frame,
+        write_campaign,
+    )
+except ImportError:  # pragma: no cover - only when table.py is absent
+    pass
+else:
+    __all__ += [
+        "Campaign",
+        "CampaignError",
+        "CampaignMeta",
+        "read_campaign",
+        "read_meta",
+        "validate_frame",
+        "write_campaign",
+    ]

@@ -1,0 +1,171 @@
+"""One Monte Carlo draw of the single-router window-search experiments (Figs 3.5–3.7, 3.16).
+
+A draw: simulate the CNR maps from the TX and from the RX (2.1) on the workspace grid with
+the simulator of :mod:`commaware.channel.simulate`, take a random ``fraction`` of a priori
+samples of each, estimate the channel parameters with Lemma 1, predict both links at every
+cell with each predictor of 3.1 (Lemma 2), and run the localized window search of 3.3.3 from
+``n_starts`` random start cells with each strategy. Performance: the true end-to-end BER
+(3.10)–(3.11) of the cell reached, from the simulated (true) CNR including multipath.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Sequence
+
+import numpy as np
+
+from .window import (
+    jitter_select,
+    localization_perturb,
+    objective_map,
+    true_ber_map,
+    window_cells,
+    window_search,
+)
+
+__all__ = ["Strategy", "WindowExperiment", "run_window_draw"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Strategy:
+    """A predictor of 3.1 ("det_pl", "prob_pl", "det_plsh", "prob_plsh"), a window side (m) and
+    an optional jitter square side (m) applied after convergence."""
+
+    name: str
+    predictor: str
+    window_m: float
+    jitter_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.predictor not in ("det_pl", "prob_pl", "det_plsh", "prob_plsh"):
+            raise ValueError(f"strategy {self.name}: unknown predictor {self.predictor!r}")
+        if not self.window_m > 0:
+            raise ValueError(f"strategy {self.name}: window_m must be > 0, got {self.window_m}")
+        if self.jitter_m is not None and not self.jitter_m > 0:
+            raise ValueError(f"strategy {self.name}: jitter_m must be > 0, got {self.jitter_m}")
+
+
+@dataclasses.dataclass(frozen=True)
+class WindowExperiment:
+    """Channel and workspace of one experiment (one figure).
+
+    alpha_snr_db: α_SNR,PL in dB (the CNR intercept with the transmit power included, so the
+    simulated total is the SNR); xi2_db, beta_m, n_pl: shadowing and path loss; k_ric: Rician
+    factor of the multipath; extent_m: (x_min, x_max, y_min, y_max); tx_m, rx_m: positions;
+    fraction: a priori sampling fraction; M: constellation size; localization_m: standard
+    deviations of the localization error (Fig. 3.16; empty = none).
+    """
+
+    alpha_snr_db: float
+    n_pl: float
+    xi2_db: float
+    beta_m: float
+    k_ric: float
+    extent_m: tuple
+    step_m: float
+    tx_m: tuple
+    rx_m: tuple
+    fraction: float
+    M: int
+    strategies: tuple
+    n_starts: int
+    max_steps: int
+    localization_m: tuple = ()
+    localization_strategy: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.n_starts < 1:
+            raise ValueError(f"n_starts must be >= 1, got {self.n_starts}")
+        if self.max_steps < 1:
+            raise ValueError(f"max_steps must be >= 1, got {self.max_steps}")
+        if not 0 < self.fraction <= 1:
+            raise ValueError(f"fraction must be in (0, 1], got {self.fraction}")
+        if self.k_ric < 0:
+            raise ValueError(f"k_ric must be >= 0, got {self.k_ric}")
+        names = [s.name for s in self.strategies]
+        if len(set(names)) != len(names) or not names:
+            raise ValueError(f"strategies must have distinct names, got {names}")
+        if self.localization_m and self.localization_strategy not in names:
+            raise ValueError(f"localization_strategy must be one of {names}, got {self.localization_strategy!r}")
+
+
+def _predict_maps(samples, fit_params, points, predictors: Sequence[str]):
+    from ..channel.predict import ChannelPredictor
+
+    pred = ChannelPredictor.from_samples(samples, fit_params)
+    out = {}
+    for name in predictors:
+        p = pred.predict(points, name)
+        out[name] = (np.asarray(p.mean_db, dtype=float), np.asarray(p.var_db, dtype=float))
+    return out
+
+
+def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
+    """Run every strategy of ``exp`` on one channel draw; returns plain arrays and scalars.
+
+    Keys: ``ber_path[name]`` (n_starts, max_steps+1) true BER along the search (the final
+    value repeated after the stop), ``ber_final[name]`` (n_starts,), ``steps[name]``,
+    ``ber_localization`` (len(localization_m), n_starts), ``fit_tx``/``fit_rx`` (estimated
+    parameters), ``ber_best`` (the best cell of the map, a bound no strategy beats).
+    """
+    from ..channel.fit import fit_lemma1
+    from ..channel.simulate import make_grid, rician_db_moments, sample_field, simulate_channel
+    from ..channel.types import ChannelParams
+    from .objectives import c_of_m
+
+    _, rho2 = rician_db_moments(exp.k_ric)
+    params = ChannelParams(alpha_db=exp.alpha_snr_db, n_pl=exp.n_pl, xi2_db=exp.xi2_db,
+                           beta_m=exp.beta_m, rho2_db=float(rho2))
+    grid = make_grid(*exp.extent_m, exp.step_m)
+    shape = grid.shape
+    fields = [simulate_channel(params, grid, q, rng, multipath="rician", k_ric=exp.k_ric) for q in (exp.tx_m, exp.rx_m)]
+    c = c_of_m(exp.M)
+    needed = sorted({s.predictor for s in exp.strategies})
+    maps, fits = [], []
+    for f, nm in zip(fields, ("tx", "rx")):
+        samples, _ = sample_field(f, exp.fraction, rng, name=f"router_{nm}")
+        fit = fit_lemma1(samples)
+        fits.append(fit.params.as_dict())
+        maps.append(_predict_maps(samples, fit.params, grid.points, needed))
+    objs = {}
+    for name in needed:
+        (m1, v1), (m2, v2) = maps[0][name], maps[1][name]
+        objs[name] = objective_map(m1.reshape(shape), v1.reshape(shape), m2.reshape(shape), v2.reshape(shape), c)
+    true_ber = true_ber_map(fields[0].total_db, fields[1].total_db, c)
+    measured_obj = np.log1p(-true_ber)  # objective from the measured (true) CNRs, for jitter
+    starts = np.column_stack([rng.integers(0, shape[0], exp.n_starts), rng.integers(0, shape[1], exp.n_starts)])
+    out = {"ber_path": {}, "ber_final": {}, "steps": {}, "final_cells": {}}
+    for s in exp.strategies:
+        half = window_cells(s.window_m, exp.step_m)
+        paths = np.empty((exp.n_starts, exp.max_steps + 1))
+        finals = np.empty(exp.n_starts)
+        nsteps = np.empty(exp.n_starts, dtype=int)
+        cells = np.empty((exp.n_starts, 2), dtype=int)
+        for k, st in enumerate(starts):
+            wp = window_search(objs[s.predictor], st, half, exp.max_steps)
+            b = true_ber[wp.cells[:, 0], wp.cells[:, 1]]
+            end = wp.final
+            if s.jitter_m is not None:
+                end = jitter_select(measured_obj, end, max(0, int(round(0.5 * s.jitter_m / exp.step_m))))
+                b = np.append(b, true_ber[end])
+            paths[k, : b.size] = b[: exp.max_steps + 1]
+            paths[k, b.size:] = b[-1]
+            finals[k] = true_ber[end]
+            nsteps[k] = wp.cells.shape[0] - 1
+            cells[k] = end
+        out["ber_path"][s.name] = paths
+        out["ber_final"][s.name] = finals
+        out["steps"][s.name] = nsteps
+        out["final_cells"][s.name] = cells
+    if exp.localization_m:
+        base = out["final_cells"][exp.localization_strategy]
+        loc = np.empty((len(exp.localization_m), exp.n_starts))
+        for i, sig in enumerate(exp.localization_m):
+            for k in range(exp.n_starts):
+                loc[i, k] = true_ber[localization_perturb(base[k], float(sig), exp.step_m, shape, rng)]
+        out["ber_localization"] = loc
+    out["fit_tx"], out["fit_rx"] = fits
+    out["ber_best"] = float(true_ber.min())
+    out["rho2_true_db"] = float(rho2)
+    return out

@@ -1,0 +1,68 @@
+"""Speed of the channel core: Lemma 2 factorisation + prediction, Lemma 1 and REML fits.
+
+Run explicitly:
+    OPENBLAS_NUM_THREADS=1 python -m pytest tests/bench_channel.py -q --benchmark-enable
+(single-threaded BLAS: on the shared 2-core machine multi-threaded OpenBLAS makes the dense
+Cholesky calls 10-100x slower).  Targets: 100 x 100 grid from 500 samples, factorisation +
+predict (prob_plsh) under 1 s; fit_ml on 3,000 samples well under 1 s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from commaware.channel.fit import fit_lemma1, fit_ml
+from commaware.channel.predict import ChannelPredictor
+from commaware.channel.simulate import make_grid, sample_field, simulate_channel
+from commaware.channel.types import ChannelParams
+
+P = ChannelParams(alpha_db=-30.0, n_pl=2.5, xi2_db=9.0, beta_m=6.0, rho2_db=4.0)
+
+
+def _campaign(n_samples: int, seed: int = 0):
+    g = make_grid(0, 200, 0, 200, 2.0)  # 101 x 101 cells
+    rng = np.random.default_rng(seed)
+    f = simulate_channel(P, g, (100.0, 100.0), rng, multipath="lognormal")
+    s, _ = sample_field(f, n_samples / g.points.shape[0], rng)
+    return g, s
+
+
+@pytest.fixture(scope="module")
+def grid100_500():
+    g = make_grid(0, 99, 0, 99, 1.0)  # 100 x 100 = 10,000 points
+    rng = np.random.default_rng(1)
+    f = simulate_channel(P, g, (50.0, 50.0), rng, multipath="lognormal")
+    s, _ = sample_field(f, 0.05, rng)  # 500 samples
+    assert s.m == 500
+    return g, s
+
+
+def test_bench_predict_grid_100x100_from_500(benchmark, grid100_500):
+    g, s = grid100_500
+    pts = g.points
+
+    def run():
+        return ChannelPredictor.from_samples(s, P).predict(pts, "prob_plsh")
+
+    out = benchmark(run)
+    assert out.mean_db.shape == (10_000,)
+
+
+def test_bench_factorise_500(benchmark, grid100_500):
+    _, s = grid100_500
+    benchmark(ChannelPredictor.from_samples, s, P)
+
+
+@pytest.mark.parametrize("m", [500, 3000])
+def test_bench_fit_lemma1(benchmark, m):
+    _, s = _campaign(m)
+    fit = benchmark(fit_lemma1, s)
+    assert fit.params.beta_m > 0
+
+
+@pytest.mark.parametrize("m", [500, 3000])
+def test_bench_fit_ml(benchmark, m):
+    _, s = _campaign(m)
+    fit = benchmark(fit_ml, s)
+    assert fit.diagnostics["converged"]

@@ -1,0 +1,240 @@
+"""Tests of the channel-parameter estimators (Lemma 1 and the refined REML fit), ch. 2.1."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+from commaware.channel.fit import (
+    ChannelFit,
+    _ExactProfile,
+    _VecchiaProfile,
+    design_matrix,
+    empirical_correlation,
+    fit_lemma1,
+    fit_ml,
+    fit_path_loss,
+    link_distances,
+)
+from commaware.channel.simulate import make_grid, sample_field, simulate_channel
+from commaware.channel.types import ChannelError, ChannelParams, LinkSamples
+
+TRUE = ChannelParams(alpha_db=-30.0, n_pl=2.5, xi2_db=9.0, beta_m=6.0, rho2_db=4.0)
+
+
+@pytest.fixture(scope="module")
+def campaigns():
+    """6 simulated links: 200 m x 200 m, 2 m grid, 25 % samples (2,550 per link), beta = 6 m
+    (3x the grid step, ~1.5x the mean sample spacing), log-normal multipath."""
+    g = make_grid(0, 200, 0, 200, 2.0)
+    out = []
+    for seed in range(6):
+        rng = np.random.default_rng([7, seed])
+        f = simulate_channel(TRUE, g, (100.0, 100.0), rng, multipath="lognormal")
+        s, _ = sample_field(f, 0.25, rng, name=f"sim{seed}")
+        out.append(s)
+    return out
+
+
+def _rel_err(est: ChannelParams) -> np.ndarray:
+    return np.array(
+        [
+            abs(est.xi2_db - TRUE.xi2_db) / TRUE.xi2_db,
+            abs(est.beta_m - TRUE.beta_m) / TRUE.beta_m,
+        ]
+    )
+
+
+def test_fit_path_loss_recovers_theta_and_residuals_orthogonal():
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-50, 50, size=(200, 2))
+    d = link_distances(q, np.zeros(2))
+    y = -20.0 - 10 * 3.0 * np.log10(d) + 0.01 * rng.standard_normal(200)
+    a, n, r = fit_path_loss(LinkSamples(q, y, np.zeros(2), "ls"))
+    assert a == pytest.approx(-20.0, abs=0.05)
+    assert n == pytest.approx(3.0, abs=0.005)
+    H = design_matrix(d)
+    assert np.allclose(H.T @ r, 0.0, atol=1e-8)  # Y_H = (I - H (H^T H)^-1 H^T) Y
+
+
+def test_degenerate_inputs_name_the_link():
+    q = np.array([[1.0, 0.0], [0.0, 2.0], [3.0, 0.0], [0.0, 4.0]])
+    with pytest.raises(ChannelError, match="tiny.*at least 5"):
+        fit_path_loss(LinkSamples(q, np.zeros(4), np.zeros(2), "tiny"))
+    ang = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    ring = np.column_stack([5 * np.cos(ang), 5 * np.sin(ang)])  # all at distance 5 from q_b
+    s = LinkSamples(ring, np.arange(12.0), np.zeros(2), "ring")
+    for f in (fit_path_loss, fit_lemma1, fit_ml):
+        with pytest.raises(ChannelError, match="ring.*same distance"):
+            f(s)
+    with pytest.raises(ChannelError, match="tiny"):
+        fit_lemma1(LinkSamples(q, np.zeros(4), np.zeros(2), "tiny"))
+
+
+def test_empirical_correlation_matches_brute_force():
+    rng = np.random.default_rng(4)
+    q = rng.uniform(0, 10, size=(60, 2))
+    r = rng.standard_normal(60)
+    w, lmax = 0.7, 6.0
+    lags, rh, cnt = empirical_correlation(q, r, bin_width_m=w, max_lag_m=lmax)
+    sums, dsum, counts = {}, {}, {}
+    for i in range(60):
+        for j in range(i + 1, 60):
+            d = float(np.linalg.norm(q[i] - q[j]))
+            if d > lmax:
+                continue
+            k = int(d // w)
+            sums[k] = sums.get(k, 0.0) + r[i] * r[j]
+            dsum[k] = dsum.get(k, 0.0) + d
+            counts[k] = counts.get(k, 0) + 1
+    keys = sorted(counts)
+    assert np.array_equal(cnt, [counts[k] for k in keys])
+    assert np.allclose(rh, [sums[k] / counts[k] for k in keys])
+    assert np.allclose(lags, [dsum[k] / counts[k] for k in keys])
+    with pytest.raises(ValueError, match="bin_width_m"):
+        empirical_correlation(q, r, bin_width_m=-1.0)
+
+
+def test_lemma1_recovers_parameters(campaigns):
+    fits = [fit_lemma1(s) for s in campaigns]
+    n = np.array([f.params.n_pl for f in fits])
+    assert abs(n.mean() - TRUE.n_pl) < 0.1
+    assert np.all(np.abs(n - TRUE.n_pl) < 0.3)
+    err = np.mean([_rel_err(f.params) for f in fits], axis=0)
+    assert err[0] < 0.25 and err[1] < 0.25, err
+    for f in fits:
+        assert isinstance(f, ChannelFit) and f.method == "lemma1"
+        d = f.diagnostics
+        assert d["n_samples"] == 2550
+        assert f.params.rho2_db == pytest.approx(max(d["chi2_db"] - f.params.xi2_db, 0.0))
+        # every lag used is acceptable: 0 < r̂(l) < chi²
+        used = np.array(d["lag_used"])
+        r = np.array(d["r_hat_db2"])[used]
+        assert np.all((r > 0) & (r < d["chi2_db"]))
+        assert d["max_lag_m"] <= 2.0 * d["passes"][0]["beta_m"] + 1e-9
+
+
+def test_lemma1_chi2_is_residual_variance_and_wls_closed_form(campaigns):
+    s = campaigns[0]
+    f = fit_lemma1(s, bin_width_m=1.0, max_lag_m=12.0, weights="uniform")
+    _, _, r = fit_path_loss(s)
+    assert f.diagnostics["chi2_db"] == pytest.approx(float(r @ r) / s.m)
+    lags = np.array(f.diagnostics["lags_m"])
+    rh = np.array(f.diagnostics["r_hat_db2"])
+    used = np.array(f.diagnostics["lag_used"])
+    # unweighted LS line through (l, ln r̂) on L_Q: slope -1/beta, intercept ln xi²
+    slope, icpt = np.polyfit(lags[used], np.log(rh[used]), 1)
+    assert f.params.beta_m == pytest.approx(-1.0 / slope, rel=1e-9)
+    assert f.params.xi2_db == pytest.approx(math.exp(icpt), rel=1e-9)
+    with pytest.raises(ValueError, match="weights"):
+        fit_lemma1(s, weights="bogus")
+
+
+def test_lemma1_clips_negative_rho2_and_flags_it():
+    # no multipath at all: xi² extrapolated to l = 0 can exceed chi² -> rho² clipped at 0
+    p = ChannelParams(alpha_db=-30.0, n_pl=2.0, xi2_db=9.0, beta_m=5.0, rho2_db=0.0)
+    g = make_grid(0, 60, 0, 60, 1.0)
+    clipped = 0
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        f = simulate_channel(p, g, (30.0, 30.0), rng, multipath="none")
+        s, _ = sample_field(f, 0.2, rng)
+        fit = fit_lemma1(s)
+        d = fit.diagnostics
+        if d["rho2_clipped"]:
+            clipped += 1
+            assert fit.params.rho2_db == 0.0 and d["rho2_unclipped_db"] < 0
+        else:
+            assert fit.params.rho2_db == pytest.approx(d["rho2_unclipped_db"])
+    assert clipped >= 1
+
+
+def test_fit_ml_recovers_parameters_at_least_as_well_as_lemma1(campaigns):
+    lem = [fit_lemma1(s) for s in campaigns]
+    ml = [fit_ml(s) for s in campaigns]
+    n = np.array([f.params.n_pl for f in ml])
+    assert abs(n.mean() - TRUE.n_pl) < 0.1
+    e_ml = np.mean([_rel_err(f.params) for f in ml], axis=0)
+    e_l1 = np.mean([_rel_err(f.params) for f in lem], axis=0)
+    assert e_ml[0] < 0.15 and e_ml[1] < 0.15, e_ml
+    assert np.all(e_ml <= e_l1 + 0.02), (e_ml, e_l1)
+    rho = np.array([f.params.rho2_db for f in ml])
+    assert abs(rho.mean() - TRUE.rho2_db) / TRUE.rho2_db < 0.15
+    for f in ml:
+        assert f.method == "reml-vecchia"  # 2,550 samples > EXACT_MAX_M
+        assert f.diagnostics["converged"]
+        assert not f.diagnostics["beta_at_bound"]
+
+
+def _full_reml(theta3, q, y, H):
+    """-2 log restricted likelihood over (log xi², log beta, log rho²), written from scratch."""
+    xi2, beta, rho2 = np.exp(theta3)
+    D = np.linalg.norm(q[:, None] - q[None], axis=-1)
+    S = xi2 * np.exp(-D / beta) + rho2 * np.eye(len(y))
+    Si = np.linalg.inv(S)
+    A = H.T @ Si @ H
+    th = np.linalg.solve(A, H.T @ Si @ y)
+    e = y - H @ th
+    return np.linalg.slogdet(S)[1] + np.linalg.slogdet(A)[1] + e @ Si @ e
+
+
+def test_fit_ml_exact_is_the_full_three_parameter_reml_optimum(campaigns):
+    s = campaigns[1].subset(np.arange(0, 2550, 17))  # 150 samples: exact likelihood
+    f = fit_ml(s)
+    assert f.method == "reml" and f.diagnostics["likelihood"] == "exact"
+    p = f.params
+    x = np.log([p.xi2_db, p.beta_m, p.rho2_db])
+    H = design_matrix(link_distances(s.q, s.q_b))
+    f0 = _full_reml(x, s.q, s.y_db, H)
+    res = scipy.optimize.minimize(_full_reml, x, args=(s.q, s.y_db, H), method="Nelder-Mead",
+                                  options={"xatol": 1e-6, "fatol": 1e-9})
+    assert res.fun >= f0 - 1e-4  # no better point in the full (xi², beta, rho²) space
+    # and the path loss is the GLS estimate at these covariance parameters
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    S = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    th = np.linalg.solve(H.T @ np.linalg.solve(S, H), H.T @ np.linalg.solve(S, s.y_db))
+    assert np.allclose(th, [p.alpha_db, p.n_pl], atol=1e-6)
+
+
+def test_fit_ml_plain_ml_option(campaigns):
+    s = campaigns[2].subset(np.arange(0, 2550, 10))
+    a = fit_ml(s, method="ml")
+    b = fit_ml(s, method="reml")
+    assert a.method == "ml" and b.method == "reml"
+    assert a.params.xi2_db <= b.params.xi2_db * 1.05  # REML removes ML's downward bias of the variance
+    with pytest.raises(ValueError, match="method"):
+        fit_ml(s, method="mle")
+
+
+def test_vecchia_matches_exact_likelihood(campaigns):
+    s = campaigns[3].subset(np.arange(0, 2550, 4))  # 638 samples
+    H = design_matrix(link_distances(s.q, s.q_b))
+    ex = _ExactProfile(s.q, s.y_db, H, True)
+    # with k = m - 1 neighbours the Vecchia likelihood is exact
+    sm = s.subset(np.arange(0, 638, 8))
+    Hs = design_matrix(link_distances(sm.q, sm.q_b))
+    full = _VecchiaProfile(sm.q, sm.y_db, Hs, True, sm.m - 1)
+    exs = _ExactProfile(sm.q, sm.y_db, Hs, True)
+    for lb, lt in [(math.log(6.0), math.log(0.4)), (math.log(2.0), math.log(2.0))]:
+        assert full.terms(lb, lt)[0] == pytest.approx(exs.terms(lb, lt)[0], rel=1e-9)
+    # with 16 neighbours, likelihood differences between parameter points are close to exact
+    v = _VecchiaProfile(s.q, s.y_db, H, True, 16)
+    a, b = (math.log(6.0), math.log(0.45)), (math.log(15.0), math.log(2.0))
+    d_ex = ex.terms(*b)[0] - ex.terms(*a)[0]
+    d_v = v.terms(*b)[0] - v.terms(*a)[0]
+    assert d_v == pytest.approx(d_ex, rel=0.15)
+    fe = fit_ml(s)
+    fv = fit_ml(s, exact_max_m=100)
+    assert fv.method == "reml-vecchia"
+    for name in ("xi2_db", "beta_m", "rho2_db"):
+        assert getattr(fv.params, name) == pytest.approx(getattr(fe.params, name), rel=0.1), name
+    assert fv.params.n_pl == pytest.approx(fe.params.n_pl, abs=0.02)
+
+
+def test_fit_ml_is_deterministic(campaigns):
+    s = campaigns[4].subset(np.arange(0, 2550, 3))
+    a, b = fit_ml(s), fit_ml(s)
+    assert a.params == b.params

@@ -1,0 +1,114 @@
+"""Fixed-path stage (ch. 4): one job per channel draw -> claims, figures, report section."""
+
+FP = config["fixed_path"]
+FP_DRAWS = list(range(int(FP["n_draws"])))
+FP_DRAW_JSON = expand("results/fixed_path/draws/{draw}.json", draw=FP_DRAWS)
+FP_CODE = lib(
+    "fixed_path",
+    "channel/types.py",
+    "channel/simulate.py",
+    "channel/fit.py",
+    "channel/predict.py",
+    "claims/__init__.py",
+    "claims/ch4.py",
+)
+FP_FIGURES = {
+    "fig42": "results/fixed_path/figures/fig4_2.png",
+    "fig43": "results/fixed_path/figures/fig4_3.png",
+    "fig44": "results/fixed_path/figures/fig4_4.png",
+    "ratios": "results/fixed_path/figures/headline_numbers.png",
+}
+FP_KEYS = ["path", "channel", "noise_dbm", "sample_fraction", "predictor", "fit", "p_b_th", "motion", "cases",
+           "sensing", "dp", "alpha_offsets_db"]
+
+
+rule fixed_path_draw:
+    output:
+        "results/fixed_path/draws/{draw}.json",
+    wildcard_constraints:
+        draw=r"\d+",
+    input:
+        code=FP_CODE,
+    params:
+        draw=lambda wc: int(wc.draw),
+        seed=FP["seed"],
+        **{k: FP[k] for k in FP_KEYS},
+    log:
+        "logs/fixed_path/draw_{draw}.log",
+    benchmark:
+        "benchmarks/fixed_path/draw_{draw}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/fixed_path_draw.py"
+
+
+rule fixed_path_claims:
+    input:
+        draws=FP_DRAW_JSON,
+        code=FP_CODE,
+    output:
+        claims="results/claims/fixed_path.json",
+        summary="results/fixed_path/summary.csv",
+        sensitivity="results/fixed_path/alpha_sensitivity.json",
+    params:
+        seed=FP["seed"],
+        dp=FP["dp"],
+    log:
+        "logs/fixed_path/claims.log",
+    benchmark:
+        "benchmarks/fixed_path/claims.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/fixed_path_claims.py"
+
+
+rule fixed_path_figures:
+    input:
+        draws=FP_DRAW_JSON,
+        code=FP_CODE,
+    output:
+        **FP_FIGURES,
+    params:
+        noise_dbm=FP["noise_dbm"],
+        motion=FP["motion"],
+        cases=FP["cases"],
+    log:
+        "logs/fixed_path/figures.log",
+    benchmark:
+        "benchmarks/fixed_path/figures.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/fixed_path_figures.py"
+
+
+rule fixed_path_report:
+    input:
+        claims="results/claims/fixed_path.json",
+        summary="results/fixed_path/summary.csv",
+        sensitivity="results/fixed_path/alpha_sensitivity.json",
+        figures=list(FP_FIGURES.values()),
+        code=FP_CODE,
+    output:
+        "results/report/fixed_path.json",
+    params:
+        figures=FP_FIGURES,
+        n_draws=int(FP["n_draws"]),
+        **{k: FP[k] for k in FP_KEYS},
+    log:
+        "logs/fixed_path/report.log",
+    benchmark:
+        "benchmarks/fixed_path/report.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/fixed_path_report.py"
+
+
+REPORT_INPUTS["fixed_path"] = [
+    "results/claims/fixed_path.json",
+    "results/report/fixed_path.json",
+    *FP_FIGURES.values(),
+]

@@ -1,0 +1,7 @@
+from commaware.fixed_path.pipeline import make_figures
+from commaware.runlog import logged
+
+with logged(snakemake.log[0]):
+    out = snakemake.output
+    make_figures(out.fig42, out.fig43, out.fig44, out.ratios, list(snakemake.input.draws),
+                 **dict(snakemake.params.items()))
