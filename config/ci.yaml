@@ -59,6 +59,7 @@ clustering:
   depth: 40
   tour_method: sfc_2opt
   max_iter: 8
+  sensitivity_gain_1m_db: [-5.0, 5.0]
   setup:
     side_m: 1000.0
     m_sensors: 500

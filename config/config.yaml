@@ -81,6 +81,7 @@ clustering:
   depth: 40
   tour_method: sfc_2opt
   max_iter: 30
+  sensitivity_gain_1m_db: [-10.0, -5.0, 5.0, 10.0]
   setup:
     side_m: 1000.0
     m_sensors: 500
@@ -153,7 +154,7 @@ router:
       cases:
         - {M: 4, p_b_th: 1.0e-3, alpha_pl: 1.0e-3, varpi: 5.0e+6}
         - {M: 16, p_b_th: 1.0e-6, alpha_pl: 1.0e-3, varpi: 1.0e+3}
-    lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 3, alpha_snr: 2500.0, n_steps: 1500, alpha_unequal: [2500.0, 1200.0, 4000.0]}
+    lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 3, alpha_snr: 2500.0, n_steps: 800, alpha_unequal: [2500.0, 1200.0, 4000.0]}
     remark_spec: {n_pl: 2.32, xi2_db: 11.68, rho2_db: 9.99}
   window:  # Figs 3.5-3.7, 3.16: one router, localized window search, one job per channel draw
     n_draws: 5
@@ -179,6 +180,8 @@ router:
           - {name: det_pl, predictor: det_pl, window_m: 16.0}
           - {name: prob_pl, predictor: prob_pl, window_m: 16.0}
           - {name: prob_plsh, predictor: prob_plsh, window_m: 16.0}
+          - {name: prob_pl_exact, predictor: prob_pl, window_m: 16.0, law: lognormal}
+          - {name: prob_plsh_exact, predictor: prob_plsh, window_m: 16.0, law: lognormal}
       fig3_6:
         figure: fig3_6
         index: 1

@@ -264,3 +264,21 @@ def test_sample_sensors_in_workspace_and_seeded():
     assert a.shape == (400, 2) and np.all(WS.contains(a))
     with pytest.raises(ValueError, match="Generator"):
         sample_sensors(1, 10, WS)
+
+
+def test_stop_step_newton_matches_generic_solver_and_descends():
+    from commaware.clustering import optimize_stops
+
+    p = params(sensing_rate_bps=8e4)
+    dem = density_demand(gaussian_mixture_density([[250, 250], [750, 250]], 125.0), WS, 40)
+    rng = np.random.default_rng(9)
+    stops = WS.from_unit(rng.random((7, 2)))
+    times = optimal_motion_times(np.linalg.norm(np.roll(stops, -1, 0) - stops, axis=1), p.motion_budget_s, MP).times_s
+    cells, _ = assign_cells(dem, stops)
+    qn, sn = optimize_stops(p, dem, stops, cells, times, maxiter=200, method="newton")
+    ql, sl = optimize_stops(p, dem, stops, cells, times, method="lbfgsb")
+    assert sn["objective_j"] <= sn["start_objective_j"]
+    assert sn["objective_j"] == pytest.approx(sl["objective_j"], rel=1e-6)
+    assert np.all(WS.contains(qn))
+    with pytest.raises(ValueError, match="method"):
+        optimize_stops(p, dem, stops, cells, times, method="bogus")

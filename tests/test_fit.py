@@ -182,7 +182,7 @@ def _full_reml(theta3, q, y, H):
 
 
 def test_fit_ml_exact_is_the_full_three_parameter_reml_optimum(campaigns):
-    s = campaigns[1].subset(np.arange(0, 2550, 17))  # 150 samples: exact likelihood
+    s = campaigns[1].subset(np.arange(0, 2550, 25))  # 102 samples: exact likelihood
     f = fit_ml(s)
     assert f.method == "reml" and f.diagnostics["likelihood"] == "exact"
     p = f.params
@@ -199,6 +199,22 @@ def test_fit_ml_exact_is_the_full_three_parameter_reml_optimum(campaigns):
     assert np.allclose(th, [p.alpha_db, p.n_pl], atol=1e-6)
 
 
+@pytest.mark.parametrize("reml", [True, False])
+def test_exact_profile_gradient_matches_finite_differences(campaigns, reml):
+    s = campaigns[5].subset(np.arange(0, 2550, 12))
+    H = design_matrix(link_distances(s.q, s.q_b))
+    prof = _ExactProfile(s.q, s.y_db, H, reml)
+    for x in ([math.log(6.0), math.log(0.4)], [math.log(2.5), math.log(3.0)]):
+        f, g = prof.value_and_grad(*x)
+        assert f == pytest.approx(prof.terms(*x)[0], rel=1e-12)
+        h = 1e-5
+        fd = [
+            (prof.terms(x[0] + h, x[1])[0] - prof.terms(x[0] - h, x[1])[0]) / (2 * h),
+            (prof.terms(x[0], x[1] + h)[0] - prof.terms(x[0], x[1] - h)[0]) / (2 * h),
+        ]
+        assert np.allclose(g, fd, rtol=1e-5, atol=1e-5)
+
+
 def test_fit_ml_plain_ml_option(campaigns):
     s = campaigns[2].subset(np.arange(0, 2550, 10))
     a = fit_ml(s, method="ml")
@@ -210,11 +226,11 @@ def test_fit_ml_plain_ml_option(campaigns):
 
 
 def test_vecchia_matches_exact_likelihood(campaigns):
-    s = campaigns[3].subset(np.arange(0, 2550, 4))  # 638 samples
+    s = campaigns[3].subset(np.arange(0, 2550, 6))  # 425 samples
     H = design_matrix(link_distances(s.q, s.q_b))
     ex = _ExactProfile(s.q, s.y_db, H, True)
     # with k = m - 1 neighbours the Vecchia likelihood is exact
-    sm = s.subset(np.arange(0, 638, 8))
+    sm = s.subset(np.arange(0, 425, 5))
     Hs = design_matrix(link_distances(sm.q, sm.q_b))
     full = _VecchiaProfile(sm.q, sm.y_db, Hs, True, sm.m - 1)
     exs = _ExactProfile(sm.q, sm.y_db, Hs, True)
@@ -232,6 +248,17 @@ def test_vecchia_matches_exact_likelihood(campaigns):
     for name in ("xi2_db", "beta_m", "rho2_db"):
         assert getattr(fv.params, name) == pytest.approx(getattr(fe.params, name), rel=0.1), name
     assert fv.params.n_pl == pytest.approx(fe.params.n_pl, abs=0.02)
+
+
+def test_diagnostics_are_json_serialisable(campaigns):
+    import json
+
+    s = campaigns[0].subset(np.arange(0, 2550, 5))
+    for f in (fit_lemma1(s), fit_ml(s), fit_ml(s, exact_max_m=10)):
+        json.dumps(f.diagnostics, allow_nan=False)
+        json.dumps(f.params.as_dict())
+    with pytest.raises(ValueError, match="vecchia_neighbors"):
+        fit_ml(s, vecchia_neighbors=0)
 
 
 def test_fit_ml_is_deterministic(campaigns):

@@ -104,11 +104,11 @@ def test_pipeline_end_to_end(tmp_path):
     assert res["ch4.lemma18_matches_dp"]["status"] == "holds"
     assert res["ch4.theorem2_single_stop"]["status"] == "holds"
     assert [r["alpha_offset_db"] for r in json.loads(sens.read_text())] == [-10.0, 0.0]
-    figs = {k: str(tmp_path / f"{k}.png") for k in ("fig42", "fig43", "fig44", "ratios")}
+    figs = {k: str(tmp_path / f"{k}.png") for k in ("fig42", "fig43", "fig44", "ratios", "online")}
     make_figures(figs["fig42"], figs["fig43"], figs["fig44"], figs["ratios"], draws, noise_dbm=-80.0,
-                 motion=MOTION, cases=PARAMS["cases"])
+                 motion=MOTION, cases=PARAMS["cases"], out_online=figs["online"])
     section = tmp_path / "section.json"
     write_report_section(str(section), str(claims), str(csv), str(sens), figs, n_draws=1,
                          **{k: v for k, v in PARAMS.items() if k not in ("seed",)})
     sec = json.loads(section.read_text())
-    assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 4 and len(sec["assumptions"]) >= 8
+    assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 5 and len(sec["assumptions"]) >= 8

@@ -308,3 +308,62 @@ def test_evaluate_methods_runs_and_orders_sensibly():
         evaluate_methods(samples, splits, ["ml/oracle"])
     with pytest.raises(ValueError, match="overlap"):
         evaluate_methods(samples, [(np.arange(5), np.arange(4, 9))], ["ml/det_pl"])
+
+
+def test_evaluate_methods_extra_fitter_true_params():
+    pytest.importorskip("commaware.channel.predict")
+    from commaware.channel.fit import ChannelFit
+    from commaware.channel.quality import evaluate_methods
+
+    params, _, samples, _ = _sim_link(seed=3, fraction=0.1, n=36)
+    oracle = {"oracle": lambda s: ChannelFit(params=params, method="oracle", diagnostics={})}
+    splits = random_holdout_splits(samples.m, 0.5, 3, 1)
+    df = evaluate_methods(samples, splits, ["oracle/prob_plsh", "oracle/det_pl"], fitters=oracle)
+    assert (df["error"] == "").all()
+    assert (df["alpha_db"] == params.alpha_db).all() and (df["beta_m"] == params.beta_m).all()
+    rm = df.groupby("method")["rmse_db"].mean()
+    assert rm["oracle/prob_plsh"] < rm["oracle/det_pl"]
+
+
+def test_run_link_comparison_schemes_and_same_samples():
+    pytest.importorskip("commaware.channel.predict")
+    from commaware.channel.quality import run_link_comparison, summarise
+
+    _, _, samples, _ = _sim_link(seed=4, fraction=0.1, n=36)
+    df = run_link_comparison(
+        samples, methods=["ml/prob_plsh", "gstools/uk"], k=3, n_repeats=1, train_fractions=(0.3,),
+        max_cv_points=100, seed=5,
+    )
+    assert set(df["scheme"]) == {"blocked_k3", "random_30pct"}
+    cv = df[df["scheme"] == "blocked_k3"]
+    assert (cv["n_link"] == 100).all() and (cv["n_train"] + cv["n_test"] == 100).all()
+    assert len(cv) == 2 * 3
+    # both methods saw exactly the same folds
+    sizes = cv.pivot(index="fold", columns="method", values="n_test")
+    assert (sizes["ml/prob_plsh"] == sizes["gstools/uk"]).all()
+    assert (df["block_m"] >= 1.0).all()
+    s = summarise(df)
+    assert set(s["scheme"]) == {"blocked_k3", "random_30pct"}
+    again = run_link_comparison(
+        samples, methods=["ml/prob_plsh"], k=3, n_repeats=1, train_fractions=(0.3,), max_cv_points=100, seed=5
+    )
+    a = df[df["method"] == "ml/prob_plsh"]["rmse_db"].to_numpy()
+    assert np.allclose(a, again["rmse_db"].to_numpy())  # deterministic per seed
+
+
+def test_simulated_campaign_quality_rows():
+    pytest.importorskip("commaware.channel.predict")
+    sim = pytest.importorskip("commaware.channel.simulate")
+    from commaware.channel.quality import simulated_campaign_quality
+    from commaware.channel.types import ChannelParams
+
+    params = ChannelParams(alpha_db=30.0, n_pl=2.0, xi2_db=36.0, beta_m=8.0, rho2_db=2.0)
+    grid = sim.make_grid(0.0, 29.0, 0.0, 29.0, 1.0)
+    df = simulated_campaign_quality(params, grid, np.array([-3.0, 15.0]), 0.15, 7, multipath="lognormal")
+    assert "gstools/uk" in set(df["method"])
+    assert {"true/prob_plsh", "ml/prob_plsh"} <= set(df["method"])
+    assert (df["m"] == round(0.15 * 900)).all()
+    assert (df["n"] == 900 - round(0.15 * 900)).all()
+    r = df.set_index("method")
+    # with the true parameters, conditioning on the samples is the best mean predictor here
+    assert r.loc["true/prob_plsh", "rmse_db"] < r.loc["true/prob_pl", "rmse_db"]

@@ -99,7 +99,7 @@ def test_optimal_control_matches_discretised_problem():
     C = np.array([1.0, 2.0, 1.0])
     q_tx, q_rx = np.array([0.0]), np.array([10.0])
     q0 = np.array([[2.0], [9.0]])
-    T, w, N = 4.0, 3.0, 400
+    T, w, N = 4.0, 3.0, 200
     dt = T / N
     r = 2
     # unknowns x = q(t_1..t_N) for both routers (1-D); cost Σ w|Δq/dt|² dt + Σ C (Δ link)² dt

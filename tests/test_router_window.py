@@ -79,3 +79,17 @@ def test_window_errors():
         R.objective_map(np.zeros((2, 2)), np.zeros((2, 3)), np.zeros((2, 2)), np.zeros((2, 2)), C)
     with pytest.raises(ValueError, match="predictor"):
         R.Strategy("x", "kriging", 16.0)
+
+
+def test_objective_map_lognormal_law():
+    mean = np.full((2, 2), 10.0)
+    small = np.full((2, 2), 0.25)  # σ = 0.5 dB
+    big = np.full((2, 2), 36.0)  # σ = 6 dB
+    g_s = R.objective_map(mean, small, mean, small, C)
+    l_s = R.objective_map(mean, small, mean, small, C, law="lognormal")
+    np.testing.assert_allclose(l_s, g_s, rtol=0.05)
+    g_b = R.objective_map(mean, big, mean, big, C)
+    l_b = R.objective_map(mean, big, mean, big, C, law="lognormal")
+    assert np.all(l_b > g_b)  # the gamma law (3.36) is pessimistic (conservative)
+    with pytest.raises(ValueError, match="law"):
+        R.objective_map(mean, small, mean, small, C, law="rayleigh")

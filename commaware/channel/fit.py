@@ -50,23 +50,29 @@ MIN_SAMPLES = 5
 MAX_LAG_BETAS = 2.0
 #: default number of lag bins over [0, max_lag] (bin width = max_lag / DEFAULT_N_BINS).
 DEFAULT_N_BINS = 30
+#: fit_lemma1's default bins: DEFAULT_N_BINS, fewer for small samples so that a bin holds about
+#: TARGET_PAIRS_PER_BIN pairs on average, but never fewer than MIN_BINS.
+TARGET_PAIRS_PER_BIN = 20
+MIN_BINS = 4
 #: sub-bins per default bin of the fine pair histogram used by fit_lemma1's two passes.
 FINE_PER_BIN = 64
+#: lag bins with fewer pairs than this are ignored by the pilot (e-folding) pass of fit_lemma1.
+PILOT_MIN_PAIRS = 30
 #: weightings W of the Lemma 1 correlation fit.
 LEMMA1_WEIGHTS = ("counts", "inverse_variance", "uniform")
 #: lag bins with fewer pairs than this are not used by the Lemma 1 fit.
-MIN_PAIRS_PER_BIN = 10
+MIN_PAIRS_PER_BIN = 5
 #: above this many samples fit_ml uses the Vecchia likelihood (exact likelihood below).
 EXACT_MAX_M = 800
 #: default number of conditioning neighbours of the Vecchia likelihood.
 VECCHIA_NEIGHBORS = 16
 #: size of the deterministic subsample on which fit_ml scans for its start point.
-SCAN_M = 300
+SCAN_M = 600
 #: the start scan uses the exact likelihood up to this many samples, Vecchia above.
-SCAN_EXACT_MAX_M = 300
+SCAN_EXACT_MAX_M = 200
 #: start-scan grid: number of beta values and the tau = rho²/xi² values.
-SCAN_BETAS = 5
-SCAN_TAUS = (0.1, 0.5, 2.5)
+SCAN_BETAS = 4
+SCAN_TAUS = (0.15, 1.0)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -252,9 +258,10 @@ def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=False):
 
 def _efolding_distance(lags, r_hat, counts) -> float | None:
     """Pilot decorrelation distance: the lag where r̂ first falls below r̂(first bin)/e (linear
-    interpolation between bins), using bins with >= MIN_PAIRS_PER_BIN pairs; None if r̂ never
-    falls that low or the first bin is not positive."""
-    ok = (counts >= MIN_PAIRS_PER_BIN) & (lags > 0)
+    interpolation between bins), using bins with >= PILOT_MIN_PAIRS pairs (a pilot must not
+    hinge on a noisy near-empty first bin); None if r̂ never falls that low or the first bin is
+    not positive."""
+    ok = (counts >= PILOT_MIN_PAIRS) & (lags > 0)
     l, r = lags[ok], r_hat[ok]
     if l.size < 2 or not r[0] > 0:
         return None
@@ -293,11 +300,12 @@ def fit_lemma1(
     Lag defaults (``max_lag_m=None``): the correlation of the exponential model is informative
     over a few beta, and far lags only add noise (and the positive-r̂ selection of L_Q biases
     them upward), so a pilot pass over half the sample diameter gives beta_1 = the e-folding
-    distance of r̂ (first lag where r̂ <= r̂(first bin)/e, interpolated; half the diameter / 3
-    if r̂ never falls that low), and the reported fit uses lags up to
+    distance of r̂ (first lag where r̂ <= r̂(first bin)/e, interpolated; half the diameter /
+    MAX_LAG_BETAS if r̂ never falls that low), and the reported fit uses lags up to
     min(MAX_LAG_BETAS * beta_1, half the diameter) (MAX_LAG_BETAS = 2).  ``bin_width_m=None``
-    means max_lag / DEFAULT_N_BINS (30 bins) in each pass.  Both passes are recorded in
-    diagnostics["passes"].  With an explicit ``max_lag_m`` a single pass is made.
+    means max_lag / n_bins in each pass, n_bins = DEFAULT_N_BINS (30), reduced for small samples
+    to about one bin per TARGET_PAIRS_PER_BIN (20) pairs in range, at least MIN_BINS (4).
+    Both passes are recorded in diagnostics["passes"].  With an explicit ``max_lag_m`` a single pass is made.
 
     Known bias (inherent to Lemma 1, kept): the LS residuals are orthogonal to the drift, so r̂
     is biased low by roughly the average shadowing covariance over the sampled area; beta and
@@ -332,20 +340,35 @@ def fit_lemma1(
             edges = np.unique(np.concatenate([np.arange(0, n_use, g), [n_use]]))
             return _finish(np.diff(csp[edges]), np.diff(csd[edges]), np.diff(cct[edges])), g * w_f
 
-        width1 = bin_width_m if bin_width_m is not None else half_diam / DEFAULT_N_BINS
+        def default_width(lag_max):
+            n_use = min(n_fine, int(math.ceil(lag_max / w_f - 1e-9)))
+            nb = int(np.clip(cct[n_use] // TARGET_PAIRS_PER_BIN, MIN_BINS, DEFAULT_N_BINS))
+            return lag_max / nb
+
+        width1 = bin_width_m if bin_width_m is not None else default_width(half_diam)
         (lags, r_hat, counts), w1 = coarse(width1, half_diam)
         beta_1 = _efolding_distance(lags, r_hat, counts)
         if beta_1 is None:
             beta_1 = half_diam / MAX_LAG_BETAS
         passes.append({"max_lag_m": half_diam, "bin_width_m": w1, "beta_m": beta_1, "rule": "e-folding"})
         lag_max = min(MAX_LAG_BETAS * beta_1, half_diam)
-        width2 = bin_width_m if bin_width_m is not None else lag_max / DEFAULT_N_BINS
+        width2 = bin_width_m if bin_width_m is not None else default_width(lag_max)
         (lags, r_hat, counts), bin_w = coarse(width2, lag_max)
+        try:
+            xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+        except ChannelError:
+            if lag_max >= half_diam:
+                raise
+            # too few acceptable lags within 2 beta_1: use the pilot's whole range (recorded)
+            passes[-1]["fallback"] = "fewer than 2 acceptable lags within the pilot range; used half the diameter"
+            lag_max = half_diam
+            (lags, r_hat, counts), bin_w = coarse(width1, lag_max)
+            xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
     else:
         lag_max = float(max_lag_m)
         bin_w = float(bin_width_m) if bin_width_m is not None else lag_max / DEFAULT_N_BINS
         lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_w, lag_max)
-    xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+        xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
     passes.append({"max_lag_m": lag_max, "bin_width_m": bin_w, "xi2_db": xi2, "beta_m": beta})
     rho2 = chi2 - xi2
     clipped = rho2 < 0
@@ -379,12 +402,9 @@ def fit_lemma1(
 
 
 def _pairwise_distances(q: np.ndarray) -> np.ndarray:
-    sq = np.einsum("ij,ij->i", q, q)
-    d2 = sq[:, None] + sq[None, :] - 2.0 * (q @ q.T)
-    np.maximum(d2, 0.0, out=d2)
-    np.sqrt(d2, out=d2)
-    np.fill_diagonal(d2, 0.0)
-    return d2
+    from scipy.spatial.distance import cdist
+
+    return cdist(q, q)  # exact differences (no |a|² + |b|² - 2ab cancellation for large coordinates)
 
 
 class _ExactProfile:
@@ -399,28 +419,70 @@ class _ExactProfile:
         self.D = _pairwise_distances(q)
         self.y, self.H, self.reml = y, H, reml
         self.m, self.p = H.shape
+        self.R = np.empty_like(self.D)
         self.buf = np.empty_like(self.D)
-        self.rhs = np.column_stack([y, H])
+        self.rhs = np.asfortranarray(np.column_stack([y, H]))
 
     def solve(self, log_beta, log_tau):
         beta, tau = math.exp(log_beta), math.exp(log_tau)
-        V = self.buf
-        np.multiply(self.D, -1.0 / beta, out=V)
-        np.exp(V, out=V)
+        R, V = self.R, self.buf
+        np.multiply(self.D, -1.0 / beta, out=R)
+        np.exp(R, out=R)
+        np.copyto(V, R)
         V.flat[:: self.m + 1] += tau
-        L, info = lapack.dpotrf(V, lower=1, overwrite_a=1, clean=0)
+        # V is symmetric: its transpose is the Fortran-ordered array LAPACK factorises in place
+        L, info = lapack.dpotrf(V.T, lower=1, overwrite_a=1, clean=0)
         if info != 0:
             return None
         Z, info = lapack.dtrtrs(L, self.rhs, lower=1)
         logdet = 2.0 * float(np.sum(np.log(np.diag(L))))
-        return Z, logdet
+        return Z, logdet, L
 
     def terms(self, log_beta, log_tau):
         out = self.solve(log_beta, log_tau)
         if out is None:
             return None
-        Z, logdet = out
+        Z, logdet, _ = out
         return _gls_terms(Z[:, 0], Z[:, 1:], logdet, self.m, self.p, self.reml)
+
+    def value_and_grad(self, log_beta, log_tau):
+        """Objective and its exact gradient w.r.t. (log beta, log tau), or None.
+
+        d obj = tr(P dV) - dof/S * ẽ^T dV ẽ (envelope theorem for theta and s²), with
+        P = V^-1 - G A^-1 G^T (REML) or V^-1 (ML), G = V^-1 H, A = H^T V^-1 H, ẽ = V^-1 e;
+        dV/dlog beta = R o D / beta, dV/dlog tau = tau I.  One extra O(m³) step (V^-1 from the
+        Cholesky factor) instead of two more objective evaluations for a finite difference.
+        """
+        out = self.solve(log_beta, log_tau)
+        if out is None:
+            return None
+        Z, logdet, L = out
+        terms = _gls_terms(Z[:, 0], Z[:, 1:], logdet, self.m, self.p, self.reml)
+        if terms is None:
+            return None
+        obj, theta, s2 = terms
+        beta, tau = math.exp(log_beta), math.exp(log_tau)
+        dof = self.m - self.p if self.reml else self.m
+        e_w = Z[:, 0] - Z[:, 1:] @ theta
+        S = float(e_w @ e_w)
+        et, info = lapack.dtrtrs(L, e_w, lower=1, trans=1)  # ẽ = V^-1 e
+        G, info = lapack.dtrtrs(L, np.asfortranarray(Z[:, 1:]), lower=1, trans=1)  # V^-1 H
+        Vinv, info = lapack.dpotri(L, lower=1)
+        if info != 0:
+            return None
+        Vinv = np.tril(Vinv)
+        Vinv = Vinv + np.tril(Vinv, -1).T
+        K = self.R
+        K *= self.D
+        K *= 1.0 / beta  # dV/dlog beta (R is recomputed at the next evaluation)
+        g_beta = float(np.einsum("ij,ij->", Vinv, K)) - dof / S * float(et @ (K @ et))
+        g_tau = tau * float(np.trace(Vinv)) - dof / S * tau * float(et @ et)
+        if self.reml:
+            A = Z[:, 1:].T @ Z[:, 1:]
+            Ainv = np.linalg.inv(A)
+            g_beta -= float(np.sum(Ainv * (G.T @ (K @ G))))
+            g_tau -= tau * float(np.sum(Ainv * (G.T @ G)))
+        return obj, np.array([g_beta, g_tau])
 
 
 def _gls_terms(z, Zh, logdet, m, p, reml):
@@ -609,11 +671,17 @@ def fit_ml(
       (beta log-spaced from half the median nearest-neighbour spacing to half the diameter,
       tau in SCAN_TAUS); recorded in diagnostics["start"];
     * optimiser: scipy L-BFGS-B on (log beta, log tau), bounds beta in [1e-3, 10] x sample
-      diameter, tau in [1e-6, 1e3]; one Cholesky per evaluation (exact) for m <= exact_max_m;
+      diameter, tau in [1e-6, 1e3]; for m <= exact_max_m the exact likelihood, one Cholesky per
+      evaluation, with its analytic gradient (``_ExactProfile.value_and_grad``: V^-1 from the
+      same factor; typically ~10 evaluations);
     * for m > exact_max_m the Vecchia approximation (``_VecchiaProfile``: each sample
       conditioned on its ``vecchia_neighbors`` nearest predecessors in a fixed random order)
-      replaces the exact likelihood: O(m k³) per evaluation, so a 3,000-sample link fits in
-      well under a second.  ``method`` is then reported as "reml-vecchia" / "ml-vecchia".
+      replaces the exact likelihood (finite-difference gradient): O(m k³) per evaluation, so a
+      3,000-sample link fits in well under a second.  ``method`` is then reported as
+      "reml-vecchia" / "ml-vecchia".
+
+    Speed note: the exact path is dense LAPACK; on a shared machine run with
+    OPENBLAS_NUM_THREADS=1 (multi-threaded OpenBLAS is 10-100x slower there).
 
     Diagnostics: start point, optimiser status/iterations/evaluations, objective (-2 log
     profile likelihood up to a constant), whether a bound is active (tau at 1e-6 means
@@ -621,6 +689,10 @@ def fit_ml(
     """
     if method not in ("reml", "ml"):
         raise ValueError(f"method: expected 'reml' or 'ml', got {method!r}")
+    if not (isinstance(exact_max_m, (int, np.integer)) and exact_max_m >= 0):
+        raise ValueError(f"exact_max_m: must be an integer >= 0, got {exact_max_m!r}")
+    if not (isinstance(vecchia_neighbors, (int, np.integer)) and vecchia_neighbors >= 1):
+        raise ValueError(f"vecchia_neighbors: must be an integer >= 1, got {vecchia_neighbors!r}")
     if init is not None and not isinstance(init, ChannelParams):
         raise TypeError(f"init: expected ChannelParams or None, got {type(init).__name__}")
     t0 = time.perf_counter()
@@ -693,10 +765,18 @@ def fit_ml(
             return 1e300
         return out[0]
 
+    def fg(x):
+        n_eval[0] += 1
+        out = prof.value_and_grad(float(x[0]), float(x[1]))
+        if out is None:
+            return 1e300, np.zeros(2)
+        return out
+
     x0 = clip([min(max(x0[0], lb_beta + 1e-6), ub_beta - 1e-6), min(max(x0[1], lb_tau + 1e-6), ub_tau - 1e-6)])
     res = scipy.optimize.minimize(
-        f,
+        f if use_vecchia else fg,
         x0,
+        jac=not use_vecchia,
         method="L-BFGS-B",
         bounds=[(lb_beta, ub_beta), (lb_tau, ub_tau)],
         options={"maxiter": maxiter, "ftol": 1e-9, "gtol": 1e-2, "eps": 1e-6},

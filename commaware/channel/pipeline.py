@@ -35,7 +35,9 @@ __all__ = [
     "ingest_table",
     "ingest_real",
     "fit_campaign",
+    "fit_campaigns",
     "predict_campaign",
+    "predict_campaigns",
     "simulated_quality_step",
     "real_quality_step",
     "recovery_study",
@@ -184,6 +186,12 @@ def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
     _plot_fit(out_fig, campaign, diag_plots)
 
 
+def fit_campaigns(csv_paths, meta_paths, fit_paths, fig_paths, campaigns: Sequence[str]) -> None:
+    """:func:`fit_campaign` for several campaigns in one process (the links of a real dataset)."""
+    for args in zip(csv_paths, meta_paths, fit_paths, fig_paths, campaigns, strict=True):
+        fit_campaign(*args)
+
+
 def _plot_fit(path, campaign, diag_plots) -> None:
     import matplotlib
 
@@ -272,6 +280,14 @@ def predict_campaign(
     _plot_maps(out_fig, campaign, plots)
 
 
+def predict_campaigns(csv_paths, meta_paths, fit_paths, npz_paths, fig_paths, campaigns: Sequence[str],
+                      predictors: Sequence[str], real_grid_cells: int) -> None:
+    """:func:`predict_campaign` for several measured campaigns in one process."""
+    for csv_path, meta_path, fit_path, npz, fig, name in zip(csv_paths, meta_paths, fit_paths, npz_paths, fig_paths,
+                                                             campaigns, strict=True):
+        predict_campaign(csv_path, meta_path, fit_path, npz, fig, name, predictors, None, real_grid_cells)
+
+
 def _plot_maps(path, campaign, plots) -> None:
     import matplotlib
 
@@ -328,36 +344,26 @@ def simulated_quality_step(truth_npz, csv_path, meta_path, fit_json, out_csv) ->
 
 def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, dataset: str,
                       quality: Mapping[str, Any]) -> None:
-    """Blocked k-fold CV and random hold-outs of every method on every link of a real dataset."""
-    from .fit import fit_ml
-    from .quality import blocked_kfold_splits, evaluate_methods, random_holdout_splits
+    """Blocked k-fold CV and random hold-outs of every method on every link of a real dataset.
 
-    frames = []
+    Every method (Lemma 1, likelihood fit, gstools universal kriging) sees the same samples and
+    folds; see :func:`commaware.channel.quality.run_link_comparison`.
+    """
+    from .quality import run_real_comparison
+
+    links = {}
     for link_id, (csv_path, meta_path) in sorted(link_files.items()):
         (tx, samples), = _load_links(csv_path, meta_path).items()
-        if samples.m < 30:
-            log.warning("%s: %d samples, too few for cross-validation; skipped", link_id, samples.m)
-            continue
-        rng = np.random.default_rng([int(quality["seed"]), len(frames)])
-        try:
-            beta = fit_ml(samples).params.beta_m  # decorrelation distance of the whole link sets the block size
-        except ValueError as exc:
-            log.warning("%s: skipped (%s)", link_id, exc)
-            continue
-        block = max(float(quality["min_block_m"]), float(quality["block_betas"]) * beta)
-        schemes = [("blocked_kfold", blocked_kfold_splits(samples.q[:, :2], block, int(quality["kfold"]), rng))]
-        for frac in quality["holdout_fractions"]:
-            schemes.append((f"holdout_{int(round(frac * 100))}pct",
-                            random_holdout_splits(samples.m, float(frac), int(quality["holdout_repeats"]), rng)))
-        for scheme, splits in schemes:
-            df = evaluate_methods(samples, splits, ["lemma1/prob_plsh", "ml/prob_plsh", "ml/prob_pl", "gstools/uk"])
-            df.insert(0, "scheme", scheme)
-            df.insert(0, "link", link_id)
-            df.insert(0, "dataset", dataset)
-            frames.append(df)
-    out = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
-        columns=["dataset", "link", "scheme", "method", "fold", "rmse_db", "coverage95", "fit_s", "predict_s"])
-    io.write_csv(out_csv, out)
+        links[link_id] = samples
+    df = run_real_comparison(
+        links, dataset, seed=int(quality["seed"]), progress=log.info,
+        k=int(quality["kfold"]), block_factor=float(quality["block_betas"]),
+        min_block_m=float(quality["min_block_m"]),
+        train_fractions=tuple(float(f) for f in quality["holdout_fractions"]),
+        n_repeats=int(quality["holdout_repeats"]),
+        max_cv_points=quality.get("max_cv_points"), max_link_points=quality.get("max_link_points"),
+    )
+    io.write_csv(out_csv, df)
 
 
 def recovery_study(out_csv, spec: Mapping[str, Any], seeds: int, n_samples: int) -> None:
@@ -475,38 +481,36 @@ def summarise_stage(
     convexity = _lemma3_convexity_check()
     claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity))
     # --- real data vs gstools
-    real_rows = []
-    for dataset, path in sorted(real_quality.items()):
-        df = pd.read_csv(path)
-        if len(df):
-            real_rows.append(df)
-    realq = pd.concat(real_rows, ignore_index=True) if real_rows else pd.DataFrame()
+    from .quality import goal_check, summarise
+
+    frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
+    frames = [f for f in frames if len(f)]
     real_table = None
-    if len(realq):
-        realq = realq.assign(time_s=realq.fit_s + realq.predict_s)
-        summary = (realq.groupby(["dataset", "scheme", "method"])
-                   .agg(rmse_db=("rmse_db", "mean"), coverage95=("coverage95", "mean"),
-                        time_s=("time_s", "sum"),
-                        n_folds=("rmse_db", "size"))
-                   .reset_index())
-        ours, theirs, covs, ratios = [], [], [], []
-        for (dataset, scheme), grp in summary.groupby(["dataset", "scheme"]):
-            g = grp.set_index("method")
-            if "gstools/uk" not in g.index or "ml/prob_plsh" not in g.index:
-                continue
-            best = g.drop(index="gstools/uk").rmse_db.idxmin()
-            ours.append(float(g.loc[best, "rmse_db"] - g.loc["gstools/uk", "rmse_db"]))
-            covs.append(float(g.loc["ml/prob_plsh", "coverage95"]))
-            ratios.append(float(g.loc["gstools/uk", "time_s"] / max(g.loc["ml/prob_plsh", "time_s"], 1e-9)))
-        claims.append(evaluate("ch2.matches_gstools_on_real_data", max(ours) if ours else None,
-                               spread={"rmse_minus_gstools_db": ours}, n_draws=len(ours)))
-        claims.append(evaluate("ch2.real_data_coverage", covs, n_draws=len(covs)))
-        claims.append(evaluate("ch2.faster_than_gstools", min(ratios) if ratios else None,
-                               spread={"ratios": ratios}, n_draws=len(ratios)))
+    if frames:
+        summary = summarise(pd.concat(frames, ignore_index=True))
+        goals = goal_check(summary)
+        best = summary[summary.method != "gstools/uk"]
+        delta = best.groupby(["dataset", "scheme"]).paired_rmse_minus_gstools_db.min()
+        claims.append(evaluate("ch2.matches_gstools_on_real_data", float(delta.max()),
+                               spread={f"{d}/{s}": float(v) for (d, s), v in delta.items()},
+                               n_draws=int(len(delta)),
+                               details={"best_method": {f"{d}/{s}": str(best.loc[g.paired_rmse_minus_gstools_db.idxmin(), "method"])
+                                                        for (d, s), g in best.groupby(["dataset", "scheme"])}}))
+        claims.append(evaluate("ch2.real_data_coverage", [float(v) for v in goals.mean_coverage95],
+                               spread={f"{d}/{s}": float(v) for d, s, v in
+                                       zip(goals.dataset, goals.scheme, goals.mean_coverage95)},
+                               n_draws=int(len(goals))))
+        claims.append(evaluate("ch2.faster_than_gstools", float(goals.speedup_vs_gstools.min()),
+                               spread={f"{d}/{s}": float(v) for d, s, v in
+                                       zip(goals.dataset, goals.scheme, goals.speedup_vs_gstools)},
+                               n_draws=int(len(goals))))
+        cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
+                "mean_coverage95", "mean_total_s", "speedup_vs_gstools"]
         real_table = table(
-            "Real campaigns: mean over links and folds of RMSE (dB), 95 % coverage and total "
-            "fit+predict time (s), per dataset, validation scheme and method",
-            list(summary.columns), summary.round(4).values.tolist())
+            "Real campaigns, commaware against gstools universal kriging on the same samples and folds: mean "
+            "RMSE (dB), paired RMSE difference to gstools (dB, ≤ 0: at least as accurate), 95 % coverage, mean "
+            "fit+predict time per fold (s) and speed-up over gstools",
+            cols, summary[cols].round(4).values.tolist())
     write_stage(out_claims, claims)
 
     # --- report section

@@ -60,7 +60,7 @@ def expected_inverse_cnr_from_db(mean_db, var_db) -> np.ndarray:
     return np.exp(0.5 * c * c * v - c * mu)
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Prediction:
     """Predicted CNR at a set of points: mean Ῡ_dB (dB), variance σ²_dB (dB², >= 0), predictor name."""
 
@@ -86,7 +86,7 @@ def _check_params(params: ChannelParams, name: str) -> None:
         raise ChannelError(f"{name}: params.beta_m must be > 0, got {params.beta_m}")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class ChannelPredictor:
     """Lemma 2 for one link, with Φ = Ω_Q + ρ² I factorised once.
 

@@ -22,7 +22,18 @@ exact hits — essentially 0 on continuous data. It is reported as is, not hidde
 
 Timing: ``fit_s`` is the wall time of the parameter fit plus building the predictor
 (the conditioning system of Lemma 2 / the kriging system); ``predict_s`` is the wall
-time of evaluating the prediction at the test points.
+time of evaluating the prediction at the test points. Both methods do small dense
+linear algebra: measure with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1``) — on a
+shared machine multi-threaded OpenBLAS slows the small Cholesky/SVD calls by 10-30x
+and the speed ratio becomes noise.
+
+Driver: `run_real_comparison` (per dataset: every link, blocked 5-fold CV with blocks
+`cv_block_size_m` = 3 fitted decorrelation distances clipped to [max(1 m, extent/20),
+extent/4], and 5 % / 10 % random hold-outs; links capped at MAX_LINK_POINTS samples and
+the CV at MAX_CV_POINTS for the runtime budget, same samples for every method),
+`summarise` (per dataset/scheme/method, with the speed ratio and the paired RMSE
+difference to gstools), `goal_check` (the issue's goal: RMSE <= gstools, coverage in
+[0.92, 0.97], >= 10x faster), and ``python -m commaware.channel.quality [--simulated]``.
 """
 
 from __future__ import annotations
@@ -44,6 +55,7 @@ __all__ = [
     "cv_block_size_m",
     "evaluate_methods",
     "simulated_quality",
+    "simulated_campaign_quality",
     "summarise",
     "goal_check",
     "subsample_link",
@@ -51,6 +63,8 @@ __all__ = [
     "run_real_comparison",
     "GSTOOLS_METHOD",
     "FITTERS",
+    "run_simulated",
+    "SIMULATED_CASES",
     "main",
 ]
 
@@ -239,7 +253,9 @@ def cv_block_size_m(
 # --------------------------------------------------------------------------- methods
 
 
-def _fitter(name: str):
+def _fitter(name: str, extra: Mapping | None = None):
+    if extra and name in extra:
+        return extra[name]
     from . import fit as _fit
 
     if name == "lemma1":
@@ -249,21 +265,22 @@ def _fitter(name: str):
     raise ValueError(f"methods: unknown fitter {name!r}, expected one of {FITTERS}")
 
 
-def _parse_methods(methods: Sequence[str]) -> list[tuple[str, str, str]]:
+def _parse_methods(methods: Sequence[str], extra: Mapping | None = None) -> list[tuple[str, str, str]]:
     from .predict import PREDICTORS
 
     if isinstance(methods, str) or len(methods) == 0:
         raise ValueError("methods must be a non-empty sequence of method names")
+    known = tuple(FITTERS) + tuple(extra or ())
     parsed = []
     for name in methods:
         if name == GSTOOLS_METHOD:
             parsed.append((name, "gstools", "uk"))
             continue
         fitter, _, predictor = str(name).partition("/")
-        if fitter not in FITTERS or predictor not in PREDICTORS:
+        if fitter not in known or predictor not in PREDICTORS:
             raise ValueError(
                 f"methods: unknown method {name!r}; expected '<fitter>/<predictor>' with fitter in "
-                f"{FITTERS} and predictor in {tuple(PREDICTORS)}, or {GSTOOLS_METHOD!r}"
+                f"{known} and predictor in {tuple(PREDICTORS)}, or {GSTOOLS_METHOD!r}"
             )
         parsed.append((name, fitter, predictor))
     return parsed
@@ -288,6 +305,7 @@ def evaluate_methods(
     splits: Sequence[tuple[np.ndarray, np.ndarray]],
     methods: Sequence[str],
     z: float = 1.96,
+    fitters: Mapping | None = None,
 ) -> pd.DataFrame:
     """Fit on each split's training samples, predict its test samples, score.
 
@@ -298,6 +316,9 @@ def evaluate_methods(
         `random_holdout_splits`).
     methods: ``"lemma1/<predictor>"``, ``"ml/<predictor>"`` (predictor in
         ``commaware.channel.predict.PREDICTORS``) and/or ``"gstools/uk"``.
+    fitters: optional extra fitters, name -> callable(LinkSamples) -> object with
+        ``.params`` (a ChannelFit), usable as ``"<name>/<predictor>"`` (e.g. a new estimator
+        under evaluation); they may also override "lemma1"/"ml".
 
     Returns
     -------
@@ -311,7 +332,7 @@ def evaluate_methods(
     from .kriging_baseline import gstools_universal_kriging
     from .predict import ChannelPredictor
 
-    parsed = _parse_methods(methods)
+    parsed = _parse_methods(methods, fitters)
     rows: list[dict] = []
     for fold, (train_idx, test_idx) in enumerate(splits):
         train_idx = np.asarray(train_idx)
@@ -339,7 +360,7 @@ def evaluate_methods(
             if fitter not in fitted:
                 t0 = time.perf_counter()
                 try:
-                    fit = _fitter(fitter)(train)
+                    fit = _fitter(fitter, fitters)(train)
                     pred_obj = ChannelPredictor.from_samples(train, fit.params)
                     fitted[fitter] = (pred_obj, fit.params, time.perf_counter() - t0)
                 except _FAILURES as exc:
@@ -362,7 +383,14 @@ def evaluate_methods(
     return pd.DataFrame(rows, columns=_ROW_COLUMNS)
 
 
-def simulated_quality(field, samples: LinkSamples, sample_idx, fits: Mapping, z: float = 1.96) -> pd.DataFrame:
+def simulated_quality(
+    field,
+    samples: LinkSamples,
+    sample_idx,
+    fits: Mapping,
+    z: float = 1.96,
+    gstools: bool = False,
+) -> pd.DataFrame:
     """Each fitter × predictor against the true simulated field at all unsampled points.
 
     Parameters
@@ -373,6 +401,7 @@ def simulated_quality(field, samples: LinkSamples, sample_idx, fits: Mapping, z:
     sample_idx: their flat grid indices (excluded from the evaluation).
     fits: name -> ``ChannelFit`` (or plain ``ChannelParams``, e.g. the true parameters
         as an oracle reference).
+    gstools: also add a ``gstools/uk`` row (universal kriging on the same samples).
 
     Returns
     -------
@@ -418,7 +447,62 @@ def simulated_quality(field, samples: LinkSamples, sample_idx, fits: Mapping, z:
                     "predict_s": dt,
                 }
             )
+    if gstools:
+        from .kriging_baseline import gstools_universal_kriging
+
+        mean, var, fit_s, pred_s = gstools_universal_kriging(samples, pts)
+        rows.append(
+            {
+                "fitter": "gstools",
+                "predictor": "uk",
+                "method": GSTOOLS_METHOD,
+                **interval_metrics(mean, var, truth, z),
+                "fit_s": fit_s,
+                "predict_s": pred_s,
+            }
+        )
     return pd.DataFrame(rows)
+
+
+def simulated_campaign_quality(
+    params: ChannelParams,
+    grid,
+    q_b,
+    fraction: float,
+    rng,
+    multipath: str = "rician",
+    k_ric: float | None = None,
+    gstools: bool = True,
+) -> pd.DataFrame:
+    """Simulate one channel draw, sample a ``fraction`` of it, fit, score against the truth.
+
+    Fitters: the true parameters ("true", an oracle), Lemma 1 ("lemma1", left out with
+    its error in ``fit_errors`` if it fails) and the likelihood fit ("ml"); then
+    `simulated_quality` (with gstools if asked). Adds columns ``fit_s`` for the fitters
+    and ``m`` (number of samples).
+    """
+    from . import fit as _fit
+    from .simulate import sample_field, simulate_channel
+
+    g = _rng(rng)
+    field = simulate_channel(params, grid, q_b, g, multipath=multipath, k_ric=k_ric)
+    samples, idx = sample_field(field, fraction, g)
+    fits: dict = {"true": params}
+    fit_s: dict = {"true": 0.0}
+    errors = []
+    for name, fn in (("lemma1", _fit.fit_lemma1), ("ml", _fit.fit_ml)):
+        t0 = time.perf_counter()
+        try:
+            fits[name] = fn(samples)
+            fit_s[name] = time.perf_counter() - t0
+        except _FAILURES as exc:
+            errors.append(f"{name}: {type(exc).__name__}: {exc}")
+    df = simulated_quality(field, samples, idx, fits, gstools=gstools)
+    mask = df["fitter"].isin(list(fit_s))
+    df.loc[mask, "fit_s"] = df.loc[mask, "fitter"].map(fit_s)
+    df["m"] = samples.m
+    df["fit_errors"] = "; ".join(errors)
+    return df
 
 
 # --------------------------------------------------------------------------- summaries
@@ -546,6 +630,7 @@ def run_link_comparison(
     max_cv_points: int | None = MAX_CV_POINTS,
     max_link_points: int | None = MAX_LINK_POINTS,
     seed=0,
+    fitters: Mapping | None = None,
 ) -> pd.DataFrame:
     """Blocked k-fold CV and random hold-outs of one link, every method on the same samples.
 
@@ -558,7 +643,8 @@ def run_link_comparison(
       for each f in ``train_fractions``, test on all the others, ``n_repeats`` times.
 
     Adds columns scheme ("blocked_k<k>", "random_<f>pct"), block_m, beta_full_m,
-    beta_source and n_link (samples the scheme drew from).
+    beta_source and n_link (samples the scheme drew from). ``fitters``: see
+    `evaluate_methods`.
     """
     g = np.random.default_rng(seed)
     link = subsample_link(samples, max_link_points, g)
@@ -572,13 +658,13 @@ def run_link_comparison(
     block_m = cv_block_size_m(beta, cv_link.q, k, block_factor, min_block_m)
     frames = []
     splits = blocked_kfold_splits(cv_link.q, block_m, k, g)
-    df = evaluate_methods(cv_link, splits, methods)
+    df = evaluate_methods(cv_link, splits, methods, fitters=fitters)
     df.insert(0, "scheme", f"blocked_k{k}")
     df["n_link"] = cv_link.m
     frames.append(df)
     for f in train_fractions:
         splits = random_holdout_splits(link.m, f, n_repeats, g)
-        df = evaluate_methods(link, splits, methods)
+        df = evaluate_methods(link, splits, methods, fitters=fitters)
         df.insert(0, "scheme", f"random_{round(100 * f):d}pct")
         df["n_link"] = link.m
         frames.append(df)
@@ -634,6 +720,46 @@ def _load_real(root: Path) -> dict[str, dict[str, LinkSamples]]:
     return out
 
 
+#: simulated campaigns of the dissertation (Fig. 3.5: n_PL = 2, xi = 10 dB, beta = 10 m, K_ric = 5;
+#: sec. 5.3: n_PL = 4.4, xi = 2.6 dB, beta = 22.6 m, K_ric = 3.9, 5 % a priori samples).
+#: alpha_db only shifts the map and does not affect any error; 40 dB is arbitrary.
+SIMULATED_CASES = {
+    "fig3.5": dict(n_pl=2.0, xi_db=10.0, beta_m=10.0, k_ric=5.0),
+    "sec5.3": dict(n_pl=4.4, xi_db=2.6, beta_m=22.6, k_ric=3.9),
+}
+
+
+def run_simulated(
+    n_draws: int = 3,
+    fractions: Sequence[float] = (0.05, 0.10),
+    side_m: float = 50.0,
+    step_m: float = 1.0,
+    seed: int = 0,
+) -> pd.DataFrame:
+    """`simulated_campaign_quality` for SIMULATED_CASES × fractions × draws (seed [seed, case, f, draw]).
+
+    Workspace: a side_m × side_m square grid of step_m, transmitter 5 m outside the middle
+    of its left edge; multipath Rician with the case's K (rho² = its dB variance).
+    """
+    from .simulate import make_grid, rician_db_moments
+
+    grid = make_grid(0.0, side_m, 0.0, side_m, step_m)
+    q_b = np.array([-5.0, side_m / 2])
+    frames = []
+    for ci, (case, c) in enumerate(SIMULATED_CASES.items()):
+        params = ChannelParams(40.0, c["n_pl"], c["xi_db"] ** 2, c["beta_m"], rician_db_moments(c["k_ric"])[1])
+        for fi, f in enumerate(fractions):
+            for draw in range(n_draws):
+                df = simulated_campaign_quality(
+                    params, grid, q_b, f, np.random.default_rng([seed, ci, fi, draw]), "rician", c["k_ric"]
+                )
+                df.insert(0, "draw", draw)
+                df.insert(0, "fraction", f)
+                df.insert(0, "case", case)
+                frames.append(df)
+    return pd.concat(frames, ignore_index=True)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the real-data comparison table (``python -m commaware.channel.quality``)."""
     import argparse
@@ -652,7 +778,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--datasets", nargs="*", default=None)
     ap.add_argument("--csv", type=Path, default=None, help="also write the per-fold rows here")
+    ap.add_argument("--simulated", action="store_true", help="simulated campaigns vs the true field instead")
+    ap.add_argument("--n-draws", type=int, default=3)
     args = ap.parse_args(argv)
+    fmt = {"float_format": lambda v: f"{v:.3g}", "index": False}
+    if args.simulated:
+        df = run_simulated(n_draws=args.n_draws, seed=args.seed)
+        if args.csv is not None:
+            from commaware.io import write_csv
+
+            write_csv(args.csv, df)
+        cols = ["rmse_db", "coverage95", "mean_sd_db", "fit_s", "predict_s"]
+        tab = df.groupby(["case", "fraction", "method"], sort=True)[cols].mean().reset_index()
+        with pd.option_context("display.width", 200, "display.max_rows", 500):
+            print(tab.to_string(**fmt))
+        errs = sorted(set(e for e in df["fit_errors"] if e))
+        for e in errs:
+            print("fit failure:", e)
+        return 0
     data = _load_real(args.root)
     if not data:
         raise SystemExit(f"no real datasets under {args.root}")
@@ -680,9 +823,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         write_csv(args.csv, df)
     summ = summarise(df)
     with pd.option_context("display.width", 200, "display.max_columns", 30, "display.max_rows", 500):
-        print(summ.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+        print(summ.to_string(**fmt))
         print()
-        print(goal_check(summ).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+        print(goal_check(summ).to_string(**fmt))
     return 0
 
 

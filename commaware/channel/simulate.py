@@ -61,7 +61,7 @@ PADDING_FACTORS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)
 EIG_TOL = 1e-10
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Grid:
     """A regular 2-D grid: 1-D axes x_m (nx,) and y_m (ny,), m.
 
@@ -116,7 +116,7 @@ def make_grid(x_min: float, x_max: float, y_min: float, y_max: float, step_m: fl
     return Grid(x_min + step_m * np.arange(nx), y_min + step_m * np.arange(ny))
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class SimulatedField:
     """One draw of the channel (2.1) on a grid; every map has shape grid.shape = (ny, nx), dB.
 

@@ -118,14 +118,20 @@ def optimize_stops(
     cells: np.ndarray,
     times_s: np.ndarray,
     maxiter: int = 60,
+    method: str = "newton",
 ) -> tuple[np.ndarray, dict]:
     """Step 3 of Algorithm 2: optimal stops for fixed cells, motion times and tour (a convex problem).
 
     minimise  m c sum_j w_j ||x_j - q_cell(j)||^n + varpi sum_e (kappa1 d_e^2/g1(t_e) + kappa2 d_e)
     over q in W, d_e = ||q_{e+1} - q_e||: convex (norm powers n >= 1 and nondecreasing convex
-    functions of norms of affine maps). Solved by L-BFGS-B with the analytic gradient from the
-    current stops (a descent method on a convex problem: the result is never worse than the start).
+    functions of norms of affine maps). ``method="newton"``: projected Newton steps with the sparse
+    (cyclic block-tridiagonal) Hessian, Levenberg damping when needed and backtracking (descent on a
+    convex problem; kappa2 d smoothed by eps = 1e-6 S at d = 0; stops when the relative decrease is
+    below 1e-13); ``method="lbfgsb"``: scipy's L-BFGS-B (generic check).
+    The result is never worse than the start.
     """
+    if method not in ("newton", "lbfgsb"):
+        raise ValueError(f"method must be 'newton' or 'lbfgsb', got {method!r}")
     q0 = np.atleast_2d(np.asarray(stops_m, dtype=float))
     n = q0.shape[0]
     x = demand.points_m
@@ -140,45 +146,117 @@ def optimize_stops(
     a_e = np.minimum(a_e, 1e12)
     vp = params.varpi
     nxt = np.roll(np.arange(n), -1)
+    (xa, xb), (ya, yb) = params.workspace.bounds
+    lo = np.array([xa, ya])
+    hi = np.array([xb, yb])
 
-    def fun(z):
-        q = z.reshape(n, 2)
+    eps = 1e-6 * params.side_m  # smoothing of kappa2 d at d = 0 (changes the objective by < kappa2 eps per leg)
+
+    def fun(q, hess=False, smooth=False):
         diff = q[cells] - x
         r2 = np.einsum("ij,ij->i", diff, diff)
         rk2 = np.where(r2 > 0, r2 ** (0.5 * k - 1.0), 0.0)  # ||.||^(n-2)
-        comm = np.dot(w, rk2 * r2)
+        comm = float((w * rk2 * r2).sum())
         gcoef = (w * k) * rk2
         grad = np.zeros((n, 2))
         grad[:, 0] = np.bincount(cells, gcoef * diff[:, 0], minlength=n)
         grad[:, 1] = np.bincount(cells, gcoef * diff[:, 1], minlength=n)
+        H = None
+        if hess:
+            rows, cols, vals = [], [], []
+            beta = (w * k * (k - 2.0)) * np.where(r2 > 0, r2 ** (0.5 * k - 2.0), 0.0)
+            diag = np.bincount(cells, gcoef, minlength=n)
+            hxx = diag + np.bincount(cells, beta * diff[:, 0] ** 2, minlength=n)
+            hyy = diag + np.bincount(cells, beta * diff[:, 1] ** 2, minlength=n)
+            hxy = np.bincount(cells, beta * diff[:, 0] * diff[:, 1], minlength=n)
+            i2 = 2 * np.arange(n)
+            rows += [i2, i2 + 1, i2, i2 + 1]
+            cols += [i2, i2 + 1, i2 + 1, i2]
+            vals += [hxx, hyy, hxy, hxy]
+        mot = 0.0
         if n > 1:
             e = q[nxt] - q
-            d = np.sqrt(np.einsum("ij,ij->i", e, e))
-            mot = vp * np.dot(a_e, d * d) + vp * mo.kappa2 * d.sum()
-            coef = vp * (2 * a_e + np.where(d > 0, mo.kappa2 / np.maximum(d, 1e-300), 0.0))
+            d2 = np.einsum("ij,ij->i", e, e)
+            d = np.sqrt(d2 + eps * eps) if smooth else np.sqrt(d2)
+            mot = vp * float((a_e * d2).sum()) + vp * mo.kappa2 * float(d.sum())
+            inv_d = np.where(d > 0, 1.0 / np.maximum(d, 1e-300), 0.0)
+            coef = vp * (2 * a_e + mo.kappa2 * inv_d)
             ge = coef[:, None] * e  # derivative w.r.t. q[nxt]; minus for q
             np.add.at(grad, nxt, ge)
             grad -= ge
-        else:
-            mot = 0.0
-        return comm + mot, grad.ravel()
+            if hess:
+                u = e * inv_d[:, None]
+                base = vp * (2 * a_e + mo.kappa2 * inv_d)
+                tan = vp * mo.kappa2 * inv_d
+                exx = base - tan * u[:, 0] ** 2
+                eyy = base - tan * u[:, 1] ** 2
+                exy = -tan * u[:, 0] * u[:, 1]
+                ia = 2 * np.arange(n)
+                ib = 2 * nxt
+                for (r, cc, sign) in ((ia, ia, 1), (ib, ib, 1), (ia, ib, -1), (ib, ia, -1)):
+                    rows += [r, r + 1, r, r + 1]
+                    cols += [cc, cc + 1, cc + 1, cc]
+                    vals += [sign * exx, sign * eyy, sign * exy, sign * exy]
+        if hess:
+            from scipy.sparse import coo_matrix
 
-    f0, _ = fun(q0.ravel())
-    scale = max(abs(f0), 1e-300)
+            H = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                           shape=(2 * n, 2 * n)).tocsc()
+        return comm + mot, grad, H
 
-    def sfun(z):
-        f, g = fun(z)
-        return f / scale, g / scale
+    f0, _, _ = fun(q0)
+    if method == "lbfgsb":
+        scale = max(abs(f0), 1e-300)
 
-    (xa, xb), (ya, yb) = params.workspace.bounds
-    bounds = [(xa, xb), (ya, yb)] * n
-    res = minimize(sfun, q0.ravel(), jac=True, method="L-BFGS-B", bounds=bounds,
-                   options={"maxiter": maxiter, "ftol": 1e-13, "gtol": 1e-10})
-    f1 = res.fun * scale
+        def sfun(z):
+            f, g, _ = fun(z.reshape(n, 2))
+            return f / scale, g.ravel() / scale
+
+        res = minimize(sfun, q0.ravel(), jac=True, method="L-BFGS-B", bounds=[(xa, xb), (ya, yb)] * n,
+                       options={"maxiter": 500, "ftol": 1e-15, "gtol": 1e-12})
+        q1 = res.x.reshape(n, 2)
+        f1 = fun(q1)[0]
+        info = {"status": "converged" if res.success else "stopped", "message": str(res.message), "nit": int(res.nit)}
+    else:
+        from scipy.sparse import identity
+        from scipy.sparse.linalg import spsolve
+
+        q1 = q0.copy()
+        f1 = fun(q1, smooth=True)[0]
+        status = "stopped"
+        it = 0
+        for it in range(1, maxiter + 1):
+            f, g, H = fun(q1, hess=True, smooth=True)
+            gv = g.ravel()
+            scale_h = float(abs(H.diagonal()).max()) or 1.0
+            accepted = False
+            for damp in (1e-12, 1e-8, 1e-4, 1e-1):
+                step = -spsolve(H + damp * scale_h * identity(2 * n, format="csc"), gv).reshape(n, 2)
+                if not np.all(np.isfinite(step)) or float(np.sum(step * g)) >= 0:
+                    continue
+                t = 1.0
+                for _ in range(30):
+                    cand = np.clip(q1 + t * step, lo, hi)
+                    fc = fun(cand, smooth=True)[0]
+                    if fc < f:
+                        accepted = True
+                        break
+                    t *= 0.5
+                if accepted:
+                    break
+            if not accepted:
+                status = "converged"
+                break
+            rel = (f - fc) / max(abs(f), 1e-300)
+            q1 = cand
+            if rel < 1e-13:
+                status = "converged"
+                break
+        f1 = fun(q1)[0]
+        info = {"status": status, "message": "projected sparse Newton", "nit": it}
     if not (f1 <= f0):
-        return q0, {"status": "no improvement", "message": str(res.message), "objective_j": f0}
-    return res.x.reshape(n, 2), {"status": "converged" if res.success else "stopped", "message": str(res.message),
-                                 "objective_j": float(f1), "start_objective_j": float(f0), "nit": int(res.nit)}
+        return q0, {**info, "status": "no improvement", "objective_j": float(f0)}
+    return q1, {**info, "objective_j": float(f1), "start_objective_j": float(f0)}
 
 
 def _new_tour(params: ClusteringParams, stops: np.ndarray, method: str, depth: int) -> np.ndarray:

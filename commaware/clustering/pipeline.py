@@ -288,8 +288,13 @@ def tour_study(out_csv, out_json, out_fig, seed: int, exact_sizes: Sequence[int]
 # ---------------------------------------------------------------- the 6.6 examples
 
 def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: Mapping[str, Any],
-              nonuniform: Mapping[str, Any], n_grid: int, depth: int, tour_method: str, max_iter: int) -> None:
-    """Plan one 6.6 example on p(x): Algorithm 1 (uniform) or 3 (non-uniform), then Algorithm 2."""
+              nonuniform: Mapping[str, Any], n_grid: int, depth: int, tour_method: str, max_iter: int,
+              sensitivity_gain_1m_db: Sequence[float] = ()) -> None:
+    """Plan one 6.6 example on p(x): Algorithm 1 (uniform) or 3 (non-uniform), then Algorithm 2.
+
+    ``sensitivity_gain_1m_db``: offsets of the (assumed) path gain at 1 m for which the example is
+    planned again, to show how the headline ratio depends on that choice.
+    """
     params = build_params(setup, float(case_cfg["sensing_rate_bps"]))
     demand = build_demand(case, params, nonuniform, n_grid)
     init, final, base, wall = _plan(case, params, demand, depth, tour_method, max_iter)
@@ -304,6 +309,14 @@ def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: 
         med = float(np.median(dens_grid))
         out["fraction_stops_dense_half"] = float(np.mean(pdf(final.stops_m) >= med))
         out["fraction_mass_dense_half"] = float(demand.weights[dens_grid >= med].sum())
+    sens = []
+    for off in sensitivity_gain_1m_db:
+        s2 = {**setup, "path_gain_1m_db": float(setup["path_gain_1m_db"]) + float(off)}
+        p2 = build_params(s2, float(case_cfg["sensing_rate_bps"]))
+        i2, f2, b2, _ = _plan(case, p2, build_demand(case, p2, nonuniform, n_grid), depth, tour_method, max_iter)
+        sens.append({"gain_offset_db": float(off), "alpha_pl_db": p2.alpha_pl_db, "n_stops": f2.n_stops,
+                     "ratio_initial": i2.total_j / b2.total_j, "ratio": f2.total_j / b2.total_j})
+    out["intercept_sensitivity"] = sens
     log.info("%s: N=%d ratio=%.4g wall=%.2fs", case, final.n_stops, out["ratio"], wall)
     write_json(out_json, out)
     write_npz(out_npz, stops_m=final.stops_m, times_s=final.times_s, initial_stops_m=init.stops_m,
@@ -321,7 +334,8 @@ def _realise(case, params, nonuniform, stops, times, base_stop, rng, depth):
     nocl = comm_cost_j(params, dem, base_stop[None, :])
     visit = visit_all_plan(params, sensors, depth)
     return sensors, {"total_j": float(total), "no_clustering_j": float(nocl), "visit_all_j": visit.total_j,
-                     "ratio_no_clustering": float(total / nocl), "ratio_visit_all": float(total / visit.total_j)}
+                     "ratio_no_clustering": float(total / nocl), "ratio_visit_all": float(total / visit.total_j),
+                     "visit_all_time_budget_binds": visit.motion.active}
 
 
 def realise_draw(out_json, plan_json, plan_npz, case: str, draw: int, seed: int, setup, case_cfg, nonuniform,
@@ -469,7 +483,13 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
             r_nocl = _spearman(x, [v["median"] for v in nocl])
             r_visit = _spearman(x, [v["median"] for v in visit])
             trends[f"{case}.{kind}.vs_no_clustering"] = {"spearman": r_nocl, "holds": bool(r_nocl <= -0.8)}
-            trends[f"{case}.{kind}.vs_visit_all"] = {"spearman": r_visit, "holds": bool(r_visit >= 0.8)}
+            trends[f"{case}.{kind}.vs_visit_all"] = {
+                "spearman": r_visit, "holds": bool(r_visit >= 0.8), "x": x,
+                "median_ratio": [v["median"] for v in visit],
+                "visit_all_time_budget_binds": [any(d.get("visit_all_time_budget_binds", False) for d in p["draws"])
+                                                for p in series(case, kind)[4]]}
+            trends[f"{case}.{kind}.vs_no_clustering"]["x"] = x
+            trends[f"{case}.{kind}.vs_no_clustering"]["median_ratio"] = [v["median"] for v in nocl]
     trend_frac = float(np.mean([t["holds"] for t in trends.values()]))
 
     # ---- Theorem 8 over uniform configurations
@@ -525,11 +545,23 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
                 f"{real[c]['median']:.4f} [{real[c]['q25']:.4f}, {real[c]['q75']:.4f}] ({n_draws[c]} draws)",
                 {"uniform": "0.012 (83.9 s)", "nonuniform": "0.097 (73.2 s)"}[c], round(plans[c]["wall_s"], 2)]
                for c in CASES]),
+        table("Sensitivity of the headline ratios to the assumed path-loss intercept (not given in the text)",
+              ["case", "alpha_PL,dB", "N", "ratio Alg. 1/3", "ratio Alg. 2"],
+              [[c, round(r["alpha_pl_db"], 2), r["n_stops"], round(r["ratio_initial"], 5), round(r["ratio"], 5)]
+               for c in CASES for r in sorted(plans[c].get("intercept_sensitivity", []) + [
+                   {"alpha_pl_db": a_db, "n_stops": plans[c]["n_stops"], "ratio_initial": plans[c]["ratio_initial"],
+                    "ratio": plans[c]["ratio"]}], key=lambda r: r["alpha_pl_db"])]),
         table("Theorem 8 on the uniform configurations (cond. (6.18) does not hold for the 6.6 setup; the bound is"
               " evaluated anyway)", ["config", "N", "E*_tot (J)", "bound (6.19) (J)", "ratio", "bound (6.20)",
                                      "(6.17)", "(6.18)"],
               [[r["config"], r["n_stops"], round(r["total_j"], 1), round(r["bound_619_j"], 1), round(r["ratio"], 5),
                 round(r["ratio_bound_620"], 5), r["cond_617"], r["cond_618"]] for r in th_rows]),
+        table("Trends of Figs. 6.5-6.7 (Spearman rho of the median realised ratio against the swept value; the "
+              "benefit over no clustering should grow (rho <= -0.8), the ratio to visiting every sensor should rise "
+              "with rate/variance (rho >= 0.8))", ["trend", "rho", "holds", "visit-all time budget binds at"],
+              [[name, round(t["spearman"], 3), t["holds"],
+                ", ".join(f"{xv:g}" for xv, b in zip(t["x"], t.get("visit_all_time_budget_binds", [])) if b) or "-"]
+               for name, t in sorted(trends.items())]),
         table("Curve tours vs reference tours (i.i.d. uniform points)", ["N", "mean ratio", "min", "max", "reference"],
               [[s["n"], round(s["ratio_mean"], 4), round(s["ratio_min"], 4), round(s["ratio_max"], 4), s["reference"]]
                for s in tours["summary"]]),
@@ -555,6 +587,10 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
         assumption("Algorithm 2 stopping rule", "relative decrease < 1e-4 or 30 iterations",
                    "'until the total cost no longer decreases' needs a tolerance."),
         assumption("curve recursion depth", 40, "SF/SF^-1 resolved to 2^-40 in C (about 1e-3 mm in a 1 km square)."),
+        assumption("reference tours", "python-tsp DP (N <= 12), OR-Tools guided local search with a time limit "
+                   "(the shorter of it and 2-opt; N <= 200), BHH 0.7124 sqrt(N A) (large N, no boundary correction)",
+                   "OR-Tools' time-limited search is the one non-deterministic artifact of this stage, with the run "
+                   "times (plan wall_s, ch6.runtime)."),
         assumption("motion speed limit", "none", "(2.17) in ch. 6 has no v_max; E_M(0, 0) = 0 for coincident stops."),
     ]
     intro = (
@@ -562,7 +598,9 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
         "on the Sierpinski curve (written here from the triangle bisection of Platzman and Bartholdi), refined by "
         "the Lloyd-type Algorithm 2; motion times solve (6.11)/(6.22) exactly through the multiplier of the time "
         "budget with the full motion model (2.17). Predicted costs integrate the communication power over the "
-        "Voronoi cells for p(x); realised costs use drawn sensors. Run times are wall-clock on the shared machine."
+        "Voronoi cells for p(x); realised costs use drawn sensors. Run times are wall-clock on the shared machine. "
+        "When the sensing rate grows, the motion budget T_tot (1 - m rho/(B R)) shrinks; visiting all m sensors then "
+        "becomes much more expensive, so the ratio to that baseline falls again at high rates (trend table)."
     )
     figs = [
         figure(fig62, "Fig. 6.2: the Sierpinski curve after the construction's recursions (blue), random points (red), "

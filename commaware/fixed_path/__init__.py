@@ -1,1 +1,46 @@
-"""Chapter 4: communication–motion co-optimization along a fixed trajectory."""
+"""Chapter 4: communication–motion co-optimization along a fixed trajectory.
+
+- :mod:`.coopt` — (4.2) as an exponential-cone program (and (4.1), Lemma 12), a KKT solver,
+  the baselines of 4.3, Lemma 16's closed form, checks of Theorem 2 and Corollaries 1–2;
+- :mod:`.online` — stop-time online adaptation (4.8)–(4.11), Lemma 18, brute-force DP;
+- :mod:`.sensing` — online sensing (4.12), Theorem 3;
+- :mod:`.scenario` — the 4.3 set-up: channel along the path, prediction, true-channel energies;
+- :mod:`.pipeline` — the workflow edge (files in, files out).
+"""
+
+from .coopt import (
+    FixedPathProblem,
+    FixedPathSolution,
+    check_corollary1,
+    check_corollary2,
+    check_theorem2,
+    heavy_load_solution,
+    heavy_load_threshold,
+    no_planning,
+    separate_optimization,
+    solution_from_times,
+    solve_coopt,
+    solve_coopt_general,
+    solve_coopt_kkt,
+    water_filling_rates,
+)
+from .online import (
+    brute_force_dp,
+    discrete_nested_expectations,
+    expected_min_inverse,
+    expected_online_energy,
+    nested_expectations,
+    stop_chunk,
+    stop_thresholds,
+    threshold_decisions,
+)
+from .sensing import SensingProblem, check_theorem3, local_areas, solve_online_sensing
+
+__all__ = [
+    "FixedPathProblem", "FixedPathSolution", "solve_coopt", "solve_coopt_general", "solve_coopt_kkt",
+    "no_planning", "separate_optimization", "water_filling_rates", "solution_from_times",
+    "heavy_load_threshold", "heavy_load_solution", "check_theorem2", "check_corollary1", "check_corollary2",
+    "expected_min_inverse", "nested_expectations", "stop_thresholds", "stop_chunk", "expected_online_energy",
+    "discrete_nested_expectations", "brute_force_dp", "threshold_decisions",
+    "SensingProblem", "solve_online_sensing", "local_areas", "check_theorem3",
+]

@@ -295,11 +295,16 @@ def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
 CLARABEL_OPTS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 
 
-def _solve(prob: cp.Problem, solver: str) -> tuple[float, str | None]:
-    """Solve; a solver failure is returned as an error string (reported in the status)."""
+def _solve(prob: cp.Problem, solver: str, tol: float | None = None) -> tuple[float, str | None]:
+    """Solve; a solver failure is returned as an error string (reported in the status).
+
+    ``tol`` overrides the Clarabel gap/feasibility tolerances of :data:`CLARABEL_OPTS`.
+    """
     t0 = time.perf_counter()
     error = None
-    opts = CLARABEL_OPTS if solver.upper() == "CLARABEL" else {}
+    opts = dict(CLARABEL_OPTS) if solver.upper() == "CLARABEL" else {}
+    if tol is not None and opts:
+        opts = {k: float(tol) for k in opts}
     try:
         prob.solve(solver=solver, **opts)
     except cp.error.SolverError as exc:
@@ -322,19 +327,21 @@ def _finish_42(problem, prob, handles, elapsed, error, method) -> FixedPathSolut
     return solution_from_times(problem, rate, tm, st, status=status, method=method, solve_time_s=elapsed)
 
 
-def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL") -> FixedPathSolution:
+def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: float | None = None) -> FixedPathSolution:
     """Solve (4.2) exactly (exponential-cone program; Lemma 12: same optimum as (4.1)).
 
     Returns rates, motion/stop times, speeds, energies and the solver status. A solver
     that does not reach optimality is reported in ``status`` (the values are whatever
-    the solver returned, or NaN).
+    the solver returned, or NaN). ``tol``: Clarabel tolerance (default 1e-10, see
+    :data:`CLARABEL_OPTS`; very large heavy-load instances may need 1e-8, or use
+    :func:`solve_coopt_kkt`).
     """
     prob, handles = _build_42(problem)
-    elapsed, error = _solve(prob, solver)
+    elapsed, error = _solve(prob, solver, tol)
     return _finish_42(problem, prob, handles, elapsed, error, "co-optimization (4.2)")
 
 
-def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL") -> FixedPathSolution:
+def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: float | None = None) -> FixedPathSolution:
     """Solve (4.1) — separate transmit times t_tr,i <= t_mo,i + t_st,i — exactly.
 
     With b_i = R̃_i t̃_tr,i the communication term t̃_tr (2^{b/t̃_tr} - 1) is again an
@@ -361,7 +368,7 @@ def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL") 
         cp.sum(b) == problem.q_bits_per_hz,
     ]
     prob = cp.Problem(cp.Minimize(obj), cons)
-    elapsed, error = _solve(prob, solver)
+    elapsed, error = _solve(prob, solver, tol)
     status = _status(prob, error)
     if error is not None or b.value is None:
         nan = np.full(n, np.nan)

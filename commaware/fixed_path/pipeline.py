@@ -264,6 +264,7 @@ def _per_draw_rows(draws: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
             "light_mean_speed_mps": d["cases"]["light"]["mean_speed_mps"],
             "light_speed_spread_mps": float(np.ptp(d["cases"]["light"]["coopt"]["speed_mps"])),
             "default_stop_s": float(np.sum(c["coopt"]["t_st_s"])),
+            "lemma1_fit_ok": bool(d.get("fit_info", {}).get("lemma1_ok", False)),
             "fitted_n_pl": d["fitted"]["n_pl"],
             "fitted_xi2_db": d["fitted"]["xi2_db"],
             "fitted_beta_m": d["fitted"]["beta_m"],
@@ -422,9 +423,41 @@ def _v_opt(d: Mapping[str, Any]) -> float:
     return float(d.get("v_opt_mps", math.nan))
 
 
+def _online_figure(d: Mapping[str, Any]):
+    """Lemma 18 on draw 0: measured 1/γ_j along the stop sub-trajectory, thresholds, chosen chunk."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    c = d["cases"]["default"]
+    st = np.asarray(c["coopt"]["t_st_s"])
+    i = int(np.argmax(st)) if st.max() > 0 else int(c["k_best"])
+    n_seg = len(d["einv_w"])
+    inv = 10.0 ** (-np.asarray(d["true_db"], dtype=float).reshape(n_seg, -1)[i] / 10.0)
+    n = inv.size
+    cn = np.asarray(nested_expectations(float(d["mean_db"][i]), float(d["var_db"][i]), max(n - 1, 1)))[: n - 1]
+    thr = np.append(cn[::-1], np.nan)
+    j = int(c["stop_chunks"][i]) if c["stop_chunks"][i] >= 0 else None
+    fig, ax = plt.subplots(figsize=(7, 3))
+    ax.semilogy(np.arange(1, n + 1), inv, "o-", color="0.3", ms=3, lw=0.8, label="measured 1/γ_i,j (true channel)")
+    ax.semilogy(np.arange(1, n + 1), thr, "s--", color="C3", ms=3, lw=0.8, label="threshold c_(N−j), (4.11)")
+    ax.axhline(float(d["einv_w"][i]), color="C0", ls=":", lw=1, label="E{1/Υ_i}")
+    if j is not None:
+        ax.semilogy([j + 1], [inv[j]], "*", color="C2", ms=14, label=f"stop here (chunk {j + 1})")
+    ax.set_xlabel(f"chunk j of the stop sub-trajectory {i + 1}")
+    ax.set_ylabel("W")
+    ax.legend(fontsize=7)
+    ax.set_title(f"Online stop-time adaptation, Lemma 18 (draw {d['draw']}, t_st = {st[i]:.1f} s)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def make_figures(out_fig42: str, out_fig43: str, out_fig44: str, out_ratios: str, draws: Sequence[str],
-                 *, noise_dbm: float, motion: Mapping[str, Any], cases: Mapping[str, Any], **_unused) -> None:
-    """Figs. 4.2 (a–e), 4.3, 4.4 for draw 0 and the distributions of the headline numbers."""
+                 *, noise_dbm: float, motion: Mapping[str, Any], cases: Mapping[str, Any],
+                 out_online: str | None = None, **_unused) -> None:
+    """Figs. 4.2 (a–e), 4.3, 4.4 for draw 0, the online stop-time example and the
+    distributions of the headline numbers."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -439,6 +472,8 @@ def make_figures(out_fig42: str, out_fig43: str, out_fig44: str, out_ratios: str
         cs = cases[case]
         title = f"{case} load: Q/B = {cs['q_bits_per_hz']:g} bits/Hz, T_tot = {cs['t_tot_s']:g} s"
         save_figure(_strategy_figure(d0, case, title, float(noise_dbm), with_ch), out)
+    if out_online is not None:
+        save_figure(_online_figure(d0), out_online)
     rows = _per_draw_rows([read_json(p) for p in ordered])
     fig, axes = plt.subplots(1, 3, figsize=(10, 3))
     for ax, col, paper, label in ((axes[0], "ratio_no_planning", 2.06, "no planning / co-opt."),
@@ -496,8 +531,13 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
         assumption("target BER p_b,th", p_b_th, "not given in 4.3; 10⁻⁶ as in 6.6"),
         assumption("true-channel resolution / N_MP", f"{path['step_m']} m, N_MP = {int(round(path['segment_m'] / path['step_m']))} chunks per sub-trajectory",
                    "not given; multipath drawn independently per chunk (uncorrelated Rician fading, as in 5.3)"),
-        assumption("a priori samples", f"{sample_fraction:.0%} of the path points, uniformly at random; parameters by {fit}; predictor {predictor}",
-                   "the text gives the 10 % fraction but not where the samples lie; Lemma 1 + Lemma 2 (Prob PL/SH) as in 2.1"),
+        assumption("a priori samples", f"{sample_fraction:.0%} of the path points, uniformly at random; predictor {predictor}",
+                   "the text gives the 10 % fraction but not where the samples lie; Lemma 2 (Prob PL/SH) as in 2.1"),
+        assumption("channel-parameter estimator", fit,
+                   f"Lemma 1's LS correlation fit succeeds on only {frame['lemma1_fit_ok'].mean():.0%} of the draws with "
+                   "samples along one line (the empirical correlation often does not decay), so the likelihood fit of "
+                   "commaware.channel.fit.fit_ml is used (it always returns; the path-loss pair α, n_PL is poorly "
+                   "identified over the 200–233 m distance range, but only its prediction along the path matters)"),
         assumption("prediction point of T_i", "centre of the sub-trajectory", "the text uses 'a point q_i ∈ T_i'"),
         assumption("energy accounting", "total = communication (required power on the true channel, chunk by chunk) + motion (2.22) incl. κ2 d",
                    "the text does not say whether its ratios use the predicted or the true channel, nor whether κ2 D is included; "
@@ -516,6 +556,9 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
         figure(figures["fig43"], "Fig. 4.3: heavy-task load (Q/B 1000 bits/Hz, T_tot 200 s), draw 0.", 1),
         figure(figures["fig44"], "Fig. 4.4: light-task load (Q/B 10 bits/Hz, T_tot 200 s), draw 0.", 1),
         figure(figures["ratios"], "Headline numbers of 4.3 over all channel draws, against the dissertation's values.", n_draws),
+        *([figure(figures["online"], "Online stop-time adaptation (Lemma 18) along the stop sub-trajectory of draw 0: "
+                  "the robot stops at the first chunk whose measured 1/γ is below its nested-expectation threshold.", 1)]
+          if "online" in figures else []),
     ]
     sens = read_json(sensitivity_json)
     sens_rows = [[f"{r['alpha_offset_db']:+g}", f"{float(channel['alpha_db']) + r['alpha_offset_db']:g}",

@@ -7,7 +7,7 @@ position (it needs only its neighbours' positions, (3.21)) and the wall constrai
 
     maximize ⟨∇_{q_r} J, v⟩   subject to   W_⊥ v >= 0,   |v_ik| <= κ |∂J/∂q_ik|        (3.26)–(3.27)
 
-with HiGHS (``scipy.optimize.linprog(method="highs")``). The box bound is ours: (3.26)–(3.27)
+with HiGHS (``highspy``, one reused solver instance). The box bound is ours: (3.26)–(3.27)
 alone are unbounded; with it, the LP returns exactly the gradient velocity κ∇J of (3.21)
 whenever no wall constraint is active, and the most gradient-aligned admissible velocity
 otherwise. Positions are integrated with a forward-Euler step whose length is capped at
@@ -21,7 +21,7 @@ import dataclasses
 from typing import Callable, Sequence
 
 import numpy as np
-from scipy.optimize import linprog
+import functools
 
 __all__ = [
     "Environment",
@@ -67,6 +67,15 @@ class Environment:
             raise ValueError(f"bounds_m must be (x_min, x_max, y_min, y_max) with x_min < x_max, y_min < y_max, got {self.bounds_m}")
         object.__setattr__(self, "bounds_m", b)
         object.__setattr__(self, "obstacles", tuple(_polygon(p, k) for k, p in enumerate(self.obstacles)))
+
+    @functools.cached_property
+    def _edges(self):
+        """All obstacle sides stacked: start points a (k, 2), vectors e (k, 2), squared lengths."""
+        if not self.obstacles:
+            return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0)
+        a = np.concatenate([p for p in self.obstacles])
+        e = np.concatenate([np.roll(p, -1, axis=0) - p for p in self.obstacles])
+        return a, e, np.sum(e * e, axis=1)
 
     @classmethod
     def from_rectangles(cls, bounds_m, rectangles) -> "Environment":
@@ -114,23 +123,21 @@ def wall_normals(env: Environment, point, activation_m: float) -> np.ndarray:
         rows.append((0.0, 1.0))
     if y1 - p[1] < activation_m:
         rows.append((0.0, -1.0))
-    for poly in env.obstacles:
-        a = poly
-        e = np.roll(poly, -1, axis=0) - a
-        length2 = np.sum(e * e, axis=1)
+    a, e, length2 = env._edges
+    if length2.size:
         t = np.clip(np.sum((p - a) * e, axis=1) / length2, 0.0, 1.0)
         nearest = a + t[:, None] * e
-        dist = np.linalg.norm(p - nearest, axis=1)
-        for k in np.nonzero(dist < activation_m)[0]:
-            if 0.0 < t[k] < 1.0:
-                nrm = np.array([e[k, 1], -e[k, 0]]) / np.sqrt(length2[k])
-            else:
-                vec = p - nearest[k]
-                nv = np.linalg.norm(vec)
-                if nv < 1e-12:
-                    continue
-                nrm = vec / nv
-            rows.append(tuple(nrm))
+        vec = p - nearest
+        dist = np.sqrt(np.sum(vec * vec, axis=1))
+        near = dist < activation_m
+        if np.any(near):
+            side = near & (t > 0.0) & (t < 1.0)
+            corner = near & ~side & (dist > 1e-12)
+            if np.any(side):
+                es = e[side] / np.sqrt(length2[side])[:, None]
+                rows.extend(map(tuple, np.column_stack([es[:, 1], -es[:, 0]])))
+            if np.any(corner):
+                rows.extend(map(tuple, vec[corner] / dist[corner][:, None]))
     if not rows:
         return np.zeros((0, 2))
     return np.unique(np.round(np.asarray(rows), 12), axis=0)
@@ -178,13 +185,41 @@ def lp_velocity(gradient, normals: Sequence[np.ndarray], kappa: float = 1.0) -> 
     if n_con == 0:
         v = np.clip(kappa * g.ravel(), -bound, bound).reshape(r, 2)
         return LPStep(v, 0, "no active wall constraint: v = kappa * grad (3.21)", float(np.sum(g * v)), 0)
-    A = np.zeros((n_con, 2 * r))
-    A[rows, cols] = vals
-    res = linprog(-g.ravel(), A_ub=A, b_ub=np.zeros(n_con), bounds=bounds, method="highs")
-    if res.status != 0 or res.x is None:
-        return LPStep(np.zeros((r, 2)), int(res.status), str(res.message), float("nan"), n_con)
-    v = res.x.reshape(r, 2)
-    return LPStep(v, 0, str(res.message), float(-res.fun), n_con)
+    import highspy
+
+    lp = highspy.HighsLp()
+    lp.num_col_ = 2 * r
+    lp.num_row_ = n_con
+    lp.col_cost_ = -g.ravel()
+    lp.col_lower_ = -bound
+    lp.col_upper_ = bound
+    lp.row_lower_ = np.full(n_con, -highspy.kHighsInf)
+    lp.row_upper_ = np.zeros(n_con)
+    order = np.lexsort((np.asarray(rows), np.asarray(cols)))  # column-wise
+    cols_s = np.asarray(cols)[order]
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.searchsorted(cols_s, np.arange(2 * r + 1)).astype(np.int32)
+    lp.a_matrix_.index_ = np.asarray(rows, dtype=np.int32)[order]
+    lp.a_matrix_.value_ = np.asarray(vals, dtype=float)[order]
+    h = _highs()
+    h.clearModel()
+    h.passModel(lp)
+    h.run()
+    status = h.getModelStatus()
+    message = h.modelStatusToString(status)
+    if status != highspy.HighsModelStatus.kOptimal:
+        return LPStep(np.zeros((r, 2)), int(status), f"HiGHS: {message}", float("nan"), n_con)
+    v = np.asarray(h.getSolution().col_value, dtype=float).reshape(r, 2)
+    return LPStep(v, 0, f"HiGHS: {message}", float(np.sum(g * v)), n_con)
+
+
+@functools.lru_cache(maxsize=1)
+def _highs():
+    import highspy
+
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    return h
 
 
 def gradient_law_velocity(q, grad_fn: Callable[[np.ndarray], np.ndarray], kappa: float) -> np.ndarray:

@@ -29,19 +29,23 @@ __all__ = ["Strategy", "WindowExperiment", "run_window_draw"]
 
 @dataclasses.dataclass(frozen=True)
 class Strategy:
-    """A predictor of 3.1 ("det_pl", "prob_pl", "det_plsh", "prob_plsh"), a window side (m) and
-    an optional jitter square side (m) applied after convergence."""
+    """A predictor of 3.1 ("det_pl", "prob_pl", "det_plsh", "prob_plsh"), a window side (m), an
+    optional jitter square side (m) applied after convergence, and the fading law of the
+    objective: "gamma" ((3.37), the dissertation's) or "lognormal" (exact (3.31))."""
 
     name: str
     predictor: str
     window_m: float
     jitter_m: float | None = None
+    law: str = "gamma"
 
     def __post_init__(self) -> None:
         if self.predictor not in ("det_pl", "prob_pl", "det_plsh", "prob_plsh"):
             raise ValueError(f"strategy {self.name}: unknown predictor {self.predictor!r}")
         if not self.window_m > 0:
             raise ValueError(f"strategy {self.name}: window_m must be > 0, got {self.window_m}")
+        if self.law not in ("gamma", "lognormal"):
+            raise ValueError(f"strategy {self.name}: law must be 'gamma' or 'lognormal', got {self.law!r}")
         if self.jitter_m is not None and not self.jitter_m > 0:
             raise ValueError(f"strategy {self.name}: jitter_m must be > 0, got {self.jitter_m}")
 
@@ -107,9 +111,12 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
     Keys: ``ber_path[name]`` (n_starts, max_steps+1) true BER along the search (the final
     value repeated after the stop), ``ber_final[name]`` (n_starts,), ``steps[name]``,
     ``ber_localization`` (len(localization_m), n_starts), ``fit_tx``/``fit_rx`` (estimated
-    parameters), ``ber_best`` (the best cell of the map, a bound no strategy beats).
+    parameters), ``fit_fallbacks`` (links where Lemma 1 failed and the REML fit of
+    :func:`commaware.channel.fit.fit_ml` was used instead), ``ber_best`` (the best cell of
+    the map, a bound no strategy beats).
     """
-    from ..channel.fit import fit_lemma1
+    from ..channel.fit import fit_lemma1, fit_ml
+    from ..channel.types import ChannelError
     from ..channel.simulate import make_grid, rician_db_moments, sample_field, simulate_channel
     from ..channel.types import ChannelParams
     from .objectives import c_of_m
@@ -122,16 +129,20 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
     fields = [simulate_channel(params, grid, q, rng, multipath="rician", k_ric=exp.k_ric) for q in (exp.tx_m, exp.rx_m)]
     c = c_of_m(exp.M)
     needed = sorted({s.predictor for s in exp.strategies})
-    maps, fits = [], []
+    maps, fits, notes = [], [], []
     for f, nm in zip(fields, ("tx", "rx")):
         samples, _ = sample_field(f, exp.fraction, rng, name=f"router_{nm}")
-        fit = fit_lemma1(samples)
+        try:
+            fit = fit_lemma1(samples)
+        except ChannelError as err:  # recorded, and counted by the aggregation: never silent
+            fit = fit_ml(samples)
+            notes.append(f"{nm}: Lemma 1 failed ({err}); REML fit used")
         fits.append(fit.params.as_dict())
         maps.append(_predict_maps(samples, fit.params, grid.points, needed))
     objs = {}
-    for name in needed:
-        (m1, v1), (m2, v2) = maps[0][name], maps[1][name]
-        objs[name] = objective_map(m1.reshape(shape), v1.reshape(shape), m2.reshape(shape), v2.reshape(shape), c)
+    for key in sorted({(s.predictor, s.law) for s in exp.strategies}):
+        (m1, v1), (m2, v2) = maps[0][key[0]], maps[1][key[0]]
+        objs[key] = objective_map(m1.reshape(shape), v1.reshape(shape), m2.reshape(shape), v2.reshape(shape), c, law=key[1])
     true_ber = true_ber_map(fields[0].total_db, fields[1].total_db, c)
     measured_obj = np.log1p(-true_ber)  # objective from the measured (true) CNRs, for jitter
     starts = np.column_stack([rng.integers(0, shape[0], exp.n_starts), rng.integers(0, shape[1], exp.n_starts)])
@@ -143,7 +154,7 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
         nsteps = np.empty(exp.n_starts, dtype=int)
         cells = np.empty((exp.n_starts, 2), dtype=int)
         for k, st in enumerate(starts):
-            wp = window_search(objs[s.predictor], st, half, exp.max_steps)
+            wp = window_search(objs[(s.predictor, s.law)], st, half, exp.max_steps)
             b = true_ber[wp.cells[:, 0], wp.cells[:, 1]]
             end = wp.final
             if s.jitter_m is not None:
@@ -166,6 +177,7 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
                 loc[i, k] = true_ber[localization_perturb(base[k], float(sig), exp.step_m, shape, rng)]
         out["ber_localization"] = loc
     out["fit_tx"], out["fit_rx"] = fits
+    out["fit_fallbacks"] = notes
     out["ber_best"] = float(true_ber.min())
     out["rho2_true_db"] = float(rho2)
     return out

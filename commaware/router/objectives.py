@@ -61,14 +61,17 @@ def _positions(q, name: str = "q") -> np.ndarray:
 
 
 def _link_param(value, n_links: int, name: str, *, positive: bool = False, nonneg: bool = False) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n_links,)).copy() if np.ndim(value) == 0 else np.asarray(value, dtype=float)
-    if arr.shape != (n_links,):
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n_links, float(arr))
+    elif arr.shape != (n_links,):
         raise ValueError(f"{name} must be a scalar or have one value per link ({n_links}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    lo = arr.min()
+    if not np.isfinite(lo + arr.max()):
         raise ValueError(f"{name} must be finite")
-    if positive and np.any(arr <= 0):
+    if positive and lo <= 0:
         raise ValueError(f"{name} must be > 0, got {arr}")
-    if nonneg and np.any(arr < 0):
+    if nonneg and lo < 0:
         raise ValueError(f"{name} must be >= 0, got {arr}")
     return arr
 
@@ -89,10 +92,10 @@ def link_distances(q) -> np.ndarray:
 def mean_snr_det_pl(d_m, alpha_snr, n_pl):
     """Deterministic path-loss SNR (3.9): α_SNR,PL / d^n_PL (linear; +inf at d = 0)."""
     d = np.asarray(d_m, dtype=float)
-    if np.any(d < 0) or not np.all(np.isfinite(d)):
+    if d.size and not (d.min() >= 0 and np.isfinite(d.max())):
         raise ValueError("d_m must be finite and >= 0")
     a = np.asarray(alpha_snr, dtype=float)
-    if np.any(a <= 0):
+    if a.size and not a.min() > 0:
         raise ValueError("alpha_snr must be > 0")
     n = _check_scalar(n_pl, "n_pl")
     with np.errstate(divide="ignore"):
@@ -101,7 +104,7 @@ def mean_snr_det_pl(d_m, alpha_snr, n_pl):
 
 def _gamma(sigma_db):
     s = np.asarray(sigma_db, dtype=float)
-    if np.any(s < 0) or not np.all(np.isfinite(s)):
+    if s.size and not (s.min() >= 0 and np.isfinite(s.max())):
         raise ValueError("sigma_db must be finite and >= 0")
     x = (A_DB * s) ** 2
     em1 = np.expm1(x)
@@ -128,7 +131,7 @@ def log_link_success(snr, sigma_db, c):
     """
     cc = _check_scalar(c, "c")
     snr = np.asarray(snr, dtype=float)
-    if np.any(snr < 0) or np.any(np.isnan(snr)):
+    if snr.size and not snr.min() >= 0:  # also catches NaN
         raise ValueError("snr must be >= 0 (linear)")
     return np.log1p(-0.2 * np.exp(-_neg_log_mgf(snr, sigma_db, cc)))
 

@@ -304,7 +304,9 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
     ms = np.arange(int(fig311_spec["m_min"]), int(fig311_spec["m_max"]) + 1)
     ratio = P.power_ratio(fig311_spec["p_b_end_th"], M, ns[:, None], ms[None, :])
     res["power_ratio"] = {"n_pl": ns, "m": ms, "ratio": ratio,
-                          "ok": bool(np.all(ratio[:, 1:] < 1) and np.all(np.diff(ratio, axis=0) < 0) and np.all(np.diff(ratio, axis=1) < 0))}
+                          # with routers (m >= 3); m = 2 is the direct link itself (ratio 1 for every n_PL)
+                          "ok": bool(np.all(ratio[:, ms >= 3] < 1) and np.all(np.diff(ratio[:, ms >= 3], axis=0) < 0)
+                                     and np.all(np.diff(ratio, axis=1) < 0))}
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     for k, n in enumerate(ns):
         ax.semilogy(ms, ratio[k], "o-", label=f"n_PL = {n:g}")
@@ -370,7 +372,8 @@ _STRATEGY_LABELS = {"det_pl": "Det PL", "prob_pl": "Prob PL", "det_plsh": "Det P
 
 
 def _experiment(spec: Mapping[str, Any], common: Mapping[str, Any]) -> WindowExperiment:
-    strategies = tuple(Strategy(s["name"], s["predictor"], float(s["window_m"]), s.get("jitter_m")) for s in spec["strategies"])
+    strategies = tuple(Strategy(s["name"], s["predictor"], float(s["window_m"]), s.get("jitter_m"), s.get("law", "gamma"))
+                       for s in spec["strategies"])
     return WindowExperiment(
         alpha_snr_db=float(common["alpha_snr_db"]), n_pl=float(spec.get("n_pl", common["n_pl"])),
         xi2_db=float(spec["xi_db"]) ** 2, beta_m=float(spec.get("beta_m", common["beta_m"])), k_ric=float(spec["k_ric"]),
@@ -430,19 +433,21 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
                 mean_path = paths.mean(axis=0)
                 q25, q75 = np.quantile(paths, [0.25, 0.75], axis=0)
                 es["strategies"][name] = {
-                    "predictor": s["predictor"], "window_m": s["window_m"], "jitter_m": s.get("jitter_m"),
+                    "predictor": s["predictor"], "window_m": s["window_m"], "jitter_m": s.get("jitter_m"), "law": s.get("law", "gamma"),
                     "ber_final_mean": float(finals.mean()),
                     "ber_final_q25": float(np.quantile(finals, 0.25)), "ber_final_q75": float(np.quantile(finals, 0.75)),
                     "ber_final_median_all": float(np.median(np.concatenate([d["ber_final"][name] for d in draws]))),
                     "mean_steps": float(np.mean([np.mean(d["steps"][name]) for d in draws])),
                 }
                 label = s.get("label") or _STRATEGY_LABELS[s["predictor"]] + f", {s['window_m']:g} m window" + (
-                    f" + jitter {s['jitter_m']:g} m" if s.get("jitter_m") else "")
+                    f" + jitter {s['jitter_m']:g} m" if s.get("jitter_m") else "") + (
+                    " (exact log-normal objective)" if s.get("law") == "lognormal" else "")
                 steps = np.arange(mean_path.size)
-                ax.semilogy(steps, mean_path, color=f"C{j}", label=label)
+                ax.semilogy(steps, mean_path, color=f"C{j}", ls=":" if s.get("law") == "lognormal" else "-", label=label)
                 ax.fill_between(steps, q25, q75, color=f"C{j}", alpha=0.15)
         es["fit_tx_mean"] = {p: float(np.mean([d["fit_tx"][p] for d in draws])) for p in draws[0]["fit_tx"]}
         es["ber_best_mean"] = float(np.mean([d["ber_best"] for d in draws]))
+        es["fit_fallbacks"] = [f"draw {d['draw']}: {n}" for d in draws for n in d.get("fit_fallbacks", [])]
         summary["experiments"][exp_name] = es
     n_draws = min(len(v) for v in by_exp.values())
     if figure == "fig3_16":
@@ -521,11 +526,13 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
     for fig_name, a in sorted(agg.items()):
         for exp_name, es in sorted(a["experiments"].items()):
             for name, s in es.get("strategies", {}).items():
-                t_mc.append([fig_name, name, s["ber_final_mean"], s["ber_final_q25"], s["ber_final_q75"], s["mean_steps"], es["n_draws"]])
+                t_mc.append([fig_name, name, s.get("law", "gamma"), s["ber_final_mean"], s["ber_final_q25"], s["ber_final_q75"],
+                             s["mean_steps"], es["n_draws"], len(es.get("fit_fallbacks", []))])
     tables = [
         table("Chapter 3 claims (measured vs dissertation)", ["claim", "status", "measured", "paper"], rows),
         table("Window-search Monte Carlo: final average end-to-end BER (mean over draws x starts; 25-75 % of per-draw means)",
-              ["figure", "strategy", "mean BER", "q25", "q75", "mean steps", "draws"], t_mc),
+              ["figure", "strategy", "objective law", "mean BER", "q25", "q75", "mean steps", "draws",
+               "links where Lemma 1 failed (REML used)"], t_mc),
         table("Obstacles, path loss only (Figs 3.2-3.4)", ["approach", "final end-to-end BER"],
               [["BER (ours)", ob["ber_ours_final"]], ["Fiedler", ob["ber_fiedler_final"]]]),
         table("Fitted channel of 3.3.3 with obstacles (Figs 3.9-3.10, footnote 3): average BER (log-normal)",
@@ -539,7 +546,12 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
                "LP step (3.25-3.27, HiGHS), the Fiedler-eigenvalue baseline (3.29), the localized window search of 3.3.3 with "
                "each channel predictor of 3.1 on simulated channels, jitter, localization errors (3.5.1), and the power "
                "management results of 3.4 (Lemma 9 against a Clarabel solve of (3.49), Lemma 10, (3.54), (3.55-3.62), "
-               "the optimal control (3.67-3.69))."),
+               "the optimal control (3.67-3.69)). Observation (tested in tests/test_router_objectives.py): the gamma "
+               "approximation (3.36) is conservative and its error grows quickly with sigma and with the SNR (exact "
+               "log-normal average by Gauss-Hermite quadrature as reference); at the sigma of the fitted channel "
+               "(4.66 dB) and of Figs 3.5-3.6 (8-10 dB) it overstates the average BER of good links by orders of "
+               "magnitude, which changes where the (3.37)/(3.38)-optimal routers go. Where this matters we also show "
+               "the routers driven by the exact log-normal objective (3.31); the claims use the dissertation's (3.37)/(3.38)."),
         figures=figs, tables=tables,
         assumptions=[assumption(a["parameter"], a["value"], a["why"]) for a in assumptions],
     )

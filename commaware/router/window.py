@@ -14,7 +14,7 @@ import dataclasses
 
 import numpy as np
 
-from .objectives import log_link_success
+from .objectives import lognormal_link_success, log_link_success
 
 __all__ = [
     "objective_map",
@@ -37,13 +37,17 @@ def _check_maps(*maps):
     return shape
 
 
-def objective_map(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db, c, p_tx_db=0.0) -> np.ndarray:
+def objective_map(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db, c, p_tx_db=0.0, law: str = "gamma") -> np.ndarray:
     """ln E{p_c(RX)} for one router at every cell: TX→cell and cell→RX links.
 
     mean_*_db, var_*_db: predicted CNR mean (dB) and variance (dB²) maps (ny, nx) of the
     two links (variance 0 for the deterministic predictors); p_tx_db: transmit power in dB
-    (SNR = P_C · CNR, both links). Returns the map of (3.14)/(3.37).
+    (SNR = P_C · CNR, both links); law: ``"gamma"`` — (3.37) with the gamma approximation,
+    ``"lognormal"`` — the exact log-normal average of (3.31) (Gauss–Hermite). Returns the
+    map of (3.14)/(3.37).
     """
+    if law not in ("gamma", "lognormal"):
+        raise ValueError(f"law must be 'gamma' or 'lognormal', got {law!r}")
     _check_maps(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db)
     out = np.zeros(np.shape(mean_tx_db))
     for mean, var in ((mean_tx_db, var_tx_db), (mean_rx_db, var_rx_db)):
@@ -51,7 +55,11 @@ def objective_map(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db, c, p_tx_db=0.0) 
         if np.any(v < -1e-9):
             raise ValueError("prediction variances must be >= 0")
         snr = 10.0 ** ((np.asarray(mean, dtype=float) + p_tx_db) / 10.0)
-        out += log_link_success(snr, np.sqrt(np.clip(v, 0.0, None)), c)
+        sig = np.sqrt(np.clip(v, 0.0, None))
+        if law == "lognormal":
+            out += np.log(lognormal_link_success(snr, sig, c))
+        else:
+            out += log_link_success(snr, sig, c)
     return out
 
 

@@ -62,6 +62,7 @@ class SiteVisitSolution:
     method: str
     n_lp: int = 0
     n_nodes: int = 0
+    t_mo: np.ndarray | None = None  # solver's motion times (plain MILP); None = l/v_max
 
     @property
     def length_m(self) -> float:
@@ -166,7 +167,7 @@ def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
     return C
 
 
-def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 12,
+def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 24,
                      time_limit_s: float = 600.0, stop_price_tables: bool = True) -> SiteVisitSolution:
     """Solve (5.26) exactly by branch and bound over visiting orders (module docstring)."""
     t0 = time.perf_counter()

@@ -134,15 +134,18 @@ def solve_site_visit_milp(p: SiteVisitProblem, solver: str = "appsi_highs", mip_
     H = tr.d_m.size
     t_tr = np.zeros((H, nr + 1))
     t_st = np.zeros(H)
+    t_mo = np.zeros(H)
     h = 0
     for a in range(len(order) - 1):
         e = p.edges[(order[a], order[a + 1])]
         for k in range(e.n):
             t_tr[h, 1:] = [pe.value(mdl.ttr[order[a], order[a + 1], k, l]) for l in range(1, nr + 1)]
             t_st[h] = pe.value(mdl.tst[order[a], order[a + 1], k])
+            t_mo[h] = pe.value(mdl.tmo[order[a], order[a + 1], k])
             h += 1
     fr = p.finals[last][j_route]
     acc_pos = {int(x): q for q, x in enumerate(fr.n_acpt)}
+    t_mo[h:] = tr.tau_mo_s[h:]  # final route: (5.26) fixes the motion time at d/v_max
     for hh in range(int(fr.n_acpt[k_pos]) + 1):
         t_tr[h + hh, 1:] = [pe.value(mdl.ftr[last, j_route, hh, l]) for l in range(1, nr + 1)]
         if hh in acc_pos:
@@ -151,4 +154,5 @@ def solve_site_visit_milp(p: SiteVisitProblem, solver: str = "appsi_highs", mip_
     comm = float(np.sum(t_tr @ p.comm.c * tr.einv) / p.comm.k)
     bound = obj * (1 - gap) if math.isfinite(gap) else -math.inf
     return SiteVisitSolution(tuple(order), j_route, k_pos, tr, np.clip(t_tr, 0, None), np.clip(t_st, 0, None),
-                             obj, comm, obj - comm, status, gap, bound, elapsed, "milp_5.26_plain")
+                             obj, comm, obj - comm, status, gap, bound, elapsed, "milp_5.26_plain",
+                             t_mo=t_mo)

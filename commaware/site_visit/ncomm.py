@@ -92,7 +92,7 @@ def j_ncomm(q_norm, t_s, rates) -> np.ndarray:
     q, t = np.broadcast_arrays(q, t)
     val = np.max(a[:, None] * q.reshape(-1)[None, :] - b[:, None] * t.reshape(-1)[None, :], axis=0)
     val = val.reshape(q.shape)
-    feasible = q <= r[-1] * t * (1 + 1e-12) + 1e-12
+    feasible = q <= r[-1] * t * (1 + 1e-7) + 1e-7  # the LPs' primal feasibility tolerance
     out = np.where(feasible, np.maximum(val, 0.0), np.inf)
     out = np.where(q == 0, 0.0, out)
     return out if out.ndim else float(out)

@@ -125,9 +125,18 @@ def build_problem(xy_m, q_norm, t_tot_s: float, einv_fn: Callable[[np.ndarray], 
     if not t_tot_s > 0:
         raise ValueError("t_tot_s: the time budget must be > 0")
     m = xy.shape[0]
-    fp = np.asarray(final_points, dtype=float) if not isinstance(final_points, (list, tuple)) else None
-    per_node = [np.atleast_2d(np.asarray(final_points[i], dtype=float)) for i in range(m)] \
-        if fp is None else [np.atleast_2d(fp)] * m
+    try:
+        fp = np.asarray(final_points, dtype=float)
+    except ValueError:  # ragged: one (n_s_i, 2) set per node
+        fp = None
+    if fp is not None and fp.ndim == 2:
+        per_node = [fp] * m
+    elif fp is not None and fp.ndim == 3 and fp.shape[0] == m:
+        per_node = [fp[i] for i in range(m)]
+    elif fp is None and len(final_points) == m:
+        per_node = [np.atleast_2d(np.asarray(final_points[i], dtype=float)) for i in range(m)]
+    else:
+        raise ValueError("final_points: expected an (n_s, 2) array or one (n_s_i, 2) array per node")
     for i, pts in enumerate(per_node):
         if pts.shape[1] != 2 or pts.shape[0] < 1:
             raise ValueError(f"final_points: node {i} needs an (n_s >= 1, 2) array")

@@ -96,6 +96,8 @@ rule channel_fit:
     output:
         fit="results/channel/fit/{campaign}.json",
         fig="results/channel/figures/fit_{campaign}.png",
+    wildcard_constraints:
+        campaign=alt_names(SIM + TABLES),
     log:
         "logs/channel/fit_{campaign}.log",
     benchmark:
@@ -114,6 +116,8 @@ rule channel_predict:
     output:
         npz="results/channel/predict/{campaign}.npz",
         fig="results/channel/figures/map_{campaign}.png",
+    wildcard_constraints:
+        campaign=alt_names(SIM + TABLES),
     params:
         predictors=CH["predict"]["predictors"],
         sim_spec=lambda wc: CH["simulated"].get(wc.campaign),
@@ -126,6 +130,56 @@ rule channel_predict:
         "../envs/commaware.yaml"
     script:
         "../scripts/channel_predict.py"
+
+
+# Real datasets: one fit job and one prediction job per dataset (each covers all its links), so a
+# dataset of 29 links costs two interpreter start-ups instead of 58.
+for _ds, _links in REAL.items():
+
+    rule:
+        name:
+            f"channel_fit_{_ds}"
+        input:
+            csv=[campaign_files(link)["csv"] for link in _links],
+            meta=[campaign_files(link)["meta"] for link in _links],
+            code=lib("channel"),
+        output:
+            fit=[f"results/channel/fit/{link}.json" for link in _links],
+            fig=[f"results/channel/figures/fit_{link}.png" for link in _links],
+        params:
+            campaigns=_links,
+        log:
+            f"logs/channel/fit_{_ds}.log",
+        benchmark:
+            f"benchmarks/channel/fit_{_ds}.tsv"
+        conda:
+            "../envs/commaware.yaml"
+        script:
+            "../scripts/channel_fit_many.py"
+
+    rule:
+        name:
+            f"channel_predict_{_ds}"
+        input:
+            csv=[campaign_files(link)["csv"] for link in _links],
+            meta=[campaign_files(link)["meta"] for link in _links],
+            fit=[f"results/channel/fit/{link}.json" for link in _links],
+            code=lib("channel"),
+        output:
+            npz=[f"results/channel/predict/{link}.npz" for link in _links],
+            fig=[f"results/channel/figures/map_{link}.png" for link in _links],
+        params:
+            campaigns=_links,
+            predictors=CH["predict"]["predictors"],
+            real_grid_cells=CH["predict"]["real_grid_cells"],
+        log:
+            f"logs/channel/predict_{_ds}.log",
+        benchmark:
+            f"benchmarks/channel/predict_{_ds}.tsv"
+        conda:
+            "../envs/commaware.yaml"
+        script:
+            "../scripts/channel_predict_many.py"
 
 
 rule channel_quality_sim:

@@ -87,6 +87,7 @@ rule clustering_plan:
         setup=CL["setup"],
         case_cfg=lambda wc: CL[wc.case],
         nonuniform=CL["nonuniform"],
+        sensitivity_gain_1m_db=CL["sensitivity_gain_1m_db"],
         **CL_PLAN,
     log:
         "logs/clustering/plan_{case}.log",

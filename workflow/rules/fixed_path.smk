@@ -17,6 +17,7 @@ FP_FIGURES = {
     "fig43": "results/fixed_path/figures/fig4_3.png",
     "fig44": "results/fixed_path/figures/fig4_4.png",
     "ratios": "results/fixed_path/figures/headline_numbers.png",
+    "online": "results/fixed_path/figures/online_stop.png",
 }
 FP_KEYS = ["path", "channel", "noise_dbm", "sample_fraction", "predictor", "fit", "p_b_th", "motion", "cases",
            "sensing", "dp", "alpha_offsets_db"]

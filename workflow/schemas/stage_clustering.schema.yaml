@@ -25,6 +25,11 @@ properties:
   depth: {type: integer, minimum: 1, maximum: 52, default: 40, description: "Sierpinski recursion depth"}
   tour_method: {enum: [sfc, sfc_2opt, keep], default: sfc_2opt}
   max_iter: {type: integer, minimum: 1, default: 30, description: "Algorithm 2 iterations (cap)"}
+  sensitivity_gain_1m_db:
+    type: array
+    items: {type: number}
+    default: []
+    description: "offsets (dB) of the assumed path gain at 1 m for the intercept-sensitivity table"
   setup:
     type: object
     description: "6.6 setup"

@@ -21,6 +21,7 @@ $defs:
       predictor: {enum: [det_pl, prob_pl, det_plsh, prob_plsh]}
       window_m: {type: number, exclusiveMinimum: 0}
       jitter_m: {type: [number, "null"], exclusiveMinimum: 0}
+      law: {enum: [gamma, lognormal], default: gamma, description: "fading law of the objective: gamma (3.37) or exact log-normal (3.31)"}
       label: {type: string}
     required: [name, predictor, window_m]
     additionalProperties: false

@@ -3,5 +3,5 @@ from commaware.runlog import logged
 
 with logged(snakemake.log[0]):
     out = snakemake.output
-    make_figures(out.fig42, out.fig43, out.fig44, out.ratios, list(snakemake.input.draws),
+    make_figures(out.fig42, out.fig43, out.fig44, out.ratios, list(snakemake.input.draws), out_online=out.online,
                  **dict(snakemake.params.items()))

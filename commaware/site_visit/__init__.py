@@ -1,0 +1,46 @@
+"""Chapter 5: co-optimisation of communication and motion with trajectory planning.
+
+- :mod:`.ncomm` — Lemma 19/20 (J_nComm closed form, (5.2)-(5.6)), Lemma 21 (fixed average rate);
+- :mod:`.go_or_not` — "To Go or Not to Go" (5.1) as a Pyomo/HiGHS MILP, its Theorem-4
+  reduction and exact enumeration, Theorem 5 (5.21)-(5.23), Lemma 22 (5.24);
+- :mod:`.problem` — data of the site-visiting MILP (5.26) and trajectories of fixed orders;
+- :mod:`.milp` — the plain (5.26) in Pyomo/HiGHS;
+- :mod:`.order_lp`, :mod:`.fast` — the exact fast path: fixed-order LPs (highspy) inside a
+  branch and bound over visiting orders with Lagrangian/Held-Karp bounds;
+- :mod:`.online` — online adaptation LP (5.29)-(5.30);
+- :mod:`.properties` — checks of Theorems 4, 6, 7;
+- :mod:`.pipeline` — the workflow steps.
+"""
+
+from .fast import SiteVisitSolution, solve_site_visit
+from .go_or_not import (
+    CommSetup,
+    FinalRouteProblem,
+    FinalRouteSolution,
+    LinearMotion,
+    acceptable_indices,
+    ber_k,
+    cost_stay,
+    greedy_comm,
+    lemma22_move_closer,
+    lemma22_threshold,
+    m_eq_ch,
+    pathloss_einv,
+    solve_final_route,
+    solve_final_route_milp,
+    theorem5_move,
+    theorem5_stay,
+)
+from .milp import build_milp, solve_site_visit_milp
+from .ncomm import fixed_average_rate, j_ncomm, ncomm_lp, ncomm_times, rate_coefficients
+from .online import OnlineResult, channel_levels, online_chunk_lp, run_online
+from .problem import Route, SiteVisitProblem, Trajectory, build_problem, trajectory
+
+__all__ = [
+    "CommSetup", "FinalRouteProblem", "FinalRouteSolution", "LinearMotion", "OnlineResult", "Route",
+    "SiteVisitProblem", "SiteVisitSolution", "Trajectory", "acceptable_indices", "ber_k", "build_milp",
+    "build_problem", "channel_levels", "cost_stay", "fixed_average_rate", "greedy_comm", "j_ncomm",
+    "lemma22_move_closer", "lemma22_threshold", "m_eq_ch", "ncomm_lp", "ncomm_times", "online_chunk_lp",
+    "pathloss_einv", "rate_coefficients", "run_online", "solve_final_route", "solve_final_route_milp",
+    "solve_site_visit", "solve_site_visit_milp", "theorem5_move", "theorem5_stay", "trajectory",
+]

@@ -1,0 +1,128 @@
+"""Online adaptation to multipath fading along the planned trajectory: the LP (5.29)-(5.30).
+
+The offline solution of (5.26) assigns to every stationary sub-trajectory T_h* a number of
+(normalised) bits Q_h and a time T_h. T_h* is cut into n_MP,h equal chunks of length dl;
+the CNR of a chunk is unknown in advance and is modelled (footnote 5) as log-normal with
+the predicted mean and variance of T_h*, discretised into n_ch equiprobable levels
+gamma_j with probabilities p_j. Arriving at chunk i, the robot solves (5.29) for the bits
+Q_j and time T_j it would use at each level, observes the true CNR, and applies the
+allocation of the observed level.
+
+Reading of (5.30) constraint 5: as printed, ``R^{n_r}(T_rem - T_j) <= Q_j``; the evident
+intent (the bits left after this chunk must fit in the time left) is
+``Q_rem - R^{n_r}(T_rem - T_j) <= Q_j <= Q_rem``, which is what is implemented.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.stats import norm
+
+from .ncomm import j_ncomm, rate_coefficients, validate_rates
+
+__all__ = ["channel_levels", "online_chunk_lp", "OnlineResult", "run_online"]
+
+
+def channel_levels(mean_db: float, var_db: float, n_ch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """n_ch equiprobable levels of a N(mean_db, var_db) CNR (dB): (gamma_lin (n_ch,), p (n_ch,),
+    inner bin edges in dB (n_ch - 1,)). Level j is the median of its probability bin."""
+    if n_ch < 1:
+        raise ValueError("n_ch: need at least one channel level")
+    if var_db < 0:
+        raise ValueError("var_db: variance must be >= 0")
+    sd = math.sqrt(var_db)
+    u = (np.arange(n_ch) + 0.5) / n_ch
+    lv_db = mean_db + sd * norm.ppf(u)
+    edges = mean_db + sd * norm.ppf(np.arange(1, n_ch) / n_ch)
+    return 10 ** (lv_db / 10.0), np.full(n_ch, 1.0 / n_ch), edges
+
+
+def online_chunk_lp(q_rem: float, t_rem_s: float, n_left: int, dt_min_s: float, gamma_lin, p, rates,
+                    k: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Solve (5.29)-(5.30) at a chunk with ``n_left`` = n_MP,h - i + 1 chunks left (this one
+    included). Returns (Q_j, T_j, objective)."""
+    r = validate_rates(rates)
+    a, b = rate_coefficients(r)
+    g = np.asarray(gamma_lin, dtype=float)
+    p = np.asarray(p, dtype=float)
+    n = g.size
+    rmax = r[-1]
+    # variables [pi (n), Q (n), T (n)]
+    c = np.concatenate([p / (k * g), np.zeros(2 * n)])
+    A, ub = [], []
+    for j in range(n):
+        for l in range(a.size):
+            row = np.zeros(3 * n)
+            row[j], row[n + j], row[2 * n + j] = -1.0, a[l], -b[l]
+            A.append(row); ub.append(0.0)
+        row = np.zeros(3 * n); row[n + j], row[2 * n + j] = 1.0, -rmax  # Q_j <= R T_j
+        A.append(row); ub.append(1e-9 * (1.0 + q_rem))
+        row = np.zeros(3 * n); row[n + j], row[2 * n + j] = -1.0, rmax  # Q_rem - R(T_rem - T_j) <= Q_j
+        A.append(row); ub.append(rmax * t_rem_s - q_rem + 1e-9 * (1.0 + q_rem))  # round-off slack
+    Aeq = np.zeros((2, 3 * n))
+    Aeq[0, n:2 * n] = p
+    Aeq[1, 2 * n:] = p
+    beq = [q_rem / n_left, t_rem_s / n_left]
+    dt = min(dt_min_s, t_rem_s / n_left)  # guards against round-off in the remaining time
+    t_hi = max(t_rem_s - (n_left - 1) * dt, dt)
+    bounds = [(None, None)] * n + [(0.0, q_rem)] * n + [(dt, t_hi)] * n
+    res = linprog(c, A_ub=np.array(A), b_ub=np.array(ub), A_eq=Aeq, b_eq=beq, bounds=bounds, method="highs")
+    if res.status != 0:
+        raise RuntimeError(f"(5.29) LP not solved: {res.message}")
+    return res.x[n:2 * n], res.x[2 * n:], float(res.fun)
+
+
+@dataclasses.dataclass(frozen=True)
+class OnlineResult:
+    """Communication energy (J) along the trajectory on the true channel: ``offline_j`` (the
+    offline plan, each chunk gets Q_h/n and T_h/n) and ``online_j`` (5.29 per chunk)."""
+
+    offline_j: float
+    online_j: float
+    n_chunks: int
+    n_lp: int
+
+    @property
+    def saving(self) -> float:
+        return 1.0 - self.online_j / self.offline_j if self.offline_j > 0 else 0.0
+
+
+def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: float, dt_min_s,
+               n_ch: int = 8) -> OnlineResult:
+    """Run the online adaptation over the sub-trajectories h.
+
+    ``q_h``, ``t_h_s``: offline bits (Q_h/B) and time per sub-trajectory; ``n_chunks[h]``;
+    ``mean_db``/``var_db``: predicted CNR per sub-trajectory; ``true_db_chunks[h]``: the true
+    CNR (dB) of its chunks; ``dt_min_s[h]``: motion time of one chunk (dl / v_max).
+    """
+    r = validate_rates(rates)
+    off = on = 0.0
+    n_lp = n_tot = 0
+    for h in range(len(q_h)):
+        q, t, n = float(q_h[h]), float(t_h_s[h]), int(n_chunks[h])
+        true = np.asarray(true_db_chunks[h], dtype=float)
+        if true.size != n:
+            raise ValueError(f"true_db_chunks: sub-trajectory {h} has {true.size} values for {n} chunks")
+        if q <= 1e-12:
+            continue
+        g_true = 10 ** (true / 10.0)
+        off += float(np.sum(j_ncomm(np.full(n, q / n), np.full(n, t / n), r) / (k * g_true)))
+        lv, p, edges = channel_levels(float(mean_db[h]), float(var_db[h]), n_ch)
+        q_rem, t_rem = q, t
+        for i in range(n):
+            n_left = n - i
+            n_tot += 1
+            if n_left == 1:
+                qi, ti = q_rem, t_rem
+            else:
+                Q, T, _ = online_chunk_lp(q_rem, t_rem, n_left, float(dt_min_s[h]), lv, p, r, k)
+                n_lp += 1
+                j = int(np.searchsorted(edges, true[i]))
+                qi, ti = float(min(max(Q[j], 0.0), q_rem)), float(min(T[j], t_rem))
+            on += float(j_ncomm(qi, ti, r)) / (k * g_true[i])
+            q_rem, t_rem = max(q_rem - qi, 0.0), max(t_rem - ti, 0.0)
+    return OnlineResult(off, on, n_tot, n_lp)
