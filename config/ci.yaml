@@ -54,7 +54,7 @@ fixed_path:
 
 clustering:
   seed: 6
-  n_draws: 2
+  n_draws: 1
   n_grid: 40
   depth: 40
   tour_method: sfc_2opt
@@ -82,8 +82,8 @@ clustering:
   sweep:
     uniform: {rates_bps: [2.0e+5, 8.0e+5, 1.6e+6], chi2_db: [32.0, 64.0, 80.0], rate_for_chi2_bps: 8.0e+5}
     nonuniform: {rates_bps: [8.0e+4, 2.0e+5, 1.0e+6], chi2_db: [32.0, 64.0, 80.0], rate_for_chi2_bps: 1.0e+6}
-  curve: {depth: 52, n_pairs: 2000, n_uniform: 5000, fig_level: 4, fig_points: 12}
-  tours: {exact_sizes: [8], heuristic_sizes: [30], large_sizes: [500], reps: 1, ortools_time_s: 0.5}
+  curve: {depth: 52, n_pairs: 1000, n_uniform: 3000, fig_level: 4, fig_points: 12}
+  tours: {exact_sizes: [7], heuristic_sizes: [20], large_sizes: [300], reps: 1, ortools_time_s: 0.3}
 
 router:
   obstacles: {n_steps: 150}
@@ -91,5 +91,43 @@ router:
   closed_forms:
     lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 1, alpha_snr: 2500.0, n_steps: 400, alpha_unequal: [2500.0, 1200.0, 4000.0]}
   window:
-    n_draws: 2
+    n_draws: 1
     common: {step_m: 1.0, n_starts: 3, max_steps: 30}
+
+site_visit:
+  seed: 2016
+  channel: {alpha_db: 75.0, n_pl: 4.4, xi_db: 2.6, beta_m: 22.6, k_ric: 3.9}
+  workspace: {extent_m: [0.0, 50.0, 0.0, 50.0], step_m: 1.0, q_b: [0.0, 0.0], sample_fraction: 0.05,
+              predictor: prob_plsh, min_station_dist_m: 1.0}
+  rates: [0, 2, 4, 6, 8]
+  bandwidth_hz: 10000000.0
+  noise_dbm: -104.0
+  p_b_th: 1.0e-6
+  motion: {kappa2: 7.4, kappa4: 0.29, v_max: 1.0}
+  pois_m: [[44.9, 44.9], [39.2, 35.4], [44.9, 25.9], [35.4, 18.4], [27.8, 26.9], [20.3, 18.4], [12.7, 25.9], [8.9, 14.6]]
+  q1_bits_per_hz: 0.0
+  max_sub_m: 4.0
+  cases:
+    low: {q_bits_per_hz: 20.0, t_tot_s: 300.0}
+    high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
+  online: {chunk_m: 1.0, n_ch: 6}
+  equivalence: {q_bits_per_hz: [20.0, 150.0], n_pois: 3, t_tot_s: 200.0, max_sub_m: 8.0,
+                mip_rel_gap: 1.0e-7, time_limit_s: 60.0}
+  speed: {n_instances: 2, n_pois: 5, q_bits_per_hz: [20.0, 300.0], t_tot_s: 300.0,
+          n_large: 0, large_pois: 10, large_q_bits_per_hz: 100.0, time_limit_s: 60.0}
+  go:
+    n_draws: 2
+    alpha_db: 120.0
+    start_xy_m: [400.0, 0.0]
+    sub_m: 10.0
+    step_m: 2.0
+    sample_fraction: 0.05
+    t_fixed_s: 100.0
+    q_sweep: [10.0, 100.0, 300.0, 600.0]
+    q_fixed: 300.0
+    t_sweep: [40.0, 100.0, 300.0]
+    n_milp_checks: 1
+    milp_check_q: [300.0]
+  motion_sets:
+    pioneer3dx: {kappa2: 7.4, kappa4: 0.29, v_max: 1.0}
+    ch4_linear: {kappa2: 24.67, kappa4: 14.77, v_max: 6.0}

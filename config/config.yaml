@@ -220,3 +220,43 @@ router:
           - {name: prob_plsh, predictor: prob_plsh, window_m: 16.0}
         localization_m: [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
         localization_strategy: prob_plsh
+
+site_visit:
+  # Chapter 5 (5.3 set-up). POI positions, alpha_db and the target BER are not in the dissertation
+  # (see the report's assumptions). Node 0 of pois_m is the initial position p_1.
+  seed: 2016
+  channel: {alpha_db: 75.0, n_pl: 4.4, xi_db: 2.6, beta_m: 22.6, k_ric: 3.9}
+  workspace: {extent_m: [0.0, 50.0, 0.0, 50.0], step_m: 0.5, q_b: [0.0, 0.0], sample_fraction: 0.05,
+              predictor: prob_plsh, min_station_dist_m: 1.0}
+  rates: [0, 2, 4, 6, 8]
+  bandwidth_hz: 10000000.0
+  noise_dbm: -104.0
+  p_b_th: 1.0e-6
+  motion: {kappa2: 7.4, kappa4: 0.29, v_max: 1.0}
+  pois_m: [[44.9, 44.9], [39.2, 35.4], [44.9, 25.9], [35.4, 18.4], [27.8, 26.9], [20.3, 18.4], [12.7, 25.9], [8.9, 14.6]]
+  q1_bits_per_hz: 0.0
+  max_sub_m: 2.0
+  cases:
+    low: {q_bits_per_hz: 20.0, t_tot_s: 300.0}
+    high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
+  online: {chunk_m: 0.5, n_ch: 8}
+  equivalence: {q_bits_per_hz: [20.0, 100.0, 250.0], n_pois: 4, t_tot_s: 200.0, max_sub_m: 5.0,
+                mip_rel_gap: 1.0e-7, time_limit_s: 300.0}
+  speed: {n_instances: 10, n_pois: 7, q_bits_per_hz: [20.0, 100.0, 300.0], t_tot_s: 300.0,
+          n_large: 1, large_pois: 10, large_q_bits_per_hz: 100.0, time_limit_s: 600.0}
+  go:
+    n_draws: 50
+    alpha_db: 120.0
+    start_xy_m: [400.0, 0.0]
+    sub_m: 5.0
+    step_m: 1.0
+    sample_fraction: 0.05
+    t_fixed_s: 100.0
+    q_sweep: [10.0, 25.0, 50.0, 100.0, 200.0, 300.0, 400.0, 500.0, 600.0]
+    q_fixed: 300.0
+    t_sweep: [40.0, 60.0, 80.0, 100.0, 150.0, 200.0, 300.0]
+    n_milp_checks: 2
+    milp_check_q: [25.0, 300.0]
+  motion_sets:
+    pioneer3dx: {kappa2: 7.4, kappa4: 0.29, v_max: 1.0}
+    ch4_linear: {kappa2: 24.67, kappa4: 14.77, v_max: 6.0}

@@ -117,3 +117,17 @@ def test_fiedler_weights_329():
     np.testing.assert_allclose(R.cutoff_snr([0.5, 10.0, 40.0], fp), [2500.0, 25.0, 0.0])
     with pytest.raises(ValueError, match="r_sat_m"):
         R.FiedlerParams(r_sat_m=5.0, r_cut_m=1.0)
+
+
+def test_simulate_formation_errors():
+    env = R.Environment.from_rectangles((0, 10, 0, 10), [(4, 6, 4, 6)])
+    f = lambda q: 0.0
+    g = lambda q: np.zeros((q.shape[0] - 2, 2))
+    with pytest.raises(ValueError, match="inside an obstacle"):
+        R.simulate_formation(np.array([[0, 0], [5, 5], [9, 9]], float), env, f, g, n_steps=3)
+    with pytest.raises(ValueError, match="q0"):
+        R.simulate_formation(np.array([[0, 0], [9, 9]], float), env, f, g, n_steps=3)
+    with pytest.raises(ValueError, match="max_step_m"):
+        R.simulate_formation(np.array([[0, 0], [1, 1], [9, 9]], float), env, f, g, n_steps=3, max_step_m=0.0)
+    tr = R.simulate_formation(np.array([[0, 0], [1, 1], [9, 9]], float), env, f, g, n_steps=3)
+    assert tr.converged and tr.positions.shape[0] == 1  # zero gradient: stays put

@@ -64,3 +64,18 @@ def test_draw_and_aggregate_files(tmp_path):
     assert agg["n_draws"] == 2
     assert s["prob_plsh_jitter"]["ber_final_mean"] <= s["prob_plsh"]["ber_final_mean"]
     assert (tmp_path / "fig.png").stat().st_size > 0
+
+
+def test_assumptions_and_config_sections_are_complete():
+    import yaml
+
+    from commaware.router.pipeline import router_assumptions
+
+    for path in ("config/config.yaml",):
+        cfg = yaml.safe_load(open(path))["router"]
+        rows = router_assumptions(cfg)
+        assert len(rows) >= 15
+        assert all(set(r) == {"parameter", "value", "why"} and r["why"] for r in rows)
+        exps = cfg["window"]["experiments"]
+        assert {e["figure"] for e in exps.values()} == {"fig3_5", "fig3_6", "fig3_7", "fig3_16"}
+        assert len({e["index"] for e in exps.values()}) == len(exps)  # distinct seed streams

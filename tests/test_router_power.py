@@ -169,3 +169,35 @@ def test_power_errors():
         R.z_matrix([1.0, 2.0], 0.0)
     with pytest.raises(ValueError, match="q0"):
         R.optimal_control_trajectory([0.0], 1.0, [0, 0], [1, 0], np.zeros((3, 2)), [1.0, 1.0], 1.0)
+
+
+from hypothesis import given, settings, strategies as st
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    alpha=st.lists(st.floats(1e-4, 1e-2), min_size=2, max_size=7),
+    n_pl=st.floats(1.5, 5.0),
+    D=st.floats(5.0, 500.0),
+    seed=st.integers(0, 2**16),
+)
+def test_lemma9_kkt_352_and_power_353(alpha, n_pl, D, seed):
+    """(3.50) satisfies the KKT condition (3.52), sums to D, and gives the total power (3.53)."""
+    a = np.asarray(alpha)
+    th = np.random.default_rng(seed).uniform(5.0, 60.0, size=a.size)
+    d = R.lemma9_spacing(a, th, n_pl, D)
+    assert d.sum() == pytest.approx(D, rel=1e-12)
+    lhs = (th / a) ** (1 / (n_pl - 1)) * d
+    np.testing.assert_allclose(lhs, lhs[0], rtol=1e-10)
+    assert R.lemma9_power(a, th, n_pl, D).sum() == pytest.approx(R.total_power_closed_form(a, th, n_pl, D), rel=1e-10)
+    # any other feasible split costs more power (convexity of (3.49))
+    other = d * np.random.default_rng(seed + 1).uniform(0.8, 1.2, size=a.size)
+    other *= D / other.sum()
+    assert np.sum(th * other**n_pl / a) >= R.total_power_closed_form(a, th, n_pl, D) * (1 - 1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(C=st.lists(st.floats(0.01, 100.0), min_size=2, max_size=9), varpi=st.floats(0.01, 1e4))
+def test_lemma10_random(C, varpi):
+    Z = R.z_matrix(C, varpi)
+    np.testing.assert_allclose(R.lemma10_inverse(C, varpi) @ Z, np.eye(Z.shape[0]), atol=1e-8)

@@ -59,25 +59,22 @@ __all__ = [
     "expected_inverse_cnr_from_db",
 ]
 
-try:  # table.py (another engineer's module) needs its schema files; keep the core importable without it
-    from .table import (
-        Campaign,
-        CampaignError,
-        CampaignMeta,
-        read_campaign,
-        read_meta,
-        validate_frame,
-        write_campaign,
-    )
-except ImportError:  # pragma: no cover - only when table.py is absent
-    pass
-else:
-    __all__ += [
-        "Campaign",
-        "CampaignError",
-        "CampaignMeta",
-        "read_campaign",
-        "read_meta",
-        "validate_frame",
-        "write_campaign",
-    ]
+from .table import (
+    Campaign,
+    CampaignError,
+    CampaignMeta,
+    read_campaign,
+    read_meta,
+    validate_frame,
+    write_campaign,
+)
+
+__all__ += [
+    "Campaign",
+    "CampaignError",
+    "CampaignMeta",
+    "read_campaign",
+    "read_meta",
+    "validate_frame",
+    "write_campaign",
+]

@@ -69,7 +69,7 @@ VECCHIA_NEIGHBORS = 16
 #: size of the deterministic subsample on which fit_ml scans for its start point.
 SCAN_M = 600
 #: the start scan uses the exact likelihood up to this many samples, Vecchia above.
-SCAN_EXACT_MAX_M = 200
+SCAN_EXACT_MAX_M = 400
 #: start-scan grid: number of beta values and the tau = rho²/xi² values.
 SCAN_BETAS = 4
 SCAN_TAUS = (0.15, 1.0)
@@ -467,16 +467,15 @@ class _ExactProfile:
         S = float(e_w @ e_w)
         et, info = lapack.dtrtrs(L, e_w, lower=1, trans=1)  # ẽ = V^-1 e
         G, info = lapack.dtrtrs(L, np.asfortranarray(Z[:, 1:]), lower=1, trans=1)  # V^-1 H
-        Vinv, info = lapack.dpotri(L, lower=1)
+        Vinv, info = lapack.dpotri(L, lower=1)  # V^-1 in the lower triangle
         if info != 0:
             return None
-        Vinv = np.tril(Vinv)
-        Vinv = Vinv + np.tril(Vinv, -1).T
         K = self.R
         K *= self.D
-        K *= 1.0 / beta  # dV/dlog beta (R is recomputed at the next evaluation)
-        g_beta = float(np.einsum("ij,ij->", Vinv, K)) - dof / S * float(et @ (K @ et))
-        g_tau = tau * float(np.trace(Vinv)) - dof / S * tau * float(et @ et)
+        K *= 1.0 / beta  # dV/dlog beta, symmetric with zero diagonal (R is recomputed next call)
+        # tr(V^-1 K) = 2 sum_{i > j} [V^-1]_ij K_ij  (K_ii = 0); np.tril zeroes the stale upper part
+        g_beta = 2.0 * float(np.einsum("ij,ij->", np.tril(Vinv, -1), K)) - dof / S * float(et @ (K @ et))
+        g_tau = tau * float(np.sum(np.diag(Vinv))) - dof / S * tau * float(et @ et)
         if self.reml:
             A = Z[:, 1:].T @ Z[:, 1:]
             Ainv = np.linalg.inv(A)

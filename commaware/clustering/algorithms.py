@@ -307,7 +307,7 @@ def algorithm2(
             cand = keep_plan
         else:
             new_plan = evaluate_plan(params, demand, q_new[order])
-            if new_plan.total_j <= cur.total_j and new_plan.total_j <= keep_plan.total_j:
+            if new_plan.total_j <= cur.total_j:  # step 7: accept the new tour unless the cost increases
                 cand = new_plan
             else:
                 rejections += 1

@@ -119,7 +119,9 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
             if n_left == 1:
                 qi, ti = q_rem, t_rem
             else:
-                Q, T, _ = online_chunk_lp(q_rem, t_rem, n_left, float(dt_min_s[h]), lv, p, r, k)
+                # numerical excess over the rate limit (<= LP tolerance) is not re-planned
+                q_lp = min(q_rem, r[-1] * t_rem)
+                Q, T, _ = online_chunk_lp(q_lp, t_rem, n_left, float(dt_min_s[h]), lv, p, r, k)
                 n_lp += 1
                 j = int(np.searchsorted(edges, true[i]))
                 qi, ti = float(min(max(Q[j], 0.0), q_rem)), float(min(T[j], t_rem))

@@ -1,0 +1,513 @@
+"""Workflow steps of the site_visit stage (ch. 5): one function per script; files are read and
+written here only, with :mod:`commaware.io`."""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+
+from ..io import read_json, read_npz, write_json, write_npz
+from .fast import solve_site_visit
+from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, ber_k, solve_final_route, \
+    solve_final_route_milp, theorem5_move, theorem5_stay, acceptable_indices, lemma22_move_closer, \
+    pathloss_einv
+from .milp import solve_site_visit_milp
+from .ncomm import fixed_average_rate, j_ncomm, ncomm_lp
+from .online import run_online
+from .problem import build_problem
+from .properties import min_poi_path_lengths, theorem4_violations, theorem6_violations, theorem7_low_condition
+from .scenario import (Workspace, best_point, channel_params, einv_function, line_savings, simulate_line,
+                       simulate_workspace, true_db_at)
+
+log = logging.getLogger("commaware.site_visit")
+
+__all__ = ["workspace_step", "solve_case_step", "online_step", "equivalence_step", "speed_step",
+           "go_draw_step", "go_aggregate_step", "figures_step", "claims_step", "report_step"]
+
+
+def _comm(rates, p_b_th) -> CommSetup:
+    return CommSetup(tuple(rates), ber_k(p_b_th))
+
+
+def _motion(m) -> LinearMotion:
+    return LinearMotion(float(m["kappa2"]), float(m["kappa4"]), float(m["v_max"]))
+
+
+def _load_ws(path) -> Workspace:
+    z = read_npz(path)
+    from ..channel.types import ChannelParams
+
+    fitted = ChannelParams(*[float(x) for x in z["fitted"]])
+    return Workspace(z["x_m"], z["y_m"], z["q_b"], z["true_db"], z["sample_xy"], z["sample_db"], fitted,
+                     z["mean_db"], z["var_db"], z["einv"])
+
+
+def workspace_step(out_npz, out_json, seed, channel, workspace, **_):
+    """Simulate the 5.3 workspace channel, sample 5 %, fit Lemma 1, predict Lemma 2."""
+    rng = np.random.default_rng([int(seed), 5])
+    params = channel_params(channel["alpha_db"], channel["n_pl"], channel["xi_db"], channel["beta_m"],
+                            channel["k_ric"])
+    ws = simulate_workspace(params, workspace["extent_m"], workspace["step_m"], workspace["q_b"],
+                            workspace["sample_fraction"], channel["k_ric"], rng, workspace["predictor"])
+    s = best_point(ws, workspace.get("min_station_dist_m", 1.0))
+    f = ws.fitted
+    write_npz(out_npz, x_m=ws.x_m, y_m=ws.y_m, q_b=ws.q_b, true_db=ws.true_db, sample_xy=ws.sample_xy,
+              sample_db=ws.sample_db, mean_db=ws.mean_db, var_db=ws.var_db, einv=ws.einv,
+              fitted=np.array([f.alpha_db, f.n_pl, f.xi2_db, f.beta_m, f.rho2_db]), best_point=s)
+    write_json(out_json, {"true_params": params.as_dict(), "fitted_params": f.as_dict(), "best_point_m": s,
+                          "n_samples": int(ws.sample_db.size)})
+
+
+def _problem(ws_npz, pois_m, q1_bits_per_hz, q_bits_per_hz, t_tot_s, rates, p_b_th, motion, max_sub_m):
+    ws = _load_ws(ws_npz)
+    s = read_npz(ws_npz)["best_point"]
+    xy = np.asarray(pois_m, dtype=float)
+    q = np.r_[float(q1_bits_per_hz), np.full(xy.shape[0] - 1, float(q_bits_per_hz))]
+    return ws, build_problem(xy, q, float(t_tot_s), einv_function(ws), s[None, :], _comm(rates, p_b_th),
+                             _motion(motion), float(max_sub_m))
+
+
+def _solution_record(p, sol, extra=None) -> dict:
+    tr = sol.trajectory
+    span = tr.tau_mo_s + sol.t_st
+    rate = np.where(span > 1e-12, sol.t_tr @ p.comm.r / np.where(span > 1e-12, span, 1.0), 0.0)
+    cum = np.concatenate([[0.0], np.cumsum(tr.d_m)])
+    rec = sol.summary()
+    rec.update({
+        "sub_start_m": tr.starts, "sub_end_m": tr.ends, "sub_len_m": tr.d_m, "einv": tr.einv,
+        "tau_mo_s": tr.tau_mo_s, "t_st_s": sol.t_st, "t_tr_s": sol.t_tr, "avg_rate": rate,
+        "bits_norm": sol.t_tr @ p.comm.r, "cum_start_m": cum[:-1], "leg_of": tr.edge_of,
+        "poi_cum_m": cum[tr.leg_end + 1], "final_point_m": tr.starts[-1], "xy_m": p.xy_m,
+        "best_point_m": p.finals[0][0].ends[-1] if p.finals[0][0].n else None,
+    })
+    rec.update(extra or {})
+    return rec
+
+
+def solve_case_step(out_json, ws_npz, case, pois_m, q1_bits_per_hz, cases, t_tot_s=None, rates=(0, 2, 4, 6, 8),
+                    p_b_th=1e-6, motion=None, max_sub_m=2.0, rel_gap=1e-6, **_):
+    """Solve (5.26) for one demand case of 5.3 with the exact fast path; check Theorems 6/7."""
+    c = cases[case]
+    ws, p = _problem(ws_npz, pois_m, q1_bits_per_hz, c["q_bits_per_hz"], c["t_tot_s"], rates, p_b_th, motion,
+                     max_sub_m)
+    sol = solve_site_visit(p, rel_gap=rel_gap)
+    log.info("case %s: order %s, length %.2f m, E %.2f J, %s gap %.2e in %.2f s (%d LPs, %d nodes)", case,
+             sol.order, sol.length_m, sol.energy_j, sol.status, sol.gap, sol.solve_time_s, sol.n_lp, sol.n_nodes)
+    l_min, l_other, best = min_poi_path_lengths(p)
+    e_last = p.finals[best[-1]][0].einv[0]
+    extra = {"case": case, "q_bits_per_hz": c["q_bits_per_hz"], "t_tot_s": c["t_tot_s"],
+             "min_length_m": l_min, "second_length_m": l_other, "min_length_order": list(best),
+             "theorem6_violations": theorem6_violations(p, sol),
+             "theorem7_low_condition": theorem7_low_condition(p, e_last, l_min, l_other)}
+    write_json(out_json, _solution_record(p, sol, extra))
+
+
+def online_step(out_json, ws_npz, solution_json, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None, online=None, **_):
+    """Online adaptation (5.29) along the offline solution, evaluated on the true channel."""
+    ws = _load_ws(ws_npz)
+    sol = read_json(solution_json)
+    mo = _motion(motion)
+    comm = _comm(rates, p_b_th)
+    dl = float(online["chunk_m"])
+    starts, ends = np.asarray(sol["sub_start_m"]), np.asarray(sol["sub_end_m"])
+    lens = np.asarray(sol["sub_len_m"])
+    bits = np.asarray(sol["bits_norm"])
+    times = np.asarray(sol["tau_mo_s"]) + np.asarray(sol["t_st_s"])
+    # the final stop sub-route is reached, not traversed: online it is crossed during the stop
+    geo = np.linalg.norm(ends - starts, axis=1)
+    if not (bits[-1] > 0 and times[-1] >= geo[-1] / mo.v_max):
+        geo[-1] = 0.0  # nothing sent there, or too short a stop to cross it: stay at its first point
+    extra_motion = mo.kappa_m * float(geo[-1])
+    x0, dx = ws.x_m[0], ws.x_m[1] - ws.x_m[0]
+    y0, dy = ws.y_m[0], ws.y_m[1] - ws.y_m[0]
+    mean_db, var_db, n_chunks, true_chunks, dt = [], [], [], [], []
+    for h in range(lens.size):
+        n = max(1, int(round(geo[h] / dl))) if geo[h] > 0 else 1
+        f = (np.arange(n) + 0.5) / n
+        pts = starts[h][None, :] + f[:, None] * (ends[h] - starts[h])[None, :]
+        ix = np.clip(np.rint((pts[:, 0] - x0) / dx).astype(int), 0, ws.x_m.size - 1)
+        iy = np.clip(np.rint((pts[:, 1] - y0) / dy).astype(int), 0, ws.y_m.size - 1)
+        mean_db.append(float(np.mean(ws.mean_db[iy, ix])))
+        var_db.append(float(np.mean(ws.var_db[iy, ix])))
+        true_chunks.append(ws.true_db[iy, ix])
+        n_chunks.append(n)
+        dt.append(geo[h] / n / mo.v_max if geo[h] > 0 else 0.0)
+    res = run_online(bits, times, n_chunks, mean_db, var_db, true_chunks, comm.r, comm.k, dt, int(online["n_ch"]))
+    motion_j = float(sol["motion_energy_j"]) + extra_motion
+    total_off = res.offline_j + motion_j
+    total_on = res.online_j + motion_j
+    write_json(out_json, {"offline_comm_true_j": res.offline_j, "online_comm_true_j": res.online_j,
+                          "motion_j": motion_j, "extra_motion_j": extra_motion,
+                          "offline_total_true_j": total_off, "online_total_true_j": total_on,
+                          "saving_total": 1.0 - total_on / total_off, "saving_comm": res.saving,
+                          "n_chunks": res.n_chunks, "n_lp": res.n_lp, "planned_energy_j": sol["energy_j"]})
+
+
+def _random_pois(rng, n, extent, margin=3.0):
+    lo, hi = extent[0] + margin, extent[1] - margin
+    return rng.uniform(lo, hi, (n + 1, 2))
+
+
+def equivalence_step(out_json, ws_npz, seed, equivalence, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None,
+                     workspace=None, **_):
+    """Plain (5.26) in Pyomo/HiGHS versus the exact fast path on small instances."""
+    rows = []
+    for k, qb in enumerate(equivalence["q_bits_per_hz"]):
+        rng = np.random.default_rng([int(seed), 51, k])
+        xy = _random_pois(rng, int(equivalence["n_pois"]), workspace["extent_m"])
+        ws, p = _problem(ws_npz, xy, 0.0, qb, equivalence["t_tot_s"], rates, p_b_th, motion,
+                         equivalence["max_sub_m"])
+        fast = solve_site_visit(p)
+        plain = solve_site_visit_milp(p, mip_rel_gap=float(equivalence["mip_rel_gap"]),
+                                      time_limit_s=float(equivalence["time_limit_s"]))
+        rows.append({"instance": k, "q_bits_per_hz": qb, "fast_energy_j": fast.energy_j, "fast_time_s": fast.solve_time_s,
+                     "fast_status": fast.status, "fast_gap": fast.gap, "plain_energy_j": plain.energy_j,
+                     "plain_time_s": plain.solve_time_s, "plain_status": plain.status, "plain_gap": plain.gap,
+                     "same_order": list(fast.order) == list(plain.order),
+                     "rel_diff": abs(fast.energy_j - plain.energy_j) / abs(plain.energy_j),
+                     "theorem6_plain": theorem6_violations(p, plain, t_mo=plain.t_mo, tol=1e-5),
+                     "theorem6_fast": theorem6_violations(p, fast)})
+        log.info("equivalence %d: fast %.6f J (%.2f s) plain %.6f J (%.2f s, %s)", k, fast.energy_j,
+                 fast.solve_time_s, plain.energy_j, plain.solve_time_s, plain.status)
+    write_json(out_json, {"instances": rows})
+
+
+def speed_step(out_json, ws_npz, seed, speed, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None, workspace=None,
+               max_sub_m=2.0, **_):
+    """Solve times of the fast path on seeded random instances (7 POIs, and a larger one)."""
+    rows = []
+    qs = list(speed["q_bits_per_hz"])
+    jobs = [(k, int(speed["n_pois"]), qs[k % len(qs)]) for k in range(int(speed["n_instances"]))]
+    jobs += [(100 + k, int(speed["large_pois"]), float(speed["large_q_bits_per_hz"]))
+             for k in range(int(speed["n_large"]))]
+    for k, n, qb in jobs:
+        rng = np.random.default_rng([int(seed), 52, k])
+        xy = _random_pois(rng, n, workspace["extent_m"])
+        ws, p = _problem(ws_npz, xy, 0.0, qb, speed["t_tot_s"], rates, p_b_th, motion, max_sub_m)
+        t0 = time.perf_counter()
+        sol = solve_site_visit(p, time_limit_s=float(speed["time_limit_s"]))
+        rows.append({"instance": k, "n_pois": n, "q_bits_per_hz": qb, "time_s": time.perf_counter() - t0,
+                     "status": sol.status, "gap": sol.gap, "energy_j": sol.energy_j, "n_lp": sol.n_lp,
+                     "n_nodes": sol.n_nodes, "length_m": sol.length_m,
+                     "comm_share": sol.comm_energy_j / sol.energy_j})
+        log.info("speed %d (%d POIs, Q/B %g): %.2f s %s", k, n, qb, rows[-1]["time_s"], sol.status)
+    write_json(out_json, {"instances": rows})
+
+
+def go_draw_step(out_json, draw, seed, go, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, channel=None, motion_sets=None, **_):
+    """Fig. 5.4, one channel draw: (5.1) on the 400 m line for the Q/B and T sweeps, both motion
+    sets; for the first draws also the full/reduced MILPs and the Theorem 4/5, Lemma 22 checks."""
+    rng = np.random.default_rng([int(seed), 54, int(draw)])
+    params = channel_params(go["alpha_db"], channel["n_pl"], channel["xi_db"], channel["beta_m"], channel["k_ric"])
+    line = simulate_line(params, go["start_xy_m"], [0.0, 0.0], go["sub_m"], go["step_m"], go["sample_fraction"],
+                         channel["k_ric"], rng)
+    comm = _comm(rates, p_b_th)
+    out = {"draw": int(draw), "sweeps": {}}
+    for name, m in motion_sets.items():
+        mo = _motion(m)
+        out["sweeps"][name] = {
+            "q": [line_savings(line, q, go["t_fixed_s"], comm, mo) for q in go["q_sweep"]],
+            "t": [line_savings(line, go["q_fixed"], t, comm, mo) for t in go["t_sweep"]],
+        }
+    # Theorem 5 (sufficient conditions) against the exact decisions, on every sweep point
+    t5 = {"stay_holds": 0, "stay_violations": 0, "move_holds": 0, "move_violations": 0, "t4_violations": 0}
+    for name, m in motion_sets.items():
+        mo = _motion(m)
+        for q, t in [(q, go["t_fixed_s"]) for q in go["q_sweep"]] + [(go["q_fixed"], t) for t in go["t_sweep"]]:
+            p = FinalRouteProblem(line.d_m, line.einv, q, t, comm, mo)
+            s = solve_final_route(p)
+            n_acpt = acceptable_indices(p.einv)
+            if theorem5_stay(p):
+                t5["stay_holds"] += 1
+                t5["stay_violations"] += int(s.final_index != 0)
+            for j in theorem5_move(p):
+                t5["move_holds"] += 1
+                t5["move_violations"] += int(s.final_index < n_acpt[j])
+            t5["t4_violations"] += int(bool(theorem4_violations(p, s)))
+    out["theorem5"] = t5
+    if int(draw) < int(go["n_milp_checks"]):
+        checks = []
+        mo = _motion(next(iter(motion_sets.values())))
+        for q in go["milp_check_q"]:
+            p = FinalRouteProblem(line.d_m, line.einv, q, go["t_fixed_s"], comm, mo)
+            ex = solve_final_route(p)
+            full = solve_final_route_milp(p, reduced=False)
+            red = solve_final_route_milp(p, reduced=True)
+            checks.append({"q_norm": q, "exact_j": ex.energy_j, "full_j": full.energy_j, "reduced_j": red.energy_j,
+                           "full_status": full.status, "reduced_status": red.status, "full_gap": full.gap,
+                           "full_time_s": full.solve_time_s, "reduced_time_s": red.solve_time_s,
+                           "exact_time_s": ex.solve_time_s, "final_index": [ex.final_index, full.final_index,
+                                                                            red.final_index],
+                           "t4_full": theorem4_violations(p, full, tol=1e-5), "t4_exact": theorem4_violations(p, ex)})
+        out["milp_checks"] = checks
+    write_json(out_json, out)
+
+
+def go_aggregate_step(out_json, out_png, draws, go=None, motion_sets=None, **_):
+    """Average the Fig. 5.4 savings over draws; plot them."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import save_figure
+
+    recs = [read_json(d) for d in draws]
+    agg = {"n_draws": len(recs), "q_sweep": go["q_sweep"], "t_sweep": go["t_sweep"], "sets": {}}
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    for name in motion_sets:
+        for key, xs, ax in (("q", go["q_sweep"], axes[0]), ("t", go["t_sweep"], axes[1])):
+            e = np.array([[pt["energy_j"] for pt in r["sweeps"][name][key]] for r in recs])
+            st = np.array([[pt["stay_j"] for pt in r["sweeps"][name][key]] for r in recs])
+            sv = 1.0 - e.mean(axis=0) / st.mean(axis=0)
+            agg["sets"].setdefault(name, {})[key] = {"mean_energy_j": e.mean(axis=0), "mean_stay_j": st.mean(axis=0),
+                                                    "saving_of_means": sv,
+                                                    "mean_saving": np.mean(1 - e / st, axis=0),
+                                                    "q25_saving": np.quantile(1 - e / st, 0.25, axis=0),
+                                                    "q75_saving": np.quantile(1 - e / st, 0.75, axis=0)}
+            ax.plot(xs, e.mean(axis=0), "-o", ms=3, label=f"optimal (5.1), {name}")
+            ax.plot(xs, st.mean(axis=0), "--", label=f"send all at start, {name}")
+    t5 = {k: int(sum(r["theorem5"][k] for r in recs)) for k in recs[0]["theorem5"]}
+    agg["theorem5"] = t5
+    agg["milp_checks"] = [c for r in recs for c in r.get("milp_checks", [])]
+    axes[0].set_xlabel("Q_tot / B (bits/Hz)")
+    axes[0].set_title(f"T_tot = {go['t_fixed_s']:g} s")
+    axes[1].set_xlabel("T_tot (s)")
+    axes[1].set_title(f"Q_tot / B = {go['q_fixed']:g} bits/Hz")
+    for ax in axes:
+        ax.set_ylabel("average total energy (J)")
+        ax.set_yscale("log")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"Fig. 5.4: moving for connectivity vs. sending at the start ({len(recs)} channel draws)")
+    fig.tight_layout()
+    save_figure(fig, out_png)
+    write_json(out_json, agg)
+
+
+def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, **_):
+    """Figs. 5.2 (trajectories over the predicted channel) and 5.3 (rate/stop profiles)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import save_figure
+
+    ws = _load_ws(ws_npz)
+    sols = [read_json(low_json), read_json(high_json)]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    pred_db = 10 * np.log10(1.0 / ws.einv)
+    for ax, s in zip(axes, sols):
+        im = ax.imshow(pred_db, origin="lower", extent=[ws.x_m[0], ws.x_m[-1], ws.y_m[0], ws.y_m[-1]], cmap="gray",
+                       vmin=np.percentile(pred_db, 2), vmax=np.percentile(pred_db, 99.5))
+        st, en = np.asarray(s["sub_start_m"]), np.asarray(s["sub_end_m"])
+        path = np.vstack([st, en[-1:]])
+        ax.plot(path[:, 0], path[:, 1], "-", color="tab:orange", lw=2, label="trajectory")
+        xy = np.asarray(s["xy_m"])
+        ax.plot(xy[1:, 0], xy[1:, 1], "o", color="tab:cyan", ms=6, label="POIs")
+        ax.plot(xy[0, 0], xy[0, 1], "s", color="tab:green", ms=7, label="start")
+        ax.plot(*ws.q_b, "r*", ms=12, label="remote station")
+        ax.plot(*s["final_point_m"], "X", color="yellow", ms=9, label="final comm. point")
+        ax.set_title(f"{s['case']} demand: Q_i/B = {s['q_bits_per_hz']:g}, T = {s['t_tot_s']:g} s; "
+                     f"length {s['length_m']:.1f} m")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(fontsize=7, loc="upper left")
+    fig.colorbar(im, ax=axes, shrink=0.8, label="predicted 1/E{1/Upsilon} (dB)")
+    save_figure(fig, out_fig52)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex="col")
+    for col, s in enumerate(sols):
+        x = np.asarray(s["cum_start_m"])
+        axes[0, col].step(x, s["avg_rate"], where="post", label="average spectral efficiency")
+        axes[0, col].set_ylabel("bits/s/Hz")
+        ax2 = axes[0, col].twinx()
+        ax2.plot(x, 10 * np.log10(1 / np.asarray(s["einv"])), color="gray", lw=0.8)
+        ax2.set_ylabel("1/E{1/Upsilon} (dB)", color="gray")
+        axes[1, col].bar(x, s["t_st_s"], width=1.5, color="tab:red")
+        axes[1, col].set_ylabel("stop time (s)")
+        axes[1, col].set_xlabel("distance along the trajectory (m)")
+        for r in range(2):
+            for pc in s["poi_cum_m"]:
+                axes[r, col].axvline(pc, ls="--", color="k", lw=0.6)
+        axes[0, col].set_title(f"{s['case']} demand")
+    fig.tight_layout()
+    save_figure(fig, out_fig53)
+
+
+def _lemma20_check(rates) -> float:
+    worst = 0.0
+    for t in (10.0, 100.0, 300.0):
+        for frac in np.linspace(0.0, 1.0, 41):
+            q = frac * rates[-1] * t
+            j_lp, _ = ncomm_lp(q, t, rates)
+            jc = float(j_ncomm(q, t, rates))
+            worst = max(worst, abs(jc - j_lp) / max(1.0, abs(j_lp)))
+    return worst
+
+
+def _lemma22_check(go, channel, rates, p_b_th, motion_sets) -> dict:
+    """Lemma 22 (5.24) against the direct fixed average-rate cost comparison on the
+    uncorrelated channel along the Fig. 5.4 line."""
+    from .scenario import channel_params
+
+    prm = channel_params(go["alpha_db"], channel["n_pl"], channel["xi_db"], channel["beta_m"], channel["k_ric"])
+    length = float(np.hypot(*go["start_xy_m"]))
+    n = int(round(length / go["sub_m"]))
+    d = np.full(n, length / n)
+    dist = length - np.arange(n) * length / n
+    e = pathloss_einv(dist, prm.alpha_db, prm.n_pl, prm.chi2_db)
+    comm = _comm(rates, p_b_th)
+    bad = checked = moves = 0
+    for m in motion_sets.values():
+        mo = _motion(m)
+        for q in go["q_sweep"]:
+            t = float(go["t_fixed_s"])
+            p = FinalRouteProblem(d, e, q, t, comm, mo)
+            for j in range(min(n - 1, int(t * mo.v_max / d[0]) - 1)):
+                _, cj = fixed_average_rate(d, mo.v_max, j, q, t, comm.rates)
+                _, cj1 = fixed_average_rate(d, mo.v_max, j + 1, q, t, comm.rates)
+                cost_j = float(cj @ e[: j + 1]) / comm.k + mo.kappa_m * d[:j].sum()
+                cost_j1 = float(cj1 @ e[: j + 2]) / comm.k + mo.kappa_m * d[: j + 1].sum()
+                mv = lemma22_move_closer(p, j)
+                bad += int(mv != (cost_j1 < cost_j))
+                moves += int(mv)
+                checked += 1
+    return {"violations": bad, "checked": checked, "move_decisions": moves}
+
+
+def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go_json, rates=(0, 2, 4, 6, 8),
+                p_b_th=1e-6, go=None, channel=None, motion_sets=None, **_):
+    """Evaluate the ch. 5 claims from the stage's artifacts."""
+    from ..claims import evaluate, write_stage
+
+    low, high, onl = read_json(low_json), read_json(high_json), read_json(online_json)
+    eq, g = read_json(equivalence_json), read_json(go_json)
+    res = [evaluate("ch5.lemma20_closed_form", _lemma20_check(list(rates)))]
+    mc = g["milp_checks"]
+    t4_bad = int(g["theorem5"]["t4_violations"]) + sum(
+        int(bool(c["t4_full"])) + int(bool(c["t4_exact"]))
+        + int(abs(c["full_j"] - c["exact_j"]) > 1e-5 * abs(c["exact_j"]))
+        + int(abs(c["reduced_j"] - c["exact_j"]) > 1e-5 * abs(c["exact_j"])) for c in mc)
+    n_sweep = g["n_draws"] * len(motion_sets) * (len(go["q_sweep"]) + len(go["t_sweep"]))
+    res.append(evaluate("ch5.theorem4_properties", {"violations": t4_bad, "checked": n_sweep + len(mc)},
+                        details={"milp_checks": mc}, n_draws=g["n_draws"]))
+    l22 = _lemma22_check(go, channel, rates, p_b_th, motion_sets)
+    t5 = g["theorem5"]
+    res.append(evaluate("ch5.theorem5_conditions",
+                        {"violations": t5["stay_violations"] + t5["move_violations"] + l22["violations"],
+                         "stay_holds": t5["stay_holds"], "move_holds": t5["move_holds"]},
+                        details={"theorem5": t5, "lemma22": l22}, n_draws=g["n_draws"]))
+    res.append(evaluate("ch5.low_demand_min_length",
+                        {"excess_m": low["poi_length_m"] - low["min_length_m"], "final_m": low["final_length_m"]},
+                        details={"length_m": low["length_m"], "min_length_m": low["min_length_m"],
+                                 "second_length_m": low["second_length_m"],
+                                 "theorem7_condition_5_27": low["theorem7_low_condition"]}, n_draws=1))
+    res.append(evaluate("ch5.high_demand_deviates",
+                        {"high_m": high["length_m"], "min_m": high["min_length_m"], "final_m": high["final_length_m"],
+                         "low_m": low["length_m"]},
+                        details={"order_low": low["order"], "order_high": high["order"]}, n_draws=1))
+    viol = len(low["theorem6_violations"]) + len(high["theorem6_violations"]) + sum(
+        len(r["theorem6_plain"]) + len(r["theorem6_fast"]) for r in eq["instances"])
+    res.append(evaluate("ch5.theorem6_properties", {"violations": viol, "checked": 2 + 2 * len(eq["instances"])},
+                        details={"low": low["theorem6_violations"], "high": high["theorem6_violations"]}))
+    res.append(evaluate("ch5.online_saving", 100.0 * onl["saving_total"], details=onl, n_draws=1))
+    qs = g["sets"][next(iter(motion_sets))]["q"]["saving_of_means"]
+    res.append(evaluate("ch5.go_saves_at_high_demand", {"saving_low_q": qs[0], "saving_high_q": qs[-1]},
+                        spread={"q25": g["sets"][next(iter(motion_sets))]["q"]["q25_saving"][-1],
+                                "q75": g["sets"][next(iter(motion_sets))]["q"]["q75_saving"][-1]},
+                        details={"q_sweep": go["q_sweep"], "saving_of_means": qs}, n_draws=g["n_draws"]))
+    for case, rec in (("high", high), ("low", low)):
+        res.append(evaluate(f"ch5.solve_time_{case}", {"time_s": rec["solve_time_s"], "gap": rec["gap"],
+                                                       "status": rec["status"]},
+                            details={"n_lp": rec["n_lp"], "n_nodes": rec["n_nodes"], "method": rec["method"]}))
+    rows = eq["instances"]
+    res.append(evaluate("ch5.fast_equals_plain", {"max_rel_diff": max(r["rel_diff"] for r in rows), "n": len(rows),
+                                                  "plain_optimal": sum(r["plain_status"] == "optimal" for r in rows)},
+                        details={"instances": rows}))
+    write_stage(out_json, res)
+
+
+def report_step(out_json, claims_json, low_json, high_json, online_json, equivalence_json, speed_json, go_json,
+                workspace_json, figures, go=None, channel=None, workspace=None, cases=None, pois_m=None,
+                p_b_th=1e-6, bandwidth_hz=1e7, noise_dbm=-104.0, motion_sets=None, max_sub_m=2.0, online=None, **_):
+    """The report section of the stage."""
+    from ..report import assumption, figure, table, write_section
+
+    low, high, onl = read_json(low_json), read_json(high_json), read_json(online_json)
+    eq, sp, g, wsj = read_json(equivalence_json), read_json(speed_json), read_json(go_json), read_json(workspace_json)
+    tabs = [
+        table("5.3 solutions of (5.26) by the exact fast path",
+              ["case", "order", "POI length (m)", "final route (m)", "total (m)", "energy (J)", "comm (J)",
+               "status", "gap", "time (s)", "LPs", "B&B nodes"],
+              [[r["case"], "-".join(str(o) for o in r["order"]), round(r["poi_length_m"], 2),
+                round(r["final_length_m"], 2), round(r["length_m"], 2), round(r["energy_j"], 2),
+                round(r["comm_energy_j"], 2), r["status"], r["gap"], round(r["solve_time_s"], 3), r["n_lp"],
+                r["n_nodes"]] for r in (low, high)]),
+        table("Plain (5.26) in Pyomo/HiGHS vs the exact fast path (small instances)",
+              ["instance", "Q_i/B", "plain E (J)", "plain time (s)", "plain status", "plain gap", "fast E (J)",
+               "fast time (s)", "rel. diff"],
+              [[r["instance"], r["q_bits_per_hz"], round(r["plain_energy_j"], 4), round(r["plain_time_s"], 2),
+                r["plain_status"], r["plain_gap"], round(r["fast_energy_j"], 4), round(r["fast_time_s"], 3),
+                r["rel_diff"]] for r in eq["instances"]]),
+        table("Solve times of the fast path on seeded random instances",
+              ["instance", "POIs", "Q_i/B", "time (s)", "status", "gap", "LPs", "nodes", "comm share"],
+              [[r["instance"], r["n_pois"], r["q_bits_per_hz"], round(r["time_s"], 3), r["status"], r["gap"],
+                r["n_lp"], r["n_nodes"], round(r["comm_share"], 3)] for r in sp["instances"]]),
+        table("Online adaptation (5.29) on the true channel, high demand",
+              ["offline total (J)", "online total (J)", "saving (%)", "chunks", "LPs"],
+              [[round(onl["offline_total_true_j"], 2), round(onl["online_total_true_j"], 2),
+                round(100 * onl["saving_total"], 2), onl["n_chunks"], onl["n_lp"]]]),
+    ]
+    for name in motion_sets:
+        s = g["sets"][name]
+        tabs.append(table(f"Fig. 5.4 savings ({name}), {g['n_draws']} draws",
+                          ["sweep", "value", "mean energy (J)", "send-at-start (J)", "saving of means"],
+                          [["Q/B", x, round(e, 2), round(st, 2), round(v, 4)] for x, e, st, v in
+                           zip(go["q_sweep"], s["q"]["mean_energy_j"], s["q"]["mean_stay_j"], s["q"]["saving_of_means"])]
+                          + [["T", x, round(e, 2), round(st, 2), round(v, 4)] for x, e, st, v in
+                             zip(go["t_sweep"], s["t"]["mean_energy_j"], s["t"]["mean_stay_j"], s["t"]["saving_of_means"])]))
+    asm = [
+        assumption("POI positions (m)", pois_m, "Not in the text; a chain of 7 POIs in the 50 m x 50 m workspace "
+                   "whose minimum-length trajectory (p_1 first) is 79.6 m, near the dissertation's 80.1 m."),
+        assumption("alpha_PL,dB (5.3 workspace)", channel["alpha_db"], "Transmit power and path-loss intercept "
+                   "are not given; the CNR at 1 m for the transmit power used. Chosen so that communication and "
+                   "motion energies are of the same order, the regime Fig. 5.2 shows."),
+        assumption("alpha_PL,dB (Fig. 5.4 line)", go["alpha_db"], "Not given; at 400 m the path-loss CNR is "
+                   f"{go['alpha_db'] - 44 * np.log10(400):.1f} dB so that sending at the start costs about as much "
+                   "as a 100 m move at the largest Q/B."),
+        assumption("target BER p_b,th", p_b_th, "Not given in 5.3; the value used in 6.6."),
+        assumption("Q_1 (bits on board at p_1)", 0, "Not given; the robot starts empty."),
+        assumption("sub-route length (m)", max_sub_m, "The speed target asks for sub-routes no longer than 2 m."),
+        assumption("predicted channel of a sub-route", "E{1/Upsilon} at its midpoint (grid cell)",
+                   "The text treats each sub-route as stationary."),
+        assumption("S_i", wsj["best_point_m"], "The grid point of best predicted channel, >= 1 m from the station."),
+        assumption("noise power / bandwidth", [noise_dbm, bandwidth_hz], "Folded into alpha_PL (CNR per unit "
+                   "transmit power); bits are normalised by B throughout (Q/B in bits/Hz)."),
+        assumption("channel fit", "Lemma 1 on 5 % of a 0.5 m grid", f"fitted {wsj['fitted_params']}"),
+        assumption("V_1 and constraint 4 of (5.26)", "V_1 = Q_1; constraint 4 per final route (i, j)",
+                   "Implied by the text; needed for a well-posed MILP."),
+        assumption("online chunks / levels", online, "Chunk = grid cell of the simulated multipath; the final stop "
+                   "sub-route is crossed during the stop online (its motion energy is added to both plans); "
+                   "constraint 5 of (5.30) read as Q_rem - R^n_r (T_rem - T_j) <= Q_j."),
+        assumption("second motion set (Fig. 5.4)", motion_sets, "The text uses two sets from [86] without "
+                   "values; the second uses the linear part of the ch. 4 parameters."),
+        assumption("Fig. 5.4 prediction", "Lemma 2 with the true channel parameters, 5 % samples on the line",
+                   "Along a line the 5 % samples are too few to fit Lemma 1."),
+        assumption("solver choice", "Pyomo (appsi HiGHS) for the MILPs; highspy directly for the fixed-order LPs",
+                   "Building a Pyomo model per LP costs 20-50 ms, the highspy solve ~1 ms."),
+    ]
+    figs = [figure(figures["fig52"], "Fig. 5.2: optimal trajectories of (5.26) at low (left) and high (right) "
+                   "demand over the predicted channel map.", 1),
+            figure(figures["fig53"], "Fig. 5.3: average spectral efficiency and stop times along the trajectories; "
+                   "dashed lines mark the POIs.", 1),
+            figure(figures["fig54"], "Fig. 5.4: energy of the optimal (5.1) versus sending everything at the start, "
+                   "averaged over channel draws.", g["n_draws"])]
+    write_section(out_json, "site_visit", "Chapter 5 — co-optimisation with trajectory planning", 5,
+                  intro="The site-visiting MILP (5.26) is solved exactly by a decomposition: Theorems 4/6 fix the "
+                        "motion times, and for a fixed visiting order and final stop the rest is an LP (solved with "
+                        "HiGHS); a branch and bound over orders with Lagrangian/Held-Karp lower bounds proves "
+                        "optimality. The plain (5.26) in Pyomo/HiGHS is solved on small instances for comparison.",
+                  figures=figs, tables=tabs, assumptions=asm)

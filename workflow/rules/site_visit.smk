@@ -1,0 +1,265 @@
+"""Site-visit stage (ch. 5): workspace channel -> (5.26) low/high -> online (5.29) -> plain vs fast,
+speed -> Fig. 5.4 (one job per draw + aggregation) -> figures -> claims -> report section."""
+
+SV = config["site_visit"]
+SV_DRAWS = list(range(int(SV["go"]["n_draws"])))
+SV_DRAW_JSON = expand("results/site_visit/go/draws/{draw}.json", draw=SV_DRAWS)
+SV_CODE = lib(
+    "site_visit",
+    "channel/__init__.py",
+    "channel/types.py",
+    "channel/simulate.py",
+    "channel/fit.py",
+    "channel/predict.py",
+    "claims/__init__.py",
+    "claims/ch5.py",
+    "report/__init__.py",
+)
+SV_FIGURES = {
+    "fig52": "results/site_visit/figures/fig5_2.png",
+    "fig53": "results/site_visit/figures/fig5_3.png",
+    "fig54": "results/site_visit/figures/fig5_4.png",
+}
+SV_COMMON = {k: SV[k] for k in ["rates", "p_b_th", "motion"]}
+
+
+rule site_visit_workspace:
+    output:
+        npz="results/site_visit/workspace.npz",
+        json="results/site_visit/workspace.json",
+    input:
+        code=SV_CODE,
+    params:
+        seed=SV["seed"],
+        channel=SV["channel"],
+        workspace=SV["workspace"],
+    log:
+        "logs/site_visit/workspace.log",
+    benchmark:
+        "benchmarks/site_visit/workspace.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_workspace.py"
+
+
+rule site_visit_solve:
+    output:
+        "results/site_visit/solution_{case}.json",
+    wildcard_constraints:
+        case="low|high",
+    input:
+        ws="results/site_visit/workspace.npz",
+        code=SV_CODE,
+    params:
+        case=lambda wc: wc.case,
+        pois_m=SV["pois_m"],
+        q1_bits_per_hz=SV["q1_bits_per_hz"],
+        cases=SV["cases"],
+        max_sub_m=SV["max_sub_m"],
+        **SV_COMMON,
+    log:
+        "logs/site_visit/solve_{case}.log",
+    benchmark:
+        "benchmarks/site_visit/solve_{case}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_solve.py"
+
+
+rule site_visit_online:
+    output:
+        "results/site_visit/online_high.json",
+    input:
+        ws="results/site_visit/workspace.npz",
+        solution="results/site_visit/solution_high.json",
+        code=SV_CODE,
+    params:
+        online=SV["online"],
+        **SV_COMMON,
+    log:
+        "logs/site_visit/online.log",
+    benchmark:
+        "benchmarks/site_visit/online.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_online.py"
+
+
+rule site_visit_equivalence:
+    output:
+        "results/site_visit/equivalence.json",
+    input:
+        ws="results/site_visit/workspace.npz",
+        code=SV_CODE,
+    params:
+        seed=SV["seed"],
+        equivalence=SV["equivalence"],
+        workspace=SV["workspace"],
+        **SV_COMMON,
+    log:
+        "logs/site_visit/equivalence.log",
+    benchmark:
+        "benchmarks/site_visit/equivalence.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_equivalence.py"
+
+
+rule site_visit_speed:
+    output:
+        "results/site_visit/speed.json",
+    input:
+        ws="results/site_visit/workspace.npz",
+        code=SV_CODE,
+    params:
+        seed=SV["seed"],
+        speed=SV["speed"],
+        workspace=SV["workspace"],
+        max_sub_m=SV["max_sub_m"],
+        **SV_COMMON,
+    log:
+        "logs/site_visit/speed.log",
+    benchmark:
+        "benchmarks/site_visit/speed.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_speed.py"
+
+
+rule site_visit_go_draw:
+    output:
+        "results/site_visit/go/draws/{draw}.json",
+    wildcard_constraints:
+        draw=r"\d+",
+    input:
+        code=SV_CODE,
+    params:
+        draw=lambda wc: int(wc.draw),
+        seed=SV["seed"],
+        go=SV["go"],
+        channel=SV["channel"],
+        motion_sets=SV["motion_sets"],
+        rates=SV["rates"],
+        p_b_th=SV["p_b_th"],
+    log:
+        "logs/site_visit/go_draw_{draw}.log",
+    benchmark:
+        "benchmarks/site_visit/go_draw_{draw}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_go_draw.py"
+
+
+rule site_visit_go_aggregate:
+    output:
+        json="results/site_visit/go/aggregate.json",
+        png=SV_FIGURES["fig54"],
+    input:
+        draws=SV_DRAW_JSON,
+        code=SV_CODE,
+    params:
+        go=SV["go"],
+        motion_sets=SV["motion_sets"],
+    log:
+        "logs/site_visit/go_aggregate.log",
+    benchmark:
+        "benchmarks/site_visit/go_aggregate.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_go_aggregate.py"
+
+
+rule site_visit_figures:
+    output:
+        fig52=SV_FIGURES["fig52"],
+        fig53=SV_FIGURES["fig53"],
+    input:
+        ws="results/site_visit/workspace.npz",
+        low="results/site_visit/solution_low.json",
+        high="results/site_visit/solution_high.json",
+        code=SV_CODE,
+    log:
+        "logs/site_visit/figures.log",
+    benchmark:
+        "benchmarks/site_visit/figures.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_figures.py"
+
+
+rule site_visit_claims:
+    output:
+        "results/claims/site_visit.json",
+    input:
+        low="results/site_visit/solution_low.json",
+        high="results/site_visit/solution_high.json",
+        online="results/site_visit/online_high.json",
+        equivalence="results/site_visit/equivalence.json",
+        go="results/site_visit/go/aggregate.json",
+        code=SV_CODE,
+    params:
+        go=SV["go"],
+        channel=SV["channel"],
+        motion_sets=SV["motion_sets"],
+        rates=SV["rates"],
+        p_b_th=SV["p_b_th"],
+    log:
+        "logs/site_visit/claims.log",
+    benchmark:
+        "benchmarks/site_visit/claims.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_claims.py"
+
+
+rule site_visit_report:
+    output:
+        "results/report/site_visit.json",
+    input:
+        claims="results/claims/site_visit.json",
+        low="results/site_visit/solution_low.json",
+        high="results/site_visit/solution_high.json",
+        online="results/site_visit/online_high.json",
+        equivalence="results/site_visit/equivalence.json",
+        speed="results/site_visit/speed.json",
+        go="results/site_visit/go/aggregate.json",
+        workspace="results/site_visit/workspace.json",
+        figures=list(SV_FIGURES.values()),
+        code=SV_CODE,
+    params:
+        figures=SV_FIGURES,
+        go=SV["go"],
+        channel=SV["channel"],
+        workspace=SV["workspace"],
+        cases=SV["cases"],
+        pois_m=SV["pois_m"],
+        p_b_th=SV["p_b_th"],
+        bandwidth_hz=SV["bandwidth_hz"],
+        noise_dbm=SV["noise_dbm"],
+        motion_sets=SV["motion_sets"],
+        max_sub_m=SV["max_sub_m"],
+        online=SV["online"],
+    log:
+        "logs/site_visit/report.log",
+    benchmark:
+        "benchmarks/site_visit/report.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_report.py"
+
+
+REPORT_INPUTS["site_visit"] = [
+    "results/claims/site_visit.json",
+    "results/report/site_visit.json",
+    *SV_FIGURES.values(),
+]

@@ -1,0 +1,7 @@
+from commaware.runlog import logged
+from commaware.site_visit.pipeline import report_step
+
+with logged(snakemake.log[0]):
+    i = snakemake.input
+    report_step(snakemake.output[0], i.claims, i.low, i.high, i.online, i.equivalence, i.speed, i.go, i.workspace,
+                **dict(snakemake.params.items()))
