@@ -239,7 +239,7 @@ site_visit:
   cases:
     low: {q_bits_per_hz: 20.0, t_tot_s: 300.0}
     high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
-  online: {chunk_m: 0.5, n_ch: 8}
+  online: {chunk_m: 0.5, n_ch: 8, n_mp_draws: 40}
   equivalence: {q_bits_per_hz: [20.0, 100.0, 250.0], n_pois: 4, t_tot_s: 200.0, max_sub_m: 5.0,
                 mip_rel_gap: 1.0e-7, time_limit_s: 300.0}
   speed: {n_instances: 10, n_pois: 7, q_bits_per_hz: [20.0, 100.0, 300.0], t_tot_s: 300.0,

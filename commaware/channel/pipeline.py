@@ -245,8 +245,14 @@ def _prediction_grid(samples: LinkSamples, spec: Mapping[str, Any] | None, cells
 def predict_campaign(
     csv_path, meta_path, fit_json, out_npz, out_fig, campaign: str,
     predictors: Sequence[str], sim_spec: Mapping[str, Any] | None, real_grid_cells: int,
+    max_samples: int | None = None,
 ) -> None:
-    """Predict every link's CNR map with each predictor of 3.1 (Lemma 2), from the likelihood fit."""
+    """Predict every link's CNR map with each predictor of 3.1 (Lemma 2), from the likelihood fit.
+
+    Links with more than ``max_samples`` samples are conditioned on a seeded random subset of
+    that size (Lemma 2 costs O(m³) once and O(m) per point; the shadowing correlation of a dense
+    link is captured long before m reaches thousands). The number used is logged.
+    """
     from .predict import ChannelPredictor
 
     links = _load_links(csv_path, meta_path)
@@ -266,6 +272,11 @@ def predict_campaign(
         if samples.q.shape[1] == 3:
             z = float(np.mean(samples.q[:, 2]))
         t0 = time.perf_counter()
+        if max_samples is not None and samples.m > max_samples:
+            keep = np.sort(np.random.default_rng([len(link_id), samples.m]).choice(samples.m, max_samples,
+                                                                                     replace=False))
+            log.info("%s/%s: conditioning on %d of %d samples", campaign, link_id, max_samples, samples.m)
+            samples = samples.subset(keep)
         predictor = ChannelPredictor.from_samples(samples, params)
         arrays[f"{link_id}__x_m"] = grid.x_m
         arrays[f"{link_id}__y_m"] = grid.y_m
@@ -281,11 +292,12 @@ def predict_campaign(
 
 
 def predict_campaigns(csv_paths, meta_paths, fit_paths, npz_paths, fig_paths, campaigns: Sequence[str],
-                      predictors: Sequence[str], real_grid_cells: int) -> None:
+                      predictors: Sequence[str], real_grid_cells: int, max_samples: int | None = None) -> None:
     """:func:`predict_campaign` for several measured campaigns in one process."""
     for csv_path, meta_path, fit_path, npz, fig, name in zip(csv_paths, meta_paths, fit_paths, npz_paths, fig_paths,
                                                              campaigns, strict=True):
-        predict_campaign(csv_path, meta_path, fit_path, npz, fig, name, predictors, None, real_grid_cells)
+        predict_campaign(csv_path, meta_path, fit_path, npz, fig, name, predictors, None, real_grid_cells,
+                         max_samples)
 
 
 def _plot_maps(path, campaign, plots) -> None:

@@ -100,7 +100,7 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
     CNR (dB) of its chunks; ``dt_min_s[h]``: motion time of one chunk (dl / v_max).
     """
     r = validate_rates(rates)
-    off = on = 0.0
+    off = on = dropped = 0.0
     n_lp = n_tot = 0
     for h in range(len(q_h)):
         q, t, n = float(q_h[h]), float(t_h_s[h]), int(n_chunks[h])
@@ -125,6 +125,12 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
                 n_lp += 1
                 j = int(np.searchsorted(edges, true[i]))
                 qi, ti = float(min(max(Q[j], 0.0), q_rem)), float(min(T[j], t_rem))
-            on += float(j_ncomm(qi, ti, r)) / (k * g_true[i])
-            q_rem, t_rem = max(q_rem - qi, 0.0), max(t_rem - ti, 0.0)
+            # LP round-off can leave qi a hair above R^n_r ti: send at most that, carry the rest
+            qs = min(qi, r[-1] * ti)
+            on += float(j_ncomm(qs, ti, r)) / (k * g_true[i])
+            if n_left == 1:
+                dropped += q_rem - qs
+            q_rem, t_rem = max(q_rem - qs, 0.0), max(t_rem - ti, 0.0)
+    if dropped > 1e-6 * (1.0 + float(np.sum(q_h))):
+        raise RuntimeError(f"online adaptation left {dropped} bits/Hz unsent (beyond round-off)")
     return OnlineResult(off, on, n_tot, n_lp)

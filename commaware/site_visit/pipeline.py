@@ -20,7 +20,7 @@ from .online import run_online
 from .problem import build_problem
 from .properties import min_poi_path_lengths, theorem4_violations, theorem6_violations, theorem7_low_condition
 from .scenario import (Workspace, best_point, channel_params, einv_function, line_savings, simulate_line,
-                       simulate_workspace, true_db_at)
+                       simulate_workspace, true_db_at, rician_db)
 
 log = logging.getLogger("commaware.site_visit")
 
@@ -41,7 +41,8 @@ def _load_ws(path) -> Workspace:
     from ..channel.types import ChannelParams
 
     fitted = ChannelParams(*[float(x) for x in z["fitted"]])
-    return Workspace(z["x_m"], z["y_m"], z["q_b"], z["true_db"], z["sample_xy"], z["sample_db"], fitted,
+    return Workspace(z["x_m"], z["y_m"], z["q_b"], z["true_db"], z["large_scale_db"], z["sample_xy"],
+                     z["sample_db"], fitted,
                      z["mean_db"], z["var_db"], z["einv"])
 
 
@@ -54,7 +55,8 @@ def workspace_step(out_npz, out_json, seed, channel, workspace, **_):
                             workspace["sample_fraction"], channel["k_ric"], rng, workspace["predictor"])
     s = best_point(ws, workspace.get("min_station_dist_m", 1.0))
     f = ws.fitted
-    write_npz(out_npz, x_m=ws.x_m, y_m=ws.y_m, q_b=ws.q_b, true_db=ws.true_db, sample_xy=ws.sample_xy,
+    write_npz(out_npz, x_m=ws.x_m, y_m=ws.y_m, q_b=ws.q_b, true_db=ws.true_db, large_scale_db=ws.large_scale_db,
+              sample_xy=ws.sample_xy,
               sample_db=ws.sample_db, mean_db=ws.mean_db, var_db=ws.var_db, einv=ws.einv,
               fitted=np.array([f.alpha_db, f.n_pl, f.xi2_db, f.beta_m, f.rho2_db]), best_point=s)
     write_json(out_json, {"true_params": params.as_dict(), "fitted_params": f.as_dict(), "best_point_m": s,
@@ -105,8 +107,11 @@ def solve_case_step(out_json, ws_npz, case, pois_m, q1_bits_per_hz, cases, t_tot
     write_json(out_json, _solution_record(p, sol, extra))
 
 
-def online_step(out_json, ws_npz, solution_json, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None, online=None, **_):
-    """Online adaptation (5.29) along the offline solution, evaluated on the true channel."""
+def online_step(out_json, ws_npz, solution_json, seed=0, k_ric=3.9, rates=(0, 2, 4, 6, 8), p_b_th=1e-6,
+                motion=None, online=None, **_):
+    """Online adaptation (5.29) along the offline solution, evaluated on the true channel: the
+    simulated field itself (draw 0) and ``online['n_mp_draws']`` redraws of its multipath
+    (the path loss and shadowing of the field are kept)."""
     ws = _load_ws(ws_npz)
     sol = read_json(solution_json)
     mo = _motion(motion)
@@ -123,7 +128,7 @@ def online_step(out_json, ws_npz, solution_json, rates=(0, 2, 4, 6, 8), p_b_th=1
     extra_motion = mo.kappa_m * float(geo[-1])
     x0, dx = ws.x_m[0], ws.x_m[1] - ws.x_m[0]
     y0, dy = ws.y_m[0], ws.y_m[1] - ws.y_m[0]
-    mean_db, var_db, n_chunks, true_chunks, dt = [], [], [], [], []
+    mean_db, var_db, n_chunks, cells, dt = [], [], [], [], []
     for h in range(lens.size):
         n = max(1, int(round(geo[h] / dl))) if geo[h] > 0 else 1
         f = (np.arange(n) + 0.5) / n
@@ -132,18 +137,33 @@ def online_step(out_json, ws_npz, solution_json, rates=(0, 2, 4, 6, 8), p_b_th=1
         iy = np.clip(np.rint((pts[:, 1] - y0) / dy).astype(int), 0, ws.y_m.size - 1)
         mean_db.append(float(np.mean(ws.mean_db[iy, ix])))
         var_db.append(float(np.mean(ws.var_db[iy, ix])))
-        true_chunks.append(ws.true_db[iy, ix])
+        cells.append((iy, ix))
         n_chunks.append(n)
         dt.append(geo[h] / n / mo.v_max if geo[h] > 0 else 0.0)
-    res = run_online(bits, times, n_chunks, mean_db, var_db, true_chunks, comm.r, comm.k, dt, int(online["n_ch"]))
     motion_j = float(sol["motion_energy_j"]) + extra_motion
-    total_off = res.offline_j + motion_j
-    total_on = res.online_j + motion_j
-    write_json(out_json, {"offline_comm_true_j": res.offline_j, "online_comm_true_j": res.online_j,
-                          "motion_j": motion_j, "extra_motion_j": extra_motion,
-                          "offline_total_true_j": total_off, "online_total_true_j": total_on,
-                          "saving_total": 1.0 - total_on / total_off, "saving_comm": res.saving,
-                          "n_chunks": res.n_chunks, "n_lp": res.n_lp, "planned_energy_j": sol["energy_j"]})
+    rng = np.random.default_rng([int(seed), 57])
+    draws = []
+    for d in range(1 + int(online["n_mp_draws"])):
+        if d == 0:
+            true_chunks = [ws.true_db[iy, ix] for iy, ix in cells]
+        else:
+            true_chunks = [ws.large_scale_db[iy, ix] + rician_db(iy.size, k_ric, rng) for iy, ix in cells]
+        res = run_online(bits, times, n_chunks, mean_db, var_db, true_chunks, comm.r, comm.k, dt,
+                         int(online["n_ch"]))
+        draws.append({"offline_comm_j": res.offline_j, "online_comm_j": res.online_j,
+                      "saving_total": 1.0 - (res.online_j + motion_j) / (res.offline_j + motion_j),
+                      "saving_comm": res.saving})
+    sv = np.array([r["saving_total"] for r in draws[1:]]) if len(draws) > 1 else np.array([draws[0]["saving_total"]])
+    off = np.mean([r["offline_comm_j"] for r in draws[1:] or draws])
+    on = np.mean([r["online_comm_j"] for r in draws[1:] or draws])
+    write_json(out_json, {"field": draws[0], "mp_draws": draws[1:], "n_mp_draws": len(draws) - 1,
+                          "mean_offline_comm_j": off, "mean_online_comm_j": on, "motion_j": motion_j,
+                          "extra_motion_j": extra_motion, "offline_total_true_j": off + motion_j,
+                          "online_total_true_j": on + motion_j,
+                          "saving_total": 1.0 - (on + motion_j) / (off + motion_j),
+                          "saving_total_q25": float(np.quantile(sv, 0.25)),
+                          "saving_total_q75": float(np.quantile(sv, 0.75)),
+                          "n_chunks": int(sum(n_chunks)), "planned_energy_j": sol["energy_j"]})
 
 
 def _random_pois(rng, n, extent, margin=3.0):
@@ -413,7 +433,9 @@ def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go
         len(r["theorem6_plain"]) + len(r["theorem6_fast"]) for r in eq["instances"])
     res.append(evaluate("ch5.theorem6_properties", {"violations": viol, "checked": 2 + 2 * len(eq["instances"])},
                         details={"low": low["theorem6_violations"], "high": high["theorem6_violations"]}))
-    res.append(evaluate("ch5.online_saving", 100.0 * onl["saving_total"], details=onl, n_draws=1))
+    res.append(evaluate("ch5.online_saving", 100.0 * onl["saving_total"],
+                        spread={"q25": 100 * onl["saving_total_q25"], "q75": 100 * onl["saving_total_q75"]},
+                        details={k: v for k, v in onl.items() if k != "mp_draws"}, n_draws=onl["n_mp_draws"]))
     qs = g["sets"][next(iter(motion_sets))]["q"]["saving_of_means"]
     res.append(evaluate("ch5.go_saves_at_high_demand", {"saving_low_q": qs[0], "saving_high_q": qs[-1]},
                         spread={"q25": g["sets"][next(iter(motion_sets))]["q"]["q25_saving"][-1],
@@ -457,9 +479,12 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
               [[r["instance"], r["n_pois"], r["q_bits_per_hz"], round(r["time_s"], 3), r["status"], r["gap"],
                 r["n_lp"], r["n_nodes"], round(r["comm_share"], 3)] for r in sp["instances"]]),
         table("Online adaptation (5.29) on the true channel, high demand",
-              ["offline total (J)", "online total (J)", "saving (%)", "chunks", "LPs"],
-              [[round(onl["offline_total_true_j"], 2), round(onl["online_total_true_j"], 2),
-                round(100 * onl["saving_total"], 2), onl["n_chunks"], onl["n_lp"]]]),
+              ["channel", "offline total (J)", "online total (J)", "saving (%)", "chunks"],
+              [["simulated field", round(onl["field"]["offline_comm_j"] + onl["motion_j"], 2),
+                round(onl["field"]["online_comm_j"] + onl["motion_j"], 2), round(100 * onl["field"]["saving_total"], 2),
+                onl["n_chunks"]],
+               [f"mean of {onl['n_mp_draws']} multipath redraws", round(onl["offline_total_true_j"], 2),
+                round(onl["online_total_true_j"], 2), round(100 * onl["saving_total"], 2), onl["n_chunks"]]]),
     ]
     for name in motion_sets:
         s = g["sets"][name]

@@ -33,6 +33,7 @@ class Workspace:
     y_m: np.ndarray
     q_b: np.ndarray
     true_db: np.ndarray
+    large_scale_db: np.ndarray  # path loss + shadowing of the draw (true_db without multipath)
     sample_xy: np.ndarray
     sample_db: np.ndarray
     fitted: ChannelParams
@@ -53,7 +54,8 @@ def simulate_workspace(params: ChannelParams, extent_m, step_m: float, q_b, frac
     pr = pred.predict(grid.points, predictor)
     einv = np.exp(0.5 * (np.log(10) / 10) ** 2 * pr.var_db - np.log(10) / 10 * pr.mean_db)
     shape = grid.shape
-    return Workspace(grid.x_m, grid.y_m, np.asarray(q_b, float), field.total_db, samples.q, samples.y_db,
+    return Workspace(grid.x_m, grid.y_m, np.asarray(q_b, float), field.total_db,
+                     field.path_loss_db + field.shadowing_db, samples.q, samples.y_db,
                      fit.params, pr.mean_db.reshape(shape), pr.var_db.reshape(shape), einv.reshape(shape))
 
 
@@ -140,3 +142,15 @@ def line_savings(line: LineDraw, q_norm: float, t_tot_s: float, comm: CommSetup,
             "saving": 1.0 - s.energy_j / stay if np.isfinite(stay) and stay > 0 else 0.0,
             "final_index": s.final_index, "moved_m": float(line.d_m[: s.final_index].sum()),
             "j_ncomm": float(j_ncomm(q_norm, t_tot_s, comm.rates))}
+
+
+def rician_db(n: int, k_ric: float, rng: np.random.Generator) -> np.ndarray:
+    """n independent Rician multipath gains (E|h|^2 = 1) in dB."""
+    los = np.sqrt(k_ric / (k_ric + 1.0))
+    sc = np.sqrt(1.0 / (2.0 * (k_ric + 1.0)))
+    re = los + sc * rng.standard_normal(n)
+    im = sc * rng.standard_normal(n)
+    return 10.0 * np.log10(np.maximum(re * re + im * im, 1e-300))
+
+
+__all__.append("rician_db")

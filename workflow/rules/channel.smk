@@ -122,6 +122,7 @@ rule channel_predict:
         predictors=CH["predict"]["predictors"],
         sim_spec=lambda wc: CH["simulated"].get(wc.campaign),
         real_grid_cells=CH["predict"]["real_grid_cells"],
+        max_samples=CH["predict"]["max_samples"],
     log:
         "logs/channel/predict_{campaign}.log",
     benchmark:
@@ -172,6 +173,7 @@ for _ds, _links in REAL.items():
             campaigns=_links,
             predictors=CH["predict"]["predictors"],
             real_grid_cells=CH["predict"]["real_grid_cells"],
+            max_samples=CH["predict"]["max_samples"],
         log:
             f"logs/channel/predict_{_ds}.log",
         benchmark:

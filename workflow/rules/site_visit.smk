@@ -77,6 +77,8 @@ rule site_visit_online:
         code=SV_CODE,
     params:
         online=SV["online"],
+        seed=SV["seed"],
+        k_ric=SV["channel"]["k_ric"],
         **SV_COMMON,
     log:
         "logs/site_visit/online.log",

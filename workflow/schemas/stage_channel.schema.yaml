@@ -72,6 +72,7 @@ properties:
         items: {enum: [det_pl, prob_pl, det_plsh, prob_plsh]}
         default: [det_pl, prob_pl, det_plsh, prob_plsh]
       real_grid_cells: {type: integer, minimum: 10, default: 80}
+      max_samples: {type: integer, minimum: 50, default: 1500, description: "prediction maps condition on at most this many samples (seeded subset)"}
     default: {}
   recovery:
     type: object
@@ -91,5 +92,7 @@ properties:
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         default: [0.05, 0.10]
       holdout_repeats: {type: integer, minimum: 1, default: 3}
+      max_link_points: {type: [integer, "null"], minimum: 50, default: 1000, description: "each real link is reduced to a seeded subset of this size before validation"}
+      max_cv_points: {type: [integer, "null"], minimum: 50, default: 300, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3))"}
     default: {}
 required: [simulated]

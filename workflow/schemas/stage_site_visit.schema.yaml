@@ -64,6 +64,7 @@ properties:
     properties:
       chunk_m: {type: number, exclusiveMinimum: 0, default: 0.5}
       n_ch: {type: integer, minimum: 1, default: 8}
+      n_mp_draws: {type: integer, minimum: 0, default: 30, description: "multipath redraws for the online evaluation"}
     required: [chunk_m, n_ch]
     additionalProperties: false
   equivalence:

@@ -1,0 +1,36 @@
+"""The README's commands and library example stay true."""
+
+import re
+
+from conftest import REPO
+
+
+def _blocks(lang=""):
+    text = (REPO / "README.md").read_text()
+    return re.findall(rf"```{lang}\n(.*?)```", text, flags=re.S)
+
+
+def test_first_block_is_the_two_commands():
+    first = _blocks()[0].strip().splitlines()
+    assert len(first) == 2
+    assert first[0].startswith("pip install -r environment.lock") and first[0].endswith("snakemake --cores 2 all")
+    assert first[1] == "python -m pytest"
+
+
+def test_ci_runs_the_readme_commands():
+    ci = (REPO / ".ci" / "run").read_text()
+    first = _blocks()[0].strip().splitlines()
+    assert first[0] in ci  # the CI may append --configfile config/ci.yaml to the same command
+    assert "\n" + first[1] + "\n" in ci + "\n"
+
+
+def test_library_example_runs(monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    monkeypatch.chdir(REPO)
+    code = _blocks("python")[0]
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102
+    assert namespace["pred"].mean_db.shape == (namespace["grid"].points.shape[0],)
+    assert (namespace["einv"] > 0).all()
