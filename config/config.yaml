@@ -40,9 +40,19 @@ channel:
   predict:
     predictors: [det_pl, prob_pl, det_plsh, prob_plsh]
     real_grid_cells: 80
+  # Parameter recovery of Lemma 1 over seeds: the Fig. 3.8 parameters on the 40 x 40 m workspace of
+  # Figs 3.5-3.7, 2500+ random samples per seed.
   recovery:
     seeds: 6
     n_samples: 2500
+    spec:
+      params: {alpha_db: 35.21, n_pl: 2.32, xi2_db: 11.68, beta_m: 1.20, rho2_db: 9.99}
+      multipath: lognormal
+      extent_m: [-20.0, 20.0, -20.0, 20.0]
+      step_m: 0.4
+      q_b: [0.0, 0.0]
+      fraction: 0.25
+      seed: 5
   quality:
     seed: 7
     kfold: 5

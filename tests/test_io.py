@@ -59,3 +59,9 @@ def test_figures_are_byte_identical(tmp_path):
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
     assert (tmp_path / "a.svg").read_bytes() == (tmp_path / "b.svg").read_bytes()
     assert math.isfinite(len((tmp_path / "a.png").read_bytes()))
+
+
+def test_artifacts_get_the_usual_file_mode(tmp_path):
+    io.write_json(tmp_path / "m.json", {"a": 1})
+    mode = (tmp_path / "m.json").stat().st_mode & 0o777
+    assert mode & 0o044 == 0o044  # group/other readable (umask permitting), unlike mkstemp's 0600

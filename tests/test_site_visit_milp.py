@@ -123,3 +123,31 @@ def test_split_and_errors():
         build_problem([[0, 0], [5, 5]], [0.0, 2.0], 10.0, lambda x: -np.ones(len(x)), [[0, 0]], COMM, PIONEER)
     with pytest.raises(ValueError, match="t_tot_s"):
         solve_site_visit(instance(0, 3, 20.0, t=5.0))
+
+
+def test_vectorised_leaf_bounds_match_per_position_bounds():
+    from commaware.site_visit.order_lp import order_dual_bounds_all_k, relaxed_bounds_all_k
+
+    p = instance(8, 4, 150.0, 68.0, sub=3.0)
+    order = (0, 2, 4, 1, 3)
+    fr = p.finals[order[-1]][0]
+    K = fr.n_acpt.size - 1
+    tr_full = trajectory(p, order, 0, K)
+    nu = np.array([0.01, 0.02, 0.0, 0.03])
+    db = order_dual_bounds_all_k(p, tr_full, 0.05, nu)
+    rb = relaxed_bounds_all_k(p, tr_full, list(range(K + 1)))
+    for k in range(K + 1):
+        tr = trajectory(p, order, 0, k)
+        assert db[k] == pytest.approx(order_dual_bound(p, tr, 0.05, nu), rel=1e-12, abs=1e-9)
+        assert rb[k] == pytest.approx(relaxed_order_bound(p, tr), rel=1e-12, abs=1e-9)
+
+
+def test_line_savings_never_negative():
+    from commaware.site_visit.scenario import channel_params, line_savings, simulate_line
+
+    prm = channel_params(120.0, 4.4, 2.6, 22.6, 3.9)
+    line = simulate_line(prm, [400.0, 0.0], [0.0, 0.0], 10.0, 2.0, 0.05, 3.9, np.random.default_rng(1))
+    lo = line_savings(line, 10.0, 100.0, COMM, PIONEER)
+    hi = line_savings(line, 600.0, 100.0, COMM, PIONEER)
+    assert 0.0 <= lo["saving"] <= hi["saving"] < 1.0
+    assert hi["moved_m"] > 0

@@ -40,6 +40,8 @@ __all__ = [
     "empirical_correlation",
     "fit_lemma1",
     "fit_ml",
+    "fit_fast",
+    "fit_fast_factor",
 ]
 
 #: distances below this are clipped in the path-loss regressor (m): PL(d < D_MIN_M) = PL(D_MIN_M).
@@ -73,6 +75,9 @@ SCAN_EXACT_MAX_M = 400
 #: start-scan grid: number of beta values and the tau = rho²/xi² values.
 SCAN_BETAS = 4
 SCAN_TAUS = (0.15, 1.0)
+#: fit_ml: L-BFGS-B relative objective tolerance (the objective is -2 log L, O(m); 1e-8 of it is
+#: far below the 0.01-unit changes that move the estimates).
+ML_FTOL = 1e-9
 
 
 # --------------------------------------------------------------------------- helpers
@@ -485,17 +490,36 @@ class _ExactProfile:
 
 
 def _gls_terms(z, Zh, logdet, m, p, reml):
-    """GLS on whitened data: returns (objective, theta, s2)."""
-    Qm, Rm = np.linalg.qr(Zh)
-    theta = scipy.linalg.solve_triangular(Rm, Qm.T @ z)
-    e = z - Zh @ theta
+    """GLS on whitened data: returns (objective, theta, s2).
+
+    p = 2 (the path-loss design [1, -10 log10 d]): closed-form 2x2 normal equations
+    A theta = Zh^T z, A = Zh^T Zh, log|A| = log(A00 A11 - A01²), S = ||z - Zh theta||²
+    (residual formed explicitly, no cancellation); other p: QR.
+    """
+    if p == 2:
+        A00 = float(Zh[:, 0] @ Zh[:, 0])
+        A01 = float(Zh[:, 0] @ Zh[:, 1])
+        A11 = float(Zh[:, 1] @ Zh[:, 1])
+        b0 = float(Zh[:, 0] @ z)
+        b1 = float(Zh[:, 1] @ z)
+        det = A00 * A11 - A01 * A01
+        if not det > 0:
+            return None
+        theta = np.array([(A11 * b0 - A01 * b1) / det, (A00 * b1 - A01 * b0) / det])
+        e = z - Zh @ theta
+        log_det_a = math.log(det)
+    else:
+        Qm, Rm = np.linalg.qr(Zh)
+        theta = scipy.linalg.solve_triangular(Rm, Qm.T @ z)
+        e = z - Zh @ theta
+        log_det_a = 2.0 * float(np.sum(np.log(np.abs(np.diag(Rm)))))
     S = float(e @ e)
     if not S > 0:
         return None
     dof = m - p if reml else m
     obj = dof * math.log(S) + logdet
     if reml:
-        obj += 2.0 * float(np.sum(np.log(np.abs(np.diag(Rm)))))
+        obj += log_det_a
     return obj, theta, S / dof
 
 
@@ -778,7 +802,7 @@ def fit_ml(
         jac=not use_vecchia,
         method="L-BFGS-B",
         bounds=[(lb_beta, ub_beta), (lb_tau, ub_tau)],
-        options={"maxiter": maxiter, "ftol": 1e-9, "gtol": 1e-2, "eps": 1e-6},
+        options={"maxiter": maxiter, "ftol": ML_FTOL, "gtol": 1e-2, "eps": 1e-6},
     )
     out = prof.terms(float(res.x[0]), float(res.x[1]))
     if out is None:
@@ -808,3 +832,395 @@ def fit_ml(
     }
     label = method + ("-vecchia" if use_vecchia else "")
     return ChannelFit(params=params, method=label, diagnostics=diag)
+
+
+# --------------------------------------------------------------------------- fast refined fit
+
+#: fit_fast: at most this many samples enter the variogram step (seeded subsample above; m²/2 pairs).
+FAST_VARIO_MAX_M = 1500
+#: fit_fast: at most this many samples enter the exact REML step for tau (seeded subsample above).
+FAST_EXACT_MAX_M = 128
+#: fit_fast: largest variogram lag, as a fraction of the sample diameter.
+FAST_MAX_LAG_FRACTION = 0.5
+#: fit_fast: when the REML step ran on a subsample, theta_PL and xi² are re-estimated by GLS on all
+#: samples (one Cholesky) up to this many samples.
+FAST_FULL_MAX_M = 3000
+#: fit_fast: variogram bins: about this many pairs per bin, between FAST_MIN_BINS and FAST_MAX_BINS.
+FAST_PAIRS_PER_BIN = 30
+FAST_MIN_BINS = 3
+FAST_MAX_BINS = 25
+#: fit_fast: beta grid of the variogram fit (log-spaced over [1e-3, 10] x diameter, then a local
+#: grid of the same size between the neighbours of the best point).
+FAST_BETA_GRID = 40
+#: fit_fast: coarse log-tau grid of the REML step over [1e-6, 1e3], refined by bounded Brent.
+FAST_TAU_GRID = 12
+#: variogram weightings accepted by fit_fast.
+FAST_VARIO_WEIGHTS = ("cressie", "counts")
+#: how fit_fast picks the REML subsample when m > exact_max_m.
+FAST_REML_SUBSAMPLES = ("compact", "random")
+
+
+def _semivariogram(q: np.ndarray, r: np.ndarray, max_lag: float, n_bins: int | None):
+    """Binned Matheron semivariogram of the residuals r over unordered pairs i < j, exactly.
+
+    gamma_k = sum_{pairs in bin k} (r_i - r_j)² / (2 n_k), bin k = {k w <= d_ij < (k+1) w,
+    d_ij <= max_lag}, lag l_k = mean pair distance of the bin; pairs from scipy's condensed
+    pdist, binned with np.bincount (O(m²) memory m(m-1)/2, no Python loop).  n_bins=None:
+    about FAST_PAIRS_PER_BIN pairs per bin, clipped to [FAST_MIN_BINS, FAST_MAX_BINS].
+    Returns (lags, gamma, counts) of the non-empty bins.
+    """
+    from scipy.spatial.distance import pdist
+
+    d = pdist(q)
+    g = pdist(r[:, None], "sqeuclidean")
+    keep = d <= max_lag
+    d, g = d[keep], g[keep]
+    if n_bins is None:
+        n_bins = int(np.clip(d.size // FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS))
+    w = max_lag / n_bins
+    k = np.minimum((d * (1.0 / w)).astype(np.int64), n_bins - 1)
+    ct = np.bincount(k, minlength=n_bins).astype(float)
+    sg = np.bincount(k, weights=g, minlength=n_bins)
+    sd = np.bincount(k, weights=d, minlength=n_bins)
+    ok = ct > 0
+    return sd[ok] / ct[ok], 0.5 * sg[ok] / ct[ok], ct[ok]
+
+
+def _variogram_wls(lags, gamma, w, betas):
+    """For every beta: min over a, b >= 0 of sum_k w_k (gamma_k - a - b (1 - exp(-l_k/beta)))².
+
+    The exponential-plus-nugget semivariogram gamma(l) = rho² + xi² (1 - exp(-l/beta)) is
+    linear in (a, b) = (rho², xi²) for fixed beta: closed-form 2x2 weighted normal equations,
+    vectorised over the beta grid.  The LS problem is convex, so when the unconstrained
+    solution has a < 0 or b < 0 the constrained optimum lies on an edge of the quadrant: the
+    better of a = 0, b = max(<wFg>/<wFF>, 0) (pure exponential) and b = 0, a = <wg>/<w>
+    (pure nugget).  Returns (sse, a, b), each (n_beta,).
+    """
+    F = 1.0 - np.exp(lags[None, :] * (-1.0 / betas[:, None]))  # (n_beta, n_bins)
+    wg = w * gamma
+    sw, swg, swgg = float(w.sum()), float(wg.sum()), float(wg @ gamma)
+    swf = F @ w
+    swff = (F * F) @ w
+    swfg = F @ wg
+    det = sw * swff - swf * swf
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = (swff * swg - swf * swfg) / det
+        b = (sw * swfg - swf * swg) / det
+        b_a0 = np.maximum(swfg / swff, 0.0)
+    interior = (det > 0) & (a >= 0) & (b >= 0)
+    sse_in = swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff
+    sse_a0 = swgg - 2 * b_a0 * swfg + b_a0 * b_a0 * swff  # a = 0 edge
+    a_b0 = swg / sw
+    sse_b0 = swgg - a_b0 * swg  # b = 0 edge (pure nugget)
+    edge_a0 = sse_a0 <= sse_b0
+    sse = np.where(interior, sse_in, np.where(edge_a0, sse_a0, sse_b0))
+    a = np.where(interior, a, np.where(edge_a0, 0.0, a_b0))
+    b = np.where(interior, b, np.where(edge_a0, b_a0, 0.0))
+    return sse, a, b
+
+
+def _fit_variogram(lags, gamma, counts, lo, hi, weights):
+    """Weighted LS fit of the exponential-plus-nugget variogram: grid search over log beta.
+
+    Returns (beta, rho2, xi2, sse).  ``weights``: "counts" (w_k = n_k) or "cressie"
+    (Cressie 1985: w_k = n_k / gamma_model(l_k)², one reweighting pass from the counts fit).
+    """
+    grid = np.linspace(math.log(lo), math.log(hi), FAST_BETA_GRID)
+    betas = np.exp(grid)
+
+    def search(w):
+        s, a, b = _variogram_wls(lags, gamma, w, betas)
+        j = int(np.argmin(s))
+        betas2 = np.exp(np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_BETA_GRID))
+        s2, a2, b2 = _variogram_wls(lags, gamma, w, betas2)
+        j2 = int(np.argmin(s2))
+        return float(betas2[j2]), float(a2[j2]), float(b2[j2]), float(s2[j2])
+
+    beta, a, b, s = search(counts)
+    if weights == "cressie":
+        model = a + b * (1.0 - np.exp(-lags / beta))
+        floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
+        beta, a, b, s = search(counts / np.maximum(model, floor) ** 2)
+    return beta, a, b, s
+
+
+def _householder_apply_t(c: np.ndarray, tau: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Q^T X for the Q = H_0 ... H_{m-2} of LAPACK dsytrd(lower) (reflector i: v = e_{i+1} +
+    c[i+2:, i], H_i = I - tau_i v v^T).  Q = diag(1, Q') where Q' is the Q of a QR
+    factorisation with reflectors below the diagonal of c[1:, :m-1], so this is LAPACK dormqr on
+    X[1:] — what dormtr does (not wrapped by scipy).  Returns a new array."""
+    m = c.shape[0]
+    out = np.array(X, dtype=float, order="F", copy=True)
+    if m > 1:
+        k = out.shape[1]
+        cq, _, info = lapack.dormqr("L", "T", c[1:, : m - 1], tau, out[1:], max(1, 64 * k))
+        if info != 0:  # pragma: no cover - LAPACK argument error
+            raise ChannelError(f"dormqr failed (info = {info})")
+        out[1:] = cq
+    return out
+
+
+class _SpectralReml:
+    """Exact REML profile over tau = rho²/xi² at fixed beta, O(m) per tau.
+
+    R_beta = Q T Q^T with T tridiagonal (Householder tridiagonalisation, LAPACK dsytrd — about a
+    third of the cost of a full eigendecomposition) or, for m <= FAST_EIGH_MAX_M, diagonal
+    (eigendecomposition, cheaper than dsytrd + reflectors there).  Then V = R + tau I =
+    Q (T + tau I) Q^T with the same Q for every tau: with Z = Q^T [y, H], log|V| and
+    Z^T V^-1 Z come from the LDL^T of T + tau I (LAPACK dpttrf/dpttrs, O(m); closed form and
+    vectorised over the tau grid when T is diagonal).  The GLS drift, S = e^T V^-1 e and
+    log|H^T V^-1 H| follow from the 3 x 3 Gram G = Z^T (T + tau I)^-1 Z:
+    A = G[1:, 1:], theta = A^-1 G[1:, 0], S = G[0, 0] - G[0, 1:] theta.
+    """
+
+    def __init__(self, R, y, H, eig: bool):
+        self.m, self.p = H.shape
+        Y = np.column_stack([y, H])
+        if eig:
+            lam, U = np.linalg.eigh(R)
+            self.d = np.maximum(lam, 0.0)  # R is PSD; clip round-off
+            self.e = None
+            self.Z = U.T @ Y
+            self.ZZ = (self.Z[:, :, None] * self.Z[:, None, :]).reshape(self.m, 9)
+        else:
+            c, d, e, tq, info = lapack.dsytrd(R, lower=1)
+            if info != 0:  # pragma: no cover - LAPACK argument error
+                raise ChannelError(f"dsytrd failed (info = {info})")
+            self.d, self.e = d, e
+            self.Z = _householder_apply_t(c, tq, Y)
+
+    def _finish(self, G, logdet):
+        """objective, theta, s2 from Grams G (n, 3, 3) and log|T + tau I| (n,); inf where invalid."""
+        A00, A01, A11 = G[:, 1, 1], G[:, 1, 2], G[:, 2, 2]
+        b0, b1 = G[:, 1, 0], G[:, 2, 0]
+        det_a = A00 * A11 - A01 * A01
+        with np.errstate(divide="ignore", invalid="ignore"):
+            th0 = (A11 * b0 - A01 * b1) / det_a
+            th1 = (A00 * b1 - A01 * b0) / det_a
+            S = G[:, 0, 0] - b0 * th0 - b1 * th1
+            dof = self.m - self.p
+            obj = dof * np.log(S) + logdet + np.log(det_a)
+        obj = np.where((det_a > 0) & (S > 0) & np.isfinite(obj), obj, np.inf)
+        return obj, np.column_stack([th0, th1]), S / dof
+
+    def grid(self, log_taus: np.ndarray):
+        """(objective, theta (n, 2), s2) at every log tau of the grid."""
+        taus = np.exp(np.asarray(log_taus, dtype=float))
+        if self.e is None:  # diagonal: vectorised over the grid
+            DT = self.d[None, :] + taus[:, None]  # (n, m)
+            G = ((1.0 / DT) @ self.ZZ).reshape(-1, 3, 3)
+            return self._finish(G, np.sum(np.log(DT), axis=1))
+        n = taus.size
+        G = np.full((n, 3, 3), np.nan)
+        logdet = np.full(n, np.inf)
+        for k in range(n):
+            dl, el, info = lapack.dpttrf(self.d + taus[k], self.e)
+            if info != 0:
+                continue
+            X, info = lapack.dpttrs(dl, el, self.Z)
+            G[k] = self.Z.T @ X
+            logdet[k] = float(np.sum(np.log(dl)))
+        return self._finish(G, logdet)
+
+
+#: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples.
+FAST_EIGH_MAX_M = 128
+
+
+def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_factor, reml_subsample):
+    if reml_subsample not in FAST_REML_SUBSAMPLES:
+        raise ValueError(f"reml_subsample: expected one of {FAST_REML_SUBSAMPLES}, got {reml_subsample!r}")
+    if vario_weights not in FAST_VARIO_WEIGHTS:
+        raise ValueError(f"vario_weights: expected one of {FAST_VARIO_WEIGHTS}, got {vario_weights!r}")
+    for nm, v in (("vario_max_m", vario_max_m), ("exact_max_m", exact_max_m)):
+        if not (isinstance(v, (int, np.integer)) and v >= MIN_SAMPLES):
+            raise ValueError(f"{nm}: must be an integer >= {MIN_SAMPLES}, got {v!r}")
+    t0 = time.perf_counter()
+    H, y = _check_samples(samples, "the fast fit")
+    name = _name(samples)
+    m = samples.m
+    q = samples.q
+    diam = _diameter(q)
+    if not diam > 0:
+        raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
+    # ---- 1. OLS residuals (Lemma 1's path loss)
+    theta_ols, *_ = np.linalg.lstsq(H, y, rcond=None)
+    resid = y - H @ theta_ols
+    if not float(resid @ resid) > 0:
+        raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
+    # ---- 2. variogram beta (seeded subsample of the pairs for large m)
+    rng = np.random.default_rng(seed)
+    vsub = np.sort(rng.permutation(m)[:vario_max_m]) if m > vario_max_m else slice(None)
+    qv, rv = q[vsub], resid[vsub]
+    max_lag = FAST_MAX_LAG_FRACTION * _diameter(qv)
+    lags, gamma, counts = _semivariogram(qv, rv, max_lag, None)
+    if lags.size < 2:  # tiny samples: every pair, over the whole diameter
+        max_lag = _diameter(qv) * (1.0 + 1e-9)
+        lags, gamma, counts = _semivariogram(qv, rv, max_lag, None)
+    if lags.size < 2:
+        raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
+    lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
+    beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+    # ---- 3. exact REML for tau at that beta (seeded subsample for large m)
+    if m <= exact_max_m:
+        esub = np.arange(m)
+    elif reml_subsample == "compact":
+        # the exact_max_m samples nearest to a seeded random sample: beta is fixed, and tau (the
+        # nugget ratio) is identified by the close pairs, which a compact subset keeps at full density
+        c0 = q[int(rng.integers(m))]
+        esub = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
+    else:
+        esub = np.sort(rng.permutation(m)[:exact_max_m])
+    D = _pairwise_distances(q[esub])
+    R = np.exp(D * (-1.0 / beta))
+    prof = _SpectralReml(R, y[esub], H[esub], eig=esub.size <= FAST_EIGH_MAX_M)
+    lb, ub = math.log(1e-6), math.log(1e3)
+    grid = np.linspace(lb, ub, FAST_TAU_GRID)
+    vals = prof.grid(grid)[0]
+    if not np.any(np.isfinite(vals)):
+        raise ChannelError(f"{name}: REML profile not finite at any tau (beta = {beta:.4g} m)")
+    j = int(np.argmin(vals))
+    grid2 = np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_TAU_GRID)
+    vals2 = prof.grid(grid2)[0]
+    k = int(np.argmin(vals2))
+    x_t = float(grid2[k])
+    if 0 < k < grid2.size - 1 and np.all(np.isfinite(vals2[k - 1 : k + 2])):
+        # parabola through the best fine-grid point and its neighbours (equal spacing h)
+        f0, f1, f2 = vals2[k - 1 : k + 2]
+        den = f0 - 2.0 * f1 + f2
+        if den > 0:
+            x_t += 0.5 * (grid2[1] - grid2[0]) * (f0 - f2) / den
+    objs, thetas, s2s = prof.grid(np.array([x_t, float(grid2[k])]))
+    if not objs[0] <= objs[1]:
+        x_t = float(grid2[k])
+    jj = 0 if objs[0] <= objs[1] else 1
+    obj, theta, s2 = float(objs[jj]), thetas[jj], float(s2s[jj])
+    tau = math.exp(x_t)
+    params = ChannelParams(
+        alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta), rho2_db=float(s2 * tau)
+    )
+    factor = None
+    full_gls = esub.size < m and m <= FAST_FULL_MAX_M
+    if full_gls:
+        # tau from the subsample; theta_PL (GLS) and xi² = S / (m - 2) from every sample at
+        # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
+        Rf = np.exp(_pairwise_distances(q) * (-1.0 / beta))
+        Rf.flat[:: m + 1] += tau
+        Lv, info = lapack.dpotrf(Rf, lower=1, clean=1, overwrite_a=1)
+        if info == 0:
+            Zw, _ = lapack.dtrtrs(Lv, np.asfortranarray(np.column_stack([y, H])), lower=1)
+            G = Zw.T @ Zw
+            A = G[1:, 1:]
+            theta = np.linalg.solve(A, G[1:, 0])
+            S = float(G[0, 0] - G[0, 1:] @ theta)
+            if S > 0:
+                s2 = S / (m - H.shape[1])
+                params = ChannelParams(
+                    alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta),
+                    rho2_db=float(s2 * tau),
+                )
+                factor = Lv * math.sqrt(s2)
+            else:
+                full_gls = False
+        else:
+            full_gls = False
+    elif want_factor and m <= exact_max_m:
+        # Phi = xi² (R + tau I) at the estimate, for Lemma 2 (reuses the distance matrix)
+        Phi = R
+        Phi *= s2
+        Phi.flat[:: m + 1] += s2 * tau
+        L, info = lapack.dpotrf(Phi, lower=1, clean=1, overwrite_a=1)
+        factor = L if info == 0 else None
+    diag = {
+        "n_samples": m,
+        "vario_subsample": int(qv.shape[0]),
+        "vario_weights": vario_weights,
+        "vario_max_lag_m": float(max_lag),
+        "vario_lags_m": lags.tolist(),
+        "vario_gamma_db2": gamma.tolist(),
+        "vario_counts": counts.astype(int).tolist(),
+        "vario_rho2_db": v_rho2,
+        "vario_xi2_db": v_xi2,
+        "vario_sse": v_sse,
+        "beta_at_bound": bool(beta <= lo_beta * 1.0001 or beta >= hi_beta / 1.0001),
+        "reml_subsample": int(esub.size),
+        "full_data_gls": bool(full_gls),
+        "objective": float(obj),
+        "tau": tau,
+        "tau_at_lower_bound": bool(x_t - lb < 1e-3),
+        "tau_at_upper_bound": bool(ub - x_t < 1e-3),
+        "n_tau_evaluations": int(2 * FAST_TAU_GRID + 2),
+        "spectral": "eigh" if esub.size <= FAST_EIGH_MAX_M else "tridiagonal",
+        "converged": True,
+        "time_s": time.perf_counter() - t0,
+    }
+    return ChannelFit(params=params, method="fast", diagnostics=diag), factor
+
+
+def fit_fast(
+    samples: LinkSamples,
+    vario_weights: str = "counts",
+    seed: int = 0,
+    vario_max_m: int = FAST_VARIO_MAX_M,
+    exact_max_m: int = FAST_EXACT_MAX_M,
+    reml_subsample: str = "compact",
+) -> ChannelFit:
+    """Fast refined estimator (method "fast"): variogram beta, then exact REML for the nugget ratio.
+
+    Same Gaussian model as :func:`fit_ml`: Y = H theta_PL + omega_SH + omega_MP,
+    Cov = xi² R_beta + rho² I, [R_beta]_ij = exp(-||q_i - q_j||/beta).  Two steps, one O(m³)
+    factorisation in total:
+
+    1. beta from the empirical variogram of the OLS residuals Y_H (Lemma 1's path loss):
+       gammâ_k = sum (r_i - r_j)² / (2 n_k) over the pairs of lag bin k (exact pairwise
+       distances, np.bincount; bins of equal width up to FAST_MAX_LAG_FRACTION = 1/2 of the
+       sample diameter, about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins; the whole
+       diameter if fewer than 2 bins are non-empty; a seeded subsample of ``vario_max_m``
+       samples if m is larger).  The model gamma(l) = rho² + xi² (1 - exp(-l/beta)) is linear
+       in (rho², xi²) for fixed beta, so the weighted LS fit
+       min_beta min_{rho², xi² >= 0} sum_k w_k (gammâ_k - gamma(l_k))² is a 2x2 closed form per
+       beta, vectorised over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter
+       (the fit_ml bounds) and a second grid between the neighbours of the best one.  Weights
+       (``vario_weights``): "counts" (default; w_k = n_k) or "cressie" (w_k = n_k / gamma(l_k)²,
+       Cressie 1985, one reweighting pass from the count-weighted fit — emphasises the short
+       lags).  On simulated campaigns of the dissertation's cases (5 %/10 % samples, m = 7-168)
+       both give the same RMSE and coverage to ~0.01 dB / 0.005; "counts" is half the cost.
+    2. At that beta, exact REML for tau = rho²/xi² with the drift and xi² profiled out, as in
+       fit_ml: obj(tau) = (m - 2) log S + log|V| + log|H^T V^-1 H|, V = R_beta + tau I,
+       theta = (H^T V^-1 H)^-1 H^T V^-1 Y (GLS), S = e^T V^-1 e, xi² = S / (m - 2),
+       rho² = tau xi².  R_beta = Q T Q^T is tridiagonalised once (LAPACK dsytrd, about 4-5
+       Cholesky factorisations; a full eigendecomposition costs ~15-20), after which every tau
+       costs O(m) (tridiagonal LDL^T of T + tau I, see ``_SpectralReml``; for
+       m <= FAST_EIGH_MAX_M = 128 the eigendecomposition R = U diag(lambda) U^T instead, which
+       is cheaper there): a coarse grid of FAST_TAU_GRID = 12 log-tau values over [1e-6, 1e3],
+       a second grid of 12 between the neighbours of the best, then one parabolic step — the
+       global optimum of the 1-D profile to ~1e-3 in log tau.  For m > ``exact_max_m``
+       this step runs on a seeded subsample of ``exact_max_m`` samples.
+
+    Choices: beta is the parameter the likelihood pins down worst and most slowly (flat
+    profile, 10-20 factorisations in fit_ml), the variogram gives it in O(m²) without any
+    factorisation; tau and xi² (which set the Lemma 2 weights and the predicted variance)
+    come from the exact REML.  No Python loop over pairs; the only O(m) Python loop is the
+    application of the m - 1 Householder reflectors to the 3 columns [y, H].
+
+    Diagnostics: the variogram (lags, gamma, counts, its own rho²/xi²/sse), beta_at_bound,
+    tau, tau_at_{lower,upper}_bound, REML objective, subsample sizes, time.
+    """
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample)[0]
+
+
+def fit_fast_factor(
+    samples: LinkSamples,
+    vario_weights: str = "counts",
+    seed: int = 0,
+    vario_max_m: int = FAST_VARIO_MAX_M,
+    exact_max_m: int = FAST_EXACT_MAX_M,
+    reml_subsample: str = "compact",
+) -> tuple[ChannelFit, np.ndarray | None]:
+    """:func:`fit_fast` plus the lower Cholesky factor of Phi = xi² R_beta + rho² I at the estimate.
+
+    The factor (m, m) is what Lemma 2 needs (``ChannelPredictor.from_cholesky``); the fit's
+    distance matrix is reused.  None if m > exact_max_m (the REML ran on a subsample) or Phi is
+    not numerically positive definite; build the predictor with ``from_samples`` then.
+    """
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)

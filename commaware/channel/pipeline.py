@@ -155,7 +155,10 @@ def _load_links(csv_path, meta_path) -> dict[str, LinkSamples]:
 
 
 def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
-    """Fit every link of a campaign with Lemma 1 and the likelihood estimator; plot diagnostics."""
+    """Fit every link of a campaign with Lemma 1 and the likelihood estimator; plot diagnostics.
+
+    ``out_fig`` may be None (no diagnostics figure).
+    """
     from .fit import empirical_correlation, fit_lemma1, fit_ml, fit_path_loss
 
     links = _load_links(csv_path, meta_path)
@@ -183,13 +186,20 @@ def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
             lags, r_hat, counts = empirical_correlation(samples.q, resid)
             diag_plots.append((link_id, samples, alpha, n_pl, lags, r_hat, entry))
     io.write_json(out_json, result)
-    _plot_fit(out_fig, campaign, diag_plots)
+    if out_fig is not None:
+        _plot_fit(out_fig, campaign, diag_plots)
 
 
-def fit_campaigns(csv_paths, meta_paths, fit_paths, fig_paths, campaigns: Sequence[str]) -> None:
-    """:func:`fit_campaign` for several campaigns in one process (the links of a real dataset)."""
-    for args in zip(csv_paths, meta_paths, fit_paths, fig_paths, campaigns, strict=True):
-        fit_campaign(*args)
+def fit_campaigns(csv_paths, meta_paths, fit_paths, campaigns: Sequence[str],
+                  figures: Mapping[str, str] | None = None) -> None:
+    """:func:`fit_campaign` for several campaigns in one process (the links of a real dataset).
+
+    ``figures`` maps the campaigns that get a diagnostics figure to its path.
+    """
+    figures = dict(figures or {})
+    for csv_path, meta_path, fit_path, name in zip(csv_paths, meta_paths, fit_paths, campaigns, strict=True):
+        log.info("fitting %s", name)
+        fit_campaign(csv_path, meta_path, fit_path, figures.get(name), name)
 
 
 def _plot_fit(path, campaign, diag_plots) -> None:
@@ -288,16 +298,23 @@ def predict_campaign(
                  len(predictors), time.perf_counter() - t0)
         plots.append((link_id, samples, grid, arrays, method))
     io.write_npz(out_npz, **arrays)
-    _plot_maps(out_fig, campaign, plots)
+    if out_fig is not None:
+        _plot_maps(out_fig, campaign, plots)
 
 
-def predict_campaigns(csv_paths, meta_paths, fit_paths, npz_paths, fig_paths, campaigns: Sequence[str],
-                      predictors: Sequence[str], real_grid_cells: int, max_samples: int | None = None) -> None:
-    """:func:`predict_campaign` for several measured campaigns in one process."""
-    for csv_path, meta_path, fit_path, npz, fig, name in zip(csv_paths, meta_paths, fit_paths, npz_paths, fig_paths,
-                                                             campaigns, strict=True):
-        predict_campaign(csv_path, meta_path, fit_path, npz, fig, name, predictors, None, real_grid_cells,
-                         max_samples)
+def predict_campaigns(csv_paths, meta_paths, fit_paths, npz_paths, campaigns: Sequence[str],
+                      predictors: Sequence[str], real_grid_cells: int, max_samples: int | None = None,
+                      figures: Mapping[str, str] | None = None) -> None:
+    """:func:`predict_campaign` for several measured campaigns in one process.
+
+    ``figures`` maps the campaigns that get a map figure to its path.
+    """
+    figures = dict(figures or {})
+    for csv_path, meta_path, fit_path, npz, name in zip(csv_paths, meta_paths, fit_paths, npz_paths, campaigns,
+                                                        strict=True):
+        log.info("predicting %s", name)
+        predict_campaign(csv_path, meta_path, fit_path, npz, figures.get(name), name, predictors, None,
+                         real_grid_cells, max_samples)
 
 
 def _plot_maps(path, campaign, plots) -> None:

@@ -16,6 +16,17 @@ with Φ = Ω_Q + ρ² I, [Ω_Q]_ij = ξ² exp(-||q_i - q_j||/β), Ψ(q) = ξ² [
 σ² is the variance of a new measurement at q (shadowing + multipath), which is what (2.13) and
 the coverage of measured values use.
 
+Refined predictors (``REFINED_PREDICTORS``, not in the dissertation; opt-in, for parameters
+estimated from the same samples, e.g. by ``fit_fast`` / ``fit_ml``): same mean as "prob_plsh",
+
+* "prob_plsh_uk": the universal-kriging variance, i.e. (2.3) plus the drift-uncertainty term
+  (h - Hᵀ Φ⁻¹ Ψ)ᵀ (Hᵀ Φ⁻¹ H)⁻¹ (h - Hᵀ Φ⁻¹ Ψ), h = H_qᵀ — the variance of the prediction error
+  when θ_PL is the GLS estimate (H^T Φ⁻¹ H)⁻¹ Hᵀ Φ⁻¹ Y from the same samples (then the mean is
+  the universal-kriging BLUP); Lemma 2 treats θ_PL as known;
+* "prob_plsh_ukt": "prob_plsh_uk" × (t_{0.975, m-2} / z_{0.975})², the small-sample correction
+  for the estimated scale ξ² (the ±1.96σ interval becomes the Student-t interval with m - 2
+  degrees of freedom); → 1 for large m.
+
 Path loss at q uses max(||q - q_b||, D_MIN_M) (see :mod:`commaware.channel.fit`).
 Dimensions: prediction points may be 2-D while the samples (and q_b) are 3-D; they are then
 lifted to the plane z = ``z_m`` (a required argument in that case).
@@ -34,9 +45,23 @@ from scipy.spatial.distance import cdist
 from .fit import design_matrix, link_distances
 from .types import ChannelError, ChannelParams, LinkSamples
 
-__all__ = ["PREDICTORS", "Prediction", "ChannelPredictor", "expected_inverse_cnr_from_db"]
+__all__ = [
+    "PREDICTORS",
+    "REFINED_PREDICTORS",
+    "ALL_PREDICTORS",
+    "Prediction",
+    "ChannelPredictor",
+    "expected_inverse_cnr_from_db",
+    "small_sample_factor",
+    "fit_predict_fast",
+]
 
 PREDICTORS = ("det_pl", "prob_pl", "det_plsh", "prob_plsh")
+#: refined predictors (module docstring): Lemma 2 + drift uncertainty (+ small-sample t scaling).
+REFINED_PREDICTORS = ("prob_plsh_uk", "prob_plsh_ukt")
+ALL_PREDICTORS = PREDICTORS + REFINED_PREDICTORS
+#: number of path-loss parameters (alpha_PL, n_PL), the degrees of freedom lost to the drift.
+N_DRIFT = 2
 #: default number of prediction points handled per block (memory O(chunk x m)).
 DEFAULT_CHUNK = 2048
 
@@ -58,6 +83,19 @@ def expected_inverse_cnr_from_db(mean_db, var_db) -> np.ndarray:
         raise ValueError("var_db: prediction variances must be >= 0")
     c = math.log(10.0) / 10.0
     return np.exp(0.5 * c * c * v - c * mu)
+
+
+def small_sample_factor(m: int, level: float = 0.95) -> float:
+    """(t_{(1+level)/2, m-2} / z_{(1+level)/2})², the variance scaling of "prob_plsh_ukt"."""
+    from scipy import special
+
+    dof = int(m) - N_DRIFT
+    if dof < 1:
+        raise ChannelError(f"m: the small-sample correction needs m > {N_DRIFT} samples, got {m}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level: must be in (0, 1), got {level}")
+    pr = 0.5 * (1.0 + level)
+    return float((special.stdtrit(dof, pr) / special.ndtri(pr)) ** 2)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -92,7 +130,9 @@ class ChannelPredictor:
 
     Build with :meth:`from_samples`.  Fields: the sample positions ``q`` (m, d), ``q_b``,
     ``params``, the lower Cholesky factor ``chol`` of Φ (m, m), ``weights`` = Φ⁻¹ (Y - H θ_PL)
-    (m,), and ``name`` (the link).  Immutable; predict() is thread-safe.
+    (m,), and ``name`` (the link); for the refined predictors ``h_white`` = L⁻¹ H_Q (m, 2) and
+    ``drift_gram`` = H_Qᵀ Φ⁻¹ H_Q (2, 2) (computed by the constructors; None if H_Qᵀ Φ⁻¹ H_Q is
+    singular, e.g. all samples at one distance).  Immutable; predict() is thread-safe.
     """
 
     q: np.ndarray
@@ -101,6 +141,8 @@ class ChannelPredictor:
     chol: np.ndarray
     weights: np.ndarray
     name: str = ""
+    h_white: np.ndarray | None = None
+    drift_gram: np.ndarray | None = None
 
     @classmethod
     def from_samples(cls, samples: LinkSamples, params: ChannelParams) -> "ChannelPredictor":
@@ -132,11 +174,42 @@ class ChannelPredictor:
                 f"{name}: Φ = Ω + ρ² I is not positive definite (leading minor {info}); "
                 "duplicate sample positions need rho2_db > 0"
             )
-        z = scipy.linalg.solve_triangular(L, resid, lower=True, check_finite=False)
-        w = scipy.linalg.solve_triangular(L, z, lower=True, trans="T", check_finite=False)
-        L.setflags(write=False)
-        w.setflags(write=False)
-        return cls(q=q, q_b=samples.q_b, params=params, chol=L, weights=w, name=samples.name)
+        return cls._from_factor(samples, params, L)
+
+    @classmethod
+    def from_cholesky(cls, samples: LinkSamples, params: ChannelParams, chol: np.ndarray) -> "ChannelPredictor":
+        """Like :meth:`from_samples` with the lower Cholesky factor of Φ already computed (e.g. by
+        ``fit_fast_factor``): no O(m³) step.  ``chol`` must be (m, m) lower triangular with
+        L Lᵀ = Φ(params) — only its shape and diagonal are checked."""
+        if not isinstance(samples, LinkSamples):
+            raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
+        name = samples.name or "link"
+        _check_params(params, name)
+        L = np.asarray(chol, dtype=float)
+        if L.shape != (samples.m, samples.m):
+            raise ChannelError(f"chol: expected shape ({samples.m}, {samples.m}) for {name}, got {L.shape}")
+        if not np.all(np.diag(L) > 0):
+            raise ChannelError(f"chol: {name}: the factor must have a positive diagonal")
+        return cls._from_factor(samples, params, L)
+
+    @classmethod
+    def _from_factor(cls, samples: LinkSamples, params: ChannelParams, L: np.ndarray) -> "ChannelPredictor":
+        q = samples.q
+        H = design_matrix(link_distances(q, samples.q_b))
+        theta = np.array([params.alpha_db, params.n_pl])
+        rhs = np.column_stack([samples.y_db - H @ theta, H])
+        Z = scipy.linalg.solve_triangular(L, rhs, lower=True, check_finite=False)
+        w = scipy.linalg.solve_triangular(L, Z[:, 0], lower=True, trans="T", check_finite=False)
+        Hw = np.ascontiguousarray(Z[:, 1:])
+        A = Hw.T @ Hw
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        gram = A if det > 1e-12 * A[0, 0] * A[1, 1] else None
+        for arr in (L, w, Hw, A):
+            arr.setflags(write=False)
+        return cls(
+            q=q, q_b=samples.q_b, params=params, chol=L, weights=w, name=samples.name,
+            h_white=Hw if gram is not None else None, drift_gram=gram,
+        )
 
     @property
     def m(self) -> int:
@@ -178,13 +251,14 @@ class ChannelPredictor:
     ) -> Prediction:
         """Predicted mean and variance of the CNR at ``points`` (n, d) by ``predictor``.
 
-        Lemma 2 (2.2)-(2.3) for "prob_plsh"; see the module table for the others.  Vectorised
-        over blocks of ``chunk_size`` points (memory O(chunk_size x m)); the variance
-        χ² - ||L⁻¹Ψ||² is clipped at 0 against round-off.  2-D points with 3-D samples need
-        ``z_m``.
+        Lemma 2 (2.2)-(2.3) for "prob_plsh"; see the module table for the others and the
+        module docstring for REFINED_PREDICTORS.  Vectorised over blocks of ``chunk_size``
+        points (memory O(chunk_size x m)); the variance χ² - ||L⁻¹Ψ||² is clipped at 0 against
+        round-off (before the drift term and the t scaling are added).  2-D points with 3-D
+        samples need ``z_m``.
         """
-        if predictor not in PREDICTORS:
-            raise ValueError(f"predictor: expected one of {PREDICTORS}, got {predictor!r}")
+        if predictor not in ALL_PREDICTORS:
+            raise ValueError(f"predictor: expected one of {ALL_PREDICTORS}, got {predictor!r}")
         if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
             raise ValueError(f"chunk_size: must be a positive integer, got {chunk_size}")
         pts = self._points(points, z_m)
@@ -197,7 +271,14 @@ class ChannelPredictor:
         if predictor == "prob_pl":
             return Prediction(mean, np.full(n, chi2), predictor)
         var = np.zeros(n)
-        need_var = predictor == "prob_plsh"
+        need_var = predictor != "det_plsh"
+        uk = predictor in REFINED_PREDICTORS
+        if uk:
+            if self.drift_gram is None:
+                raise ChannelError(f"{self.name or 'link'}: H_Q^T Φ^-1 H_Q is singular, no drift-uncertainty term")
+            scale = small_sample_factor(self.m) if predictor == "prob_plsh_ukt" else 1.0
+            Ainv = np.linalg.inv(self.drift_gram)
+            hq = design_matrix(link_distances(pts, self.q_b))  # (n, 2)
         for a in range(0, n, chunk_size):
             b = min(n, a + chunk_size)
             Psi = cdist(pts[a:b], self.q)
@@ -207,9 +288,13 @@ class ChannelPredictor:
             mean[a:b] += Psi @ self.weights
             if need_var:
                 V = scipy.linalg.solve_triangular(self.chol, Psi.T, lower=True, check_finite=False)
-                var[a:b] = chi2 - np.einsum("ij,ij->j", V, V)
-        if need_var:
-            np.maximum(var, 0.0, out=var)
+                vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
+                if uk:
+                    # h - H^T Φ^-1 Ψ = h - (L^-1 H)^T (L^-1 Ψ)
+                    r = hq[a:b].T - self.h_white.T @ V  # (2, c)
+                    vb += np.einsum("ic,ic->c", r, Ainv @ r)
+                    vb *= scale
+                var[a:b] = vb
         return Prediction(mean, var, predictor)
 
     def expected_inverse_cnr(
@@ -224,3 +309,18 @@ class ChannelPredictor:
         if _comm_expected_inverse_cnr is not None:
             return np.asarray(_comm_expected_inverse_cnr(pr.mean_db, pr.var_db), dtype=float)
         return expected_inverse_cnr_from_db(pr.mean_db, pr.var_db)
+
+
+def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
+    """``fit_fast`` and the Lemma 2 predictor at its estimate, sharing one factorisation.
+
+    Returns (ChannelFit, ChannelPredictor).  ``fit_kwargs`` go to
+    :func:`commaware.channel.fit.fit_fast_factor`; falls back to :meth:`ChannelPredictor.from_samples`
+    when the fit did not produce the factor (m above its exact_max_m).
+    """
+    from .fit import fit_fast_factor
+
+    fit, L = fit_fast_factor(samples, **fit_kwargs)
+    if L is None:
+        return fit, ChannelPredictor.from_samples(samples, fit.params)
+    return fit, ChannelPredictor._from_factor(samples, fit.params, L)

@@ -62,6 +62,7 @@ __all__ = [
     "run_link_comparison",
     "run_real_comparison",
     "GSTOOLS_METHOD",
+    "REFINED_METHOD",
     "FITTERS",
     "run_simulated",
     "SIMULATED_CASES",
@@ -69,8 +70,15 @@ __all__ = [
 ]
 
 GSTOOLS_METHOD = "gstools/uk"
-#: the parameter fitters a method name may start with ("<fitter>/<predictor>")
-FITTERS = ("lemma1", "ml")
+#: the parameter fitters a method name may start with ("<fitter>/<predictor>"); "fast" is
+#: ``fit.fit_fast`` (evaluated through ``predict.fit_predict_fast``: one factorisation shared by
+#: the fit and Lemma 2).
+FITTERS = ("lemma1", "ml", "fast")
+#: the refined estimator + predictor that the issue's coverage and speed goals are checked on:
+#: fit_fast (variogram beta + exact REML tau) with the universal-kriging variance and the
+#: small-sample t correction.  Chosen on simulated campaigns (``run_simulated``-like draws of the
+#: dissertation's cases, see the final report of this module's author), not on the real folds.
+REFINED_METHOD = "fast/prob_plsh_ukt"
 #: default blocked-CV block side in decorrelation distances
 BLOCK_FACTOR = 3.0
 #: absolute floor of the block side, m (below this a block holds ~one sample point)
@@ -262,11 +270,13 @@ def _fitter(name: str, extra: Mapping | None = None):
         return _fit.fit_lemma1
     if name == "ml":
         return _fit.fit_ml
+    if name == "fast":
+        return _fit.fit_fast
     raise ValueError(f"methods: unknown fitter {name!r}, expected one of {FITTERS}")
 
 
 def _parse_methods(methods: Sequence[str], extra: Mapping | None = None) -> list[tuple[str, str, str]]:
-    from .predict import PREDICTORS
+    from .predict import ALL_PREDICTORS as PREDICTORS
 
     if isinstance(methods, str) or len(methods) == 0:
         raise ValueError("methods must be a non-empty sequence of method names")
@@ -314,8 +324,9 @@ def evaluate_methods(
     samples: one link's samples.
     splits: ``(train_idx, test_idx)`` pairs (from `blocked_kfold_splits` or
         `random_holdout_splits`).
-    methods: ``"lemma1/<predictor>"``, ``"ml/<predictor>"`` (predictor in
-        ``commaware.channel.predict.PREDICTORS``) and/or ``"gstools/uk"``.
+    methods: ``"lemma1/<predictor>"``, ``"ml/<predictor>"``, ``"fast/<predictor>"`` (predictor
+        in ``commaware.channel.predict.ALL_PREDICTORS``: the four of 3.1 and the refined
+        "prob_plsh_uk"/"prob_plsh_ukt") and/or ``"gstools/uk"``.
     fitters: optional extra fitters, name -> callable(LinkSamples) -> object with
         ``.params`` (a ChannelFit), usable as ``"<name>/<predictor>"`` (e.g. a new estimator
         under evaluation); they may also override "lemma1"/"ml".
@@ -330,7 +341,7 @@ def evaluate_methods(
     shared by its predictors, so their ``fit_s`` is the same number.
     """
     from .kriging_baseline import gstools_universal_kriging
-    from .predict import ChannelPredictor
+    from .predict import ChannelPredictor, fit_predict_fast
 
     parsed = _parse_methods(methods, fitters)
     rows: list[dict] = []
@@ -360,8 +371,12 @@ def evaluate_methods(
             if fitter not in fitted:
                 t0 = time.perf_counter()
                 try:
-                    fit = _fitter(fitter, fitters)(train)
-                    pred_obj = ChannelPredictor.from_samples(train, fit.params)
+                    if fitter == "fast" and not (fitters and "fast" in fitters):
+                        # fit + Lemma 2 factorisation in one pass (one O(m³) step shared)
+                        fit, pred_obj = fit_predict_fast(train)
+                    else:
+                        fit = _fitter(fitter, fitters)(train)
+                        pred_obj = ChannelPredictor.from_samples(train, fit.params)
                     fitted[fitter] = (pred_obj, fit.params, time.perf_counter() - t0)
                 except _FAILURES as exc:
                     fitted[fitter] = exc
@@ -410,7 +425,8 @@ def simulated_quality(
     prediction wall time. Truth is ``total_db`` (with multipath): the interval (2.3)
     is for a new measurement.
     """
-    from .predict import PREDICTORS, ChannelPredictor
+    from .predict import ALL_PREDICTORS as PREDICTORS
+    from .predict import ChannelPredictor
 
     if not fits:
         raise ValueError("fits: no fitted parameters given")
@@ -477,7 +493,8 @@ def simulated_campaign_quality(
     """Simulate one channel draw, sample a ``fraction`` of it, fit, score against the truth.
 
     Fitters: the true parameters ("true", an oracle), Lemma 1 ("lemma1", left out with
-    its error in ``fit_errors`` if it fails) and the likelihood fit ("ml"); then
+    its error in ``fit_errors`` if it fails), the likelihood fit ("ml") and ``fit_fast``
+    ("fast"); then
     `simulated_quality` (with gstools if asked). Adds columns ``fit_s`` for the fitters
     and ``m`` (number of samples).
     """
@@ -490,7 +507,7 @@ def simulated_campaign_quality(
     fits: dict = {"true": params}
     fit_s: dict = {"true": 0.0}
     errors = []
-    for name, fn in (("lemma1", _fit.fit_lemma1), ("ml", _fit.fit_ml)):
+    for name, fn in (("lemma1", _fit.fit_lemma1), ("ml", _fit.fit_ml), ("fast", _fit.fit_fast)):
         t0 = time.perf_counter()
         try:
             fits[name] = fn(samples)
@@ -614,6 +631,11 @@ DEFAULT_METHODS = (
     "ml/prob_pl",
     "ml/det_plsh",
     "ml/prob_plsh",
+    "ml/prob_plsh_ukt",
+    "fast/det_plsh",
+    "fast/prob_plsh",
+    "fast/prob_plsh_uk",
+    "fast/prob_plsh_ukt",
     GSTOOLS_METHOD,
 )
 
@@ -826,6 +848,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(summ.to_string(**fmt))
         print()
         print(goal_check(summ).to_string(**fmt))
+        print()
+        print(goal_check(summ, method=REFINED_METHOD).to_string(**fmt))
     return 0
 
 

@@ -30,7 +30,8 @@ import time
 
 import numpy as np
 
-from .order_lp import OrderLPResult, g_price, order_dual_bound, relaxed_order_bound, solve_order_lp
+from .order_lp import (OrderLPResult, g_price, order_dual_bound, order_dual_bounds_all_k, relaxed_bounds_all_k,
+                       relaxed_order_bound, solve_order_lp)
 from .problem import SiteVisitProblem, Trajectory, trajectory
 
 __all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "evaluate_order"]
@@ -236,30 +237,37 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
 
     def leaf(order, prefix):
         v = order[-1]
-        cands = []
         for j, fr in enumerate(p.finals[v]):
-            for k in range(fr.n_acpt.size):
-                cands.append((max(prefix[t] + tab["F"][v][j][k] + tab["const"] for t, tab in enumerate(tables)), j, k))
-        cands.sort()
-        for b, j, k in cands:
-            if prune(b):
+            nk = fr.n_acpt.size
+            tb = np.max([prefix[t] + tab["F"][v][j] + tab["const"] for t, tab in enumerate(tables)], axis=0)
+            live = np.flatnonzero(tb < thresh())
+            if live.size < nk:
+                stats["pruned"] = min(stats["pruned"], float(np.min(tb[tb >= thresh()])))
+            if live.size == 0:
                 continue
-            tr = trajectory(p, order, j, k)
-            if prune(max(order_dual_bound(p, tr, t["lam"], t["nu"]) for t in tables[-4:] if t["auto"])):
+            tr_full = trajectory(p, order, j, int(live.max()))
+            db = np.max([order_dual_bounds_all_k(p, tr_full, t["lam"], t["nu"]) for t in tables[-4:] if t["auto"]],
+                        axis=0)
+            b = np.maximum(tb[: db.size], db)
+            live = [int(k) for k in live if not prune(float(b[k]))]
+            if not live:
                 continue
-            if prune(relaxed_order_bound(p, tr)):
-                continue
-            res = solve_order_lp(p, tr)
-            stats["lp"] += 1
-            if res.status not in ("optimal", "infeasible_time", "Infeasible"):
-                raise RuntimeError(f"fixed-order LP of {order} ended with status {res.status}")
-            if res.energy_j < best["energy"]:
-                best.update(energy=res.energy_j, tr=tr, res=res)
-                if len(tables) < max_tables and math.isfinite(res.bit_price):
-                    tables.append(make(res.bit_price, res.causal_prices))
-                    if stop_price_tables:
-                        tables.append(make(res.bit_price, res.causal_prices, res.stop_price))
-                    sync(order, prefix)
+            rb = relaxed_bounds_all_k(p, tr_full, live)
+            for k, r_b in sorted(zip(live, rb), key=lambda x: x[1]):
+                if prune(float(r_b)):
+                    continue
+                tr = trajectory(p, order, j, int(k))
+                res = solve_order_lp(p, tr)
+                stats["lp"] += 1
+                if res.status not in ("optimal", "infeasible_time", "Infeasible"):
+                    raise RuntimeError(f"fixed-order LP of {order} ended with status {res.status}")
+                if res.energy_j < best["energy"]:
+                    best.update(energy=res.energy_j, tr=tr, res=res)
+                    if len(tables) < max_tables and math.isfinite(res.bit_price):
+                        tables.append(make(res.bit_price, res.causal_prices))
+                        if stop_price_tables:
+                            tables.append(make(res.bit_price, res.causal_prices, res.stop_price))
+                        sync(order, prefix)
 
     def dfs(order, S, prefix, length):
         stats["nodes"] += 1

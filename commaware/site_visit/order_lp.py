@@ -195,3 +195,65 @@ def order_dual_bound(p: SiteVisitProblem, tr: Trajectory, lam: float, nu: np.nda
     qn = p.q_norm[list(tr.order)]
     val = lam * p.q_tot_norm - float(qn[:n_legs] @ pi[:n_legs]) + float(tr.tau_mo_s @ g) + max(slack, 0.0) * gstop
     return val + p.motion.kappa_m * tr.length_m
+
+
+def order_dual_bounds_all_k(p: SiteVisitProblem, tr_full: Trajectory, lam: float, nu: np.ndarray) -> np.ndarray:
+    """:func:`order_dual_bound` for every final acceptable position k = 0..K of the order and
+    final route of ``tr_full`` (the trajectory built with the last position K), at once."""
+    fr = p.finals[tr_full.order[-1]][tr_full.final_route]
+    n_acpt = fr.n_acpt[: tr_full.final_pos + 1]
+    n_legs = tr_full.leg_end.size
+    nu_full = np.zeros(n_legs)
+    kk = min(n_legs, np.asarray(nu).size)
+    nu_full[:kk] = np.clip(np.asarray(nu, dtype=float)[:kk], 0.0, None)
+    pi = np.append(np.cumsum(nu_full[::-1])[::-1], 0.0)
+    on_leg = tr_full.edge_of >= 0
+    hl = int(on_leg.sum())
+    w_leg = tr_full.einv[:hl] / p.comm.k
+    g_leg = g_price(w_leg, lam - pi[tr_full.edge_of[:hl]], p.comm.r)
+    g_fin = g_price(fr.einv / p.comm.k, lam, p.comm.r)
+    v = p.motion.v_max
+    tau_fin = fr.d_m / v
+    cum_tg = np.concatenate([[0.0], np.cumsum(tau_fin * g_fin)])  # sum over h < N_k
+    cum_d = np.concatenate([[0.0], np.cumsum(fr.d_m)])
+    gstop = np.minimum(float(g_leg.min()) if hl else 0.0, np.minimum.accumulate(g_fin[n_acpt]))
+    length = tr_full.poi_length_m + cum_d[n_acpt]
+    slack = p.t_tot_s - length / v
+    qn = p.q_norm[list(tr_full.order)]
+    base = lam * p.q_tot_norm - float(qn[:n_legs] @ pi[:n_legs]) + float(tr_full.tau_mo_s[:hl] @ g_leg)
+    val = base + cum_tg[n_acpt] + np.maximum(slack, 0.0) * gstop + p.motion.kappa_m * length
+    return np.where(slack < -1e-9, np.inf, val)
+
+
+__all__.append("order_dual_bounds_all_k")
+
+
+def relaxed_bounds_all_k(p: SiteVisitProblem, tr_full: Trajectory, ks) -> np.ndarray:
+    """:func:`relaxed_order_bound` for the final acceptable positions ``ks`` of the order and
+    final route of ``tr_full`` (built with a position >= max(ks)), without rebuilding trajectories."""
+    from .go_or_not import greedy_comm
+
+    fr = p.finals[tr_full.order[-1]][tr_full.final_route]
+    on_leg = tr_full.edge_of >= 0
+    hl = int(on_leg.sum())
+    w_leg = tr_full.einv[:hl]
+    tau_leg = tr_full.tau_mo_s[:hl]
+    v = p.motion.v_max
+    cum_d = np.concatenate([[0.0], np.cumsum(fr.d_m)])
+    wmin_leg = float(w_leg.min()) if hl else math.inf
+    out = np.full(len(ks), math.inf)
+    for a, k in enumerate(ks):
+        nk = int(fr.n_acpt[k])
+        length = tr_full.poi_length_m + cum_d[nk]
+        slack = p.t_tot_s - length / v
+        if slack < -1e-9:
+            continue
+        w_stop = min(wmin_leg, float(fr.einv[fr.n_acpt[: k + 1]].min()))
+        w = np.concatenate([w_leg, fr.einv[:nk], [w_stop]]) / p.comm.k
+        dur = np.concatenate([tau_leg, fr.d_m[:nk] / v, [max(slack, 0.0)]])
+        cost, _ = greedy_comm(w, dur, p.q_tot_norm, p.comm.r, cost_only=True)
+        out[a] = cost + p.motion.kappa_m * length
+    return out
+
+
+__all__.append("relaxed_bounds_all_k")

@@ -134,7 +134,8 @@ rule channel_predict:
 
 
 # Real datasets: one fit job and one prediction job per dataset (each covers all its links), so a
-# dataset of 29 links costs two interpreter start-ups instead of 58.
+# dataset of 29 links costs two interpreter start-ups instead of 58. Only the first link of each
+# dataset gets figures (the report shows one per dataset; every link's parameters are tabulated).
 for _ds, _links in REAL.items():
 
     rule:
@@ -146,9 +147,10 @@ for _ds, _links in REAL.items():
             code=lib("channel"),
         output:
             fit=[f"results/channel/fit/{link}.json" for link in _links],
-            fig=[f"results/channel/figures/fit_{link}.png" for link in _links],
+            fig=f"results/channel/figures/fit_{_links[0]}.png",
         params:
             campaigns=_links,
+            figures={_links[0]: f"results/channel/figures/fit_{_links[0]}.png"},
         log:
             f"logs/channel/fit_{_ds}.log",
         benchmark:
@@ -168,9 +170,10 @@ for _ds, _links in REAL.items():
             code=lib("channel"),
         output:
             npz=[f"results/channel/predict/{link}.npz" for link in _links],
-            fig=[f"results/channel/figures/map_{link}.png" for link in _links],
+            fig=f"results/channel/figures/map_{_links[0]}.png",
         params:
             campaigns=_links,
+            figures={_links[0]: f"results/channel/figures/map_{_links[0]}.png"},
             predictors=CH["predict"]["predictors"],
             real_grid_cells=CH["predict"]["real_grid_cells"],
             max_samples=CH["predict"]["max_samples"],
@@ -229,7 +232,7 @@ rule channel_recovery:
     output:
         "results/channel/recovery.csv",
     params:
-        spec=CH["simulated"]["sim_fig38"] if "sim_fig38" in CH["simulated"] else CH["simulated"][SIM[0]],
+        spec=CH["recovery"]["spec"],
         seeds=CH["recovery"]["seeds"],
         n_samples=CH["recovery"]["n_samples"],
     log:

@@ -79,7 +79,8 @@ properties:
     properties:
       seeds: {type: integer, minimum: 1, default: 6}
       n_samples: {type: integer, minimum: 100, default: 2500}
-    default: {}
+      spec: {$ref: "#/$defs/simulated"}
+    required: [spec]
   quality:
     type: object
     properties:

@@ -1,0 +1,74 @@
+"""Speed targets of ch. 5 (issue 5), run explicitly:
+
+    python -m pytest tests/bench_site_visit.py --benchmark-enable -q
+
+Targets (2-core machine, sub-routes <= 2 m, proven optimal to a relative gap <= 1e-4):
+5.3 high demand < 5 s, low demand < 1 s, worst of 10 seeded 7-POI instances < 10 s, a 10-POI
+instance < 60 s. The channel is the default-config workspace (config/config.yaml, site_visit).
+"""
+
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from commaware.site_visit.fast import solve_site_visit
+from commaware.site_visit.go_or_not import CommSetup, LinearMotion, ber_k
+from commaware.site_visit.problem import build_problem
+from commaware.site_visit.scenario import best_point, channel_params, einv_function, simulate_workspace
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(scope="module")
+def setup():
+    with open(os.path.join(ROOT, "config", "config.yaml"), encoding="utf-8") as fh:
+        cfg = yaml.safe_load(fh)["site_visit"]
+    ch, wsc = cfg["channel"], cfg["workspace"]
+    rng = np.random.default_rng([int(cfg["seed"]), 5])
+    ws = simulate_workspace(channel_params(ch["alpha_db"], ch["n_pl"], ch["xi_db"], ch["beta_m"], ch["k_ric"]),
+                            wsc["extent_m"], wsc["step_m"], wsc["q_b"], wsc["sample_fraction"], ch["k_ric"], rng,
+                            wsc["predictor"])
+    comm = CommSetup(tuple(cfg["rates"]), ber_k(cfg["p_b_th"]))
+    m = cfg["motion"]
+    motion = LinearMotion(m["kappa2"], m["kappa4"], m["v_max"])
+    s = best_point(ws)
+
+    def make(xy, qb, t):
+        q = np.r_[0.0, np.full(len(xy) - 1, qb)]
+        return build_problem(xy, q, t, einv_function(ws), s[None, :], comm, motion, 2.0)
+
+    return cfg, make
+
+
+def _run(benchmark, p):
+    sol = benchmark.pedantic(solve_site_visit, args=(p,), rounds=1, iterations=1)
+    assert sol.status == "optimal" and sol.gap <= 1e-4
+    return sol
+
+
+@pytest.mark.parametrize("case", ["low", "high"])
+def test_bench_5_3(benchmark, setup, case):
+    cfg, make = setup
+    c = cfg["cases"][case]
+    sol = _run(benchmark, make(cfg["pois_m"], c["q_bits_per_hz"], c["t_tot_s"]))
+    benchmark.extra_info.update(order=list(sol.order), length_m=sol.length_m, n_lp=sol.n_lp, n_nodes=sol.n_nodes)
+
+
+@pytest.mark.parametrize("k", range(10))
+def test_bench_random_7poi(benchmark, setup, k):
+    cfg, make = setup
+    rng = np.random.default_rng([int(cfg["seed"]), 52, k])
+    xy = rng.uniform(3.0, 47.0, (8, 2))
+    qb = [20.0, 100.0, 300.0][k % 3]
+    sol = _run(benchmark, make(xy, qb, 300.0))
+    benchmark.extra_info.update(q_bits_per_hz=qb, n_lp=sol.n_lp, n_nodes=sol.n_nodes)
+
+
+def test_bench_10poi(benchmark, setup):
+    cfg, make = setup
+    rng = np.random.default_rng([int(cfg["seed"]), 52, 100])
+    xy = rng.uniform(3.0, 47.0, (11, 2))
+    sol = _run(benchmark, make(xy, 100.0, 300.0))
+    benchmark.extra_info.update(n_lp=sol.n_lp, n_nodes=sol.n_nodes)
