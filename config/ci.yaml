@@ -122,7 +122,7 @@ site_visit:
     high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
   online: {chunk_m: 1.0, n_ch: 6, n_mp_draws: 5}
   equivalence: {q_bits_per_hz: [20.0, 150.0], n_pois: 3, t_tot_s: 200.0, max_sub_m: 8.0,
-                mip_rel_gap: 1.0e-7, time_limit_s: 60.0}
+                mip_rel_gap: 1.0e-7, time_limit_s: 60.0, include_5_3: true}
   speed: {n_instances: 2, n_pois: 5, q_bits_per_hz: [20.0, 300.0], t_tot_s: 300.0,
           n_large: 0, large_pois: 10, large_q_bits_per_hz: 100.0, time_limit_s: 60.0}
   go:

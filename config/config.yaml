@@ -251,7 +251,7 @@ site_visit:
     high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
   online: {chunk_m: 0.5, n_ch: 8, n_mp_draws: 40}
   equivalence: {q_bits_per_hz: [20.0, 100.0, 250.0], n_pois: 4, t_tot_s: 200.0, max_sub_m: 5.0,
-                mip_rel_gap: 1.0e-7, time_limit_s: 300.0}
+                mip_rel_gap: 1.0e-7, time_limit_s: 300.0, include_5_3: true}
   speed: {n_instances: 10, n_pois: 7, q_bits_per_hz: [20.0, 100.0, 300.0], t_tot_s: 300.0,
           n_large: 1, large_pois: 10, large_q_bits_per_hz: 100.0, time_limit_s: 600.0}
   go:

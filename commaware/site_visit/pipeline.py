@@ -172,14 +172,22 @@ def _random_pois(rng, n, extent, margin=3.0):
 
 
 def equivalence_step(out_json, ws_npz, seed, equivalence, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None,
-                     workspace=None, **_):
-    """Plain (5.26) in Pyomo/HiGHS versus the exact fast path on small instances."""
+                     workspace=None, pois_m=None, q1_bits_per_hz=0.0, cases=None, max_sub_m=2.0, **_):
+    """Plain (5.26) in Pyomo/HiGHS versus the exact fast path on small random instances and,
+    if ``equivalence['include_5_3']``, on the 5.3 low/high instances themselves."""
     rows = []
-    for k, qb in enumerate(equivalence["q_bits_per_hz"]):
-        rng = np.random.default_rng([int(seed), 51, k])
-        xy = _random_pois(rng, int(equivalence["n_pois"]), workspace["extent_m"])
-        ws, p = _problem(ws_npz, xy, 0.0, qb, equivalence["t_tot_s"], rates, p_b_th, motion,
-                         equivalence["max_sub_m"])
+    jobs = [(k, qb, None) for k, qb in enumerate(equivalence["q_bits_per_hz"])]
+    if equivalence.get("include_5_3", False):
+        jobs += [(f"5.3_{c}", cases[c]["q_bits_per_hz"], c) for c in sorted(cases)]
+    for k, qb, case in jobs:
+        if case is None:
+            rng = np.random.default_rng([int(seed), 51, k])
+            xy = _random_pois(rng, int(equivalence["n_pois"]), workspace["extent_m"])
+            ws, p = _problem(ws_npz, xy, 0.0, qb, equivalence["t_tot_s"], rates, p_b_th, motion,
+                             equivalence["max_sub_m"])
+        else:
+            ws, p = _problem(ws_npz, pois_m, q1_bits_per_hz, qb, cases[case]["t_tot_s"], rates, p_b_th, motion,
+                             max_sub_m)
         fast = solve_site_visit(p)
         plain = solve_site_visit_milp(p, mip_rel_gap=float(equivalence["mip_rel_gap"]),
                                       time_limit_s=float(equivalence["time_limit_s"]))
@@ -190,7 +198,7 @@ def equivalence_step(out_json, ws_npz, seed, equivalence, rates=(0, 2, 4, 6, 8),
                      "rel_diff": abs(fast.energy_j - plain.energy_j) / abs(plain.energy_j),
                      "theorem6_plain": theorem6_violations(p, plain, t_mo=plain.t_mo, tol=1e-5),
                      "theorem6_fast": theorem6_violations(p, fast)})
-        log.info("equivalence %d: fast %.6f J (%.2f s) plain %.6f J (%.2f s, %s)", k, fast.energy_j,
+        log.info("equivalence %s: fast %.6f J (%.2f s) plain %.6f J (%.2f s, %s)", k, fast.energy_j,
                  fast.solve_time_s, plain.energy_j, plain.solve_time_s, plain.status)
     write_json(out_json, {"instances": rows})
 
@@ -278,7 +286,7 @@ def go_aggregate_step(out_json, out_png, draws, go=None, motion_sets=None, **_):
     recs = [read_json(d) for d in draws]
     agg = {"n_draws": len(recs), "q_sweep": go["q_sweep"], "t_sweep": go["t_sweep"], "sets": {}}
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    for name in motion_sets:
+    for i_set, name in enumerate(motion_sets):
         for key, xs, ax in (("q", go["q_sweep"], axes[0]), ("t", go["t_sweep"], axes[1])):
             e = np.array([[pt["energy_j"] for pt in r["sweeps"][name][key]] for r in recs])
             st = np.array([[pt["stay_j"] for pt in r["sweeps"][name][key]] for r in recs])
@@ -289,7 +297,8 @@ def go_aggregate_step(out_json, out_png, draws, go=None, motion_sets=None, **_):
                                                     "q25_saving": np.quantile(1 - e / st, 0.25, axis=0),
                                                     "q75_saving": np.quantile(1 - e / st, 0.75, axis=0)}
             ax.plot(xs, e.mean(axis=0), "-o", ms=3, label=f"optimal (5.1), {name}")
-            ax.plot(xs, st.mean(axis=0), "--", label=f"send all at start, {name}")
+            if i_set == 0:  # sending at the start involves no motion: the same for every motion set
+                ax.plot(xs, st.mean(axis=0), "k--", label="send all at the start")
     t5 = {k: int(sum(r["theorem5"][k] for r in recs)) for k in recs[0]["theorem5"]}
     agg["theorem5"] = t5
     agg["milp_checks"] = [c for r in recs for c in r.get("milp_checks", [])]
@@ -323,30 +332,30 @@ def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, **_):
     for ax, s in zip(axes, sols):
         im = ax.imshow(pred_db, origin="lower", extent=[ws.x_m[0], ws.x_m[-1], ws.y_m[0], ws.y_m[-1]], cmap="gray",
                        vmin=np.percentile(pred_db, 2), vmax=np.percentile(pred_db, 99.5))
-        st, en = np.asarray(s["sub_start_m"]), np.asarray(s["sub_end_m"])
-        path = np.vstack([st, en[-1:]])
+        path = np.asarray(s["sub_start_m"])  # the last start is the final communication point
         ax.plot(path[:, 0], path[:, 1], "-", color="tab:orange", lw=2, label="trajectory")
         xy = np.asarray(s["xy_m"])
         ax.plot(xy[1:, 0], xy[1:, 1], "o", color="tab:cyan", ms=6, label="POIs")
         ax.plot(xy[0, 0], xy[0, 1], "s", color="tab:green", ms=7, label="start")
         ax.plot(*ws.q_b, "r*", ms=12, label="remote station")
         ax.plot(*s["final_point_m"], "X", color="yellow", ms=9, label="final comm. point")
-        ax.set_title(f"{s['case']} demand: Q_i/B = {s['q_bits_per_hz']:g}, T = {s['t_tot_s']:g} s; "
-                     f"length {s['length_m']:.1f} m")
+        ax.set_title(f"{s['case']} demand: Q_i/B = {s['q_bits_per_hz']:g}, T = {s['t_tot_s']:g} s\n"
+                     f"trajectory {s['length_m']:.1f} m (min. {s['min_length_m']:.1f} m)", fontsize=10)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.legend(fontsize=7, loc="upper left")
+        ax.legend(fontsize=7, loc="lower right")
     fig.colorbar(im, ax=axes, shrink=0.8, label="predicted 1/E{1/Upsilon} (dB)")
     save_figure(fig, out_fig52)
     fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex="col")
     for col, s in enumerate(sols):
         x = np.asarray(s["cum_start_m"])
-        axes[0, col].step(x, s["avg_rate"], where="post", label="average spectral efficiency")
+        xm = x + 0.5 * np.asarray(s["sub_len_m"])
+        axes[0, col].plot(xm, s["avg_rate"], "o-", ms=3, label="average spectral efficiency")
         axes[0, col].set_ylabel("bits/s/Hz")
         ax2 = axes[0, col].twinx()
         ax2.plot(x, 10 * np.log10(1 / np.asarray(s["einv"])), color="gray", lw=0.8)
         ax2.set_ylabel("1/E{1/Upsilon} (dB)", color="gray")
-        axes[1, col].bar(x, s["t_st_s"], width=1.5, color="tab:red")
+        axes[1, col].bar(xm, s["t_st_s"], width=1.5, color="tab:red")
         axes[1, col].set_ylabel("stop time (s)")
         axes[1, col].set_xlabel("distance along the trajectory (m)")
         for r in range(2):
@@ -495,8 +504,9 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
                           + [["T", x, round(e, 2), round(st, 2), round(v, 4)] for x, e, st, v in
                              zip(go["t_sweep"], s["t"]["mean_energy_j"], s["t"]["mean_stay_j"], s["t"]["saving_of_means"])]))
     asm = [
-        assumption("POI positions (m)", pois_m, "Not in the text; a chain of 7 POIs in the 50 m x 50 m workspace "
-                   "whose minimum-length trajectory (p_1 first) is 79.6 m, near the dissertation's 80.1 m."),
+        assumption("POI positions (m)", pois_m, "Not in the text (only a figure); a chain of POIs in the "
+                   "50 m x 50 m workspace whose minimum-length trajectory (p_1 first) is "
+                   f"{low['min_length_m']:.1f} m, near the dissertation's 80.1 m."),
         assumption("alpha_PL,dB (5.3 workspace)", channel["alpha_db"], "Transmit power and path-loss intercept "
                    "are not given; the CNR at 1 m for the transmit power used. Chosen so that communication and "
                    "motion energies are of the same order, the regime Fig. 5.2 shows."),

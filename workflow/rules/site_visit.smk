@@ -100,6 +100,10 @@ rule site_visit_equivalence:
         seed=SV["seed"],
         equivalence=SV["equivalence"],
         workspace=SV["workspace"],
+        pois_m=SV["pois_m"],
+        q1_bits_per_hz=SV["q1_bits_per_hz"],
+        cases=SV["cases"],
+        max_sub_m=SV["max_sub_m"],
         **SV_COMMON,
     log:
         "logs/site_visit/equivalence.log",

@@ -76,6 +76,7 @@ properties:
       max_sub_m: {type: number, exclusiveMinimum: 0}
       mip_rel_gap: {type: number, minimum: 0, default: 1.0e-7}
       time_limit_s: {type: number, exclusiveMinimum: 0, default: 300.0}
+      include_5_3: {type: boolean, default: true, description: "also solve the 5.3 instances with the plain MILP"}
     required: [q_bits_per_hz, n_pois, t_tot_s, max_sub_m]
     additionalProperties: false
   speed:
