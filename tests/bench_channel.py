@@ -4,7 +4,8 @@ Run explicitly:
     OPENBLAS_NUM_THREADS=1 python -m pytest tests/bench_channel.py -q --benchmark-enable
 (single-threaded BLAS: on the shared 2-core machine multi-threaded OpenBLAS makes the dense
 Cholesky calls 10-100x slower).  Targets: 100 x 100 grid from 500 samples, factorisation +
-predict (prob_plsh) under 1 s; fit_ml on 3,000 samples well under 1 s.
+predict (prob_plsh) under 1 s; fit_ml on 3,000 samples well under 1 s; fit_fast several times
+faster than fit_ml at every size.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from commaware.channel.fit import fit_lemma1, fit_ml
+from commaware.channel.fit import fit_fast, fit_lemma1, fit_ml
 from commaware.channel.predict import ChannelPredictor
 from commaware.channel.simulate import make_grid, sample_field, simulate_channel
 from commaware.channel.types import ChannelParams
@@ -63,6 +64,20 @@ def test_bench_fit_lemma1(benchmark, m):
 
 @pytest.mark.parametrize("m", [500, 3000])
 def test_bench_fit_ml(benchmark, m):
+    _, s = _campaign(m)
+    fit = benchmark(fit_ml, s)
+    assert fit.diagnostics["converged"]
+
+
+@pytest.mark.parametrize("m", [100, 240, 500, 3000])
+def test_bench_fit_fast(benchmark, m):
+    _, s = _campaign(m)
+    fit = benchmark(fit_fast, s)
+    assert fit.params.beta_m > 0
+
+
+@pytest.mark.parametrize("m", [100, 240])
+def test_bench_fit_ml_small(benchmark, m):
     _, s = _campaign(m)
     fit = benchmark(fit_ml, s)
     assert fit.diagnostics["converged"]

@@ -3,7 +3,8 @@
 Run explicitly:  OPENBLAS_NUM_THREADS=1 python -m pytest tests/bench_quality.py -q --benchmark-enable
 (single-threaded BLAS: on a shared 2-core machine multi-threaded OpenBLAS makes the small
 Cholesky/SVD calls of both methods 10-30x slower and the comparison meaningless).
-Target (issue): ml/prob_plsh fit + predict >= 10x faster than gstools/uk.
+Target (issue): the refined method (quality.REFINED_METHOD = fast/prob_plsh_ukt: fit_fast +
+fit_predict_fast + prob_plsh_ukt) fit + predict >= 10x faster than gstools/uk.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ def _link(m, seed=1, xi2=16.0, beta=8.0, rho2=2.0):
     return LinkSamples(q, y, q_b, f"bench{m}")
 
 
-SIZES = [(100, 900), (240, 60), (500, 500)]  # (n_train, n_test): a 10 % hold-out, powder CV folds
+# (n_train, n_test): danis 5 %/10 % hold-outs, a danis CV fold, powder 5 %/10 % hold-outs and CV folds
+SIZES = [(6, 120), (13, 113), (100, 26), (50, 950), (100, 900), (240, 60), (500, 500)]
 
 
 @pytest.mark.parametrize("n_train,n_test", SIZES)
@@ -51,3 +53,18 @@ def test_bench_commaware_prob_plsh(benchmark, n_train, n_test, fitter):
         return ChannelPredictor.from_samples(train, f.params).predict(test.q, "prob_plsh")
 
     benchmark(run)
+
+
+@pytest.mark.parametrize("n_train,n_test", SIZES)
+def test_bench_commaware_refined(benchmark, n_train, n_test):
+    from commaware.channel.predict import fit_predict_fast
+
+    s = _link(n_train + n_test)
+    train, test = s.subset(np.arange(n_train)), s.subset(np.arange(n_train, n_train + n_test))
+
+    def run():
+        _, pr = fit_predict_fast(train)
+        return pr.predict(test.q, "prob_plsh_ukt")
+
+    out = benchmark(run)
+    assert np.all(out.var_db > 0)

@@ -20,3 +20,91 @@ def real_data() -> Path:
     if not REAL_DATA.is_dir():
         pytest.skip(f"real datasets not present at {REAL_DATA} (they are read at run time, never copied)")
     return REAL_DATA
+
+
+# ----------------------------------------------------------------------------- tiny workflow runs
+# Shared by tests/test_browser.py, tests/test_faults.py and tests/test_slurm.py: a copy of the
+# repository pieces in a temporary folder and a channel-only configuration with real data off.
+
+import copy as _copy
+import os as _os
+import shutil as _shutil
+import subprocess as _subprocess
+import sys as _sys
+
+TINY_CHANNEL = {
+    "stages": ["channel"],
+    "channel": {
+        "simulated": {
+            "sim_fig38": {
+                "params": {"alpha_db": 35.21, "n_pl": 2.32, "xi2_db": 11.68, "beta_m": 1.2, "rho2_db": 9.99},
+                "multipath": "lognormal", "extent_m": [-5.0, 5.0, -5.0, 5.0], "step_m": 0.25,
+                "q_b": [0.0, 0.0], "fraction": 0.2, "seed": 1,
+            },
+        },
+        "real": {"enabled": False},
+        "recovery": {"seeds": 1, "n_samples": 300},
+    },
+}
+WORKFLOW_PIECES = ("Snakefile", "workflow", "config", "data", "commaware", "profiles")
+
+
+def copy_workflow(dst: Path, config: dict | None = None) -> Path:
+    """Copy the workflow pieces of the repository into ``dst`` and write ``tiny.yaml`` there."""
+    import yaml
+
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW_PIECES:
+        src = REPO / name
+        if src.is_dir():
+            _shutil.copytree(src, dst / name, ignore=_shutil.ignore_patterns("__pycache__"))
+        elif src.exists():
+            _shutil.copy2(src, dst / name)
+    (dst / "tiny.yaml").write_text(yaml.safe_dump(_copy.deepcopy(config or TINY_CHANNEL)))
+    return dst
+
+
+def snakemake_cmd(*args: str, cores: int = 2) -> list[str]:
+    return [_sys.executable, "-m", "snakemake", "--cores", str(cores), *args, "--configfile", "tiny.yaml"]
+
+
+def run_snakemake(workdir: Path, *args: str, check: bool = True, timeout: float = 900,
+                  cores: int = 2) -> _subprocess.CompletedProcess:
+    proc = _subprocess.run(snakemake_cmd(*args, cores=cores), cwd=workdir, capture_output=True, text=True,
+                           timeout=timeout, env={**_os.environ, "MPLBACKEND": "Agg"})
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-6000:]}")
+    return proc
+
+
+def artifact_digests(workdir: Path, tops=("results", "reports"), exclude=()) -> dict[str, str]:
+    """sha256 of every file under ``tops`` (relative path -> digest), except the ``exclude`` paths."""
+    import hashlib
+
+    out = {}
+    for top in tops:
+        for p in sorted((workdir / top).rglob("*")):
+            rel = p.relative_to(workdir).as_posix()
+            if p.is_file() and rel not in exclude:
+                out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+#: Markup planted in a campaign description; the report must show it as text, never as markup.
+EVIL_DESCRIPTION = ("evil <script>window.__pwned = 1; console.error('injected')</script>"
+                    "<img src=x onerror=\"window.__pwned=2\"> & \"quotes\"")
+
+
+@pytest.fixture(scope="session")
+def channel_run(tmp_path_factory) -> Path:
+    """One finished channel-only workflow run (read-only for the tests that share it); the example
+    campaign's description carries :data:`EVIL_DESCRIPTION`."""
+    import yaml
+
+    wd = copy_workflow(tmp_path_factory.mktemp("channel_run"))
+    meta_path = wd / "data" / "example" / "example.yaml"
+    meta = yaml.safe_load(meta_path.read_text())
+    meta["description"] = EVIL_DESCRIPTION
+    meta_path.write_text(yaml.safe_dump(meta, allow_unicode=True))
+    run_snakemake(wd, "all")
+    return wd

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -268,3 +269,196 @@ def test_fit_ml_is_deterministic(campaigns):
     s = campaigns[4].subset(np.arange(0, 2550, 3))
     a, b = fit_ml(s), fit_ml(s)
     assert a.params == b.params
+
+
+# --------------------------------------------------------------------------- fit_fast
+
+
+def test_fit_fast_recovers_parameters(campaigns):
+    from commaware.channel.fit import fit_fast
+
+    fits = [fit_fast(s) for s in campaigns]  # 2,550 samples: variogram beta + block-composite REML
+    n = np.array([f.params.n_pl for f in fits])
+    assert abs(n.mean() - TRUE.n_pl) < 0.1
+    e = np.mean([_rel_err(f.params) for f in fits], axis=0)
+    # xi² as good as fit_ml's (< 0.15); beta from the variogram is less efficient than the
+    # likelihood's (measured 0.17 here, Lemma 1 0.16, fit_ml < 0.15)
+    assert e[0] < 0.15 and e[1] < 0.25, e
+    rho = np.array([f.params.rho2_db for f in fits])
+    assert abs(rho.mean() - TRUE.rho2_db) / TRUE.rho2_db < 0.2
+    for f in fits:
+        assert f.method == "fast" and f.diagnostics["reml_blocks"] >= 20
+        # m > FAST_FULL_MAX_M: theta and xi² from the composite REML (no m x m Cholesky)
+        assert not f.diagnostics["full_data_gls"] and not f.diagnostics["beta_at_bound"]
+
+
+def test_fit_fast_close_to_fit_ml_on_a_simulated_link(campaigns):
+    from commaware.channel.fit import fit_fast
+
+    s = campaigns[2].subset(np.arange(0, 2550, 12))  # 213 samples
+    a, b = fit_fast(s).params, fit_ml(s).params
+    assert a.n_pl == pytest.approx(b.n_pl, abs=0.1)
+    assert a.beta_m == pytest.approx(b.beta_m, rel=0.35)
+    assert a.chi2_db == pytest.approx(b.chi2_db, rel=0.2)
+    assert a.rho2_db / a.xi2_db == pytest.approx(b.rho2_db / b.xi2_db, rel=0.5)
+
+
+def _reml_profile_brute(log_tau, q, y, H, beta):
+    """REML objective at fixed beta, tau written from scratch (np.linalg, no reuse)."""
+    D = np.linalg.norm(q[:, None] - q[None], axis=-1)
+    V = np.exp(-D / beta) + math.exp(log_tau) * np.eye(len(y))
+    Vi = np.linalg.inv(V)
+    A = H.T @ Vi @ H
+    th = np.linalg.solve(A, H.T @ Vi @ y)
+    e = y - H @ th
+    S = e @ Vi @ e
+    return (len(y) - 2) * math.log(S) + np.linalg.slogdet(V)[1] + np.linalg.slogdet(A)[1], th, S / (len(y) - 2)
+
+
+@pytest.mark.parametrize("eig", [True, False])
+def test_spectral_reml_profile_matches_brute_force(campaigns, eig):
+    from commaware.channel.fit import _pairwise_distances, _SpectralReml
+
+    s = campaigns[0].subset(np.arange(0, 2550, 30))  # 85 samples
+    H = design_matrix(link_distances(s.q, s.q_b))
+    beta = 5.0
+    prof = _SpectralReml(np.exp(-_pairwise_distances(s.q) / beta), s.y_db, H, eig=eig)
+    grid = np.array([-6.0, -1.0, 0.3, 2.0])
+    obj, theta, s2 = prof.grid(grid)
+    for k, x in enumerate(grid):
+        o, th, v = _reml_profile_brute(x, s.q, s.y_db, H, beta)
+        assert obj[k] == pytest.approx(o, abs=1e-7)
+        assert np.allclose(theta[k], th, atol=1e-8)
+        assert s2[k] == pytest.approx(v, rel=1e-9)
+
+
+def test_fit_fast_tau_is_the_reml_optimum_at_its_beta(campaigns):
+    from commaware.channel.fit import fit_fast
+
+    c = campaigns[3]
+    s = c.subset(np.all(c.q < 42.0, axis=1))  # a dense 42 m x 42 m window, ~110 samples: exact REML
+    assert 80 <= s.m <= 128
+    f = fit_fast(s)
+    p = f.params
+    assert f.diagnostics["reml_subsample"] == s.m and not f.diagnostics["full_data_gls"]
+    assert not (f.diagnostics["tau_at_lower_bound"] or f.diagnostics["tau_at_upper_bound"])
+    H = design_matrix(link_distances(s.q, s.q_b))
+    x = math.log(p.rho2_db / p.xi2_db)
+    res = scipy.optimize.minimize_scalar(
+        lambda t: _reml_profile_brute(t, s.q, s.y_db, H, p.beta_m)[0],
+        bounds=(max(x - 3, math.log(1e-6)), min(x + 3, math.log(1e3))),
+        method="bounded",
+        options={"xatol": 1e-6},
+    )
+    o, th, s2 = _reml_profile_brute(x, s.q, s.y_db, H, p.beta_m)
+    # no better tau (grid + parabolic step: within 2e-3 of -2 log L, as for fit_ml)
+    assert o <= res.fun + 2e-3
+    assert abs(x - res.x) < 0.1
+    assert np.allclose([p.alpha_db, p.n_pl], th, atol=1e-6)  # GLS drift
+    assert p.xi2_db == pytest.approx(s2, rel=1e-6)  # xi² = S / (m - 2)
+
+
+def test_variogram_wls_closed_form_against_nnls():
+    from commaware.channel.fit import _variogram_wls
+
+    rng = np.random.default_rng(5)
+    lags = np.linspace(0.5, 20, 12)
+    w = rng.uniform(1, 50, 12)
+    for gamma in (
+        2.0 + 6.0 * (1 - np.exp(-lags / 4.0)) + rng.normal(0, 0.2, 12),  # interior
+        6.0 * (1 - np.exp(-lags / 4.0)) - 0.5 + rng.normal(0, 0.05, 12),  # a < 0: a = 0 edge
+        5.0 - 0.05 * lags + rng.normal(0, 0.05, 12),  # decreasing: b = 0 edge (pure nugget)
+    ):
+        betas = np.array([1.0, 4.0, 15.0])
+        sse, a, b = _variogram_wls(lags, gamma, w, betas)
+        for k, beta in enumerate(betas):
+            X = np.column_stack([np.ones_like(lags), 1 - np.exp(-lags / beta)]) * np.sqrt(w)[:, None]
+            sol, rnorm = scipy.optimize.nnls(X, gamma * np.sqrt(w))
+            assert a[k] == pytest.approx(sol[0], abs=1e-7) and b[k] == pytest.approx(sol[1], abs=1e-7)
+            assert sse[k] == pytest.approx(rnorm**2, rel=1e-6, abs=1e-9)
+
+
+def test_semivariogram_matches_brute_force():
+    from commaware.channel.fit import _semivariogram
+
+    rng = np.random.default_rng(6)
+    q = rng.uniform(0, 10, size=(40, 2))
+    r = rng.standard_normal(40)
+    lags, gamma, counts = _semivariogram(q, r, 6.0, 5)
+    i, j = np.triu_indices(40, 1)
+    d = np.linalg.norm(q[i] - q[j], axis=1)
+    g = 0.5 * (r[i] - r[j]) ** 2
+    k = np.minimum((d / 1.2).astype(int), 4)
+    sel = d < 6.0
+    for b, (l, gg, c) in enumerate(zip(lags, gamma, counts)):
+        m = sel & (k == b)
+        assert c == m.sum() and l == pytest.approx(d[m].mean()) and gg == pytest.approx(g[m].mean())
+
+
+def test_fit_fast_errors_and_determinism(campaigns):
+    from commaware.channel.fit import fit_fast, fit_fast_factor
+
+    s = campaigns[0].subset(np.arange(0, 2550, 20))
+    a, b = fit_fast(s), fit_fast(s)
+    assert a.params == b.params
+    json.dumps(a.diagnostics)
+    f, L = fit_fast_factor(s)
+    assert f.params == a.params and L.shape == (s.m, s.m)
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    Phi = a.params.xi2_db * np.exp(-D / a.params.beta_m) + a.params.rho2_db * np.eye(s.m)
+    assert np.allclose(np.tril(L) @ np.tril(L).T, Phi, atol=1e-8)
+    with pytest.raises(ValueError, match="vario_weights"):
+        fit_fast(s, vario_weights="nope")
+    with pytest.raises(ValueError, match="reml_subsample"):
+        fit_fast(s, reml_subsample="nope")
+    with pytest.raises(ValueError, match="exact_max_m"):
+        fit_fast(s, exact_max_m=2)
+    ang = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    ring = LinkSamples(np.column_stack([5 * np.cos(ang), 5 * np.sin(ang)]), np.arange(12.0), np.zeros(2), "ring")
+    with pytest.raises(ChannelError, match="ring.*same distance"):
+        fit_fast(ring)
+    tiny = LinkSamples(np.array([[1.0, 0], [0, 2], [3, 0], [0, 4]]), np.zeros(4), np.zeros(2), "tiny")
+    with pytest.raises(ChannelError, match="tiny.*at least 5"):
+        fit_fast(tiny)
+    # m > exact_max_m: block-composite REML (or one compact subsample), then theta and xi² by
+    # GLS on all samples at (beta, tau)
+    g = fit_fast(s, exact_max_m=40)
+    assert g.diagnostics["reml_blocks"] == 4 and g.diagnostics["full_data_gls"]  # 128 samples
+    h = fit_fast(s, exact_max_m=40, reml_subsample="compact")
+    assert h.diagnostics["reml_subsample"] == 40 and h.diagnostics["full_data_gls"]
+    for fit in (g, h):
+        p = fit.params
+        D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+        V = np.exp(-D / p.beta_m) + (p.rho2_db / p.xi2_db) * np.eye(s.m)
+        H = design_matrix(link_distances(s.q, s.q_b))
+        th = np.linalg.solve(H.T @ np.linalg.solve(V, H), H.T @ np.linalg.solve(V, s.y_db))
+        assert np.allclose([p.alpha_db, p.n_pl], th, atol=1e-6)
+
+
+def test_block_reml_is_the_block_diagonal_likelihood(campaigns):
+    from commaware.channel.fit import _BlockReml, _spatial_blocks
+
+    s = campaigns[4].subset(np.arange(0, 2550, 17))  # 150 samples
+    H = design_matrix(link_distances(s.q, s.q_b))
+    blocks = _spatial_blocks(s.q, 40)
+    assert all(b.size <= 40 for b in blocks) and len(blocks) == 4
+    assert np.array_equal(np.sort(np.concatenate(blocks)), np.arange(s.m))
+    beta, grid = 5.0, np.array([-2.0, 0.5])
+    prof = _BlockReml(s.q, s.y_db, H, beta, 40)
+    obj, theta, s2 = prof.grid(grid)
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    same = np.zeros((s.m, s.m), dtype=bool)
+    for b in blocks:
+        same[np.ix_(b, b)] = True
+    for k, x in enumerate(grid):
+        V = np.where(same, np.exp(-D / beta), 0.0) + math.exp(x) * np.eye(s.m)
+        Vi = np.linalg.inv(V)
+        A = H.T @ Vi @ H
+        th = np.linalg.solve(A, H.T @ Vi @ s.y_db)
+        e = s.y_db - H @ th
+        o = (s.m - 2) * math.log(e @ Vi @ e) + np.linalg.slogdet(V)[1] + np.linalg.slogdet(A)[1]
+        assert obj[k] == pytest.approx(o, abs=1e-7) and np.allclose(theta[k], th, atol=1e-8)
+    # one block: the exact profile
+    one = _BlockReml(s.q, s.y_db, H, beta, s.m).grid(grid)[0]
+    for k, x in enumerate(grid):
+        assert one[k] == pytest.approx(_reml_profile_brute(x, s.q, s.y_db, H, beta)[0], abs=1e-7)

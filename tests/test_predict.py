@@ -178,3 +178,115 @@ def test_prediction_at_q_b_is_finite(link):
     g, f, s, _ = link
     out = ChannelPredictor.from_samples(s, P).predict(s.q_b[None, :])
     assert np.all(np.isfinite(out.mean_db)) and np.all(np.isfinite(out.var_db))
+
+
+# --------------------------------------------------------------------------- refined predictors
+
+
+def _brute_uk(s: LinkSamples, p: ChannelParams, pts: np.ndarray):
+    """Universal kriging from its (m + 2) x (m + 2) system, np.linalg.solve: the BLUP weights
+    lambda and the Lagrange multipliers mu of [[Phi, H], [H^T, 0]] [lambda; mu] = [Psi; h];
+    variance of a new measurement chi² - lambda^T Psi - mu^T h."""
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    Psi = p.xi2_db * np.exp(-np.linalg.norm(pts[:, None] - s.q[None], axis=-1) / p.beta_m)  # (n, m)
+    H = design_matrix(link_distances(s.q, s.q_b))
+    h = design_matrix(link_distances(pts, s.q_b))  # (n, 2)
+    K = np.block([[Phi, H], [H.T, np.zeros((2, 2))]])
+    sol = np.linalg.solve(K, np.vstack([Psi.T, h.T]))  # (m + 2, n)
+    lam, mu = sol[: s.m], sol[s.m :]
+    mean = lam.T @ s.y_db
+    var = p.xi2_db + p.rho2_db - np.einsum("mi,im->i", lam, Psi) - np.einsum("ki,ik->i", mu, h)
+    return mean, var
+
+
+def _gls_params(s: LinkSamples, p: ChannelParams) -> ChannelParams:
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    H = design_matrix(link_distances(s.q, s.q_b))
+    th = np.linalg.solve(H.T @ np.linalg.solve(Phi, H), H.T @ np.linalg.solve(Phi, s.y_db))
+    return dataclasses.replace(p, alpha_db=float(th[0]), n_pl=float(th[1]))
+
+
+def test_uk_variance_is_universal_kriging(link):
+    from commaware.channel.predict import REFINED_PREDICTORS, small_sample_factor
+
+    assert REFINED_PREDICTORS == ("prob_plsh_uk", "prob_plsh_ukt") and len(PREDICTORS) == 4
+    g, f, s, _ = link
+    pts = g.points[::11]
+    pg = _gls_params(s, P)  # with the GLS drift, Lemma 2's mean is the universal-kriging BLUP
+    pr = ChannelPredictor.from_samples(s, pg)
+    mean, var = _brute_uk(s, pg, pts)
+    uk = pr.predict(pts, "prob_plsh_uk")
+    assert np.allclose(uk.mean_db, mean, atol=1e-8)
+    assert np.allclose(uk.var_db, var, atol=1e-8)
+    # the drift term is >= 0: uk variance >= plug-in (2.3), equal means
+    plug = pr.predict(pts, "prob_plsh")
+    assert np.array_equal(plug.mean_db, uk.mean_db)
+    assert np.all(uk.var_db >= plug.var_db - 1e-12)
+    assert np.mean(uk.var_db - plug.var_db) > 1e-4
+    # t scaling: (t_{0.975, m-2} / z_{0.975})², m = 200 here
+    ukt = pr.predict(pts, "prob_plsh_ukt", chunk_size=5)
+    fac = small_sample_factor(s.m)
+    assert fac == pytest.approx((1.9720 / 1.959964) ** 2, rel=1e-4)
+    assert np.allclose(ukt.var_db, fac * uk.var_db, rtol=1e-12)
+    assert small_sample_factor(7) == pytest.approx((2.5706 / 1.959964) ** 2, rel=1e-4)
+    with pytest.raises(ChannelError, match="m > 2"):
+        small_sample_factor(2)
+
+
+def test_drift_term_grows_away_from_the_samples(link):
+    g, f, s, _ = link
+    pr = ChannelPredictor.from_samples(s, P)
+    far = np.array([[300.0, 300.0]])  # far outside: Psi ~ 0, term = h^T (H^T Phi^-1 H)^-1 h
+    uk = pr.predict(far, "prob_plsh_uk").var_db[0]
+    plug = pr.predict(far, "prob_plsh").var_db[0]
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    Phi = P.xi2_db * np.exp(-D / P.beta_m) + P.rho2_db * np.eye(s.m)
+    H = design_matrix(link_distances(s.q, s.q_b))
+    h = design_matrix(link_distances(far, s.q_b))[0]
+    assert plug == pytest.approx(P.chi2_db, abs=1e-9)
+    assert uk - plug == pytest.approx(h @ np.linalg.solve(H.T @ np.linalg.solve(Phi, H), h), rel=1e-8)
+
+
+def test_refined_coverage_on_simulated_small_samples():
+    """fast fit + prob_plsh_ukt from 10-14 samples: the plug-in (2.3) under-covers, the refined
+    interval is calibrated (the issue's band [0.92, 0.97])."""
+    from commaware.channel.predict import fit_predict_fast
+
+    g = make_grid(0, 19, 0, 19, 1.0)
+    P2 = ChannelParams(alpha_db=-25.0, n_pl=2.2, xi2_db=16.0, beta_m=4.0, rho2_db=3.0)
+    cov = {"prob_plsh": [], "prob_plsh_ukt": []}
+    for seed in range(30):
+        rng = np.random.default_rng([11, seed])
+        f = simulate_channel(P2, g, (-3.0, 10.0), rng, multipath="lognormal")
+        s, idx = sample_field(f, 0.025 if seed % 2 else 0.035, rng)  # 10 or 14 samples
+        test = np.setdiff1d(np.arange(g.points.shape[0]), idx)
+        fit, pr = fit_predict_fast(s)
+        for name in cov:
+            out = pr.predict(g.points[test], name)
+            z = np.abs(f.total_db.ravel()[test] - out.mean_db) / np.sqrt(out.var_db)
+            cov[name].append(np.mean(z <= 1.96))
+    c_plug, c_ref = np.mean(cov["prob_plsh"]), np.mean(cov["prob_plsh_ukt"])
+    assert 0.92 <= c_ref <= 0.97, (c_plug, c_ref)
+    assert c_plug < c_ref - 0.02
+
+
+def test_fit_predict_fast_shares_the_factor(link):
+    from commaware.channel.fit import fit_fast
+    from commaware.channel.predict import fit_predict_fast
+
+    g, f, s, _ = link
+    fit, pr = fit_predict_fast(s)
+    assert fit.params == fit_fast(s).params
+    ref = ChannelPredictor.from_samples(s, fit.params)
+    pts = g.points[::13]
+    for name in ("prob_plsh", "prob_plsh_uk", "prob_plsh_ukt", "det_plsh"):
+        a, b = pr.predict(pts, name), ref.predict(pts, name)
+        assert np.allclose(a.mean_db, b.mean_db, atol=1e-8) and np.allclose(a.var_db, b.var_db, atol=1e-8)
+    L = ref.chol
+    assert np.allclose(ChannelPredictor.from_cholesky(s, fit.params, L).predict(pts).var_db, ref.predict(pts).var_db)
+    with pytest.raises(ChannelError, match="chol"):
+        ChannelPredictor.from_cholesky(s, fit.params, L[:-1, :-1])
+    with pytest.raises(ValueError, match="predictor"):
+        pr.predict(pts, "prob_plsh_xx")

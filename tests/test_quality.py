@@ -367,3 +367,28 @@ def test_simulated_campaign_quality_rows():
     r = df.set_index("method")
     # with the true parameters, conditioning on the samples is the best mean predictor here
     assert r.loc["true/prob_plsh", "rmse_db"] < r.loc["true/prob_pl", "rmse_db"]
+
+
+def test_evaluate_methods_fast_refined_method():
+    pytest.importorskip("commaware.channel.predict")
+    from commaware.channel.fit import fit_fast
+    from commaware.channel.quality import DEFAULT_METHODS, FITTERS, REFINED_METHOD, evaluate_methods
+
+    assert REFINED_METHOD in DEFAULT_METHODS and "fast" in FITTERS
+    assert REFINED_METHOD == "fast/prob_plsh_ukt"
+    _, _, samples, _ = _sim_link(seed=4, fraction=0.1, n=36)
+    splits = random_holdout_splits(samples.m, 0.5, 2, 3)
+    methods = ["fast/prob_plsh", "fast/prob_plsh_uk", REFINED_METHOD, "ml/prob_plsh_ukt"]
+    df = evaluate_methods(samples, splits, methods)
+    assert (df["error"] == "").all()
+    for fold, (tr, _) in enumerate(splits):
+        rows = df[(df["fold"] == fold) & (df["fitter"] == "fast")]
+        p = fit_fast(samples.subset(tr)).params
+        assert np.allclose(rows["beta_m"], p.beta_m) and np.allclose(rows["xi2_db"], p.xi2_db)
+        assert rows["fit_s"].nunique() == 1  # one fit (+ factorisation) shared by the predictors
+        r = rows.set_index("predictor")
+        # same mean, wider intervals: drift term, then the t scaling
+        assert r.loc["prob_plsh", "rmse_db"] == pytest.approx(r.loc["prob_plsh_ukt", "rmse_db"])
+        sd = r["mean_sd_db"]
+        assert sd["prob_plsh"] <= sd["prob_plsh_uk"] <= sd["prob_plsh_ukt"]
+        assert r.loc["prob_plsh", "coverage95"] <= r.loc["prob_plsh_ukt", "coverage95"]

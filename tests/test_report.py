@@ -77,3 +77,18 @@ def test_benchmarks_table(tmp_path):
     _artifacts(tmp_path, name="ok")
     df = read_benchmarks(tmp_path / "benchmarks")
     assert df.to_dict("records") == [{"stage": "channel", "job": "fit_x", "s": 1.5, "max_rss_mb": 120.5}]
+
+
+def test_solver_times_table():
+    from commaware.report.build import solver_times
+
+    claims = [
+        {"id": "ch5.t", "statement": "s", "unit": "s", "paper": 100.0, "status": "reproduced",
+         "measured": {"time_s": 0.5, "status": "optimal", "gap": 0.0}},
+        {"id": "ch6.t", "statement": "s", "unit": "s, wall", "paper": 10.0, "status": "reproduced", "measured": 2.0},
+        {"id": "ch2.x", "statement": "s", "unit": "dB", "paper": None, "status": "holds", "measured": 1.0},
+    ]
+    rows = solver_times(claims)
+    assert [r["id"] for r in rows] == ["ch5.t", "ch6.t"]
+    assert rows[0]["speedup"] == 200.0 and "optimal" in rows[0]["solver"]
+    assert rows[1]["speedup"] == 5.0

@@ -25,12 +25,21 @@ from .fit import (
     D_MIN_M,
     design_matrix,
     empirical_correlation,
+    fit_fast,
+    fit_fast_factor,
     fit_lemma1,
     fit_ml,
     fit_path_loss,
     link_distances,
 )
-from .predict import PREDICTORS, ChannelPredictor, Prediction, expected_inverse_cnr_from_db
+from .predict import (
+    PREDICTORS,
+    REFINED_PREDICTORS,
+    ChannelPredictor,
+    Prediction,
+    expected_inverse_cnr_from_db,
+    fit_predict_fast,
+)
 
 __all__ = [
     "ChannelError",
@@ -49,11 +58,15 @@ __all__ = [
     "D_MIN_M",
     "design_matrix",
     "empirical_correlation",
+    "fit_fast",
+    "fit_fast_factor",
     "fit_lemma1",
     "fit_ml",
     "fit_path_loss",
     "link_distances",
     "PREDICTORS",
+    "REFINED_PREDICTORS",
+    "fit_predict_fast",
     "ChannelPredictor",
     "Prediction",
     "expected_inverse_cnr_from_db",

@@ -10,6 +10,10 @@ Two estimators, same input (:class:`LinkSamples`), same output (:class:`ChannelF
   Y = H theta + omega_SH + omega_MP, Cov = xi² exp(-D/beta) + rho² I: restricted (or plain)
   maximum likelihood with the path-loss drift profiled out by generalised least squares,
   started from Lemma 1.
+* :func:`fit_fast` — a faster refined estimator of the same model: beta from a weighted LS fit of
+  the binned empirical variogram of the OLS residuals, then exact (or block-composite) REML for
+  the nugget ratio rho²/xi² at that beta with one spectral factorisation, the drift by GLS
+  (:func:`fit_fast_factor` also returns Lemma 2's Cholesky factor).
 
 Conventions shared by the whole channel package (see :func:`link_distances`): the
 regressor of the path loss is 10 log10 max(||q - q_b||, D_MIN_M) with D_MIN_M = 1 m, the
@@ -837,14 +841,17 @@ def fit_ml(
 # --------------------------------------------------------------------------- fast refined fit
 
 #: fit_fast: at most this many samples enter the variogram step (seeded subsample above; m²/2 pairs).
-FAST_VARIO_MAX_M = 1500
-#: fit_fast: at most this many samples enter the exact REML step for tau (seeded subsample above).
+FAST_VARIO_MAX_M = 3000
+#: fit_fast: up to this many samples the REML step for tau is exact on all of them; above, a
+#: composite REML over spatial blocks of at most this many samples (or one compact subsample).
 FAST_EXACT_MAX_M = 128
 #: fit_fast: largest variogram lag, as a fraction of the sample diameter.
 FAST_MAX_LAG_FRACTION = 0.5
 #: fit_fast: when the REML step ran on a subsample, theta_PL and xi² are re-estimated by GLS on all
 #: samples (one Cholesky) up to this many samples.
-FAST_FULL_MAX_M = 3000
+FAST_FULL_MAX_M = 1000
+#: fit_fast: second variogram pass over lags up to this many first-pass betas (if shorter).
+FAST_LAG_BETAS = 4.0
 #: fit_fast: variogram bins: about this many pairs per bin, between FAST_MIN_BINS and FAST_MAX_BINS.
 FAST_PAIRS_PER_BIN = 30
 FAST_MIN_BINS = 3
@@ -853,37 +860,48 @@ FAST_MAX_BINS = 25
 #: grid of the same size between the neighbours of the best point).
 FAST_BETA_GRID = 40
 #: fit_fast: coarse log-tau grid of the REML step over [1e-6, 1e3], refined by bounded Brent.
-FAST_TAU_GRID = 12
+FAST_TAU_GRID = 8
 #: variogram weightings accepted by fit_fast.
 FAST_VARIO_WEIGHTS = ("cressie", "counts")
 #: how fit_fast picks the REML subsample when m > exact_max_m.
-FAST_REML_SUBSAMPLES = ("compact", "random")
+FAST_REML_SUBSAMPLES = ("blocks", "compact")
+
+
+def _pair_lags(q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every unordered pair i < j: distance d_ij and semivariance (r_i - r_j)² / 2 (condensed
+    order of scipy's pdist; O(m²) memory m(m-1)/2, no Python loop)."""
+    from scipy.spatial.distance import pdist
+
+    return pdist(q), 0.5 * pdist(r[:, None], "sqeuclidean")
+
+
+def _bin_pairs(d: np.ndarray, g: np.ndarray, max_lag: float, n_bins: int | None):
+    """Bin the pairs: bin k = {k w <= d < (k+1) w}, k < n_bins, w = max_lag / n_bins (so only
+    d < max_lag is used); returns (lags = mean pair distance, gamma = mean semivariance, counts)
+    of the non-empty bins.
+    n_bins=None: about FAST_PAIRS_PER_BIN pairs per bin, clipped to [FAST_MIN_BINS, FAST_MAX_BINS]."""
+    if n_bins is None:
+        n_in = int(np.count_nonzero(d < max_lag))
+        n_bins = int(np.clip(n_in // FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS))
+    w = max_lag / n_bins
+    # bin index, d >= max_lag -> the overflow bin n_bins (dropped)
+    k = np.minimum((d * (1.0 / w)).astype(np.int64), n_bins)
+    ct = np.bincount(k, minlength=n_bins + 1)[:n_bins].astype(float)
+    sg = np.bincount(k, weights=g, minlength=n_bins + 1)[:n_bins]
+    sd = np.bincount(k, weights=d, minlength=n_bins + 1)[:n_bins]
+    ok = ct > 0
+    return sd[ok] / ct[ok], sg[ok] / ct[ok], ct[ok]
 
 
 def _semivariogram(q: np.ndarray, r: np.ndarray, max_lag: float, n_bins: int | None):
     """Binned Matheron semivariogram of the residuals r over unordered pairs i < j, exactly.
 
-    gamma_k = sum_{pairs in bin k} (r_i - r_j)² / (2 n_k), bin k = {k w <= d_ij < (k+1) w,
-    d_ij <= max_lag}, lag l_k = mean pair distance of the bin; pairs from scipy's condensed
-    pdist, binned with np.bincount (O(m²) memory m(m-1)/2, no Python loop).  n_bins=None:
-    about FAST_PAIRS_PER_BIN pairs per bin, clipped to [FAST_MIN_BINS, FAST_MAX_BINS].
-    Returns (lags, gamma, counts) of the non-empty bins.
+    gamma_k = sum_{pairs in bin k} (r_i - r_j)² / (2 n_k), bin k = {k w <= d_ij < (k+1) w},
+    k < n_bins (d_ij < max_lag), lag l_k = mean pair distance of the bin (:func:`_pair_lags`,
+    :func:`_bin_pairs`).  Returns (lags, gamma, counts) of the non-empty bins.
     """
-    from scipy.spatial.distance import pdist
-
-    d = pdist(q)
-    g = pdist(r[:, None], "sqeuclidean")
-    keep = d <= max_lag
-    d, g = d[keep], g[keep]
-    if n_bins is None:
-        n_bins = int(np.clip(d.size // FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS))
-    w = max_lag / n_bins
-    k = np.minimum((d * (1.0 / w)).astype(np.int64), n_bins - 1)
-    ct = np.bincount(k, minlength=n_bins).astype(float)
-    sg = np.bincount(k, weights=g, minlength=n_bins)
-    sd = np.bincount(k, weights=d, minlength=n_bins)
-    ok = ct > 0
-    return sd[ok] / ct[ok], 0.5 * sg[ok] / ct[ok], ct[ok]
+    d, g = _pair_lags(q, r)
+    return _bin_pairs(d, g, max_lag, n_bins)
 
 
 def _variogram_wls(lags, gamma, w, betas):
@@ -908,6 +926,8 @@ def _variogram_wls(lags, gamma, w, betas):
         b = (sw * swfg - swf * swg) / det
         b_a0 = np.maximum(swfg / swff, 0.0)
     interior = (det > 0) & (a >= 0) & (b >= 0)
+    a = np.where(interior, a, 0.0)
+    b = np.where(interior, b, 0.0)
     sse_in = swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff
     sse_a0 = swgg - 2 * b_a0 * swfg + b_a0 * b_a0 * swff  # a = 0 edge
     a_b0 = swg / sw
@@ -942,6 +962,12 @@ def _fit_variogram(lags, gamma, counts, lo, hi, weights):
         floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
         beta, a, b, s = search(counts / np.maximum(model, floor) ** 2)
     return beta, a, b, s
+
+
+def _exp_corr(D: np.ndarray, beta: float) -> np.ndarray:
+    """exp(-D / beta) computed in place in D (returned)."""
+    np.multiply(D, -1.0 / beta, out=D)
+    return np.exp(D, out=D)
 
 
 def _householder_apply_t(c: np.ndarray, tau: np.ndarray, X: np.ndarray) -> np.ndarray:
@@ -1005,11 +1031,15 @@ class _SpectralReml:
 
     def grid(self, log_taus: np.ndarray):
         """(objective, theta (n, 2), s2) at every log tau of the grid."""
+        return self._finish(*self.gram(log_taus))
+
+    def gram(self, log_taus: np.ndarray):
+        """Z^T V^-1 Z (n, 3, 3) and log|V| (n,) at every log tau of the grid (NaN/inf if not PD)."""
         taus = np.exp(np.asarray(log_taus, dtype=float))
         if self.e is None:  # diagonal: vectorised over the grid
             DT = self.d[None, :] + taus[:, None]  # (n, m)
             G = ((1.0 / DT) @ self.ZZ).reshape(-1, 3, 3)
-            return self._finish(G, np.sum(np.log(DT), axis=1))
+            return G, np.sum(np.log(DT), axis=1)
         n = taus.size
         G = np.full((n, 3, 3), np.nan)
         logdet = np.full(n, np.inf)
@@ -1020,11 +1050,60 @@ class _SpectralReml:
             X, info = lapack.dpttrs(dl, el, self.Z)
             G[k] = self.Z.T @ X
             logdet[k] = float(np.sum(np.log(dl)))
-        return self._finish(G, logdet)
+        return G, logdet
+
+
+class _BlockReml(_SpectralReml):
+    """Composite REML over spatial blocks (independent-block approximation of V).
+
+    The samples are split into blocks of at most ``max_block`` samples by recursive median
+    bisection along the longer horizontal side (:func:`_spatial_blocks`); each block gets its own
+    eigendecomposition (O(m_b³), so the cost is linear in m), and V is approximated by its
+    block diagonal: log|V| and Z^T V^-1 Z are sums over the blocks, with the drift theta and
+    xi² shared (GLS / REML on the summed Gram).  Exact when there is a single block.
+    """
+
+    def __init__(self, q, y, H, beta, max_block, R_full=None):
+        self.m, self.p = H.shape
+        self.blocks = _spatial_blocks(q, max_block)
+        self.parts = []
+        for idx in self.blocks:
+            if R_full is not None:  # slice the full correlation matrix (computed once by the caller)
+                R = R_full[np.ix_(idx, idx)]
+            else:
+                R = _exp_corr(_pairwise_distances(q[idx]), beta)
+            self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M))
+
+    def gram(self, log_taus):
+        G, logdet = self.parts[0].gram(log_taus)
+        G, logdet = G.copy(), logdet.copy()
+        for part in self.parts[1:]:
+            g, l = part.gram(log_taus)
+            G += g
+            logdet += l
+        return G, logdet
+
+
+def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
+    """Index blocks of at most max_block samples: recursive median bisection of the horizontal
+    plane (split the block along its longer side at the median; deterministic)."""
+    xy = q[:, : min(2, q.shape[1])]
+    out, stack = [], [np.arange(q.shape[0])]
+    while stack:
+        idx = stack.pop()
+        if idx.size <= max_block:
+            out.append(np.sort(idx))
+            continue
+        pts = xy[idx]
+        ax = int(np.argmax(np.ptp(pts, axis=0)))
+        order = idx[np.argsort(pts[:, ax], kind="stable")]
+        h = idx.size // 2
+        stack.extend([order[h:], order[:h]])
+    return out
 
 
 #: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples.
-FAST_EIGH_MAX_M = 128
+FAST_EIGH_MAX_M = 80
 
 
 def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_factor, reml_subsample):
@@ -1052,28 +1131,46 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     rng = np.random.default_rng(seed)
     vsub = np.sort(rng.permutation(m)[:vario_max_m]) if m > vario_max_m else slice(None)
     qv, rv = q[vsub], resid[vsub]
-    max_lag = FAST_MAX_LAG_FRACTION * _diameter(qv)
-    lags, gamma, counts = _semivariogram(qv, rv, max_lag, None)
+    d_pairs, g_pairs = _pair_lags(qv, rv)
+    lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
+    half = FAST_MAX_LAG_FRACTION * _diameter(qv)
+    max_lag = half
+    lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
     if lags.size < 2:  # tiny samples: every pair, over the whole diameter
         max_lag = _diameter(qv) * (1.0 + 1e-9)
-        lags, gamma, counts = _semivariogram(qv, rv, max_lag, None)
+        lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
     if lags.size < 2:
         raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
-    lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
     beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
-    # ---- 3. exact REML for tau at that beta (seeded subsample for large m)
+    n_pass = 1
+    if FAST_LAG_BETAS * beta < max_lag:
+        # second pass: the exponential variogram is informative over a few beta only (it is at
+        # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
+        lag2 = FAST_LAG_BETAS * beta
+        out2 = _bin_pairs(d_pairs, g_pairs, lag2, None)
+        if out2[0].size >= FAST_MIN_BINS:
+            max_lag = lag2
+            lags, gamma, counts = out2
+            beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+            n_pass = 2
+    # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
     if m <= exact_max_m:
         esub = np.arange(m)
-    elif reml_subsample == "compact":
-        # the exact_max_m samples nearest to a seeded random sample: beta is fixed, and tau (the
-        # nugget ratio) is identified by the close pairs, which a compact subset keeps at full density
+        D = _pairwise_distances(q)
+        R = _exp_corr(D, beta)
+        prof = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
+        n_blocks = 1
+    elif reml_subsample == "blocks":
+        esub = np.arange(m)
+        R = _exp_corr(_pairwise_distances(q), beta) if m <= FAST_FULL_MAX_M else None
+        prof = _BlockReml(q, y, H, beta, exact_max_m, R)
+        n_blocks = len(prof.blocks)
+    else:  # "compact": the exact_max_m samples nearest to a seeded random sample
         c0 = q[int(rng.integers(m))]
         esub = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
-    else:
-        esub = np.sort(rng.permutation(m)[:exact_max_m])
-    D = _pairwise_distances(q[esub])
-    R = np.exp(D * (-1.0 / beta))
-    prof = _SpectralReml(R, y[esub], H[esub], eig=esub.size <= FAST_EIGH_MAX_M)
+        R = _exp_corr(_pairwise_distances(q[esub]), beta)
+        prof = _SpectralReml(R, y[esub], H[esub], eig=esub.size <= FAST_EIGH_MAX_M)
+        n_blocks = 1
     lb, ub = math.log(1e-6), math.log(1e3)
     grid = np.linspace(lb, ub, FAST_TAU_GRID)
     vals = prof.grid(grid)[0]
@@ -1081,30 +1178,43 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         raise ChannelError(f"{name}: REML profile not finite at any tau (beta = {beta:.4g} m)")
     j = int(np.argmin(vals))
     grid2 = np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_TAU_GRID)
-    vals2 = prof.grid(grid2)[0]
+    evals = [(grid2, *prof.grid(grid2))]  # (log tau, objective, theta, s2) of every evaluation
+    vals2 = evals[0][1]
     k = int(np.argmin(vals2))
-    x_t = float(grid2[k])
+    h = float(grid2[1] - grid2[0])
     if 0 < k < grid2.size - 1 and np.all(np.isfinite(vals2[k - 1 : k + 2])):
-        # parabola through the best fine-grid point and its neighbours (equal spacing h)
+        # two parabolic steps: through the best fine-grid point and its neighbours (spacing h),
+        # then through the new point and +- h/4 around it
         f0, f1, f2 = vals2[k - 1 : k + 2]
         den = f0 - 2.0 * f1 + f2
         if den > 0:
-            x_t += 0.5 * (grid2[1] - grid2[0]) * (f0 - f2) / den
-    objs, thetas, s2s = prof.grid(np.array([x_t, float(grid2[k])]))
-    if not objs[0] <= objs[1]:
-        x_t = float(grid2[k])
-    jj = 0 if objs[0] <= objs[1] else 1
-    obj, theta, s2 = float(objs[jj]), thetas[jj], float(s2s[jj])
+            x1 = float(grid2[k]) + 0.5 * h * (f0 - f2) / den
+            h2 = 0.25 * h
+            x3 = np.clip(np.array([x1 - h2, x1, x1 + h2]), lb, ub)
+            evals.append((x3, *prof.grid(x3)))
+            f0, f1, f2 = evals[-1][1]
+            den = f0 - 2.0 * f1 + f2
+            if np.isfinite(den) and den > 0:
+                x4 = np.clip(np.array([x1 + 0.5 * h2 * (f0 - f2) / den]), lb, ub)
+                evals.append((x4, *prof.grid(x4)))
+    xs = np.concatenate([e[0] for e in evals])
+    objs = np.concatenate([e[1] for e in evals])
+    jj = int(np.argmin(objs))
+    x_t = float(xs[jj])
+    obj = float(objs[jj])
+    theta = np.concatenate([e[2] for e in evals])[jj]
+    s2 = float(np.concatenate([e[3] for e in evals])[jj])
+    n_tau_eval = int(grid.size + xs.size)
     tau = math.exp(x_t)
     params = ChannelParams(
         alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta), rho2_db=float(s2 * tau)
     )
     factor = None
-    full_gls = esub.size < m and m <= FAST_FULL_MAX_M
+    full_gls = m > exact_max_m and m <= FAST_FULL_MAX_M
     if full_gls:
         # tau from the subsample; theta_PL (GLS) and xi² = S / (m - 2) from every sample at
         # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
-        Rf = np.exp(_pairwise_distances(q) * (-1.0 / beta))
+        Rf = R if (R is not None and R.shape[0] == m) else _exp_corr(_pairwise_distances(q), beta)
         Rf.flat[:: m + 1] += tau
         Lv, info = lapack.dpotrf(Rf, lower=1, clean=1, overwrite_a=1)
         if info == 0:
@@ -1136,6 +1246,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         "vario_subsample": int(qv.shape[0]),
         "vario_weights": vario_weights,
         "vario_max_lag_m": float(max_lag),
+        "vario_passes": n_pass,
         "vario_lags_m": lags.tolist(),
         "vario_gamma_db2": gamma.tolist(),
         "vario_counts": counts.astype(int).tolist(),
@@ -1144,13 +1255,16 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         "vario_sse": v_sse,
         "beta_at_bound": bool(beta <= lo_beta * 1.0001 or beta >= hi_beta / 1.0001),
         "reml_subsample": int(esub.size),
+        "reml_blocks": int(n_blocks),
         "full_data_gls": bool(full_gls),
         "objective": float(obj),
         "tau": tau,
         "tau_at_lower_bound": bool(x_t - lb < 1e-3),
         "tau_at_upper_bound": bool(ub - x_t < 1e-3),
-        "n_tau_evaluations": int(2 * FAST_TAU_GRID + 2),
-        "spectral": "eigh" if esub.size <= FAST_EIGH_MAX_M else "tridiagonal",
+        "n_tau_evaluations": n_tau_eval,
+        "spectral": "+".join(
+            sorted({"eigh" if pt.e is None else "tridiagonal" for pt in getattr(prof, "parts", [prof])})
+        ),
         "converged": True,
         "time_s": time.perf_counter() - t0,
     }
@@ -1163,48 +1277,63 @@ def fit_fast(
     seed: int = 0,
     vario_max_m: int = FAST_VARIO_MAX_M,
     exact_max_m: int = FAST_EXACT_MAX_M,
-    reml_subsample: str = "compact",
+    reml_subsample: str = "blocks",
 ) -> ChannelFit:
     """Fast refined estimator (method "fast"): variogram beta, then exact REML for the nugget ratio.
 
     Same Gaussian model as :func:`fit_ml`: Y = H theta_PL + omega_SH + omega_MP,
-    Cov = xi² R_beta + rho² I, [R_beta]_ij = exp(-||q_i - q_j||/beta).  Two steps, one O(m³)
-    factorisation in total:
+    Cov = xi² R_beta + rho² I, [R_beta]_ij = exp(-||q_i - q_j||/beta).  Two steps:
 
-    1. beta from the empirical variogram of the OLS residuals Y_H (Lemma 1's path loss):
-       gammâ_k = sum (r_i - r_j)² / (2 n_k) over the pairs of lag bin k (exact pairwise
-       distances, np.bincount; bins of equal width up to FAST_MAX_LAG_FRACTION = 1/2 of the
-       sample diameter, about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins; the whole
-       diameter if fewer than 2 bins are non-empty; a seeded subsample of ``vario_max_m``
-       samples if m is larger).  The model gamma(l) = rho² + xi² (1 - exp(-l/beta)) is linear
-       in (rho², xi²) for fixed beta, so the weighted LS fit
-       min_beta min_{rho², xi² >= 0} sum_k w_k (gammâ_k - gamma(l_k))² is a 2x2 closed form per
-       beta, vectorised over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter
-       (the fit_ml bounds) and a second grid between the neighbours of the best one.  Weights
-       (``vario_weights``): "counts" (default; w_k = n_k) or "cressie" (w_k = n_k / gamma(l_k)²,
-       Cressie 1985, one reweighting pass from the count-weighted fit — emphasises the short
-       lags).  On simulated campaigns of the dissertation's cases (5 %/10 % samples, m = 7-168)
-       both give the same RMSE and coverage to ~0.01 dB / 0.005; "counts" is half the cost.
-    2. At that beta, exact REML for tau = rho²/xi² with the drift and xi² profiled out, as in
+    1. beta from the empirical (Matheron) semivariogram of the OLS residuals r = Y_H (Lemma 1's
+       path loss): gammâ_k = sum (r_i - r_j)² / (2 n_k) over the unordered pairs of lag bin k,
+       lag l_k = the bin's mean pair distance (exact pairwise distances from scipy's pdist,
+       binned with np.bincount; no Python loop over pairs; a seeded subsample of
+       ``vario_max_m`` = 3000 samples only for this step when m is larger).  Bins: equal width
+       up to FAST_MAX_LAG_FRACTION = 1/2 of the sample diameter (the whole diameter if fewer
+       than 2 bins are non-empty), about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins.
+       The model gamma(l) = rho² + xi² (1 - exp(-l/beta)) is linear in (rho², xi²) for fixed
+       beta, so min_beta min_{rho², xi² >= 0} sum_k w_k (gammâ_k - gamma(l_k))² is a closed-form
+       2x2 weighted LS per beta (edges of the quadrant handled exactly, ``_variogram_wls``),
+       vectorised over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter (the
+       fit_ml bounds), then a second grid of 40 between the neighbours of the best.  Second
+       pass: if FAST_LAG_BETAS (4) x beta is below the first max lag, the bins are redone over
+       [0, 4 beta] and beta refitted (the exponential variogram is at 98 % of its sill at
+       4 beta; far lags only add noise and make the bins too coarse for a short beta — found on
+       the simulated 200 m x 200 m campaigns of tests/test_fit.py, beta = 6 m).  Weights
+       (``vario_weights``): "counts" (default, w_k = n_k) or "cressie" (w_k = n_k / gamma(l_k)²,
+       Cressie 1985, one reweighting pass); on simulated campaigns of the dissertation's cases
+       (m = 7-168) both give the same RMSE and coverage to ~0.01 dB / 0.005, "counts" is cheaper.
+    2. At that beta, REML for tau = rho²/xi² with the drift and xi² profiled out, as in
        fit_ml: obj(tau) = (m - 2) log S + log|V| + log|H^T V^-1 H|, V = R_beta + tau I,
        theta = (H^T V^-1 H)^-1 H^T V^-1 Y (GLS), S = e^T V^-1 e, xi² = S / (m - 2),
-       rho² = tau xi².  R_beta = Q T Q^T is tridiagonalised once (LAPACK dsytrd, about 4-5
-       Cholesky factorisations; a full eigendecomposition costs ~15-20), after which every tau
-       costs O(m) (tridiagonal LDL^T of T + tau I, see ``_SpectralReml``; for
-       m <= FAST_EIGH_MAX_M = 128 the eigendecomposition R = U diag(lambda) U^T instead, which
-       is cheaper there): a coarse grid of FAST_TAU_GRID = 12 log-tau values over [1e-6, 1e3],
-       a second grid of 12 between the neighbours of the best, then one parabolic step — the
-       global optimum of the 1-D profile to ~1e-3 in log tau.  For m > ``exact_max_m``
-       this step runs on a seeded subsample of ``exact_max_m`` samples.
+       rho² = tau xi².  One spectral factorisation of R_beta makes every tau O(m)
+       (``_SpectralReml``): the eigendecomposition R = U diag(lambda) U^T for m <=
+       FAST_EIGH_MAX_M = 80, else the Householder tridiagonalisation R = Q T Q^T (LAPACK dsytrd
+       + dormqr; cheaper than eigh above ~80 samples) with the tridiagonal LDL^T of T + tau I.
+       Search: FAST_TAU_GRID = 8 log-tau values over [1e-6, 1e3], 8 more between the
+       neighbours of the best, two parabolic steps — the global optimum of the 1-D profile to
+       ~1e-4 in -2 log L.
+       * m <= ``exact_max_m`` (128): exact REML on all samples.
+       * m > exact_max_m, ``reml_subsample="blocks"`` (default): composite REML over spatial
+         blocks of <= exact_max_m samples (recursive median bisection, ``_BlockReml``: V
+         approximated by its block diagonal, theta and xi² shared) — cost linear in m; then
+         theta_PL (GLS) and xi² = S/(m - 2) are recomputed on all samples at (beta, tau) with
+         one Cholesky of R + tau I, which is also Lemma 2's factor (:func:`fit_fast_factor`),
+         when m <= FAST_FULL_MAX_M = 1000 (above: from the composite REML).  ``"compact"``: REML on the exact_max_m samples
+         nearest to a seeded random sample instead (cheaper, noisier: a single small window).
+       exact_max_m = 128 and the blocks were chosen on simulated campaigns (dissertation cases,
+       m = 84-260): RMSE within 0.02 dB of exact REML on all samples; blocks of 64 lost up to
+       0.08 dB, a random subsample of 128 up to 0.03 dB.
 
-    Choices: beta is the parameter the likelihood pins down worst and most slowly (flat
-    profile, 10-20 factorisations in fit_ml), the variogram gives it in O(m²) without any
-    factorisation; tau and xi² (which set the Lemma 2 weights and the predicted variance)
-    come from the exact REML.  No Python loop over pairs; the only O(m) Python loop is the
-    application of the m - 1 Householder reflectors to the 3 columns [y, H].
+    Choices: beta is the parameter the likelihood pins down worst and most expensively (flat
+    profile, 10-20 factorisations in fit_ml); the variogram gives it in O(m²) without any
+    factorisation.  tau and xi² — which set the Lemma 2 weights and the predicted variance —
+    come from the (composite) REML, the drift from GLS.  Cost: O(m²) + one O(m³) spectral step
+    on at most 128-sample blocks + (for large m) one Cholesky, shared with Lemma 2.
 
-    Diagnostics: the variogram (lags, gamma, counts, its own rho²/xi²/sse), beta_at_bound,
-    tau, tau_at_{lower,upper}_bound, REML objective, subsample sizes, time.
+    Diagnostics: the variogram (lags, gamma, counts, passes, its own rho²/xi²/sse),
+    beta_at_bound, tau, tau_at_{lower,upper}_bound, REML objective, reml_blocks,
+    reml_subsample, full_data_gls, spectral ("eigh"/"tridiagonal"), time.
     """
     return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample)[0]
 
@@ -1215,7 +1344,7 @@ def fit_fast_factor(
     seed: int = 0,
     vario_max_m: int = FAST_VARIO_MAX_M,
     exact_max_m: int = FAST_EXACT_MAX_M,
-    reml_subsample: str = "compact",
+    reml_subsample: str = "blocks",
 ) -> tuple[ChannelFit, np.ndarray | None]:
     """:func:`fit_fast` plus the lower Cholesky factor of Phi = xi² R_beta + rho² I at the estimate.
 

@@ -159,14 +159,14 @@ def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
 
     ``out_fig`` may be None (no diagnostics figure).
     """
-    from .fit import empirical_correlation, fit_lemma1, fit_ml, fit_path_loss
+    from .fit import empirical_correlation, fit_fast, fit_lemma1, fit_ml, fit_path_loss
 
     links = _load_links(csv_path, meta_path)
     result: dict[str, Any] = {"campaign": campaign, "links": {}}
     diag_plots = []
     for link_id, samples in sorted(links.items()):
         entry: dict[str, Any] = {"n_samples": samples.m}
-        for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml)):
+        for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml), ("fast", fit_fast)):
             t0 = time.perf_counter()
             try:
                 fit = fitter(samples)
@@ -359,7 +359,7 @@ def simulated_quality_step(truth_npz, csv_path, meta_path, fit_json, out_csv) ->
     fits_json = io.read_json(fit_json)["links"][link_id]
     fits = {
         m: ChannelFit(ChannelParams(**fits_json[m]["params"]), m, fits_json[m]["diagnostics"])
-        for m in ("lemma1", "ml") if fits_json.get(m, {}).get("ok")
+        for m in ("lemma1", "ml", "fast") if fits_json.get(m, {}).get("ok")
     }
     grid = Grid(truth["x_m"], truth["y_m"])
     field = SimulatedField(
@@ -498,7 +498,7 @@ def summarise_stage(
     simq = pd.concat(qrows, ignore_index=True) if qrows else pd.DataFrame()
     cov, gain = [], []
     for name, df in simq.groupby("campaign") if len(simq) else []:
-        ml = df[df.fit == "ml"] if "fit" in df else df
+        ml = df[df.fitter == "ml"]
         get = lambda pred, col: float(ml.loc[ml.predictor == pred, col].iloc[0])  # noqa: E731
         cov.append(get("prob_plsh", "coverage95"))
         spec = sim_specs[name]
@@ -510,21 +510,26 @@ def summarise_stage(
     convexity = _lemma3_convexity_check()
     claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity))
     # --- real data vs gstools
-    from .quality import goal_check, summarise
+    from .quality import REFINED_METHOD, goal_check, summarise
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
     real_table = None
     if frames:
         summary = summarise(pd.concat(frames, ignore_index=True))
-        goals = goal_check(summary)
-        best = summary[summary.method != "gstools/uk"]
-        delta = best.groupby(["dataset", "scheme"]).paired_rmse_minus_gstools_db.min()
-        claims.append(evaluate("ch2.matches_gstools_on_real_data", float(delta.max()),
-                               spread={f"{d}/{s}": float(v) for (d, s), v in delta.items()},
-                               n_draws=int(len(delta)),
-                               details={"best_method": {f"{d}/{s}": str(best.loc[g.paired_rmse_minus_gstools_db.idxmin(), "method"])
-                                                        for (d, s), g in best.groupby(["dataset", "scheme"])}}))
+        goals = goal_check(summary, method=REFINED_METHOD)
+        # "best commaware predictor" per dataset x scheme: among the methods that fail on no more
+        # folds than gstools does (a method that cannot fit most folds is not a usable predictor)
+        gs_failed = summary[summary.method == "gstools/uk"].set_index(["dataset", "scheme"]).n_failed
+        deltas, best_method = {}, {}
+        for (d, sch), grp in summary[summary.method != "gstools/uk"].groupby(["dataset", "scheme"]):
+            ok = grp[(grp.n_failed <= gs_failed.get((d, sch), 0)) & grp.paired_rmse_minus_gstools_db.notna()]
+            if len(ok):
+                row = ok.loc[ok.paired_rmse_minus_gstools_db.idxmin()]
+                deltas[f"{d}/{sch}"] = float(row.paired_rmse_minus_gstools_db)
+                best_method[f"{d}/{sch}"] = str(row.method)
+        claims.append(evaluate("ch2.matches_gstools_on_real_data", max(deltas.values()) if deltas else None,
+                               spread=deltas, n_draws=len(deltas), details={"best_method": best_method}))
         claims.append(evaluate("ch2.real_data_coverage", [float(v) for v in goals.mean_coverage95],
                                spread={f"{d}/{s}": float(v) for d, s, v in
                                        zip(goals.dataset, goals.scheme, goals.mean_coverage95)},
@@ -547,7 +552,7 @@ def summarise_stage(
     for campaign, path in sorted(fits.items()):
         res = io.read_json(path)
         for link_id, entry in sorted(res["links"].items()):
-            for method in ("lemma1", "ml"):
+            for method in ("lemma1", "ml", "fast"):
                 e = entry.get(method, {})
                 if e.get("ok"):
                     p = e["params"]
@@ -557,7 +562,8 @@ def summarise_stage(
                 else:
                     fit_rows.append([campaign, link_id, method, entry["n_samples"], "failed: " + e.get("error", ""),
                                      "", "", "", ""])
-    tables = [table("Fitted channel parameters per campaign and link (Lemma 1 and likelihood fit)",
+    tables = [table("Fitted channel parameters per campaign and link: Lemma 1, the likelihood (REML) fit and "
+                    "the fast refined fit",
                     ["campaign", "link", "method", "m", "α (dB)", "n_PL", "ξ² (dB²)", "β (m)", "ρ² (dB²)"],
                     fit_rows)]
     if len(simq):

@@ -20,6 +20,14 @@ predicted σ and the number of test points. For the deterministic predictors
 (variance 0) the "interval" is the point itself, so their coverage is the fraction of
 exact hits — essentially 0 on continuous data. It is reported as is, not hidden.
 
+Refined method: ``REFINED_METHOD`` = "fast/prob_plsh_ukt" — `fit.fit_fast` (variogram beta +
+exact/block-composite REML for the nugget ratio, GLS drift; run through
+`predict.fit_predict_fast`, which shares the fit's Cholesky factor with Lemma 2) and the
+predictor "prob_plsh_ukt" (Lemma 2's mean; variance (2.3) + the universal-kriging drift term,
+scaled by (t_{0.975, m-2}/1.96)²).  Its settings were chosen on simulated campaigns of the
+dissertation's cases (m = 7-260), not on the real folds; the issue's coverage and speed goals
+are checked on it (``goal_check(summary, method=REFINED_METHOD)``).
+
 Timing: ``fit_s`` is the wall time of the parameter fit plus building the predictor
 (the conditioning system of Lemma 2 / the kriging system); ``predict_s`` is the wall
 time of evaluating the prediction at the test points. Both methods do small dense

@@ -567,7 +567,12 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
     pos = np.column_stack([data[c] for c in pos_cols])
     tx_pos = np.asarray([meta.tx[t] for t in known], dtype=float)
     tx_index = pd.Index(known).get_indexer(tx_ids)
-    dist = np.linalg.norm(pos - tx_pos[tx_index], axis=1)
+    with np.errstate(over="ignore"):
+        dist = np.linalg.norm(pos - tx_pos[tx_index], axis=1)
+    if not np.isfinite(dist).all():  # guard: finite coordinates whose distance overflows float64
+        i = int(np.flatnonzero(~np.isfinite(dist))[0])
+        raise _fail(source, f"position {pos[i].tolist()} is too far from transmitter '{tx_ids[i]}' "
+                    "(the distance overflows float64)", row=int(rows[i]), column=",".join(pos_cols))
     close = dist < MIN_DISTANCE_M
     if close.any():
         i = int(np.flatnonzero(close)[0])
@@ -580,6 +585,12 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
 
     # censoring
     rssi = data["rssi_dbm"]
+    with np.errstate(over="ignore"):  # guard: rssi - tx power - noise may overflow for huge finite values
+        cnr_ok = np.isfinite(rssi - meta.tx_power_dbm - meta.noise_dbm)
+    if not cnr_ok.all():
+        i = int(np.flatnonzero(~cnr_ok)[0])
+        raise _fail(source, f"rssi_dbm {rssi[i]!r} minus tx_power_dbm and noise_dbm overflows (CNR not finite)",
+                    row=int(rows[i]), column="rssi_dbm")
     censored = np.zeros(n, dtype=bool) if meta.censor_floor_dbm is None else rssi <= meta.censor_floor_dbm
     cens_tx = {t: 0 for t in known}
     cens_tx.update(_tx_counts(tx_ids, censored))

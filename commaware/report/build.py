@@ -27,7 +27,7 @@ from ..io import atomic_path, read_json, to_jsonable, write_json
 
 log = logging.getLogger(__name__)
 
-__all__ = ["build_report", "gather_claims", "read_benchmarks", "provenance"]
+__all__ = ["build_report", "gather_claims", "read_benchmarks", "provenance", "solver_times"]
 
 _MIME = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
 PACKAGES = ("numpy", "scipy", "pandas", "cvxpy", "clarabel", "pyomo", "highspy", "gstools", "matplotlib",
@@ -73,6 +73,32 @@ def read_benchmarks(directory: str | os.PathLike) -> pd.DataFrame:
             if "max_rss" in df else float("nan"),
         })
     return pd.DataFrame(rows, columns=["stage", "job", "s", "max_rss_mb"])
+
+
+def solver_times(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The timing claims (unit in seconds) with our time beside the dissertation's reported time.
+
+    A claim's measured value is either a number of seconds or a mapping with ``time_s``
+    (and optionally ``status``/``gap`` of the solver).
+    """
+    rows = []
+    for c in claims:
+        unit = str(c.get("unit", ""))
+        if not (unit == "s" or unit.startswith("s,") or unit.startswith("s ")):
+            continue
+        m = c.get("measured")
+        t = m.get("time_s") if isinstance(m, dict) else m
+        if not isinstance(t, (int, float)) or isinstance(t, bool):
+            continue
+        paper = c.get("paper")
+        rows.append({
+            "id": c["id"], "statement": c["statement"], "ours_s": float(t),
+            "paper_s": float(paper) if isinstance(paper, (int, float)) else None,
+            "speedup": float(paper) / float(t) if isinstance(paper, (int, float)) and t > 0 else None,
+            "solver": ", ".join(f"{k} {_fmt(v)}" for k, v in m.items() if k != "time_s") if isinstance(m, dict) else "",
+            "status": c["status"],
+        })
+    return rows
 
 
 def _git(root: str | os.PathLike, *args: str) -> str:
@@ -171,6 +197,7 @@ def build_report(
         bench=bench.sort_values(["stage", "job"]).to_dict("records"),
         per_stage=per_stage.to_dict("records"),
         total_s=float(bench["s"].sum()) if len(bench) else 0.0,
+        solver_rows=solver_times(claims),
         prov=provenance(root),
         config_text=json.dumps(to_jsonable(config), indent=2, sort_keys=True),
         datasets=list(datasets),

@@ -1,0 +1,605 @@
+"""Bad input, tried: malformed campaign tables/metadata and degenerate planner problems.
+
+Contract (CONTRIBUTING.md): bad input raises ``ValueError`` (or a subclass such as
+``commaware.channel.CampaignError``) whose message names the problem, or the function returns
+a documented result. Never an internal traceback (IndexError, ZeroDivisionError, KeyError,
+LinAlgError, TypeError, AttributeError, ...) and never a silent NaN in a result.
+
+Every case tried (hypothesis examples and explicit cases) is counted; the module prints a
+summary line ``bad-input cases tried: N (...)`` at the end of the run.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import math
+import string
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from commaware.channel.table import CampaignError, CampaignMeta, read_campaign, read_meta, validate_frame
+
+COUNTS: collections.Counter = collections.Counter()
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture],
+                    derandomize=True)
+
+META_2TX = "name: bad\ntx:\n  a: [0.0, 0.0]\n  b: [10.0, 5.0]\ntx_power_dbm: 20\nnoise_dbm: -95\n"
+META_1TX = "name: bad\ntx:\n  a: [0.0, 0.0]\n"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _summary(request):
+    yield
+    total = sum(COUNTS.values())
+    line = "bad-input cases tried: %d (%s)" % (total, ", ".join(f"{k} {v}" for k, v in sorted(COUNTS.items())))
+    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line("")
+        reporter.write_line(line)
+    print(line)
+
+
+def _has_nan(obj, depth: int = 0) -> str | None:
+    """Name of the first NaN-carrying field of a result (arrays, floats, dataclasses, mappings)."""
+    if depth > 4:
+        return None
+    if isinstance(obj, (bool, np.bool_)):
+        return None
+    if isinstance(obj, (float, np.floating)):
+        return "value" if math.isnan(obj) else None
+    if isinstance(obj, np.ndarray):
+        if obj.dtype.kind in "fc" and np.isnan(obj).any():
+            return "array"
+        return None
+    if isinstance(obj, pd.DataFrame):
+        num = obj.select_dtypes("number")
+        return "frame" if num.isna().to_numpy().any() else None
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            bad = _has_nan(getattr(obj, f.name), depth + 1)
+            if bad:
+                return f"{f.name}.{bad}" if bad not in ("value", "array") else f.name
+        return None
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            bad = _has_nan(v, depth + 1)
+            if bad:
+                return f"{k}"
+        return None
+    if isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            bad = _has_nan(v, depth + 1)
+            if bad:
+                return f"[{i}]"
+    return None
+
+
+def check(kind: str, fn, *args, **kwargs):
+    """Run ``fn``: a ValueError with a message, or a result without NaN; anything else fails."""
+    COUNTS[kind] += 1
+    try:
+        out = fn(*args, **kwargs)
+    except ValueError as exc:  # CampaignError, ChannelError are ValueErrors
+        assert str(exc).strip(), f"{kind}: ValueError without a message"
+        return exc
+    except Exception as exc:  # noqa: BLE001 - the point of the test
+        raise AssertionError(f"{kind}: internal {type(exc).__name__} instead of a clear ValueError: {exc!r}") from exc
+    bad = _has_nan(out)
+    assert bad is None, f"{kind}: silent NaN in the result ({bad})"
+    return out
+
+
+def _write(tmp: Path, name: str, data: bytes | str) -> Path:
+    p = tmp / name
+    p.write_bytes(data if isinstance(data, bytes) else data.encode("utf-8"))
+    return p
+
+
+# ====================================================================== ingestion: tables
+
+COLS = ["x_m", "y_m", "z_m", "rssi_dbm", "tx_id", "t_s", "extra"]
+NUM_TEXT = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.sampled_from(["", " ", "nan", "NaN", "NA", "null", "inf", "-inf", "1e400", "-1e400", "1e308", "abc",
+                     "1,5", "0x10", "True", "\"3\"", "  7 ", "1e-320"]),
+    st.integers(min_value=-10**30, max_value=10**30).map(str),
+    st.text(alphabet=string.printable, max_size=6),
+)
+TX_TEXT = st.sampled_from(["a", "b", "c", "", " a ", "A", "nan", "1"])
+
+
+@st.composite
+def tables(draw):
+    header = draw(st.lists(st.sampled_from(COLS), min_size=0, max_size=7))  # may repeat / miss columns
+    n_rows = draw(st.integers(min_value=0, max_value=6))
+    rows = []
+    for _ in range(n_rows):
+        row = [draw(TX_TEXT) if h == "tx_id" else draw(NUM_TEXT) for h in header]
+        if draw(st.integers(0, 9)) == 0:  # a wrong number of fields now and then
+            row = row[:-1] if row else ["1"]
+        rows.append(row)
+    lines = [",".join(header)] + [",".join(r) for r in rows]
+    sep = draw(st.sampled_from(["\n", "\r\n"]))
+    return sep.join(lines) + draw(st.sampled_from(["", sep]))
+
+
+@SETTINGS
+@given(text=tables(), two_tx=st.booleans())
+def test_random_tables_give_clear_errors_or_a_clean_campaign(text, two_tx):
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        meta = _write(tmp, "m.yaml", META_2TX if two_tx else META_1TX)
+        csv = _write(tmp, "t.csv", text)
+        out = check("table:hypothesis", read_campaign, csv, meta)
+        if isinstance(out, CampaignError):
+            assert str(csv) in str(out), f"message does not name the file: {out}"
+        else:
+            assert np.isfinite(out.frame["cnr_db"].to_numpy()).all()
+            assert len(out.frame) > 0
+
+
+@SETTINGS
+@given(raw=st.binary(max_size=200))
+def test_random_bytes_as_table(raw):
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        out = check("table:bytes", read_campaign, _write(tmp, "t.csv", raw), _write(tmp, "m.yaml", META_1TX))
+        if not isinstance(out, ValueError):
+            assert np.isfinite(out.frame["cnr_db"].to_numpy()).all()
+
+
+GOOD = "x_m,y_m,rssi_dbm,tx_id\n1.0,2.0,-60.0,a\n3.0,4.0,-70.5,b\n"
+
+EXPLICIT_TABLES = {
+    "empty file": (b"", "empty file"),
+    "only whitespace": (b"  \n\n \n", "empty file"),
+    "header only": (b"x_m,y_m,rssi_dbm,tx_id\n", "no data rows"),
+    "duplicate header": (b"x_m,y_m,x_m,rssi_dbm,tx_id\n1,2,3,-60,a\n", "duplicate header"),
+    "empty header field": (b"x_m,,rssi_dbm,tx_id\n1,2,-60,a\n", "header field 2 is empty"),
+    "missing rssi": (b"x_m,y_m,tx_id\n1,2,a\n", "rssi_dbm"),
+    "missing tx_id with two tx": (b"x_m,y_m,rssi_dbm\n1,2,-60\n", "tx_id"),
+    "nan value": (b"x_m,y_m,rssi_dbm,tx_id\n1,2,nan,a\n", "NaN"),
+    "inf value": (b"x_m,y_m,rssi_dbm,tx_id\n1,inf,-60,a\n", "infinite"),
+    "overflowing value": (b"x_m,y_m,rssi_dbm,tx_id\n1,1e400,-60,a\n", "infinite"),
+    "text in numeric column": (b"x_m,y_m,rssi_dbm,tx_id\n1,2,strong,a\n", "not a number"),
+    "empty cell": (b"x_m,y_m,rssi_dbm,tx_id\n1,,-60,a\n", "missing value"),
+    "ragged row": (b"x_m,y_m,rssi_dbm,tx_id\n1,2,-60\n", "expected 4 fields"),
+    "unknown tx": (b"x_m,y_m,rssi_dbm,tx_id\n1,2,-60,zz\n", "not in the metadata"),
+    "empty tx": (b"x_m,y_m,rssi_dbm,tx_id\n1,2,-60,\n", "missing tx_id"),
+    "transmitter at distance 0": (b"x_m,y_m,rssi_dbm,tx_id\n0,0,-60,a\n", "undefined at d = 0"),
+    "at the second transmitter": (b"x_m,y_m,rssi_dbm,tx_id\n1,1,-60,a\n10,5,-50,b\n", "undefined at d = 0"),
+    "latin-1 encoding": ("x_m,y_m,rssi_dbm,tx_id,note\n1,2,-60,a,caf\u00e9\n".encode("latin-1"), "UTF-8"),
+    "utf-16 encoding": (GOOD.encode("utf-16"), "UTF-8"),
+    "unterminated quote": (b'x_m,y_m,rssi_dbm,tx_id\n1,2,"-60,a\n', ""),
+    "3-D table, 2-D transmitters": (b"x_m,y_m,z_m,rssi_dbm,tx_id\n1,2,3,-60,a\n", "3-D"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(EXPLICIT_TABLES))
+def test_explicit_bad_tables(tmp_path, case):
+    raw, words = EXPLICIT_TABLES[case]
+    csv = _write(tmp_path, "t.csv", raw)
+    out = check("table:explicit", read_campaign, csv, _write(tmp_path, "m.yaml", META_2TX))
+    assert isinstance(out, CampaignError), f"{case}: accepted"
+    assert str(csv) in str(out) and words in str(out), f"{case}: unclear message {out}"
+
+
+def test_documented_results_for_odd_tables(tmp_path):
+    meta = _write(tmp_path, "m.yaml", META_2TX)
+    # UTF-8 byte-order mark: documented as UTF-8, read fine
+    camp = check("table:explicit", read_campaign, _write(tmp_path, "bom.csv", b"\xef\xbb\xbf" + GOOD.encode()), meta)
+    assert not isinstance(camp, ValueError) and len(camp.frame) == 2
+    # huge but finite values: accepted, the derived CNR stays finite
+    huge = "x_m,y_m,rssi_dbm,tx_id\n1e300,-1e300,1e300,a\n3,4,-1e300,b\n"
+    camp = check("table:explicit", read_campaign, _write(tmp_path, "huge.csv", huge), meta)
+    if not isinstance(camp, ValueError):
+        assert np.isfinite(camp.frame["cnr_db"].to_numpy()).all()
+    # extra columns are ignored and reported
+    camp = check("table:explicit", read_campaign,
+                 _write(tmp_path, "extra.csv", "x_m,y_m,rssi_dbm,tx_id,op\n1,2,-60,a,r1\n"), meta)
+    assert camp.report["ignored_columns"] == ["op"]
+
+
+def test_huge_rssi_against_huge_noise_does_not_overflow(tmp_path):
+    """cnr = rssi - tx power - noise: finite inputs whose difference overflows must not give inf."""
+    meta = _write(tmp_path, "m.yaml", "name: x\ntx:\n  a: [0.0, 0.0]\nnoise_dbm: -1.0e308\ntx_power_dbm: 0\n")
+    csv = _write(tmp_path, "t.csv", "x_m,y_m,rssi_dbm\n1,1,1e308\n")
+    out = check("table:explicit", read_campaign, csv, meta)
+    assert isinstance(out, CampaignError), "cnr_db overflowed to inf silently"
+    assert "row 2" in str(out) and "rssi_dbm" in str(out)
+    # positions whose distance to the transmitter overflows float64
+    out = check("table:explicit", read_campaign, _write(tmp_path, "far.csv", "x_m,y_m,rssi_dbm\n1e308,1e308,-60\n"),
+                _write(tmp_path, "m1.yaml", META_1TX))
+    assert isinstance(out, CampaignError) and "overflows" in str(out) and "row 2" in str(out)
+
+
+def test_frames_with_wrong_dtypes():
+    meta = CampaignMeta(name="m", tx={"a": [0.0, 0.0]})
+    frames = [
+        pd.DataFrame({"x_m": [1.0], "y_m": [True], "rssi_dbm": [-60.0]}),
+        pd.DataFrame({"x_m": [1.0, np.nan], "y_m": [2.0, 3.0], "rssi_dbm": [-60.0, -61.0]}),
+        pd.DataFrame({"x_m": [1.0], "y_m": [np.inf], "rssi_dbm": [-60.0]}),
+        pd.DataFrame({"x_m": [1.0], "y_m": [[1, 2]], "rssi_dbm": [-60.0]}),
+        pd.DataFrame({"x_m": [], "y_m": [], "rssi_dbm": []}),
+        pd.DataFrame({"x_m": [1.0], "y_m": [2.0]}),
+        pd.DataFrame({"x_m": ["1"], "y_m": [None], "rssi_dbm": ["-60"]}),
+        pd.DataFrame([[1.0, 2.0, -60.0, 3.0]], columns=["x_m", "y_m", "rssi_dbm", "x_m"]),
+        pd.DataFrame({"x_m": pd.to_datetime(["2020-01-01"]), "y_m": [2.0], "rssi_dbm": [-60.0]}),
+    ]
+    for f in frames:
+        out = check("frame:explicit", validate_frame, f, meta)
+        assert isinstance(out, ValueError), f"accepted {f!r}"
+
+
+# ====================================================================== ingestion: metadata
+
+YAML_SCALARS = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**20, 10**20), st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=8), st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=4),
+)
+META_KEYS = ["name", "tx", "tx_power_dbm", "noise_dbm", "frequency_hz", "censor_floor_dbm", "duplicates",
+             "description", "citation", "license", "bogus"]
+
+
+@st.composite
+def metas(draw):
+    doc = {}
+    for k in draw(st.lists(st.sampled_from(META_KEYS), max_size=6, unique=True)):
+        if k == "tx" and draw(st.booleans()):
+            doc[k] = draw(st.dictionaries(st.one_of(st.text(max_size=3), st.integers(0, 5)),
+                                          st.one_of(YAML_SCALARS, st.lists(st.floats(allow_nan=True), max_size=4)),
+                                          max_size=3))
+        elif k == "name" and draw(st.booleans()):
+            doc[k] = draw(st.sampled_from(["ok", "a b", "<script>alert(1)</script>", "", "x" * 300]))
+        else:
+            doc[k] = draw(YAML_SCALARS)
+    return doc
+
+
+@SETTINGS
+@given(doc=metas())
+def test_random_metadata_gives_clear_errors(doc):
+    import yaml
+
+    with tempfile.TemporaryDirectory() as d:
+        p = _write(Path(d), "m.yaml", yaml.safe_dump(doc, allow_unicode=True))
+        out = check("meta:hypothesis", read_meta, p)
+        if isinstance(out, ValueError):
+            assert str(p) in str(out)
+        else:
+            assert all(math.isfinite(c) for v in out.tx.values() for c in v)
+            assert math.isfinite(out.tx_power_dbm) and math.isfinite(out.noise_dbm)
+
+
+@SETTINGS
+@given(raw=st.binary(max_size=120))
+def test_random_bytes_as_metadata(raw):
+    with tempfile.TemporaryDirectory() as d:
+        check("meta:bytes", read_meta, _write(Path(d), "m.yaml", raw))
+
+
+EXPLICIT_METAS = {
+    "empty": "",
+    "a list": "- 1\n- 2\n",
+    "no tx": "name: x\n",
+    "tx not a mapping": "name: x\ntx: [1, 2]\n",
+    "tx position text": "name: x\ntx:\n  a: hello\n",
+    "tx position 1-D": "name: x\ntx:\n  a: [1.0]\n",
+    "tx position NaN": "name: x\ntx:\n  a: [.nan, 0]\n",
+    "tx position inf": "name: x\ntx:\n  a: [.inf, 0]\n",
+    "mixed dims": "name: x\ntx:\n  a: [0, 0]\n  b: [0, 0, 1]\n",
+    "power text": "name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: loud\n",
+    "power NaN": "name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: .nan\n",
+    "noise inf": "name: x\ntx:\n  a: [0, 0]\nnoise_dbm: -.inf\n",
+    "power bool": "name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: true\n",
+    "bad duplicates mode": "name: x\ntx:\n  a: [0, 0]\nduplicates: sometimes\n",
+    "unknown key": "name: x\ntx:\n  a: [0, 0]\ncolour: red\n",
+    "invalid yaml": "name: [x\ntx: {a: [0, 0]\n",
+    "name with markup": "name: '<script>alert(1)</script>'\ntx:\n  a: [0, 0]\n",
+    "empty tx": "name: x\ntx: {}\n",
+    "duplicate keys": "name: x\nname: y\ntx:\n  a: [0, 0]\n",
+}
+
+
+@pytest.mark.parametrize("case", sorted(EXPLICIT_METAS))
+def test_explicit_bad_metadata(tmp_path, case):
+    p = _write(tmp_path, "m.yaml", EXPLICIT_METAS[case])
+    out = check("meta:explicit", read_meta, p)
+    if case != "duplicate keys":  # PyYAML keeps the last value: documented YAML behaviour
+        assert isinstance(out, CampaignError), f"{case}: accepted {out!r}"
+        assert str(p) in str(out)
+
+
+def test_metadata_in_latin1_is_refused(tmp_path):
+    p = _write(tmp_path, "m.yaml", "name: x\ndescription: caf\u00e9\ntx:\n  a: [0, 0]\n".encode("latin-1"))
+    out = check("meta:explicit", read_meta, p)
+    assert isinstance(out, CampaignError) and "UTF-8" in str(out)
+
+
+def test_missing_files(tmp_path):
+    out = check("table:explicit", read_campaign, tmp_path / "nope.csv", _write(tmp_path, "m.yaml", META_1TX))
+    assert isinstance(out, CampaignError) and "not found" in str(out)
+    out = check("meta:explicit", read_meta, tmp_path / "nope.yaml")
+    assert isinstance(out, CampaignError) and "not found" in str(out)
+    out = check("table:explicit", read_campaign, tmp_path, _write(tmp_path, "m.yaml", META_1TX))
+    assert isinstance(out, CampaignError)
+
+
+# ====================================================================== chapter 4: fixed path
+
+from commaware.motion import MotionParams  # noqa: E402
+
+MOTION4 = MotionParams(kappa1=4.39, kappa2=24.67, kappa4=14.77, v_max=6.0)
+
+
+def _fp_problem(d_m, einv, q, t):
+    from commaware.fixed_path import FixedPathProblem
+
+    return FixedPathProblem(np.asarray(d_m, float), np.asarray(einv, float), q, t, MOTION4, 1e-6)
+
+
+FP_BAD = {
+    "zero time budget": ([10.0] * 4, [20.0] * 4, 100.0, 0.0),
+    "negative time budget": ([10.0] * 4, [20.0] * 4, 100.0, -5.0),
+    "time below the minimum motion time": ([10.0] * 4, [20.0] * 4, 100.0, 1.0),
+    "NaN bits": ([10.0] * 4, [20.0] * 4, float("nan"), 100.0),
+    "inf bits": ([10.0] * 4, [20.0] * 4, float("inf"), 100.0),
+    "negative bits": ([10.0] * 4, [20.0] * 4, -1.0, 100.0),
+    "NaN channel": ([10.0] * 4, [20.0, np.nan, 20.0, 20.0], 100.0, 100.0),
+    "negative channel": ([10.0] * 4, [20.0, -1.0, 20.0, 20.0], 100.0, 100.0),
+    "zero-length segment": ([10.0, 0.0, 10.0, 10.0], [20.0] * 4, 100.0, 100.0),
+    "negative segment": ([10.0, -3.0, 10.0, 10.0], [20.0] * 4, 100.0, 100.0),
+    "length mismatch": ([10.0] * 4, [20.0] * 3, 100.0, 100.0),
+    "no segments": ([], [], 100.0, 100.0),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FP_BAD))
+def test_fixed_path_degenerate_problems(case):
+    from commaware.fixed_path import solve_coopt
+
+    d, e, q, t = FP_BAD[case]
+
+    def run():
+        return solve_coopt(_fp_problem(d, e, q, t))
+
+    out = check("fixed_path", run)
+    if not isinstance(out, ValueError):  # a documented result: infeasible reported by status
+        assert out.status != "optimal" or case in {"zero-length segment"}, f"{case}: {out.status}"
+
+
+def test_fixed_path_zero_bits_and_single_segment():
+    from commaware.fixed_path import solve_coopt, solve_coopt_kkt
+
+    for solver in (solve_coopt, solve_coopt_kkt):
+        out = check("fixed_path", lambda: solver(_fp_problem([10.0] * 4, [20.0] * 4, 0.0, 100.0)))
+        if not isinstance(out, ValueError):
+            assert out.status == "optimal" and np.allclose(out.bits_per_hz, 0.0, atol=1e-6)
+        out = check("fixed_path", lambda: solver(_fp_problem([10.0], [20.0], 50.0, 30.0)))
+        if not isinstance(out, ValueError):
+            assert out.status == "optimal" and abs(out.bits_per_hz.sum() - 50.0) <= 1e-4 * 50.0
+
+
+# ====================================================================== chapter 5: site visiting
+
+def _sv_setup():
+    from commaware.site_visit import CommSetup, LinearMotion, ber_k
+
+    return CommSetup((0, 2, 4, 6, 8), ber_k(1e-6)), LinearMotion(7.4, 0.29, 1.0)
+
+
+def _einv(pts):
+    d = np.maximum(np.linalg.norm(np.asarray(pts, float), axis=1), 1.0)
+    return 10 ** ((-75.0 + 44.0 * np.log10(d)) / 10.0)
+
+
+SV_BAD = {
+    "zero time budget": ([[45.0, 45.0], [20.0, 20.0]], [0.0, 20.0], 0.0),
+    "negative time": ([[45.0, 45.0], [20.0, 20.0]], [0.0, 20.0], -1.0),
+    "NaN time": ([[45.0, 45.0], [20.0, 20.0]], [0.0, 20.0], float("nan")),
+    "too little time to reach the POI": ([[45.0, 45.0], [5.0, 5.0]], [0.0, 20.0], 3.0),
+    "zero bits": ([[45.0, 45.0], [20.0, 20.0]], [0.0, 0.0], 300.0),
+    "negative bits": ([[45.0, 45.0], [20.0, 20.0]], [0.0, -5.0], 300.0),
+    "NaN bits": ([[45.0, 45.0], [20.0, 20.0]], [0.0, float("nan")], 300.0),
+    "coincident POIs": ([[45.0, 45.0], [20.0, 20.0], [20.0, 20.0]], [0.0, 20.0, 20.0], 300.0),
+    "POI at the start": ([[45.0, 45.0], [45.0, 45.0]], [0.0, 20.0], 300.0),
+    "single node": ([[45.0, 45.0]], [20.0], 300.0),
+    "no node": (np.zeros((0, 2)), [], 300.0),
+    "mismatched bits": ([[45.0, 45.0], [20.0, 20.0]], [0.0, 1.0, 2.0], 300.0),
+    "NaN position": ([[45.0, 45.0], [np.nan, 20.0]], [0.0, 20.0], 300.0),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SV_BAD))
+def test_site_visit_degenerate_problems(case):
+    from commaware.site_visit import build_problem, solve_site_visit
+
+    comm, motion = _sv_setup()
+    xy, q, t = SV_BAD[case]
+
+    def run():
+        p = build_problem(np.asarray(xy, float), np.asarray(q, float), t, _einv, np.array([[1.0, 1.0]]), comm,
+                          motion, 5.0)
+        return solve_site_visit(p, time_limit_s=20.0)
+
+    out = check("site_visit", run)
+    if not isinstance(out, ValueError) and case in {"zero time budget", "negative time",
+                                                    "too little time to reach the POI"}:
+        assert getattr(out, "status", "optimal") != "optimal", f"{case}: reported optimal"
+
+
+J_NCOMM_CASES = {
+    "zero bits": (0.0, 10.0, (0, 2, 4)),
+    "zero time": (5.0, 0.0, (0, 2, 4)),
+    "zero bits zero time": (0.0, 0.0, (0, 2, 4)),
+    "negative time": (5.0, -1.0, (0, 2, 4)),
+    "NaN bits": (float("nan"), 10.0, (0, 2, 4)),
+    "inf time": (5.0, float("inf"), (0, 2, 4)),
+    "empty rates": (5.0, 10.0, ()),
+    "single rate": (5.0, 10.0, (4,)),
+    "only rate zero": (5.0, 10.0, (0,)),
+    "unsorted rates": (5.0, 10.0, (4, 0, 2)),
+    "more bits than the top rate carries": (500.0, 10.0, (0, 2, 4)),
+    "array bits": (np.array([0.0, 5.0, 40.0]), 10.0, (0, 2, 4)),
+}
+
+
+KNOWN_BUGS = {
+    # ncomm.py:93 computes a_l Q - b_l T with b_l = 0 for the idle rate: 0 * inf = NaN (reported to the lead).
+    "inf time": "j_ncomm(5.0, inf, (0, 2, 4)) returns NaN (0 * inf in commaware/site_visit/ncomm.py:93)",
+}
+
+
+@pytest.mark.parametrize("case", [
+    pytest.param(c, marks=pytest.mark.xfail(reason=KNOWN_BUGS[c], strict=True)) if c in KNOWN_BUGS else c
+    for c in sorted(J_NCOMM_CASES)
+])
+def test_j_ncomm_degenerate(case):
+    from commaware.site_visit import j_ncomm
+
+    q, t, r = J_NCOMM_CASES[case]
+    out = check("site_visit", j_ncomm, q, t, r)
+    if not isinstance(out, ValueError):
+        arr = np.asarray(out, float)
+        assert not np.isnan(arr).any()
+        if case in {"zero bits", "zero bits zero time"}:
+            assert np.all(arr == 0.0), f"{case}: {arr}"
+
+
+# ====================================================================== chapter 6: clustering
+
+def _cl_params(**kw):
+    from commaware.clustering import ClusteringParams, Workspace
+
+    mp = MotionParams(kappa1=0.77, kappa2=10.1, kappa3=5.47, kappa4=4.24)
+    base = dict(workspace=Workspace(1000.0), m_sensors=500, n_pl=4.57, chi2_db=64.0, alpha_pl_db=117.0,
+                rate_bits=2.0, p_b_th=1e-6, bandwidth_hz=5e8, sensing_rate_bps=8e5, t_tot_s=3600.0, varpi=0.1,
+                motion=mp)
+    base.update(kw)
+    return ClusteringParams(**base)
+
+
+CL_CASES = {
+    "single sensor": (dict(m_sensors=1), [[500.0, 500.0]]),
+    "two coincident sensors": (dict(m_sensors=2), [[500.0, 500.0], [500.0, 500.0]]),
+    "all sensors coincident": (dict(m_sensors=20), [[300.0, 700.0]] * 20),
+    "sensor at the corner": (dict(m_sensors=1), [[0.0, 0.0]]),
+    "zero time budget": (dict(m_sensors=5, t_tot_s=0.0), [[100.0, 100.0], [900, 900], [500, 500], [1, 999], [2, 3]]),
+    "zero sensing rate": (dict(m_sensors=3, sensing_rate_bps=0.0), [[100.0, 100.0], [900, 900], [500, 500]]),
+    "negative rate": (dict(m_sensors=3, sensing_rate_bps=-1.0), [[100.0, 100.0], [900, 900], [500, 500]]),
+    "zero sensors": (dict(m_sensors=0), np.zeros((0, 2))),
+    "NaN path-loss exponent": (dict(m_sensors=3, n_pl=float("nan")), [[100.0, 100.0], [900, 900], [500, 500]]),
+    "sensor outside the square": (dict(m_sensors=2), [[100.0, 100.0], [1500.0, 500.0]]),
+    "NaN sensor": (dict(m_sensors=2), [[100.0, 100.0], [np.nan, 500.0]]),
+    "tiny time budget": (dict(m_sensors=5, t_tot_s=1.0), [[100.0, 100.0], [900, 900], [500, 500], [1, 999], [2, 3]]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CL_CASES))
+def test_clustering_degenerate_problems(case):
+    from commaware.clustering import algorithm1, sensor_demand
+
+    kw, sensors = CL_CASES[case]
+
+    def run():
+        return algorithm1(_cl_params(**kw), sensor_demand(np.asarray(sensors, float)), n_max=8)
+
+    check("clustering", run)
+
+
+SF_CASES = {
+    "empty": np.zeros((0, 2)),
+    "single point": np.array([[0.5, 0.5]]),
+    "coincident": np.array([[0.25, 0.25]] * 5),
+    "corners": np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]]),
+    "outside": np.array([[1.5, 0.5]]),
+    "negative": np.array([[-0.1, 0.5]]),
+    "NaN": np.array([[np.nan, 0.5]]),
+    "inf": np.array([[np.inf, 0.5]]),
+    "1-D": np.array([0.5, 0.5]),
+    "3 columns": np.array([[0.5, 0.5, 0.5]]),
+    "text": [["a", "b"]],
+}
+
+
+@pytest.mark.parametrize("case", sorted(SF_CASES))
+def test_sf_inverse_degenerate(case):
+    from commaware.clustering import sf_inverse
+
+    out = check("clustering", sf_inverse, SF_CASES[case])
+    if not isinstance(out, ValueError):
+        arr = np.asarray(out, float)
+        assert np.all((arr >= 0) & (arr <= 1)), f"{case}: {arr}"
+
+
+@pytest.mark.parametrize("depth", [0, -1, 100, 2.5])
+def test_sf_inverse_bad_depth(depth):
+    from commaware.clustering import sf_inverse
+
+    check("clustering", sf_inverse, np.array([[0.5, 0.5]]), depth=depth)
+
+
+# ====================================================================== chapter 3: router objectives
+
+ROUTER_Q = {
+    "coincident routers": np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 0.0], [10.0, 0.0]]),
+    "all coincident": np.zeros((4, 2)),
+    "single node": np.array([[0.0, 0.0]]),
+    "two nodes": np.array([[0.0, 0.0], [10.0, 0.0]]),
+    "empty": np.zeros((0, 2)),
+    "NaN position": np.array([[0.0, 0.0], [np.nan, 0.0], [10.0, 0.0]]),
+    "inf position": np.array([[0.0, 0.0], [np.inf, 0.0], [10.0, 0.0]]),
+    "1-D": np.array([0.0, 5.0, 10.0]),
+    "huge distances": np.array([[0.0, 0.0], [1e200, 0.0], [2e200, 0.0]]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ROUTER_Q))
+@pytest.mark.parametrize("sigma_db,law", [(0.0, "gamma"), (8.0, "gamma"), (8.0, "lognormal")])
+def test_router_objectives_degenerate(case, sigma_db, law):
+    from commaware.router import chain_gradient, chain_objective
+
+    q = ROUTER_Q[case]
+    check("router", chain_objective, q, 2500.0, 2.0, 0.5, sigma_db, law)
+    check("router", chain_gradient, q, 2500.0, 2.0, 0.5, sigma_db, law)
+
+
+@pytest.mark.parametrize("args", [
+    (2500.0, 2.0, 0.0), (2500.0, 2.0, -1.0), (0.0, 2.0, 0.5), (-1.0, 2.0, 0.5), (float("nan"), 2.0, 0.5),
+    (2500.0, 0.0, 0.5), (2500.0, float("inf"), 0.5),
+])
+def test_router_objective_bad_parameters(args):
+    from commaware.router import chain_objective
+
+    q = np.array([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]])
+    check("router", chain_objective, q, *args)
+
+
+def test_router_bad_law():
+    from commaware.router import chain_objective
+
+    out = check("router", chain_objective, np.array([[0.0, 0.0], [5.0, 0.0]]), 2500.0, 2.0, 0.5, 4.0, "rayleigh")
+    assert isinstance(out, ValueError)
+
+
+@pytest.mark.parametrize("case", ["zero variance", "NaN mean", "negative variance", "shape mismatch", "empty"])
+def test_router_objective_map_degenerate(case):
+    from commaware.router import objective_map
+
+    m = np.array([10.0, 20.0, 30.0])
+    v = np.array([1.0, 2.0, 3.0])
+    args = {
+        "zero variance": (m, np.zeros(3), m, np.zeros(3)),
+        "NaN mean": (np.array([10.0, np.nan, 30.0]), v, m, v),
+        "negative variance": (m, -v, m, v),
+        "shape mismatch": (m, v, m[:2], v[:2]),
+        "empty": (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0)),
+    }[case]
+    check("router", objective_map, *args, 0.5)
