@@ -39,11 +39,12 @@ def _summary(request):
     yield
     total = sum(COUNTS.values())
     line = "bad-input cases tried: %d (%s)" % (total, ", ".join(f"{k} {v}" for k, v in sorted(COUNTS.items())))
-    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
-    if reporter is not None:
-        reporter.write_line("")
-        reporter.write_line(line)
-    print(line)
+    capman = request.config.pluginmanager.get_plugin("capturemanager")
+    if capman is not None:  # fixture teardown output is captured: print past the capture
+        with capman.global_and_fixture_disabled():
+            print("\n" + line)
+    else:
+        print(line)
 
 
 def _has_nan(obj, depth: int = 0) -> str | None:
@@ -81,13 +82,25 @@ def _has_nan(obj, depth: int = 0) -> str | None:
     return None
 
 
+#: Messages of ValueErrors raised by numpy / Python internals: they do not name the problem.
+INTERNAL_MESSAGES = (
+    "zero-size array to reduction operation", "operands could not be broadcast", "setting an array element",
+    "could not convert string to float", "invalid literal for int", "too many values to unpack",
+    "not enough values to unpack", "math domain error", "truth value of an array", "array must not contain infs",
+    "cannot reshape array",
+)
+
+
 def check(kind: str, fn, *args, **kwargs):
     """Run ``fn``: a ValueError with a message, or a result without NaN; anything else fails."""
     COUNTS[kind] += 1
     try:
         out = fn(*args, **kwargs)
     except ValueError as exc:  # CampaignError, ChannelError are ValueErrors
-        assert str(exc).strip(), f"{kind}: ValueError without a message"
+        msg = str(exc)
+        assert msg.strip(), f"{kind}: ValueError without a message"
+        leaked = [m for m in INTERNAL_MESSAGES if m in msg]
+        assert not leaked, f"{kind}: an internal numpy/Python ValueError leaked out instead of a clear one: {msg!r}"
         return exc
     except Exception as exc:  # noqa: BLE001 - the point of the test
         raise AssertionError(f"{kind}: internal {type(exc).__name__} instead of a clear ValueError: {exc!r}") from exc
@@ -417,7 +430,19 @@ SV_BAD = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(SV_BAD))
+SV_KNOWN_BUGS = {
+    # build_problem's "bits >= 0 with a positive total" check lets NaN through (NaN comparisons are False);
+    # solve_site_visit then fails inside the branch and bound (commaware/site_visit/fast.py:245, np.min of
+    # an empty array). Reported to the lead.
+    "NaN bits": "build_problem accepts NaN q_norm; solve_site_visit raises numpy's 'zero-size array to "
+                "reduction operation minimum' from commaware/site_visit/fast.py:245",
+}
+
+
+@pytest.mark.parametrize("case", [
+    pytest.param(c, marks=pytest.mark.xfail(reason=SV_KNOWN_BUGS[c], strict=True)) if c in SV_KNOWN_BUGS else c
+    for c in sorted(SV_BAD)
+])
 def test_site_visit_degenerate_problems(case):
     from commaware.site_visit import build_problem, solve_site_visit
 

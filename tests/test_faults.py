@@ -71,9 +71,11 @@ def _mask_html_table(m: re.Match) -> str:
     return re.sub(r"<tr>(?:(?!</tr>).)*<td\b.*?</tr>", row, table, flags=re.S)
 
 
-def _masked(path: Path):
-    """A wall-time file with its timing fields blanked (JSON keys / CSV columns named like ``fit_s``)."""
-    text = path.read_text(encoding="utf-8")
+def _masked(path: Path, workdir: Path):
+    """A wall-time file with its timing fields blanked (JSON keys / CSV columns named like ``fit_s``)
+    and the run's folder (the report names the absent real-data folder ``<workdir>/../shared``)
+    replaced by a placeholder."""
+    text = path.read_text(encoding="utf-8").replace(str(workdir.parent), "<parent>")
     if path.suffix == ".json":
         return _mask_json(json.loads(text))
     if path.suffix == ".csv":
@@ -97,7 +99,7 @@ def assert_same_artifacts(a: Path, b: Path) -> None:
     for rel in WALL_TIME_FILES:
         pa, pb = a / rel, b / rel
         assert pa.is_file() and pb.is_file(), f"{rel} missing"
-        assert _masked(pa) == _masked(pb), f"{rel} differs beyond its wall-time fields"
+        assert _masked(pa, a) == _masked(pb, b), f"{rel} differs beyond its wall-time fields"
 
 
 @pytest.fixture(scope="module")
@@ -157,7 +159,8 @@ def test_failing_job_leaves_no_partial_output(tmp_path):
     expected = "data/example/example.csv: row 5, column 'rssi_dbm': 'strong' is not a number"
     assert expected in log, log[-3000:]
     assert expected in proc.stdout + proc.stderr, "the failure message is not shown on the console"
-    assert "Traceback" not in log.split("CampaignError")[0][-200:] or "CampaignError" in log
+    # the error the job ends with is the validation error itself, not an internal exception
+    assert log.strip().splitlines()[-1] == f"commaware.channel.table.CampaignError: {expected}", log[-1500:]
     for out in ("results/channel/campaigns/example.csv", "results/channel/campaigns/example.yaml",
                 "results/channel/fit/example.json", "results/channel/predict/example.npz",
                 "reports/index.html"):

@@ -12,6 +12,7 @@ with ``snakemake --workflow-profile profiles/slurm --slurm-status-command squeue
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import socket
@@ -129,6 +130,10 @@ def slurm_cluster(tmp_path_factory):
         os.chmod(key, 0o400)
     socket_path = munge_dir / "munge.socket"
     env["MUNGE_SOCKET"] = str(socket_path)
+    # Job steps (srun inside the batch script) read the default /etc/slurm/slurm.conf, not SLURM_CONF:
+    # install ours there for the test's lifetime when the machine has none (restored afterwards).
+    system_conf = Path("/etc/slurm/slurm.conf")
+    backup = system_conf.read_bytes() if system_conf.exists() else None
     try:
         subprocess.run(["munged", "--force", f"--socket={socket_path}", f"--pid-file={munge_dir}/munged.pid",
                         f"--log-file={munge_dir}/munged.log", f"--seed-file={munge_dir}/munged.seed"],
@@ -139,6 +144,8 @@ def slurm_cluster(tmp_path_factory):
         # slurm talks to munge on its default socket: point it at ours through the auth options
         with conf.open("a") as fh:
             fh.write(f"AuthInfo=socket={socket_path}\n")
+        system_conf.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(conf, system_conf)
         for daemon in ("slurmctld", "slurmd"):
             proc = subprocess.run([daemon, "-f", str(conf)], capture_output=True, text=True, env=env)
             for _ in range(50):
@@ -177,6 +184,10 @@ def slurm_cluster(tmp_path_factory):
                 except ProcessLookupError:
                     break
                 time.sleep(0.1)
+        if backup is None:
+            system_conf.unlink(missing_ok=True)
+        else:
+            system_conf.write_bytes(backup)
 
 
 def test_sweep_on_slurm_matches_local_run(slurm_cluster, tmp_path):
@@ -192,10 +203,9 @@ def test_sweep_on_slurm_matches_local_run(slurm_cluster, tmp_path):
                           env={**slurm_cluster, "MPLBACKEND": "Agg"})
     assert proc.returncode == 0, f"slurm run failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}"
     out = proc.stdout + proc.stderr
-    assert "sbatch" in out.lower() or "submitted" in out.lower() or "slurm" in out.lower(), out[-2000:]
-    # the draws really went through Slurm: one Slurm job per draw, logged by the plugin
-    slurm_logs = list((wd / ".snakemake" / "slurm_logs").rglob("*")) if (wd / ".snakemake" / "slurm_logs").exists() else []
-    assert "Job" in out and ("external jobid" in out.lower() or slurm_logs), out[-2000:]
+    # the draws really went through Slurm: one Slurm job per draw
+    submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", out)
+    assert len(submitted) == N_DRAWS, out[-3000:]
     a = artifact_digests(local, tops=("results",))
     b = artifact_digests(wd, tops=("results",))
     assert sorted(a) == sorted(b) == sorted(TARGETS)
