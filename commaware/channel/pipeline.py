@@ -26,6 +26,7 @@ import pandas as pd
 from .. import io
 from ..claims import evaluate, write_stage
 from ..report import assumption, figure, table, write_section
+from .quality import REFINED_METHOD
 from .types import ChannelParams, LinkSamples
 
 log = logging.getLogger(__name__)
@@ -468,10 +469,47 @@ def _lemma3_convexity_check() -> dict[str, Any]:
     return {"convex": ok, "min_scaled_second_difference": worst}
 
 
+def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None:
+    """RMSE and per-fold time of each method, per dataset and validation scheme (real campaigns)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    if summary is None or not len(summary):
+        for ax in axes:
+            ax.text(0.5, 0.5, "no real campaigns (dataset folder absent)", ha="center", va="center")
+            ax.set_axis_off()
+        io.save_figure(fig, path)
+        return
+    methods = ["lemma1/prob_plsh", "ml/prob_plsh", refined, "gstools/uk"]
+    groups = sorted({(d, s) for d, s in zip(summary.dataset, summary.scheme)})
+    width = 0.8 / len(methods)
+    x = np.arange(len(groups))
+    for k, method in enumerate(methods):
+        sub = summary[summary.method == method].set_index(["dataset", "scheme"])
+        rmse = [float(sub.mean_rmse_db.get(g, np.nan)) for g in groups]
+        t = [float(sub.mean_total_s.get(g, np.nan)) * 1e3 for g in groups]
+        axes[0].bar(x + (k - 1.5) * width, rmse, width, label=method)
+        axes[1].bar(x + (k - 1.5) * width, t, width, label=method)
+    labels = [f"{d.split('_')[0]}\n{s}" for d, s in groups]
+    for ax, ylabel in zip(axes, ("mean RMSE on held-out samples (dB)", "fit + predict time per fold (ms)")):
+        ax.set_xticks(x, labels, fontsize=8)
+        ax.set_ylabel(ylabel)
+    axes[0].set_ylim(bottom=max(0.0, float(np.nanmin(summary.mean_rmse_db)) - 1.0))
+    axes[1].set_yscale("log")
+    axes[0].legend(fontsize=8)
+    axes[0].set_title("accuracy: commaware vs gstools universal kriging")
+    axes[1].set_title("speed (same samples and folds)")
+    fig.tight_layout()
+    io.save_figure(fig, path)
+
+
 def summarise_stage(
     out_claims, out_section, fits: Mapping[str, str], sim_quality: Mapping[str, str],
     real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
-    sim_specs: Mapping[str, Any], real_root: str, real_present: bool,
+    sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
 ) -> None:
     """Evaluate the ch. 2 claims and write the channel section of the report."""
     claims = []
@@ -510,11 +548,12 @@ def summarise_stage(
     convexity = _lemma3_convexity_check()
     claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity))
     # --- real data vs gstools
-    from .quality import REFINED_METHOD, goal_check, summarise
+    from .quality import goal_check, summarise
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
     real_table = None
+    summary = None
     if frames:
         summary = summarise(pd.concat(frames, ignore_index=True))
         goals = goal_check(summary, method=REFINED_METHOD)
@@ -546,6 +585,13 @@ def summarise_stage(
             "fit+predict time per fold (s) and speed-up over gstools",
             cols, summary[cols].round(4).values.tolist())
     write_stage(out_claims, claims)
+    figures = list(figures)
+    if out_quality_fig is not None:
+        _plot_real_quality(out_quality_fig, summary, REFINED_METHOD)
+        figures.append({"path": str(out_quality_fig),
+                        "caption": "Real campaigns: mean RMSE and fit+predict time per fold of Lemma 1, the "
+                                   f"likelihood fit and the refined estimator ({REFINED_METHOD}) against gstools "
+                                   "universal kriging, per dataset and validation scheme."})
 
     # --- report section
     fit_rows = []

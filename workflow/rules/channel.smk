@@ -277,6 +277,7 @@ rule channel_summary:
     output:
         claims="results/claims/channel.json",
         section="results/report/channel.json",
+        quality_fig="results/channel/figures/quality_real.png",
     params:
         campaigns=CAMPAIGNS,
         sim=SIM,
@@ -298,5 +299,6 @@ rule channel_summary:
 REPORT_INPUTS["channel"] = [
     "results/claims/channel.json",
     "results/report/channel.json",
+    "results/channel/figures/quality_real.png",
     *[f["path"] for f in CHANNEL_FIGURES],
 ]

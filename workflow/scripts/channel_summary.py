@@ -9,5 +9,5 @@ with logged(snakemake.log[0]):
         sim_quality=dict(zip(p.sim, snakemake.input.sim_quality)),
         real_quality=dict(zip(p.real, snakemake.input.real_quality)),
         recovery_csv=snakemake.input.recovery, figures=p.figures, sim_specs=p.sim_specs,
-        real_root=p.real_root, real_present=p.real_present,
+        real_root=p.real_root, real_present=p.real_present, out_quality_fig=snakemake.output.quality_fig,
     )
