@@ -5,7 +5,9 @@ Run explicitly:
 (single-threaded BLAS: on the shared 2-core machine multi-threaded OpenBLAS makes the dense
 Cholesky calls 10-100x slower).  Targets: 100 x 100 grid from 500 samples, factorisation +
 predict (prob_plsh) under 1 s; fit_ml on 3,000 samples well under 1 s; fit_fast several times
-faster than fit_ml at every size.
+faster than fit_ml at every size.  fast/prob_plsh_ukt (fit_predict_fast + predict, what
+quality.evaluate_methods times against gstools): <= 4 ms for 240 training / 60 test points on a
+free core.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import numpy as np
 import pytest
 
 from commaware.channel.fit import fit_fast, fit_lemma1, fit_ml
-from commaware.channel.predict import ChannelPredictor
+from commaware.channel.predict import ChannelPredictor, fit_predict_fast
 from commaware.channel.simulate import make_grid, sample_field, simulate_channel
 from commaware.channel.types import ChannelParams
 
@@ -81,3 +83,18 @@ def test_bench_fit_ml_small(benchmark, m):
     _, s = _campaign(m)
     fit = benchmark(fit_ml, s)
     assert fit.diagnostics["converged"]
+
+
+@pytest.mark.parametrize("m,n_test", [(100, 26), (240, 60), (500, 500)])
+def test_bench_fit_predict_fast_ukt(benchmark, m, n_test):
+    """The refined method fast/prob_plsh_ukt as quality.evaluate_methods times it: fit (variogram
+    beta + (composite) REML tau, shared Cholesky factor) + prediction at the held-out points."""
+    _, s = _campaign(m)
+    pts = np.random.default_rng(7).uniform(0.0, 200.0, size=(n_test, 2))
+
+    def run():
+        fit, pred = fit_predict_fast(s)
+        return pred.predict(pts, "prob_plsh_ukt")
+
+    out = benchmark(run)
+    assert out.var_db.shape == (n_test,) and np.all(out.var_db > 0)

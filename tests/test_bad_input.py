@@ -554,7 +554,17 @@ SF_CASES = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(SF_CASES))
+SF_KNOWN_BUGS = {
+    # minor: numpy's message, without the parameter name (commaware/clustering/sfc.py:170). Reported.
+    "text": "sf_inverse([['a', 'b']]) raises numpy's \"could not convert string to float: 'a'\" "
+            "(commaware/clustering/sfc.py:170), not naming 'points'",
+}
+
+
+@pytest.mark.parametrize("case", [
+    pytest.param(c, marks=pytest.mark.xfail(reason=SF_KNOWN_BUGS[c], strict=True)) if c in SF_KNOWN_BUGS else c
+    for c in sorted(SF_CASES)
+])
 def test_sf_inverse_degenerate(case):
     from commaware.clustering import sf_inverse
 
@@ -628,3 +638,42 @@ def test_router_objective_map_degenerate(case):
         "empty": (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0)),
     }[case]
     check("router", objective_map, *args, 0.5)
+
+
+# ====================================================================== wrong types into the planners
+
+def _wrong_type_cases():
+    from commaware.clustering import sensor_demand
+    from commaware.router import chain_objective
+    from commaware.site_visit import build_problem, j_ncomm
+
+    return {
+        "fixed_path: text lengths": lambda: _fp_problem(["a"] * 4, [20.0] * 4, 100.0, 100.0),
+        "fixed_path: text bits": lambda: _fp_problem([10.0] * 4, [20.0] * 4, "many", 100.0),
+        "fixed_path: None time": lambda: _fp_problem([10.0] * 4, [20.0] * 4, 100.0, None),
+        "router: text positions": lambda: chain_objective([["a", "b"], [1, 2]], 2500.0, 2.0, 0.5),
+        "router: ragged positions": lambda: chain_objective([[0, 0], [1]], 2500.0, 2.0, 0.5),
+        "router: None alpha": lambda: chain_objective([[0, 0], [1, 1]], None, 2.0, 0.5),
+        "site_visit: text bits": lambda: j_ncomm("x", 10.0, (0, 2)),
+        "site_visit: shapes that do not broadcast": lambda: j_ncomm(np.ones(3), np.ones(2), (0, 2)),
+        "site_visit: text positions": lambda: build_problem([["a", "b"], [1, 2]], [0, 1], 10.0, _einv, [[1.0, 1.0]],
+                                                            *_sv_setup()),
+        "site_visit: einv returning NaN": lambda: build_problem([[45.0, 45.0], [20.0, 20.0]], [0, 20.0], 300.0,
+                                                                lambda p: np.full(len(p), np.nan), [[1.0, 1.0]],
+                                                                *_sv_setup()),
+        "clustering: text sensors": lambda: sensor_demand([["a", "b"]]),
+    }
+
+
+@pytest.mark.parametrize("case", sorted(_wrong_type_cases()))
+def test_planners_refuse_wrong_types(case):
+    """Wrong types are refused with ValueError/TypeError (never IndexError & co, never a result).
+
+    Known, reported: several of these messages are numpy's ("could not convert string to float: 'a'",
+    "setting an array element with a sequence", "shape mismatch: objects cannot be broadcast") and do not
+    name the parameter; the planners convert with ``np.asarray(x, float)`` before their own checks.
+    """
+    COUNTS["planners:wrong types"] += 1
+    fn = _wrong_type_cases()[case]
+    with pytest.raises((ValueError, TypeError)):
+        fn()

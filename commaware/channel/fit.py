@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 from scipy.linalg import lapack
+from scipy.spatial.distance import squareform
 
 from .types import ChannelError, ChannelParams, LinkSamples
 
@@ -1040,6 +1041,10 @@ class _SpectralReml:
             DT = self.d[None, :] + taus[:, None]  # (n, m)
             G = ((1.0 / DT) @ self.ZZ).reshape(-1, 3, 3)
             return G, np.sum(np.log(DT), axis=1)
+        return _tridiagonal_grams([self], taus, self.__dict__.setdefault("_stack_cache", {}))[0]
+
+    def _gram_loop(self, taus: np.ndarray):
+        """One LDL^T (dpttrf/dpttrs) per tau; NaN/inf where T + tau I is not PD."""
         n = taus.size
         G = np.full((n, 3, 3), np.nan)
         logdet = np.full(n, np.inf)
@@ -1051,6 +1056,50 @@ class _SpectralReml:
             G[k] = self.Z.T @ X
             logdet[k] = float(np.sum(np.log(dl)))
         return G, logdet
+
+
+def _tridiagonal_grams(parts, taus: np.ndarray, cache: dict | None = None):
+    """(G (n, 3, 3), log|T + tau I| (n,)) of every tridiagonal part at every tau, in one LAPACK call.
+
+    The n_parts x n tridiagonal systems T_p + tau_k I are stacked into one block-diagonal
+    tridiagonal matrix (zero off-diagonal between consecutive systems) and factorised by a single
+    dpttrf / solved by a single dpttrs: a zero coupling leaves the LDL^T recurrences of every
+    system unchanged (e/d = 0 and d - 0·0 = d exactly), so this is the per-tau loop
+    (:meth:`_SpectralReml._gram_loop`) without its Python overhead.  If any system is not PD
+    (dpttrf stops there) the per-tau loop is used instead, which marks the failing taus.
+    ``cache`` (a dict owned by the caller) keeps the stacked off-diagonals and right-hand sides
+    per grid size n (they do not depend on tau).
+    """
+    n = taus.size
+    sizes = [pt.d.size for pt in parts]
+    hit = cache.get(n) if cache is not None else None
+    if hit is None:
+        ee, zz = [], []
+        for pt, mp in zip(parts, sizes):
+            e2 = np.zeros((n, mp))
+            e2[:, : mp - 1] = pt.e
+            ee.append(e2.reshape(-1))
+            zz.append(np.tile(pt.Z, (n, 1)))
+        hit = (np.concatenate(ee)[:-1], np.asfortranarray(np.concatenate(zz)))
+        if cache is not None:
+            cache[n] = hit
+    ee, zs = hit
+    dd = np.concatenate([(pt.d[None, :] + taus[:, None]).reshape(-1) for pt in parts])
+    dl, el, info = lapack.dpttrf(dd, ee)
+    if info != 0:
+        return [pt._gram_loop(taus) for pt in parts]
+    X, info = lapack.dpttrs(dl, el, zs)
+    if info != 0:  # pragma: no cover - LAPACK argument error
+        return [pt._gram_loop(taus) for pt in parts]
+    logd = np.log(dl)
+    out, a = [], 0
+    for pt, mp in zip(parts, sizes):
+        b = a + n * mp
+        Xp = X[a:b].reshape(n, mp, 3)
+        G = np.matmul(pt.Z.T[None, :, :], Xp)
+        out.append((G, np.sum(logd[a:b].reshape(n, mp), axis=1)))
+        a = b
+    return out
 
 
 class _BlockReml(_SpectralReml):
@@ -1075,12 +1124,17 @@ class _BlockReml(_SpectralReml):
             self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M))
 
     def gram(self, log_taus):
-        G, logdet = self.parts[0].gram(log_taus)
-        G, logdet = G.copy(), logdet.copy()
-        for part in self.parts[1:]:
-            g, l = part.gram(log_taus)
-            G += g
-            logdet += l
+        taus = np.exp(np.asarray(log_taus, dtype=float))
+        tri = [pt for pt in self.parts if pt.e is not None]
+        res = dict(zip(map(id, tri), _tridiagonal_grams(tri, taus, self.__dict__.setdefault("_stack_cache", {})))) if tri else {}
+        G = logdet = None
+        for part in self.parts:
+            g, l = res[id(part)] if part.e is not None else part.gram(log_taus)
+            if G is None:
+                G, logdet = g.copy(), l.copy()
+            else:
+                G += g
+                logdet += l
         return G, logdet
 
 
@@ -1135,10 +1189,15 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
     half = FAST_MAX_LAG_FRACTION * _diameter(qv)
     max_lag = half
-    lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
+    # only pairs below the largest lag enter the bins (the rest fall in the dropped overflow bin):
+    # binning the compressed pairs (same order) gives the same sums
+    near = d_pairs < max_lag
+    d_bin, g_bin = d_pairs[near], g_pairs[near]
+    lags, gamma, counts = _bin_pairs(d_bin, g_bin, max_lag, None)
     if lags.size < 2:  # tiny samples: every pair, over the whole diameter
         max_lag = _diameter(qv) * (1.0 + 1e-9)
-        lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
+        d_bin, g_bin = d_pairs, g_pairs
+        lags, gamma, counts = _bin_pairs(d_bin, g_bin, max_lag, None)
     if lags.size < 2:
         raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
     beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
@@ -1147,22 +1206,31 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         # second pass: the exponential variogram is informative over a few beta only (it is at
         # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
         lag2 = FAST_LAG_BETAS * beta
-        out2 = _bin_pairs(d_pairs, g_pairs, lag2, None)
+        near = d_bin < lag2
+        out2 = _bin_pairs(d_bin[near], g_bin[near], lag2, None)
         if out2[0].size >= FAST_MIN_BINS:
             max_lag = lag2
             lags, gamma, counts = out2
             beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
             n_pass = 2
     # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
+    def full_corr():
+        # R_beta on all samples; from the variogram's condensed pair distances when they cover
+        # every sample (same distances as cdist, half the exponentials, no second distance pass)
+        if qv.shape[0] == m:
+            Rc = squareform(_exp_corr(d_pairs.copy(), beta))
+            Rc.flat[:: m + 1] = 1.0  # exp(-0 / beta)
+            return Rc
+        return _exp_corr(_pairwise_distances(q), beta)
+
     if m <= exact_max_m:
         esub = np.arange(m)
-        D = _pairwise_distances(q)
-        R = _exp_corr(D, beta)
+        R = full_corr()
         prof = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
         n_blocks = 1
     elif reml_subsample == "blocks":
         esub = np.arange(m)
-        R = _exp_corr(_pairwise_distances(q), beta) if m <= FAST_FULL_MAX_M else None
+        R = full_corr() if m <= FAST_FULL_MAX_M else None
         prof = _BlockReml(q, y, H, beta, exact_max_m, R)
         n_blocks = len(prof.blocks)
     else:  # "compact": the exact_max_m samples nearest to a seeded random sample
@@ -1214,7 +1282,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     if full_gls:
         # tau from the subsample; theta_PL (GLS) and xi² = S / (m - 2) from every sample at
         # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
-        Rf = R if (R is not None and R.shape[0] == m) else _exp_corr(_pairwise_distances(q), beta)
+        Rf = R if (R is not None and R.shape[0] == m) else full_corr()
         Rf.flat[:: m + 1] += tau
         Lv, info = lapack.dpotrf(Rf, lower=1, clean=1, overwrite_a=1)
         if info == 0:

@@ -35,6 +35,7 @@ lifted to the plane z = ``z_m`` (a required argument in that case).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -96,6 +97,11 @@ def small_sample_factor(m: int, level: float = 0.95) -> float:
         raise ValueError(f"level: must be in (0, 1), got {level}")
     pr = 0.5 * (1.0 + level)
     return float((special.stdtrit(dof, pr) / special.ndtri(pr)) ** 2)
+
+
+@functools.lru_cache(maxsize=256)
+def _small_sample_factor_cached(m: int) -> float:
+    return small_sample_factor(m)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -265,7 +271,8 @@ class ChannelPredictor:
         n = pts.shape[0]
         p = self.params
         chi2 = p.xi2_db + p.rho2_db
-        mean = design_matrix(link_distances(pts, self.q_b)) @ np.array([p.alpha_db, p.n_pl])
+        hmat = design_matrix(link_distances(pts, self.q_b))
+        mean = hmat @ np.array([p.alpha_db, p.n_pl])
         if predictor == "det_pl":
             return Prediction(mean, np.zeros(n), predictor)
         if predictor == "prob_pl":
@@ -276,9 +283,9 @@ class ChannelPredictor:
         if uk:
             if self.drift_gram is None:
                 raise ChannelError(f"{self.name or 'link'}: H_Q^T Φ^-1 H_Q is singular, no drift-uncertainty term")
-            scale = small_sample_factor(self.m) if predictor == "prob_plsh_ukt" else 1.0
+            scale = _small_sample_factor_cached(self.m) if predictor == "prob_plsh_ukt" else 1.0
             Ainv = np.linalg.inv(self.drift_gram)
-            hq = design_matrix(link_distances(pts, self.q_b))  # (n, 2)
+            hq = hmat  # (n, 2)
         for a in range(0, n, chunk_size):
             b = min(n, a + chunk_size)
             Psi = cdist(pts[a:b], self.q)
