@@ -430,13 +430,7 @@ SV_BAD = {
 }
 
 
-SV_KNOWN_BUGS = {
-    # build_problem's "bits >= 0 with a positive total" check lets NaN through (NaN comparisons are False);
-    # solve_site_visit then fails inside the branch and bound (commaware/site_visit/fast.py:245, np.min of
-    # an empty array). Reported to the lead.
-    "NaN bits": "build_problem accepts NaN q_norm; solve_site_visit raises numpy's 'zero-size array to "
-                "reduction operation minimum' from commaware/site_visit/fast.py:245",
-}
+SV_KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse or handle these inputs
 
 
 @pytest.mark.parametrize("case", [
@@ -476,10 +470,7 @@ J_NCOMM_CASES = {
 }
 
 
-KNOWN_BUGS = {
-    # ncomm.py:93 computes a_l Q - b_l T with b_l = 0 for the idle rate: 0 * inf = NaN (reported to the lead).
-    "inf time": "j_ncomm(5.0, inf, (0, 2, 4)) returns NaN (0 * inf in commaware/site_visit/ncomm.py:93)",
-}
+KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse or handle these inputs
 
 
 @pytest.mark.parametrize("case", [
@@ -554,11 +545,7 @@ SF_CASES = {
 }
 
 
-SF_KNOWN_BUGS = {
-    # minor: numpy's message, without the parameter name (commaware/clustering/sfc.py:170). Reported.
-    "text": "sf_inverse([['a', 'b']]) raises numpy's \"could not convert string to float: 'a'\" "
-            "(commaware/clustering/sfc.py:170), not naming 'points'",
-}
+SF_KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse or handle these inputs
 
 
 @pytest.mark.parametrize("case", [

@@ -922,14 +922,13 @@ def _variogram_wls(lags, gamma, w, betas):
     swff = (F * F) @ w
     swfg = F @ wg
     det = sw * swff - swf * swf
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):
         a = (swff * swg - swf * swfg) / det
         b = (sw * swfg - swf * swg) / det
         b_a0 = np.maximum(swfg / swff, 0.0)
-    interior = (det > 0) & (a >= 0) & (b >= 0)
-    a = np.where(interior, a, 0.0)
-    b = np.where(interior, b, 0.0)
-    sse_in = swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff
+        interior = (det > 0) & (a >= 0) & (b >= 0)
+        # the interior SSE is only kept where `interior` holds, so a and b need no zeroing first
+        sse_in = swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff
     sse_a0 = swgg - 2 * b_a0 * swfg + b_a0 * b_a0 * swff  # a = 0 edge
     a_b0 = swg / sw
     sse_b0 = swgg - a_b0 * swg  # b = 0 edge (pure nugget)
@@ -1118,7 +1117,7 @@ class _BlockReml(_SpectralReml):
         self.parts = []
         for idx in self.blocks:
             if R_full is not None:  # slice the full correlation matrix (computed once by the caller)
-                R = R_full[np.ix_(idx, idx)]
+                R = R_full.take(idx, 0)[:, idx]  # = R_full[np.ix_(idx, idx)], cheaper
             else:
                 R = _exp_corr(_pairwise_distances(q[idx]), beta)
             self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M))
@@ -1182,12 +1181,17 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     if not float(resid @ resid) > 0:
         raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
     # ---- 2. variogram beta (seeded subsample of the pairs for large m)
-    rng = np.random.default_rng(seed)
-    vsub = np.sort(rng.permutation(m)[:vario_max_m]) if m > vario_max_m else slice(None)
+    rng = None  # seeded generator, created on first use (only for subsampling)
+    if m > vario_max_m:
+        rng = np.random.default_rng(seed)
+        vsub = np.sort(rng.permutation(m)[:vario_max_m])
+    else:
+        vsub = slice(None)
     qv, rv = q[vsub], resid[vsub]
     d_pairs, g_pairs = _pair_lags(qv, rv)
     lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
-    half = FAST_MAX_LAG_FRACTION * _diameter(qv)
+    diam_v = diam if qv.shape[0] == m else _diameter(qv)
+    half = FAST_MAX_LAG_FRACTION * diam_v
     max_lag = half
     # only pairs below the largest lag enter the bins (the rest fall in the dropped overflow bin):
     # binning the compressed pairs (same order) gives the same sums
@@ -1195,7 +1199,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     d_bin, g_bin = d_pairs[near], g_pairs[near]
     lags, gamma, counts = _bin_pairs(d_bin, g_bin, max_lag, None)
     if lags.size < 2:  # tiny samples: every pair, over the whole diameter
-        max_lag = _diameter(qv) * (1.0 + 1e-9)
+        max_lag = diam_v * (1.0 + 1e-9)
         d_bin, g_bin = d_pairs, g_pairs
         lags, gamma, counts = _bin_pairs(d_bin, g_bin, max_lag, None)
     if lags.size < 2:
@@ -1234,6 +1238,8 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         prof = _BlockReml(q, y, H, beta, exact_max_m, R)
         n_blocks = len(prof.blocks)
     else:  # "compact": the exact_max_m samples nearest to a seeded random sample
+        if rng is None:
+            rng = np.random.default_rng(seed)
         c0 = q[int(rng.integers(m))]
         esub = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
         R = _exp_corr(_pairwise_distances(q[esub]), beta)

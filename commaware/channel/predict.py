@@ -99,6 +99,19 @@ def small_sample_factor(m: int, level: float = 0.95) -> float:
     return float((special.stdtrit(dof, pr) / special.ndtri(pr)) ** 2)
 
 
+def _tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
+    """L⁻¹ B (trans=0) or L⁻ᵀ B (trans=1) for lower-triangular L: LAPACK dtrtrs called the way
+    scipy.linalg.solve_triangular(check_finite=False) calls it (same result), without its
+    per-call validation overhead."""
+    if L.flags.f_contiguous:
+        X, info = lapack.dtrtrs(L, B, lower=1, trans=trans)
+    else:  # C-ordered factor: solve the transposed (upper) system, as scipy does
+        X, info = lapack.dtrtrs(L.T, B, lower=0, trans=1 - trans)
+    if info != 0:
+        raise ChannelError(f"chol: triangular solve failed (info = {info}); the factor is singular")
+    return X
+
+
 @functools.lru_cache(maxsize=256)
 def _small_sample_factor_cached(m: int) -> float:
     return small_sample_factor(m)
@@ -204,8 +217,8 @@ class ChannelPredictor:
         H = design_matrix(link_distances(q, samples.q_b))
         theta = np.array([params.alpha_db, params.n_pl])
         rhs = np.column_stack([samples.y_db - H @ theta, H])
-        Z = scipy.linalg.solve_triangular(L, rhs, lower=True, check_finite=False)
-        w = scipy.linalg.solve_triangular(L, Z[:, 0], lower=True, trans="T", check_finite=False)
+        Z = _tri_solve(L, rhs)
+        w = _tri_solve(L, Z[:, 0], trans=1)
         Hw = np.ascontiguousarray(Z[:, 1:])
         A = Hw.T @ Hw
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
@@ -294,7 +307,7 @@ class ChannelPredictor:
             Psi *= p.xi2_db  # (c, m): rows are Ψ(q)^T
             mean[a:b] += Psi @ self.weights
             if need_var:
-                V = scipy.linalg.solve_triangular(self.chol, Psi.T, lower=True, check_finite=False)
+                V = _tri_solve(self.chol, Psi.T)
                 vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
                 if uk:
                     # h - H^T Φ^-1 Ψ = h - (L^-1 H)^T (L^-1 Ψ)

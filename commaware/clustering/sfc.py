@@ -167,7 +167,11 @@ def sf_inverse(points, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarr
     Where SF is not one-to-one (triangle edges), one of the pre-images is returned.
     """
     depth = _check_depth(depth)
-    p = np.asarray(points, dtype=float)
+    try:
+        p = np.asarray(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"points must be an array of numbers of shape (..., 2), got {type(points).__name__} "
+                         "with non-numeric entries") from exc
     if p.shape[-1:] != (2,):
         raise ValueError(f"points must have shape (..., 2), got {p.shape}")
     shape = p.shape[:-1]

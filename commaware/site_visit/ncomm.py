@@ -79,18 +79,21 @@ def j_ncomm(q_norm, t_s, rates) -> np.ndarray:
     """J_nComm*(Q, T) of Lemma 20 (5.3)-(5.6): minimum of (5.2), vectorised.
 
     ``q_norm``: Q/B, bits/Hz (>= 0); ``t_s``: transmission-time budget T, s (>= 0).
-    Returns ``inf`` where the demand is infeasible (Q/B > R^{n_r} T) and 0 for Q = 0.
+    Returns ``inf`` where the demand is infeasible (Q/B > R^{n_r} T) and 0 for Q = 0; with
+    T = inf it returns the limit (the cheapest energy per bit, no time pressure).
     """
     r = validate_rates(rates)
     q = np.asarray(q_norm, dtype=float)
     t = np.asarray(t_s, dtype=float)
-    if np.any(q < 0):
-        raise ValueError("q_norm: number of bits Q/B must be >= 0")
-    if np.any(t < 0):
-        raise ValueError("t_s: time budget T must be >= 0")
+    if np.any(~np.isfinite(q)) or np.any(q < 0):
+        raise ValueError("q_norm: number of bits Q/B must be finite and >= 0")
+    if np.any(np.isnan(t)) or np.any(t < 0):
+        raise ValueError("t_s: time budget T must be >= 0 (it may be inf)")
     a, b = rate_coefficients(r)
     q, t = np.broadcast_arrays(q, t)
-    val = np.max(a[:, None] * q.reshape(-1)[None, :] - b[:, None] * t.reshape(-1)[None, :], axis=0)
+    bt = b[:, None] * t.reshape(-1)[None, :]
+    bt = np.where(b[:, None] == 0, 0.0, bt)  # T = inf: the b = 0 line stays finite (no 0 * inf)
+    val = np.max(a[:, None] * q.reshape(-1)[None, :] - bt, axis=0)
     val = val.reshape(q.shape)
     feasible = q <= r[-1] * t * (1 + 1e-7) + 1e-7  # the LPs' primal feasibility tolerance
     out = np.where(feasible, np.maximum(val, 0.0), np.inf)

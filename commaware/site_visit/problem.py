@@ -120,8 +120,8 @@ def build_problem(xy_m, q_norm, t_tot_s: float, einv_fn: Callable[[np.ndarray], 
     q = np.asarray(q_norm, dtype=float).reshape(-1)
     if q.shape[0] != xy.shape[0]:
         raise ValueError(f"q_norm: need one Q_i/B per node ({xy.shape[0]}), got {q.shape[0]}")
-    if np.any(q < 0) or q.sum() <= 0:
-        raise ValueError("q_norm: bits must be >= 0 with a positive total")
+    if not np.all(np.isfinite(q)) or np.any(q < 0) or q.sum() <= 0:
+        raise ValueError("q_norm: bits must be finite and >= 0 with a positive total")
     if not t_tot_s > 0:
         raise ValueError("t_tot_s: the time budget must be > 0")
     m = xy.shape[0]

@@ -284,7 +284,7 @@ rule channel_summary:
         real=sorted(REAL),
         figures=CHANNEL_FIGURES,
         sim_specs=CH["simulated"],
-        real_root=REAL_ROOT,
+        real_root=CH["real"]["root"],
         real_present=REAL_PRESENT,
     log:
         "logs/channel/summary.log",
