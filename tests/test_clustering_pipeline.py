@@ -39,3 +39,17 @@ def test_plan_and_draw_roundtrip(tmp_path, case):
     dj2 = tmp_path / "draw2.json"
     realise_draw(dj2, pj, pn, case, 0, 6, SETUP, cfg, NONUNIF, depth=30)
     assert dj.read_bytes() == dj2.read_bytes()
+
+
+def test_curve_study_records_what_it_sampled(tmp_path):
+    # issue 7: the curve checks draw test points, not sensors: n_draws 0, with what was sampled in the details
+    from commaware.clustering.pipeline import curve_study
+
+    out = tmp_path / "curve.json"
+    curve_study(out, tmp_path / "fig6_2.png", seed=6, depth=30, n_pairs=40, n_uniform=300, fig_level=3, fig_points=9)
+    c = read_json(out)
+    assert c["n_draws"] == 0 and c["fig_points"] == 9
+    assert set(c["sampled"]) == {"locality", "lemma24", "lemma25"}
+    assert "300" in c["sampled"]["lemma24"] and str(4 * 40) in c["sampled"]["locality"]
+    assert c["lemma25_all_checks"] is True
+    assert (tmp_path / "fig6_2.png").stat().st_size > 0

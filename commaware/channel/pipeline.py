@@ -546,7 +546,7 @@ def summarise_stage(
                            details={"campaigns": sorted(sim_quality)}))
     claims.append(evaluate("ch2.shadowing_predictor_beats_path_loss", gain, n_draws=len(gain)))
     convexity = _lemma3_convexity_check()
-    claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity))
+    claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity, n_draws=0))
     # --- real data vs gstools
     from .quality import goal_check, summarise
 
@@ -588,10 +588,12 @@ def summarise_stage(
     figures = list(figures)
     if out_quality_fig is not None:
         _plot_real_quality(out_quality_fig, summary, REFINED_METHOD)
-        figures.append({"path": str(out_quality_fig),
+        n_folds = int(summary[summary.method == REFINED_METHOD].n_folds.sum()) if summary is not None else 0
+        figures.append({"path": str(out_quality_fig), "n_draws": n_folds,
                         "caption": "Real campaigns: mean RMSE and fit+predict time per fold of Lemma 1, the "
                                    f"likelihood fit and the refined estimator ({REFINED_METHOD}) against gstools "
-                                   "universal kriging, per dataset and validation scheme."})
+                                   "universal kriging, per dataset and validation scheme (draws = validation "
+                                   "folds over all links)."})
 
     # --- report section
     fit_rows = []
@@ -641,7 +643,7 @@ def summarise_stage(
                "Quality is measured against the true field on simulated campaigns and by blocked "
                "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
                "universal kriging."),
-        figures=[figure(f["path"], f["caption"]) for f in figures],
+        figures=[figure(f["path"], f["caption"], f.get("n_draws")) for f in figures],
         tables=tables,
         assumptions=assumptions,
     )

@@ -196,6 +196,15 @@ def curve_study(out_json, out_fig, seed: int, depth: int, n_pairs: int, n_unifor
         "lemma25_all_checks": bool(all(checks)),
         "lemma25_n_checks": len(checks),
         "lemma25_values_j": values,
+        "fig_points": int(fig_points),
+        # what the random generator drew here (test points of the curve, leg lengths): no channel or sensor draw
+        "n_draws": 0,
+        "sampled": {
+            "locality": f"30 x {n_pairs} random curve parameters phi ~ U(0, 1) (pairs at arc 2^-k, k = 1..30) "
+                        f"and {4 * n_pairs} random pairs (phi1, phi2)",
+            "lemma24": f"{n_uniform} i.i.d. uniform points in the unit square (KS test of SF^-1)",
+            "lemma25": "one set of 6 random leg lengths ~ U(20, 120) m, scaled by 6 factors, 2 time budgets",
+        },
     })
 
     import matplotlib
@@ -409,6 +418,8 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     draws = {c: [read_json(p) for p in draw_jsons[c]] for c in CASES}
     sweeps = [read_json(p) for p in sweep_jsons]
     n_draws = {c: len(draws[c]) for c in CASES}
+    # plans (Algorithms 1-3 + 2), Theorem 8 and the run time are computed on the density p(x): no sensor draw
+    nd_plan = 0
 
     # ---- Fig. 6.4
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.2))
@@ -509,11 +520,14 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     results = [
         evaluate("ch6.sfc_locality", curve["locality_max_ratio"], None,
                  {"by_arc_2^-k": curve["locality_by_k"], "random_pairs": curve["locality_random_pairs"],
-                  "n_pairs": curve["n_pairs"], "depth": curve["depth"]}),
+                  "n_pairs": curve["n_pairs"], "depth": curve["depth"], "sampled": curve["sampled"]["locality"]},
+                 int(curve["n_draws"])),
         evaluate("ch6.lemma24_uniform", curve["ks_pvalue"], None,
-                 {"ks_statistic": curve["ks_statistic"], "n_points": curve["n_uniform"]}),
-        evaluate("ch6.lemma25_monotone", curve["lemma25_all_checks"], None, {"n_checks": curve["lemma25_n_checks"]}),
-        evaluate("ch6.theorem8_bound_holds", th_max, None, {"rows": th_rows}),
+                 {"ks_statistic": curve["ks_statistic"], "n_points": curve["n_uniform"],
+                  "sampled": curve["sampled"]["lemma24"]}, int(curve["n_draws"])),
+        evaluate("ch6.lemma25_monotone", curve["lemma25_all_checks"], None,
+                 {"n_checks": curve["lemma25_n_checks"], "sampled": curve["sampled"]["lemma25"]}, int(curve["n_draws"])),
+        evaluate("ch6.theorem8_bound_holds", th_max, None, {"rows": th_rows}, nd_plan),
         evaluate("ch6.uniform_ratio", plans["uniform"]["ratio"], real["uniform"],
                  {"initial_ratio_algorithm1": plans["uniform"]["ratio_initial"], "n_stops": plans["uniform"]["n_stops"],
                   "spread_is": "realised ratio over sensor draws"}, n_draws["uniform"]),
@@ -522,11 +536,11 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
                   "n_stops": plans["nonuniform"]["n_stops"], "spread_is": "realised ratio over sensor draws"},
                  n_draws["nonuniform"]),
         evaluate("ch6.more_clusters_where_dense", plans["nonuniform"]["fraction_stops_dense_half"], None,
-                 {"mass_in_dense_half": plans["nonuniform"]["fraction_mass_dense_half"]}),
+                 {"mass_in_dense_half": plans["nonuniform"]["fraction_mass_dense_half"]}, nd_plan),
         evaluate("ch6.trends_fig65_67", trend_frac, None, {"trends": trends}, min(n_draws.values())),
         evaluate("ch6.sfc_tour_ratio", tours["ratio_at_largest_reference_n"], tours["ratio_spread"],
                  {"summary": tours["summary"], "n": tours["largest_reference_n"]}, tours["reps"]),
-        evaluate("ch6.runtime", runtime, None, {c: plans[c]["wall_s"] for c in CASES}),
+        evaluate("ch6.runtime", runtime, None, {c: plans[c]["wall_s"] for c in CASES}, nd_plan),
     ]
     write_stage(out_claims, results)
     summary = {"plans": {c: {k: plans[c][k] for k in ("ratio", "ratio_initial", "n_stops", "n_stops_initial", "wall_s",
@@ -604,7 +618,8 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     )
     figs = [
         figure(fig62, "Fig. 6.2: the Sierpinski curve after the construction's recursions (blue), random points (red), "
-                      "their curve tour (black) and their positions SF^-1 on the unit circle (right).", None),
+                      f"their curve tour (black) and their positions SF^-1 on the unit circle (right); one random set of "
+                      f"{curve['fig_points']} i.i.d. uniform points.", 1),
         figure(fig64, "Fig. 6.4: clusters (sensor draw 0), stops (black circles) and tours (blue), uniform (left) and "
                       "non-uniform (right).", 1),
         figure(fig65, "Fig. 6.5: ratio of our cost to no clustering vs sensing rate (left) and channel variance (right), "

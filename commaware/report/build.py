@@ -149,6 +149,15 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def _draws(n: Any) -> str:
+    """How many random draws stand behind a number or a figure (0: deterministic)."""
+    if n is None:
+        return "draws not stated"
+    if int(n) == 0:
+        return "deterministic, no random draw"
+    return f"{int(n)} draw{'s' if int(n) != 1 else ''}"
+
+
 def build_report(
     out_html: str | os.PathLike,
     out_claims: str | os.PathLike,
@@ -188,6 +197,7 @@ def build_report(
         lstrip_blocks=True,
     )
     env.filters["fmt"] = _fmt
+    env.filters["draws"] = _draws
     html = env.get_template("index.html").render(
         title=title,
         css=(Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8"),

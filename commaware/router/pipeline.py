@@ -30,6 +30,7 @@ __all__ = [
     "run_mc_draw",
     "aggregate_mc",
     "write_claims_and_report",
+    "figure_draws",
 ]
 
 
@@ -141,6 +142,7 @@ def run_obstacles(out_json, fig_traj, fig_ber, *, M, env, tx_m, rx_m, routers0_m
         "final_ours_m": ours.final,
         "final_fiedler_m": fied.final,
         "lambda2_final": float(fiedler(fied.final, fp)[0]),
+        "n_draws": 0,  # path loss only, cut-off SNR (3.28): no random channel draw
     }
     cio.write_json(out_json, res)
     log.info("obstacles: ours %.3g, Fiedler %.3g", res["ber_ours_final"], res["ber_fiedler_final"])
@@ -172,7 +174,8 @@ def run_fading_obstacles(out_json, fig_traj, fig_ber, *, M, env, tx_m, rx_m, rou
     def ber(q):
         return _ln_ber(q, alpha_snr, n_pl, sigma, c)
 
-    res: dict[str, Any] = {"sigma_db": sigma}
+    # exact log-normal average (Gauss–Hermite) and deterministic gradient flows: no channel realisation is drawn
+    res: dict[str, Any] = {"sigma_db": sigma, "n_draws": 0}
     runs = {}
     for key, r0 in (("four", routers0_m), ("three", routers0_three_m)):
         q0 = np.vstack([tx_m, r0, rx_m]).astype(float)
@@ -233,7 +236,8 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
     plt = _plt()
     rng = np.random.default_rng(seed)
     c = O.c_of_m(M)
-    res: dict[str, Any] = {}
+    # closed forms and exact solves: no channel is drawn; ``rng`` only draws test instances (recorded in "sampled")
+    res: dict[str, Any] = {"n_draws": 0, "sampled": {}}
 
     # Lemma 9 vs a convex solve of (3.49)
     errs, cases = [], []
@@ -257,6 +261,8 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
         inv = np.linalg.inv(P.z_matrix(C, w))
         l10.append(float(np.max(np.abs(P.lemma10_inverse(C, w) - inv) / np.max(np.abs(inv)))))
     res["lemma10_max_rel_err"] = float(max(l10))
+    res["sampled"]["lemma10"] = (f"{len(l10)} random instances (C_i ~ U(0.2, 5), varpi ~ U(0.5, 10), sizes 3..{len(l10) + 2}) "
+                                 "of the matrix Z; no channel draw")
 
     # (3.68) limit = Lemma 9 for n_PL = 2
     alpha = np.array([1e-3, 2e-3, 1e-3, 0.5e-3])
@@ -268,6 +274,7 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
     hops = np.linalg.norm(np.diff(np.vstack([q_tx, qT, q_rx]), axis=0), axis=1)
     d9 = P.lemma9_spacing(alpha, P.snr_threshold(pb, M), 2.0, 50.0)
     res["limit_368_rel_err"] = float(np.max(np.abs(hops - d9) / d9))
+    res["sampled"]["limit_368"] = "one random start configuration of 3 routers, uniform on [-10, 40]^2 m; no channel draw"
 
     # Remarks 4 and 6
     res["remark4_db"] = O.remark4_threshold_db(remark_spec["n_pl"], M)
@@ -297,6 +304,8 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
     d_u = O.link_distances(tr.final)
     order_ok = bool(np.all(np.argsort(d_u, kind="stable") == np.argsort(alpha_u, kind="stable")))
     res["lemma5_max_offset_m"] = float(max(off))
+    res["sampled"]["lemma5_6"] = (f"{int(lemma56_spec['n_runs'])} random start configurations of {int(lemma56_spec['n_routers'])} "
+                                  "routers (uniform on the box around TX-RX), path loss only; no channel draw")
     res["lemma6"] = {"max_rel_dev": float(max(dev)), "order_ok": order_ok, "alpha_unequal": alpha_u, "hops_unequal_m": d_u}
 
     # Fig 3.11: (3.54)
@@ -464,6 +473,24 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
     cio.write_json(out_json, summary)
 
 
+def figure_draws(figures: Sequence[Mapping[str, Any]], step_draws: Mapping[str, int]) -> list[int]:
+    """Number of draws behind each report figure: its own ``n_draws`` if given, else the count of the
+    step that wrote it, looked up by file stem in ``step_draws`` (0 = deterministic, no random draw)."""
+    out = []
+    for f in figures:
+        n = f.get("n_draws")
+        if n is None:
+            stem = os.path.splitext(os.path.basename(os.fspath(f["path"])))[0]
+            if stem not in step_draws:
+                raise ValueError(f"figures: {f['path']!r} has no n_draws and is not written by a router step "
+                                 f"(known: {sorted(step_draws)})")
+            n = step_draws[stem]
+        if int(n) < 0:
+            raise ValueError(f"figures: n_draws of {f['path']!r} must be >= 0, got {n!r}")
+        out.append(int(n))
+    return out
+
+
 def write_claims_and_report(claims_json, section_json, *, obstacles, fading, closed, mc: Mapping[str, str],
                             figures: Sequence[Mapping[str, Any]], assumptions: Sequence[Mapping[str, Any]]):
     """Evaluate the ch. 3 claims on the stage's results and write the report section."""
@@ -474,26 +501,36 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
     fa = cio.read_json(fading)
     cf = cio.read_json(closed)
     agg = {k: cio.read_json(v) for k, v in mc.items()}
+    nd_cf, nd_ob, nd_fa = int(cf["n_draws"]), int(ob["n_draws"]), int(fa["n_draws"])
+    smp = cf["sampled"]
     results = []
-    results.append(evaluate("ch3.lemma5_collinear", cf["lemma5_max_offset_m"]))
+    results.append(evaluate("ch3.lemma5_collinear", cf["lemma5_max_offset_m"], details={"sampled": smp["lemma5_6"]},
+                            n_draws=nd_cf))
     l6 = cf["lemma6"]
-    results.append(evaluate("ch3.lemma6_spacing", [l6["max_rel_dev"], l6["order_ok"]], details=l6))
-    results.append(evaluate("ch3.lemma9_closed_form", cf["lemma9"]["max_rel_err"], details={"cases": cf["lemma9"]["cases"]}))
-    results.append(evaluate("ch3.lemma10_inverse", cf["lemma10_max_rel_err"]))
-    results.append(evaluate("ch3.limit_368_equals_lemma9", cf["limit_368_rel_err"]))
-    results.append(evaluate("ch3.remark4_threshold_db", cf["remark4_db"]))
+    results.append(evaluate("ch3.lemma6_spacing", [l6["max_rel_dev"], l6["order_ok"]],
+                            details={**l6, "sampled": smp["lemma5_6"] + "; plus one fixed start for unequal alpha"},
+                            n_draws=nd_cf))
+    results.append(evaluate("ch3.lemma9_closed_form", cf["lemma9"]["max_rel_err"], details={"cases": cf["lemma9"]["cases"]},
+                            n_draws=nd_cf))
+    results.append(evaluate("ch3.lemma10_inverse", cf["lemma10_max_rel_err"], details={"sampled": smp["lemma10"]},
+                            n_draws=nd_cf))
+    results.append(evaluate("ch3.limit_368_equals_lemma9", cf["limit_368_rel_err"], details={"sampled": smp["limit_368"]},
+                            n_draws=nd_cf))
+    results.append(evaluate("ch3.remark4_threshold_db", cf["remark4_db"], n_draws=nd_cf))
     r6 = cf["remark6"]
     results.append(evaluate("ch3.remark6_threshold_db", r6["binding_db"],
-                            details={"at_sigma_sqrt_21.67": r6, "at_sigma_4.66": cf["remark6_sigma_text_4_66"]}))
+                            details={"at_sigma_sqrt_21.67": r6, "at_sigma_4.66": cf["remark6_sigma_text_4_66"]},
+                            n_draws=nd_cf))
     results.append(evaluate("ch3.ber_vs_fiedler_order", ob["log10_ratio"],
-                            details={k: ob[k] for k in ("ber_ours_final", "ber_fiedler_final", "fiedler_relay_order", "converged")}))
-    results.append(evaluate("ch3.fig313_ratios", cf["fig313_ratios"]))
-    results.append(evaluate("ch3.power_ratio_decreasing", cf["power_ratio"]["ok"]))
+                            details={k: ob[k] for k in ("ber_ours_final", "ber_fiedler_final", "fiedler_relay_order", "converged")},
+                            n_draws=nd_ob))
+    results.append(evaluate("ch3.fig313_ratios", cf["fig313_ratios"], n_draws=nd_cf))
+    results.append(evaluate("ch3.power_ratio_decreasing", cf["power_ratio"]["ok"], n_draws=nd_cf))
     f12 = cf["fig312"]
-    results.append(evaluate("ch3.fig312_equal_sigma", [f12["diag_rel_gap"], f12["off_diag_worse"]]))
+    results.append(evaluate("ch3.fig312_equal_sigma", [f12["diag_rel_gap"], f12["off_diag_worse"]], n_draws=nd_cf))
     three = fa["three"]
     results.append(evaluate("ch3.three_routers_ber", [three["ber_fiedler_final"], three["ber_ours_final"]],
-                            details={"four_routers": fa["four"], "three_routers": three}))
+                            details={"four_routers": fa["four"], "three_routers": three}, n_draws=nd_fa))
 
     def strat(fig, exp, name):
         return agg[fig]["experiments"][exp]["strategies"][name]
@@ -539,7 +576,11 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
               ["routers", "ours (Prob PL)", "Fiedler", "Fiedler min router separation (m)"],
               [[k, fa[k]["ber_ours_final"], fa[k]["ber_fiedler_final"], fa[k]["fiedler_min_router_separation_m"]] for k in ("four", "three")]),
     ]
-    figs = [figure(f["path"], f["caption"], f.get("n_draws")) for f in figures]
+    # figures of the deterministic steps take the count of the step that drew them; the Monte Carlo figures
+    # come with theirs (number of channel draws) from the workflow
+    step_draws = {"fig3_2_3_3": nd_ob, "fig3_4": nd_ob, "fig3_9": nd_fa, "fig3_10": nd_fa,
+                  "fig3_11": nd_cf, "fig3_12": nd_cf, "fig3_13": nd_cf, **{k: int(a["n_draws"]) for k, a in agg.items()}}
+    figs = [figure(f["path"], f["caption"], n) for f, n in zip(figures, figure_draws(figures, step_draws))]
     write_section(
         section_json, stage="router", title="Chapter 3 — Robotic router formation", order=3,
         intro=("BER-based router formation (3.10-3.14, 3.36-3.38) with the gradient law (3.21) and the obstacle-constrained "

@@ -366,6 +366,12 @@ def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, **_):
     save_figure(fig, out_fig53)
 
 
+# Draw counts behind the claims (issue 7): the 5.3 workspace is one simulated channel (workspace_step);
+# Lemma 20 is checked on a fixed grid, without any random draw.
+WORKSPACE_DRAWS = 1
+LEMMA20_GRID = "T in {10, 100, 300} s x 41 equally spaced Q/B in [0, R_max T]: closed form (5.3)-(5.6) vs the LP (5.2)"
+
+
 def _lemma20_check(rates) -> float:
     worst = 0.0
     for t in (10.0, 100.0, 300.0):
@@ -414,7 +420,7 @@ def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go
 
     low, high, onl = read_json(low_json), read_json(high_json), read_json(online_json)
     eq, g = read_json(equivalence_json), read_json(go_json)
-    res = [evaluate("ch5.lemma20_closed_form", _lemma20_check(list(rates)))]
+    res = [evaluate("ch5.lemma20_closed_form", _lemma20_check(list(rates)), details={"grid": LEMMA20_GRID}, n_draws=0)]
     mc = g["milp_checks"]
     t4_bad = int(g["theorem5"]["t4_violations"]) + sum(
         int(bool(c["t4_full"])) + int(bool(c["t4_exact"]))
@@ -433,15 +439,18 @@ def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go
                         {"excess_m": low["poi_length_m"] - low["min_length_m"], "final_m": low["final_length_m"]},
                         details={"length_m": low["length_m"], "min_length_m": low["min_length_m"],
                                  "second_length_m": low["second_length_m"],
-                                 "theorem7_condition_5_27": low["theorem7_low_condition"]}, n_draws=1))
+                                 "theorem7_condition_5_27": low["theorem7_low_condition"]}, n_draws=WORKSPACE_DRAWS))
     res.append(evaluate("ch5.high_demand_deviates",
                         {"high_m": high["length_m"], "min_m": high["min_length_m"], "final_m": high["final_length_m"],
                          "low_m": low["length_m"]},
-                        details={"order_low": low["order"], "order_high": high["order"]}, n_draws=1))
+                        details={"order_low": low["order"], "order_high": high["order"]}, n_draws=WORKSPACE_DRAWS))
     viol = len(low["theorem6_violations"]) + len(high["theorem6_violations"]) + sum(
         len(r["theorem6_plain"]) + len(r["theorem6_fast"]) for r in eq["instances"])
     res.append(evaluate("ch5.theorem6_properties", {"violations": viol, "checked": 2 + 2 * len(eq["instances"])},
-                        details={"low": low["theorem6_violations"], "high": high["theorem6_violations"]}))
+                        details={"low": low["theorem6_violations"], "high": high["theorem6_violations"],
+                                 "sampled": f"the 5.3 low/high instances and {len(eq['instances'])} equivalence instances "
+                                            "(random POI positions) on the one simulated workspace channel"},
+                        n_draws=WORKSPACE_DRAWS))
     res.append(evaluate("ch5.online_saving", 100.0 * onl["saving_total"],
                         spread={"q25": 100 * onl["saving_total_q25"], "q75": 100 * onl["saving_total_q75"]},
                         details={k: v for k, v in onl.items() if k != "mp_draws"}, n_draws=onl["n_mp_draws"]))
@@ -453,11 +462,15 @@ def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go
     for case, rec in (("high", high), ("low", low)):
         res.append(evaluate(f"ch5.solve_time_{case}", {"time_s": rec["solve_time_s"], "gap": rec["gap"],
                                                        "status": rec["status"]},
-                            details={"n_lp": rec["n_lp"], "n_nodes": rec["n_nodes"], "method": rec["method"]}))
+                            details={"n_lp": rec["n_lp"], "n_nodes": rec["n_nodes"], "method": rec["method"]},
+                            n_draws=WORKSPACE_DRAWS))
     rows = eq["instances"]
     res.append(evaluate("ch5.fast_equals_plain", {"max_rel_diff": max(r["rel_diff"] for r in rows), "n": len(rows),
                                                   "plain_optimal": sum(r["plain_status"] == "optimal" for r in rows)},
-                        details={"instances": rows}))
+                        details={"instances": rows,
+                                 "sampled": f"{len(rows)} instances (random POI positions, or the 5.3 POIs) on the one "
+                                            "simulated workspace channel"},
+                        n_draws=WORKSPACE_DRAWS))
     write_stage(out_json, res)
 
 
@@ -535,9 +548,9 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
                    "Building a Pyomo model per LP costs 20-50 ms, the highspy solve ~1 ms."),
     ]
     figs = [figure(figures["fig52"], "Fig. 5.2: optimal trajectories of (5.26) at low (left) and high (right) "
-                   "demand over the predicted channel map.", 1),
+                   "demand over the predicted channel map.", WORKSPACE_DRAWS),
             figure(figures["fig53"], "Fig. 5.3: average spectral efficiency and stop times along the trajectories; "
-                   "dashed lines mark the POIs.", 1),
+                   "dashed lines mark the POIs.", WORKSPACE_DRAWS),
             figure(figures["fig54"], "Fig. 5.4: energy of the optimal (5.1) versus sending everything at the start, "
                    "averaged over channel draws.", g["n_draws"])]
     write_section(out_json, "site_visit", "Chapter 5 — co-optimisation with trajectory planning", 5,

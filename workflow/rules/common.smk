@@ -45,14 +45,15 @@ def dataset_files(real_root, dataset):
 
 def channel_figures(sim, tables, real):
     """The channel figures shown in the report: every simulated/table campaign, one link per real dataset."""
-    figs = [{"path": "results/channel/figures/decomposition.png",
+    figs = [{"path": "results/channel/figures/decomposition.png", "n_draws": 1,
              "caption": "Fig. 1.1-style decomposition of a simulated CNR (Fig. 3.8 parameters) along a path."}]
     shown = sim + tables + [links[0] for links in real.values() if links]
     for c in shown:
-        figs.append({"path": f"results/channel/figures/fit_{c}.png",
+        draws = 1 if c in sim else 0  # a simulated campaign is one channel draw; measured data are fixed
+        figs.append({"path": f"results/channel/figures/fit_{c}.png", "n_draws": draws,
                      "caption": f"{c}: path-loss scatter with the least-squares fit, and the empirical "
                                 "shadowing correlation with the fitted exponentials (Lemma 1)."})
-        figs.append({"path": f"results/channel/figures/map_{c}.png",
+        figs.append({"path": f"results/channel/figures/map_{c}.png", "n_draws": draws,
                      "caption": f"{c}: predicted mean CNR and prediction standard deviation (Lemma 2, "
                                 "Prob PL/SH) with the a priori samples (white) and the transmitter (red star)."})
     return figs
