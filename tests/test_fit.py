@@ -462,3 +462,90 @@ def test_block_reml_is_the_block_diagonal_likelihood(campaigns):
     one = _BlockReml(s.q, s.y_db, H, beta, s.m).grid(grid)[0]
     for k, x in enumerate(grid):
         assert one[k] == pytest.approx(_reml_profile_brute(x, s.q, s.y_db, H, beta)[0], abs=1e-7)
+
+
+# ------------------------------------------------ fast-path engineering (same numbers, less overhead)
+
+
+def _rand_corr(m: int, beta: float, seed: int):
+    from scipy.spatial.distance import cdist
+
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(0.0, 60.0, size=(m, 2))
+    return q, np.exp(-cdist(q, q) / beta), rng
+
+
+def test_tridiagonal_grams_equal_per_tau_loop():
+    """The stacked single-dpttrf evaluation equals one LDL^T per tau (and per block), exactly."""
+    from commaware.channel.fit import _SpectralReml, _tridiagonal_grams
+
+    parts = []
+    for m, seed in ((90, 1), (117, 2)):
+        q, R, rng = _rand_corr(m, 7.0, seed)
+        H = design_matrix(link_distances(q, np.array([30.0, 30.0])))
+        parts.append(_SpectralReml(R, rng.standard_normal(m), H, eig=False))
+    taus = np.exp(np.linspace(math.log(1e-6), math.log(1e3), 8))
+    cache: dict = {}
+    for _ in range(2):  # second round from the cache
+        got = _tridiagonal_grams(parts, taus, cache)
+        for pt, (G, ld) in zip(parts, got):
+            G0, ld0 = pt._gram_loop(taus)
+            np.testing.assert_allclose(G, G0, rtol=1e-13, atol=0)
+            np.testing.assert_array_equal(ld, ld0)
+    assert 8 in cache
+
+
+def test_tridiagonal_grams_not_pd_falls_back_to_loop():
+    """A tau making T + tau I indefinite is marked (NaN Gram, inf log-det), the others are exact."""
+    from commaware.channel.fit import _SpectralReml, _tridiagonal_grams
+
+    q, R, rng = _rand_corr(100, 5.0, 3)
+    H = design_matrix(link_distances(q, np.array([30.0, 30.0])))
+    pt = _SpectralReml(R, rng.standard_normal(100), H, eig=False)
+    taus = np.array([0.5, -1e3, 2.0])  # -1e3: far below the smallest eigenvalue of R
+    (G, ld), = _tridiagonal_grams([pt], taus)
+    assert np.all(np.isnan(G[1])) and ld[1] == np.inf
+    G0, ld0 = pt._gram_loop(taus[[0, 2]])
+    np.testing.assert_array_equal(G[[0, 2]], G0)
+    np.testing.assert_array_equal(ld[[0, 2]], ld0)
+
+
+def test_link_distances_and_design_matrix_reference_formulas():
+    """The streamlined helpers reproduce max(||q - q_b||, D_MIN_M) and [1, -10 log10 d] bit for bit."""
+    from commaware.channel.fit import D_MIN_M
+
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-50.0, 50.0, size=(200, 3))
+    q[0] = [0.1, 0.2, 0.0]  # inside the clipping radius
+    qb = np.array([0.0, 0.0, 0.5])
+    d = link_distances(q, qb)
+    np.testing.assert_array_equal(d, np.maximum(np.linalg.norm(q - qb, axis=1), D_MIN_M))
+    assert d[0] == D_MIN_M
+    np.testing.assert_array_equal(design_matrix(d), np.column_stack([np.ones(200), -10.0 * np.log10(d)]))
+    assert link_distances([3.0, 4.0, 0.5], qb).tolist() == [5.0]
+
+
+def test_bin_pairs_of_the_pairs_below_the_lag_equal_all_pairs():
+    """Binning only the pairs with d < max_lag (same order) gives the same bins exactly."""
+    from commaware.channel.fit import _bin_pairs, _pair_lags
+
+    q, _, rng = _rand_corr(150, 5.0, 5)
+    d, g = _pair_lags(q, rng.standard_normal(150))
+    for lag, nb in ((12.0, None), (30.0, 10), (5.0, 3)):
+        near = np.flatnonzero(d < lag)
+        a = _bin_pairs(d, g, lag, nb)
+        b = _bin_pairs(d.take(near), g.take(near), lag, nb)
+        for x, y in zip(a, b):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_full_corr_from_condensed_pairs_equals_cdist():
+    """R_beta built from the variogram's condensed distances (squareform) equals exp(-cdist/beta)."""
+    from scipy.spatial.distance import pdist, squareform
+
+    from commaware.channel.fit import _exp_corr, _pairwise_distances
+
+    q, _, _ = _rand_corr(130, 5.0, 6)
+    Rc = squareform(_exp_corr(pdist(q), 5.0))
+    Rc.flat[:: 131] = 1.0
+    np.testing.assert_array_equal(Rc, _exp_corr(_pairwise_distances(q), 5.0))

@@ -405,3 +405,30 @@ def test_fit_predict_fast_pinned_outputs(m, seed, beta_m):
     fresh = ChannelPredictor.from_samples(train, p).predict(test, "prob_plsh_ukt")
     np.testing.assert_allclose(fresh.mean_db, ukt.mean_db, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(fresh.var_db, ukt.var_db, rtol=1e-9, atol=1e-9)
+
+
+def test_tri_solve_matches_scipy_for_both_memory_orders():
+    """_tri_solve (direct dtrtrs) equals scipy.linalg.solve_triangular for F- and C-ordered factors,
+    and a C-ordered factor passed to from_cholesky predicts exactly like from_samples."""
+    import scipy.linalg
+
+    from commaware.channel.predict import _tri_solve
+
+    train, test = _pinned_case(90, 11, 8.0)
+    p = ChannelParams(alpha_db=-30.0, n_pl=2.5, xi2_db=9.0, beta_m=8.0, rho2_db=4.0)
+    ref = ChannelPredictor.from_samples(train, p)
+    L = ref.chol
+    B = np.random.default_rng(0).standard_normal((90, 7))
+    for fac in (np.asfortranarray(L), np.ascontiguousarray(L)):
+        for trans in (0, 1):
+            np.testing.assert_array_equal(
+                _tri_solve(fac, B, trans),
+                scipy.linalg.solve_triangular(fac, B, lower=True, trans=trans, check_finite=False),
+            )
+    c = ChannelPredictor.from_cholesky(train, p, np.ascontiguousarray(L))
+    for name in ("prob_plsh", "prob_plsh_ukt"):
+        a, b = ref.predict(test, name), c.predict(test, name)
+        np.testing.assert_allclose(a.mean_db, b.mean_db, rtol=1e-12)
+        np.testing.assert_allclose(a.var_db, b.var_db, rtol=1e-12)
+    with pytest.raises(ChannelError, match="triangular solve"):
+        _tri_solve(np.zeros((3, 3), order="F"), np.ones((3, 1)))

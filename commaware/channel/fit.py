@@ -94,14 +94,19 @@ def _name(samples: LinkSamples) -> str:
 
 def link_distances(q: np.ndarray, q_b: np.ndarray) -> np.ndarray:
     """||q - q_b|| clipped below at D_MIN_M (m), the distance used in H_Q and H_q of (2.1)-(2.2)."""
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    return np.maximum(np.linalg.norm(q - np.asarray(q_b, dtype=float), axis=1), D_MIN_M)
+    x = np.atleast_2d(np.asarray(q, dtype=float)) - np.asarray(q_b, dtype=float)
+    x *= x  # sqrt(sum x²) along rows: what np.linalg.norm(axis=1) computes, without its overhead
+    return np.maximum(np.sqrt(np.add.reduce(x, axis=1)), D_MIN_M)
 
 
 def design_matrix(distances_m: np.ndarray) -> np.ndarray:
     """H = [1, -10 log10 d] of Lemma 1 / Lemma 2 for the given (already clipped) distances, shape (m, 2)."""
     d = np.asarray(distances_m, dtype=float).reshape(-1)
-    return np.column_stack([np.ones_like(d), -10.0 * np.log10(d)])
+    out = np.empty((d.size, 2))
+    out[:, 0] = 1.0
+    np.log10(d, out=out[:, 1])
+    out[:, 1] *= -10.0
+    return out
 
 
 def _check_samples(samples: LinkSamples, what: str) -> tuple[np.ndarray, np.ndarray]:
@@ -905,15 +910,18 @@ def _semivariogram(q: np.ndarray, r: np.ndarray, max_lag: float, n_bins: int | N
     return _bin_pairs(d, g, max_lag, n_bins)
 
 
-def _variogram_wls(lags, gamma, w, betas):
-    """For every beta: min over a, b >= 0 of sum_k w_k (gamma_k - a - b (1 - exp(-l_k/beta)))².
+def _variogram_wls_sse(lags, gamma, w, betas):
+    """SSE of :func:`_variogram_wls` at every beta, plus what :func:`_variogram_wls_ab` needs to
+    recover (a, b) at one index.
+
+    For every beta: min over a, b >= 0 of sum_k w_k (gamma_k - a - b (1 - exp(-l_k/beta)))².
 
     The exponential-plus-nugget semivariogram gamma(l) = rho² + xi² (1 - exp(-l/beta)) is
     linear in (a, b) = (rho², xi²) for fixed beta: closed-form 2x2 weighted normal equations,
     vectorised over the beta grid.  The LS problem is convex, so when the unconstrained
     solution has a < 0 or b < 0 the constrained optimum lies on an edge of the quadrant: the
     better of a = 0, b = max(<wFg>/<wFF>, 0) (pure exponential) and b = 0, a = <wg>/<w>
-    (pure nugget).  Returns (sse, a, b), each (n_beta,).
+    (pure nugget).  Returns (sse (n_beta,), aux) — aux for :func:`_variogram_wls_ab`.
     """
     F = 1.0 - np.exp(lags[None, :] * (-1.0 / betas[:, None]))  # (n_beta, n_bins)
     wg = w * gamma
@@ -934,6 +942,31 @@ def _variogram_wls(lags, gamma, w, betas):
     sse_b0 = swgg - a_b0 * swg  # b = 0 edge (pure nugget)
     edge_a0 = sse_a0 <= sse_b0
     sse = np.where(interior, sse_in, np.where(edge_a0, sse_a0, sse_b0))
+    return sse, (a, b, interior, edge_a0, b_a0, a_b0)
+
+
+def _variogram_wls_ab(aux, j: int) -> tuple[float, float]:
+    """(a, b) = (rho², xi²) of :func:`_variogram_wls` at grid index j only (the optimum branch:
+    interior, a = 0 edge or b = 0 edge), without building the whole vectors."""
+    a, b, interior, edge_a0, b_a0, a_b0 = aux
+    if interior[j]:
+        return float(a[j]), float(b[j])
+    if edge_a0[j]:
+        return 0.0, float(b_a0[j])
+    return float(a_b0), 0.0
+
+
+def _variogram_wls(lags, gamma, w, betas):
+    """For every beta: min over a, b >= 0 of sum_k w_k (gamma_k - a - b (1 - exp(-l_k/beta)))².
+
+    The exponential-plus-nugget semivariogram gamma(l) = rho² + xi² (1 - exp(-l/beta)) is
+    linear in (a, b) = (rho², xi²) for fixed beta: closed-form 2x2 weighted normal equations,
+    vectorised over the beta grid.  The LS problem is convex, so when the unconstrained
+    solution has a < 0 or b < 0 the constrained optimum lies on an edge of the quadrant: the
+    better of a = 0, b = max(<wFg>/<wFF>, 0) (pure exponential) and b = 0, a = <wg>/<w>
+    (pure nugget).  Returns (sse, a, b), each (n_beta,).
+    """
+    sse, (a, b, interior, edge_a0, b_a0, a_b0) = _variogram_wls_sse(lags, gamma, w, betas)
     a = np.where(interior, a, np.where(edge_a0, 0.0, a_b0))
     b = np.where(interior, b, np.where(edge_a0, b_a0, 0.0))
     return sse, a, b
@@ -949,12 +982,13 @@ def _fit_variogram(lags, gamma, counts, lo, hi, weights):
     betas = np.exp(grid)
 
     def search(w):
-        s, a, b = _variogram_wls(lags, gamma, w, betas)
+        s, _ = _variogram_wls_sse(lags, gamma, w, betas)
         j = int(np.argmin(s))
         betas2 = np.exp(np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_BETA_GRID))
-        s2, a2, b2 = _variogram_wls(lags, gamma, w, betas2)
+        s2, aux = _variogram_wls_sse(lags, gamma, w, betas2)
         j2 = int(np.argmin(s2))
-        return float(betas2[j2]), float(a2[j2]), float(b2[j2]), float(s2[j2])
+        a2, b2 = _variogram_wls_ab(aux, j2)
+        return float(betas2[j2]), a2, b2, float(s2[j2])
 
     beta, a, b, s = search(counts)
     if weights == "cressie":
@@ -997,9 +1031,11 @@ class _SpectralReml:
     vectorised over the tau grid when T is diagonal).  The GLS drift, S = e^T V^-1 e and
     log|H^T V^-1 H| follow from the 3 x 3 Gram G = Z^T (T + tau I)^-1 Z:
     A = G[1:, 1:], theta = A^-1 G[1:, 0], S = G[0, 0] - G[0, 1:] theta.
+    A grid of taus (and, in :class:`_BlockReml`, every block) is evaluated by one stacked
+    dpttrf/dpttrs call (:func:`_tridiagonal_grams`), identical to one factorisation per tau.
     """
 
-    def __init__(self, R, y, H, eig: bool):
+    def __init__(self, R, y, H, eig: bool, overwrite: bool = False):
         self.m, self.p = H.shape
         Y = np.column_stack([y, H])
         if eig:
@@ -1009,7 +1045,11 @@ class _SpectralReml:
             self.Z = U.T @ Y
             self.ZZ = (self.Z[:, :, None] * self.Z[:, None, :]).reshape(self.m, 9)
         else:
-            c, d, e, tq, info = lapack.dsytrd(R, lower=1)
+            # R is exactly symmetric (built from symmetric distances), so its transpose is the same
+            # matrix: hand LAPACK the Fortran-ordered view instead of a transposing copy; with
+            # overwrite (the caller's scratch block) no copy at all
+            Rf = R.T if R.flags.c_contiguous else R
+            c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
             if info != 0:  # pragma: no cover - LAPACK argument error
                 raise ChannelError(f"dsytrd failed (info = {info})")
             self.d, self.e = d, e
@@ -1120,7 +1160,8 @@ class _BlockReml(_SpectralReml):
                 R = R_full.take(idx, 0)[:, idx]  # = R_full[np.ix_(idx, idx)], cheaper
             else:
                 R = _exp_corr(_pairwise_distances(q[idx]), beta)
-            self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M))
+            # R is a scratch copy here: the spectral step may overwrite it
+            self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M, overwrite=True))
 
     def gram(self, log_taus):
         taus = np.exp(np.asarray(log_taus, dtype=float))
@@ -1193,15 +1234,10 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     diam_v = diam if qv.shape[0] == m else _diameter(qv)
     half = FAST_MAX_LAG_FRACTION * diam_v
     max_lag = half
-    # only pairs below the largest lag enter the bins (the rest fall in the dropped overflow bin):
-    # binning the compressed pairs (same order) gives the same sums
-    near = d_pairs < max_lag
-    d_bin, g_bin = d_pairs[near], g_pairs[near]
-    lags, gamma, counts = _bin_pairs(d_bin, g_bin, max_lag, None)
+    lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
     if lags.size < 2:  # tiny samples: every pair, over the whole diameter
         max_lag = diam_v * (1.0 + 1e-9)
-        d_bin, g_bin = d_pairs, g_pairs
-        lags, gamma, counts = _bin_pairs(d_bin, g_bin, max_lag, None)
+        lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
     if lags.size < 2:
         raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
     beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
@@ -1210,8 +1246,10 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         # second pass: the exponential variogram is informative over a few beta only (it is at
         # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
         lag2 = FAST_LAG_BETAS * beta
-        near = d_bin < lag2
-        out2 = _bin_pairs(d_bin[near], g_bin[near], lag2, None)
+        # only the pairs below lag2 can enter its bins (the rest fall in the dropped overflow
+        # bin): binning them alone, in the same order, gives the same sums and counts
+        near = np.flatnonzero(d_pairs < lag2)
+        out2 = _bin_pairs(d_pairs.take(near), g_pairs.take(near), lag2, None)
         if out2[0].size >= FAST_MIN_BINS:
             max_lag = lag2
             lags, gamma, counts = out2
@@ -1290,7 +1328,8 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
         Rf = R if (R is not None and R.shape[0] == m) else full_corr()
         Rf.flat[:: m + 1] += tau
-        Lv, info = lapack.dpotrf(Rf, lower=1, clean=1, overwrite_a=1)
+        # Rf is exactly symmetric: factor its Fortran-ordered transpose in place (no copy)
+        Lv, info = lapack.dpotrf(Rf.T if Rf.flags.c_contiguous else Rf, lower=1, clean=1, overwrite_a=1)
         if info == 0:
             Zw, _ = lapack.dtrtrs(Lv, np.asfortranarray(np.column_stack([y, H])), lower=1)
             G = Zw.T @ Zw
@@ -1313,7 +1352,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         Phi = R
         Phi *= s2
         Phi.flat[:: m + 1] += s2 * tau
-        L, info = lapack.dpotrf(Phi, lower=1, clean=1, overwrite_a=1)
+        L, info = lapack.dpotrf(Phi.T if Phi.flags.c_contiguous else Phi, lower=1, clean=1, overwrite_a=1)
         factor = L if info == 0 else None
     diag = {
         "n_samples": m,

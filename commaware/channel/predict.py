@@ -39,7 +39,6 @@ import functools
 import math
 
 import numpy as np
-import scipy.linalg
 from scipy.linalg import lapack
 from scipy.spatial.distance import cdist
 
@@ -150,8 +149,9 @@ class ChannelPredictor:
     Build with :meth:`from_samples`.  Fields: the sample positions ``q`` (m, d), ``q_b``,
     ``params``, the lower Cholesky factor ``chol`` of Φ (m, m), ``weights`` = Φ⁻¹ (Y - H θ_PL)
     (m,), and ``name`` (the link); for the refined predictors ``h_white`` = L⁻¹ H_Q (m, 2) and
-    ``drift_gram`` = H_Qᵀ Φ⁻¹ H_Q (2, 2) (computed by the constructors; None if H_Qᵀ Φ⁻¹ H_Q is
-    singular, e.g. all samples at one distance).  Immutable; predict() is thread-safe.
+    ``drift_gram`` = H_Qᵀ Φ⁻¹ H_Q (2, 2) and its inverse ``drift_gram_inv`` (computed by the
+    constructors; None if H_Qᵀ Φ⁻¹ H_Q is singular, e.g. all samples at one distance).
+    Immutable; predict() is thread-safe.
     """
 
     q: np.ndarray
@@ -162,6 +162,7 @@ class ChannelPredictor:
     name: str = ""
     h_white: np.ndarray | None = None
     drift_gram: np.ndarray | None = None
+    drift_gram_inv: np.ndarray | None = None
 
     @classmethod
     def from_samples(cls, samples: LinkSamples, params: ChannelParams) -> "ChannelPredictor":
@@ -223,11 +224,12 @@ class ChannelPredictor:
         A = Hw.T @ Hw
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
         gram = A if det > 1e-12 * A[0, 0] * A[1, 1] else None
-        for arr in (L, w, Hw, A):
+        Ainv = np.linalg.inv(gram) if gram is not None else None
+        for arr in (L, w, Hw, A) + ((Ainv,) if Ainv is not None else ()):
             arr.setflags(write=False)
         return cls(
             q=q, q_b=samples.q_b, params=params, chol=L, weights=w, name=samples.name,
-            h_white=Hw if gram is not None else None, drift_gram=gram,
+            h_white=Hw if gram is not None else None, drift_gram=gram, drift_gram_inv=Ainv,
         )
 
     @property
@@ -297,7 +299,7 @@ class ChannelPredictor:
             if self.drift_gram is None:
                 raise ChannelError(f"{self.name or 'link'}: H_Q^T Φ^-1 H_Q is singular, no drift-uncertainty term")
             scale = _small_sample_factor_cached(self.m) if predictor == "prob_plsh_ukt" else 1.0
-            Ainv = np.linalg.inv(self.drift_gram)
+            Ainv = self.drift_gram_inv if self.drift_gram_inv is not None else np.linalg.inv(self.drift_gram)
             hq = hmat  # (n, 2)
         for a in range(0, n, chunk_size):
             b = min(n, a + chunk_size)
