@@ -107,6 +107,7 @@ def test_changed_campaign_file_reruns_exactly_its_jobs(workdir):
         "results/channel/fit/example.json", "results/channel/figures/fit_example.png",
         "results/channel/predict/example.npz", "results/channel/figures/map_example.png",
         "results/claims/channel.json", "results/report/channel.json",
+        "results/channel/figures/quality_real.png",
         "reports/index.html", "reports/claims.json",
     }
 
@@ -125,6 +126,7 @@ def test_changed_config_value_reruns_exactly_what_uses_it(workdir):
         "results/channel/predict/sim_downtown.npz", "results/channel/figures/map_sim_downtown.png",
         "results/channel/quality/sim_sim_downtown.csv",
         "results/claims/channel.json", "results/report/channel.json",
+        "results/channel/figures/quality_real.png",
         "reports/index.html", "reports/claims.json",
     }
 
