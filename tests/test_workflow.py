@@ -7,8 +7,7 @@ one config value reruns exactly the jobs that use it.
 
 from __future__ import annotations
 
-import os
-import shutil
+import copy
 import subprocess
 import sys
 from pathlib import Path
@@ -16,38 +15,22 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import REPO
+from conftest import TINY_CHANNEL, copy_workflow, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
-TINY = {
-    "stages": ["channel"],
-    "channel": {
-        "simulated": {
-            "sim_fig38": {
-                "params": {"alpha_db": 35.21, "n_pl": 2.32, "xi2_db": 11.68, "beta_m": 1.2, "rho2_db": 9.99},
-                "multipath": "lognormal", "extent_m": [-5.0, 5.0, -5.0, 5.0], "step_m": 0.25,
-                "q_b": [0.0, 0.0], "fraction": 0.2, "seed": 1,
-            },
-            "sim_downtown": {
-                "params": {"alpha_db": 94.0, "n_pl": 4.4, "xi2_db": 6.76, "beta_m": 22.6, "rho2_db": 0.0},
-                "multipath": "rician", "k_ric": 3.9, "extent_m": [0.0, 40.0, 0.0, 40.0], "step_m": 1.0,
-                "q_b": [0.0, 0.0], "fraction": 0.1, "seed": 2,
-            },
-        },
-        "real": {"enabled": False},
-        "recovery": {"seeds": 1, "n_samples": 300},
-    },
+# the channel-only tiny config of conftest plus a second simulated campaign (sim_downtown), so a config
+# change in one campaign can be shown to leave the other alone
+TINY = copy.deepcopy(TINY_CHANNEL)
+TINY["channel"]["simulated"]["sim_downtown"] = {
+    "params": {"alpha_db": 94.0, "n_pl": 4.4, "xi2_db": 6.76, "beta_m": 22.6, "rho2_db": 0.0},
+    "multipath": "rician", "k_ric": 3.9, "extent_m": [0.0, 40.0, 0.0, 40.0], "step_m": 1.0,
+    "q_b": [0.0, 0.0], "fraction": 0.1, "seed": 2,
 }
 
 
 def _snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", *args, "--configfile", "tiny.yaml"]
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=900,
-                          env={**os.environ, "MPLBACKEND": "Agg"})
-    if proc.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-6000:]}")
-    return proc
+    return run_snakemake(workdir, *args)
 
 
 def _snapshot(workdir: Path) -> dict[str, int]:
@@ -65,14 +48,7 @@ def _changed(before: dict[str, int], after: dict[str, int]) -> set[str]:
 
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory) -> Path:
-    wd = tmp_path_factory.mktemp("wf")
-    for name in ("Snakefile", "workflow", "config", "data", "commaware", "profiles"):
-        src = REPO / name
-        if src.is_dir():
-            shutil.copytree(src, wd / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, wd / name)
-    (wd / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    wd = copy_workflow(tmp_path_factory.mktemp("wf"), TINY)
     _snakemake(wd, "all")
     return wd
 
