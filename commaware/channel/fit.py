@@ -126,6 +126,16 @@ def _check_samples(samples: LinkSamples, what: str) -> tuple[np.ndarray, np.ndar
     return H, samples.y_db
 
 
+def _spatial_setup(samples: LinkSamples, what: str):
+    """Design matrix, CNR, name, m, positions and diameter of a link, refusing a single position."""
+    H, y = _check_samples(samples, what)
+    name = _name(samples)
+    diam = _diameter(samples.q)
+    if not diam > 0:
+        raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
+    return H, y, name, samples.m, samples.q, diam
+
+
 def _diameter(q: np.ndarray) -> float:
     return float(np.linalg.norm(np.ptp(q, axis=0)))
 
@@ -729,13 +739,7 @@ def fit_ml(
     if init is not None and not isinstance(init, ChannelParams):
         raise TypeError(f"init: expected ChannelParams or None, got {type(init).__name__}")
     t0 = time.perf_counter()
-    H, y = _check_samples(samples, "the likelihood fit")
-    name = _name(samples)
-    m = samples.m
-    q = samples.q
-    diam = _diameter(q)
-    if not diam > 0:
-        raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
+    H, y, name, m, q, diam = _spatial_setup(samples, "the likelihood fit")
     reml = method == "reml"
     lb_beta, ub_beta = math.log(1e-3 * diam), math.log(10.0 * diam)
     lb_tau, ub_tau = math.log(1e-6), math.log(1e3)
@@ -1209,13 +1213,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         if not (isinstance(v, (int, np.integer)) and v >= MIN_SAMPLES):
             raise ValueError(f"{nm}: must be an integer >= {MIN_SAMPLES}, got {v!r}")
     t0 = time.perf_counter()
-    H, y = _check_samples(samples, "the fast fit")
-    name = _name(samples)
-    m = samples.m
-    q = samples.q
-    diam = _diameter(q)
-    if not diam > 0:
-        raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
+    H, y, name, m, q, diam = _spatial_setup(samples, "the fast fit")
     # ---- 1. OLS residuals (Lemma 1's path loss)
     theta_ols, *_ = np.linalg.lstsq(H, y, rcond=None)
     resid = y - H @ theta_ols

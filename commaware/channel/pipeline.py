@@ -265,6 +265,7 @@ def predict_campaign(
     link is captured long before m reaches thousands). The number used is logged.
     """
     from .predict import ChannelPredictor
+    from .quality import subsample_link
 
     links = _load_links(csv_path, meta_path)
     fits = io.read_json(fit_json)["links"]
@@ -284,10 +285,8 @@ def predict_campaign(
             z = float(np.mean(samples.q[:, 2]))
         t0 = time.perf_counter()
         if max_samples is not None and samples.m > max_samples:
-            keep = np.sort(np.random.default_rng([len(link_id), samples.m]).choice(samples.m, max_samples,
-                                                                                     replace=False))
             log.info("%s/%s: conditioning on %d of %d samples", campaign, link_id, max_samples, samples.m)
-            samples = samples.subset(keep)
+            samples = subsample_link(samples, max_samples, np.random.default_rng([len(link_id), samples.m]))
         predictor = ChannelPredictor.from_samples(samples, params)
         arrays[f"{link_id}__x_m"] = grid.x_m
         arrays[f"{link_id}__y_m"] = grid.y_m
