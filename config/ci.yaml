@@ -22,19 +22,22 @@ channel:
       q_b: [0.0, 0.0]
       fraction: 0.10
       seed: 2
-  # Parameter recovery of Lemma 1 over seeds: the Fig. 3.8 parameters on the 40 x 40 m workspace of
-  # Figs 3.5-3.7, 2000+ random samples per seed.
+  # Parameter recovery of Lemma 1 over seeds: the designs of config/config.yaml, fewer seeds and a
+  # smaller comparison sample.
   recovery:
     seeds: 3
-    n_samples: 2000
-    spec:
-      params: {alpha_db: 35.21, n_pl: 2.32, xi2_db: 11.68, beta_m: 1.20, rho2_db: 9.99}
-      multipath: lognormal
-      extent_m: [-20.0, 20.0, -20.0, 20.0]
-      step_m: 0.4
-      q_b: [0.0, 0.0]
-      fraction: 0.25
-      seed: 5
+    compare:
+      - name: workspace_40m
+        description: "the 40 x 40 m workspace of Figs 3.5-3.7, 0.4 m grid, 2,000 random cells"
+        n_samples: 2000
+        spec:
+          params: {alpha_db: 35.21, n_pl: 2.32, xi2_db: 11.68, beta_m: 1.20, rho2_db: 9.99}
+          multipath: lognormal
+          extent_m: [-20.0, 20.0, -20.0, 20.0]
+          step_m: 0.4
+          q_b: [0.0, 0.0]
+          fraction: 0.25
+          seed: 5
   quality:
     seed: 7
     kfold: 3

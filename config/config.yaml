@@ -40,19 +40,36 @@ channel:
   predict:
     predictors: [det_pl, prob_pl, det_plsh, prob_plsh]
     real_grid_cells: 80
-  # Parameter recovery of Lemma 1 over seeds: the Fig. 3.8 parameters on the 40 x 40 m workspace of
-  # Figs 3.5-3.7, 2500+ random samples per seed.
+  # Parameter recovery of Lemma 1 over seeds, Fig. 3.8 parameters. The claims are evaluated on the
+  # first design: 10 % of the cells of the dissertation's 0.4 m grid on a 150 x 150 m workspace
+  # (~14,000 samples; exact SE of n̂_PL ~0.034, so ±0.1 is a 3-sigma statement). `compare` designs
+  # are fitted the same way and shown beside it: on the 40 x 40 m workspace of Figs 3.5-3.7 the SE
+  # of n̂_PL is ~0.12 whatever the number of samples (only ~180 independent shadowing patches).
   recovery:
     seeds: 6
-    n_samples: 2500
+    name: wide_150m
+    description: "Fig. 3.8 parameters, 150 x 150 m, 0.4 m grid, 10 % of the cells sampled"
+    n_samples: 14000
     spec:
       params: {alpha_db: 35.21, n_pl: 2.32, xi2_db: 11.68, beta_m: 1.20, rho2_db: 9.99}
       multipath: lognormal
-      extent_m: [-20.0, 20.0, -20.0, 20.0]
+      extent_m: [-75.0, 75.0, -75.0, 75.0]
       step_m: 0.4
       q_b: [0.0, 0.0]
-      fraction: 0.25
+      fraction: 0.1
       seed: 5
+    compare:
+      - name: workspace_40m
+        description: "the 40 x 40 m workspace of Figs 3.5-3.7, 0.4 m grid, 25 % of the cells sampled"
+        n_samples: 2500
+        spec:
+          params: {alpha_db: 35.21, n_pl: 2.32, xi2_db: 11.68, beta_m: 1.20, rho2_db: 9.99}
+          multipath: lognormal
+          extent_m: [-20.0, 20.0, -20.0, 20.0]
+          step_m: 0.4
+          q_b: [0.0, 0.0]
+          fraction: 0.25
+          seed: 5
   quality:
     seed: 7
     kfold: 5

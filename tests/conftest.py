@@ -43,7 +43,7 @@ TINY_CHANNEL = {
             },
         },
         "real": {"enabled": False},
-        "recovery": {"seeds": 1, "n_samples": 300},
+        "recovery": {"seeds": 1, "n_samples": 300, "spec": {"extent_m": [-10.0, 10.0, -10.0, 10.0]}, "compare": []},
     },
 }
 WORKFLOW_PIECES = ("Snakefile", "workflow", "config", "data", "commaware", "profiles")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -549,3 +550,76 @@ def test_full_corr_from_condensed_pairs_equals_cdist():
     Rc = squareform(_exp_corr(pdist(q), 5.0))
     Rc.flat[:: 131] = 1.0
     np.testing.assert_array_equal(Rc, _exp_corr(_pairwise_distances(q), 5.0))
+
+
+# ----------------------------------------------------------------- exact covariance of Lemma 1's theta_PL
+
+
+def _lattice_sample(half_m, step, m, seed):
+    g = np.arange(-half_m, half_m + 1e-9, step)
+    X, Y = np.meshgrid(g, g)
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    pts = pts[np.linalg.norm(pts, axis=1) >= 1.0]
+    return pts[np.random.default_rng(seed).choice(len(pts), m, replace=False)]
+
+
+def test_path_loss_covariance_lattice_fft_equals_dense():
+    from commaware.channel.fit import path_loss_fit_covariance
+
+    p = ChannelParams(alpha_db=35.0, n_pl=2.3, xi2_db=11.7, beta_m=1.2, rho2_db=10.0)
+    q = _lattice_sample(12.0, 0.4, 900, 3)
+    dense = path_loss_fit_covariance(q, (0.0, 0.0), p)
+    fft = path_loss_fit_covariance(q, (0.0, 0.0), p, lattice_step_m=0.4)
+    assert np.allclose(dense, fft, rtol=1e-9, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(dense) > 0)
+    # no shadowing: the ordinary rho² (H^T H)^-1
+    white = dataclasses.replace(p, xi2_db=0.0)
+    H = design_matrix(link_distances(q, np.zeros(2)))
+    assert np.allclose(path_loss_fit_covariance(q, (0.0, 0.0), white), p.rho2_db * np.linalg.inv(H.T @ H))
+
+
+def test_path_loss_covariance_matches_monte_carlo_spread():
+    """The closed form against the spread of the actual least-squares fits over 800 exact draws."""
+    from commaware.channel.fit import path_loss_fit_covariance
+    from commaware.channel.simulate import simulate_at_points
+
+    p = ChannelParams(alpha_db=35.0, n_pl=2.3, xi2_db=11.7, beta_m=3.0, rho2_db=5.0)
+    q = _lattice_sample(15.0, 0.5, 250, 4)
+    V = path_loss_fit_covariance(q, (0.0, 0.0), p)
+    rng = np.random.default_rng(11)
+    n_hat = []
+    for k in range(800):
+        y = simulate_at_points(p, q, (0.0, 0.0), rng, multipath="lognormal")["total_db"]
+        n_hat.append(fit_path_loss(LinkSamples(q, y, np.zeros(2), "mc"))[1])
+    n_hat = np.asarray(n_hat)
+    assert abs(n_hat.mean() - p.n_pl) < 4 * math.sqrt(V[1, 1] / len(n_hat))  # unbiased
+    # sample variance / true variance ~ chi²_799 / 799: sd 0.05, allow 4 sd
+    assert n_hat.var(ddof=1) / V[1, 1] == pytest.approx(1.0, abs=0.2)
+
+
+def test_path_loss_covariance_infill_does_not_resolve_n_pl():
+    """4x the samples in the same workspace barely shrink SE(n̂) (shadowing-limited); 4x the area does."""
+    from commaware.channel.fit import path_loss_fit_covariance
+
+    p = ChannelParams(alpha_db=35.21, n_pl=2.32, xi2_db=11.68, beta_m=1.2, rho2_db=9.99)
+    se = lambda half, m: math.sqrt(path_loss_fit_covariance(  # noqa: E731
+        _lattice_sample(half, 0.4, m, 5), (0.0, 0.0), p, lattice_step_m=0.4)[1, 1])
+    small, dense, wide = se(20.0, 1000), se(20.0, 4000), se(40.0, 4000)
+    assert dense > 0.85 * small  # infill: far from the 1/2 of independent samples
+    assert wide < 0.65 * dense   # increasing domain
+
+
+def test_path_loss_covariance_bad_input():
+    from commaware.channel.fit import path_loss_fit_covariance
+
+    p = ChannelParams(alpha_db=35.0, n_pl=2.3, xi2_db=11.7, beta_m=1.2, rho2_db=10.0)
+    ring = np.column_stack([5 * np.cos(np.linspace(0, 6, 20)), 5 * np.sin(np.linspace(0, 6, 20))])
+    with pytest.raises(ValueError, match="same distance"):
+        path_loss_fit_covariance(ring, (0.0, 0.0), p)
+    with pytest.raises(ValueError, match="not on a lattice"):
+        path_loss_fit_covariance(_lattice_sample(5.0, 0.4, 50, 1) + 0.1 * np.random.default_rng(0).random((50, 2)),
+                                 (0.0, 0.0), p, lattice_step_m=0.4)
+    with pytest.raises(ValueError, match="finite"):
+        path_loss_fit_covariance(np.array([[1.0, np.nan], [2.0, 2.0], [3.0, 1.0]]), (0.0, 0.0), p)
+    with pytest.raises(ValueError, match="lattice_step_m"):
+        path_loss_fit_covariance(_lattice_sample(5.0, 0.4, 50, 1), (0.0, 0.0), p, lattice_step_m=-1.0)

@@ -42,6 +42,7 @@ __all__ = [
     "link_distances",
     "design_matrix",
     "fit_path_loss",
+    "path_loss_fit_covariance",
     "empirical_correlation",
     "fit_lemma1",
     "fit_ml",
@@ -169,6 +170,75 @@ def fit_path_loss(samples: LinkSamples) -> tuple[float, float, np.ndarray]:
     theta, *_ = np.linalg.lstsq(H, y, rcond=None)
     resid = y - H @ theta
     return float(theta[0]), float(theta[1]), resid
+
+
+#: largest number of points path_loss_fit_covariance handles with a dense covariance matrix.
+COV_DENSE_MAX_M = 6000
+
+
+def path_loss_fit_covariance(q, q_b, params: ChannelParams, lattice_step_m: float | None = None) -> np.ndarray:
+    """Exact 2x2 covariance of Lemma 1's least-squares theta_PL = (H^T H)^-1 H^T Y under (2.1).
+
+    With Y = H theta + omega_SH + omega_MP, Cov(Y) = Sigma = xi² exp(-D/beta) + rho² I, the
+    estimate is unbiased and Cov(theta_hat) = (H^T H)^-1 H^T Sigma H (H^T H)^-1 (dB², row/column
+    order [alpha_PL,dB, n_PL]); sqrt of entry [1, 1] is the standard error of n̂_PL.  It does not
+    shrink like 1/m when samples are added inside a fixed workspace: the shadowing term is set
+    by how many decorrelation distances the workspace spans (infill vs increasing domain).
+
+    q: (m, 2) sample positions (m); q_b: transmitter position.  ``lattice_step_m``: when the
+    samples are cells of a regular grid of that step (as from :func:`simulate.sample_field`),
+    H^T Sigma H is computed exactly by FFT convolution on the grid (any m); otherwise with a dense
+    Sigma (m <= COV_DENSE_MAX_M).
+    """
+    q = np.asarray(q, dtype=float)
+    if q.ndim != 2 or q.shape[0] < 3 or not np.all(np.isfinite(q)):
+        raise ValueError(f"q: expected a finite (m >= 3, dim) array of positions, got shape {q.shape}")
+    H = design_matrix(link_distances(q, q_b))
+    G = H.T @ H
+    if abs(np.linalg.det(G)) < 1e-12 * max(1.0, float(np.trace(G))) ** 2:
+        raise ValueError("q: every sample is at the same distance from q_b; n_PL is not identifiable")
+    xi2, beta, rho2 = float(params.xi2_db), float(params.beta_m), float(params.rho2_db)
+    if lattice_step_m is None:
+        if q.shape[0] > COV_DENSE_MAX_M:
+            raise ValueError(
+                f"q: {q.shape[0]} points exceed COV_DENSE_MAX_M = {COV_DENSE_MAX_M}; pass lattice_step_m "
+                "for samples on a regular grid"
+            )
+        S = rho2 * np.eye(q.shape[0])
+        if xi2 > 0 and beta > 0:
+            S += xi2 * np.exp(-_pairwise_distances(q) / beta)
+        M = H.T @ S @ H
+    else:
+        import scipy.signal
+
+        step = float(lattice_step_m)
+        if not (np.isfinite(step) and step > 0):
+            raise ValueError(f"lattice_step_m: must be > 0, got {lattice_step_m}")
+        ij = (q - q.min(axis=0)) / step
+        idx = np.rint(ij).astype(np.int64)
+        if np.max(np.abs(ij - idx)) > 1e-6:
+            raise ValueError(f"q: the positions are not on a lattice of step {step} m")
+        shape = tuple(int(v) + 1 for v in idx.max(axis=0))
+        M = rho2 * G
+        if xi2 > 0 and beta > 0:
+            # kernel over every lattice offset, then sum_ij h_a,i h_b,j k(q_i - q_j) by convolution
+            offs = [np.arange(-(n - 1), n) * step for n in shape]
+            mesh = np.meshgrid(*offs, indexing="ij")
+            kern = xi2 * np.exp(-np.sqrt(sum(m * m for m in mesh)) / beta)
+            cols = []
+            for c in range(2):
+                a = np.zeros(shape)
+                np.add.at(a, tuple(idx.T), H[:, c])
+                cols.append(a)
+            for r in range(2):
+                # (K * a)_i = sum_j a_j k(q_i - q_j): entry i + (n - 1) of the "full" convolution
+                full = scipy.signal.fftconvolve(cols[r], kern, mode="full")
+                conv = full[tuple(slice(n - 1, 2 * n - 1) for n in shape)]
+                for c in range(2):
+                    M[r, c] += float(np.sum(conv * cols[c]))
+    Gi = np.linalg.inv(G)
+    V = Gi @ M @ Gi
+    return 0.5 * (V + V.T)
 
 
 def _pair_sums(q: np.ndarray, r: np.ndarray, width: float, n_bins: int, max_lag: float):

@@ -16,6 +16,7 @@ Artifacts (per campaign ``<c>``):
 from __future__ import annotations
 
 import logging
+import math
 import time
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -395,25 +396,44 @@ def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, datase
     io.write_csv(out_csv, df)
 
 
-def recovery_study(out_csv, spec: Mapping[str, Any], seeds: int, n_samples: int) -> None:
-    """Lemma 1 and likelihood fits on ``seeds`` simulated campaigns of ``n_samples`` samples each."""
-    from .fit import fit_lemma1, fit_ml
+def recovery_study(out_csv, designs: Sequence[Mapping[str, Any]], seeds: int) -> None:
+    """Lemma 1 and likelihood fits on ``seeds`` simulated campaigns per sampling design.
+
+    ``designs``: a list of {name, n_samples, spec[, description]}; the first one is the design the
+    ch. 2 recovery claims are evaluated on (column ``claim``), the others are shown beside it.
+    Each row also carries ``se_n_pl``, the exact standard error of Lemma 1's n̂_PL for that seed's
+    sample positions (:func:`fit.path_loss_fit_covariance`), so the measured errors can be read
+    against what the design can resolve.
+    """
+    from .fit import fit_lemma1, fit_ml, path_loss_fit_covariance
     from .simulate import sample_field
 
-    true = _params(spec)
+    if not designs:
+        raise ValueError("designs: at least one recovery design is needed")
+    names = [str(d["name"]) for d in designs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"designs: names must be unique, got {names}")
     rows = []
-    for seed in range(int(seeds)):
-        sub = dict(spec, seed=int(spec["seed"]) * 1000 + seed)
-        field, rng = _simulated_field(sub)
-        frac = min(1.0, n_samples / field.total_db.size)
-        samples, _ = sample_field(field, frac, rng)
-        for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml)):
-            t0 = time.perf_counter()
-            est = fitter(samples).params
-            rows.append({"seed": seed, "method": method, "n_samples": samples.m,
-                         "fit_s": time.perf_counter() - t0,
-                         **{f"true_{k}": v for k, v in true.as_dict().items()},
-                         **{f"est_{k}": v for k, v in est.as_dict().items()}})
+    for k, design in enumerate(designs):
+        spec, n_samples = design["spec"], int(design["n_samples"])
+        true = _params(spec)
+        for seed in range(int(seeds)):
+            sub = dict(spec, seed=int(spec["seed"]) * 1000 + seed)
+            field, rng = _simulated_field(sub)
+            frac = min(1.0, n_samples / field.total_db.size)
+            samples, _ = sample_field(field, frac, rng)
+            se = math.sqrt(path_loss_fit_covariance(samples.q, samples.q_b, true,
+                                                    lattice_step_m=float(spec["step_m"]))[1, 1])
+            log.info("recovery: design %s, seed %d/%d: %d samples, SE(n_PL) %.3f", names[k], seed + 1, seeds,
+                     samples.m, se)
+            for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml)):
+                t0 = time.perf_counter()
+                est = fitter(samples).params
+                rows.append({"design": names[k], "claim": k == 0, "seed": seed, "method": method,
+                             "n_samples": samples.m, "se_n_pl": se,
+                             "fit_s": time.perf_counter() - t0,
+                             **{f"true_{key}": v for key, v in true.as_dict().items()},
+                             **{f"est_{key}": v for key, v in est.as_dict().items()}})
     io.write_csv(out_csv, pd.DataFrame(rows))
 
 
@@ -505,6 +525,25 @@ def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None
     io.save_figure(fig, path)
 
 
+def _recovery_table(rec: pd.DataFrame):
+    """Per design and fitter: samples, the exact SE of n̂_PL, and the measured errors over seeds."""
+    rows = []
+    for (design, method), g in rec.groupby(["design", "method"], sort=False):
+        n_err = (g.est_n_pl - g.true_n_pl).abs()
+        rows.append([design, "yes" if bool(g.claim.iloc[0]) else "no", method, len(g), int(g.n_samples.median()),
+                     round(float(g.se_n_pl.mean()), 4), round(float(n_err.max()), 4), round(float(n_err.mean()), 4),
+                     round(float(((g.est_xi2_db - g.true_xi2_db).abs() / g.true_xi2_db).mean()), 4),
+                     round(float(((g.est_beta_m - g.true_beta_m).abs() / g.true_beta_m).mean()), 4)])
+    return table(
+        "Parameter recovery over seeds (simulated, Fig. 3.8 parameters). SE(n̂_PL) is the exact standard "
+        "error of Lemma 1's least-squares n̂_PL for the design, (H^T H)^-1 H^T Σ H (H^T H)^-1: inside a fixed "
+        "workspace it does not shrink with more samples, because the shadowing is averaged over only "
+        "(workspace area)/(2π β²) independent patches. The claims are evaluated on the design marked "
+        "'claim'; the full per-seed rows are in results/channel/recovery.csv.",
+        ["design", "claim", "fitter", "seeds", "samples", "SE(n̂_PL)", "max |n̂−n|", "mean |n̂−n|",
+         "mean |ξ̂²/ξ²−1|", "mean |β̂/β−1|"], rows)
+
+
 def summarise_stage(
     out_claims, out_section, fits: Mapping[str, str], sim_quality: Mapping[str, str],
     real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
@@ -514,18 +553,19 @@ def summarise_stage(
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
     rec = pd.read_csv(recovery_csv)
-    lem = rec[rec.method == "lemma1"]
+    lem = rec[(rec.method == "lemma1") & rec.claim.astype(bool)]
     n_err = np.abs(lem.est_n_pl - lem.true_n_pl)
     xi_rel = np.abs(lem.est_xi2_db - lem.true_xi2_db) / lem.true_xi2_db
     beta_rel = np.abs(lem.est_beta_m - lem.true_beta_m) / lem.true_beta_m
     claims.append(evaluate("ch2.fit_recovers_n_pl", float(n_err.max()),
-                           spread={"mean": float(n_err.mean())}, n_draws=len(lem),
-                           details={"n_samples": int(lem.n_samples.iloc[0])}))
+                           spread={"mean": float(n_err.mean()), "se_n_pl": float(lem.se_n_pl.mean())},
+                           n_draws=len(lem),
+                           details={"n_samples": int(lem.n_samples.iloc[0]), "design": str(lem.design.iloc[0])}))
     claims.append(evaluate("ch2.fit_recovers_shadowing",
                            float(max(xi_rel.mean(), beta_rel.mean())),
                            spread={"xi2_mean_rel_err": float(xi_rel.mean()),
                                    "beta_mean_rel_err": float(beta_rel.mean())},
-                           n_draws=len(lem)))
+                           n_draws=len(lem), details={"design": str(lem.design.iloc[0])}))
     # --- predictor quality on the simulated campaigns
     qrows = []
     for name, path in sorted(sim_quality.items()):
@@ -619,8 +659,7 @@ def summarise_stage(
                             simq.round(4).values.tolist()))
     if real_table is not None:
         tables.append(real_table)
-    tables.append(table("Parameter recovery over seeds (simulated, Fig. 3.8 parameters)",
-                        list(rec.columns), rec.round(4).values.tolist()))
+    tables.append(_recovery_table(rec))
     assumptions = [
         assumption("α_PL,dB of the Fig. 3.8 campaign", sim_specs.get("sim_fig38", {}).get("params", {}).get("alpha_db"),
                    "10 log10(α̂_SNR,PL = 3320) of 3.3.3: the SNR intercept used as CNR intercept (1 W)."),

@@ -9,7 +9,9 @@ CLAIMS = [
     Claim(
         id="ch2.fit_recovers_n_pl",
         source="Lemma 1 (2.1)",
-        statement="The least-squares path-loss fit recovers n_PL on simulated campaigns of 2,000+ samples.",
+        statement="The least-squares path-loss fit recovers n_PL within ±0.1 on every seed, on simulated "
+        "campaigns of 2,000+ samples spread over many decorrelation distances (increasing domain; the exact "
+        "standard error of n̂_PL for each design is reported beside it).",
         rule="measured <= 0.1",
         kind="property",
         unit="max |n̂_PL − n_PL| over seeds",

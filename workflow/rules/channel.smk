@@ -232,9 +232,8 @@ rule channel_recovery:
     output:
         "results/channel/recovery.csv",
     params:
-        spec=CH["recovery"]["spec"],
+        designs=recovery_designs(CH["recovery"]),
         seeds=CH["recovery"]["seeds"],
-        n_samples=CH["recovery"]["n_samples"],
     log:
         "logs/channel/recovery.log",
     benchmark:

@@ -57,3 +57,10 @@ def channel_figures(sim, tables, real):
                      "caption": f"{c}: predicted mean CNR and prediction standard deviation (Lemma 2, "
                                 "Prob PL/SH) with the a priori samples (white) and the transmitter (red star)."})
     return figs
+
+
+def recovery_designs(recovery):
+    """The parameter-recovery designs: the claim design (``name``/``n_samples``/``spec``) first, then ``compare``."""
+    main = {"name": recovery.get("name", "main"), "description": recovery.get("description", ""),
+            "n_samples": recovery["n_samples"], "spec": recovery["spec"]}
+    return [main, *recovery.get("compare", [])]

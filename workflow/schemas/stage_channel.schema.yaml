@@ -78,8 +78,23 @@ properties:
     type: object
     properties:
       seeds: {type: integer, minimum: 1, default: 6}
-      n_samples: {type: integer, minimum: 100, default: 2500}
+      name: {type: string, pattern: "^[A-Za-z0-9_]+$", default: main, description: "name of the design the recovery claims are evaluated on"}
+      description: {type: string}
+      n_samples: {type: integer, minimum: 100, default: 14000}
       spec: {$ref: "#/$defs/simulated"}
+      compare:
+        type: array
+        description: "further sampling designs fitted the same way and shown beside the claim design"
+        items:
+          type: object
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+            description: {type: string}
+            n_samples: {type: integer, minimum: 100}
+            spec: {$ref: "#/$defs/simulated"}
+          required: [name, n_samples, spec]
+          additionalProperties: false
+        default: []
     required: [spec]
   quality:
     type: object
