@@ -53,6 +53,16 @@ def test_interval_metrics_gaussian_calibration():
     m = interval_metrics(np.zeros_like(truth), sd**2, truth)
     assert m["coverage95"] == pytest.approx(0.95, abs=0.003)
     assert m["rmse_db"] == pytest.approx(np.sqrt(np.mean(sd**2)), rel=0.01)
+    assert m["msse"] == pytest.approx(1.0, abs=0.01)
+    assert m["beyond_3p29"] == pytest.approx(0.001, abs=0.0003)
+    # variance too small by 4: msse ~ 4; heavy tails (Student t, 3 dof, unit variance): msse ~ 1
+    # and 95 % coverage above nominal, but ~11x the Gaussian mass beyond 3.29 sigma
+    assert interval_metrics(np.zeros_like(truth), sd**2 / 4, truth)["msse"] == pytest.approx(4.0, rel=0.02)
+    t3 = rng.standard_t(3, size=sd.size) / np.sqrt(3.0)
+    mt = interval_metrics(np.zeros_like(t3), 1.0, t3)
+    assert mt["coverage95"] > 0.95 and mt["beyond_3p29"] > 0.008
+    # a zero variance anywhere: msse undefined
+    assert np.isnan(interval_metrics(np.zeros(3), np.array([1.0, 0.0, 1.0]), np.ones(3))["msse"])
 
 
 @pytest.mark.parametrize(

@@ -525,6 +525,36 @@ def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None
     io.save_figure(fig, path)
 
 
+def _tail_details(summary: pd.DataFrame, method: str) -> dict[str, Any]:
+    """Calibration diagnostics of ``method`` per dataset/scheme: mean squared standardised error
+    and the fraction beyond ±3.29σ (Gaussian: 1 and 0.001), for the coverage claim's details."""
+    from .quality import TAIL_NOMINAL
+
+    sub = summary[summary.method == method]
+    key = [f"{d}/{s}" for d, s in zip(sub.dataset, sub.scheme)]
+    return {"msse": dict(zip(key, map(float, sub.mean_msse))),
+            "beyond_3p29": dict(zip(key, map(float, sub.mean_beyond_3p29))),
+            "beyond_3p29_gaussian": TAIL_NOMINAL}
+
+
+def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
+    """One measured sentence on how ``method``'s real-data intervals miss (scale vs tails)."""
+    if summary is None or not len(summary):
+        return ""
+    from .quality import TAIL_NOMINAL
+
+    sub = summary[summary.method == method].dropna(subset=["mean_coverage95"])
+    if not len(sub):
+        return ""
+    worst = sub.loc[sub.mean_coverage95.idxmin()]
+    return (f" Calibration of {method} on the real hold-outs: 95 % coverage {sub.mean_coverage95.min():.4f}–"
+            f"{sub.mean_coverage95.max():.4f} (lowest: {worst.dataset}/{worst.scheme}); mean squared standardised "
+            f"error {sub.mean_msse.min():.2f}–{sub.mean_msse.max():.2f} (1 if calibrated) and "
+            f"{100 * sub.mean_beyond_3p29.min():.2f}–{100 * sub.mean_beyond_3p29.max():.2f} % of held-out values "
+            f"beyond ±3.29σ, against {100 * TAIL_NOMINAL:.1f} % for a calibrated Gaussian predictor: the "
+            "held-out errors have heavier tails than the Gaussian model (2.1) assumes.")
+
+
 def _recovery_table(rec: pd.DataFrame):
     """Per design and fitter: samples, the exact SE of n̂_PL, and the measured errors over seeds."""
     rows = []
@@ -611,16 +641,18 @@ def summarise_stage(
         claims.append(evaluate("ch2.real_data_coverage", [float(v) for v in goals.mean_coverage95],
                                spread={f"{d}/{s}": float(v) for d, s, v in
                                        zip(goals.dataset, goals.scheme, goals.mean_coverage95)},
-                               n_draws=int(len(goals))))
+                               n_draws=int(len(goals)), details=_tail_details(summary, REFINED_METHOD)))
         claims.append(evaluate("ch2.faster_than_gstools", float(goals.speedup_vs_gstools.min()),
                                spread={f"{d}/{s}": float(v) for d, s, v in
                                        zip(goals.dataset, goals.scheme, goals.speedup_vs_gstools)},
                                n_draws=int(len(goals))))
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
-                "mean_coverage95", "mean_total_s", "speedup_vs_gstools"]
+                "mean_coverage95", "mean_msse", "mean_beyond_3p29", "mean_total_s", "speedup_vs_gstools"]
         real_table = table(
             "Real campaigns, commaware against gstools universal kriging on the same samples and folds: mean "
             "RMSE (dB), paired RMSE difference to gstools (dB, ≤ 0: at least as accurate), 95 % coverage, mean "
+            "squared standardised error (1 if calibrated), fraction of held-out values beyond ±3.29σ (0.001 "
+            "for a Gaussian predictor: far above it means heavier tails than model (2.1)), mean "
             "fit+predict time per fold (s) and speed-up over gstools",
             cols, summary[cols].round(4).values.tolist())
     write_stage(out_claims, claims)
@@ -680,7 +712,7 @@ def summarise_stage(
                "and the CNR is predicted at unvisited points with Lemma 2, for each predictor of 3.1. "
                "Quality is measured against the true field on simulated campaigns and by blocked "
                "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
-               "universal kriging."),
+               "universal kriging." + _calibration_note(summary, REFINED_METHOD)),
         figures=[figure(f["path"], f["caption"], f.get("n_draws")) for f in figures],
         tables=tables,
         assumptions=assumptions,

@@ -101,6 +101,8 @@ _ROW_COLUMNS = [
     "mae_db",
     "bias_db",
     "coverage95",
+    "msse",
+    "beyond_3p29",
     "mean_sd_db",
     "fit_s",
     "predict_s",
@@ -113,6 +115,12 @@ _ROW_COLUMNS = [
     "rho2_db",
     "error",
 ]
+
+
+#: tail threshold of interval_metrics' ``beyond_3p29`` (two-sided 99.9 % Gaussian quantile).
+TAIL_Z = 3.2905
+#: the Gaussian value of ``beyond_3p29``.
+TAIL_NOMINAL = 0.001
 
 
 def _rng(rng) -> np.random.Generator:
@@ -139,8 +147,12 @@ def interval_metrics(mean_db, var_db, truth_db, z: float = 1.96) -> dict:
     -------
     dict with ``rmse_db``, ``mae_db``, ``bias_db`` (mean of mean_db − truth_db),
     ``coverage95`` (fraction of |truth − mean| <= z·sqrt(var); for var = 0 this is the
-    fraction of exact hits, ~0 on continuous data — reported as is), ``mean_sd_db``
-    (mean predicted σ) and ``n``.
+    fraction of exact hits, ~0 on continuous data — reported as is), ``msse`` (mean squared
+    standardised error mean((truth − mean)² / var): 1 for a calibrated Gaussian predictor; NaN
+    when some var = 0), ``beyond_3p29`` (fraction with |truth − mean| > 3.29·σ: 0.001 for a
+    Gaussian predictor — far above it means heavier tails than the model, which no rescaling
+    of the variance fixes without over-covering the rest), ``mean_sd_db`` (mean predicted σ)
+    and ``n``.
     """
     mean = np.asarray(mean_db, dtype=float)
     truth = np.asarray(truth_db, dtype=float)
@@ -165,6 +177,8 @@ def interval_metrics(mean_db, var_db, truth_db, z: float = 1.96) -> dict:
         "mae_db": float(np.mean(np.abs(err))),
         "bias_db": float(np.mean(err)),
         "coverage95": float(np.mean(np.abs(err) <= z * sd)),
+        "msse": float(np.mean(err**2 / var)) if np.all(var > 0) else float("nan"),
+        "beyond_3p29": float(np.mean(np.abs(err) > TAIL_Z * sd)),
         "mean_sd_db": float(np.mean(sd)),
         "n": int(mean.size),
     }
@@ -537,7 +551,8 @@ def summarise(df: pd.DataFrame, by: Sequence[str] | None = None) -> pd.DataFrame
     """Per method (and per ``by`` group): accuracy, coverage, time, speed vs gstools.
 
     ``by`` defaults to whichever of ("dataset", "scheme") are columns of ``df``.
-    Columns: n_folds, n_failed, median_rmse_db, mean_rmse_db, mean_coverage95,
+    Columns: n_folds, n_failed, median_rmse_db, mean_rmse_db, mean_coverage95, mean_msse,
+    mean_beyond_3p29 (NaN when ``df`` lacks those columns),
     mean_fit_s, mean_predict_s, mean_total_s (per fold), speedup_vs_gstools (mean total
     time of gstools/uk in the same group / that of the method), and
     paired_rmse_minus_gstools_db (mean over the folds where both succeeded of the
@@ -563,6 +578,8 @@ def summarise(df: pd.DataFrame, by: Sequence[str] | None = None) -> pd.DataFrame
             median_rmse_db=float(ok["rmse_db"].median()) if len(ok) else np.nan,
             mean_rmse_db=float(ok["rmse_db"].mean()) if len(ok) else np.nan,
             mean_coverage95=float(ok["coverage95"].mean()) if len(ok) else np.nan,
+            mean_msse=float(ok["msse"].mean()) if len(ok) and "msse" in ok else np.nan,
+            mean_beyond_3p29=float(ok["beyond_3p29"].mean()) if len(ok) and "beyond_3p29" in ok else np.nan,
             mean_fit_s=float(ok["fit_s"].mean()) if len(ok) else np.nan,
             mean_predict_s=float(ok["predict_s"].mean()) if len(ok) else np.nan,
             mean_total_s=float(ok["total_s"].mean()) if len(ok) else np.nan,
