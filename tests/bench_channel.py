@@ -5,9 +5,9 @@ Run explicitly:
 (single-threaded BLAS: on the shared 2-core machine multi-threaded OpenBLAS makes the dense
 Cholesky calls 10-100x slower).  Targets: 100 x 100 grid from 500 samples, factorisation +
 predict (prob_plsh) under 1 s; fit_ml on 3,000 samples well under 1 s; fit_fast several times
-faster than fit_ml at every size.  fast/prob_plsh_ukt (fit_predict_fast + predict, what
-quality.evaluate_methods times against gstools): <= 4 ms for 240 training / 60 test points on a
-free core.
+faster than fit_ml at every size.  fast/prob_plsh_ukt and fast/prob_plsh_cq (fit_predict_fast +
+predict, what quality.evaluate_methods times against gstools; cq adds the leave-one-out
+quantile): <= 4 ms for 240 training / 60 test points on a free core.
 """
 
 from __future__ import annotations
@@ -86,15 +86,17 @@ def test_bench_fit_ml_small(benchmark, m):
 
 
 @pytest.mark.parametrize("m,n_test", [(100, 26), (240, 60), (500, 500)])
-def test_bench_fit_predict_fast_ukt(benchmark, m, n_test):
-    """The refined method fast/prob_plsh_ukt as quality.evaluate_methods times it: fit (variogram
-    beta + (composite) REML tau, shared Cholesky factor) + prediction at the held-out points."""
+@pytest.mark.parametrize("predictor", ["prob_plsh_ukt", "prob_plsh_cq"])
+def test_bench_fit_predict_fast_refined(benchmark, m, n_test, predictor):
+    """The refined methods fast/prob_plsh_ukt and fast/prob_plsh_cq (quality.REFINED_METHOD) as
+    quality.evaluate_methods times them: fit (variogram beta + (composite) REML tau, shared
+    Cholesky factor) + prediction at the held-out points (+ the leave-one-out quantile for cq)."""
     _, s = _campaign(m)
     pts = np.random.default_rng(7).uniform(0.0, 200.0, size=(n_test, 2))
 
     def run():
         fit, pred = fit_predict_fast(s)
-        return pred.predict(pts, "prob_plsh_ukt")
+        return pred.predict(pts, predictor)
 
     out = benchmark(run)
     assert out.var_db.shape == (n_test,) and np.all(out.var_db > 0)

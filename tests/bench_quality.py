@@ -3,8 +3,9 @@
 Run explicitly:  OPENBLAS_NUM_THREADS=1 python -m pytest tests/bench_quality.py -q --benchmark-enable
 (single-threaded BLAS: on a shared 2-core machine multi-threaded OpenBLAS makes the small
 Cholesky/SVD calls of both methods 10-30x slower and the comparison meaningless).
-Target (issue): the refined method (quality.REFINED_METHOD = fast/prob_plsh_ukt: fit_fast +
-fit_predict_fast + prob_plsh_ukt) fit + predict >= 10x faster than gstools/uk.
+Target (issue): the refined method (quality.REFINED_METHOD = fast/prob_plsh_cq: fit_fast +
+fit_predict_fast + prob_plsh_cq, whose leave-one-out quantile costs one triangular inverse)
+fit + predict >= 10x faster than gstools/uk.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 from commaware.channel.kriging_baseline import gstools_universal_kriging
+from commaware.channel.quality import REFINED_METHOD
 from commaware.channel.types import LinkSamples
 
 
@@ -44,6 +46,8 @@ def test_bench_commaware_prob_plsh(benchmark, n_train, n_test, fitter):
     from commaware.channel import fit
     from commaware.channel.predict import ChannelPredictor
 
+    if fitter == "lemma1" and n_train < 20:
+        pytest.skip("Lemma 1's binned correlation fit needs more than ~20 samples (too few lag pairs)")
     s = _link(n_train + n_test)
     train, test = s.subset(np.arange(n_train)), s.subset(np.arange(n_train, n_train + n_test))
     fitfun = fit.fit_ml if fitter == "ml" else fit.fit_lemma1
@@ -64,7 +68,7 @@ def test_bench_commaware_refined(benchmark, n_train, n_test):
 
     def run():
         _, pr = fit_predict_fast(train)
-        return pr.predict(test.q, "prob_plsh_ukt")
+        return pr.predict(test.q, REFINED_METHOD.split("/")[1])
 
     out = benchmark(run)
     assert np.all(out.var_db > 0)

@@ -211,7 +211,7 @@ def _gls_params(s: LinkSamples, p: ChannelParams) -> ChannelParams:
 def test_uk_variance_is_universal_kriging(link):
     from commaware.channel.predict import REFINED_PREDICTORS, small_sample_factor
 
-    assert REFINED_PREDICTORS == ("prob_plsh_uk", "prob_plsh_ukt") and len(PREDICTORS) == 4
+    assert REFINED_PREDICTORS == ("prob_plsh_uk", "prob_plsh_ukt", "prob_plsh_cq") and len(PREDICTORS) == 4
     g, f, s, _ = link
     pts = g.points[::11]
     pg = _gls_params(s, P)  # with the GLS drift, Lemma 2's mean is the universal-kriging BLUP
@@ -272,6 +272,69 @@ def test_refined_coverage_on_simulated_small_samples():
     assert c_plug < c_ref - 0.02
 
 
+def _brute_loo_scores(s: LinkSamples, p: ChannelParams) -> np.ndarray:
+    """|y_i - UK prediction without i| / its UK standard deviation, refitting the GLS drift each time."""
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    H = design_matrix(link_distances(s.q, s.q_b))
+    out = []
+    for i in range(s.m):
+        k = np.arange(s.m) != i
+        Fi = np.linalg.inv(Phi[np.ix_(k, k)])
+        Hk, c = H[k], Phi[k, i]
+        G = Hk.T @ Fi @ Hk
+        th = np.linalg.solve(G, Hk.T @ Fi @ s.y_db[k])
+        pred = H[i] @ th + c @ Fi @ (s.y_db[k] - Hk @ th)
+        r = H[i] - Hk.T @ Fi @ c
+        out.append(abs(s.y_db[i] - pred) / math.sqrt(Phi[i, i] - c @ Fi @ c + r @ np.linalg.solve(G, r)))
+    return np.asarray(out)
+
+
+def test_conformal_predictor_leave_one_out_closed_form(link):
+    from commaware.channel.predict import CONFORMAL_MIN_M, small_sample_factor
+
+    g, f, s, _ = link
+    sub = s.subset(np.arange(0, s.m, 3))  # ~70 samples: brute force stays cheap
+    for theta_from in ("true", "gls"):  # the scores do not depend on the drift plugged in
+        params = P if theta_from == "true" else _gls_params(sub, P)
+        pr = ChannelPredictor.from_samples(sub, params)
+        assert np.allclose(pr.loo_scores, _brute_loo_scores(sub, params), rtol=1e-8)
+    k = math.ceil(0.95 * (sub.m + 1))
+    q = np.sort(pr.loo_scores)[k - 1]
+    assert pr.conformal_factor == pytest.approx((q / 1.959964) ** 2, rel=1e-6)
+    pts = g.points[::17]
+    uk, cq = pr.predict(pts, "prob_plsh_uk"), pr.predict(pts, "prob_plsh_cq")
+    assert np.array_equal(uk.mean_db, cq.mean_db)
+    assert np.allclose(cq.var_db, pr.conformal_factor * uk.var_db, rtol=1e-12)
+    # below CONFORMAL_MIN_M samples the order statistic does not exist: the t interval
+    small = ChannelPredictor.from_samples(s.subset(np.arange(CONFORMAL_MIN_M - 1)), P)
+    assert small.conformal_factor == pytest.approx(small_sample_factor(CONFORMAL_MIN_M - 1))
+    assert np.allclose(small.predict(pts, "prob_plsh_cq").var_db, small.predict(pts, "prob_plsh_ukt").var_db)
+
+
+def test_conformal_coverage_on_heavy_tailed_simulated_channels():
+    """Multipath with Student-t (3 dof) tails in dB, 50 samples: the conformal interval of
+    prob_plsh_cq covers within the issue's band [0.92, 0.97] (it assumes exchangeability, not
+    Gaussian tails)."""
+    from commaware.channel.predict import fit_predict_fast
+
+    g = make_grid(0, 30, 0, 30, 1.0)
+    P3 = ChannelParams(alpha_db=-25.0, n_pl=2.2, xi2_db=12.0, beta_m=3.0, rho2_db=0.0)
+    cov = []
+    for seed in range(25):
+        rng = np.random.default_rng([13, seed])
+        f = simulate_channel(P3, g, (-3.0, 15.0), rng, multipath="none")
+        n = g.points.shape[0]
+        y = f.total_db.ravel() + rng.standard_t(3, size=n) * math.sqrt(8.0 / 3.0)
+        s, idx = sample_field(f, 50 / n, rng)
+        s = LinkSamples(s.q, y[idx], s.q_b, "heavy")
+        test = np.setdiff1d(np.arange(n), idx)
+        _, pr = fit_predict_fast(s)
+        out = pr.predict(g.points[test], "prob_plsh_cq")
+        cov.append(np.mean(np.abs(y[test] - out.mean_db) <= 1.96 * np.sqrt(out.var_db)))
+    assert 0.92 <= np.mean(cov) <= 0.97, np.mean(cov)
+
+
 def test_fit_predict_fast_shares_the_factor(link):
     from commaware.channel.fit import fit_fast
     from commaware.channel.predict import fit_predict_fast
@@ -281,7 +344,7 @@ def test_fit_predict_fast_shares_the_factor(link):
     assert fit.params == fit_fast(s).params
     ref = ChannelPredictor.from_samples(s, fit.params)
     pts = g.points[::13]
-    for name in ("prob_plsh", "prob_plsh_uk", "prob_plsh_ukt", "det_plsh"):
+    for name in ("prob_plsh", "prob_plsh_uk", "prob_plsh_ukt", "prob_plsh_cq", "det_plsh"):
         a, b = pr.predict(pts, name), ref.predict(pts, name)
         assert np.allclose(a.mean_db, b.mean_db, atol=1e-8) and np.allclose(a.var_db, b.var_db, atol=1e-8)
     L = ref.chol

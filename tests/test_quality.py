@@ -385,10 +385,10 @@ def test_evaluate_methods_fast_refined_method():
     from commaware.channel.quality import DEFAULT_METHODS, FITTERS, REFINED_METHOD, evaluate_methods
 
     assert REFINED_METHOD in DEFAULT_METHODS and "fast" in FITTERS
-    assert REFINED_METHOD == "fast/prob_plsh_ukt"
+    assert REFINED_METHOD == "fast/prob_plsh_cq"
     _, _, samples, _ = _sim_link(seed=4, fraction=0.1, n=36)
     splits = random_holdout_splits(samples.m, 0.5, 2, 3)
-    methods = ["fast/prob_plsh", "fast/prob_plsh_uk", REFINED_METHOD, "ml/prob_plsh_ukt"]
+    methods = ["fast/prob_plsh", "fast/prob_plsh_uk", "fast/prob_plsh_ukt", REFINED_METHOD, "ml/prob_plsh_ukt"]
     df = evaluate_methods(samples, splits, methods)
     assert (df["error"] == "").all()
     for fold, (tr, _) in enumerate(splits):
@@ -399,6 +399,7 @@ def test_evaluate_methods_fast_refined_method():
         r = rows.set_index("predictor")
         # same mean, wider intervals: drift term, then the t scaling
         assert r.loc["prob_plsh", "rmse_db"] == pytest.approx(r.loc["prob_plsh_ukt", "rmse_db"])
+        assert r.loc["prob_plsh", "rmse_db"] == pytest.approx(r.loc["prob_plsh_cq", "rmse_db"])
         sd = r["mean_sd_db"]
         assert sd["prob_plsh"] <= sd["prob_plsh_uk"] <= sd["prob_plsh_ukt"]
         assert r.loc["prob_plsh", "coverage95"] <= r.loc["prob_plsh_ukt", "coverage95"]

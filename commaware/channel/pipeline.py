@@ -538,21 +538,28 @@ def _tail_details(summary: pd.DataFrame, method: str) -> dict[str, Any]:
 
 
 def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
-    """One measured sentence on how ``method``'s real-data intervals miss (scale vs tails)."""
+    """Measured sentences on the real-data calibration of ``method`` (and of the t interval
+    fast/prob_plsh_ukt it replaced): coverage range, mean squared standardised error, tails."""
     if summary is None or not len(summary):
         return ""
     from .quality import TAIL_NOMINAL
 
-    sub = summary[summary.method == method].dropna(subset=["mean_coverage95"])
-    if not len(sub):
-        return ""
-    worst = sub.loc[sub.mean_coverage95.idxmin()]
-    return (f" Calibration of {method} on the real hold-outs: 95 % coverage {sub.mean_coverage95.min():.4f}–"
-            f"{sub.mean_coverage95.max():.4f} (lowest: {worst.dataset}/{worst.scheme}); mean squared standardised "
-            f"error {sub.mean_msse.min():.2f}–{sub.mean_msse.max():.2f} (1 if calibrated) and "
+    parts = []
+    for name in dict.fromkeys([method, "fast/prob_plsh_ukt"]):
+        sub = summary[summary.method == name].dropna(subset=["mean_coverage95"])
+        if not len(sub):
+            continue
+        worst = sub.loc[sub.mean_coverage95.idxmin()]
+        tails = float(sub.mean_beyond_3p29.median())
+        verdict = ("heavier tails than the Gaussian model (2.1) assumes" if tails > 2 * TAIL_NOMINAL
+                   else "tails consistent with a Gaussian predictor")
+        parts.append(
+            f" {name} on the real hold-outs: 95 % coverage {sub.mean_coverage95.min():.4f}–"
+            f"{sub.mean_coverage95.max():.4f} (lowest: {worst.dataset}/{worst.scheme}); mean squared "
+            f"standardised error {sub.mean_msse.min():.2f}–{sub.mean_msse.max():.2f} (1 if calibrated); "
             f"{100 * sub.mean_beyond_3p29.min():.2f}–{100 * sub.mean_beyond_3p29.max():.2f} % of held-out values "
-            f"beyond ±3.29σ, against {100 * TAIL_NOMINAL:.1f} % for a calibrated Gaussian predictor: the "
-            "held-out errors have heavier tails than the Gaussian model (2.1) assumes.")
+            f"beyond ±3.29σ (a calibrated Gaussian predictor: {100 * TAIL_NOMINAL:.1f} %), i.e. {verdict}.")
+    return "".join(parts)
 
 
 def _recovery_table(rec: pd.DataFrame):
@@ -702,6 +709,13 @@ def summarise_stage(
         assumption("Correlation bins of Lemma 1", "see commaware.channel.fit.fit_lemma1 defaults",
                    "Distances are continuous, so A(l) is taken over distance bins."),
     ]
+    assumptions.append(assumption(
+        "Refined predictor of the real-data goals", REFINED_METHOD,
+        "Lemma 2's mean with the universal-kriging interval widened to the conformal quantile of the samples' "
+        "own leave-one-out residuals (commaware.channel.predict). It replaced the t interval "
+        "fast/prob_plsh_ukt (still in the table) after that one's real-data coverage fell just below 0.92 "
+        "in one group, with heavy-tailed errors; it was checked on simulated Gaussian and heavy-tailed "
+        "channels before the real data were run."))
     if not real_present:
         assumptions.append(assumption("real datasets", f"absent ({real_root})",
                                       "The real-data claims were not evaluated: the folder is not present."))

@@ -25,7 +25,17 @@ estimated from the same samples, e.g. by ``fit_fast`` / ``fit_ml``): same mean a
   the universal-kriging BLUP); Lemma 2 treats θ_PL as known;
 * "prob_plsh_ukt": "prob_plsh_uk" × (t_{0.975, m-2} / z_{0.975})², the small-sample correction
   for the estimated scale ξ² (the ±1.96σ interval becomes the Student-t interval with m - 2
-  degrees of freedom); → 1 for large m.
+  degrees of freedom); → 1 for large m;
+* "prob_plsh_cq": "prob_plsh_uk" × (q / z_{0.975})² with q the conformal quantile of the
+  normalised leave-one-out residuals of the conditioning samples themselves: s_i = |e_i| / √v_i,
+  e_i = [P Y]_i / P_ii, v_i = 1 / P_ii (the universal-kriging leave-one-out residual and its
+  variance in closed form, P = Φ⁻¹ - Φ⁻¹ H (Hᵀ Φ⁻¹ H)⁻¹ Hᵀ Φ⁻¹; Dubrule 1983), q = the
+  ⌈0.95 (m + 1)⌉-th smallest s_i (normalised-score jackknife conformal prediction; Vovk et al.
+  2005, Barber et al. 2021).  The ±1.96σ interval of this predictor is then mean ± q σ_UK: its
+  95 % coverage does not rely on the Gaussian tails of (2.1), only on the held-out point being
+  exchangeable with the samples (random hold-outs).  Its "variance" is calibrated for the 95 %
+  interval, not a variance to use in (2.13).  With m < CONFORMAL_MIN_M (19) the order statistic
+  does not exist and the predictor is "prob_plsh_ukt".
 
 Path loss at q uses max(||q - q_b||, D_MIN_M) (see :mod:`commaware.channel.fit`).
 Dimensions: prediction points may be 2-D while the samples (and q_b) are 3-D; they are then
@@ -57,11 +67,16 @@ __all__ = [
 ]
 
 PREDICTORS = ("det_pl", "prob_pl", "det_plsh", "prob_plsh")
-#: refined predictors (module docstring): Lemma 2 + drift uncertainty (+ small-sample t scaling).
-REFINED_PREDICTORS = ("prob_plsh_uk", "prob_plsh_ukt")
+#: refined predictors (module docstring): Lemma 2 + drift uncertainty (+ small-sample t scaling, or
+#: the conformal quantile of the leave-one-out residuals).
+REFINED_PREDICTORS = ("prob_plsh_uk", "prob_plsh_ukt", "prob_plsh_cq")
 ALL_PREDICTORS = PREDICTORS + REFINED_PREDICTORS
 #: number of path-loss parameters (alpha_PL, n_PL), the degrees of freedom lost to the drift.
 N_DRIFT = 2
+#: interval level of the conformal predictor "prob_plsh_cq", and the fewest samples for which its
+#: order statistic ⌈level (m + 1)⌉ <= m exists.
+CONFORMAL_LEVEL = 0.95
+CONFORMAL_MIN_M = 19
 #: default number of prediction points handled per block (memory O(chunk x m)).
 DEFAULT_CHUNK = 2048
 
@@ -236,6 +251,40 @@ class ChannelPredictor:
     def m(self) -> int:
         return int(self.q.shape[0])
 
+    @functools.cached_property
+    def loo_scores(self) -> np.ndarray:
+        """Normalised universal-kriging leave-one-out residuals s_i = |e_i| / √v_i of the samples,
+        e_i = [P Y]_i / P_ii, v_i = 1 / P_ii (module docstring, "prob_plsh_cq"), without refitting:
+        one triangular inverse, O(m³).  ~|N(0, 1)| when Φ and the Gaussian model are right."""
+        name = self.name or "link"
+        if self.drift_gram is None:
+            raise ChannelError(f"{name}: H_Q^T Φ^-1 H_Q is singular, no leave-one-out residuals")
+        Linv, info = lapack.dtrtri(self.chol, lower=1)  # L⁻¹ (m³/3 flops)
+        if info != 0:
+            raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
+        Fh = Linv.T @ self.h_white  # Φ⁻¹ H
+        Ainv = self.drift_gram_inv if self.drift_gram_inv is not None else np.linalg.inv(self.drift_gram)
+        # P Y = Φ⁻¹(Y - Hθ) - Φ⁻¹H A⁻¹ Hᵀ Φ⁻¹(Y - Hθ) for any θ; Hᵀ = (L L⁻¹H)ᵀ
+        py = self.weights - Fh @ (Ainv @ (self.h_white.T @ (self.chol.T @ self.weights)))
+        p_diag = np.einsum("ij,ij->j", Linv, Linv) - np.einsum("ij,jk,ik->i", Fh, Ainv, Fh)
+        if not np.all(p_diag > 0):
+            raise ChannelError(f"{name}: leave-one-out variances are not positive (Φ is ill-conditioned)")
+        out = np.abs(py) / np.sqrt(p_diag)
+        out.setflags(write=False)
+        return out
+
+    @functools.cached_property
+    def conformal_factor(self) -> float:
+        """(q / z_{0.975})² of "prob_plsh_cq": q = the ⌈0.95 (m + 1)⌉-th smallest leave-one-out
+        score; the t factor of "prob_plsh_ukt" when m < CONFORMAL_MIN_M."""
+        m = self.m
+        if m < CONFORMAL_MIN_M:
+            return _small_sample_factor_cached(m)
+        k = math.ceil(CONFORMAL_LEVEL * (m + 1))
+        q = float(np.partition(self.loo_scores, k - 1)[k - 1])
+        z = 1.959963984540054
+        return (q / z) ** 2
+
     def _points(self, points, z_m) -> np.ndarray:
         pts = np.atleast_2d(np.asarray(points, dtype=float))
         d = self.q.shape[1]
@@ -298,7 +347,12 @@ class ChannelPredictor:
         if uk:
             if self.drift_gram is None:
                 raise ChannelError(f"{self.name or 'link'}: H_Q^T Φ^-1 H_Q is singular, no drift-uncertainty term")
-            scale = _small_sample_factor_cached(self.m) if predictor == "prob_plsh_ukt" else 1.0
+            if predictor == "prob_plsh_ukt":
+                scale = _small_sample_factor_cached(self.m)
+            elif predictor == "prob_plsh_cq":
+                scale = self.conformal_factor
+            else:
+                scale = 1.0
             Ainv = self.drift_gram_inv if self.drift_gram_inv is not None else np.linalg.inv(self.drift_gram)
             hq = hmat  # (n, 2)
         for a in range(0, n, chunk_size):

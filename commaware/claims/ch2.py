@@ -62,8 +62,8 @@ CLAIMS = [
     Claim(
         id="ch2.real_data_coverage",
         source="Lemma 2 (2.3)",
-        statement="On real data, the likelihood-fitted Prob PL/SH predictor's 95 % interval covers 92–97 % of "
-        "held-out measurements.",
+        statement="On real data, the refined predictor's 95 % interval (likelihood-fitted Prob PL/SH, "
+        "quality.REFINED_METHOD) covers 92–97 % of held-out measurements.",
         rule="len(measured) > 0 and 0.92 <= min(measured) and max(measured) <= 0.97",
         kind="property",
         unit="coverage per dataset and validation scheme",
