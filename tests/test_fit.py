@@ -623,3 +623,26 @@ def test_path_loss_covariance_bad_input():
         path_loss_fit_covariance(np.array([[1.0, np.nan], [2.0, 2.0], [3.0, 1.0]]), (0.0, 0.0), p)
     with pytest.raises(ValueError, match="lattice_step_m"):
         path_loss_fit_covariance(_lattice_sample(5.0, 0.4, 50, 1), (0.0, 0.0), p, lattice_step_m=-1.0)
+
+
+def test_lemma1_recovers_n_pl_within_0p1_on_increasing_domain():
+    """The issue's recovery point, per seed: Fig. 3.8 parameters on the claim design of
+    config/config.yaml (150 x 150 m, 10 % of a 0.4 m grid, ~14,000 samples), where the exact SE of
+    n̂_PL is ~0.035, so ±0.1 is a ~3-sigma statement; xi² and beta within 25 % on average."""
+    from commaware.channel.fit import path_loss_fit_covariance
+
+    p = ChannelParams(alpha_db=35.21, n_pl=2.32, xi2_db=11.68, beta_m=1.2, rho2_db=9.99)
+    g = make_grid(-75.0, 75.0, -75.0, 75.0, 0.4)
+    errs, xi_rel, beta_rel = [], [], []
+    for seed in range(3):
+        rng = np.random.default_rng([2016, seed])
+        f = simulate_channel(p, g, (0.0, 0.0), rng, multipath="lognormal")
+        s, _ = sample_field(f, 0.1, rng)
+        se = math.sqrt(path_loss_fit_covariance(s.q, s.q_b, p, lattice_step_m=0.4)[1, 1])
+        assert se < 0.04
+        est = fit_lemma1(s).params
+        errs.append(abs(est.n_pl - p.n_pl))
+        xi_rel.append(abs(est.xi2_db / p.xi2_db - 1))
+        beta_rel.append(abs(est.beta_m / p.beta_m - 1))
+    assert max(errs) <= 0.1, errs
+    assert np.mean(xi_rel) <= 0.25 and np.mean(beta_rel) <= 0.25, (xi_rel, beta_rel)
