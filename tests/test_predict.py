@@ -30,10 +30,15 @@ def link():
     return g, f, s, idx
 
 
+def _phi(s: LinkSamples, p: ChannelParams) -> np.ndarray:
+    """Φ = ξ² exp(-D/β) + ρ² I of the samples, built directly (no library code)."""
+    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
+    return p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+
+
 def _brute(s: LinkSamples, p: ChannelParams, pts: np.ndarray):
     """(2.2)-(2.3) with np.linalg.solve, no factorisation reuse."""
-    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
-    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    Phi = _phi(s, p)
     Psi = p.xi2_db * np.exp(-np.linalg.norm(pts[:, None] - s.q[None], axis=-1) / p.beta_m)  # (n, m)
     th = np.array([p.alpha_db, p.n_pl])
     H = design_matrix(link_distances(s.q, s.q_b))
@@ -187,8 +192,7 @@ def _brute_uk(s: LinkSamples, p: ChannelParams, pts: np.ndarray):
     """Universal kriging from its (m + 2) x (m + 2) system, np.linalg.solve: the BLUP weights
     lambda and the Lagrange multipliers mu of [[Phi, H], [H^T, 0]] [lambda; mu] = [Psi; h];
     variance of a new measurement chi² - lambda^T Psi - mu^T h."""
-    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
-    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    Phi = _phi(s, p)
     Psi = p.xi2_db * np.exp(-np.linalg.norm(pts[:, None] - s.q[None], axis=-1) / p.beta_m)  # (n, m)
     H = design_matrix(link_distances(s.q, s.q_b))
     h = design_matrix(link_distances(pts, s.q_b))  # (n, 2)
@@ -201,8 +205,7 @@ def _brute_uk(s: LinkSamples, p: ChannelParams, pts: np.ndarray):
 
 
 def _gls_params(s: LinkSamples, p: ChannelParams) -> ChannelParams:
-    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
-    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    Phi = _phi(s, p)
     H = design_matrix(link_distances(s.q, s.q_b))
     th = np.linalg.solve(H.T @ np.linalg.solve(Phi, H), H.T @ np.linalg.solve(Phi, s.y_db))
     return dataclasses.replace(p, alpha_db=float(th[0]), n_pl=float(th[1]))
@@ -241,8 +244,7 @@ def test_drift_term_grows_away_from_the_samples(link):
     far = np.array([[300.0, 300.0]])  # far outside: Psi ~ 0, term = h^T (H^T Phi^-1 H)^-1 h
     uk = pr.predict(far, "prob_plsh_uk").var_db[0]
     plug = pr.predict(far, "prob_plsh").var_db[0]
-    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
-    Phi = P.xi2_db * np.exp(-D / P.beta_m) + P.rho2_db * np.eye(s.m)
+    Phi = _phi(s, P)
     H = design_matrix(link_distances(s.q, s.q_b))
     h = design_matrix(link_distances(far, s.q_b))[0]
     assert plug == pytest.approx(P.chi2_db, abs=1e-9)
@@ -274,8 +276,7 @@ def test_refined_coverage_on_simulated_small_samples():
 
 def _brute_loo_scores(s: LinkSamples, p: ChannelParams) -> np.ndarray:
     """|y_i - UK prediction without i| / its UK standard deviation, refitting the GLS drift each time."""
-    D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
-    Phi = p.xi2_db * np.exp(-D / p.beta_m) + p.rho2_db * np.eye(s.m)
+    Phi = _phi(s, p)
     H = design_matrix(link_distances(s.q, s.q_b))
     out = []
     for i in range(s.m):

@@ -206,7 +206,7 @@ def path_loss_fit_covariance(q, q_b, params: ChannelParams, lattice_step_m: floa
             )
         S = rho2 * np.eye(q.shape[0])
         if xi2 > 0 and beta > 0:
-            S += xi2 * np.exp(-_pairwise_distances(q) / beta)
+            S += xi2 * _exp_corr(_pairwise_distances(q), beta)
         M = H.T @ S @ H
     else:
         import scipy.signal
@@ -224,7 +224,7 @@ def path_loss_fit_covariance(q, q_b, params: ChannelParams, lattice_step_m: floa
             # kernel over every lattice offset, then sum_ij h_a,i h_b,j k(q_i - q_j) by convolution
             offs = [np.arange(-(n - 1), n) * step for n in shape]
             mesh = np.meshgrid(*offs, indexing="ij")
-            kern = xi2 * np.exp(-np.sqrt(sum(m * m for m in mesh)) / beta)
+            kern = xi2 * _exp_corr(np.sqrt(sum(m * m for m in mesh)), beta)
             cols = []
             for c in range(2):
                 a = np.zeros(shape)

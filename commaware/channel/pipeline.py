@@ -562,15 +562,21 @@ def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
     return "".join(parts)
 
 
+def _recovery_errors(rec: pd.DataFrame) -> tuple[pd.Series, pd.Series, pd.Series]:
+    """|n̂_PL − n_PL|, |ξ̂²/ξ² − 1| and |β̂/β − 1| per row of the recovery table."""
+    return ((rec.est_n_pl - rec.true_n_pl).abs(),
+            (rec.est_xi2_db - rec.true_xi2_db).abs() / rec.true_xi2_db,
+            (rec.est_beta_m - rec.true_beta_m).abs() / rec.true_beta_m)
+
+
 def _recovery_table(rec: pd.DataFrame):
     """Per design and fitter: samples, the exact SE of n̂_PL, and the measured errors over seeds."""
     rows = []
     for (design, method), g in rec.groupby(["design", "method"], sort=False):
-        n_err = (g.est_n_pl - g.true_n_pl).abs()
+        n_err, xi_rel, beta_rel = _recovery_errors(g)
         rows.append([design, "yes" if bool(g.claim.iloc[0]) else "no", method, len(g), int(g.n_samples.median()),
                      round(float(g.se_n_pl.mean()), 4), round(float(n_err.max()), 4), round(float(n_err.mean()), 4),
-                     round(float(((g.est_xi2_db - g.true_xi2_db).abs() / g.true_xi2_db).mean()), 4),
-                     round(float(((g.est_beta_m - g.true_beta_m).abs() / g.true_beta_m).mean()), 4)])
+                     round(float(xi_rel.mean()), 4), round(float(beta_rel.mean()), 4)])
     return table(
         "Parameter recovery over seeds (simulated, Fig. 3.8 parameters). SE(n̂_PL) is the exact standard "
         "error of Lemma 1's least-squares n̂_PL for the design, (H^T H)^-1 H^T Σ H (H^T H)^-1: inside a fixed "
@@ -591,9 +597,7 @@ def summarise_stage(
     # --- recovery of the parameters (Lemma 1) over seeds
     rec = pd.read_csv(recovery_csv)
     lem = rec[(rec.method == "lemma1") & rec.claim.astype(bool)]
-    n_err = np.abs(lem.est_n_pl - lem.true_n_pl)
-    xi_rel = np.abs(lem.est_xi2_db - lem.true_xi2_db) / lem.true_xi2_db
-    beta_rel = np.abs(lem.est_beta_m - lem.true_beta_m) / lem.true_beta_m
+    n_err, xi_rel, beta_rel = _recovery_errors(lem)
     claims.append(evaluate("ch2.fit_recovers_n_pl", float(n_err.max()),
                            spread={"mean": float(n_err.mean()), "se_n_pl": float(lem.se_n_pl.mean())},
                            n_draws=len(lem),

@@ -280,10 +280,11 @@ class ChannelPredictor:
         m = self.m
         if m < CONFORMAL_MIN_M:
             return _small_sample_factor_cached(m)
+        from scipy import special
+
         k = math.ceil(CONFORMAL_LEVEL * (m + 1))
         q = float(np.partition(self.loo_scores, k - 1)[k - 1])
-        z = 1.959963984540054
-        return (q / z) ** 2
+        return float((q / special.ndtri(0.5 * (1.0 + CONFORMAL_LEVEL))) ** 2)
 
     def _points(self, points, z_m) -> np.ndarray:
         pts = np.atleast_2d(np.asarray(points, dtype=float))
