@@ -1,7 +1,11 @@
 import pytest
 
 from commaware import claims
-from commaware.claims import Claim, REGISTRY, check_rule, evaluate, write_stage
+import numpy as np
+
+from commaware.claims import (Claim, REGISTRY, check_rule, complete, evaluate, evaluate_comparison,
+                             not_computed, write_stage)
+from commaware.claims.stats import paired_bootstrap, verdict
 
 
 def test_registry_ids_are_unique_and_prefixed():
@@ -52,4 +56,115 @@ def test_write_stage_validates(tmp_path):
     with pytest.raises(ValueError):
         write_stage(tmp_path / "d.json", [{**good, "status": "maybe"}])
     assert not (tmp_path / "d.json").exists()
-    assert claims.STATUSES == ("reproduced", "not reproduced", "holds", "fails")
+    assert claims.STATUSES == ("reproduced", "not reproduced", "holds", "fails", "inconclusive", "not computed")
+
+
+def test_every_number_claim_has_a_role():
+    for claim in REGISTRY.values():
+        if claim.kind == "number":
+            assert claim.role in ("calibrates", "validates"), claim.id
+        else:
+            assert claim.role is None, claim.id
+
+
+def test_role_and_direction_are_checked():
+    with pytest.raises(ValueError, match="role"):
+        Claim(id="chX.r", source="-", statement="-", rule="measured", kind="number", role="tunes")
+    with pytest.raises(ValueError, match="only number claims"):
+        Claim(id="chX.r", source="-", statement="-", rule="measured", kind="property", role="validates")
+    with pytest.raises(ValueError, match="direction"):
+        Claim(id="chX.c", source="-", statement="-", rule="A better than B", kind="comparison")
+    with pytest.raises(ValueError, match="only comparison"):
+        Claim(id="chX.c", source="-", statement="-", rule="measured", kind="property", direction=">")
+
+
+def test_verdict_three_ways():
+    assert verdict(0.1, 0.5, ">") == "holds"
+    assert verdict(-0.5, -0.1, ">") == "fails"
+    assert verdict(-0.1, 0.5, ">") == "inconclusive"
+    assert verdict(-0.5, -0.1, "<") == "holds"
+    assert verdict(0.1, 0.5, "<") == "fails"
+    assert verdict(float("nan"), 1.0, ">") == "inconclusive"
+    with pytest.raises(ValueError, match="direction"):
+        verdict(0.0, 1.0, "better")
+
+
+def test_paired_bootstrap_is_seeded_and_paired():
+    rng = np.random.default_rng(3)
+    common = rng.normal(0.0, 10.0, 60)            # a large draw-to-draw effect shared by both methods
+    a, b = common + 0.5 + rng.normal(0, 0.2, 60), common + rng.normal(0, 0.2, 60)
+    c1 = paired_bootstrap(a, b, seed=7)
+    c2 = paired_bootstrap(a, b, seed=7)
+    assert c1 == c2
+    assert c1.ci_low > 0.3 and c1.ci_high < 0.7   # pairing removes the shared effect
+    assert c1.verdict(">") == "holds" and c1.verdict("<") == "fails"
+    # unpaired, the same means would be hopeless: the shared effect dominates
+    assert paired_bootstrap(a, b[::-1], seed=7).verdict(">") == "inconclusive"
+
+
+def test_paired_bootstrap_counts_dropped_pairs():
+    a = np.array([1.0, 2.0, np.nan, 3.0, 4.0])
+    cmp = paired_bootstrap(a, np.zeros(5), seed=0, statistic="mean")
+    assert cmp.n == 4 and cmp.n_dropped == 1 and cmp.estimate == pytest.approx(2.5)
+    with pytest.raises(ValueError, match="length"):
+        paired_bootstrap([1.0, 2.0], [1.0])
+
+
+def test_draws_needed_scales_with_interval():
+    rng = np.random.default_rng(0)
+    d = rng.normal(0.05, 1.0, 40)
+    cmp = paired_bootstrap(d, seed=1, statistic="mean")
+    assert cmp.verdict(">") == "inconclusive"
+    need = cmp.draws_needed()
+    assert need is not None and need > 40
+
+
+_CMP = Claim(id="chX.cmp", source="-", statement="A beats B", rule="A - B > 0 (paired)", kind="comparison",
+             direction=">")
+
+
+@pytest.fixture()
+def cmp_registry(monkeypatch):
+    monkeypatch.setitem(claims.REGISTRY, _CMP.id, _CMP)
+    return _CMP
+
+
+def test_evaluate_comparison_statuses(cmp_registry):
+    rng = np.random.default_rng(5)
+    assert evaluate_comparison("chX.cmp", rng.normal(1.0, 0.1, 30))["status"] == "holds"
+    assert evaluate_comparison("chX.cmp", rng.normal(-1.0, 0.1, 30))["status"] == "fails"
+    res = evaluate_comparison("chX.cmp", rng.normal(0.0, 1.0, 30), seed=2)
+    assert res["status"] == "inconclusive" and "draws would decide" in res["why"]
+    assert res["spread"]["ci95"][0] < 0 < res["spread"]["ci95"][1] and res["spread"]["seed"] == 2
+    with pytest.raises(ValueError, match="use evaluate_comparison"):
+        evaluate("chX.cmp", 1.0)
+
+
+def test_failed_solves_make_a_pass_inconclusive(cmp_registry):
+    res = evaluate("ch2.fit_recovers_n_pl", 0.05, n_solved=9, n_total=10)
+    assert res["status"] == "inconclusive" and "9 of 10" in res["why"]
+    assert res["solves"] == {"solved": 9, "total": 10}
+    assert evaluate("ch2.fit_recovers_n_pl", 0.5, n_solved=9, n_total=10)["status"] == "fails"
+    assert evaluate("ch2.fit_recovers_n_pl", 0.05, n_solved=10, n_total=10)["status"] == "holds"
+    d = np.r_[np.full(20, 1.0) + np.linspace(0, 0.1, 20), [np.nan]]
+    res = evaluate_comparison("chX.cmp", d)
+    assert res["status"] == "inconclusive" and res["solves"] == {"solved": 20, "total": 21}
+    with pytest.raises(ValueError, match="n_solved"):
+        evaluate("ch2.fit_recovers_n_pl", 0.05, n_solved=11, n_total=10)
+
+
+def test_not_computed_and_complete():
+    res = not_computed("ch2.faster_than_gstools", "real data absent")
+    assert res["status"] == "not computed" and res["why"] == "real data absent" and res["measured"] is None
+    with pytest.raises(ValueError, match="reason"):
+        not_computed("ch2.faster_than_gstools", "")
+    done = complete([evaluate("ch2.lemma3_convex", True)], {"ch2.": "stage off"}, prefixes=["ch2."])
+    ids = {r["id"] for r in done}
+    assert ids == {c for c in REGISTRY if c.startswith("ch2.")}
+    assert all(r["why"] == "stage off" for r in done if r["id"] != "ch2.lemma3_convex")
+
+
+def test_write_stage_refuses_unregistered(tmp_path):
+    good = evaluate("ch2.lemma3_convex", True)
+    with pytest.raises(ValueError, match="not in the registry"):
+        write_stage(tmp_path / "x.json", [{**good, "id": "ch9.ghost"}])

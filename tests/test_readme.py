@@ -13,8 +13,10 @@ def _blocks(lang=""):
 def test_first_block_is_the_two_commands():
     first = _blocks()[0].strip().splitlines()
     assert len(first) == 2
-    assert first[0].startswith("pip install -r environment.lock") and first[0].endswith("snakemake --cores 2 all")
-    assert first[1] == "python -m pytest"
+    # a virtual environment first: Debian's own Python refuses a bare pip install (PEP 668)
+    assert first[0].startswith("python3 -m venv .venv && .venv/bin/pip install -r environment.lock")
+    assert first[0].endswith(".venv/bin/snakemake --cores 2 all")
+    assert first[1] == ".venv/bin/python -m pytest"
 
 
 def test_ci_runs_the_readme_commands():

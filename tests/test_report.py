@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 import pytest
 
 from commaware import io
-from commaware.claims import evaluate, write_stage
+from commaware.claims import REGISTRY, evaluate, write_stage
 from commaware.report import assumption, figure, table, write_section
 from commaware.report.build import build_report, gather_claims, read_benchmarks
 
@@ -50,7 +50,23 @@ def test_report_is_self_contained_and_escaped(tmp_path):
     assert 'id="claims-table"' in html and "ch2.lemma3_convex" in html and "holds" in html
     assert "1.5" in html  # the benchmark time
     claims = io.read_json(tmp_path / "reports" / "claims.json")
-    assert [c["id"] for c in claims] == ["ch2.lemma3_convex"]
+    assert [c["id"] for c in claims] == sorted(REGISTRY)  # every registered claim, exactly once
+    by_id = {c["id"]: c for c in claims}
+    assert by_id["ch2.lemma3_convex"]["status"] == "holds"
+    others = [c for c in claims if c["id"] != "ch2.lemma3_convex"]
+    assert all(c["status"] == "not computed" and "did not report" in c["why"] for c in others)
+    assert "not computed" in html
+
+
+def test_claims_of_stages_not_run_are_not_computed(tmp_path):
+    _artifacts(tmp_path)
+    build_report(tmp_path / "reports" / "index.html", tmp_path / "reports" / "claims.json",
+                 [tmp_path / "results" / "claims" / "channel.json"],
+                 [tmp_path / "results" / "report" / "channel.json"], tmp_path / "benchmarks",
+                 config={"stages": ["channel"]}, root=tmp_path)
+    claims = {c["id"]: c for c in io.read_json(tmp_path / "reports" / "claims.json")}
+    assert claims["ch4.ratio_no_planning"]["status"] == "not computed"
+    assert "'fixed_path' is not in this run" in claims["ch4.ratio_no_planning"]["why"]
 
 
 def test_missing_figure_is_an_error(tmp_path):

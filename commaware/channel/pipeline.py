@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from .. import io
-from ..claims import evaluate, write_stage
+from ..claims import evaluate, not_computed, write_stage
 from ..report import assumption, figure, table, write_section
 from .quality import REFINED_METHOD
 from .types import ChannelParams, LinkSamples
@@ -666,6 +666,11 @@ def summarise_stage(
             "for a Gaussian predictor: far above it means heavier tails than model (2.1)), mean "
             "fit+predict time per fold (s) and speed-up over gstools",
             cols, summary[cols].round(4).values.tolist())
+    else:
+        reason = ("no real-data cross-validation ran: the real datasets are absent or disabled "
+                  "(channel.real.enabled), so there is nothing to compare against gstools")
+        claims += [not_computed(cid, reason) for cid in
+                   ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.faster_than_gstools")]
     write_stage(out_claims, claims)
     figures = list(figures)
     if out_quality_fig is not None:

@@ -22,12 +22,12 @@ from typing import Any, Iterable, Mapping, Sequence
 import jinja2
 import pandas as pd
 
-from ..claims import STATUSES
+from ..claims import REGISTRY, STATUSES, complete
 from ..io import atomic_path, read_json, to_jsonable, write_json
 
 log = logging.getLogger(__name__)
 
-__all__ = ["build_report", "gather_claims", "read_benchmarks", "provenance", "solver_times"]
+__all__ = ["build_report", "gather_claims", "check_against_registry", "read_benchmarks", "provenance", "solver_times"]
 
 _MIME = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
 PACKAGES = ("numpy", "scipy", "pandas", "cvxpy", "clarabel", "pyomo", "highspy", "gstools", "matplotlib",
@@ -51,6 +51,31 @@ def gather_claims(paths: Iterable[str | os.PathLike]) -> list[dict[str, Any]]:
             seen[entry["id"]] = path
             claims.append({**entry, "stage": stage})
     return sorted(claims, key=lambda c: c["id"])
+
+
+#: The stage that computes the claims of each chapter (claim id prefix).
+CLAIM_STAGES = {"ch2.": "channel", "ch3.": "router", "ch4.": "fixed_path", "ch5.": "site_visit", "ch6.": "clustering"}
+
+
+def check_against_registry(claims: Sequence[Mapping[str, Any]], stages_run: Iterable[str] | None = None
+                           ) -> list[dict[str, Any]]:
+    """Every registered claim, exactly once: the rendered ones, plus the ones no stage computed as
+    ``not computed`` with the reason (their stage was not run, or it did not report them)."""
+    unknown = sorted(c["id"] for c in claims if c["id"] not in REGISTRY)
+    if unknown:
+        raise ValueError(f"claims not in the registry: {unknown}")
+    run = None if stages_run is None else set(stages_run)
+    reasons = {}
+    for prefix, stage in CLAIM_STAGES.items():
+        if run is not None and stage not in run:
+            reasons[prefix] = f"not computed: the stage '{stage}' is not in this run's configuration ('stages')"
+        else:
+            reasons[prefix] = f"not computed: the stage '{stage}' ran but did not report this claim"
+    added = complete(claims, reasons)
+    out = [dict(c) for c in added]
+    for c in out:
+        c.setdefault("stage", next((s for p, s in CLAIM_STAGES.items() if c["id"].startswith(p)), "?"))
+    return sorted(out, key=lambda c: c["id"])
 
 
 def read_benchmarks(directory: str | os.PathLike) -> pd.DataFrame:
@@ -175,7 +200,7 @@ def build_report(
     Figure paths in sections are resolved against ``root``.
     """
     root = Path(root)
-    claims = gather_claims(claim_paths)
+    claims = check_against_registry(gather_claims(claim_paths), config.get("stages"))
     sections = sorted((read_json(p) for p in section_paths), key=lambda s: (s["order"], s["stage"]))
     for section in sections:
         for fig in section["figures"]:
