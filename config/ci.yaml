@@ -123,7 +123,8 @@ site_visit:
   cases:
     low: {q_bits_per_hz: 20.0, t_tot_s: 300.0}
     high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
-  online: {chunk_m: 1.0, n_ch: 6, n_mp_draws: 5}
+  online: {n_ch: 6, n_mp_draws: 5}
+  calibration: {alpha_db: [60.0, 65.0, 70.0, 75.0], min_station_dist_m: [1.0, 3.0]}
   equivalence: {q_bits_per_hz: [20.0, 150.0], n_pois: 3, t_tot_s: 200.0, max_sub_m: 8.0,
                 mip_rel_gap: 1.0e-7, time_limit_s: 60.0, include_5_3: true}
   speed: {n_instances: 2, n_pois: 5, q_bits_per_hz: [20.0, 300.0], t_tot_s: 300.0,

@@ -79,12 +79,18 @@ def online_chunk_lp(q_rem: float, t_rem_s: float, n_left: int, dt_min_s: float, 
 @dataclasses.dataclass(frozen=True)
 class OnlineResult:
     """Communication energy (J) along the trajectory on the true channel: ``offline_j`` (the
-    offline plan, each chunk gets Q_h/n and T_h/n) and ``online_j`` (5.29 per chunk)."""
+    offline plan, each chunk gets Q_h/n and T_h/n) and ``online_j`` (5.29 per chunk), and the
+    same per sub-trajectory (``offline_h_j``, ``online_h_j``). ``n_lp`` LPs (5.29) were solved,
+    ``n_lp_failed`` of them did not end optimal: such a chunk keeps the offline share
+    Q_rem/n_left, T_rem/n_left (counted, never hidden)."""
 
     offline_j: float
     online_j: float
     n_chunks: int
     n_lp: int
+    n_lp_failed: int = 0
+    offline_h_j: tuple = ()
+    online_h_j: tuple = ()
 
     @property
     def saving(self) -> float:
@@ -97,20 +103,26 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
 
     ``q_h``, ``t_h_s``: offline bits (Q_h/B) and time per sub-trajectory; ``n_chunks[h]``;
     ``mean_db``/``var_db``: predicted CNR per sub-trajectory; ``true_db_chunks[h]``: the true
-    CNR (dB) of its chunks; ``dt_min_s[h]``: motion time of one chunk (dl / v_max).
+    CNR (dB) of its chunks; ``dt_min_s[h]``: motion time of one chunk (dl / v_max). A
+    sub-trajectory of one chunk (e.g. a stop at one point) observes its channel once and
+    sends its Q_h in T_h: online and offline coincide there.
     """
     r = validate_rates(rates)
     off = on = dropped = 0.0
-    n_lp = n_tot = 0
+    n_lp = n_tot = n_fail = 0
+    off_h, on_h = [], []
     for h in range(len(q_h)):
         q, t, n = float(q_h[h]), float(t_h_s[h]), int(n_chunks[h])
         true = np.asarray(true_db_chunks[h], dtype=float)
         if true.size != n:
             raise ValueError(f"true_db_chunks: sub-trajectory {h} has {true.size} values for {n} chunks")
         if q <= 1e-12:
+            off_h.append(0.0)
+            on_h.append(0.0)
             continue
         g_true = 10 ** (true / 10.0)
-        off += float(np.sum(j_ncomm(np.full(n, q / n), np.full(n, t / n), r) / (k * g_true)))
+        e_off = float(np.sum(j_ncomm(np.full(n, q / n), np.full(n, t / n), r) / (k * g_true)))
+        e_on = 0.0
         lv, p, edges = channel_levels(float(mean_db[h]), float(var_db[h]), n_ch)
         q_rem, t_rem = q, t
         for i in range(n):
@@ -121,16 +133,24 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
             else:
                 # numerical excess over the rate limit (<= LP tolerance) is not re-planned
                 q_lp = min(q_rem, r[-1] * t_rem)
-                Q, T, _ = online_chunk_lp(q_lp, t_rem, n_left, float(dt_min_s[h]), lv, p, r, k)
                 n_lp += 1
-                j = int(np.searchsorted(edges, true[i]))
-                qi, ti = float(min(max(Q[j], 0.0), q_rem)), float(min(T[j], t_rem))
+                try:
+                    Q, T, _ = online_chunk_lp(q_lp, t_rem, n_left, float(dt_min_s[h]), lv, p, r, k)
+                    j = int(np.searchsorted(edges, true[i]))
+                    qi, ti = float(min(max(Q[j], 0.0), q_rem)), float(min(T[j], t_rem))
+                except RuntimeError:
+                    n_fail += 1
+                    qi, ti = q_rem / n_left, t_rem / n_left
             # LP round-off can leave qi a hair above R^n_r ti: send at most that, carry the rest
             qs = min(qi, r[-1] * ti)
-            on += float(j_ncomm(qs, ti, r)) / (k * g_true[i])
+            e_on += float(j_ncomm(qs, ti, r)) / (k * g_true[i])
             if n_left == 1:
                 dropped += q_rem - qs
             q_rem, t_rem = max(q_rem - qs, 0.0), max(t_rem - ti, 0.0)
+        off += e_off
+        on += e_on
+        off_h.append(e_off)
+        on_h.append(e_on)
     if dropped > 1e-6 * (1.0 + float(np.sum(q_h))):
         raise RuntimeError(f"online adaptation left {dropped} bits/Hz unsent (beyond round-off)")
-    return OnlineResult(off, on, n_tot, n_lp)
+    return OnlineResult(off, on, n_tot, n_lp, n_fail, tuple(off_h), tuple(on_h))

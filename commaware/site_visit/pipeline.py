@@ -18,6 +18,8 @@ from .milp import solve_site_visit_milp
 from .ncomm import fixed_average_rate, j_ncomm, ncomm_lp
 from .online import run_online
 from .problem import build_problem
+from .claims_eval import WORKSPACE_DRAWS, evaluate_ch5
+from .calibration import calibration_objective_m, choose_calibration, grid_points, shift_workspace
 from .properties import min_poi_path_lengths, theorem4_violations, theorem6_violations, theorem7_low_condition
 from .scenario import (Workspace, best_point, channel_params, einv_function, line_savings, simulate_line,
                        simulate_workspace, true_db_at, rician_db)
@@ -25,7 +27,8 @@ from .scenario import (Workspace, best_point, channel_params, einv_function, lin
 log = logging.getLogger("commaware.site_visit")
 
 __all__ = ["workspace_step", "solve_case_step", "online_step", "equivalence_step", "speed_step",
-           "go_draw_step", "go_aggregate_step", "figures_step", "claims_step", "report_step"]
+           "go_draw_step", "go_aggregate_step", "figures_step", "claims_step", "report_step",
+           "calibrate_step", "online_chunks"]
 
 
 def _comm(rates, p_b_th) -> CommSetup:
@@ -36,14 +39,26 @@ def _motion(m) -> LinearMotion:
     return LinearMotion(float(m["kappa2"]), float(m["kappa4"]), float(m["v_max"]))
 
 
-def _load_ws(path) -> Workspace:
+def _load_ws(path, calib=None) -> Workspace:
+    """The simulated workspace; with ``calib`` (the calibration artifact) shifted to the
+    calibrated intercept (:func:`.calibration.shift_workspace`)."""
     z = read_npz(path)
     from ..channel.types import ChannelParams
 
     fitted = ChannelParams(*[float(x) for x in z["fitted"]])
-    return Workspace(z["x_m"], z["y_m"], z["q_b"], z["true_db"], z["large_scale_db"], z["sample_xy"],
-                     z["sample_db"], fitted,
-                     z["mean_db"], z["var_db"], z["einv"])
+    ws = Workspace(z["x_m"], z["y_m"], z["q_b"], z["true_db"], z["large_scale_db"], z["sample_xy"],
+                   z["sample_db"], fitted,
+                   z["mean_db"], z["var_db"], z["einv"])
+    if calib is not None:
+        ws = shift_workspace(ws, float(calib["alpha_ref_db"]), float(calib["alpha_db"]))
+    return ws
+
+
+def _final_point(ws_npz, calib=None) -> np.ndarray:
+    """S_i: the calibrated best point, or the one stored with the workspace."""
+    if calib is not None:
+        return np.asarray(calib["best_point_m"], dtype=float)
+    return read_npz(ws_npz)["best_point"]
 
 
 def workspace_step(out_npz, out_json, seed, channel, workspace, **_):
@@ -63,13 +78,17 @@ def workspace_step(out_npz, out_json, seed, channel, workspace, **_):
                           "n_samples": int(ws.sample_db.size)})
 
 
-def _problem(ws_npz, pois_m, q1_bits_per_hz, q_bits_per_hz, t_tot_s, rates, p_b_th, motion, max_sub_m):
-    ws = _load_ws(ws_npz)
-    s = read_npz(ws_npz)["best_point"]
+def _problem(ws_npz, pois_m, q1_bits_per_hz, q_bits_per_hz, t_tot_s, rates, p_b_th, motion, max_sub_m, calib=None):
+    ws = _load_ws(ws_npz, calib)
+    s = _final_point(ws_npz, calib)
+    return ws, _problem_on(ws, s, pois_m, q1_bits_per_hz, q_bits_per_hz, t_tot_s, rates, p_b_th, motion, max_sub_m)
+
+
+def _problem_on(ws, s, pois_m, q1_bits_per_hz, q_bits_per_hz, t_tot_s, rates, p_b_th, motion, max_sub_m):
     xy = np.asarray(pois_m, dtype=float)
     q = np.r_[float(q1_bits_per_hz), np.full(xy.shape[0] - 1, float(q_bits_per_hz))]
-    return ws, build_problem(xy, q, float(t_tot_s), einv_function(ws), s[None, :], _comm(rates, p_b_th),
-                             _motion(motion), float(max_sub_m))
+    return build_problem(xy, q, float(t_tot_s), einv_function(ws), np.asarray(s, float)[None, :],
+                         _comm(rates, p_b_th), _motion(motion), float(max_sub_m))
 
 
 def _solution_record(p, sol, extra=None) -> dict:
@@ -89,12 +108,62 @@ def _solution_record(p, sol, extra=None) -> dict:
     return rec
 
 
+def _calib(calib_json):
+    return None if calib_json is None else read_json(calib_json)
+
+
+def _case_solve(ws, s, pois_m, q1_bits_per_hz, c, rates, p_b_th, motion, max_sub_m, rel_gap):
+    p = _problem_on(ws, s, pois_m, q1_bits_per_hz, c["q_bits_per_hz"], c["t_tot_s"], rates, p_b_th, motion, max_sub_m)
+    return p, solve_site_visit(p, rel_gap=rel_gap)
+
+
+def calibrate_step(out_json, ws_npz, pois_m, q1_bits_per_hz, cases, calibration, channel, rates=(0, 2, 4, 6, 8),
+                   p_b_th=1e-6, motion=None, max_sub_m=2.0, rel_gap=1e-6, **_):
+    """Calibration rule of 5.3 (issue 13.2): choose alpha_PL,dB and the minimum station distance
+    of S_i on the Fig. 5.2 trajectory lengths (80.1 m low, 94.9 m high demand), by the grid
+    search and the selection rule of :func:`.calibration.choose_calibration`; the headline
+    online saving is not used. Every solve's status is recorded; a point counts only if both
+    solves are proven optimal."""
+    ws0 = _load_ws(ws_npz)
+    alpha_ref = float(channel["alpha_db"])
+    tol_m = 0.5 * float(max_sub_m)
+    rows = []
+    for alpha, dmin in grid_points(calibration["alpha_db"], calibration["min_station_dist_m"]):
+        ws = shift_workspace(ws0, alpha_ref, alpha)
+        s = best_point(ws, dmin)
+        rec = {"alpha_db": alpha, "min_station_dist_m": dmin, "best_point_m": s}
+        for case in ("low", "high"):
+            p, sol = _case_solve(ws, s, pois_m, q1_bits_per_hz, cases[case], rates, p_b_th, motion, max_sub_m, rel_gap)
+            l_min = min_poi_path_lengths(p)[0]
+            rec[case] = {"length_m": sol.length_m, "min_length_m": l_min, "excess_m": sol.length_m - l_min,
+                         "final_length_m": sol.trajectory.final_length_m, "status": sol.status, "gap": sol.gap,
+                         "energy_j": sol.energy_j, "comm_share": sol.comm_energy_j / sol.energy_j}
+        rec["solved"] = rec["low"]["status"] == "optimal" and rec["high"]["status"] == "optimal"
+        rec["objective_m"] = calibration_objective_m(rec["low"]["excess_m"], rec["high"]["excess_m"])
+        log.info("calibration alpha %.1f dB, d_min %.1f m: low %.2f m, high %.2f m (min %.2f), objective %.2f m",
+                 alpha, dmin, rec["low"]["length_m"], rec["high"]["length_m"], rec["low"]["min_length_m"],
+                 rec["objective_m"])
+        rows.append(rec)
+    chosen = choose_calibration(rows, tol_m)
+    write_json(out_json, {
+        "alpha_db": chosen["alpha_db"], "min_station_dist_m": chosen["min_station_dist_m"],
+        "best_point_m": chosen["best_point_m"], "alpha_ref_db": alpha_ref, "objective_m": chosen["objective_m"],
+        "tol_m": tol_m, "n_near": chosen["n_near"], "near_alpha_db": chosen["near_alpha_db"],
+        "low": chosen["low"], "high": chosen["high"], "grid": rows,
+        "n_solved": sum(r["solved"] for r in rows), "n_total": len(rows),
+        "objective": "max(|L_low - L_min - 0|, |L_high - L_min - (94.9 - 80.1)|) in m",
+        "selection": "solved points within tol_m = max_sub_m/2 of the smallest objective; median intercept "
+                     "(lower median); at it the smallest objective, then the smallest station distance"})
+
+
 def solve_case_step(out_json, ws_npz, case, pois_m, q1_bits_per_hz, cases, t_tot_s=None, rates=(0, 2, 4, 6, 8),
-                    p_b_th=1e-6, motion=None, max_sub_m=2.0, rel_gap=1e-6, **_):
-    """Solve (5.26) for one demand case of 5.3 with the exact fast path; check Theorems 6/7."""
+                    p_b_th=1e-6, motion=None, max_sub_m=2.0, rel_gap=1e-6, calib_json=None, **_):
+    """Solve (5.26) for one demand case of 5.3 with the exact fast path (at the calibrated
+    intercept and S_i when ``calib_json`` is given); check Theorems 6/7."""
     c = cases[case]
+    calib = _calib(calib_json)
     ws, p = _problem(ws_npz, pois_m, q1_bits_per_hz, c["q_bits_per_hz"], c["t_tot_s"], rates, p_b_th, motion,
-                     max_sub_m)
+                     max_sub_m, calib)
     sol = solve_site_visit(p, rel_gap=rel_gap)
     log.info("case %s: order %s, length %.2f m, E %.2f J, %s gap %.2e in %.2f s (%d LPs, %d nodes)", case,
              sol.order, sol.length_m, sol.energy_j, sol.status, sol.gap, sol.solve_time_s, sol.n_lp, sol.n_nodes)
@@ -103,44 +172,70 @@ def solve_case_step(out_json, ws_npz, case, pois_m, q1_bits_per_hz, cases, t_tot
     extra = {"case": case, "q_bits_per_hz": c["q_bits_per_hz"], "t_tot_s": c["t_tot_s"],
              "min_length_m": l_min, "second_length_m": l_other, "min_length_order": list(best),
              "theorem6_violations": theorem6_violations(p, sol),
-             "theorem7_low_condition": theorem7_low_condition(p, e_last, l_min, l_other)}
+             "theorem7_low_condition": theorem7_low_condition(p, e_last, l_min, l_other),
+             "max_sub_m": float(max_sub_m)}
     write_json(out_json, _solution_record(p, sol, extra))
 
 
+def online_chunks(starts, ends, geo_m, cell_m: float):
+    """Chunking of the sub-trajectories for (5.29): a moving sub-trajectory of length l is cut
+    into round(l / cell_m) (>= 1) equal chunks, cell_m being the grid step of the simulated
+    field, whose multipath is uncorrelated from cell to cell and constant within one (5.3): the
+    length over which the channel is constant, the definition of Delta l in 5.2.2. A sub-
+    trajectory of zero length (the final stop, held at the first point of the final sub-route
+    by the footnote of 5.1) is one chunk at that point. Returns (n_chunks, chunk midpoints)."""
+    if not cell_m > 0:
+        raise ValueError(f"cell_m: the chunk length must be > 0, got {cell_m!r}")
+    n_chunks, pts = [], []
+    for h in range(len(geo_m)):
+        n = max(1, int(round(float(geo_m[h]) / cell_m))) if geo_m[h] > 0 else 1
+        f = (np.arange(n) + 0.5) / n if geo_m[h] > 0 else np.zeros(1)
+        pts.append(np.asarray(starts[h])[None, :] + f[:, None] * (np.asarray(ends[h]) - np.asarray(starts[h]))[None, :])
+        n_chunks.append(n)
+    return n_chunks, pts
+
+
+def _quartiles(x) -> dict:
+    x = np.asarray(x, dtype=float)
+    if x.size == 0:
+        return {"median": math.nan, "q25": math.nan, "q75": math.nan, "mean": math.nan}
+    return {"median": float(np.median(x)), "q25": float(np.quantile(x, 0.25)), "q75": float(np.quantile(x, 0.75)),
+            "mean": float(np.mean(x))}
+
+
 def online_step(out_json, ws_npz, solution_json, seed=0, k_ric=3.9, rates=(0, 2, 4, 6, 8), p_b_th=1e-6,
-                motion=None, online=None, **_):
+                motion=None, online=None, calib_json=None, **_):
     """Online adaptation (5.29) along the offline solution, evaluated on the true channel: the
     simulated field itself (draw 0) and ``online['n_mp_draws']`` redraws of its multipath
-    (the path loss and shadowing of the field are kept)."""
-    ws = _load_ws(ws_npz)
+    (the path loss and shadowing of the field are kept).
+
+    Stop model (footnote of 5.1): the robot reaches the final sub-route at its first point and
+    stops there, so the final stop is one chunk with one channel value and no motion; the
+    moving sub-routes are chunked by :func:`online_chunks`. Per draw: the savings, the offline
+    plan's communication share of the total (an upper bound of any saving) and the share sent
+    on moving sub-routes (the only part (5.29) can adapt)."""
+    ws = _load_ws(ws_npz, _calib(calib_json))
     sol = read_json(solution_json)
     mo = _motion(motion)
     comm = _comm(rates, p_b_th)
-    dl = float(online["chunk_m"])
     starts, ends = np.asarray(sol["sub_start_m"]), np.asarray(sol["sub_end_m"])
-    lens = np.asarray(sol["sub_len_m"])
+    geo = np.asarray(sol["sub_len_m"], dtype=float).copy()  # 0 on the final stop sub-route
     bits = np.asarray(sol["bits_norm"])
     times = np.asarray(sol["tau_mo_s"]) + np.asarray(sol["t_st_s"])
-    # the final stop sub-route is reached, not traversed: online it is crossed during the stop
-    geo = np.linalg.norm(ends - starts, axis=1)
-    if not (bits[-1] > 0 and times[-1] >= geo[-1] / mo.v_max):
-        geo[-1] = 0.0  # nothing sent there, or too short a stop to cross it: stay at its first point
-    extra_motion = mo.kappa_m * float(geo[-1])
+    cell_m = float(ws.x_m[1] - ws.x_m[0])
+    n_chunks, pts = online_chunks(starts, ends, geo, cell_m)
     x0, dx = ws.x_m[0], ws.x_m[1] - ws.x_m[0]
     y0, dy = ws.y_m[0], ws.y_m[1] - ws.y_m[0]
-    mean_db, var_db, n_chunks, cells, dt = [], [], [], [], []
-    for h in range(lens.size):
-        n = max(1, int(round(geo[h] / dl))) if geo[h] > 0 else 1
-        f = (np.arange(n) + 0.5) / n
-        pts = starts[h][None, :] + f[:, None] * (ends[h] - starts[h])[None, :]
-        ix = np.clip(np.rint((pts[:, 0] - x0) / dx).astype(int), 0, ws.x_m.size - 1)
-        iy = np.clip(np.rint((pts[:, 1] - y0) / dy).astype(int), 0, ws.y_m.size - 1)
+    mean_db, var_db, cells, dt = [], [], [], []
+    for h in range(geo.size):
+        ix = np.clip(np.rint((pts[h][:, 0] - x0) / dx).astype(int), 0, ws.x_m.size - 1)
+        iy = np.clip(np.rint((pts[h][:, 1] - y0) / dy).astype(int), 0, ws.y_m.size - 1)
         mean_db.append(float(np.mean(ws.mean_db[iy, ix])))
         var_db.append(float(np.mean(ws.var_db[iy, ix])))
         cells.append((iy, ix))
-        n_chunks.append(n)
-        dt.append(geo[h] / n / mo.v_max if geo[h] > 0 else 0.0)
-    motion_j = float(sol["motion_energy_j"]) + extra_motion
+        dt.append(geo[h] / n_chunks[h] / mo.v_max if geo[h] > 0 else 0.0)
+    moving = geo > 0
+    motion_j = float(sol["motion_energy_j"])
     rng = np.random.default_rng([int(seed), 57])
     draws = []
     for d in range(1 + int(online["n_mp_draws"])):
@@ -150,20 +245,35 @@ def online_step(out_json, ws_npz, solution_json, seed=0, k_ric=3.9, rates=(0, 2,
             true_chunks = [ws.large_scale_db[iy, ix] + rician_db(iy.size, k_ric, rng) for iy, ix in cells]
         res = run_online(bits, times, n_chunks, mean_db, var_db, true_chunks, comm.r, comm.k, dt,
                          int(online["n_ch"]))
+        off_total = res.offline_j + motion_j
+        off_moving = float(np.sum(np.asarray(res.offline_h_j)[moving]))
         draws.append({"offline_comm_j": res.offline_j, "online_comm_j": res.online_j,
-                      "saving_total": 1.0 - (res.online_j + motion_j) / (res.offline_j + motion_j),
-                      "saving_comm": res.saving})
-    sv = np.array([r["saving_total"] for r in draws[1:]]) if len(draws) > 1 else np.array([draws[0]["saving_total"]])
-    off = np.mean([r["offline_comm_j"] for r in draws[1:] or draws])
-    on = np.mean([r["online_comm_j"] for r in draws[1:] or draws])
+                      "saving_total": 1.0 - (res.online_j + motion_j) / off_total,
+                      "saving_comm": res.saving, "comm_share": res.offline_j / off_total,
+                      "moving_comm_share": off_moving / off_total,
+                      "n_lp": res.n_lp, "n_lp_failed": res.n_lp_failed})
+    redraws = draws[1:] or draws
+    sv = [r["saving_total"] for r in redraws]
+    off = float(np.mean([r["offline_comm_j"] for r in redraws]))
+    on = float(np.mean([r["online_comm_j"] for r in redraws]))
+    q_sv = _quartiles(sv)
     write_json(out_json, {"field": draws[0], "mp_draws": draws[1:], "n_mp_draws": len(draws) - 1,
                           "mean_offline_comm_j": off, "mean_online_comm_j": on, "motion_j": motion_j,
-                          "extra_motion_j": extra_motion, "offline_total_true_j": off + motion_j,
-                          "online_total_true_j": on + motion_j,
-                          "saving_total": 1.0 - (on + motion_j) / (off + motion_j),
-                          "saving_total_q25": float(np.quantile(sv, 0.25)),
-                          "saving_total_q75": float(np.quantile(sv, 0.75)),
-                          "n_chunks": int(sum(n_chunks)), "planned_energy_j": sol["energy_j"]})
+                          "offline_total_true_j": off + motion_j, "online_total_true_j": on + motion_j,
+                          "saving_of_means": 1.0 - (on + motion_j) / (off + motion_j),
+                          "saving_total": q_sv["median"], "saving_total_q25": q_sv["q25"],
+                          "saving_total_q75": q_sv["q75"], "saving_total_mean": q_sv["mean"],
+                          "saving_draws": sv,
+                          "comm_share": _quartiles([r["comm_share"] for r in redraws]),
+                          "moving_comm_share": _quartiles([r["moving_comm_share"] for r in redraws]),
+                          "stop_bits_share": float(bits[~moving].sum() / bits.sum()) if bits.sum() > 0 else 0.0,
+                          "n_lp": int(sum(r["n_lp"] for r in draws)),
+                          "n_lp_failed": int(sum(r["n_lp_failed"] for r in draws)),
+                          "n_draws_all_lp_optimal": int(sum(r["n_lp_failed"] == 0 for r in redraws)),
+                          "n_draws_evaluated": len(redraws),
+                          "chunk_m": cell_m, "n_chunks": int(sum(n_chunks)),
+                          "n_moving_subroutes": int(moving.sum()), "planned_energy_j": sol["energy_j"],
+                          "stop_model": "final stop at the first point of the final sub-route (one chunk, no motion)"})
 
 
 def _random_pois(rng, n, extent, margin=3.0):
@@ -172,9 +282,11 @@ def _random_pois(rng, n, extent, margin=3.0):
 
 
 def equivalence_step(out_json, ws_npz, seed, equivalence, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None,
-                     workspace=None, pois_m=None, q1_bits_per_hz=0.0, cases=None, max_sub_m=2.0, **_):
+                     workspace=None, pois_m=None, q1_bits_per_hz=0.0, cases=None, max_sub_m=2.0, calib_json=None, **_):
     """Plain (5.26) in Pyomo/HiGHS versus the exact fast path on small random instances and,
-    if ``equivalence['include_5_3']``, on the 5.3 low/high instances themselves."""
+    if ``equivalence['include_5_3']``, on the 5.3 low/high instances themselves (at the
+    calibrated setting): the plain times are the same-formulation times of Remark 12."""
+    calib = _calib(calib_json)
     rows = []
     jobs = [(k, qb, None) for k, qb in enumerate(equivalence["q_bits_per_hz"])]
     if equivalence.get("include_5_3", False):
@@ -184,13 +296,23 @@ def equivalence_step(out_json, ws_npz, seed, equivalence, rates=(0, 2, 4, 6, 8),
             rng = np.random.default_rng([int(seed), 51, k])
             xy = _random_pois(rng, int(equivalence["n_pois"]), workspace["extent_m"])
             ws, p = _problem(ws_npz, xy, 0.0, qb, equivalence["t_tot_s"], rates, p_b_th, motion,
-                             equivalence["max_sub_m"])
+                             equivalence["max_sub_m"], calib)
         else:
             ws, p = _problem(ws_npz, pois_m, q1_bits_per_hz, qb, cases[case]["t_tot_s"], rates, p_b_th, motion,
-                             max_sub_m)
+                             max_sub_m, calib)
         fast = solve_site_visit(p)
-        plain = solve_site_visit_milp(p, mip_rel_gap=float(equivalence["mip_rel_gap"]),
-                                      time_limit_s=float(equivalence["time_limit_s"]))
+        t0 = time.perf_counter()
+        try:
+            plain = solve_site_visit_milp(p, mip_rel_gap=float(equivalence["mip_rel_gap"]),
+                                          time_limit_s=float(equivalence["time_limit_s"]))
+        except RuntimeError as exc:  # HiGHS found no feasible point: the status is kept, not dropped
+            log.warning("equivalence %s: plain (5.26) gave no solution: %s", k, exc)
+            rows.append({"instance": k, "q_bits_per_hz": qb, "fast_energy_j": fast.energy_j,
+                         "fast_time_s": fast.solve_time_s, "fast_status": fast.status, "fast_gap": fast.gap,
+                         "plain_energy_j": math.nan, "plain_time_s": time.perf_counter() - t0,
+                         "plain_status": "no_solution", "plain_gap": math.inf, "same_order": False,
+                         "rel_diff": math.nan, "theorem6_plain": [], "theorem6_fast": theorem6_violations(p, fast)})
+            continue
         rows.append({"instance": k, "q_bits_per_hz": qb, "fast_energy_j": fast.energy_j, "fast_time_s": fast.solve_time_s,
                      "fast_status": fast.status, "fast_gap": fast.gap, "plain_energy_j": plain.energy_j,
                      "plain_time_s": plain.solve_time_s, "plain_status": plain.status, "plain_gap": plain.gap,
@@ -204,8 +326,9 @@ def equivalence_step(out_json, ws_npz, seed, equivalence, rates=(0, 2, 4, 6, 8),
 
 
 def speed_step(out_json, ws_npz, seed, speed, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, motion=None, workspace=None,
-               max_sub_m=2.0, **_):
+               max_sub_m=2.0, calib_json=None, **_):
     """Solve times of the fast path on seeded random instances (7 POIs, and a larger one)."""
+    calib = _calib(calib_json)
     rows = []
     qs = list(speed["q_bits_per_hz"])
     jobs = [(k, int(speed["n_pois"]), qs[k % len(qs)]) for k in range(int(speed["n_instances"]))]
@@ -214,7 +337,7 @@ def speed_step(out_json, ws_npz, seed, speed, rates=(0, 2, 4, 6, 8), p_b_th=1e-6
     for k, n, qb in jobs:
         rng = np.random.default_rng([int(seed), 52, k])
         xy = _random_pois(rng, n, workspace["extent_m"])
-        ws, p = _problem(ws_npz, xy, 0.0, qb, speed["t_tot_s"], rates, p_b_th, motion, max_sub_m)
+        ws, p = _problem(ws_npz, xy, 0.0, qb, speed["t_tot_s"], rates, p_b_th, motion, max_sub_m, calib)
         t0 = time.perf_counter()
         sol = solve_site_visit(p, time_limit_s=float(speed["time_limit_s"]))
         rows.append({"instance": k, "n_pois": n, "q_bits_per_hz": qb, "time_s": time.perf_counter() - t0,
@@ -316,7 +439,7 @@ def go_aggregate_step(out_json, out_png, draws, go=None, motion_sets=None, **_):
     write_json(out_json, agg)
 
 
-def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, **_):
+def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, calib_json=None, **_):
     """Figs. 5.2 (trajectories over the predicted channel) and 5.3 (rate/stop profiles)."""
     import matplotlib
 
@@ -325,7 +448,7 @@ def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, **_):
 
     from ..io import save_figure
 
-    ws = _load_ws(ws_npz)
+    ws = _load_ws(ws_npz, _calib(calib_json))
     sols = [read_json(low_json), read_json(high_json)]
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
     pred_db = 10 * np.log10(1.0 / ws.einv)
@@ -364,12 +487,6 @@ def figures_step(out_fig52, out_fig53, ws_npz, low_json, high_json, **_):
         axes[0, col].set_title(f"{s['case']} demand")
     fig.tight_layout()
     save_figure(fig, out_fig53)
-
-
-# Draw counts behind the claims (issue 7): the 5.3 workspace is one simulated channel (workspace_step);
-# Lemma 20 is checked on a fixed grid, without any random draw.
-WORKSPACE_DRAWS = 1
-LEMMA20_GRID = "T in {10, 100, 300} s x 41 equally spaced Q/B in [0, R_max T]: closed form (5.3)-(5.6) vs the LP (5.2)"
 
 
 def _lemma20_check(rates) -> float:
@@ -413,74 +530,28 @@ def _lemma22_check(go, channel, rates, p_b_th, motion_sets) -> dict:
     return {"violations": bad, "checked": checked, "move_decisions": moves}
 
 
-def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go_json, rates=(0, 2, 4, 6, 8),
-                p_b_th=1e-6, go=None, channel=None, motion_sets=None, **_):
-    """Evaluate the ch. 5 claims from the stage's artifacts."""
-    from ..claims import evaluate, write_stage
+def claims_step(out_json, low_json, high_json, online_json, equivalence_json, go_json, calib_json=None,
+                rates=(0, 2, 4, 6, 8), p_b_th=1e-6, go=None, channel=None, motion_sets=None, **_):
+    """Evaluate the ch. 5 claims from the stage's artifacts (:func:`.claims_eval.evaluate_ch5`)."""
+    from ..claims import write_stage
 
-    low, high, onl = read_json(low_json), read_json(high_json), read_json(online_json)
-    eq, g = read_json(equivalence_json), read_json(go_json)
-    res = [evaluate("ch5.lemma20_closed_form", _lemma20_check(list(rates)), details={"grid": LEMMA20_GRID}, n_draws=0)]
-    mc = g["milp_checks"]
-    t4_bad = int(g["theorem5"]["t4_violations"]) + sum(
-        int(bool(c["t4_full"])) + int(bool(c["t4_exact"]))
-        + int(abs(c["full_j"] - c["exact_j"]) > 1e-5 * abs(c["exact_j"]))
-        + int(abs(c["reduced_j"] - c["exact_j"]) > 1e-5 * abs(c["exact_j"])) for c in mc)
+    g = read_json(go_json)
     n_sweep = g["n_draws"] * len(motion_sets) * (len(go["q_sweep"]) + len(go["t_sweep"]))
-    res.append(evaluate("ch5.theorem4_properties", {"violations": t4_bad, "checked": n_sweep + len(mc)},
-                        details={"milp_checks": mc}, n_draws=g["n_draws"]))
-    l22 = _lemma22_check(go, channel, rates, p_b_th, motion_sets)
-    t5 = g["theorem5"]
-    res.append(evaluate("ch5.theorem5_conditions",
-                        {"violations": t5["stay_violations"] + t5["move_violations"] + l22["violations"],
-                         "stay_holds": t5["stay_holds"], "move_holds": t5["move_holds"]},
-                        details={"theorem5": t5, "lemma22": l22}, n_draws=g["n_draws"]))
-    res.append(evaluate("ch5.low_demand_min_length",
-                        {"excess_m": low["poi_length_m"] - low["min_length_m"], "final_m": low["final_length_m"]},
-                        details={"length_m": low["length_m"], "min_length_m": low["min_length_m"],
-                                 "second_length_m": low["second_length_m"],
-                                 "theorem7_condition_5_27": low["theorem7_low_condition"]}, n_draws=WORKSPACE_DRAWS))
-    res.append(evaluate("ch5.high_demand_deviates",
-                        {"high_m": high["length_m"], "min_m": high["min_length_m"], "final_m": high["final_length_m"],
-                         "low_m": low["length_m"]},
-                        details={"order_low": low["order"], "order_high": high["order"]}, n_draws=WORKSPACE_DRAWS))
-    viol = len(low["theorem6_violations"]) + len(high["theorem6_violations"]) + sum(
-        len(r["theorem6_plain"]) + len(r["theorem6_fast"]) for r in eq["instances"])
-    res.append(evaluate("ch5.theorem6_properties", {"violations": viol, "checked": 2 + 2 * len(eq["instances"])},
-                        details={"low": low["theorem6_violations"], "high": high["theorem6_violations"],
-                                 "sampled": f"the 5.3 low/high instances and {len(eq['instances'])} equivalence instances "
-                                            "(random POI positions) on the one simulated workspace channel"},
-                        n_draws=WORKSPACE_DRAWS))
-    res.append(evaluate("ch5.online_saving", 100.0 * onl["saving_total"],
-                        spread={"q25": 100 * onl["saving_total_q25"], "q75": 100 * onl["saving_total_q75"]},
-                        details={k: v for k, v in onl.items() if k != "mp_draws"}, n_draws=onl["n_mp_draws"]))
-    qs = g["sets"][next(iter(motion_sets))]["q"]["saving_of_means"]
-    res.append(evaluate("ch5.go_saves_at_high_demand", {"saving_low_q": qs[0], "saving_high_q": qs[-1]},
-                        spread={"q25": g["sets"][next(iter(motion_sets))]["q"]["q25_saving"][-1],
-                                "q75": g["sets"][next(iter(motion_sets))]["q"]["q75_saving"][-1]},
-                        details={"q_sweep": go["q_sweep"], "saving_of_means": qs}, n_draws=g["n_draws"]))
-    for case, rec in (("high", high), ("low", low)):
-        res.append(evaluate(f"ch5.solve_time_{case}", {"time_s": rec["solve_time_s"], "gap": rec["gap"],
-                                                       "status": rec["status"]},
-                            details={"n_lp": rec["n_lp"], "n_nodes": rec["n_nodes"], "method": rec["method"]},
-                            n_draws=WORKSPACE_DRAWS))
-    rows = eq["instances"]
-    res.append(evaluate("ch5.fast_equals_plain", {"max_rel_diff": max(r["rel_diff"] for r in rows), "n": len(rows),
-                                                  "plain_optimal": sum(r["plain_status"] == "optimal" for r in rows)},
-                        details={"instances": rows,
-                                 "sampled": f"{len(rows)} instances (random POI positions, or the 5.3 POIs) on the one "
-                                            "simulated workspace channel"},
-                        n_draws=WORKSPACE_DRAWS))
+    res = evaluate_ch5(read_json(low_json), read_json(high_json), read_json(online_json),
+                       read_json(equivalence_json), g, _calib(calib_json), _lemma20_check(list(rates)),
+                       _lemma22_check(go, channel, rates, p_b_th, motion_sets), n_sweep)
     write_stage(out_json, res)
 
 
 def report_step(out_json, claims_json, low_json, high_json, online_json, equivalence_json, speed_json, go_json,
                 workspace_json, figures, go=None, channel=None, workspace=None, cases=None, pois_m=None,
-                p_b_th=1e-6, bandwidth_hz=1e7, noise_dbm=-104.0, motion_sets=None, max_sub_m=2.0, online=None, **_):
+                p_b_th=1e-6, bandwidth_hz=1e7, noise_dbm=-104.0, motion_sets=None, max_sub_m=2.0, online=None,
+                calib_json=None, **_):
     """The report section of the stage."""
     from ..report import assumption, figure, table, write_section
 
     low, high, onl = read_json(low_json), read_json(high_json), read_json(online_json)
+    cal = _calib(calib_json)
     eq, sp, g, wsj = read_json(equivalence_json), read_json(speed_json), read_json(go_json), read_json(workspace_json)
     tabs = [
         table("5.3 solutions of (5.26) by the exact fast path",
@@ -500,14 +571,36 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
               ["instance", "POIs", "Q_i/B", "time (s)", "status", "gap", "LPs", "nodes", "comm share"],
               [[r["instance"], r["n_pois"], r["q_bits_per_hz"], round(r["time_s"], 3), r["status"], r["gap"],
                 r["n_lp"], r["n_nodes"], round(r["comm_share"], 3)] for r in sp["instances"]]),
-        table("Online adaptation (5.29) on the true channel, high demand",
-              ["channel", "offline total (J)", "online total (J)", "saving (%)", "chunks"],
+        table("Online adaptation (5.29) on the true channel, high demand (final stop at the first point of the "
+              "final sub-route); per-draw medians [q25, q75] over the multipath redraws",
+              ["channel", "offline total (J)", "online total (J)", "saving (%)", "comm share of total (%)",
+               "moving comm share (%)", "chunks", "LPs (failed)"],
               [["simulated field", round(onl["field"]["offline_comm_j"] + onl["motion_j"], 2),
-                round(onl["field"]["online_comm_j"] + onl["motion_j"], 2), round(100 * onl["field"]["saving_total"], 2),
-                onl["n_chunks"]],
-               [f"mean of {onl['n_mp_draws']} multipath redraws", round(onl["offline_total_true_j"], 2),
-                round(onl["online_total_true_j"], 2), round(100 * onl["saving_total"], 2), onl["n_chunks"]]]),
+                round(onl["field"]["online_comm_j"] + onl["motion_j"], 2), round(100 * onl["field"]["saving_total"], 3),
+                round(100 * onl["field"]["comm_share"], 3), round(100 * onl["field"]["moving_comm_share"], 3),
+                onl["n_chunks"], f"{onl['field']['n_lp']} ({onl['field']['n_lp_failed']})"],
+               [f"{onl['n_mp_draws']} multipath redraws (mean energies)", round(onl["offline_total_true_j"], 2),
+                round(onl["online_total_true_j"], 2),
+                f"median {100 * onl['saving_total']:.3f} [{100 * onl['saving_total_q25']:.3f}, "
+                f"{100 * onl['saving_total_q75']:.3f}]; of means {100 * onl['saving_of_means']:.3f}",
+                f"{100 * onl['comm_share']['median']:.3f} [{100 * onl['comm_share']['q25']:.3f}, "
+                f"{100 * onl['comm_share']['q75']:.3f}]",
+                f"{100 * onl['moving_comm_share']['median']:.3f} [{100 * onl['moving_comm_share']['q25']:.3f}, "
+                f"{100 * onl['moving_comm_share']['q75']:.3f}]", onl["n_chunks"],
+                f"{onl['n_lp']} ({onl['n_lp_failed']})"]]),
     ]
+    if cal is not None:
+        tabs.append(table(
+            f"Calibration of alpha_PL,dB and the minimum station distance on the Fig. 5.2 lengths (objective "
+            f"{cal['objective']}; chosen: {cal['alpha_db']:g} dB, {cal['min_station_dist_m']:g} m, objective "
+            f"{cal['objective_m']:.2f} m; {cal['n_solved']} of {cal['n_total']} grid points solved at both demands)",
+            ["alpha_PL,dB", "min. station dist. (m)", "S_i (m)", "low length (m)", "high length (m)",
+             "min. length (m)", "objective (m)", "comm share high", "solved", "chosen"],
+            [[r["alpha_db"], r["min_station_dist_m"], [round(float(x), 2) for x in r["best_point_m"]],
+              round(r["low"]["length_m"], 2), round(r["high"]["length_m"], 2), round(r["low"]["min_length_m"], 2),
+              round(r["objective_m"], 2), round(r["high"]["comm_share"], 4), r["solved"],
+              r["alpha_db"] == cal["alpha_db"] and r["min_station_dist_m"] == cal["min_station_dist_m"]]
+             for r in cal["grid"]]))
     for name in motion_sets:
         s = g["sets"][name]
         tabs.append(table(f"Fig. 5.4 savings ({name}), {g['n_draws']} draws",
@@ -520,9 +613,15 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
         assumption("POI positions (m)", pois_m, "Not in the text (only a figure); a chain of POIs in the "
                    "50 m x 50 m workspace whose minimum-length trajectory (p_1 first) is "
                    f"{low['min_length_m']:.1f} m, near the dissertation's 80.1 m."),
-        assumption("alpha_PL,dB (5.3 workspace)", channel["alpha_db"], "Transmit power and path-loss intercept "
-                   "are not given; the CNR at 1 m for the transmit power used. Chosen so that communication and "
-                   "motion energies are of the same order, the regime Fig. 5.2 shows."),
+        assumption("alpha_PL,dB (5.3 workspace)", cal["alpha_db"] if cal else channel["alpha_db"],
+                   "Transmit power and path-loss intercept are not given (the CNR at 1 m for the transmit power used). "
+                   + (f"Calibrated by the rule site_visit_calibrate on the Fig. 5.2 lengths 80.1 m / 94.9 m (the field "
+                      f"is simulated at {cal['alpha_ref_db']:g} dB and shifted exactly): low {cal['low']['length_m']:.2f} m, "
+                      f"high {cal['high']['length_m']:.2f} m (min. {cal['low']['min_length_m']:.2f} m), objective "
+                      f"{cal['objective_m']:.2f} m; the online saving is not used." if cal else "Not calibrated.")),
+        assumption("minimum distance of S_i from the station (m)",
+                   cal["min_station_dist_m"] if cal else (workspace or {}).get("min_station_dist_m", 1.0),
+                   "Not given. " + ("Calibrated jointly with alpha_PL,dB (same rule)." if cal else "")),
         assumption("alpha_PL,dB (Fig. 5.4 line)", go["alpha_db"], "Not given; at 400 m the path-loss CNR is "
                    f"{go['alpha_db'] - 44 * np.log10(400):.1f} dB so that sending at the start costs about as much "
                    "as a 100 m move at the largest Q/B."),
@@ -531,15 +630,20 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
         assumption("sub-route length (m)", max_sub_m, "The speed target asks for sub-routes no longer than 2 m."),
         assumption("predicted channel of a sub-route", "E{1/Upsilon} at its midpoint (grid cell)",
                    "The text treats each sub-route as stationary."),
-        assumption("S_i", wsj["best_point_m"], "The grid point of best predicted channel, >= 1 m from the station."),
+        assumption("S_i", cal["best_point_m"] if cal else wsj["best_point_m"],
+                   "The grid point of best predicted channel, at least the minimum station distance from the station."),
         assumption("noise power / bandwidth", [noise_dbm, bandwidth_hz], "Folded into alpha_PL (CNR per unit "
                    "transmit power); bits are normalised by B throughout (Q/B in bits/Hz)."),
         assumption("channel fit", "Lemma 1 on 5 % of a 0.5 m grid", f"fitted {wsj['fitted_params']}"),
         assumption("V_1 and constraint 4 of (5.26)", "V_1 = Q_1; constraint 4 per final route (i, j)",
                    "Implied by the text; needed for a well-posed MILP."),
-        assumption("online chunks / levels", online, "Chunk = grid cell of the simulated multipath; the final stop "
-                   "sub-route is crossed during the stop online (its motion energy is added to both plans); "
-                   "constraint 5 of (5.30) read as Q_rem - R^n_r (T_rem - T_j) <= Q_j."),
+        assumption("online chunks / levels", {"chunk_m": onl["chunk_m"], **(online or {})},
+                   "A moving sub-route of length l has round(l / grid step) chunks: the simulated multipath is "
+                   "uncorrelated between grid cells and constant within one, so a cell is the length over which the "
+                   "channel is constant (Delta l of 5.2.2). The final stop is held at the first point of the final "
+                   "sub-route (footnote of 5.1): one chunk, one channel value, no motion. Constraint 5 of (5.30) "
+                   "read as Q_rem - R^n_r (T_rem - T_j) <= Q_j; a (5.29) LP that does not end optimal keeps the "
+                   f"offline share and is counted ({onl['n_lp_failed']} of {onl['n_lp']})."),
         assumption("second motion set (Fig. 5.4)", motion_sets, "The text uses two sets from [86] without "
                    "values; the second uses the linear part of the ch. 4 parameters."),
         assumption("Fig. 5.4 prediction", "Lemma 2 with the true channel parameters, 5 % samples on the line",

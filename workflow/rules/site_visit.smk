@@ -1,4 +1,5 @@
-"""Site-visit stage (ch. 5): workspace channel -> (5.26) low/high -> online (5.29) -> plain vs fast,
+"""Site-visit stage (ch. 5): workspace channel -> calibration of alpha_PL,dB and the station distance on
+the Fig. 5.2 lengths -> (5.26) low/high -> online (5.29) -> plain vs fast,
 speed -> Fig. 5.4 (one job per draw + aggregation) -> figures -> claims -> report section."""
 
 SV = config["site_visit"]
@@ -43,12 +44,37 @@ rule site_visit_workspace:
         "../scripts/site_visit_workspace.py"
 
 
+rule site_visit_calibrate:
+    output:
+        "results/site_visit/calibration.json",
+    input:
+        ws="results/site_visit/workspace.npz",
+        code=SV_CODE,
+    params:
+        pois_m=SV["pois_m"],
+        q1_bits_per_hz=SV["q1_bits_per_hz"],
+        cases=SV["cases"],
+        max_sub_m=SV["max_sub_m"],
+        calibration=SV["calibration"],
+        channel=SV["channel"],
+        **SV_COMMON,
+    log:
+        "logs/site_visit/calibrate.log",
+    benchmark:
+        "benchmarks/site_visit/calibrate.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/site_visit_calibrate.py"
+
+
 rule site_visit_solve:
     output:
         "results/site_visit/solution_{case}.json",
     wildcard_constraints:
         case="low|high",
     input:
+        calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
         code=SV_CODE,
     params:
@@ -72,6 +98,7 @@ rule site_visit_online:
     output:
         "results/site_visit/online_high.json",
     input:
+        calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
         solution="results/site_visit/solution_high.json",
         code=SV_CODE,
@@ -94,6 +121,7 @@ rule site_visit_equivalence:
     output:
         "results/site_visit/equivalence.json",
     input:
+        calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
         code=SV_CODE,
     params:
@@ -119,6 +147,7 @@ rule site_visit_speed:
     output:
         "results/site_visit/speed.json",
     input:
+        calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
         code=SV_CODE,
     params:
@@ -187,6 +216,7 @@ rule site_visit_figures:
         fig52=SV_FIGURES["fig52"],
         fig53=SV_FIGURES["fig53"],
     input:
+        calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
         low="results/site_visit/solution_low.json",
         high="results/site_visit/solution_high.json",
@@ -205,6 +235,7 @@ rule site_visit_claims:
     output:
         "results/claims/site_visit.json",
     input:
+        calib="results/site_visit/calibration.json",
         low="results/site_visit/solution_low.json",
         high="results/site_visit/solution_high.json",
         online="results/site_visit/online_high.json",
@@ -231,6 +262,7 @@ rule site_visit_report:
     output:
         "results/report/site_visit.json",
     input:
+        calib="results/site_visit/calibration.json",
         claims="results/claims/site_visit.json",
         low="results/site_visit/solution_low.json",
         high="results/site_visit/solution_high.json",

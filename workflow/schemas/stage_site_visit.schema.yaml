@@ -62,10 +62,17 @@ properties:
   online:
     type: object
     properties:
-      chunk_m: {type: number, exclusiveMinimum: 0, default: 0.5}
       n_ch: {type: integer, minimum: 1, default: 8}
-      n_mp_draws: {type: integer, minimum: 0, default: 30, description: "multipath redraws for the online evaluation"}
-    required: [chunk_m, n_ch]
+      n_mp_draws: {type: integer, minimum: 0, default: 30, description: "multipath redraws for the online evaluation (the chunk length is the workspace grid step)"}
+    required: [n_ch]
+    additionalProperties: false
+  calibration:
+    type: object
+    description: "grid of the calibration rule site_visit_calibrate (alpha_PL,dB x minimum distance of S_i from the station), chosen on the Fig. 5.2 lengths 80.1 m / 94.9 m"
+    properties:
+      alpha_db: {type: array, items: {type: number}, minItems: 1, description: "path-loss intercepts tried, dB"}
+      min_station_dist_m: {type: array, items: {type: number, minimum: 0}, minItems: 1, description: "minimum distances of S_i from the station tried, m"}
+    required: [alpha_db, min_station_dist_m]
     additionalProperties: false
   equivalence:
     type: object
@@ -113,5 +120,6 @@ properties:
     type: object
     minProperties: 1
     additionalProperties: {$ref: "#/definitions/motion"}
-required: [seed, channel, workspace, rates, p_b_th, motion, pois_m, cases, online, equivalence, speed, go, motion_sets]
+required: [seed, channel, workspace, rates, p_b_th, motion, pois_m, cases, online, calibration, equivalence, speed, go,
+           motion_sets]
 additionalProperties: false

@@ -2,4 +2,4 @@ from commaware.runlog import logged
 from commaware.site_visit.pipeline import solve_case_step
 
 with logged(snakemake.log[0]):
-    solve_case_step(snakemake.output[0], snakemake.input.ws, **dict(snakemake.params.items()))
+    solve_case_step(snakemake.output[0], snakemake.input.ws, calib_json=snakemake.input.calib, **dict(snakemake.params.items()))

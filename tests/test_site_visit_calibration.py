@@ -1,0 +1,71 @@
+"""Calibration of alpha_PL,dB and the minimum station distance (issue 13.2)."""
+
+import numpy as np
+import pytest
+
+from commaware.site_visit.calibration import (calibration_objective_m, choose_calibration, grid_points,
+                                              shift_workspace)
+from commaware.site_visit.scenario import channel_params, simulate_workspace
+
+
+def _ws(alpha_db):
+    rng = np.random.default_rng(7)
+    prm = channel_params(alpha_db, 4.4, 2.6, 22.6, 3.9)
+    return simulate_workspace(prm, [0.0, 16.0, 0.0, 16.0], 1.0, [0.0, 0.0], 0.3, 3.9, rng, "prob_plsh")
+
+
+def test_shift_equals_resimulation_at_the_other_intercept():
+    a, b = _ws(75.0), _ws(60.0)
+    s = shift_workspace(a, 75.0, 60.0)
+    np.testing.assert_allclose(s.true_db, b.true_db, atol=1e-9)
+    np.testing.assert_allclose(s.large_scale_db, b.large_scale_db, atol=1e-9)
+    np.testing.assert_allclose(s.mean_db, b.mean_db, atol=1e-6)
+    np.testing.assert_allclose(s.var_db, b.var_db, atol=1e-6)
+    np.testing.assert_allclose(s.einv, b.einv, rtol=1e-6)
+    assert s.fitted.alpha_db == pytest.approx(b.fitted.alpha_db, abs=1e-6)
+    # a lower intercept makes every link costlier by exactly 15 dB
+    np.testing.assert_allclose(s.einv / a.einv, 10 ** 1.5)
+
+
+def test_shift_rejects_non_finite_intercept():
+    with pytest.raises(ValueError, match="alpha_db"):
+        shift_workspace(_ws(75.0), 75.0, float("nan"))
+
+
+def test_objective_is_the_larger_length_mismatch():
+    assert calibration_objective_m(0.0, 14.8) == pytest.approx(0.0)
+    assert calibration_objective_m(3.0, 14.8) == pytest.approx(3.0)
+    assert calibration_objective_m(0.0, 10.8) == pytest.approx(4.0)
+    assert calibration_objective_m(1.0, 20.8) == pytest.approx(6.0)
+
+
+def _row(a, d, obj, solved=True):
+    return {"alpha_db": a, "min_station_dist_m": d, "objective_m": obj, "solved": solved}
+
+
+def test_choose_takes_median_intercept_of_the_near_optimal_points():
+    rows = [_row(60, 1, 0.5), _row(65, 1, 0.9), _row(65, 3, 0.4), _row(70, 1, 1.2), _row(75, 1, 5.0),
+            _row(55, 1, 0.0, solved=False)]
+    c = choose_calibration(rows, tol_m=1.0)
+    # near: 60, 65, 65, 70 (objective <= 0.4 + 1.0); intercepts {60, 65, 70} -> 65; at 65 the best is d = 3
+    assert (c["alpha_db"], c["min_station_dist_m"]) == (65, 3)
+    assert c["n_near"] == 4 and c["near_alpha_db"] == [60, 70]
+    # the unsolved point with objective 0 is never chosen
+    assert c["best_objective_m"] == pytest.approx(0.4)
+
+
+def test_choose_with_zero_tolerance_is_the_argmin():
+    rows = [_row(60, 1, 2.0), _row(65, 2, 0.3), _row(70, 1, 1.2)]
+    assert choose_calibration(rows, 0.0)["alpha_db"] == 65
+
+
+def test_choose_errors():
+    with pytest.raises(ValueError, match="no grid point was solved"):
+        choose_calibration([_row(60, 1, 0.1, solved=False)], 1.0)
+    with pytest.raises(ValueError, match="tol_m"):
+        choose_calibration([_row(60, 1, 0.1)], -1.0)
+    with pytest.raises(ValueError, match="min_station_dist_m"):
+        grid_points([60.0], [-1.0])
+    with pytest.raises(ValueError, match="at least one value"):
+        grid_points([], [1.0])
+    assert grid_points([60, 65], [1, 2]) == [(60.0, 1.0), (60.0, 2.0), (65.0, 1.0), (65.0, 2.0)]
