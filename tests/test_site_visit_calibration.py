@@ -43,15 +43,21 @@ def _row(a, d, obj, solved=True):
     return {"alpha_db": a, "min_station_dist_m": d, "objective_m": obj, "solved": solved}
 
 
-def test_choose_takes_median_intercept_of_the_near_optimal_points():
+def test_choose_takes_the_argmin_and_reports_the_near_points():
     rows = [_row(60, 1, 0.5), _row(65, 1, 0.9), _row(65, 3, 0.4), _row(70, 1, 1.2), _row(75, 1, 5.0),
             _row(55, 1, 0.0, solved=False)]
     c = choose_calibration(rows, tol_m=1.0)
-    # near: 60, 65, 65, 70 (objective <= 0.4 + 1.0); intercepts {60, 65, 70} -> 65; at 65 the best is d = 3
     assert (c["alpha_db"], c["min_station_dist_m"]) == (65, 3)
+    # near: 60, 65, 65, 70 (objective <= 0.4 + 1.0)
     assert c["n_near"] == 4 and c["near_alpha_db"] == [60, 70]
     # the unsolved point with objective 0 is never chosen
     assert c["best_objective_m"] == pytest.approx(0.4)
+
+
+def test_choose_breaks_ties_towards_the_larger_intercept():
+    rows = [_row(60, 2, 1.0), _row(70, 3, 1.0), _row(70, 1, 1.0)]
+    c = choose_calibration(rows, 0.0)
+    assert (c["alpha_db"], c["min_station_dist_m"]) == (70, 1)
 
 
 def test_choose_with_zero_tolerance_is_the_argmin():

@@ -143,3 +143,16 @@ def test_timing_beyond_the_dissertation_time_is_not_reproduced():
     assert r["ch5.solve_time_low"]["status"] == "not reproduced"
     assert r["ch5.solve_time_low_target"]["status"] == "fails"
     assert not math.isnan(r["ch5.solve_time_low"]["measured"]["time_s"])
+
+
+def test_why_counts_the_calibration_points_that_reach_both_lengths():
+    def pt(a, lo, hi):
+        return {"alpha_db": a, "solved": True, "objective_m": max(abs(lo), abs(hi - 14.8)),
+                "low": {"excess_m": lo}, "high": {"excess_m": hi}}
+
+    calib = dict(CALIB, tol_m=2.0, grid=[pt(75, 0.0, 3.3), pt(65, 3.3, 10.0), pt(60, 6.6, 14.0)])
+    res = evaluate_ch5(_sol("low", 83.3, 80.0, 3.3), _sol("high", 90.0, 80.0, 10.0), _online(0.0, 0.0, 0.0),
+                       _eq(), _go(), calib, 1e-12, L22, 16)
+    why = {r["id"]: r for r in res}["ch5.high_demand_deviates"]["why"]
+    assert "0 of 3 grid points reach both Fig. 5.2 lengths within 2 m" in why
+    assert "the high-demand detour is at most 3.30 m (paper 14.8 m)" in why

@@ -51,3 +51,37 @@ def test_run_online_saves_on_fading_channel():
         res = run_online([300.0], [100.0], [8], [20.0], [9.0], true, R, K, [2.0])
         savings.append(res.saving)
     assert np.mean(savings) > 0
+
+
+def test_a_one_chunk_stop_is_not_adapted():
+    # the final stop (footnote of 5.1) is one chunk at one point: online equals offline exactly
+    res = run_online([300.0], [100.0], [1], [5.0], [9.0], [[3.0]], R, K, [0.0], 6)
+    assert res.n_lp == 0 and res.online_j == pytest.approx(res.offline_j) and res.saving == pytest.approx(0.0)
+    assert res.offline_h_j[0] == pytest.approx(float(j_ncomm(300.0, 100.0, R)) / (K * 10 ** 0.3))
+
+
+def test_a_failed_chunk_lp_is_counted_and_keeps_the_offline_share(monkeypatch):
+    import commaware.site_visit.online as online
+
+    def boom(*a, **k):
+        raise RuntimeError("(5.29) LP not solved: crafted")
+
+    monkeypatch.setattr(online, "online_chunk_lp", boom)
+    true = [[0.0, 6.0, -3.0, 2.0]]
+    res = online.run_online([40.0], [8.0], [4], [1.0], [9.0], true, R, K, [1.0], 6)
+    assert res.n_lp == 3 and res.n_lp_failed == 3
+    # every chunk kept Q/n, T/n: the online energy is the offline one
+    assert res.online_j == pytest.approx(res.offline_j)
+
+
+def test_online_chunks_follow_the_grid_cells():
+    from commaware.site_visit.pipeline import online_chunks
+
+    starts = np.array([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]])
+    ends = np.array([[2.0, 0.0], [4.0, 0.0], [5.0, 0.0]])
+    n, pts = online_chunks(starts, ends, [2.0, 2.0, 0.0], 0.5)
+    assert n == [4, 4, 1]
+    np.testing.assert_allclose(pts[0][:, 0], [0.25, 0.75, 1.25, 1.75])
+    np.testing.assert_allclose(pts[2], [[4.0, 0.0]])  # the stop: the first point of the final sub-route
+    with pytest.raises(ValueError, match="cell_m"):
+        online_chunks(starts, ends, [2.0, 2.0, 0.0], 0.0)

@@ -30,9 +30,18 @@ def _plain_5_3(eq: Mapping, case: str) -> Mapping | None:
 def _calib_text(calib: Mapping | None) -> str:
     if not calib:
         return "no calibration artifact"
+    grid = calib.get("grid", [])
+    both = [r for r in grid if r.get("solved") and float(r["objective_m"]) <= float(calib["tol_m"])]
+    reach = (f"{len(both)} of {len(grid)} grid points reach both Fig. 5.2 lengths within {calib['tol_m']:g} m"
+             if grid else "no calibration grid")
+    low_ok = [r for r in grid if r.get("solved") and abs(r["low"]["excess_m"]) <= float(calib["tol_m"])]
+    if grid and low_ok:
+        best_high = max(r["high"]["excess_m"] for r in low_ok)
+        reach += (f"; where the low-demand trajectory stays minimal the high-demand detour is at most "
+                  f"{best_high:.2f} m (paper 14.8 m)")
     return (f"calibrated alpha_PL,dB = {calib['alpha_db']:g} dB and minimum station distance "
             f"{calib['min_station_dist_m']:g} m (objective {calib['objective_m']:.2f} m, "
-            f"{calib['n_near']} grid points within {calib['tol_m']:g} m of the best)")
+            f"{calib['n_near']} grid points within {calib['tol_m']:g} m of the best); {reach}")
 
 
 def _length_claim(cid: str, rec: Mapping, paper_excess: float, calib: Mapping | None, final_m=None) -> dict:
@@ -47,7 +56,7 @@ def _length_claim(cid: str, rec: Mapping, paper_excess: float, calib: Mapping | 
         res["why"] = " ".join(x for x in [
             f"the trajectory is {rec['length_m']:.2f} m, {measured['excess_m']:.2f} m beyond our minimum "
             f"{rec['min_length_m']:.2f} m, against a paper excess of {paper_excess:.1f} m (tolerance {tol:g} m); "
-            f"no grid point of the calibration reaches both lengths at once: {_calib_text(calib)}",
+            f"{_calib_text(calib)}",
             res["why"]] if x)
     return res
 

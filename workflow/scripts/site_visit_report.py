@@ -1,5 +1,5 @@
 from commaware.runlog import logged
-from commaware.site_visit.pipeline import report_step
+from commaware.site_visit.report_section import report_step
 
 with logged(snakemake.log[0]):
     i = snakemake.input
