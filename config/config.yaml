@@ -267,7 +267,7 @@ site_visit:
     low: {q_bits_per_hz: 20.0, t_tot_s: 300.0}
     high: {q_bits_per_hz: 100.0, t_tot_s: 300.0}
   online: {n_ch: 8, n_mp_draws: 40}
-  calibration: {alpha_db: [55.0, 60.0, 62.5, 65.0, 67.5, 70.0, 75.0], min_station_dist_m: [1.0, 2.0, 3.0, 5.0]}
+  calibration: {alpha_db: [55.0, 60.0, 62.5, 65.0, 67.5, 70.0, 75.0], min_station_dist_m: [1.0, 2.0, 3.0]}
   equivalence: {q_bits_per_hz: [20.0, 100.0, 250.0], n_pois: 4, t_tot_s: 200.0, max_sub_m: 5.0,
                 mip_rel_gap: 1.0e-7, time_limit_s: 300.0, include_5_3: true}
   speed: {n_instances: 10, n_pois: 7, q_bits_per_hz: [20.0, 100.0, 300.0], t_tot_s: 300.0,

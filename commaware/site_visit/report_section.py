@@ -123,10 +123,14 @@ def report_step(out_json, claims_json, low_json, high_json, online_json, equival
         assumption("solver choice", "Pyomo (appsi HiGHS) for the MILPs; highspy directly for the fixed-order LPs",
                    "Building a Pyomo model per LP costs 20-50 ms, the highspy solve ~1 ms."),
     ]
+    solved = (f"solves: low {low['status']} (gap {low['gap']:.2g}), high {high['status']} (gap {high['gap']:.2g}); "
+              f"{int(low['status'] == 'optimal') + int(high['status'] == 'optimal')} of 2 proven optimal")
+    at = (f" At the calibrated alpha_PL,dB = {cal['alpha_db']:g} dB, minimum station distance "
+          f"{cal['min_station_dist_m']:g} m." if cal else "")
     figs = [figure(figures["fig52"], "Fig. 5.2: optimal trajectories of (5.26) at low (left) and high (right) "
-                   "demand over the predicted channel map.", WORKSPACE_DRAWS),
+                   f"demand over the predicted channel map ({solved}).{at}", WORKSPACE_DRAWS),
             figure(figures["fig53"], "Fig. 5.3: average spectral efficiency and stop times along the trajectories; "
-                   "dashed lines mark the POIs.", WORKSPACE_DRAWS),
+                   f"dashed lines mark the POIs ({solved}).", WORKSPACE_DRAWS),
             figure(figures["fig54"], "Fig. 5.4: energy of the optimal (5.1) versus sending everything at the start, "
                    "averaged over channel draws.", g["n_draws"])]
     write_section(out_json, "site_visit", "Chapter 5 — co-optimisation with trajectory planning", 5,
