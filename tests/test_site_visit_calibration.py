@@ -75,3 +75,30 @@ def test_choose_errors():
     with pytest.raises(ValueError, match="at least one value"):
         grid_points([], [1.0])
     assert grid_points([60, 65], [1, 2]) == [(60.0, 1.0), (60.0, 2.0), (65.0, 1.0), (65.0, 2.0)]
+
+
+def test_calibrate_step_on_a_small_workspace(tmp_path):
+    import json
+
+    from commaware.site_visit.pipeline import calibrate_step, workspace_step
+
+    channel = {"alpha_db": 75.0, "n_pl": 4.4, "xi_db": 2.6, "beta_m": 22.6, "k_ric": 3.9}
+    ws = {"extent_m": [0.0, 14.0, 0.0, 14.0], "step_m": 1.0, "q_b": [0.0, 0.0], "sample_fraction": 0.2,
+          "predictor": "prob_plsh", "min_station_dist_m": 1.0}
+    workspace_step(tmp_path / "ws.npz", tmp_path / "ws.json", 3, channel, ws)
+    cases = {"low": {"q_bits_per_hz": 5.0, "t_tot_s": 100.0}, "high": {"q_bits_per_hz": 60.0, "t_tot_s": 100.0}}
+    calibrate_step(tmp_path / "cal.json", tmp_path / "ws.npz", [[12.0, 12.0], [10.0, 6.0], [5.0, 8.0]], 0.0, cases,
+                   {"alpha_db": [55.0, 75.0], "min_station_dist_m": [1.0, 2.0]}, channel,
+                   motion={"kappa2": 7.4, "kappa4": 0.29, "v_max": 1.0}, max_sub_m=3.0)
+    cal = json.loads((tmp_path / "cal.json").read_text())
+    assert cal["n_total"] == 4 and cal["alpha_ref_db"] == 75.0 and cal["tol_m"] == 1.5
+    solved = [r for r in cal["grid"] if r["solved"]]
+    assert cal["objective_m"] == pytest.approx(min(r["objective_m"] for r in solved))
+    for r in cal["grid"]:
+        assert r["low"]["status"] in ("optimal", "time_limit") and r["high"]["status"] in ("optimal", "time_limit")
+        assert r["objective_m"] == pytest.approx(calibration_objective_m(r["low"]["excess_m"], r["high"]["excess_m"]))
+        assert np.hypot(*r["best_point_m"]) >= r["min_station_dist_m"] - 1e-9
+    # a costlier channel (lower intercept) never shortens the high-demand trajectory at the same S_i
+    by = {(r["alpha_db"], r["min_station_dist_m"]): r for r in cal["grid"]}
+    for d in (1.0, 2.0):
+        assert by[(55.0, d)]["high"]["length_m"] >= by[(75.0, d)]["high"]["length_m"] - 1e-9
