@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from commaware.claims import PASSING, REGISTRY
+from commaware.fixed_path.calibration import calibrate, sweep_draw
 from commaware.fixed_path.coopt import FixedPathProblem, no_planning, solve_coopt_kkt
 from commaware.fixed_path.pipeline import aggregate_claims, build_setup, make_figures, solve_draw, write_report_section
 from commaware.fixed_path.scenario import PathSetup, online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
@@ -24,6 +26,20 @@ PARAMS = dict(
     dp=dict(n_values=5, n_units=4, n_random=3),
     alpha_offsets_db=[-10.0, 0.0],
 )
+
+
+# the small set-up (60 m path, 1 draw) cannot reach 154 s: the calibrating number and the headline
+# numbers (a single draw's band is a point) do not reproduce; every property holds
+EXPECTED_STATUS = {
+    "ch4.coopt_beats_no_planning": "holds", "ch4.coopt_beats_separate": "holds", "ch4.online_beats_offline": "holds",
+    "ch4.corollary1_speed": "holds", "ch4.lemma12_general_equals_42": "holds", "ch4.lemma16_closed_form": "holds",
+    "ch4.lemma16_heavy": "not reproduced", "ch4.lemma16_heavy_band10": "not reproduced",
+    "ch4.lemma17_light": "reproduced", "ch4.lemma18_matches_dp": "holds",
+    "ch4.online_saving": "not reproduced", "ch4.online_saving_total": "not reproduced",
+    "ch4.ratio_no_planning": "not reproduced", "ch4.ratio_no_planning_total": "not reproduced",
+    "ch4.ratio_separate": "not reproduced", "ch4.ratio_separate_total": "not reproduced",
+    "ch4.theorem2_monotone": "holds", "ch4.theorem2_single_stop": "holds", "ch4.theorem3_properties": "holds",
+}
 
 
 def small_setup(**kw):
@@ -82,33 +98,58 @@ def test_online_stop_never_worse_than_worst_chunk_and_uses_the_policy():
         (off["stop_comm_j"] - on["stop_comm_j"]), rel=1e-12)
 
 
+CAL = dict(seed=9, n_draws=2, station_distance_m=[100.0, 200.0], cnr_closest_db=[0.0, 10.0])
+
+
 def test_pipeline_end_to_end(tmp_path):
+    cal_draws = []
+    for d in range(CAL["n_draws"]):
+        out = tmp_path / f"cal/{d}.json"
+        sweep_draw(str(out), draw=d, calibration=CAL, **PARAMS)
+        cal_draws.append(str(out))
+    cal_json = tmp_path / "calibration.json"
+    calibrate(str(cal_json), cal_draws, calibration=CAL, **PARAMS)
+    cal = json.loads(cal_json.read_text())
+    assert cal["n_grid"] == 4 and len(cal["grid"]) == 4
+    best = min((g for g in cal["grid"] if g["n_solved"] == g["n_total"]), key=lambda g: g["objective"])
+    assert cal["calibrated"]["objective"] == best["objective"]
+    assert cal["calibrated"]["alpha_db"] == pytest.approx(best["cnr_closest_db"] + 44.0 * math.log10(best["station_distance_m"]))
     draws = []
     for d in range(1):
         out = tmp_path / f"draws/{d}.json"
-        solve_draw(str(out), draw=d, **PARAMS)
+        solve_draw(str(out), draw=d, calibration_json=str(cal_json), **PARAMS)
         draws.append(str(out))
     j = json.loads(open(draws[0]).read())
     assert set(j["cases"]) == {"default", "heavy", "light"}
     assert j["cases"]["default"]["coopt"]["status"] == "optimal"
     assert j["dp_check"]["matches"]
     again = tmp_path / "again.json"
-    solve_draw(str(again), draw=0, **PARAMS)
+    solve_draw(str(again), draw=0, calibration_json=str(cal_json), **PARAMS)
     assert again.read_bytes() == open(draws[0], "rb").read()  # byte-identical for the same seed
+    assert j["alpha_db"] == pytest.approx(cal["calibrated"]["alpha_db"])
+    assert j["station_xy_m"] == cal["calibrated"]["station_xy_m"]
     claims = tmp_path / "claims.json"
     csv = tmp_path / "summary.csv"
     sens = tmp_path / "sens.json"
-    aggregate_claims(str(claims), str(csv), str(sens), draws, seed=5, dp=PARAMS["dp"])
+    aggregate_claims(str(claims), str(csv), str(sens), draws, seed=5, dp=PARAMS["dp"], calibration_json=str(cal_json))
     res = {c["id"]: c for c in json.loads(claims.read_text())}
-    assert len(res) == 11 and all(c["status"] in ("holds", "fails", "reproduced", "not reproduced") for c in res.values())
+    assert set(res) == {k for k in REGISTRY if k.startswith("ch4.")}
+    assert {k: c["status"] for k, c in res.items()} == EXPECTED_STATUS
+    for c in res.values():
+        assert (c["status"] in PASSING) or c["why"], c["id"]  # every non-passing claim carries a computed why
+    assert res["ch4.ratio_no_planning"]["role"] == "validates" and res["ch4.lemma16_heavy"]["role"] == "calibrates"
+    assert res["ch4.ratio_no_planning"]["solves"] == {"solved": 1, "total": 1}
     assert res["ch4.lemma18_matches_dp"]["status"] == "holds"
     assert res["ch4.theorem2_single_stop"]["status"] == "holds"
     assert [r["alpha_offset_db"] for r in json.loads(sens.read_text())] == [-10.0, 0.0]
-    figs = {k: str(tmp_path / f"{k}.png") for k in ("fig42", "fig43", "fig44", "ratios", "online")}
+    figs = {k: str(tmp_path / f"{k}.png") for k in ("fig42", "fig43", "fig44", "ratios", "online", "calibration")}
     make_figures(figs["fig42"], figs["fig43"], figs["fig44"], figs["ratios"], draws, noise_dbm=-80.0,
-                 motion=MOTION, cases=PARAMS["cases"], out_online=figs["online"])
+                 motion=MOTION, cases=PARAMS["cases"], out_online=figs["online"], calibration_json=str(cal_json),
+                 out_calibration=figs["calibration"])
     section = tmp_path / "section.json"
     write_report_section(str(section), str(claims), str(csv), str(sens), figs, n_draws=1,
-                         **{k: v for k, v in PARAMS.items() if k not in ("seed",)})
+                         calibration_json=str(cal_json), **{k: v for k, v in PARAMS.items() if k not in ("seed",)})
     sec = json.loads(section.read_text())
-    assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 5 and len(sec["assumptions"]) >= 8
+    assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 6 and len(sec["assumptions"]) >= 8
+    params = {a["parameter"]: a for a in sec["assumptions"]}
+    assert "calibration: fit quality" in params and f"J = {cal['calibrated']['objective']:.3g}" in params["calibration: fit quality"]["value"]

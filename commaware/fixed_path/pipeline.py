@@ -19,7 +19,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..channel.types import ChannelParams
-from ..io import read_json, write_csv, write_json
+from ..io import read_json, write_json
 from ..motion import MotionParams
 from .coopt import (
     FixedPathProblem,
@@ -33,7 +33,9 @@ from .coopt import (
     solve_coopt_general,
     solve_coopt_kkt,
 )
-from .online import brute_force_dp, discrete_nested_expectations, nested_expectations, threshold_decisions
+from .aggregate import aggregate_claims, dp_check, per_draw_rows
+from .online import nested_expectations
+from .calibration import calibrated_setting, headline_metrics, plane_figure
 from .scenario import PathSetup, online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 from .sensing import SensingProblem, check_theorem3, solve_online_sensing
 
@@ -92,15 +94,19 @@ def _sol_dict(sol) -> dict[str, Any]:
     }  # solve times go to the log, not the artifact (byte-identical reruns)
 
 
-def dp_check(values, probs, n_chunks: int, n_units: int) -> dict[str, Any]:
-    """Lemma 18 vs the brute-force DP on one discretised channel."""
-    dp = brute_force_dp(values, probs, n_chunks, n_units)
-    th = threshold_decisions(values, probs, n_chunks, n_units)
-    c = discrete_nested_expectations(values, probs, n_chunks)
-    same = bool(np.array_equal(dp.decision[~dp.tie], th[~dp.tie]))
-    v_ok = bool(np.allclose(dp.value[0], c[-1] * np.arange(n_units + 1), rtol=1e-10, atol=1e-12))
-    return {"decisions_equal": same, "value_equals_4_9": v_ok, "matches": same and v_ok,
-            "n_ties": int(dp.tie.sum()), "n_decisions": int(dp.tie.size)}
+def _lemma16_check(prob: FixedPathProblem, offset_db: float) -> dict[str, Any]:
+    """Lemma 16's closed form against the conic optimum of one heavy-load instance."""
+    heavy = heavy_load_solution(prob)
+    sol = solve_coopt(prob)
+    kb = heavy["k_best"]
+    matches = bool(sol.optimal
+                   and np.allclose(sol.speed_mps, heavy["speed_mps"], rtol=1e-3)
+                   and abs(float(sol.time_s[kb]) - heavy["t_best_s"]) <= 1e-3 * prob.t_tot_s)
+    return {"alpha_offset_db": offset_db, "applies": heavy["applies"], "status": sol.status, "matches": matches,
+            "t_best_closed_form_s": heavy["t_best_s"],
+            "t_best_solver_s": float(sol.time_s[kb]) if sol.optimal else math.nan,
+            "max_speed_rel_diff": float(np.max(np.abs(sol.speed_mps - heavy["speed_mps"]) / heavy["speed_mps"]))
+            if sol.optimal else math.nan}
 
 
 def _lognormal_quantiles(mean_db: float, var_db: float, n_values: int):
@@ -129,14 +135,20 @@ def solve_draw(
     sensing: Mapping[str, Any],
     dp: Mapping[str, int],
     alpha_offsets_db: Sequence[float] = (),
+    calibration_json: str | None = None,
     **_unused: Any,
 ) -> None:
     """One Monte Carlo draw of the 4.3 experiment (seed [seed, draw]); writes ``out_json``.
 
-    ``alpha_offsets_db``: sensitivity of the default case to the (assumed) path-loss
-    intercept: the CNR of the draw shifted by Δ dB everywhere (exact for the likelihood and
-    Lemma 1 fits, whose residuals do not change, so E{1/Υ_i} and 1/γ scale by 10^(−Δ/10)).
+    ``calibration_json``: the calibration artifact (:mod:`.calibration`); its calibrated
+    intercept and station replace ``channel.alpha_db`` and ``path.station_xy_m``.
+    ``alpha_offsets_db``: sensitivity of the default case to the path-loss intercept (the CNR
+    of the draw shifted by Δ dB everywhere: exact for the likelihood and Lemma 1 fits, whose
+    residuals do not change, so E{1/Υ_i} and 1/γ scale by 10^(−Δ/10)); the heavy case is
+    also solved at each offset to check Lemma 16's closed form wherever its conditions hold.
+    Energies on the true channel are computed only from optimal solves (NaN otherwise).
     """
+    path, channel = calibrated_setting(calibration_json, path, channel)
     setup = build_setup(path, channel, noise_dbm, sample_fraction, predictor, fit)
     mp = _motion(motion)
     rng = np.random.default_rng([int(seed), int(draw)])
@@ -146,6 +158,8 @@ def solve_draw(
     out: dict[str, Any] = {
         "draw": int(draw),
         "seed": int(seed),
+        "alpha_db": setup.channel.alpha_db,
+        "station_xy_m": list(setup.station_xy_m),
         "x_m": setup.points[:, 0],
         "true_db": ch.true_db.reshape(-1),
         "segment_x_m": setup.segment_centres[:, 0],
@@ -164,19 +178,22 @@ def solve_draw(
         nop = no_planning(prob)
         sep = separate_optimization(prob)
         stops = online_stop_chunks(sol, inv, ch.mean_db, ch.var_db, 1e-6 * prob.t_tot_s)
+        nan_energy = {"comm_j": math.nan, "stop_comm_j": math.nan, "motion_j": math.nan, "total_j": math.nan,
+                      "total_wo_kappa2_j": math.nan}
         real = {
-            "coopt": realized_energy(prob, sol, inv),
-            "coopt_online": realized_energy(prob, sol, inv, stops),
+            "coopt": realized_energy(prob, sol, inv) if sol.optimal else nan_energy,
+            "coopt_online": realized_energy(prob, sol, inv, stops) if sol.optimal else nan_energy,
             "no_planning": realized_energy(prob, nop, inv),
             "separate": realized_energy(prob, sep, inv),
         }
         kb = int(np.argmin(ch.einv_w))
-        heavy = heavy_load_solution(prob)
         c = {
             "q_bits_per_hz": prob.q_bits_per_hz,
             "t_tot_s": prob.t_tot_s,
             "k_best": kb,
             "coopt": _sol_dict(sol),
+            "kkt_status": kkt.status,
+            "kkt_residual": kkt.kkt_residual,
             "kkt_objective_j": kkt.objective_j,
             "conic_vs_kkt_rel": (sol.objective_j - kkt.objective_j) / kkt.objective_j,
             "no_planning": _sol_dict(nop),
@@ -187,39 +204,32 @@ def solve_draw(
             "theorem2_kkt": check_theorem2(prob, kkt, rtol=1e-6),
             "corollary1": check_corollary1(prob, sol, rtol=CHECK_RTOL),
             "corollary2": check_corollary2(prob, sol, rtol=CHECK_RTOL, rel_gap=TIE_RTOL),
-            "time_at_best_s": float(sol.time_s[kb]),
-            "mean_speed_mps": float(prob.length_m / sol.t_mo_s.sum()),
-            "heavy_closed_form": {
-                "applies": heavy["applies"],
-                "t_best_s": heavy["t_best_s"],
-                "matches": bool(np.allclose(kkt.speed_mps, heavy["speed_mps"], rtol=1e-6)
-                                and np.allclose(kkt.t_st_s, heavy["t_st_s"], atol=1e-6 * prob.t_tot_s)),
-            },
+            "time_at_best_s": float(sol.time_s[kb]) if sol.optimal else math.nan,
+            "mean_speed_mps": float(prob.length_m / sol.t_mo_s.sum()) if sol.optimal else math.nan,
         }
         if name == "default":
             gen = solve_coopt_general(prob)
             c["lemma12_rel_gap"] = abs(gen.objective_j - kkt.objective_j) / kkt.objective_j
             c["lemma12_status"] = gen.status
         out["cases"][name] = c
-        log.info("draw %s case %s: %s, J=%.1f J, conic %.3f s, KKT %.3f s", draw, name, sol.status,
-                 sol.objective_j, sol.solve_time_s, kkt.solve_time_s)
-    # sensitivity of the headline ratios to the path-loss intercept (communication/motion balance)
+        log.info("draw %s case %s: %s, J=%.1f J, conic %.3f s, KKT %s %.3f s", draw, name, sol.status,
+                 sol.objective_j, sol.solve_time_s, kkt.status, kkt.solve_time_s)
+    # Lemma 16: the conic optimum of the heavy case vs the closed form, at every intercept offset
+    hcase = cases["heavy"]
+    out["lemma16"] = [
+        _lemma16_check(FixedPathProblem(setup.d_m, ch.einv_w * 10.0 ** (-float(off) / 10.0), float(hcase["q_bits_per_hz"]),
+                                        float(hcase["t_tot_s"]), mp, p_b_th), float(off))
+        for off in sorted({0.0, *[float(o) for o in alpha_offsets_db]})
+    ]
+    # sensitivity of the headline numbers to the path-loss intercept (communication/motion balance)
     dcase = cases["default"]
     sens = []
     for off in alpha_offsets_db:
         f = 10.0 ** (-float(off) / 10.0)
         prob = FixedPathProblem(setup.d_m, ch.einv_w * f, float(dcase["q_bits_per_hz"]), float(dcase["t_tot_s"]), mp, p_b_th)
         sol = solve_coopt(prob)
-        stops = online_stop_chunks(sol, inv * f, ch.mean_db + float(off), ch.var_db, 1e-6 * prob.t_tot_s)
-        base = realized_energy(prob, sol, inv * f)
-        sens.append({
-            "alpha_offset_db": float(off),
-            "status": sol.status,
-            "ratio_no_planning": realized_energy(prob, no_planning(prob), inv * f)["total_j"] / base["total_j"],
-            "ratio_separate": realized_energy(prob, separate_optimization(prob), inv * f)["total_j"] / base["total_j"],
-            "online_saving_pct": 100.0 * (1.0 - realized_energy(prob, sol, inv * f, stops)["total_j"] / base["total_j"]),
-            "comm_share": base["comm_j"] / base["total_j"],
-        })
+        sens.append({"alpha_offset_db": float(off), "status": sol.status,
+                     **headline_metrics(prob, sol, inv * f, ch.mean_db + float(off), ch.var_db)})
     out["alpha_sensitivity"] = sens
     # online sensing (4.12)
     poi_idx = [int(round(z / setup.segment_m)) for z in sensing["poi_m"]]
@@ -234,137 +244,6 @@ def solve_draw(
     out["dp_check"] = dp_check(vals, probs, setup.n_chunks, int(dp["n_units"]))
     out["nested_c"] = nested_expectations(float(ch.mean_db[i]), float(ch.var_db[i]), setup.n_chunks)
     write_json(out_json, out)
-
-
-# ------------------------------------------------------------------------------ aggregation
-def _quantiles(x) -> dict[str, float]:
-    a = np.asarray([v for v in x if v is not None and np.isfinite(v)], dtype=float)
-    if a.size == 0:
-        return {"q05": math.nan, "q25": math.nan, "q50": math.nan, "q75": math.nan, "q95": math.nan, "n": 0}
-    q = np.quantile(a, [0.05, 0.25, 0.5, 0.75, 0.95])
-    return {"q05": q[0], "q25": q[1], "q50": q[2], "q75": q[3], "q95": q[4], "n": int(a.size)}
-
-
-def _per_draw_rows(draws: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    rows = []
-    for d in draws:
-        c = d["cases"]["default"]
-        r = c["realized"]
-        rows.append({
-            "draw": d["draw"],
-            "ratio_no_planning": r["no_planning"]["total_j"] / r["coopt"]["total_j"],
-            "ratio_separate": r["separate"]["total_j"] / r["coopt"]["total_j"],
-            "online_saving_pct": 100.0 * (1.0 - r["coopt_online"]["total_j"] / r["coopt"]["total_j"]),
-            "ratio_no_planning_predicted": c["no_planning"]["total_energy_j"] / c["coopt"]["total_energy_j"],
-            "ratio_separate_predicted": c["separate"]["total_energy_j"] / c["coopt"]["total_energy_j"],
-            "ratio_no_planning_wo_kappa2": r["no_planning"]["total_wo_kappa2_j"] / r["coopt"]["total_wo_kappa2_j"],
-            "ratio_separate_wo_kappa2": r["separate"]["total_wo_kappa2_j"] / r["coopt"]["total_wo_kappa2_j"],
-            "heavy_time_at_best_s": d["cases"]["heavy"]["time_at_best_s"],
-            "heavy_lemma16_applies": d["cases"]["heavy"]["heavy_closed_form"]["applies"],
-            "light_mean_speed_mps": d["cases"]["light"]["mean_speed_mps"],
-            "light_speed_spread_mps": float(np.ptp(d["cases"]["light"]["coopt"]["speed_mps"])),
-            "default_stop_s": float(np.sum(c["coopt"]["t_st_s"])),
-            "lemma1_fit_ok": bool(d.get("fit_info", {}).get("lemma1_ok", False)),
-            "fitted_n_pl": d["fitted"]["n_pl"],
-            "fitted_xi2_db": d["fitted"]["xi2_db"],
-            "fitted_beta_m": d["fitted"]["beta_m"],
-            "fitted_rho2_db": d["fitted"]["rho2_db"],
-        })
-    return rows
-
-
-def _random_dp_checks(seed: int, n: int) -> list[dict[str, Any]]:
-    rng = np.random.default_rng([int(seed), 4, 18])
-    out = []
-    for _ in range(int(n)):
-        k = int(rng.integers(2, 9))
-        vals = np.exp(rng.normal(0.0, 1.0, k))
-        probs = rng.dirichlet(np.ones(k))
-        out.append(dp_check(vals, probs, int(rng.integers(2, 9)), int(rng.integers(1, 10))))
-    return out
-
-
-def _sensitivity(ds: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Medians over draws of the headline numbers for each path-loss intercept offset."""
-    by: dict[float, list] = {}
-    for d in ds:
-        for r in d.get("alpha_sensitivity", []):
-            by.setdefault(r["alpha_offset_db"], []).append(r)
-    out = []
-    for off in sorted(by):
-        rs = by[off]
-        out.append({"alpha_offset_db": off, "n": len(rs),
-                    **{k: float(np.median([r[k] for r in rs])) for k in
-                       ("ratio_no_planning", "ratio_separate", "online_saving_pct", "comm_share")}})
-    return out
-
-
-def aggregate_claims(out_claims: str, out_csv: str, out_sensitivity: str, draws: Sequence[str], *, seed: int,
-                     dp: Mapping[str, int], **_unused) -> None:
-    """Evaluate the ch. 4 claims over all draws; write the claims JSON, a per-draw CSV and the
-    medians of the headline numbers per path-loss intercept offset (JSON list)."""
-    import pandas as pd
-
-    from ..claims import evaluate, write_stage
-
-    ds = [read_json(p) for p in sorted(draws, key=lambda p: int(os.path.basename(p).split(".")[0]))]
-    n = len(ds)
-    rows = _per_draw_rows(ds)
-    frame = pd.DataFrame(rows)
-    write_csv(out_csv, frame)
-    inst = [(d["draw"], name, c) for d in ds for name, c in sorted(d["cases"].items())]
-    solved = [x for x in inst if x[2]["coopt"]["status"] == "optimal"]
-    not_optimal = [(dr, nm, c["coopt"]["status"]) for dr, nm, c in inst if c["coopt"]["status"] != "optimal"]
-
-    def frac(pred, items):
-        return (sum(1 for x in items if pred(x)) / len(items)) if items else None
-
-    res = []
-    det = {"n_instances": len(inst), "not_optimal": not_optimal}
-    res.append(evaluate("ch4.theorem2_monotone",
-                        frac(lambda x: x[2]["theorem2"]["monotone"] and x[2]["theorem2"]["threshold"], solved),
-                        details={**det, "kkt_fraction": frac(lambda x: x[2]["theorem2_kkt"]["monotone"] and x[2]["theorem2_kkt"]["threshold"], inst),
-                                 "worst_speed_violation_mps": max(x[2]["theorem2"]["worst_speed_violation_mps"] for x in inst)},
-                        n_draws=n))
-    res.append(evaluate("ch4.theorem2_single_stop", frac(lambda x: x[2]["theorem2"]["single_stop"], solved),
-                        details={**det, "max_stops": max(x[2]["theorem2"]["n_stops"] for x in inst)}, n_draws=n))
-    res.append(evaluate("ch4.corollary1_speed", frac(lambda x: x[2]["corollary1"]["holds"], solved),
-                        details={**det, "min_speed_mps": min(x[2]["corollary1"]["min_speed_mps"] for x in inst),
-                                 "corollary2_fraction": frac(lambda x: x[2]["corollary2"]["holds"], solved)},
-                        n_draws=n))
-    gaps = [d["cases"]["default"].get("lemma12_rel_gap") for d in ds if d["cases"]["default"].get("lemma12_status") == "optimal"]
-    res.append(evaluate("ch4.lemma12_general_equals_42", max(gaps) if len(gaps) == n and gaps else None,
-                        details={"n_solved": len(gaps)}, n_draws=n))
-    hq = _quantiles(frame["heavy_time_at_best_s"])
-    res.append(evaluate("ch4.lemma16_heavy", hq["q50"], spread=hq,
-                        details={"lemma16_conditions_hold_fraction": float(frame["heavy_lemma16_applies"].mean()),
-                                 "closed_form_matches_fraction": frac(lambda d: d["cases"]["heavy"]["heavy_closed_form"]["matches"], ds),
-                                 "closed_form_t_best_s": ds[0]["cases"]["heavy"]["heavy_closed_form"]["t_best_s"]},
-                        n_draws=n))
-    lq = _quantiles(frame["light_mean_speed_mps"])
-    res.append(evaluate("ch4.lemma17_light", lq["q50"], spread=lq,
-                        details={"median_speed_range_mps": float(frame["light_speed_spread_mps"].median())}, n_draws=n))
-    rand = _random_dp_checks(seed, int(dp.get("n_random", 20)))
-    checks = [d["dp_check"] for d in ds] + rand
-    res.append(evaluate("ch4.lemma18_matches_dp", frac(lambda x: x["matches"], checks),
-                        details={"n_channels": len(checks), "n_from_draws": n, "n_random": len(rand),
-                                 "n_ties": sum(x["n_ties"] for x in checks)}, n_draws=n))
-    for cid, col, pred_col in (("ch4.ratio_no_planning", "ratio_no_planning", "ratio_no_planning_predicted"),
-                               ("ch4.ratio_separate", "ratio_separate", "ratio_separate_predicted")):
-        q = _quantiles(frame[col])
-        res.append(evaluate(cid, q["q50"], spread=q, details={
-            "predicted_energy_median": float(frame[pred_col].median()),
-            "without_kappa2_median": float(frame[col.replace("ratio_", "ratio_") + "_wo_kappa2"].median()),
-        }, n_draws=n))
-    write_json(out_sensitivity, _sensitivity(ds))
-    oq = _quantiles(frame["online_saving_pct"])
-    res.append(evaluate("ch4.online_saving", oq["q50"], spread=oq,
-                        details={"median_stop_time_s": float(frame["default_stop_s"].median())}, n_draws=n))
-    res.append(evaluate("ch4.theorem3_properties",
-                        frac(lambda d: d["sensing"]["theorem3"]["holds"], [d for d in ds if d["sensing"]["solution"]["status"] == "optimal"]),
-                        details={"n_optimal": sum(d["sensing"]["solution"]["status"] == "optimal" for d in ds),
-                                 "max_stops": max(d["sensing"]["theorem3"]["n_stops"] for d in ds)}, n_draws=n))
-    write_stage(out_claims, res)
 
 
 # ------------------------------------------------------------------------------- figures
@@ -455,9 +334,10 @@ def _online_figure(d: Mapping[str, Any]):
 
 def make_figures(out_fig42: str, out_fig43: str, out_fig44: str, out_ratios: str, draws: Sequence[str],
                  *, noise_dbm: float, motion: Mapping[str, Any], cases: Mapping[str, Any],
-                 out_online: str | None = None, **_unused) -> None:
-    """Figs. 4.2 (a–e), 4.3, 4.4 for draw 0, the online stop-time example and the
-    distributions of the headline numbers."""
+                 out_online: str | None = None, calibration_json: str | None = None,
+                 out_calibration: str | None = None, **_unused) -> None:
+    """Figs. 4.2 (a–e), 4.3, 4.4 for draw 0, the online stop-time example, the
+    distributions of the headline numbers and (with ``calibration_json``) the calibration plane."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -474,19 +354,25 @@ def make_figures(out_fig42: str, out_fig43: str, out_fig44: str, out_ratios: str
         save_figure(_strategy_figure(d0, case, title, float(noise_dbm), with_ch), out)
     if out_online is not None:
         save_figure(_online_figure(d0), out_online)
-    rows = _per_draw_rows([read_json(p) for p in ordered])
+    if out_calibration is not None:
+        if calibration_json is None:
+            raise ValueError("make_figures: out_calibration needs calibration_json")
+        save_figure(plane_figure(calibration_json), out_calibration)
+    rows = per_draw_rows([read_json(p) for p in ordered])
     fig, axes = plt.subplots(1, 3, figsize=(10, 3))
-    for ax, col, paper, label in ((axes[0], "ratio_no_planning", 2.06, "no planning / co-opt."),
-                                  (axes[1], "ratio_separate", 1.76, "separate / co-opt."),
-                                  (axes[2], "online_saving_pct", 18.4, "online saving (%)")):
+    for ax, col, paper, label in ((axes[0], "ratio_no_planning", 2.06, "no planning / co-opt. (E_C + Ẽ_M)"),
+                                  (axes[1], "ratio_separate", 1.76, "separate / co-opt. (E_C + Ẽ_M)"),
+                                  (axes[2], "online_saving_pct", 18.4, "online saving (%, E_C + Ẽ_M)")):
         vals = np.array([r[col] for r in rows], dtype=float)
+        vals = vals[np.isfinite(vals)]
         ax.hist(vals, bins=max(5, min(30, len(vals) // 2)), color="0.6")
         ax.axvline(paper, color="C3", lw=1.5, label=f"dissertation {paper:g}")
         ax.axvline(float(np.median(vals)), color="C0", ls="--", lw=1.5, label=f"median {np.median(vals):.3g}")
         ax.set_xlabel(label)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("channel draws")
-    fig.suptitle(f"4.3 headline numbers over {len(rows)} simulated channel draws (Q/B 250, T 120 s)", fontsize=10)
+    fig.suptitle(f"4.3 headline numbers over {len(rows)} simulated channel draws (Q/B 250, T 120 s), calibrated setting",
+                 fontsize=10)
     fig.tight_layout()
     save_figure(fig, out_ratios)
 
@@ -497,8 +383,9 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
                          *, n_draws: int, path: Mapping[str, Any], channel: Mapping[str, Any], noise_dbm: float,
                          sample_fraction: float, predictor: str, fit: str, p_b_th: float,
                          motion: Mapping[str, Any], cases: Mapping[str, Any], sensing: Mapping[str, Any],
-                         dp: Mapping[str, Any], **_unused) -> None:
-    """The chapter-4 report section (figures, headline table, assumptions)."""
+                         dp: Mapping[str, Any], calibration_json: str | None = None,
+                         calibration: Mapping[str, Any] | None = None, **_unused) -> None:
+    """The chapter-4 report section (figures, claims and headline tables, assumptions incl. the calibration)."""
     import pandas as pd
 
     from ..report import assumption, figure, table, write_section
@@ -508,26 +395,68 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
     rows = []
     for c in claims:
         sp = c.get("spread") or {}
-        band = f"[{sp.get('q05'):.3g}, {sp.get('q95'):.3g}]" if isinstance(sp, dict) and sp.get("q05") is not None else ""
+        if isinstance(sp, dict) and sp.get("q05") is not None:
+            band = f"[{sp.get('q05'):.3g}, {sp.get('q95'):.3g}]"
+        elif isinstance(sp, dict) and sp.get("ci95") is not None:
+            band = f"95 % CI [{sp['ci95'][0]:.4g}, {sp['ci95'][1]:.4g}]"
+        else:
+            band = ""
         meas = c["measured"]
-        rows.append([c["id"], c["source"], c["paper"] if c["paper"] is not None else "",
-                     f"{meas:.4g}" if isinstance(meas, (int, float)) else str(meas), band, c["status"]])
+        sv = c.get("solves")
+        rows.append([c["id"], c["source"], c.get("role") or c["kind"], c["paper"] if c["paper"] is not None else "",
+                     f"{meas:.4g}" if isinstance(meas, (int, float)) else str(meas), band,
+                     f"{sv['solved']}/{sv['total']}" if sv else "", c["status"], c.get("why") or ""])
     med = frame.median(numeric_only=True)
     energy_rows = [[k, f"{med[k]:.4g}"] for k in (
-        "ratio_no_planning", "ratio_separate", "online_saving_pct", "ratio_no_planning_predicted",
-        "ratio_separate_predicted", "ratio_no_planning_wo_kappa2", "ratio_separate_wo_kappa2",
-        "heavy_time_at_best_s", "light_mean_speed_mps", "default_stop_s", "fitted_n_pl", "fitted_xi2_db",
-        "fitted_beta_m", "fitted_rho2_db")]
+        "ratio_no_planning", "ratio_separate", "online_saving_pct", "ratio_no_planning_total",
+        "ratio_separate_total", "online_saving_total_pct", "ratio_no_planning_predicted",
+        "ratio_separate_predicted", "comm_share", "heavy_time_at_best_s", "light_mean_speed_mps", "default_stop_s",
+        "fitted_n_pl", "fitted_xi2_db", "fitted_beta_m", "fitted_rho2_db")]
+    ref_station = list(path["station_xy_m"])
+    ref_alpha = float(channel["alpha_db"])
+    path, channel = calibrated_setting(calibration_json, path, channel)
     sx, sy = path["station_xy_m"]
+    cal_rows = []
+    if calibration_json is not None:
+        cal = read_json(calibration_json)
+        cc = cal["calibrated"]
+        cr = cal.get("consistent_range") or {}
+        cal_rows = [
+            assumption("calibration (issue 13): objective", cal["objective"],
+                       f"rule fixed_path_calibration; {cal['n_draws']} calibration draws (seed {cal['seed']}, not the "
+                       f"claims' draws) on a {cal['n_grid']}-point grid of station distance × CNR at the closest point "
+                       f"({cal['n_grid_solved']} fully solved); calibrating numbers 154 s (Lemma 16) and 1.83 m/s "
+                       "(Lemma 17) only; the headline numbers validate and choose nothing"),
+            assumption("calibration: fit quality",
+                       f"J = {cc['objective']:.3g}: heavy time {cc['heavy_time_at_best_s']:.1f} s "
+                       f"({100 * cc['heavy_time_at_best_s_rel_error']:+.1f} %), light speed "
+                       f"{cc['light_mean_speed_mps']:.3f} m/s ({100 * cc['light_mean_speed_mps_rel_error']:+.2f} %)",
+                       f"{cal['n_consistent']} grid point(s) match both within tolerance "
+                       f"(heavy ±{100 * cal['target_rtol']['heavy_time_at_best_s']:g} %, light "
+                       f"±{100 * cal['target_rtol']['light_mean_speed_mps']:g} %)"
+                       + (f", spanning station distances {cr['station_distance_m'][0]:g}–{cr['station_distance_m'][1]:g} m "
+                          f"and α_PL,dB {cr['alpha_db'][0]:.1f}–{cr['alpha_db'][1]:.1f} dB" if cr else "")
+                       + f"; the light-load speed varies only {cal['target_range']['light_mean_speed_mps'][0]:.3f}–"
+                       f"{cal['target_range']['light_mean_speed_mps'][1]:.3f} m/s over the plane, so it barely "
+                       "identifies the second parameter"),
+        ]
+        station_why = (f"not given; calibrated (rule fixed_path_calibration): {cc['station_distance_m']:g} m from the "
+                       f"path's middle (reference before calibration: ({ref_station[0]:g}, {ref_station[1]:g}) m)")
+        alpha_why = (f"not given; calibrated: path-loss CNR {cc['cnr_closest_db']:+g} dB at the closest point "
+                     f"(reference before calibration: {ref_alpha:g} dB)")
+    else:
+        station_why = ("not given; the text says the waveform is dominated by shadowing and multipath, so the station "
+                       "is far from the path")
+        alpha_why = "not given; the configured value (no calibration artifact)"
     assumptions = [
         assumption("channel along the path", "simulated (downtown parameters of 5.3: n_PL 4.4, ξ 2.6 dB, β 22.6 m, Rician K 3.9)",
                    "the measured San Francisco waveform of Fig. 4.2 (a) is not public; 4.3 footnote 5 says simulated channels give similar results"),
         assumption("path and remote station", f"straight path (0,0)–({path['length_m']:g},0) m; station at ({sx:g}, {sy:g}) m",
-                   "not given; the text says the waveform is dominated by shadowing and multipath, so the station is far from the "
-                   "path (path-loss variation along it ≈ 2.9 dB)"),
-        assumption("path-loss intercept α_PL,dB", f"{channel['alpha_db']} dB (CNR at 1 m)",
-                   "not given; chosen so that the path-loss CNR at the path's closest point is 0 dB (−80 dBm received with 1 W, at "
-                   "the noise floor): communication and motion energies are then of the same order for Q/B 250, T 120 s"),
+                   station_why),
+        assumption("path-loss intercept α_PL,dB", f"{float(channel['alpha_db']):.2f} dB (CNR at 1 m)", alpha_why),
+        *cal_rows,
+        assumption("channel parameters of 5.3", "n_PL 4.4, ξ 2.6 dB, β 22.6 m, K_ric 3.9",
+                   "stated in the text (5.3, same downtown San Francisco data); used as given, not calibrated"),
         assumption("target BER p_b,th", p_b_th, "not given in 4.3; 10⁻⁶ as in 6.6"),
         assumption("true-channel resolution / N_MP", f"{path['step_m']} m, N_MP = {int(round(path['segment_m'] / path['step_m']))} chunks per sub-trajectory",
                    "not given; multipath drawn independently per chunk (uncorrelated Rician fading, as in 5.3)"),
@@ -539,9 +468,9 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
                    "commaware.channel.fit.fit_ml is used (it always returns; the path-loss pair α, n_PL is poorly "
                    "identified over the 200–233 m distance range, but only its prediction along the path matters)"),
         assumption("prediction point of T_i", "centre of the sub-trajectory", "the text uses 'a point q_i ∈ T_i'"),
-        assumption("energy accounting", "total = communication (required power on the true channel, chunk by chunk) + motion (2.22) incl. κ2 d",
-                   "the text does not say whether its ratios use the predicted or the true channel, nor whether κ2 D is included; "
-                   "the other variants are in the table"),
+        assumption("energy accounting", "E_C (required power on the true channel, chunk by chunk) + Ẽ_M of (4.1)/(4.2) (motion without κ2 d)",
+                   "the dissertation counts motion by Ẽ_M in (4.1)/(4.2); the total-energy variant (incl. κ2 D ≈ 5.9 kJ) "
+                   "and the predicted-channel variant are in the tables (*_total claims)"),
         assumption("stop location without online adaptation", "uniformly random chunk of the stop sub-trajectory (expectation over it)",
                    "4.1 fixes the stop sub-trajectory but not the point; this is the baseline of the 18.4 % saving"),
         assumption("points of interest of 4.4", f"at {list(sensing['poi_m'])} m with Q_j/B = {list(sensing['poi_bits_per_hz'])}, Q_0/B = {sensing['q0_bits_per_hz']}, T_tot = {sensing['t_tot_s']} s",
@@ -551,6 +480,10 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
         assumption("number of channel draws", n_draws, "config fixed_path.n_draws"),
     ]
     figs = [
+        *([figure(figures["calibration"], "Calibration plane: the calibrating numbers (154 s, 1.83 m/s), the three "
+                  "headline numbers (E_C + Ẽ_M) and the objective over (α_PL,dB, station distance); black line: the "
+                  "dissertation's value; dots: reproduced there; star: calibrated point; ×: reference setting.",
+                  None)] if "calibration" in figures else []),
         figure(figures["fig42"], "Fig. 4.2 (a–e): channel, predicted E{1/Υ_i}, optimal speed, spectral efficiency and stop "
                "time for Q/B 250 bits/Hz, T_tot 120 s (draw 0).", 1),
         figure(figures["fig43"], "Fig. 4.3: heavy-task load (Q/B 1000 bits/Hz, T_tot 200 s), draw 0.", 1),
@@ -561,23 +494,27 @@ def write_report_section(out_json: str, claims_json: str, summary_csv: str, sens
           if "online" in figures else []),
     ]
     sens = read_json(sensitivity_json)
-    sens_rows = [[f"{r['alpha_offset_db']:+g}", f"{float(channel['alpha_db']) + r['alpha_offset_db']:g}",
-                  f"{r['comm_share']:.2f}", f"{r['ratio_no_planning']:.3g}", f"{r['ratio_separate']:.3g}",
-                  f"{r['online_saving_pct']:.3g}"] for r in sens]
+    sens_rows = [[f"{r['alpha_offset_db']:+g}", f"{float(channel['alpha_db']) + r['alpha_offset_db']:.1f}",
+                  f"{r['n_solved']}/{r['n_total']}", f"{r['comm_share']:.2f}", f"{r['ratio_no_planning']:.3g}",
+                  f"{r['ratio_separate']:.3g}", f"{r['online_saving_pct']:.3g}"] for r in sens]
     tables = [
-        table("Chapter 4 claims: our value (median over draws), 5–95 % range and the dissertation's value",
-              ["claim", "source", "dissertation", "ours", "5–95 %", "status"], rows),
-        table("Medians over draws (energies on the true channel unless 'predicted')", ["quantity", "median"], energy_rows),
-        table("Sensitivity of the 4.3 headline numbers to the assumed path-loss intercept (medians over draws; "
-              "the claims use offset 0)",
-              ["offset (dB)", "α_PL,dB", "comm. share of co-opt. energy", "no planning / co-opt.",
+        table("Chapter 4 claims at the calibrated setting: our value (median over draws), 5–95 % range (or the paired "
+              "95 % bootstrap interval), solves, status and the computed why",
+              ["claim", "source", "role/kind", "dissertation", "ours", "5–95 %", "solved", "status", "why"], rows),
+        table("Medians over draws (E_C + Ẽ_M on the true channel; '_total' incl. κ2 D; 'predicted' on E{1/Υ})",
+              ["quantity", "median"], energy_rows),
+        table("Sensitivity of the 4.3 headline numbers (E_C + Ẽ_M) to the path-loss intercept around the calibrated "
+              "one (medians over draws; the claims use offset 0)",
+              ["offset (dB)", "α_PL,dB", "solved", "comm. share of co-opt. E_C + Ẽ_M", "no planning / co-opt.",
                "separate / co-opt.", "online saving (%)"], sens_rows),
     ]
     intro = (
         "Co-optimization of speed, stop time and spectral efficiency along a fixed 240 m trajectory (4.2), solved "
         "exactly as an exponential-cone program (cvxpy/Clarabel) and cross-checked against a KKT solver; baselines "
         "of 4.3, heavy/light loads (Lemmas 16–17), online stop-time adaptation (Lemma 18) on the simulated multipath, "
-        f"and online sensing (4.12). {n_draws} simulated channel draws."
+        f"and online sensing (4.12). {n_draws} simulated channel draws. The path-loss intercept and the station "
+        "distance, which the text omits, are calibrated on the heavy-load time (154 s) and the light-load speed "
+        "(1.83 m/s) only; the headline ratios (on E_C + Ẽ_M, as in (4.1)/(4.2)) are then evaluated at that setting."
     )
     write_section(out_json, "fixed_path", "Chapter 4 — co-optimization along a fixed trajectory", 4, intro=intro,
                   figures=figs, tables=tables, assumptions=assumptions)

@@ -3,6 +3,9 @@
 FP = config["fixed_path"]
 FP_DRAWS = list(range(int(FP["n_draws"])))
 FP_DRAW_JSON = expand("results/fixed_path/draws/{draw}.json", draw=FP_DRAWS)
+FP_CAL = FP["calibration"]
+FP_CAL_JSON = "results/fixed_path/calibration.json"
+FP_CAL_DRAW_JSON = expand("results/fixed_path/calibration/{cdraw}.json", cdraw=list(range(int(FP_CAL["n_draws"]))))
 FP_CODE = lib(
     "fixed_path",
     "channel/types.py",
@@ -18,9 +21,53 @@ FP_FIGURES = {
     "fig44": "results/fixed_path/figures/fig4_4.png",
     "ratios": "results/fixed_path/figures/headline_numbers.png",
     "online": "results/fixed_path/figures/online_stop.png",
+    "calibration": "results/fixed_path/figures/calibration_plane.png",
 }
+FP_CAL_KEYS = ["path", "channel", "noise_dbm", "sample_fraction", "predictor", "fit", "p_b_th", "motion", "cases"]
 FP_KEYS = ["path", "channel", "noise_dbm", "sample_fraction", "predictor", "fit", "p_b_th", "motion", "cases",
            "sensing", "dp", "alpha_offsets_db"]
+
+
+rule fixed_path_calibration_draw:
+    output:
+        "results/fixed_path/calibration/{cdraw}.json",
+    wildcard_constraints:
+        cdraw=r"\d+",
+    input:
+        code=FP_CODE,
+    params:
+        draw=lambda wc: int(wc.cdraw),
+        calibration=FP_CAL,
+        **{k: FP[k] for k in FP_CAL_KEYS},
+    log:
+        "logs/fixed_path/calibration_{cdraw}.log",
+    benchmark:
+        "benchmarks/fixed_path/calibration_{cdraw}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/fixed_path_calibration_draw.py"
+
+
+rule fixed_path_calibration:
+    """Calibrate the path-loss intercept and station distance on 154 s / 1.83 m/s (issue 13)."""
+    input:
+        draws=FP_CAL_DRAW_JSON,
+        code=FP_CODE,
+    output:
+        FP_CAL_JSON,
+    params:
+        calibration=FP_CAL,
+        path=FP["path"],
+        channel=FP["channel"],
+    log:
+        "logs/fixed_path/calibration.log",
+    benchmark:
+        "benchmarks/fixed_path/calibration.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/fixed_path_calibration.py"
 
 
 rule fixed_path_draw:
@@ -29,6 +76,7 @@ rule fixed_path_draw:
     wildcard_constraints:
         draw=r"\d+",
     input:
+        calibration=FP_CAL_JSON,
         code=FP_CODE,
     params:
         draw=lambda wc: int(wc.draw),
@@ -47,6 +95,7 @@ rule fixed_path_draw:
 rule fixed_path_claims:
     input:
         draws=FP_DRAW_JSON,
+        calibration=FP_CAL_JSON,
         code=FP_CODE,
     output:
         claims="results/claims/fixed_path.json",
@@ -68,6 +117,7 @@ rule fixed_path_claims:
 rule fixed_path_figures:
     input:
         draws=FP_DRAW_JSON,
+        calibration=FP_CAL_JSON,
         code=FP_CODE,
     output:
         **FP_FIGURES,
@@ -90,6 +140,7 @@ rule fixed_path_report:
         claims="results/claims/fixed_path.json",
         summary="results/fixed_path/summary.csv",
         sensitivity="results/fixed_path/alpha_sensitivity.json",
+        calibration=FP_CAL_JSON,
         figures=list(FP_FIGURES.values()),
         code=FP_CODE,
     output:
@@ -110,6 +161,7 @@ rule fixed_path_report:
 
 REPORT_INPUTS["fixed_path"] = [
     "results/claims/fixed_path.json",
+    FP_CAL_JSON,
     "results/report/fixed_path.json",
     *FP_FIGURES.values(),
 ]

@@ -22,7 +22,7 @@ properties:
   channel:
     type: object
     properties:
-      alpha_db: {type: number, default: 101.2, description: "path-loss intercept (CNR at 1 m, 1/W), dB"}
+      alpha_db: {type: number, default: 101.2, description: "reference path-loss intercept (CNR at 1 m, 1/W), dB; the draws use the calibrated one"}
       n_pl: {type: number, minimum: 0, default: 4.4}
       xi_db: {type: number, minimum: 0, default: 2.6, description: "shadowing std, dB"}
       beta_m: {type: number, exclusiveMinimum: 0, default: 22.6}
@@ -79,7 +79,26 @@ properties:
     items: {type: number}
     default: [-20.0, -10.0, 0.0, 10.0]
     description: "sensitivity of the default case to the assumed path-loss intercept (CNR shifts, dB)"
-required: [seed, n_draws, path, channel, noise_dbm, sample_fraction, predictor, fit, p_b_th, motion, cases, sensing, dp]
+  calibration:
+    type: object
+    description: "calibration of the path-loss intercept and station distance on 154 s / 1.83 m/s (issue 13)"
+    properties:
+      seed: {type: integer, description: "seed of the calibration draws (distinct from the claims' draws)"}
+      n_draws: {type: integer, minimum: 1}
+      station_distance_m:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        description: "station distances from the path's middle, m (station at (D/2, -h))"
+      cnr_closest_db:
+        type: array
+        items: {type: number}
+        minItems: 1
+        description: "path-loss CNR at the path's closest point, dB (alpha = c0 + 10 n_PL log10 h)"
+    required: [seed, n_draws, station_distance_m, cnr_closest_db]
+    additionalProperties: false
+required: [seed, n_draws, path, channel, noise_dbm, sample_fraction, predictor, fit, p_b_th, motion, cases, sensing, dp,
+           calibration]
 additionalProperties: false
 $defs:
   case:

@@ -3,5 +3,5 @@ from commaware.runlog import logged
 
 with logged(snakemake.log[0]):
     aggregate_claims(snakemake.output.claims, snakemake.output.summary, snakemake.output.sensitivity,
-                     list(snakemake.input.draws),
+                     list(snakemake.input.draws), calibration_json=snakemake.input.calibration,
                      **dict(snakemake.params.items()))

@@ -3,5 +3,5 @@ from commaware.runlog import logged
 
 with logged(snakemake.log[0]):
     write_report_section(snakemake.output[0], snakemake.input.claims, snakemake.input.summary,
-                         snakemake.input.sensitivity,
+                         snakemake.input.sensitivity, calibration_json=snakemake.input.calibration,
                          **dict(snakemake.params.items()))
