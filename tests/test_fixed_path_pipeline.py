@@ -153,3 +153,45 @@ def test_pipeline_end_to_end(tmp_path):
     assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 6 and len(sec["assumptions"]) >= 8
     params = {a["parameter"]: a for a in sec["assumptions"]}
     assert "calibration: fit quality" in params and f"J = {cal['calibrated']['objective']:.3g}" in params["calibration: fit quality"]["value"]
+
+
+# ------------------------------------------------------ failed solves are counted, not dropped
+def test_quantiles_count_nan_draws():
+    from commaware.fixed_path.aggregate import quantiles
+
+    q = quantiles([1.0, float("nan"), 3.0, None, 2.0])
+    assert q["n"] == 3 and q["n_total"] == 5 and q["q50"] == 2.0
+    e = quantiles([float("nan")])
+    assert e["n"] == 0 and e["n_total"] == 1 and math.isnan(e["q50"])
+
+
+def test_headline_metrics_not_computed_from_a_failed_solve():
+    import dataclasses
+
+    from commaware.fixed_path.calibration import headline_metrics
+
+    p = FixedPathProblem(np.full(4, 10.0), np.array([2.0, 1.0, 3.0, 2.0]), 40.0, 60.0, MotionParams(**MOTION))
+    s = solve_coopt_kkt(p)
+    inv = np.repeat(p.einv_w[:, None], 5, axis=1)
+    ok = headline_metrics(p, s, inv, -10 * np.log10(p.einv_w), np.full(4, 4.0))
+    assert ok["ratio_no_planning"] > 1 and ok["online_saving_pct"] == pytest.approx(0.0, abs=1e-9)  # flat chunks
+    failed = headline_metrics(p, dataclasses.replace(s, status="max_iter_reached"), inv,
+                              -10 * np.log10(p.einv_w), np.full(4, 4.0))
+    assert all(math.isnan(v) for v in failed.values())
+
+
+def test_calibrate_rejects_no_draws_and_unsolved_grid(tmp_path):
+    from commaware.fixed_path.calibration import alpha_for_cnr
+
+    with pytest.raises(ValueError, match="no calibration draws"):
+        calibrate(str(tmp_path / "c.json"), [], calibration=CAL, **PARAMS)
+    row = dict(station_distance_m=100.0, cnr_closest_db=0.0, alpha_db=88.0, all_optimal=False,
+               **{k: float("nan") for k in ("heavy_time_at_best_s", "light_mean_speed_mps", "ratio_no_planning",
+                                            "ratio_separate", "online_saving_pct", "ratio_no_planning_total",
+                                            "ratio_separate_total", "online_saving_total_pct", "comm_share")})
+    (tmp_path / "d.json").write_text(json.dumps({"draw": 0, "seed": 1, "rows": [row]}))
+    with pytest.raises(ValueError, match="no grid point has all its solves optimal"):
+        calibrate(str(tmp_path / "c.json"), [str(tmp_path / "d.json")], calibration=CAL, **PARAMS)
+    with pytest.raises(ValueError, match="station distance must be finite and > 0"):
+        alpha_for_cnr(0.0, 0.0, 4.4)
+    assert alpha_for_cnr(3.0, 100.0, 4.4) == pytest.approx(3.0 + 88.0)

@@ -20,8 +20,8 @@ from .coopt import (
     _build_42,
     _finish_42,
     _solve,
-    _strict_pairs,
 )
+from .checks import _strict_pairs
 
 __all__ = ["SensingProblem", "solve_online_sensing", "local_areas", "check_theorem3"]
 
