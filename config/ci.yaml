@@ -64,7 +64,7 @@ fixed_path:
   sensing: {poi_m: [60.0, 120.0, 180.0], q0_bits_per_hz: 62.5, poi_bits_per_hz: [62.5, 62.5, 62.5], t_tot_s: 120.0}
   alpha_offsets_db: [-20.0, -10.0, 0.0, 10.0]
   dp: {n_values: 8, n_units: 5, n_random: 5}
-  calibration: {seed: 4016, n_draws: 2, station_distance_m: [50.0, 200.0], cnr_closest_db: [0.0, 5.0, 10.0]}
+  calibration: {seed: 4016, n_draws: 2, station_distance_m: [50.0, 200.0], cnr_closest_db: [-15.0, 0.0, 5.0, 10.0]}
 
 clustering:
   seed: 6

@@ -102,7 +102,7 @@ fixed_path:
   dp: {n_values: 12, n_units: 8, n_random: 20}
   # calibration (issue 13): station distance x path-loss CNR at the closest point; alpha_db and
   # station_xy_m above are the reference (pre-calibration) setting, shown in the report and figure
-  calibration: {seed: 4016, n_draws: 5, station_distance_m: [25.0, 50.0, 100.0, 200.0, 400.0], cnr_closest_db: [-6.0, -5.0, -4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0]}
+  calibration: {seed: 4016, n_draws: 5, station_distance_m: [25.0, 50.0, 100.0, 200.0, 400.0], cnr_closest_db: [-12.0, -11.0, -10.0, -9.0, -8.0, -7.0, -6.0, -5.0, -4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0]}
 
 clustering:
   seed: 6

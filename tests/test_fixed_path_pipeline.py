@@ -195,3 +195,21 @@ def test_calibrate_rejects_no_draws_and_unsolved_grid(tmp_path):
     with pytest.raises(ValueError, match="station distance must be finite and > 0"):
         alpha_for_cnr(0.0, 0.0, 4.4)
     assert alpha_for_cnr(3.0, 100.0, 4.4) == pytest.approx(3.0 + 88.0)
+
+
+def test_lemma16_check_compares_the_solver_with_the_closed_form(monkeypatch):
+    import commaware.fixed_path.pipeline as pl
+    from commaware.fixed_path.coopt import heavy_load_solution
+
+    e = np.array([2.0, 1.0, 1.5, 2.5, 1.8, 2.2])
+    p = FixedPathProblem(np.full(6, 10.0), e, 300.0, 50.0, MotionParams(**MOTION))
+    ok = pl._lemma16_check(p, 0.0)
+    assert ok["applies"] and ok["status"] == "optimal" and ok["matches"]
+    assert ok["t_best_closed_form_s"] == pytest.approx(50.0 - 50.0 / 6.0)
+
+    def wrong(problem):  # a closed form that is off by 1 s at the best sub-trajectory
+        h = heavy_load_solution(problem)
+        return {**h, "t_best_s": h["t_best_s"] - 1.0}
+
+    monkeypatch.setattr(pl, "heavy_load_solution", wrong)
+    assert not pl._lemma16_check(p, 0.0)["matches"]

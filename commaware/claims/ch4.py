@@ -63,9 +63,10 @@ CLAIMS = [
         "decision of this lemma on the 154 s time, which passed by construction: see ch4.lemma16_heavy_band10.)",
         rule="measured == 1",
         kind="property",
-        unit="fraction of heavy-load instances where Lemma 16 applies (draws × intercept offsets of "
-        "fixed_path.alpha_offsets_db) whose conic (Clarabel) optimum has speeds within a relative 1e-3 of the "
-        "closed form and time at the best sub-trajectory within 1e-3 T_tot",
+        unit="fraction of heavy-load instances where Lemma 16 applies — draws × intercept offsets of "
+        "fixed_path.alpha_offsets_db (conic Clarabel optimum) and the calibration plane (KKT optimum with its "
+        "certificate) — whose optimum has speeds within a relative 1e-3 of the closed form and time at the best "
+        "sub-trajectory within 1e-3 T_tot",
     ),
     Claim(
         id="ch4.lemma16_heavy",

@@ -189,33 +189,39 @@ def aggregate_claims(out_claims: str, out_csv: str, out_sensitivity: str, draws:
     res.append(ev("ch4.lemma12_general_equals_42", max(gaps) if gaps else None,
                   lambda: f"largest relative gap between (4.1) and (4.2) {max(gaps) if gaps else 'n/a'} over {len(gaps)} solved draws",
                   details={"n_solved": len(gaps)}, n_draws=n, n_solved=len(gaps), n_total=n))
-    # Lemma 16: the solver's optimum equals the closed form wherever the lemma applies
+    # Lemma 16: the solver's optimum equals the closed form wherever the lemma applies — on the claims'
+    # draws (conic optimum, every intercept offset) and on the calibration plane (certified KKT optimum)
     l16 = [x for d in ds for x in d.get("lemma16", [])]
     app = [x for x in l16 if x["applies"]]
     app_ok = [x for x in app if x["status"] == "optimal"]
     offs = sorted({x["alpha_offset_db"] for x in l16})
-    if not app:
+    c16 = (cal or {}).get("lemma16", {"n_applies": 0, "n_applies_solved": 0, "n_matches": 0})
+    n_app, n_app_ok = len(app) + c16["n_applies"], len(app_ok) + c16["n_applies_solved"]
+    n_match = sum(x["matches"] for x in app_ok) + c16["n_matches"]
+    if n_app == 0:
         res.append(not_computed("ch4.lemma16_closed_form",
-                                f"Lemma 16's conditions hold on none of the {len(l16)} heavy-load instances "
-                                f"(draws × intercept offsets {offs} dB): nothing to compare"))
+                                f"Lemma 16's conditions hold on none of the {len(l16)} heavy-load instances of the draws "
+                                f"(intercept offsets {offs} dB) nor on the calibration plane: nothing to compare"))
     else:
-        m = frac(lambda x: x["matches"], app_ok)
+        m = n_match / n_app_ok if n_app_ok else None
         worst = max((x["max_speed_rel_diff"] for x in app_ok), default=math.nan)
         res.append(ev("ch4.lemma16_closed_form", m,
-                      lambda: (f"the conic optimum differs from the closed form on {sum(not x['matches'] for x in app_ok)} "
-                               f"of {len(app_ok)} solved instances where the lemma applies (largest relative speed "
-                               f"difference {worst:.3g})"),
-                      details={"n_instances": len(l16), "n_applies": len(app), "offsets_db": offs,
-                               "max_speed_rel_diff": worst,
-                               "t_best_closed_form_s": sorted({round(x["t_best_closed_form_s"], 6) for x in app})},
-                      n_draws=n, n_solved=len(app_ok), n_total=len(app)))
+                      lambda: (f"the solver's optimum differs from the closed form on {n_app_ok - n_match} of {n_app_ok} "
+                               f"solved instances where the lemma applies"),
+                      details={"draws": {"n_instances": len(l16), "n_applies": len(app), "offsets_db": offs,
+                                         "n_matches": sum(x["matches"] for x in app_ok),
+                                         "max_speed_rel_diff": worst},
+                               "calibration_plane": c16},
+                      n_draws=n, n_solved=n_app_ok, n_total=n_app))
     hq = quantiles(frame["heavy_time_at_best_s"])
     applies = float(frame["heavy_lemma16_applies"].mean())
     cal_c = cal["calibrated"] if cal else {}
 
     def heavy_why():
-        t = (f"median {hq['q50']:.1f} s (5–95 % [{hq['q05']:.1f}, {hq['q95']:.1f}]) against 154 s; Lemma 16 applies "
-             f"on {applies:.0%} of the draws (there the time is T_tot − (D − d_best)/v_max, fixed by geometry)")
+        geo = sorted({round(x["t_best_closed_form_s"], 2) for x in l16})
+        t = (f"median {hq['q50']:.1f} s (5–95 % [{hq['q05']:.1f}, {hq['q95']:.1f}]) against 154 s; Lemma 16's "
+             f"conditions hold on {applies:.0%} of the draws (where they hold the time is fixed by geometry at "
+             f"T_tot − (D − d_best)/v_max = {', '.join(f'{g:g}' for g in geo)} s)")
         if cal:
             t += (f"; the calibration reached {cal_c['heavy_time_at_best_s']:.1f} s on its own {cal['n_draws']} draws "
                   f"at the grid point of least J (J = {cal_c['objective']:.3g}); the heavy time over the plane ranges "

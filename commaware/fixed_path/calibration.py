@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..io import read_json, write_json
-from .coopt import FixedPathProblem, no_planning, separate_optimization, solve_coopt_kkt
+from .coopt import FixedPathProblem, heavy_load_solution, no_planning, separate_optimization, solve_coopt_kkt
 from .scenario import online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 
 __all__ = ["TARGETS", "HEADLINE", "alpha_for_cnr", "station_xy", "headline_metrics", "sweep_draw",
@@ -136,6 +136,10 @@ def sweep_draw(out_json: str, *, draw: int, calibration: Mapping[str, Any], path
             lp, ls = sols["light"]
             kb = int(np.argmin(einv))
             row["heavy_time_at_best_s"] = float(hs.time_s[kb]) if hs.optimal else math.nan
+            l16 = heavy_load_solution(hp)
+            row["lemma16_applies"] = bool(l16["applies"])
+            row["lemma16_matches"] = bool(hs.optimal and np.allclose(hs.speed_mps, l16["speed_mps"], rtol=1e-3)
+                                          and abs(float(hs.time_s[kb]) - l16["t_best_s"]) <= 1e-3 * hp.t_tot_s)
             row["light_mean_speed_mps"] = float(lp.length_m / ls.t_mo_s.sum()) if ls.optimal else math.nan
             dp_, ds_ = sols["default"]
             row.update(headline_metrics(dp_, ds_, inv, mean_db, ch.var_db))
@@ -181,6 +185,10 @@ def calibrate(out_json: str, draws: Sequence[str], *, calibration: Mapping[str, 
             vals = [r[k] for r in rs]
             g[k] = _median(vals)
             g[k + "_q05"], g[k + "_q95"] = _q(vals, 0.05), _q(vals, 0.95)
+        # Lemma 16 on the heavy instances of the plane (certified KKT optimum vs the closed form)
+        g["lemma16_n_applies"] = sum(bool(r.get("lemma16_applies")) for r in rs)
+        g["lemma16_n_applies_solved"] = sum(bool(r.get("lemma16_applies")) and r["statuses"]["heavy"] == "optimal" for r in rs)
+        g["lemma16_n_matches"] = sum(bool(r.get("lemma16_applies")) and bool(r.get("lemma16_matches")) for r in rs)
         g["objective"] = float(sum(((g[k] - v) / v) ** 2 for k, (v, _) in TARGETS.items()))
         g["targets_within_tol"] = bool(all(abs(g[k] - v) <= TARGET_RTOL[k] * v for k, (v, _) in TARGETS.items()))
         g["headline_in_band"] = {k: bool(g[k + "_q05"] <= v <= g[k + "_q95"]) for k, (v, _) in HEADLINE.items()}
@@ -212,6 +220,7 @@ def calibrate(out_json: str, draws: Sequence[str], *, calibration: Mapping[str, 
                              if consistent else None),
         "n_headline_in_band": {k: sum(g["headline_in_band"][k] for g in ok) for k in HEADLINE},
         "n_all_three_in_band": len(all3),
+        "lemma16": {k: sum(g[f"lemma16_{k}"] for g in grid) for k in ("n_applies", "n_applies_solved", "n_matches")},
         "all_three_in_band_points": [[g["station_distance_m"], g["cnr_closest_db"]] for g in all3],
         "headline_range": {k: [min(g[k] for g in ok), max(g[k] for g in ok)] for k in HEADLINE},
         "target_range": {k: [min(g[k] for g in ok), max(g[k] for g in ok)] for k in TARGETS},
@@ -262,14 +271,20 @@ def plane_figure(calibration_json: str):
     for ax, (key, paper, role) in zip(axes, panels):
         Z = field(key)
         shade = len(hs) > 1 and len(cs) > 1
+        norm = None
+        if key.startswith("ratio_") and np.nanmin(Z) > 0 and np.nanmax(Z) > 2 * np.nanmin(Z):
+            from matplotlib.colors import LogNorm
+
+            norm = LogNorm(vmin=np.nanmin(Z), vmax=np.nanmax(Z))
         if shade:
-            m = ax.pcolormesh(A, H, Z, shading="nearest", cmap="viridis")
+            m = ax.pcolormesh(A, H, Z, shading="nearest", cmap="viridis", norm=norm)
             fig.colorbar(m, ax=ax)
             if np.nanmin(Z) < paper < np.nanmax(Z):
                 ax.contour(A, H, Z, levels=[paper], colors="k", linewidths=1.2)
         else:
-            m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="viridis")
+            m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="viridis", norm=norm)
             fig.colorbar(m, ax=ax)
+        ax.set_yscale("log")
         if role == "calibrates":
             hit = np.array([[idx.get((h, x), {}).get("targets_within_tol", False) and
                              abs(idx[(h, x)][key] - paper) <= TARGET_RTOL[key] * paper for x in cs] for h in hs])
@@ -291,6 +306,7 @@ def plane_figure(calibration_json: str):
         m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="magma_r")
     fig.colorbar(m, ax=ax)
     ax.plot([c["alpha_db"]], [c["station_distance_m"]], "*", color="C3", ms=14, mec="k")
+    ax.set_yscale("log")
     ax.set_title("calibration objective log10 J", fontsize=9)
     ax.set_xlabel("path-loss intercept α_PL,dB (dB)")
     ax.set_ylabel("station distance from the path (m)")
