@@ -247,15 +247,21 @@ def aggregate_claims(out_claims: str, out_csv: str, out_sensitivity: str, draws:
                   details={"n_channels": len(checks), "n_from_draws": n, "n_random": len(rand),
                            "n_ties": sum(x["n_ties"] for x in checks)}, n_draws=n))
     share = quantiles(frame["comm_share"])
+    r0 = ds[0]["cases"]["default"]["realized"]["no_planning"]
+    kappa2_d = float(r0["total_j"] - r0["total_wo_kappa2_j"])
     for key, (paper, cid) in HEADLINE.items():
         total_key = key.replace("_pct", "_total_pct") if key.endswith("_pct") else key + "_total"
         q = quantiles(frame[key])
         qt = quantiles(frame[total_key])
 
-        def why(q=q, key=key, paper=paper, label="E_C + Ẽ_M"):
-            return (f"on {label} the median is {q['q50']:.3g} (5–95 % [{q['q05']:.3g}, {q['q95']:.3g}]) against "
-                    f"{paper:g}; communication is {share['q50']:.0%} (median) of the co-optimized E_C + Ẽ_M, which "
-                    f"bounds what any communication-side gain can do." + _plane_why(cal, key, paper))
+        def why(q=q, key=key, paper=paper, label="E_C + Ẽ_M", other=None):
+            t = (f"on {label} the median is {q['q50']:.3g} (5–95 % [{q['q05']:.3g}, {q['q95']:.3g}]) against "
+                 f"{paper:g}; communication is {share['q50']:.0%} (median) of the co-optimized E_C + Ẽ_M"
+                 + (", an upper bound of any saving on the communication side" if key == "online_saving_pct" else ""))
+            if other is not None:
+                t += (f"; the κ2 D = {kappa2_d:.0f} J added to every strategy moves the median from {other:.3g} "
+                      f"(E_C + Ẽ_M) to {q['q50']:.3g}")
+            return t + "." + _plane_why(cal, key, paper)
         details = {"total_energy_median": qt["q50"], "comm_share_median": share["q50"], "calibrated": cal_c}
         if key != "online_saving_pct":
             details["predicted_energy_median"] = float(frame[key + "_predicted"].median())
@@ -263,7 +269,7 @@ def aggregate_claims(out_claims: str, out_csv: str, out_sensitivity: str, draws:
             details["median_stop_time_s"] = float(frame["default_stop_s"].median())
         res.append(ev(cid, q["q50"], why, spread=q, details=details, n_draws=n, n_solved=q["n"], n_total=q["n_total"]))
         res.append(ev(cid.replace("_pct", "") + "_total", qt["q50"],
-                      lambda qt=qt, key=key, paper=paper: why(qt, key, paper, "total energy (incl. κ2 D)"),
+                      lambda qt=qt, q=q, key=key, paper=paper: why(qt, key, paper, "total energy (incl. κ2 D)", q["q50"]),
                       spread=qt, details={"e_tilde_median": q["q50"], "calibrated": cal_c}, n_draws=n,
                       n_solved=qt["n"], n_total=qt["n_total"]))
     for cid, a, b in (("ch4.coopt_beats_no_planning", "e_no_planning_j", "e_coopt_j"),

@@ -241,7 +241,7 @@ def calibrated_setting(calibration_json: str | None, path: Mapping[str, Any], ch
 def plane_figure(calibration_json: str):
     """The calibrating and headline numbers over the (α_PL,dB, station distance) plane.
 
-    Colour: median over the calibration draws; black contour: the dissertation's value; dots:
+    Colour (one square per grid point): median over the calibration draws; black contour: the dissertation's value; dots:
     points whose 5–95 % range contains it (headline panels) or within tolerance (calibrating panels);
     star: the calibrated point; ×: the reference (uncalibrated) setting.
     """
@@ -271,20 +271,18 @@ def plane_figure(calibration_json: str):
     for ax, (key, paper, role) in zip(axes, panels):
         Z = field(key)
         shade = len(hs) > 1 and len(cs) > 1
+        size = float(np.clip(4000.0 / max(len(grid), 1), 12.0, 200.0))
         norm = None
         if key.startswith("ratio_") and np.nanmin(Z) > 0 and np.nanmax(Z) > 2 * np.nanmin(Z):
             from matplotlib.colors import LogNorm
 
             norm = LogNorm(vmin=np.nanmin(Z), vmax=np.nanmax(Z))
-        if shade:
-            m = ax.pcolormesh(A, H, Z, shading="nearest", cmap="viridis", norm=norm)
-            fig.colorbar(m, ax=ax)
-            if np.nanmin(Z) < paper < np.nanmax(Z):
-                ax.contour(A, H, Z, levels=[paper], colors="k", linewidths=1.2)
-        else:
-            m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="viridis", norm=norm)
-            fig.colorbar(m, ax=ax)
+        m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="viridis", norm=norm, marker="s", s=size)
+        fig.colorbar(m, ax=ax)
+        if shade and np.nanmin(Z) < paper < np.nanmax(Z):
+            ax.contour(A, H, Z, levels=[paper], colors="k", linewidths=1.2)
         ax.set_yscale("log")
+        ax.set_ylim(min(hs) / 1.25, max(hs) * 1.25)
         if role == "calibrates":
             hit = np.array([[idx.get((h, x), {}).get("targets_within_tol", False) and
                              abs(idx[(h, x)][key] - paper) <= TARGET_RTOL[key] * paper for x in cs] for h in hs])
@@ -300,13 +298,12 @@ def plane_figure(calibration_json: str):
     axes[0].legend(fontsize=7, loc="best")
     ax = axes[5]
     Z = np.log10(np.maximum(field("objective"), 1e-12))
-    if len(hs) > 1 and len(cs) > 1:
-        m = ax.pcolormesh(A, H, Z, shading="nearest", cmap="magma_r")
-    else:
-        m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="magma_r")
+    m = ax.scatter(A.ravel(), H.ravel(), c=Z.ravel(), cmap="magma_r", marker="s",
+                   s=float(np.clip(4000.0 / max(len(grid), 1), 12.0, 200.0)))
     fig.colorbar(m, ax=ax)
     ax.plot([c["alpha_db"]], [c["station_distance_m"]], "*", color="C3", ms=14, mec="k")
     ax.set_yscale("log")
+    ax.set_ylim(min(hs) / 1.25, max(hs) * 1.25)
     ax.set_title("calibration objective log10 J", fontsize=9)
     ax.set_xlabel("path-loss intercept α_PL,dB (dB)")
     ax.set_ylabel("station distance from the path (m)")
