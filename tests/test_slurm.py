@@ -31,7 +31,9 @@ N_DRAWS = 2
 CONFIG = {
     **TINY_CHANNEL,
     "stages": ["channel", "fixed_path"],
-    "fixed_path": {"n_draws": N_DRAWS, "dp": {"n_values": 6, "n_units": 4, "n_random": 3}},
+    "fixed_path": {"n_draws": N_DRAWS, "dp": {"n_values": 6, "n_units": 4, "n_random": 3},
+                   # the draws read the calibration artifact: a one-point calibration keeps the test small
+                   "calibration": {"seed": 1, "n_draws": 1, "station_distance_m": [200.0], "cnr_closest_db": [0.0]}},
 }
 TARGETS = [f"results/fixed_path/draws/{d}.json" for d in range(N_DRAWS)]
 CTLD_PORT, SLURMD_PORT = 16817, 16818

@@ -293,7 +293,7 @@ def _strategy_figure(d: Mapping[str, Any], case: str, title: str, noise_dbm: flo
     ax.set_ylabel("stop time (s)")
     ax.set_xlabel("position along the path (m)")
     ax.set_title("(e) optimal stop time t_st,i*", fontsize=9)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(f"{title} — solver status: {sol['status']}", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -371,7 +371,9 @@ def make_figures(out_fig42: str, out_fig43: str, out_fig44: str, out_ratios: str
         ax.set_xlabel(label)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("channel draws")
-    fig.suptitle(f"4.3 headline numbers over {len(rows)} simulated channel draws (Q/B 250, T 120 s), calibrated setting",
+    n_ok = sum(1 for r in rows if np.isfinite(r["ratio_no_planning"]))
+    fig.suptitle(f"4.3 headline numbers, {n_ok} of {len(rows)} simulated channel draws solved (Q/B 250, T 120 s), "
+                 "calibrated setting",
                  fontsize=10)
     fig.tight_layout()
     save_figure(fig, out_ratios)

@@ -78,7 +78,7 @@ properties:
     type: array
     items: {type: number}
     default: [-20.0, -10.0, 0.0, 10.0]
-    description: "sensitivity of the default case to the assumed path-loss intercept (CNR shifts, dB)"
+    description: "sensitivity of the default case to the path-loss intercept around the calibrated one (CNR shifts, dB); the heavy case is also solved at each offset for the Lemma 16 closed-form check"
   calibration:
     type: object
     description: "calibration of the path-loss intercept and station distance on 154 s / 1.83 m/s (issue 13)"
