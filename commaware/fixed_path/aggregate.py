@@ -185,7 +185,8 @@ def aggregate_claims(out_claims: str, out_csv: str, out_sensitivity: str, draws:
                   details={**det, "min_speed_mps": min(x[2]["corollary1"]["min_speed_mps"] for x in inst),
                            "corollary2_fraction": frac(lambda x: x[2]["corollary2"]["holds"], solved)},
                   n_draws=n, **counts))
-    gaps = [d["cases"]["default"]["lemma12_rel_gap"] for d in ds if d["cases"]["default"].get("lemma12_status") == "optimal"]
+    gaps = [d["cases"]["default"]["lemma12_rel_gap"] for d in ds
+            if d["cases"]["default"].get("lemma12_status") == "optimal" and d["cases"]["default"].get("kkt_status") == "optimal"]
     res.append(ev("ch4.lemma12_general_equals_42", max(gaps) if gaps else None,
                   lambda: f"largest relative gap between (4.1) and (4.2) {max(gaps) if gaps else 'n/a'} over {len(gaps)} solved draws",
                   details={"n_solved": len(gaps)}, n_draws=n, n_solved=len(gaps), n_total=n))
