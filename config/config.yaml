@@ -80,9 +80,9 @@ channel:
 
 fixed_path:
   # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown
-  # parameters of 5.3; alpha_db and the station position are not in the dissertation (see the
-  # report's assumptions): the station is 200 m from the path, and alpha_db puts the path-loss
-  # CNR at the closest point at 0 dB (-80 dBm received with 1 W).
+  # parameters of 5.3; alpha_db and the station position are not in the dissertation. The values
+  # below are the reference setting (station 200 m from the path, path-loss CNR 0 dB at its closest
+  # point); the draws use the setting chosen by the calibration rule (see 'calibration' below).
   seed: 2016
   n_draws: 30
   path: {length_m: 240.0, segment_m: 10.0, step_m: 0.5, station_xy_m: [120.0, -200.0]}
