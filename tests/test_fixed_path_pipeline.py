@@ -153,6 +153,24 @@ def test_pipeline_end_to_end(tmp_path):
     assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 6 and len(sec["assumptions"]) >= 8
     params = {a["parameter"]: a for a in sec["assumptions"]}
     assert "calibration: fit quality" in params and f"J = {cal['calibrated']['objective']:.3g}" in params["calibration: fit quality"]["value"]
+    # a failed solve is counted, never dropped: the same draw with the default case's solve marked failed
+    bad = json.loads(open(draws[0]).read())
+    c = bad["cases"]["default"]
+    c["coopt"]["status"] = "max_iter_reached"
+    for k in ("coopt", "coopt_online"):
+        c["realized"][k] = {key: float("nan") for key in c["realized"][k]}
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "0.json").write_text(json.dumps(bad))
+    aggregate_claims(str(tmp_path / "bad_claims.json"), str(tmp_path / "bad.csv"), str(tmp_path / "bad_sens.json"),
+                     [str(tmp_path / "bad" / "0.json")], seed=5, dp=PARAMS["dp"], calibration_json=str(cal_json))
+    br = {c["id"]: c for c in json.loads((tmp_path / "bad_claims.json").read_text())}
+    assert br["ch4.theorem2_monotone"]["solves"] == {"solved": 2, "total": 3}
+    assert br["ch4.theorem2_monotone"]["status"] == "inconclusive"  # holds on the 2 solved, but 1 of 3 failed
+    assert "only 2 of 3 solves succeeded" in br["ch4.theorem2_monotone"]["why"]
+    assert br["ch4.ratio_no_planning"]["solves"] == {"solved": 0, "total": 1}
+    assert br["ch4.ratio_no_planning"]["status"] == "not reproduced" and br["ch4.ratio_no_planning"]["why"]
+    assert br["ch4.coopt_beats_no_planning"]["solves"] == {"solved": 0, "total": 1}
+    assert br["ch4.coopt_beats_no_planning"]["status"] == "inconclusive"
 
 
 # ------------------------------------------------------ failed solves are counted, not dropped
