@@ -158,7 +158,7 @@ class FixedPathSolution:
     ("optimal", or the solver's word; "closed form" for the baselines; for the KKT solver
     "optimal" only when its certificate ``kkt_residual`` is below :data:`KKT_TOL`).
     kkt_residual: KKT solver only: max of the relative duality gap and the relative primal
-    infeasibilities (bits, time budget, t_mo >= d/v_max); NaN for the other methods.
+    infeasibilities (bits, time budget, t_mo >= d/v_max); None for the other methods.
     """
 
     rate: np.ndarray
@@ -173,7 +173,7 @@ class FixedPathSolution:
     status: str
     method: str
     solve_time_s: float = 0.0
-    kkt_residual: float = math.nan
+    kkt_residual: float | None = None
 
     @property
     def total_energy_j(self) -> float:
