@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from commaware.claims import PASSING, REGISTRY
+from commaware.fixed_path.calibration import calibrate, sweep_draw
 from commaware.fixed_path.coopt import FixedPathProblem, no_planning, solve_coopt_kkt
 from commaware.fixed_path.pipeline import aggregate_claims, build_setup, make_figures, solve_draw, write_report_section
 from commaware.fixed_path.scenario import PathSetup, online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
@@ -24,6 +26,20 @@ PARAMS = dict(
     dp=dict(n_values=5, n_units=4, n_random=3),
     alpha_offsets_db=[-10.0, 0.0],
 )
+
+
+# the small set-up (60 m path, 1 draw) cannot reach 154 s: the calibrating number and the headline
+# numbers (a single draw's band is a point) do not reproduce; every property holds
+EXPECTED_STATUS = {
+    "ch4.coopt_beats_no_planning": "holds", "ch4.coopt_beats_separate": "holds", "ch4.online_beats_offline": "holds",
+    "ch4.corollary1_speed": "holds", "ch4.lemma12_general_equals_42": "holds", "ch4.lemma16_closed_form": "holds",
+    "ch4.lemma16_heavy": "not reproduced", "ch4.lemma16_heavy_band10": "not reproduced",
+    "ch4.lemma17_light": "reproduced", "ch4.lemma18_matches_dp": "holds",
+    "ch4.online_saving": "not reproduced", "ch4.online_saving_total": "not reproduced",
+    "ch4.ratio_no_planning": "not reproduced", "ch4.ratio_no_planning_total": "not reproduced",
+    "ch4.ratio_separate": "not reproduced", "ch4.ratio_separate_total": "not reproduced",
+    "ch4.theorem2_monotone": "holds", "ch4.theorem2_single_stop": "holds", "ch4.theorem3_properties": "holds",
+}
 
 
 def small_setup(**kw):
@@ -82,33 +98,136 @@ def test_online_stop_never_worse_than_worst_chunk_and_uses_the_policy():
         (off["stop_comm_j"] - on["stop_comm_j"]), rel=1e-12)
 
 
+CAL = dict(seed=9, n_draws=2, station_distance_m=[100.0, 200.0], cnr_closest_db=[0.0, 10.0])
+
+
 def test_pipeline_end_to_end(tmp_path):
+    cal_draws = []
+    for d in range(CAL["n_draws"]):
+        out = tmp_path / f"cal/{d}.json"
+        sweep_draw(str(out), draw=d, calibration=CAL, **PARAMS)
+        cal_draws.append(str(out))
+    cal_json = tmp_path / "calibration.json"
+    calibrate(str(cal_json), cal_draws, calibration=CAL, **PARAMS)
+    cal = json.loads(cal_json.read_text())
+    assert cal["n_grid"] == 4 and len(cal["grid"]) == 4
+    best = min((g for g in cal["grid"] if g["n_solved"] == g["n_total"]), key=lambda g: g["objective"])
+    assert cal["calibrated"]["objective"] == best["objective"]
+    assert cal["calibrated"]["alpha_db"] == pytest.approx(best["cnr_closest_db"] + 44.0 * math.log10(best["station_distance_m"]))
     draws = []
     for d in range(1):
         out = tmp_path / f"draws/{d}.json"
-        solve_draw(str(out), draw=d, **PARAMS)
+        solve_draw(str(out), draw=d, calibration_json=str(cal_json), **PARAMS)
         draws.append(str(out))
     j = json.loads(open(draws[0]).read())
     assert set(j["cases"]) == {"default", "heavy", "light"}
     assert j["cases"]["default"]["coopt"]["status"] == "optimal"
     assert j["dp_check"]["matches"]
     again = tmp_path / "again.json"
-    solve_draw(str(again), draw=0, **PARAMS)
+    solve_draw(str(again), draw=0, calibration_json=str(cal_json), **PARAMS)
     assert again.read_bytes() == open(draws[0], "rb").read()  # byte-identical for the same seed
+    assert j["alpha_db"] == pytest.approx(cal["calibrated"]["alpha_db"])
+    assert j["station_xy_m"] == cal["calibrated"]["station_xy_m"]
     claims = tmp_path / "claims.json"
     csv = tmp_path / "summary.csv"
     sens = tmp_path / "sens.json"
-    aggregate_claims(str(claims), str(csv), str(sens), draws, seed=5, dp=PARAMS["dp"])
+    aggregate_claims(str(claims), str(csv), str(sens), draws, seed=5, dp=PARAMS["dp"], calibration_json=str(cal_json))
     res = {c["id"]: c for c in json.loads(claims.read_text())}
-    assert len(res) == 11 and all(c["status"] in ("holds", "fails", "reproduced", "not reproduced") for c in res.values())
+    assert set(res) == {k for k in REGISTRY if k.startswith("ch4.")}
+    assert {k: c["status"] for k, c in res.items()} == EXPECTED_STATUS
+    for c in res.values():
+        assert (c["status"] in PASSING) or c["why"], c["id"]  # every non-passing claim carries a computed why
+    assert res["ch4.ratio_no_planning"]["role"] == "validates" and res["ch4.lemma16_heavy"]["role"] == "calibrates"
+    assert res["ch4.ratio_no_planning"]["solves"] == {"solved": 1, "total": 1}
     assert res["ch4.lemma18_matches_dp"]["status"] == "holds"
     assert res["ch4.theorem2_single_stop"]["status"] == "holds"
     assert [r["alpha_offset_db"] for r in json.loads(sens.read_text())] == [-10.0, 0.0]
-    figs = {k: str(tmp_path / f"{k}.png") for k in ("fig42", "fig43", "fig44", "ratios", "online")}
+    figs = {k: str(tmp_path / f"{k}.png") for k in ("fig42", "fig43", "fig44", "ratios", "online", "calibration")}
     make_figures(figs["fig42"], figs["fig43"], figs["fig44"], figs["ratios"], draws, noise_dbm=-80.0,
-                 motion=MOTION, cases=PARAMS["cases"], out_online=figs["online"])
+                 motion=MOTION, cases=PARAMS["cases"], out_online=figs["online"], calibration_json=str(cal_json),
+                 out_calibration=figs["calibration"])
     section = tmp_path / "section.json"
     write_report_section(str(section), str(claims), str(csv), str(sens), figs, n_draws=1,
-                         **{k: v for k, v in PARAMS.items() if k not in ("seed",)})
+                         calibration_json=str(cal_json), **{k: v for k, v in PARAMS.items() if k not in ("seed",)})
     sec = json.loads(section.read_text())
-    assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 5 and len(sec["assumptions"]) >= 8
+    assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 6 and len(sec["assumptions"]) >= 8
+    params = {a["parameter"]: a for a in sec["assumptions"]}
+    assert "calibration: fit quality" in params and f"J = {cal['calibrated']['objective']:.3g}" in params["calibration: fit quality"]["value"]
+    # a failed solve is counted, never dropped: the same draw with the default case's solve marked failed
+    bad = json.loads(open(draws[0]).read())
+    c = bad["cases"]["default"]
+    c["coopt"]["status"] = "max_iter_reached"
+    for k in ("coopt", "coopt_online"):
+        c["realized"][k] = {key: float("nan") for key in c["realized"][k]}
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "0.json").write_text(json.dumps(bad))
+    aggregate_claims(str(tmp_path / "bad_claims.json"), str(tmp_path / "bad.csv"), str(tmp_path / "bad_sens.json"),
+                     [str(tmp_path / "bad" / "0.json")], seed=5, dp=PARAMS["dp"], calibration_json=str(cal_json))
+    br = {c["id"]: c for c in json.loads((tmp_path / "bad_claims.json").read_text())}
+    assert br["ch4.theorem2_monotone"]["solves"] == {"solved": 2, "total": 3}
+    assert br["ch4.theorem2_monotone"]["status"] == "inconclusive"  # holds on the 2 solved, but 1 of 3 failed
+    assert "only 2 of 3 solves succeeded" in br["ch4.theorem2_monotone"]["why"]
+    assert br["ch4.ratio_no_planning"]["solves"] == {"solved": 0, "total": 1}
+    assert br["ch4.ratio_no_planning"]["status"] == "not reproduced" and br["ch4.ratio_no_planning"]["why"]
+    assert br["ch4.coopt_beats_no_planning"]["solves"] == {"solved": 0, "total": 1}
+    assert br["ch4.coopt_beats_no_planning"]["status"] == "inconclusive"
+
+
+# ------------------------------------------------------ failed solves are counted, not dropped
+def test_quantiles_count_nan_draws():
+    from commaware.fixed_path.aggregate import quantiles
+
+    q = quantiles([1.0, float("nan"), 3.0, None, 2.0])
+    assert q["n"] == 3 and q["n_total"] == 5 and q["q50"] == 2.0
+    e = quantiles([float("nan")])
+    assert e["n"] == 0 and e["n_total"] == 1 and math.isnan(e["q50"])
+
+
+def test_headline_metrics_not_computed_from_a_failed_solve():
+    import dataclasses
+
+    from commaware.fixed_path.calibration import headline_metrics
+
+    p = FixedPathProblem(np.full(4, 10.0), np.array([2.0, 1.0, 3.0, 2.0]), 40.0, 60.0, MotionParams(**MOTION))
+    s = solve_coopt_kkt(p)
+    inv = np.repeat(p.einv_w[:, None], 5, axis=1)
+    ok = headline_metrics(p, s, inv, -10 * np.log10(p.einv_w), np.full(4, 4.0))
+    assert ok["ratio_no_planning"] > 1 and ok["online_saving_pct"] == pytest.approx(0.0, abs=1e-9)  # flat chunks
+    failed = headline_metrics(p, dataclasses.replace(s, status="max_iter_reached"), inv,
+                              -10 * np.log10(p.einv_w), np.full(4, 4.0))
+    assert all(math.isnan(v) for v in failed.values())
+
+
+def test_calibrate_rejects_no_draws_and_unsolved_grid(tmp_path):
+    from commaware.fixed_path.calibration import alpha_for_cnr
+
+    with pytest.raises(ValueError, match="no calibration draws"):
+        calibrate(str(tmp_path / "c.json"), [], calibration=CAL, **PARAMS)
+    row = dict(station_distance_m=100.0, cnr_closest_db=0.0, alpha_db=88.0, all_optimal=False,
+               **{k: float("nan") for k in ("heavy_time_at_best_s", "light_mean_speed_mps", "ratio_no_planning",
+                                            "ratio_separate", "online_saving_pct", "ratio_no_planning_total",
+                                            "ratio_separate_total", "online_saving_total_pct", "comm_share")})
+    (tmp_path / "d.json").write_text(json.dumps({"draw": 0, "seed": 1, "rows": [row]}))
+    with pytest.raises(ValueError, match="no grid point has all its solves optimal"):
+        calibrate(str(tmp_path / "c.json"), [str(tmp_path / "d.json")], calibration=CAL, **PARAMS)
+    with pytest.raises(ValueError, match="station distance must be finite and > 0"):
+        alpha_for_cnr(0.0, 0.0, 4.4)
+    assert alpha_for_cnr(3.0, 100.0, 4.4) == pytest.approx(3.0 + 88.0)
+
+
+def test_lemma16_check_compares_the_solver_with_the_closed_form(monkeypatch):
+    import commaware.fixed_path.pipeline as pl
+    from commaware.fixed_path.coopt import heavy_load_solution
+
+    e = np.array([2.0, 1.0, 1.5, 2.5, 1.8, 2.2])
+    p = FixedPathProblem(np.full(6, 10.0), e, 300.0, 50.0, MotionParams(**MOTION))
+    ok = pl._lemma16_check(p, 0.0)
+    assert ok["applies"] and ok["status"] == "optimal" and ok["matches"]
+    assert ok["t_best_closed_form_s"] == pytest.approx(50.0 - 50.0 / 6.0)
+
+    def wrong(problem):  # a closed form that is off by 1 s at the best sub-trajectory
+        h = heavy_load_solution(problem)
+        return {**h, "t_best_s": h["t_best_s"] - 1.0}
+
+    monkeypatch.setattr(pl, "heavy_load_solution", wrong)
+    assert not pl._lemma16_check(p, 0.0)["matches"]

@@ -43,6 +43,8 @@ __all__ = [
     "water_filling_rates",
     "solution_from_times",
     "heavy_load_threshold",
+    "kkt_residual",
+    "KKT_TOL",
     "heavy_load_solution",
     "check_theorem2",
     "check_corollary1",
@@ -153,7 +155,10 @@ class FixedPathSolution:
     e_comm_j: (2^{R_i}-1)/K E{1/Υ_i} t_tr,i (average communication energy (2.9)), J;
     e_motion_j: κ1 d_i²/t_mo,i + κ4 t_mo,i + κ2 d_i ((2.22)), J.
     objective_j: J_SH of (4.2) (without the constant κ2 D). status: solver status
-    ("optimal", or the solver's word; "closed form" for the baselines).
+    ("optimal", or the solver's word; "closed form" for the baselines; for the KKT solver
+    "optimal" only when its certificate ``kkt_residual`` is below :data:`KKT_TOL`).
+    kkt_residual: KKT solver only: max of the relative duality gap and the relative primal
+    infeasibilities (bits, time budget, t_mo >= d/v_max); None for the other methods.
     """
 
     rate: np.ndarray
@@ -168,6 +173,7 @@ class FixedPathSolution:
     status: str
     method: str
     solve_time_s: float = 0.0
+    kkt_residual: float | None = None
 
     @property
     def total_energy_j(self) -> float:
@@ -382,91 +388,6 @@ def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", 
     return solution_from_times(problem, rate, tm, st, status=status, method="(4.1)", t_tr_s=tr, solve_time_s=elapsed)
 
 
-# ------------------------------------------------------------- (4.2) through its KKT (4.3)
-def _bisect(f, lo: float, hi: float, n_iter: int = 200) -> float:
-    """Root of an increasing function f on [lo, hi] (f(lo) <= 0 <= f(hi)) by bisection."""
-    for _ in range(n_iter):
-        mid = 0.5 * (lo + hi)
-        if mid <= lo or mid >= hi:
-            break
-        if f(mid) < 0:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def _kkt_primal(problem: FixedPathProblem, lam: float):
-    """Primal point minimising the Lagrangian of (4.2) for multiplier λ (rate constraint), with
-    ν (time budget) chosen so that the time budget holds (stop only at k_best, Theorem 2)."""
-    e = problem.einv_w
-    k = problem.k
-    m = problem.motion
-    d = problem.d_m
-    t_min = problem.t_mo_min_s
-    # per-second communication term of the Lagrangian, minimised over R >= 0 (first line of (4.3))
-    rate = np.maximum(np.log2(np.maximum(lam * k / (e * LN2), 1e-300)), 0.0)
-    g = e / k * np.expm1(rate * LN2) - lam * rate  # <= 0
-    kb = int(np.argmin(e))
-    nu0 = max(-float(g.min()), 0.0)
-
-    def t_mo(nu: float) -> np.ndarray:
-        a = m.kappa4 + nu + g
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(a > 0, d * np.sqrt(m.kappa1 / np.where(a > 0, a, 1.0)), np.inf)
-        if m.kappa1 == 0:
-            t = np.zeros_like(d)
-        return np.maximum(t, t_min)
-
-    tm = t_mo(nu0)
-    t_st = np.zeros_like(d)
-    if tm.sum() <= problem.t_tot_s:
-        t_st[kb] = problem.t_tot_s - tm.sum()  # ν = -g_best: the slack is a stop at k_best
-    else:
-        hi = max(1.0, nu0)
-        while t_mo(nu0 + hi).sum() > problem.t_tot_s * (1 + 1e-13) and hi < 1e300:
-            hi *= 2.0
-        nu = _bisect(lambda x: problem.t_tot_s - t_mo(nu0 + x).sum(), 0.0, hi)
-        tm = t_mo(nu0 + nu)
-        tm *= min(1.0, problem.t_tot_s / tm.sum())  # remove the bisection residue
-        tm = np.maximum(tm, t_min)
-    return rate, tm, t_st
-
-
-def solve_coopt_kkt(problem: FixedPathProblem) -> FixedPathSolution:
-    """Solve (4.2) through its KKT conditions (4.3): bisection on λ, inner bisection on ν.
-
-    For a multiplier λ of the rate constraint the Lagrangian separates over sub-trajectories:
-    R_i = max(0, log2(λK/(ln2 E{1/Υ_i}))), t_mo,i = max(d_i √(κ1/(κ4 + ν + g_i)), d_i/v_max)
-    with g_i = (2^{R_i}-1)E_i/K - λ R_i, and ν >= -min_i g_i fixed by the time budget (a stop
-    at k_best absorbs the slack when ν = -g_best, Theorem 2). λ is then set so that Σ R_i T_i =
-    Q_tot/B. Exact up to floating point; used to cross-check and to polish the conic solution.
-    """
-    t0 = time.perf_counter()
-    e = problem.einv_w
-    lam_lo = float(e.min()) * LN2 / problem.k  # below this nothing is sent
-
-    def bits(lam: float) -> float:
-        r, tm, st = _kkt_primal(problem, lam)
-        return float(np.sum(r * (tm + st)))
-
-    hi = lam_lo * 2.0
-    while bits(hi) < problem.q_bits_per_hz:
-        hi *= 2.0
-        if hi > 1e300:
-            raise ValueError("solve_coopt_kkt: could not bracket the rate multiplier λ")
-    lg = _bisect(lambda x: bits(math.exp(x)) - problem.q_bits_per_hz, math.log(lam_lo), math.log(hi), 300)
-    rate, tm, st = _kkt_primal(problem, math.exp(lg))
-    T = tm + st
-    sent = float(np.sum(rate * T))
-    if sent > 0:
-        rate = rate * (problem.q_bits_per_hz / sent)  # remove the bisection residue (~1e-15)
-    return solution_from_times(
-        problem, rate, tm, st, status="optimal", method="co-optimization (4.2), KKT",
-        solve_time_s=time.perf_counter() - t0,
-    )
-
-
 # ---------------------------------------------------------------------- baselines (4.3)
 def water_filling_rates(einv_w, times_s, q_bits_per_hz) -> np.ndarray:
     """Optimal rates for fixed times: min Σ (2^{R_i}-1) E_i T_i s.t. Σ R_i T_i = Q, R >= 0.
@@ -561,89 +482,6 @@ def heavy_load_solution(problem: FixedPathProblem) -> dict[str, Any]:
     return {"k_best": kb, "speed_mps": v, "t_st_s": t_st, "t_best_s": float(rest), "applies": applies}
 
 
-# ---------------------------------------------------------------------- property checks
-def _strict_pairs(e: np.ndarray, rel_gap: float):
-    """Index pairs (i, j) with E_i < E_j by more than ``rel_gap`` (relative)."""
-    i, j = np.nonzero(e[:, None] * (1.0 + rel_gap) < e[None, :])
-    return i, j
-
-
-def check_theorem2(
-    problem: FixedPathProblem,
-    sol: FixedPathSolution,
-    *,
-    rtol: float = 1e-4,
-    rel_gap: float = 1e-6,
-    stop_tol_s: float | None = None,
-) -> dict[str, Any]:
-    """Check Theorem 2 on a solution of (4.2).
-
-    - monotone: E_i < E_j  =>  v_i <= v_j and R_i >= R_j (up to ``rtol``);
-    - threshold: the transmitting set {R_i > 0} is {E_i < c} for some c (no R_i = 0 below
-      a transmitting E_j);
-    - single_stop: t_st,i > 0 only where E_i = min_j E_j.
-    Returns booleans, the number of pairs and the worst violations.
-    """
-    e = problem.einv_w
-    v = sol.speed_mps
-    r = sol.rate
-    i, j = _strict_pairs(e, rel_gap)
-    v_tol = rtol * max(float(np.max(v)), 1.0)
-    r_tol = rtol * max(float(np.max(r)), 1.0)
-    dv = v[i] - v[j]  # should be <= 0
-    dr = r[j] - r[i]  # should be <= 0
-    worst_v = float(dv.max()) if dv.size else 0.0
-    worst_r = float(dr.max()) if dr.size else 0.0
-    tx = r > r_tol
-    threshold = bool(not tx.any() or e[~tx].size == 0 or e[~tx].min() >= e[tx].max() * (1 - rel_gap))
-    st_tol = 1e-6 * problem.t_tot_s if stop_tol_s is None else stop_tol_s
-    stops = np.flatnonzero(sol.t_st_s > st_tol)
-    best = e <= e.min() * (1.0 + rel_gap)
-    single = bool(np.all(best[stops]))
-    return {
-        "monotone_speed": bool(worst_v <= v_tol),
-        "monotone_rate": bool(worst_r <= r_tol),
-        "monotone": bool(worst_v <= v_tol and worst_r <= r_tol),
-        "threshold": threshold,
-        "single_stop": single,
-        "n_pairs": int(i.size),
-        "n_stops": int(stops.size),
-        "worst_speed_violation_mps": worst_v,
-        "worst_rate_violation": worst_r,
-    }
-
-
-def check_corollary1(problem: FixedPathProblem, sol: FixedPathSolution, *, rtol: float = 1e-4) -> dict[str, Any]:
-    """Corollary 1: v_i >= √(κ4/κ1) when v_max > √(κ4/κ1); if t_st,best > 0 then v_best = √(κ4/κ1);
-    if v_max <= √(κ4/κ1): v_i = v_max and t_st,best = T_tot - D/v_max."""
-    m = problem.motion
-    v_opt = problem.v_motion_opt
-    kb = int(np.argmin(problem.einv_w))
-    v = sol.speed_mps
-    st_tol = 1e-6 * problem.t_tot_s
-    if m.v_max > v_opt:
-        lower = bool(np.all(v >= v_opt * (1 - rtol)))
-        at_best = bool(sol.t_st_s[kb] <= st_tol or abs(v[kb] - v_opt) <= rtol * v_opt)
-        return {"case": "v_max > v_opt", "lower_bound": lower, "stop_speed": at_best,
-                "holds": lower and at_best, "min_speed_mps": float(v.min()), "v_opt_mps": v_opt}
-    vmax_all = bool(np.all(np.abs(v - m.v_max) <= rtol * m.v_max))
-    expect = problem.t_tot_s - problem.length_m / m.v_max
-    st_ok = bool(abs(sol.t_st_s[kb] - expect) <= rtol * problem.t_tot_s + st_tol)
-    return {"case": "v_max <= v_opt", "all_vmax": vmax_all, "stop_best": st_ok,
-            "holds": vmax_all and st_ok, "min_speed_mps": float(v.min()), "v_opt_mps": v_opt}
-
-
-def check_corollary2(
-    problem: FixedPathProblem, sol: FixedPathSolution, *, rtol: float = 1e-4, rel_gap: float = 1e-6
-) -> dict[str, Any]:
-    """Corollary 2: E_i < E_j => E_M,norm,i <= E_M,norm,j and E_C,norm,i >= E_C,norm,j (per metre)."""
-    e = problem.einv_w
-    m = problem.motion
-    em = (m.kappa1 * problem.d_m / sol.t_mo_s + m.kappa4 * sol.t_mo_s / problem.d_m)
-    ec = sol.e_comm_j / problem.d_m
-    i, j = _strict_pairs(e, rel_gap)
-    tm = rtol * max(float(em.max()), 1.0)
-    tc = rtol * max(float(ec.max()), 1.0)
-    ok_m = bool(np.all(em[i] <= em[j] + tm))
-    ok_c = bool(np.all(ec[i] >= ec[j] - tc))
-    return {"motion_norm": ok_m, "comm_norm": ok_c, "holds": ok_m and ok_c, "n_pairs": int(i.size)}
+# The KKT solver and the property checks live in their own modules; re-exported here.
+from .checks import check_corollary1, check_corollary2, check_theorem2  # noqa: E402
+from .kkt import KKT_TOL, kkt_residual, solve_coopt_kkt  # noqa: E402
