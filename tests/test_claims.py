@@ -168,3 +168,9 @@ def test_write_stage_refuses_unregistered(tmp_path):
     good = evaluate("ch2.lemma3_convex", True)
     with pytest.raises(ValueError, match="not in the registry"):
         write_stage(tmp_path / "x.json", [{**good, "id": "ch9.ghost"}])
+
+
+def test_comparison_without_valid_pairs_says_so(cmp_registry):
+    res = evaluate_comparison("chX.cmp", [np.nan, np.nan], [1.0, 2.0])
+    assert res["status"] == "inconclusive" and "no valid pair" in res["why"]
+    assert res["solves"] == {"solved": 0, "total": 2}

@@ -242,7 +242,10 @@ def evaluate_comparison(
     if n_total is None and cmp.n_dropped:
         n_solved, n_total = cmp.n, cmp.n + cmp.n_dropped
     reasons = [why] if why else []
-    if status == "inconclusive":
+    if status == "inconclusive" and cmp.n == 0:
+        reasons.insert(0, f"no valid pair: all {cmp.n_dropped} draws lack a finite value on one side "
+                          "(a failed or non-optimal solve), so nothing was compared")
+    elif status == "inconclusive":
         need = cmp.draws_needed()
         reasons.insert(0, f"the paired 95 % interval [{cmp.ci_low:.4g}, {cmp.ci_high:.4g}] of the {statistic} "
                           f"difference contains 0 at {cmp.n} draws"
