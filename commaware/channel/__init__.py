@@ -91,3 +91,7 @@ __all__ += [
     "validate_frame",
     "write_campaign",
 ]
+
+from .maps import MW_TO_W_DB, ChannelMap, load_map, predict_map
+
+__all__ += ["MW_TO_W_DB", "ChannelMap", "load_map", "predict_map"]

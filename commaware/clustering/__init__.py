@@ -57,3 +57,6 @@ from .sfc import C_SF_SIERPINSKI, MAX_DEPTH, Workspace, curve_mu, curve_polyline
 from .tours import BHH_CONSTANT, curve_tour, exact_tour, ortools_tour, tour_legs_m, tour_length_m, two_opt
 
 __all__ = [name for name in dir() if not name.startswith("_")]
+from .plan import CollectPlan, plan_collect, sensor_layout  # noqa: E402  (ch. 6 on measured maps)
+
+__all__ += ["CollectPlan", "plan_collect", "sensor_layout"]

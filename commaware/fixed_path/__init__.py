@@ -44,3 +44,7 @@ __all__ = [
     "discrete_nested_expectations", "brute_force_dp", "threshold_decisions",
     "SensingProblem", "solve_online_sensing", "local_areas", "check_theorem3",
 ]
+
+from .plan import DrivePlan, plan_drive  # noqa: E402  (ch. 4 on measured maps)
+
+__all__ += ["DrivePlan", "plan_drive"]

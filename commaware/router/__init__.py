@@ -53,3 +53,6 @@ from .montecarlo import Strategy, WindowExperiment, run_window_draw
 from .window import jitter_select, localization_perturb, objective_map, true_ber_map, window_cells, window_search
 
 __all__ = [name for name in dir() if not name.startswith("_")]
+from .plan import RelayPlan, plan_relay  # noqa: E402  (ch. 3 on measured maps)
+
+__all__ += ["RelayPlan", "plan_relay"]

@@ -44,3 +44,7 @@ __all__ = [
     "pathloss_einv", "rate_coefficients", "run_online", "solve_final_route", "solve_final_route_milp",
     "solve_site_visit", "solve_site_visit_milp", "theorem5_move", "theorem5_stay", "trajectory",
 ]
+
+from .plan import VisitPlan, plan_visit  # noqa: E402  (ch. 5 on measured maps)
+
+__all__ += ["VisitPlan", "plan_visit"]

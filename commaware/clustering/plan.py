@@ -1,0 +1,142 @@
+"""Plan a data collection on a measured map (ch. 6): stops, tour and the energy split.
+
+Sensors (given positions, or a seeded uniform / Gaussian-mixture layout over the map's
+extent) upload their data to a robot that stops at N collection points (6.3). The link
+from a sensor to the robot follows the campaign's channel: α_PL,dB (in 1/W), n_PL and the
+total fading power χ² = ξ² + ρ² fitted from the campaign (Lemma 1; uncorrelated channel of
+6.2). The plan is Algorithm 1 (curve stops, best N) refined by Algorithm 2 (6.4); when the
+best N is 1, the single stop is also refined by (6.21) (:func:`optimal_single_stop`) and kept
+if cheaper. Baselines: no clustering (one stop at the centre of W, (6.4)) and visiting every
+sensor (Figs 6.6–6.7).
+
+Workspace: ch. 6 states W as a square. A rectangular extent (e.g. a 40 m × 30 m yard) is
+planned on its bounding square anchored at the extent's lower-left corner (the curve and the
+stop optimisation live there); sensors are only drawn inside the extent, and
+``stops_outside_extent`` counts stops that fall outside it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from ..channel.maps import ChannelMap
+from ..motion import MotionParams
+from .algorithms import Plan, algorithm1, algorithm2, evaluate_plan, no_clustering_plan, optimal_single_stop, visit_all_plan
+from .cost import ClusteringParams, sensor_demand
+from .sfc import Workspace
+
+__all__ = ["CollectPlan", "plan_collect", "sensor_layout", "DEFAULTS_6_6"]
+
+#: The simulation parameters of 6.6 (motion κ1..κ4 of (2.17) after [85]; B, R, p_b,th, T_tot, ϖ).
+DEFAULTS_6_6 = {
+    "rate_bits": 2.0,
+    "p_b_th": 1e-6,
+    "bandwidth_hz": 5.0e8,
+    "sensing_rate_bps": 8.0e5,
+    "t_tot_s": 3600.0,
+    "varpi": 0.1,
+    "kappa": (0.77, 10.1, 5.47, 4.24),
+    "tour_method": "sfc_2opt",
+    "max_iter": 30,
+    "depth": 40,
+}
+
+
+def sensor_layout(extent_m, m_sensors: int, seed: int, layout: str = "uniform", means_m=None,
+                  sigma_m: float | None = None, what: str = "collect") -> np.ndarray:
+    """``m_sensors`` positions drawn over the rectangle ``extent_m`` (x0, x1, y0, y1): ``uniform``,
+    or ``nonuniform`` — the equal-weight Gaussian mixture (means, σ) of 6.6 truncated to it."""
+    if isinstance(m_sensors, bool) or int(m_sensors) != m_sensors or m_sensors < 1:
+        raise ValueError(f"{what}: a sensor layout needs m_sensors >= 1, got {m_sensors!r}")
+    x0, x1, y0, y1 = (float(v) for v in extent_m)
+    lo, size = np.array([x0, y0]), np.array([x1 - x0, y1 - y0])
+    rng = np.random.default_rng(int(seed))
+    m = int(m_sensors)
+    if layout == "uniform":
+        return lo + rng.random((m, 2)) * size
+    if layout != "nonuniform":
+        raise ValueError(f"{what}: layout must be 'uniform' or 'nonuniform', got {layout!r}")
+    mu = np.atleast_2d(np.asarray(means_m, dtype=float))
+    if mu.shape[1] != 2 or not (sigma_m and sigma_m > 0):
+        raise ValueError(f"{what}: a nonuniform layout needs means_m (k, 2) and sigma_m > 0")
+    out = np.zeros((0, 2))
+    for _ in range(1000):
+        k = rng.integers(0, mu.shape[0], size=2 * m)
+        pts = mu[k] + float(sigma_m) * rng.standard_normal((2 * m, 2))
+        inside = np.all((pts >= lo) & (pts <= lo + size), axis=1)
+        out = np.vstack([out, pts[inside]])
+        if out.shape[0] >= m:
+            return out[:m]
+    raise ValueError(f"{what}: the mixture puts almost no mass inside the extent {list(extent_m)}")
+
+
+@dataclasses.dataclass(frozen=True)
+class CollectPlan:
+    """Collection plan: ``plan`` (stops in tour order, leg times, energies) and the baselines."""
+
+    sensors_m: np.ndarray
+    plan: Plan
+    initial: Plan
+    no_clustering: Plan
+    visit_all: Plan
+    params: ClusteringParams
+    status: str
+    stops_outside_extent: int
+    refined_single_stop: bool
+    defaults: dict
+
+    def energies(self, p: Plan | None = None) -> dict[str, float]:
+        q = self.plan if p is None else p
+        return {"comm_j": float(q.comm_j), "motion_j": float(q.motion_j),
+                "weighted_motion_j": float(self.params.varpi * q.motion_j), "total_j": float(q.total_j)}
+
+
+def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits: float = DEFAULTS_6_6["rate_bits"],
+                 p_b_th: float = DEFAULTS_6_6["p_b_th"], bandwidth_hz: float = DEFAULTS_6_6["bandwidth_hz"],
+                 sensing_rate_bps: float = DEFAULTS_6_6["sensing_rate_bps"], t_tot_s: float = DEFAULTS_6_6["t_tot_s"],
+                 varpi: float = DEFAULTS_6_6["varpi"], kappa=DEFAULTS_6_6["kappa"],
+                 tour_method: str = DEFAULTS_6_6["tour_method"], max_iter: int = DEFAULTS_6_6["max_iter"],
+                 depth: int = DEFAULTS_6_6["depth"], what: str = "collect") -> CollectPlan:
+    """Plan the collection from ``sensors_m`` (m, 2) with the channel fitted to ``channel_map``'s
+    campaign; ``extent_m`` (default: the map's) is the operating area. Defaults: 6.6."""
+    s = np.asarray(sensors_m, dtype=float)
+    if s.ndim != 2 or s.shape[0] == 0 or s.shape[1] != 2:
+        raise ValueError(f"{what}: the sensor layout has no sensors (need an (m >= 1, 2) array, got shape {s.shape})")
+    ext = tuple(float(v) for v in (channel_map.extent_m if extent_m is None else extent_m))
+    x0, x1, y0, y1 = ext
+    if not (x1 > x0 and y1 > y0):
+        raise ValueError(f"{what}: extent_m must have x1 > x0 and y1 > y0, got {list(ext)}")
+    inside = (s[:, 0] >= x0) & (s[:, 0] <= x1) & (s[:, 1] >= y0) & (s[:, 1] <= y1)
+    if not inside.all():
+        k = int(np.flatnonzero(~inside)[0])
+        raise ValueError(f"{what}: sensors_m point {k} at {s[k].tolist()} m is outside the extent {list(ext)}")
+    ws = Workspace(max(x1 - x0, y1 - y0), x0, y0)
+    k1, k2, k3, k4 = (float(v) for v in kappa)
+    motion = MotionParams(kappa1=k1, kappa2=k2, kappa3=k3, kappa4=k4)
+    p = channel_map.params
+    params = ClusteringParams(ws, int(s.shape[0]), float(p.n_pl), float(p.chi2_db), float(p.alpha_db), float(rate_bits),
+                              float(p_b_th), float(bandwidth_hz), float(sensing_rate_bps), float(t_tot_s), float(varpi),
+                              motion)
+    demand = sensor_demand(s)
+    init = algorithm1(params, demand, depth=depth)
+    plan = algorithm2(params, demand, init, tour_method=tour_method, max_iter=max_iter, depth=depth)
+    refined = False
+    if plan.n_stops == 1:
+        q1 = optimal_single_stop(params, demand)
+        single = evaluate_plan(params, demand, q1[None, :], info={**plan.info, "single_stop": "(6.21)"})
+        if single.total_j < plan.total_j:
+            plan, refined = single, True
+    out = int(np.sum(~((plan.stops_m[:, 0] >= x0) & (plan.stops_m[:, 0] <= x1) & (plan.stops_m[:, 1] >= y0)
+                       & (plan.stops_m[:, 1] <= y1))))
+    status = "converged" if plan.info.get("iterations", 0) < max_iter or plan.n_stops == 1 else "iteration limit"
+    defaults = {"rate_bits": rate_bits, "p_b_th": p_b_th, "bandwidth_hz": bandwidth_hz,
+                "sensing_rate_bps": sensing_rate_bps, "t_tot_s": t_tot_s, "varpi": varpi, "kappa": [k1, k2, k3, k4],
+                "tour_method": tour_method, "max_iter": int(max_iter), "depth": int(depth),
+                "channel": {"alpha_pl_db_per_w": float(p.alpha_db), "n_pl": float(p.n_pl), "chi2_db": float(p.chi2_db)},
+                "workspace": {"side_m": ws.side_m, "x0_m": ws.x0_m, "y0_m": ws.y0_m,
+                              "note": "bounding square of the extent (ch. 6 states W as a square)"}}
+    return CollectPlan(s, plan, init, no_clustering_plan(params, demand), visit_all_plan(params, s, depth=depth),
+                       params, status, out, refined, defaults)

@@ -1,0 +1,134 @@
+"""Plan a drive on a measured map (ch. 4): speed and rate per sub-trajectory along a given polyline.
+
+The polyline is cut into sub-trajectories T_i of at most ``segment_m``; the predicted channel
+quality of T_i is the mean of E{1/Υ} (2.13) over points one map cell apart along it (mean and
+variance from the map, CNR in 1/W, so E{1/Υ} is in W). Problem (4.2) is solved exactly as an
+exponential-cone program (:func:`solve_coopt`) and cross-checked by its KKT conditions (4.3)
+(:func:`solve_coopt_kkt`): ``gap`` is the relative difference of the two optimal values. The
+two baselines of 4.3 (no planning; separate optimisation) are evaluated on the same problem.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from ..channel.maps import ChannelMap
+from ..motion import MotionParams
+from .coopt import FixedPathProblem, FixedPathSolution, no_planning, separate_optimization, solve_coopt, solve_coopt_kkt
+
+__all__ = ["DrivePlan", "plan_drive", "split_polyline", "PIONEER_MOTION", "DEFAULT_P_B_TH", "DEFAULT_SEGMENT_M"]
+
+#: Pioneer 3DX, linear motion model (2.25): κ2 = 7.4 W s/m, κ4 = 0.29 W, v_max = 1 m/s
+#: (the "real motion parameters of the Pioneer 3DX robot" of 5.3, after [86]); κ1 = 0.
+PIONEER_MOTION = MotionParams(kappa1=0.0, kappa2=7.4, kappa4=0.29, v_max=1.0)
+#: Target BER p_b,th (not given in 4.3; 1e-6 as the chapter-4 configuration of this project).
+DEFAULT_P_B_TH = 1e-6
+#: Sub-trajectory length, m (4.3 uses 10 m pieces of the 240 m path).
+DEFAULT_SEGMENT_M = 10.0
+
+
+def split_polyline(path_m, segment_m: float, what: str = "path_m") -> tuple[np.ndarray, np.ndarray]:
+    """Cut a polyline (k >= 2 vertices) into pieces of at most ``segment_m`` within each edge.
+
+    Returns (starts (N, 2), ends (N, 2)); zero-length edges are skipped.
+    """
+    p = np.asarray(path_m, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2:
+        raise ValueError(f"{what}: a polyline needs at least two (x, y) points, got {np.asarray(path_m).tolist()}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError(f"{what}: positions must be finite")
+    if not (segment_m > 0 and np.isfinite(segment_m)):
+        raise ValueError(f"segment_m: must be a positive length, got {segment_m!r}")
+    starts, ends = [], []
+    for a, b in zip(p[:-1], p[1:]):
+        length = float(np.linalg.norm(b - a))
+        if length <= 0:
+            continue
+        k = max(1, int(np.ceil(length / segment_m - 1e-9)))
+        f = np.linspace(0.0, 1.0, k + 1)[:, None]
+        pts = a + f * (b - a)
+        starts.append(pts[:-1])
+        ends.append(pts[1:])
+    if not starts:
+        raise ValueError(f"{what}: the polyline has zero length")
+    return np.vstack(starts), np.vstack(ends)
+
+
+@dataclasses.dataclass(frozen=True)
+class DrivePlan:
+    """The schedule of (4.2) on a map, with the two baselines of 4.3.
+
+    starts_m, ends_m: (N, 2) sub-trajectories; einv_w: (N,) predicted E{1/Υ_i}, W;
+    solution: optimal (4.2) solution; no_planning, separate: the 4.3 baselines;
+    status, gap: solver status and relative gap to the KKT solution; defaults: the named
+    defaults used; problem: the (4.2) instance.
+    """
+
+    starts_m: np.ndarray
+    ends_m: np.ndarray
+    einv_w: np.ndarray
+    problem: FixedPathProblem
+    solution: FixedPathSolution
+    no_planning: FixedPathSolution
+    separate: FixedPathSolution
+    status: str
+    gap: float | None
+    defaults: dict
+
+    def energies(self, sol: FixedPathSolution | None = None) -> dict[str, float]:
+        s = self.solution if sol is None else sol
+        return {"comm_j": float(s.e_comm_j.sum()), "motion_j": float(s.e_motion_j.sum()),
+                "total_j": s.total_energy_j}
+
+    def schedule(self) -> dict[str, np.ndarray]:
+        """Columns of the executable schedule: one row per sub-trajectory."""
+        s = self.solution
+        return {"x0_m": self.starts_m[:, 0], "y0_m": self.starts_m[:, 1], "x1_m": self.ends_m[:, 0],
+                "y1_m": self.ends_m[:, 1], "length_m": self.problem.d_m, "einv_w": self.einv_w,
+                "speed_mps": s.speed_mps, "t_move_s": s.t_mo_s, "t_stop_s": s.t_st_s,
+                "rate_bits_per_s_hz": s.rate, "bits_per_hz": s.bits_per_hz, "e_comm_j": s.e_comm_j,
+                "e_motion_j": s.e_motion_j}
+
+
+def _einv_along(channel_map: ChannelMap, starts, ends, what) -> np.ndarray:
+    out = np.empty(starts.shape[0])
+    step = channel_map.step_m
+    for i, (a, b) in enumerate(zip(starts, ends)):
+        k = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
+        f = (np.arange(k) + 0.5)[:, None] / k
+        out[i] = float(np.mean(channel_map.einv_w(a + f * (b - a), what)))
+    return out
+
+
+def plan_drive(channel_map: ChannelMap, path_m, q_bits_per_hz: float, t_tot_s: float, *,
+               motion: MotionParams = PIONEER_MOTION, p_b_th: float = DEFAULT_P_B_TH,
+               segment_m: float = DEFAULT_SEGMENT_M, what: str = "drive") -> DrivePlan:
+    """Solve (4.2) along ``path_m`` (k >= 2 vertices, m, inside the map) to send ``q_bits_per_hz``
+    (Q_tot/B, bits/Hz) within ``t_tot_s``. Raises ValueError (naming ``what`` and the key) for a
+    polyline of fewer than two points, a point outside the map, Q <= 0, or T below D/v_max."""
+    if not (np.isfinite(q_bits_per_hz) and q_bits_per_hz > 0):
+        raise ValueError(f"{what}: q_bits_per_hz must be > 0, got {q_bits_per_hz!r}")
+    starts, ends = split_polyline(path_m, segment_m, f"{what}: path_m")
+    channel_map.check_inside(path_m, f"{what}: path_m point")
+    d = np.linalg.norm(ends - starts, axis=1)
+    t_min = float(d.sum()) / motion.v_max
+    if not t_tot_s >= t_min:
+        raise ValueError(f"{what}: t_tot_s = {t_tot_s:g} s is infeasible: the least feasible T is "
+                         f"D/v_max = {t_min:.6g} s (path {d.sum():.6g} m at {motion.v_max:g} m/s)")
+    einv = _einv_along(channel_map, starts, ends, f"{what}: path_m point")
+    prob = FixedPathProblem(d, einv, float(q_bits_per_hz), float(t_tot_s), motion, float(p_b_th))
+    sol = solve_coopt(prob)
+    gap = None
+    try:
+        kkt = solve_coopt_kkt(prob)
+        gap = abs(sol.total_energy_j - kkt.total_energy_j) / max(kkt.total_energy_j, 1e-300)
+        if kkt.total_energy_j < sol.total_energy_j:
+            sol = dataclasses.replace(kkt, status=sol.status if sol.optimal else kkt.status)
+    except ValueError:
+        pass
+    defaults = {"motion": dataclasses.asdict(motion), "p_b_th": float(p_b_th), "segment_m": float(segment_m)}
+    return DrivePlan(starts, ends, einv, prob, sol, no_planning(prob), separate_optimization(prob), sol.status,
+                     gap, defaults)

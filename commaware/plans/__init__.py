@@ -1,0 +1,16 @@
+"""Plans on measured maps: the workflow edge from the channel stage's artifacts to the planners.
+
+- :mod:`.config` — the ``plans`` section of the config: validation of each plan against the
+  campaigns the channel stage knows (at DAG-build time), the inputs a plan needs;
+- :mod:`.pipeline` — one function per workflow step: run one plan (``plan.json``, a CSV a
+  robot could execute, a figure on the predicted map) and write the report section.
+
+Dependencies point one way: this package uses the chapter packages' ``plan`` modules
+(:func:`commaware.router.plan_relay`, :func:`commaware.fixed_path.plan_drive`,
+:func:`commaware.site_visit.plan_visit`, :func:`commaware.clustering.plan_collect`); no
+chapter imports it.
+"""
+
+from .config import CHAPTER_OF_TASK, TASKS, active_plans, plan_campaigns
+
+__all__ = ["CHAPTER_OF_TASK", "TASKS", "active_plans", "plan_campaigns"]

@@ -1,0 +1,48 @@
+"""The ``plans`` config section: which plans run, on which campaigns (checked at DAG-build time)."""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Mapping
+
+__all__ = ["TASKS", "CHAPTER_OF_TASK", "active_plans", "plan_campaigns", "plan_ends"]
+
+#: task -> chapter package whose ``plan`` module solves it.
+CHAPTER_OF_TASK = {"relay": "router", "drive": "fixed_path", "visit": "site_visit", "collect": "clustering"}
+TASKS = tuple(CHAPTER_OF_TASK)
+
+
+def plan_ends(spec: Mapping[str, Any]) -> list[tuple[str, str, str]]:
+    """The (key, campaign, tx_id) maps a plan reads: ``tx`` (and ``rx`` for a relay)."""
+    ends = [("tx", spec["tx"]["campaign"], spec["tx"]["tx_id"])]
+    if spec["task"] == "relay":
+        ends.append(("rx", spec["rx"]["campaign"], spec["rx"]["tx_id"]))
+    return ends
+
+
+def plan_campaigns(spec: Mapping[str, Any]) -> list[str]:
+    """The campaigns a plan reads (sorted, unique)."""
+    return sorted({c for _, c, _ in plan_ends(spec)})
+
+
+def active_plans(plans: Mapping[str, Mapping[str, Any]], campaigns: Iterable[str],
+                 real_present: bool) -> dict[str, dict[str, Any]]:
+    """The plans to run: every plan whose campaigns the channel stage knows.
+
+    A plan marked ``real: true`` is skipped when the real datasets are absent; any other plan
+    naming an unknown campaign is an error naming the plan and the key.
+    """
+    known = set(campaigns)
+    out = {}
+    for name, spec in sorted(plans.items()):
+        if spec["task"] not in CHAPTER_OF_TASK:
+            raise ValueError(f"plan {name!r}: key 'task': unknown task {spec['task']!r} (known: {', '.join(TASKS)})")
+        if spec["task"] == "relay" and "rx" not in spec:
+            raise ValueError(f"plan {name!r}: key 'rx': a relay plan needs both ends (tx and rx)")
+        if spec.get("real", False) and not real_present:
+            continue
+        for key, campaign, _ in plan_ends(spec):
+            if campaign not in known:
+                raise ValueError(f"plan {name!r}: key '{key}.campaign': unknown campaign {campaign!r} "
+                                 f"(known: {', '.join(sorted(known))})")
+        out[name] = dict(spec)
+    return out

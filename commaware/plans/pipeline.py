@@ -1,0 +1,290 @@
+"""Workflow edge of the plans stage: one function per step (files in, files out).
+
+``run_plan`` reads the channel stage's artifacts of the campaigns a plan names
+(``results/channel/fit/<c>.json``, ``results/channel/predict/<c>.npz``, the campaign
+metadata and, for simulated campaigns, ``results/channel/truth/<c>.npz``), builds the
+:class:`~commaware.channel.maps.ChannelMap` of each end (CNR converted to 1/W once, there),
+calls the chapter's planner and writes ``plan.json``, a CSV a robot could execute and a
+figure of the plan on the predicted map. ``summarise`` writes the report section.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .. import io
+from ..channel.maps import ChannelMap, load_map
+from .config import CHAPTER_OF_TASK, plan_campaigns, plan_ends
+
+log = logging.getLogger(__name__)
+
+__all__ = ["run_plan", "summarise", "build_maps"]
+
+_A = np.log(10.0) / 10.0
+
+
+def build_maps(name: str, spec: Mapping[str, Any], inputs: Mapping[str, Mapping[str, str]],
+               predictor: str) -> dict[str, ChannelMap]:
+    """The map of each end of plan ``name`` (key -> map), with the plan's ``assume`` overrides."""
+    assume = spec.get("assume", {}) or {}
+    out = {}
+    for key, campaign, tx_id in plan_ends(spec):
+        files = inputs[campaign]
+        try:
+            out[key] = load_map(files["fit"], files["npz"], files["meta"], tx_id, predictor,
+                                tx_power_dbm=assume.get("tx_power_dbm"), noise_dbm=assume.get("noise_dbm"),
+                                fit_method="lemma1" if spec["task"] == "collect" else "auto")
+        except ValueError as exc:
+            raise ValueError(f"plan {name!r}: key '{key}.tx_id': {exc}") from exc
+    return out
+
+
+def _truth_map(files: Mapping[str, str], m: ChannelMap) -> ChannelMap | None:
+    if not files.get("truth"):
+        return None
+    z = io.read_npz(files["truth"])
+    t = ChannelMap.from_db(z["x_m"], z["y_m"], z["total_db"], np.zeros_like(z["total_db"]), z["q_b"],
+                           dataclasses.replace(m.params, alpha_db=m.params.alpha_db - 30.0), unit="1/mW",
+                           campaign=m.campaign, tx_id=m.tx_id, predictor="truth")
+    return t
+
+
+# ----------------------------------------------------------------------------- tasks
+def _relay(name, spec, maps, truth):
+    from ..router.plan import DEFAULT_M, DEFAULT_WINDOW_M, plan_relay
+
+    plan = plan_relay(maps["tx"], maps["rx"], int(spec.get("n_routers", 1)),
+                      tx_power_dbm=spec.get("tx_power_dbm"), M=int(spec.get("M", DEFAULT_M)),
+                      window_m=float(spec.get("window_m", DEFAULT_WINDOW_M)), what=f"plan {name!r}")
+    res = plan.as_dict()
+    rows = ([("tx", *plan.tx_m)] + [(f"router{k + 1}", *p) for k, p in enumerate(plan.routers_m)]
+            + [("rx", *plan.rx_m)])
+    csv = pd.DataFrame(rows, columns=["node", "x_m", "y_m"])
+    metrics = {"ber_plan": plan.ber, "ber_straight_line": plan.ber_straight, "ber_best_cell": plan.ber_global}
+    return res, csv, plan.status, plan.gap, metrics, {"straight line (path-loss-only placement)": {"ber": plan.ber_straight}}, \
+        plan.defaults, None, plan
+
+
+def _motion(spec, default):
+    return dataclasses.replace(default, **{k: float(v) for k, v in (spec.get("motion") or {}).items()})
+
+
+def _drive(name, spec, maps, truth):
+    from ..fixed_path.coopt import FixedPathProblem, solution_from_times
+    from ..fixed_path.plan import DEFAULT_P_B_TH, DEFAULT_SEGMENT_M, PIONEER_MOTION, plan_drive
+
+    plan = plan_drive(maps["tx"], spec["path_m"], float(spec["q_bits_per_hz"]), float(spec["t_tot_s"]),
+                      motion=_motion(spec, PIONEER_MOTION), p_b_th=float(spec.get("p_b_th", DEFAULT_P_B_TH)),
+                      segment_m=float(spec.get("segment_m", DEFAULT_SEGMENT_M)), what=f"plan {name!r}")
+    sched = plan.schedule()
+    res = {"n_sub_trajectories": int(plan.problem.n), "length_m": plan.problem.length_m,
+           "schedule": {k: np.asarray(v).tolist() for k, v in sched.items()}, "method": plan.solution.method}
+    baselines = {"no planning (4.3)": plan.energies(plan.no_planning),
+                 "separate optimization (4.3)": plan.energies(plan.separate)}
+    realised = None
+    if truth.get("tx") is not None:
+        tm = truth["tx"]
+        e_true = np.array([float(np.mean(1.0 / np.exp(_A * tm.sample(a + ((np.arange(8) + 0.5) / 8)[:, None] * (b - a))[0])))
+                           for a, b in zip(plan.starts_m, plan.ends_m)])
+        tp = FixedPathProblem(plan.problem.d_m, e_true, plan.problem.q_bits_per_hz, plan.problem.t_tot_s,
+                              plan.problem.motion, plan.problem.p_b_th)
+        realised = {}
+        for label, s in (("plan", plan.solution), ("no planning (4.3)", plan.no_planning),
+                         ("separate optimization (4.3)", plan.separate)):
+            r = solution_from_times(tp, s.rate, s.t_mo_s, s.t_st_s, method="realised on the true field")
+            realised[label] = {"comm_j": float(r.e_comm_j.sum()), "motion_j": float(r.e_motion_j.sum()),
+                               "total_j": r.total_energy_j}
+    return res, pd.DataFrame(sched), plan.status, plan.gap, plan.energies(), baselines, plan.defaults, realised, plan
+
+
+def _visit(name, spec, maps, truth):
+    from ..site_visit.plan import (DEFAULT_MAX_SUB_M, DEFAULT_MIN_STATION_DIST_M, DEFAULT_P_B_TH, DEFAULT_RATES,
+                                   PIONEER_LINEAR, plan_visit)
+
+    plan = plan_visit(maps["tx"], spec["start_m"], spec.get("pois_m", []), spec["q_bits_per_hz"],
+                      float(spec["t_tot_s"]), q_start_bits_per_hz=float(spec.get("q_start_bits_per_hz", 0.0)),
+                      rates=tuple(spec.get("rates", DEFAULT_RATES)), p_b_th=float(spec.get("p_b_th", DEFAULT_P_B_TH)),
+                      motion=_motion(spec, PIONEER_LINEAR), max_sub_m=float(spec.get("max_sub_m", DEFAULT_MAX_SUB_M)),
+                      min_station_dist_m=float(spec.get("min_station_dist_m", DEFAULT_MIN_STATION_DIST_M)),
+                      what=f"plan {name!r}")
+    res = plan.as_dict()
+    res.pop("solve_time_s")  # wall time: not in result files (determinism)
+    res.pop("baseline")
+    res["route"] = {k: np.asarray(v).tolist() for k, v in plan.route.items()}
+    energies = {"comm_j": plan.comm_energy_j, "motion_j": plan.motion_energy_j, "total_j": plan.energy_j}
+    baselines = {}
+    if plan.baseline:
+        b = plan.baseline
+        baselines[b["name"]] = {"comm_j": b["comm_energy_j"], "motion_j": b["motion_energy_j"], "total_j": b["energy_j"]}
+    realised = None
+    if truth.get("tx") is not None:
+        r = plan.route
+        mid = np.column_stack([0.5 * (r["x0_m"] + r["x1_m"]), 0.5 * (r["y0_m"] + r["y1_m"])])
+        e_true = 1.0 / np.exp(_A * truth["tx"].sample(mid)[0])
+        scale = np.where(r["einv_w"] > 0, e_true / r["einv_w"], 0.0)
+        # the comm energy of each sub-route scales with its E{1/Υ} (2.9): same times, same rates
+        comm_true = float(np.sum(np.asarray(r["e_comm_j"]) * scale))
+        realised = {"plan": {"comm_j": comm_true, "motion_j": plan.motion_energy_j,
+                             "total_j": comm_true + plan.motion_energy_j}}
+    return res, pd.DataFrame(plan.route), plan.status, plan.gap, energies, baselines, plan.defaults, realised, plan
+
+
+def _collect(name, spec, maps, truth):
+    from ..clustering.plan import DEFAULTS_6_6, plan_collect, sensor_layout
+
+    m = maps["tx"]
+    ext = spec.get("extent_m") or list(m.extent_m)
+    if "sensors_m" in spec:
+        sensors = np.asarray(spec["sensors_m"], dtype=float).reshape(-1, 2)
+        layout = "given"
+    else:
+        lay = spec["layout"]
+        sensors = sensor_layout(ext, int(lay["m_sensors"]), int(lay.get("seed", 0)), lay.get("kind", "uniform"),
+                                lay.get("means_m"), lay.get("sigma_m"), what=f"plan {name!r}: key 'layout'")
+        layout = lay.get("kind", "uniform")
+    kw = {k: spec[k] for k in DEFAULTS_6_6 if k in spec}
+    plan = plan_collect(m, sensors, extent_m=ext, what=f"plan {name!r}", **kw)
+    p = plan.plan
+    res = {"layout": layout, "n_sensors": int(sensors.shape[0]), "stops_m": p.stops_m.tolist(),
+           "leg_times_s": p.times_s.tolist(), "tour_length_m": p.tour_length_m, "n_stops": p.n_stops,
+           "initial_n_stops": plan.initial.n_stops, "algorithm2_iterations": int(p.info.get("iterations", 0)),
+           "refined_single_stop_6_21": plan.refined_single_stop, "stops_outside_extent": plan.stops_outside_extent,
+           "sensors_m": sensors.tolist()}
+    csv = pd.DataFrame({"stop": np.arange(1, p.n_stops + 1), "x_m": p.stops_m[:, 0], "y_m": p.stops_m[:, 1],
+                        "leg_time_to_next_s": p.times_s})
+    baselines = {"no clustering (centre of W, 6.4)": plan.energies(plan.no_clustering),
+                 "visit every sensor (Figs 6.6-6.7)": plan.energies(plan.visit_all),
+                 "Algorithm 1 only": plan.energies(plan.initial)}
+    return res, csv, plan.status, None, plan.energies(), baselines, plan.defaults, None, plan
+
+
+_TASK_FN = {"relay": _relay, "drive": _drive, "visit": _visit, "collect": _collect}
+
+
+# ----------------------------------------------------------------------------- figure
+def _figure(path, name, spec, maps, res) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    m = maps["tx"]
+    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    x0, x1, y0, y1 = m.extent_m
+    im = ax.imshow(m.mean_db, origin="lower", extent=(x0, x1, y0, y1), cmap="viridis", aspect="equal")
+    fig.colorbar(im, ax=ax, label=f"predicted mean CNR of {m.tx_id} (dB re 1/W, {m.predictor})")
+    ax.plot(*m.tx_m, "r*", ms=14, label=f"{m.tx_id} (station)")
+    task = spec["task"]
+    if task == "relay":
+        ax.plot(*maps["rx"].tx_m, "m*", ms=14, label=f"{maps['rx'].tx_id}")
+        st = np.asarray(res["straight_line_m"])
+        rt = np.asarray(res["routers_m"])
+        ax.plot(st[:, 0], st[:, 1], "wx", ms=9, label="straight line")
+        ax.plot(rt[:, 0], rt[:, 1], "wo", mec="k", ms=9, label="routers (plan)")
+    elif task == "drive":
+        s = res["schedule"]
+        xs = np.r_[s["x0_m"][0], s["x1_m"]]
+        ys = np.r_[s["y0_m"][0], s["y1_m"]]
+        ax.plot(xs, ys, "w-", lw=2, label="path")
+        sc = ax.scatter(0.5 * (np.asarray(s["x0_m"]) + s["x1_m"]), 0.5 * (np.asarray(s["y0_m"]) + s["y1_m"]),
+                        c=s["rate_bits_per_s_hz"], cmap="autumn", s=30, zorder=3, label="rate (bits/s/Hz)")
+        fig.colorbar(sc, ax=ax, label="rate R_i (bits/s/Hz)")
+    elif task == "visit":
+        r = res["route"]
+        for a, b, c, d in zip(r["x0_m"], r["y0_m"], r["x1_m"], r["y1_m"]):
+            ax.plot([a, c], [b, d], "w-", lw=2)
+        pois = np.asarray(spec.get("pois_m", []), dtype=float).reshape(-1, 2)
+        ax.plot(*np.asarray(spec["start_m"], dtype=float), "ws", ms=9, label="start")
+        if pois.size:
+            ax.plot(pois[:, 0], pois[:, 1], "wo", mec="k", ms=8, label="POIs")
+        ax.plot(*res["station_point_m"], "c^", ms=10, label="S (best predicted cell)")
+        sp = np.asarray(res["stop_points_m"]).reshape(-1, 2)
+        if sp.size:
+            ax.plot(sp[:, 0], sp[:, 1], "rs", mfc="none", ms=12, mew=2, label="stops")
+    elif task == "collect":
+        sn = np.asarray(res["sensors_m"])
+        ax.plot(sn[:, 0], sn[:, 1], "w.", ms=4, label="sensors")
+        sp = np.asarray(res["stops_m"])
+        loop = np.vstack([sp, sp[:1]])
+        ax.plot(loop[:, 0], loop[:, 1], "r-o", ms=7, label="stops / tour")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"plan {name} ({task}) on {m.campaign}")
+    ax.legend(fontsize=7, loc="best", framealpha=0.7)
+    fig.tight_layout()
+    io.save_figure(fig, path)
+
+
+# ----------------------------------------------------------------------------- steps
+def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
+             inputs: Mapping[str, Mapping[str, str]], predictor: str = "prob_plsh") -> None:
+    """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none)."""
+    task = spec["task"]
+    maps = build_maps(plan, spec, inputs, predictor)
+    truth = {k: _truth_map(inputs[c], maps[k]) for k, c, _ in plan_ends(spec)}
+    res, csv, status, gap, energies, baselines, defaults, realised, _ = _TASK_FN[task](plan, spec, maps, truth)
+    log.info("plan %s (%s): status %s, gap %s, %s", plan, task, status, gap, energies)
+    doc = {"plan": plan, "task": task, "chapter": CHAPTER_OF_TASK[task], "description": spec.get("description", ""),
+           "campaigns": plan_campaigns(spec), "inputs": dict(spec), "maps": {k: m.describe() for k, m in maps.items()},
+           "defaults_used": defaults, "status": status, "gap": gap, "energies": energies, "baselines": baselines,
+           "realised_on_true_field": realised, "plan_result": res}
+    # everything is computed before the first write; the three writes are atomic each
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_fig = f"{tmp}/fig.png"
+        _figure(tmp_fig, plan, spec, maps, res)
+        io.write_csv(out_csv, csv)
+        import shutil
+
+        with io.atomic_path(out_fig) as dst:
+            shutil.copyfile(tmp_fig, dst)
+    io.write_json(out_json, doc)
+
+
+def _metric(doc) -> tuple[str, str]:
+    if doc["task"] == "relay":
+        e = doc["energies"]
+        return f"BER {e['ber_plan']:.3g}", f"straight line: BER {e['ber_straight_line']:.3g}"
+    tot = doc["energies"]["total_j"]
+    base = "; ".join(f"{k}: {v['total_j']:.4g} J" for k, v in doc["baselines"].items())
+    return (f"{tot:.4g} J (comm {doc['energies']['comm_j']:.4g} J, motion {doc['energies']['motion_j']:.4g} J)", base)
+
+
+def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], skipped: Sequence[str] = ()) -> None:
+    """The report section "Plans on measured maps": one figure and one table row per plan."""
+    from ..report import assumption, figure, table, write_section
+
+    rows, figs, assumptions = [], [], []
+    for path, fig in zip(plan_jsons, figures, strict=True):
+        doc = io.read_json(path)
+        plan_metric, base_metric = _metric(doc)
+        real = doc.get("realised_on_true_field")
+        real_txt = "" if not real else "; ".join(f"{k}: {v['total_j']:.4g} J" for k, v in real.items())
+        gap = doc["gap"]
+        rows.append([doc["plan"], doc["task"], ", ".join(doc["campaigns"]), doc["status"],
+                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a"])
+        figs.append(figure(fig, f"Plan {doc['plan']} ({doc['task']}, ch. "
+                                f"{ {'relay': 3, 'drive': 4, 'visit': 5, 'collect': 6}[doc['task']] }) on "
+                                f"{', '.join(doc['campaigns'])}: {doc['description']}", 0))
+        assumptions.append(assumption(f"{doc['plan']}: defaults", doc["defaults_used"],
+                                      "library defaults (the dissertation's values where it gives them, "
+                                      "see the chapter's plan module) unless the plan's config sets them"))
+    intro = ("Each plan reads the channel stage's fit and predicted map of its campaign(s) (CNR converted once "
+             "from 1/mW to 1/W) and runs that chapter's planner: relay (ch. 3, window search on (3.37)), drive "
+             "(ch. 4, (4.2)), visit (ch. 5, (5.26) exact fast path, (5.1) without POIs), collect (ch. 6, "
+             "Algorithms 1-2). Energies are predicted; for simulated campaigns the schedule is also evaluated "
+             "on the true field.")
+    if skipped:
+        intro += f" Skipped (real datasets absent): {', '.join(skipped)}."
+    write_section(out_section, "plans", "Plans on measured maps", 7, intro, figs,
+                  [table("Plans: solver status, gap and energy against the chapter's baselines",
+                         ["plan", "task", "campaigns", "status", "gap", "plan", "baselines", "realised (true field)"],
+                         rows)], assumptions)

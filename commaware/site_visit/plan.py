@@ -1,0 +1,204 @@
+"""Plan a site visit on a measured map (ch. 5): route, stop point and the energy split.
+
+Nodes: the start p_1 and the points of interest p_2..p_m (Q_i/B bits/Hz gathered at each);
+the remote station is the map's transmitter. As in 5.3, the set of final points S_i (the
+``final_points`` of (5.26): where the robot may end its route to transmit what is left) is
+the single cell of best predicted channel (smallest E{1/Υ}, 2.13) at least
+``min_station_dist_m`` from the station. The site-visiting MILP (5.26) is solved by its
+exact fast path (:func:`solve_site_visit`: branch and bound over visiting orders, proven
+optimal to ``rel_gap``). With no POI the problem is "to go or not to go" (5.1), solved
+exactly by the Theorem-4 reduction (:func:`solve_final_route`). Baseline: the same problem
+with S_i = {p_i} (the robot never leaves the last POI to transmit: "not to go").
+
+Output beyond the solver's: the stop points (positions where the robot stops) and, per
+sub-route, the time spent moving, transmitting while stopped and waiting while stopped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from typing import Any
+
+import numpy as np
+
+from ..channel.maps import ChannelMap
+from ..comm import k_coefficient
+from .fast import SiteVisitSolution, solve_site_visit
+from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, solve_final_route
+from .problem import build_problem, split_segment
+
+__all__ = ["VisitPlan", "plan_visit", "best_station_point", "least_feasible_time_s", "DEFAULT_RATES",
+           "PIONEER_LINEAR", "DEFAULT_P_B_TH", "DEFAULT_MAX_SUB_M", "DEFAULT_MIN_STATION_DIST_M"]
+
+#: Rate set R of 5.3, bits/s/Hz.
+DEFAULT_RATES = (0.0, 2.0, 4.0, 6.0, 8.0)
+#: Pioneer 3DX linear motion (2.25) of 5.3 [86]: κ2 = 7.4 W s/m, κ4 = 0.29 W, v_max = 1 m/s.
+PIONEER_LINEAR = LinearMotion(kappa2=7.4, kappa4=0.29, v_max=1.0)
+#: Target BER (not given in 5.3; 1e-6 as the chapter-5 configuration of this project).
+DEFAULT_P_B_TH = 1e-6
+#: Maximum sub-route length, m (the discretisation of the routes E_{i,j}, L_{i,j}).
+DEFAULT_MAX_SUB_M = 2.0
+#: S_i excludes cells closer than this to the station, m.
+DEFAULT_MIN_STATION_DIST_M = 1.0
+
+
+def best_station_point(channel_map: ChannelMap, min_station_dist_m: float) -> np.ndarray:
+    """The cell of smallest predicted E{1/Υ} at least ``min_station_dist_m`` from the station (5.3)."""
+    pts = channel_map.points
+    e = channel_map.einv_grid_w.ravel()
+    e = np.where(np.linalg.norm(pts - channel_map.tx_m, axis=1) >= min_station_dist_m, e, np.inf)
+    return pts[int(np.argmin(e))].copy()
+
+
+def least_feasible_time_s(xy_m, q_norm, r_max: float, v_max: float) -> float:
+    """Smallest T for which (5.26) is feasible: over visiting orders, max_k (arrival at node k +
+    bits gathered at k and after / R_max) (bits of a node leave only after its visit, at R_max
+    at best). Exact over all orders for up to 8 POIs, else the bound max(Q/R_max, shortest path/v_max)."""
+    xy = np.asarray(xy_m, dtype=float)
+    q = np.asarray(q_norm, dtype=float)
+    n = xy.shape[0] - 1
+    if n == 0:
+        return float(q.sum() / r_max)
+    if n > 8:
+        return float(q.sum() / r_max)
+    best = math.inf
+    for perm in itertools.permutations(range(1, n + 1)):
+        order = (0,) + perm
+        arr = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy[list(order)], axis=0), axis=1))]) / v_max
+        rest = np.cumsum(q[list(order)][::-1])[::-1] / r_max
+        best = min(best, float(np.max(arr + rest)))
+    return best
+
+
+@dataclasses.dataclass(frozen=True)
+class VisitPlan:
+    """A site-visit plan on a map. ``route`` rows are the sub-routes in travel order."""
+
+    order: tuple
+    station_point_m: np.ndarray
+    stop_points_m: np.ndarray
+    route: dict
+    energy_j: float
+    comm_energy_j: float
+    motion_energy_j: float
+    status: str
+    gap: float
+    method: str
+    solve_time_s: float
+    times_s: dict
+    baseline: dict | None
+    defaults: dict
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"order": list(self.order), "station_point_m": self.station_point_m.tolist(),
+                "stop_points_m": self.stop_points_m.tolist(), "energy_j": self.energy_j,
+                "comm_energy_j": self.comm_energy_j, "motion_energy_j": self.motion_energy_j,
+                "status": self.status, "gap": self.gap, "method": self.method, "solve_time_s": self.solve_time_s,
+                "times_s": self.times_s, "baseline": self.baseline, "defaults": self.defaults}
+
+
+def _split_times(tau_mo, t_st, t_tr):
+    """Per sub-route: transmitting while stopped and waiting while stopped (transmission fills
+    the motion time first, the rest of it falls in the stop)."""
+    tx = np.asarray(t_tr)[:, 1:].sum(axis=1)
+    tx_stopped = np.clip(np.minimum(t_st, tx - tau_mo), 0.0, None)
+    return tx, tx_stopped, np.clip(t_st - tx_stopped, 0.0, None)
+
+
+def _route_table(starts, ends, d, einv, tau_mo, t_st, t_tr, comm: CommSetup) -> dict:
+    tx, tx_st, wait = _split_times(tau_mo, t_st, t_tr)
+    span = tau_mo + t_st
+    bits = np.asarray(t_tr) @ comm.r
+    return {"x0_m": starts[:, 0], "y0_m": starts[:, 1], "x1_m": ends[:, 0], "y1_m": ends[:, 1], "length_m": d,
+            "einv_w": einv, "t_move_s": tau_mo, "t_stop_s": t_st, "t_transmit_s": tx,
+            "t_transmit_stopped_s": tx_st, "t_wait_s": wait,
+            "avg_rate_bits_per_s_hz": np.where(span > 1e-12, bits / np.where(span > 1e-12, span, 1.0), 0.0),
+            "bits_per_hz": bits, "e_comm_j": (np.asarray(t_tr) @ comm.c) * np.asarray(einv) / comm.k}
+
+
+def _times(route: dict) -> dict:
+    return {"moving_s": float(np.sum(route["t_move_s"])), "stopped_s": float(np.sum(route["t_stop_s"])),
+            "transmitting_s": float(np.sum(route["t_transmit_s"])),
+            "transmitting_while_stopped_s": float(np.sum(route["t_transmit_stopped_s"])),
+            "waiting_s": float(np.sum(route["t_wait_s"]))}
+
+
+def _stop_points(route: dict, tol_s: float = 1e-9) -> np.ndarray:
+    st = np.asarray(route["t_stop_s"])
+    idx = np.flatnonzero(st > tol_s)
+    return np.column_stack([route["x0_m"][idx], route["y0_m"][idx]]) if idx.size else np.zeros((0, 2))
+
+
+def _solve_5_26(xy, q, t_tot_s, einv_fn, final, comm, motion, max_sub_m, rel_gap, time_limit_s):
+    p = build_problem(xy, q, t_tot_s, einv_fn, final, comm, motion, max_sub_m)
+    sol: SiteVisitSolution = solve_site_visit(p, rel_gap=rel_gap, time_limit_s=time_limit_s)
+    tr = sol.trajectory
+    route = _route_table(tr.starts, tr.ends, tr.d_m, tr.einv, tr.tau_mo_s, sol.t_st, sol.t_tr, comm)
+    return sol, route
+
+
+def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s: float, *,
+               q_start_bits_per_hz: float = 0.0, rates=DEFAULT_RATES, p_b_th: float = DEFAULT_P_B_TH,
+               motion: LinearMotion = PIONEER_LINEAR, max_sub_m: float = DEFAULT_MAX_SUB_M,
+               min_station_dist_m: float = DEFAULT_MIN_STATION_DIST_M, rel_gap: float = 1e-6,
+               time_limit_s: float = 600.0, baseline: bool = True, what: str = "visit") -> VisitPlan:
+    """Plan a visit of ``pois_m`` (k, 2) from ``start_m``, gathering ``q_bits_per_hz`` (Q_i/B per POI,
+    a scalar or one per POI) and sending all of it to the map's station within ``t_tot_s``.
+
+    Raises ValueError (naming ``what`` and the key) for points outside the map, Q <= 0 and a time
+    budget below the least feasible T (which the message gives)."""
+    start = channel_map.check_inside(start_m, f"{what}: start_m").reshape(2)
+    pois = np.zeros((0, 2)) if pois_m is None or len(pois_m) == 0 else channel_map.check_inside(pois_m, f"{what}: pois_m point")
+    q_poi = np.broadcast_to(np.asarray(q_bits_per_hz, dtype=float), (pois.shape[0],)) if pois.shape[0] else np.zeros(0)
+    if pois.shape[0] and np.asarray(q_bits_per_hz).ndim and np.asarray(q_bits_per_hz).size != pois.shape[0]:
+        raise ValueError(f"{what}: q_bits_per_hz needs one value per POI ({pois.shape[0]}), got "
+                         f"{np.asarray(q_bits_per_hz).size}")
+    q = np.r_[float(q_start_bits_per_hz), q_poi]
+    if not np.all(np.isfinite(q)) or np.any(q < 0) or (pois.shape[0] and np.any(q_poi <= 0)) or q.sum() <= 0:
+        raise ValueError(f"{what}: q_bits_per_hz must be > 0 (per POI; q_start_bits_per_hz >= 0), got "
+                         f"{np.asarray(q_bits_per_hz).tolist()}")
+    if pois.shape[0] > 14:
+        raise ValueError(f"{what}: pois_m has {pois.shape[0]} POIs; the exact order search takes at most 14")
+    comm = CommSetup(tuple(float(r) for r in rates), float(k_coefficient(p_b_th)))
+    xy = np.vstack([start, pois])
+    t_min = least_feasible_time_s(xy, q, float(max(rates)), motion.v_max)
+    if not t_tot_s >= t_min * (1 + 1e-9):
+        raise ValueError(f"{what}: t_tot_s = {t_tot_s:g} s is infeasible: the least feasible T is {t_min:.6g} s "
+                         f"(visit every POI at v_max = {motion.v_max:g} m/s and send at R_max = {max(rates):g})")
+    station = best_station_point(channel_map, min_station_dist_m)
+    einv_fn = lambda p: channel_map.einv_w(p, f"{what}: route point")  # noqa: E731
+    defaults = {"rates": [float(r) for r in rates], "p_b_th": float(p_b_th), "motion": dataclasses.asdict(motion),
+                "max_sub_m": float(max_sub_m), "min_station_dist_m": float(min_station_dist_m),
+                "rel_gap": float(rel_gap), "q_start_bits_per_hz": float(q_start_bits_per_hz)}
+    if pois.shape[0] == 0:  # "to go or not to go" (5.1) on the segment start -> S
+        s, e = split_segment(start, station, max_sub_m)
+        d = np.linalg.norm(e - s, axis=1)
+        einv = einv_fn(0.5 * (s + e))
+        fr = FinalRouteProblem(d, einv, float(q.sum()), float(t_tot_s), comm, motion)
+        sol = solve_final_route(fr)
+        starts, ends = s, e
+        route = _route_table(starts, ends, fr.d_m, fr.einv, sol.t_mo, sol.t_st, sol.t_tr, comm)
+        keep = np.arange(fr.n) <= sol.final_index
+        route = {k: np.asarray(v)[keep] for k, v in route.items()}
+        base = None
+        if baseline:
+            b = solve_final_route(dataclasses.replace(fr, d_m=fr.d_m[:1], einv=fr.einv[:1]))
+            base = {"name": "not to go (transmit at the start)", "energy_j": b.energy_j,
+                    "comm_energy_j": b.comm_energy_j, "motion_energy_j": b.motion_energy_j}
+        return VisitPlan((0,), station, _stop_points(route), route, sol.energy_j, sol.comm_energy_j,
+                         sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s, _times(route),
+                         base, defaults)
+    sol, route = _solve_5_26(xy, q, t_tot_s, einv_fn, station[None, :], comm, motion, max_sub_m, rel_gap,
+                             time_limit_s)
+    base = None
+    if baseline:
+        finals = [xy[i][None, :] for i in range(xy.shape[0])]
+        bsol, _ = _solve_5_26(xy, q, t_tot_s, einv_fn, finals, comm, motion, max_sub_m, rel_gap, time_limit_s)
+        base = {"name": "not to go (S_i = {p_i}: stay at the last POI)", "energy_j": bsol.energy_j,
+                "comm_energy_j": bsol.comm_energy_j, "motion_energy_j": bsol.motion_energy_j,
+                "status": bsol.status, "gap": bsol.gap, "order": list(bsol.order)}
+    return VisitPlan(tuple(int(o) for o in sol.order), station, _stop_points(route), route, sol.energy_j,
+                     sol.comm_energy_j, sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s,
+                     _times(route), base, defaults)
