@@ -144,3 +144,14 @@ site_visit:
   motion_sets:
     pioneer3dx: {kappa2: 7.4, kappa4: 0.29, v_max: 1.0}
     ch4_linear: {kappa2: 24.67, kappa4: 14.77, v_max: 6.0}
+
+plans:
+  # Tiny versions of the default plans (same names; the real-data plans of config/config.yaml are kept).
+  plans:
+    example_visit:
+      pois_m: [[30.0, 20.0], [20.0, 25.0], [10.0, 28.0]]
+      t_tot_s: 200.0
+    example_collect:
+      layout: {kind: uniform, m_sensors: 20, seed: 1}
+    sim_downtown_drive:
+      path_m: [[10.0, 50.0], [50.0, 50.0], [50.0, 10.0]]

@@ -287,3 +287,71 @@ site_visit:
   motion_sets:
     pioneer3dx: {kappa2: 7.4, kappa4: 0.29, v_max: 1.0}
     ch4_linear: {kappa2: 24.67, kappa4: 14.77, v_max: 6.0}
+
+plans:
+  # Plans on measured maps (issue 11): each plan reads the channel stage's fit and predicted map of
+  # its campaign(s) and runs one chapter's planner. Every parameter not given takes the library's
+  # named default (the dissertation's value, see commaware/<chapter>/plan.py), listed in plan.json.
+  predictor: prob_plsh
+  plans:
+    example_relay:
+      task: relay
+      description: "one robotic router between the two 100 mW access points of the example yard (ap1 <-> ap2), M = 4"
+      tx: {campaign: example, tx_id: ap1}
+      rx: {campaign: example, tx_id: ap2}
+      n_routers: 1
+    example_drive:
+      task: drive
+      description: "a Pioneer drives along the north and east fences of the yard and uploads 500 bits/Hz to ap1 within 120 s"
+      tx: {campaign: example, tx_id: ap1}
+      path_m: [[2.0, 28.0], [38.0, 28.0], [38.0, 2.0]]
+      q_bits_per_hz: 500.0
+      t_tot_s: 120.0
+    example_visit:
+      task: visit
+      description: "a Pioneer visits 7 points of interest of the yard, gathers 50 bits/Hz at each and sends all to ap1 within 300 s"
+      tx: {campaign: example, tx_id: ap1}
+      start_m: [38.0, 28.0]
+      pois_m: [[33.0, 18.0], [26.0, 26.0], [20.0, 16.0], [14.0, 26.0], [8.0, 20.0], [24.0, 8.0], [36.0, 8.0]]
+      q_bits_per_hz: 50.0
+      t_tot_s: 300.0
+    example_collect:
+      task: collect
+      description: "collect from 50 uniformly placed sensors of the yard; n_PL and chi^2 from the ap1 link (Lemma 1), 6.6 parameters"
+      tx: {campaign: example, tx_id: ap1}
+      layout: {kind: uniform, m_sensors: 50, seed: 1}
+    sim_downtown_drive:
+      task: drive
+      description: "drive on the simulated downtown campaign (5.3 parameters): predicted vs realised energy on the true field"
+      tx: {campaign: sim_downtown, tx_id: tx}
+      path_m: [[10.0, 50.0], [50.0, 50.0], [50.0, 10.0]]
+      q_bits_per_hz: 200.0
+      t_tot_s: 150.0
+    danis_relay:
+      task: relay
+      real: true
+      description: >-
+        indoor (Danis BLE room, about 20 m x 17 m): one robot relays between two fixed BLE sensors on opposite
+        walls (sensor12 <-> sensor32). The beacon's power and the noise are not in the dataset: BLE at its
+        low-power setting (-20 dBm) and a -100 dBm receiver noise floor (thermal noise of a 2 MHz channel plus a
+        10 dB noise figure) are assumed, so the direct link is marginal and a router matters.
+      tx: {campaign: danis_sensor12, tx_id: sensor12}
+      rx: {campaign: danis_sensor32, tx_id: sensor32}
+      assume: {tx_power_dbm: -20.0, noise_dbm: -100.0}
+      n_routers: 1
+      window_m: 6.0
+    powder_drive:
+      task: drive
+      real: true
+      description: >-
+        outdoor (POWDER campus, 462.7 MHz FRS, 1 W): a Pioneer crosses the campus (about 1.1 km) towards the rooftop
+        receiver cbrssdr1-honors-comp and uploads 2000 bits/Hz (25 kbit in a 12.5 kHz FRS channel) within
+        1500 s. The RSS is uncalibrated: the noise is taken at the radio's floor (-101, where readings stop
+        being received), so the CNR is the margin above that floor; sub-trajectories of 50 m (the map cell is
+        about 40 m).
+      tx: {campaign: powder_cbrssdr1-honors-comp, tx_id: cbrssdr1-honors-comp}
+      assume: {noise_dbm: -101.0}
+      path_m: [[-600.0, -400.0], [-100.0, -100.0], [400.0, 100.0]]
+      q_bits_per_hz: 2000.0
+      t_tot_s: 1500.0
+      segment_m: 50.0

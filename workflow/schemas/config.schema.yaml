@@ -7,8 +7,8 @@ properties:
   stages:
     type: array
     description: stages to run (the channel stage always runs; the others are ch3-ch6)
-    items: {enum: [channel, router, fixed_path, site_visit, clustering]}
-    default: [channel, router, fixed_path, site_visit, clustering]
+    items: {enum: [channel, router, fixed_path, site_visit, clustering, plans]}
+    default: [channel, router, fixed_path, site_visit, clustering, plans]
   report:
     type: object
     properties:

@@ -1,0 +1,82 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Plans stage (issue 11) — plans on the channel stage's measured/predicted maps, one per entry.
+type: object
+$defs:
+  point: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+  points: {type: array, items: {$ref: "#/$defs/point"}}
+  end:
+    type: object
+    description: "a transmitter of a campaign: the campaign id and one of its tx_ids"
+    properties:
+      campaign: {type: string, minLength: 1}
+      tx_id: {type: string, minLength: 1}
+    required: [campaign, tx_id]
+    additionalProperties: false
+  plan:
+    type: object
+    properties:
+      task: {enum: [relay, drive, visit, collect]}
+      description: {type: string}
+      real: {type: boolean, default: false, description: "uses a real dataset: skipped when ../shared/data/real is absent"}
+      tx: {$ref: "#/$defs/end"}
+      rx: {$ref: "#/$defs/end"}
+      assume:
+        type: object
+        description: "replace a campaign's unknown tx power / noise (the CNR moves by the differences)"
+        properties:
+          tx_power_dbm: {type: number}
+          noise_dbm: {type: number}
+        additionalProperties: false
+      # relay (ch. 3)
+      n_routers: {type: integer, minimum: 1}
+      M: {type: integer, minimum: 2}
+      window_m: {type: number, exclusiveMinimum: 0}
+      tx_power_dbm: {type: number}
+      # drive (ch. 4) / visit (ch. 5)
+      path_m: {$ref: "#/$defs/points"}
+      start_m: {$ref: "#/$defs/point"}
+      pois_m: {$ref: "#/$defs/points"}
+      q_bits_per_hz: {oneOf: [{type: number}, {type: array, items: {type: number}}]}
+      q_start_bits_per_hz: {type: number, minimum: 0}
+      t_tot_s: {type: number}
+      p_b_th: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.2}
+      segment_m: {type: number, exclusiveMinimum: 0}
+      max_sub_m: {type: number, exclusiveMinimum: 0}
+      min_station_dist_m: {type: number, minimum: 0}
+      rates: {type: array, items: {type: number, minimum: 0}, minItems: 2}
+      motion:
+        type: object
+        properties:
+          kappa1: {type: number, minimum: 0}
+          kappa2: {type: number, minimum: 0}
+          kappa4: {type: number, minimum: 0}
+          v_max: {type: number, exclusiveMinimum: 0}
+        additionalProperties: false
+      # collect (ch. 6)
+      sensors_m: {$ref: "#/$defs/points"}
+      layout:
+        type: object
+        properties:
+          kind: {enum: [uniform, nonuniform], default: uniform}
+          m_sensors: {type: integer}
+          seed: {type: integer, default: 0}
+          means_m: {$ref: "#/$defs/points"}
+          sigma_m: {type: number, exclusiveMinimum: 0}
+        required: [m_sensors]
+        additionalProperties: false
+      extent_m: {type: array, items: {type: number}, minItems: 4, maxItems: 4}
+      rate_bits: {type: number, exclusiveMinimum: 0}
+      bandwidth_hz: {type: number, exclusiveMinimum: 0}
+      sensing_rate_bps: {type: number, exclusiveMinimum: 0}
+      varpi: {type: number, exclusiveMinimum: 0}
+      kappa: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
+      max_iter: {type: integer, minimum: 1}
+    required: [task, tx]
+    additionalProperties: false
+properties:
+  predictor: {enum: [det_pl, prob_pl, det_plsh, prob_plsh], default: prob_plsh}
+  plans:
+    type: object
+    default: {}
+    additionalProperties: {$ref: "#/$defs/plan"}
+additionalProperties: false
