@@ -36,3 +36,20 @@ def test_library_example_runs(monkeypatch):
     exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102
     assert namespace["pred"].mean_db.shape == (namespace["grid"].points.shape[0],)
     assert (namespace["einv"] > 0).all()
+
+
+def test_plan_example_runs(monkeypatch):
+    """The "plan on your own data" example: all four planners on the example campaign."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    monkeypatch.chdir(REPO)
+    code = _blocks("python")[1]
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102
+    assert namespace["maps"]["ap1"].unit == "1/W" and namespace["maps"]["ap1"].source_unit == "1/mW"
+    assert namespace["relay"].ber <= namespace["relay"].ber_straight
+    drive = namespace["drive"]
+    assert drive.status == "optimal" and drive.energies()["total_j"] <= drive.energies(drive.no_planning)["total_j"]
+    assert namespace["visit"].status == "optimal"
+    assert namespace["collect"].plan.total_j <= namespace["collect"].no_clustering.total_j
