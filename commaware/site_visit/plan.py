@@ -7,8 +7,10 @@ the single cell of best predicted channel (smallest E{1/Υ}, 2.13) at least
 ``min_station_dist_m`` from the station. The site-visiting MILP (5.26) is solved by its
 exact fast path (:func:`solve_site_visit`: branch and bound over visiting orders, proven
 optimal to ``rel_gap``). With no POI the problem is "to go or not to go" (5.1), solved
-exactly by the Theorem-4 reduction (:func:`solve_final_route`). Baseline: the same problem
-with S_i = {p_i} (the robot never leaves the last POI to transmit: "not to go").
+exactly by the Theorem-4 reduction (:func:`solve_final_route`). Baseline ("not to go"): the
+optimal visiting order, ending at the last POI without taking the final route (the fixed-order
+LP of :mod:`.order_lp` at final position N_0 = the POI itself); without POIs, transmitting
+everything at the start.
 
 Output beyond the solver's: the stop points (positions where the robot stops) and, per
 sub-route, the time spent moving, transmitting while stopped and waiting while stopped.
@@ -25,7 +27,7 @@ import numpy as np
 
 from ..channel.maps import ChannelMap
 from ..comm import k_coefficient
-from .fast import SiteVisitSolution, solve_site_visit
+from .fast import SiteVisitSolution, evaluate_order, solve_site_visit
 from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, solve_final_route
 from .problem import build_problem, split_segment
 
@@ -136,7 +138,7 @@ def _solve_5_26(xy, q, t_tot_s, einv_fn, final, comm, motion, max_sub_m, rel_gap
     sol: SiteVisitSolution = solve_site_visit(p, rel_gap=rel_gap, time_limit_s=time_limit_s)
     tr = sol.trajectory
     route = _route_table(tr.starts, tr.ends, tr.d_m, tr.einv, tr.tau_mo_s, sol.t_st, sol.t_tr, comm)
-    return sol, route
+    return p, sol, route
 
 
 def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s: float, *,
@@ -190,15 +192,14 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
         return VisitPlan((0,), station, _stop_points(route), route, sol.energy_j, sol.comm_energy_j,
                          sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s, _times(route),
                          base, defaults)
-    sol, route = _solve_5_26(xy, q, t_tot_s, einv_fn, station[None, :], comm, motion, max_sub_m, rel_gap,
-                             time_limit_s)
+    p, sol, route = _solve_5_26(xy, q, t_tot_s, einv_fn, station[None, :], comm, motion, max_sub_m, rel_gap,
+                                time_limit_s)
     base = None
     if baseline:
-        finals = [xy[i][None, :] for i in range(xy.shape[0])]
-        bsol, _ = _solve_5_26(xy, q, t_tot_s, einv_fn, finals, comm, motion, max_sub_m, rel_gap, time_limit_s)
-        base = {"name": "not to go (S_i = {p_i}: stay at the last POI)", "energy_j": bsol.energy_j,
-                "comm_energy_j": bsol.comm_energy_j, "motion_energy_j": bsol.motion_energy_j,
-                "status": bsol.status, "gap": bsol.gap, "order": list(bsol.order)}
+        _, res = evaluate_order(p, sol.order, final_route=0, final_pos=0)
+        base = {"name": "not to go (same order, stay at the last POI)", "energy_j": res.energy_j,
+                "comm_energy_j": res.comm_energy_j, "motion_energy_j": res.motion_energy_j,
+                "status": res.status, "order": list(sol.order)}
     return VisitPlan(tuple(int(o) for o in sol.order), station, _stop_points(route), route, sol.energy_j,
                      sol.comm_energy_j, sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s,
                      _times(route), base, defaults)
