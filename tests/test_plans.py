@@ -189,7 +189,8 @@ PLAN = "plan 'p1'"
 
 
 def test_unknown_campaign_names_the_plan_and_key():
-    spec = {"task": "drive", "tx": {"campaign": "nope", "tx_id": "ap1"}}
+    spec = {"task": "drive", "tx": {"campaign": "nope", "tx_id": "ap1"}, "path_m": [[0, 0], [1, 1]],
+            "q_bits_per_hz": 1.0, "t_tot_s": 10.0}
     with pytest.raises(ValueError, match=r"plan 'p1': key 'tx.campaign': unknown campaign 'nope' \(known: example\)"):
         active_plans({"p1": spec}, ["example"], real_present=False)
     # a real-data plan is skipped cleanly when the real folder is absent
@@ -199,6 +200,14 @@ def test_unknown_campaign_names_the_plan_and_key():
 def test_relay_without_rx_is_refused():
     with pytest.raises(ValueError, match=r"plan 'p1': key 'rx'"):
         active_plans({"p1": {"task": "relay", "tx": {"campaign": "example", "tx_id": "ap1"}}}, ["example"], False)
+
+
+def test_missing_task_keys_are_refused():
+    with pytest.raises(ValueError, match=r"plan 'p1': key 't_tot_s': a drive plan needs 't_tot_s'"):
+        active_plans({"p1": {"task": "drive", "tx": {"campaign": "example", "tx_id": "ap1"},
+                             "path_m": [[0, 0], [1, 1]], "q_bits_per_hz": 1.0}}, ["example"], False)
+    with pytest.raises(ValueError, match=r"plan 'p1': key 'layout': a collect plan needs sensors_m or a layout"):
+        active_plans({"p1": {"task": "collect", "tx": {"campaign": "example", "tx_id": "ap1"}}}, ["example"], False)
 
 
 def test_point_outside_the_map_is_refused(example_maps):

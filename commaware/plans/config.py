@@ -9,6 +9,9 @@ __all__ = ["TASKS", "CHAPTER_OF_TASK", "active_plans", "plan_campaigns", "plan_e
 #: task -> chapter package whose ``plan`` module solves it.
 CHAPTER_OF_TASK = {"relay": "router", "drive": "fixed_path", "visit": "site_visit", "collect": "clustering"}
 TASKS = tuple(CHAPTER_OF_TASK)
+#: keys a plan of each task must give (collect: ``sensors_m`` or ``layout``).
+REQUIRED = {"relay": ("rx",), "drive": ("path_m", "q_bits_per_hz", "t_tot_s"),
+            "visit": ("start_m", "q_bits_per_hz", "t_tot_s"), "collect": ()}
 
 
 def plan_ends(spec: Mapping[str, Any]) -> list[tuple[str, str, str]]:
@@ -36,8 +39,12 @@ def active_plans(plans: Mapping[str, Mapping[str, Any]], campaigns: Iterable[str
     for name, spec in sorted(plans.items()):
         if spec["task"] not in CHAPTER_OF_TASK:
             raise ValueError(f"plan {name!r}: key 'task': unknown task {spec['task']!r} (known: {', '.join(TASKS)})")
-        if spec["task"] == "relay" and "rx" not in spec:
-            raise ValueError(f"plan {name!r}: key 'rx': a relay plan needs both ends (tx and rx)")
+        for key in REQUIRED[spec["task"]]:
+            if key not in spec:
+                what = "both ends (tx and rx)" if key == "rx" else f"'{key}'"
+                raise ValueError(f"plan {name!r}: key '{key}': a {spec['task']} plan needs {what}")
+        if spec["task"] == "collect" and not ("sensors_m" in spec or "layout" in spec):
+            raise ValueError(f"plan {name!r}: key 'layout': a collect plan needs sensors_m or a layout")
         if spec.get("real", False) and not real_present:
             continue
         for key, campaign, _ in plan_ends(spec):
