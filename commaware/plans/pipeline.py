@@ -174,7 +174,7 @@ def _figure(path, name, spec, maps, res) -> None:
     import matplotlib.pyplot as plt
 
     m = maps["tx"]
-    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    fig, ax = plt.subplots(figsize=(7.6, 5.0))
     x0, x1, y0, y1 = m.extent_m
     im = ax.imshow(m.mean_db, origin="lower", extent=(x0, x1, y0, y1), cmap="viridis", aspect="equal")
     fig.colorbar(im, ax=ax, label=f"predicted mean CNR of {m.tx_id} (dB re 1/W, {m.predictor})")
@@ -193,7 +193,7 @@ def _figure(path, name, spec, maps, res) -> None:
         ax.plot(xs, ys, "w-", lw=2, label="path")
         sc = ax.scatter(0.5 * (np.asarray(s["x0_m"]) + s["x1_m"]), 0.5 * (np.asarray(s["y0_m"]) + s["y1_m"]),
                         c=s["rate_bits_per_s_hz"], cmap="autumn", s=30, zorder=3, label="rate (bits/s/Hz)")
-        fig.colorbar(sc, ax=ax, label="rate R_i (bits/s/Hz)")
+        fig.colorbar(sc, ax=ax, label="rate R_i (bits/s/Hz)", fraction=0.04, pad=0.02)
     elif task == "visit":
         r = res["route"]
         for a, b, c, d in zip(r["x0_m"], r["y0_m"], r["x1_m"], r["y1_m"]):
@@ -216,7 +216,7 @@ def _figure(path, name, spec, maps, res) -> None:
     ax.set_ylim(y0, y1)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"plan {name} ({task}) on {m.campaign}")
+    ax.set_title(f"plan {name} ({task}) on {m.campaign}", fontsize=10)
     ax.legend(fontsize=7, loc="best", framealpha=0.7)
     fig.tight_layout()
     io.save_figure(fig, path)
@@ -234,7 +234,8 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
     doc = {"plan": plan, "task": task, "chapter": CHAPTER_OF_TASK[task], "description": spec.get("description", ""),
            "campaigns": plan_campaigns(spec), "inputs": dict(spec), "maps": {k: m.describe() for k, m in maps.items()},
            "defaults_used": defaults, "status": status, "gap": gap, "energies": energies, "baselines": baselines,
-           "realised_on_true_field": realised, "plan_result": res}
+           "realised_on_true_field": realised, "realised_note": _realised_note(task, truth, realised),
+           "plan_result": res}
     # everything is computed before the first write; the three writes are atomic each
     import tempfile
 
@@ -247,6 +248,16 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
         with io.atomic_path(out_fig) as dst:
             shutil.copyfile(tmp_fig, dst)
     io.write_json(out_json, doc)
+
+
+def _realised_note(task, truth, realised) -> str:
+    if realised is not None:
+        return "the plan's schedule re-evaluated with the true CNR (results/channel/truth/) in place of the prediction"
+    if not any(t is not None for t in truth.values()):
+        return "measured campaign: no true field to evaluate on"
+    if task == "relay":
+        return "not evaluated: a relay needs both ends' true fields, and a simulated campaign has one transmitter"
+    return "not evaluated: the sensors' links of ch. 6 are not mapped by the campaign (only its fitted parameters are used)"
 
 
 def _metric(doc) -> tuple[str, str]:
