@@ -53,6 +53,19 @@ def test_map_converts_per_mw_to_per_w_once():
     np.testing.assert_allclose(m_mw.einv_w(p) * 1000.0, m_w.einv_w(p), rtol=1e-12)
 
 
+def test_map_bad_input_is_refused_and_the_callers_arrays_stay_writable():
+    x, y = np.arange(5.0), np.arange(4.0)
+    mean = np.zeros((4, 5))
+    ChannelMap(x, y, mean, np.zeros((4, 5)), (0.0, 0.0), PARAMS_MW)
+    mean[0, 0] = 1.0  # still writable
+    with pytest.raises(ValueError, match=r"unit: the CNR unit must be one of \['1/W', '1/mW'\], got 'dBm'"):
+        ChannelMap.from_db(x, y, mean, np.zeros((4, 5)), (0.0, 0.0), PARAMS_MW, unit="dBm")
+    with pytest.raises(ValueError, match=r"must both be \(ny, nx\) = \(4, 5\)"):
+        ChannelMap(x, y, mean.T, np.zeros((5, 4)), (0.0, 0.0), PARAMS_MW)
+    with pytest.raises(ValueError, match=r"prediction variances must be >= 0"):
+        ChannelMap(x, y, mean, np.full((4, 5), -1.0), (0.0, 0.0), PARAMS_MW)
+
+
 def test_einv_is_the_lognormal_closed_form():
     m = _pathloss_map((5.0, 5.0), var_db=9.0)
     p = np.array([[12.0, 7.5]])  # a grid node: no interpolation

@@ -76,13 +76,13 @@ class ChannelMap:
     unit = "1/W"
 
     def __post_init__(self) -> None:
-        x = np.asarray(self.x_m, dtype=float).reshape(-1)
-        y = np.asarray(self.y_m, dtype=float).reshape(-1)
+        x = np.array(self.x_m, dtype=float).reshape(-1)  # copies: the map freezes its own arrays
+        y = np.array(self.y_m, dtype=float).reshape(-1)
         for nm, a in (("x_m", x), ("y_m", y)):
             if a.size < 2 or not np.all(np.isfinite(a)) or not np.all(np.diff(a) > 0):
                 raise ChannelError(f"{self.label}: {nm} must be >= 2 finite, strictly increasing coordinates")
-        mean = np.asarray(self.mean_db, dtype=float)
-        var = np.asarray(self.var_db, dtype=float)
+        mean = np.array(self.mean_db, dtype=float)
+        var = np.array(self.var_db, dtype=float)
         if mean.shape != (y.size, x.size) or var.shape != mean.shape:
             raise ChannelError(f"{self.label}: mean_db {mean.shape} and var_db {var.shape} must both be "
                                f"(ny, nx) = {(y.size, x.size)}")
@@ -90,7 +90,7 @@ class ChannelMap:
             raise ChannelError(f"{self.label}: the map has non-finite mean or variance values")
         if var.min() < -1e-9:
             raise ChannelError(f"{self.label}: prediction variances must be >= 0, min {var.min():g}")
-        tx = np.asarray(self.tx_m, dtype=float).reshape(-1)[:2]
+        tx = np.array(self.tx_m, dtype=float).reshape(-1)[:2]
         if tx.size != 2 or not np.all(np.isfinite(tx)):
             raise ChannelError(f"{self.label}: tx_m must be a finite 2-D position")
         cnr_offset_db(self.source_unit)
