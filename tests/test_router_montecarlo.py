@@ -29,10 +29,22 @@ def test_window_draw_properties_and_determinism():
         assert a["ber_path"][name].shape == (4, 26)
         assert np.all(a["ber_final"][name] >= a["ber_best"] - 1e-300)
         assert np.all((a["ber_path"][name] >= 0) & (a["ber_path"][name] <= 1))
-    # jitter picks the best measured cell of a square containing the converged cell
-    assert np.all(a["ber_final"]["prob_plsh_jitter"] <= a["ber_final"]["prob_plsh"] + 1e-15)
+    # jitter moves within its square (half-width round(1.0 / 1.0) = 1 cell) around the converged cell of the same search
+    jump = np.abs(a["final_cells"]["prob_plsh_jitter"] - a["final_cells"]["prob_plsh"])
+    assert np.all(jump <= 1)
+    assert a["converged"]["prob_plsh"].dtype == bool and a["converged"]["prob_plsh"].shape == (4,)
     assert a["ber_localization"].shape == (2, 4)
     np.testing.assert_allclose(a["ber_localization"][0], a["ber_final"]["prob_plsh"])  # zero error = planned cell
+
+
+def test_jitter_readings_do_not_change_the_other_strategies():
+    """The jitter readings come from a child stream: dropping the jitter strategy leaves the others' draws as they were."""
+    with_j = run_window_draw(_exp(), np.random.default_rng([4, 5]))
+    without = run_window_draw(_exp(strategies=(Strategy("det_pl", "det_pl", 8.0), Strategy("prob_plsh", "prob_plsh", 8.0))),
+                              np.random.default_rng([4, 5]))
+    for name in ("det_pl", "prob_plsh"):
+        np.testing.assert_array_equal(with_j["ber_final"][name], without["ber_final"][name])
+    np.testing.assert_array_equal(with_j["ber_localization"], without["ber_localization"])
 
 
 def test_experiment_validation():
@@ -62,7 +74,14 @@ def test_draw_and_aggregate_files(tmp_path):
     agg = cio.read_json(tmp_path / "agg.json")
     s = agg["experiments"]["fig3_7"]["strategies"]
     assert agg["n_draws"] == 2
-    assert s["prob_plsh_jitter"]["ber_final_mean"] <= s["prob_plsh"]["ber_final_mean"]
+    for name in ("prob_plsh", "prob_plsh_jitter"):
+        per_draw = [float(np.mean(cio.read_json(p)["ber_final"][name])) for p in paths]
+        np.testing.assert_allclose(s[name]["ber_final_per_draw"], per_draw, rtol=1e-12)  # paired by draw order
+        assert s[name]["draws"] == [0, 1]
+        assert s[name]["searches"] == 4 and 0 <= s[name]["searches_converged"] <= 4
+        np.testing.assert_allclose(s[name]["ber_final_mean"], np.mean(per_draw), rtol=1e-12)
+    sig = np.asarray(agg["experiments"]["fig3_7"]["sigma_prob_pl_db"])
+    assert sig.shape == (2, 2) and np.all(sig > 0)
     assert (tmp_path / "fig.png").stat().st_size > 0
 
 

@@ -93,3 +93,26 @@ def test_objective_map_lognormal_law():
     assert np.all(l_b > g_b)  # the gamma law (3.36) is pessimistic (conservative)
     with pytest.raises(ValueError, match="law"):
         R.objective_map(mean, small, mean, small, C, law="rayleigh")
+
+
+def test_rician_readings_match_the_closed_form_moments():
+    from commaware.channel.simulate import rician_db_moments
+
+    x = R.rician_db_draw(2.0, 200_000, np.random.default_rng(0))
+    mean, var = rician_db_moments(2.0)
+    assert abs(x.mean() - mean) < 0.02 and abs(x.var() - var) / var < 0.02
+    np.testing.assert_array_equal(R.rician_db_draw(np.inf, 5, np.random.default_rng(0)), np.zeros(5))
+    with pytest.raises(ValueError, match="k_ric"):
+        R.rician_db_draw(-1.0, 3, np.random.default_rng(0))
+
+
+def test_jitter_reading_is_persistent_part_plus_fresh_multipath():
+    pers = np.arange(100.0).reshape(10, 10)
+    corner, read = R.jitter_reading_db(pers, (0, 5), 1, np.inf, np.random.default_rng(1))
+    assert corner == (0, 4) and read.shape == (2, 3)  # clipped at the map edge
+    np.testing.assert_array_equal(read, pers[0:2, 4:7])  # K = inf: no multipath, the reading is the persistent part
+    _, r1 = R.jitter_reading_db(pers, (5, 5), 2, 1.0, np.random.default_rng(1))
+    _, r2 = R.jitter_reading_db(pers, (5, 5), 2, 1.0, np.random.default_rng(2))
+    assert r1.shape == (5, 5) and not np.allclose(r1, r2)  # a fresh draw per reading
+    with pytest.raises(ValueError, match="half_cells"):
+        R.jitter_reading_db(pers, (5, 5), -1, 1.0, np.random.default_rng(1))

@@ -51,18 +51,33 @@ CLAIMS = [
         kind="number",
         paper=4.57,
         unit="dB",
+        role="validates",
     ),
     Claim(
-        id="ch3.remark6_threshold_db",
-        source="Remark 6",
+        id="ch3.remark6_lemma7_db",
+        source="Remark 6, Lemma 7 (3.39)/(3.41)",
         statement=(
-            "For n_PL = 2.32 and sigma = 4.66 dB, the second condition of Lemma 7 and that of Lemma 8 part 2 "
-            "hold if the mean SNR >= 13.58 dB."
+            "For n_PL = 2.32 and sigma = 4.66 dB, the second condition of Lemma 7 holds if the mean SNR >= 13.58 dB "
+            "(split from ch3.remark6_threshold_db by issue 13: this claim is the Lemma 7 threshold alone)."
         ),
         rule="abs(measured - paper) <= 0.25",
         kind="number",
         paper=13.58,
-        unit="dB (binding threshold max((3.41), (3.43)) at sigma = sqrt(11.68 + 9.99) dB, M = 4)",
+        unit="dB ((3.39) at sigma = sqrt(11.68 + 9.99) dB, M = 4)",
+        role="validates",
+    ),
+    Claim(
+        id="ch3.remark6_lemma8_db",
+        source="Remark 6, Lemma 8 part 2 (3.43)/(3.48)",
+        statement=(
+            "For n_PL = 2.32 and sigma = 4.66 dB, the condition (3.43) of Lemma 8 part 2 holds if the mean SNR >= 13.58 dB "
+            "(split from ch3.remark6_threshold_db by issue 13: this claim is the threshold of (3.43) as printed)."
+        ),
+        rule="abs(measured - paper) <= 0.25",
+        kind="number",
+        paper=13.58,
+        unit="dB ((3.43) as printed, at sigma = sqrt(11.68 + 9.99) dB, M = 4)",
+        role="validates",
     ),
     Claim(
         id="ch3.ber_vs_fiedler_order",
@@ -72,6 +87,7 @@ CLAIMS = [
         kind="number",
         paper=1.0,
         unit="decades: log10(BER_Fiedler / BER_ours) at the final configurations",
+        role="validates",
     ),
     Claim(
         id="ch3.predictor_ordering",
@@ -82,20 +98,75 @@ CLAIMS = [
         unit="[mean final BER Det PL, Prob PL, Prob PL/SH] over draws and starts",
     ),
     Claim(
+        id="ch3.prob_pl_beats_det_pl",
+        source="Fig. 3.5",
+        statement=("Prob PL gives a lower average end-to-end BER than Det PL (added beside ch3.predictor_ordering by "
+                   "issue 13: the same ordering decided by the paired bootstrap rule of issue 12)."),
+        rule=("paired over channel draws: d = log10 BER(Det PL) - log10 BER(Prob PL), BER = the draw's average final "
+              "BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies above 0"),
+        kind="comparison",
+        direction=">",
+        unit="decades (mean paired difference of log10 average BER)",
+    ),
+    Claim(
+        id="ch3.prob_plsh_beats_prob_pl",
+        source="Fig. 3.5",
+        statement=("Prob PL/SH gives a lower average end-to-end BER than Prob PL (added beside ch3.predictor_ordering "
+                   "by issue 13: the same ordering decided by the paired bootstrap rule of issue 12)."),
+        rule=("paired over channel draws: d = log10 BER(Prob PL) - log10 BER(Prob PL/SH), BER = the draw's average final "
+              "BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies above 0"),
+        kind="comparison",
+        direction=">",
+        unit="decades (mean paired difference of log10 average BER)",
+    ),
+    Claim(
+        id="ch3.prob_beats_det_small_window",
+        source="Fig. 3.6",
+        statement=("Prob PL/SH beats Det PL/SH with the small (8 x 8 m) window (first half of the Fig. 3.6 sentence, "
+                   "split out by issue 12 so that each half is decided by the paired bootstrap rule)."),
+        rule=("paired over channel draws: d = log10 BER(Det PL/SH) - log10 BER(Prob PL/SH), small window, BER = the "
+              "draw's average final BER over the random starts; mean of d, seeded 95 % bootstrap interval above 0"),
+        kind="comparison",
+        direction=">",
+        unit="decades (mean paired difference of log10 average BER)",
+    ),
+    Claim(
+        id="ch3.prob_beats_det_large_window",
+        source="Fig. 3.6",
+        statement=("Prob PL/SH beats Det PL/SH with the large (16 x 16 m) window (first half of the Fig. 3.6 sentence, "
+                   "split out by issue 12 so that each half is decided by the paired bootstrap rule)."),
+        rule=("paired over channel draws: d = log10 BER(Det PL/SH) - log10 BER(Prob PL/SH), large window, BER = the "
+              "draw's average final BER over the random starts; mean of d, seeded 95 % bootstrap interval above 0"),
+        kind="comparison",
+        direction=">",
+        unit="decades (mean paired difference of log10 average BER)",
+    ),
+    Claim(
         id="ch3.prob_beats_det_grows_with_window",
         source="Fig. 3.6",
-        statement="Prob PL/SH beats Det PL/SH and the improvement increases with the search window.",
-        rule="measured[0] > 0 and measured[1] > measured[0]",
-        kind="property",
-        unit="[log10(BER Det PL/SH / BER Prob PL/SH) small window, large window]",
+        statement=("The improvement of Prob PL/SH over Det PL/SH increases with the search window. Rule changed by "
+                   "issue 12: it was one strict inequality between two noisy log-ratios of means "
+                   "(measured[0] > 0 and measured[1] > measured[0]); it is now the paired bootstrap rule on the growth."),
+        rule=("paired over channel draws: g_w = log10 BER(Det PL/SH, w) - log10 BER(Prob PL/SH, w), BER = the draw's "
+              "average final BER over the random starts; d = g_large - g_small; mean of d, seeded 95 % bootstrap "
+              "interval; holds if it lies above 0"),
+        kind="comparison",
+        direction=">",
+        unit="decades (mean paired growth of the log10 improvement, 16 m vs 8 m window)",
     ),
     Claim(
         id="ch3.jitter_helps",
         source="Fig. 3.7",
-        statement="Adding the jitter strategy lowers the average end-to-end BER.",
-        rule="measured[1] < measured[0]",
-        kind="property",
-        unit="[mean final BER Prob PL/SH without jitter, with jitter]",
+        statement=("Adding the jitter strategy lowers the average end-to-end BER. Design changed by issue 12: jitter used "
+                   "to pick the best *true* BER of a square containing its cell and be scored on that same BER, so it "
+                   "could only tie or win (rule measured[1] < measured[0] on the means); now each jitter reading is a "
+                   "noisy, independent measurement (path loss + shadowing + a fresh multipath draw) and the gain is "
+                   "decided by the paired bootstrap rule. The old version is not kept: it could not fail."),
+        rule=("paired over channel draws: d = log10 BER(with jitter) - log10 BER(without), BER = the draw's average "
+              "final true BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies below 0"),
+        kind="comparison",
+        direction="<",
+        unit="decades (mean paired difference of log10 average BER)",
     ),
     Claim(
         id="ch3.three_routers_ber",
@@ -104,7 +175,17 @@ CLAIMS = [
         rule="measured[1] < measured[0]",
         kind="property",
         paper=[1.5e-3, 3.1e-4],
-        unit="[average BER Fiedler, average BER ours]",
+        unit="[average BER Fiedler, average BER ours] (layout 1, the project's L-shaped corridor)",
+    ),
+    Claim(
+        id="ch3.three_routers_ber_layout2",
+        source="Footnote 3 (3.3.3)",
+        statement=("The footnote-3 comparison on a second obstacle layout (added by issue 13): with 3 routers, ours "
+                   "(Prob PL, (3.38)) gives a lower average end-to-end BER than the Fiedler baseline."),
+        rule="measured[1] < measured[0]",
+        kind="property",
+        paper=[1.5e-3, 3.1e-4],
+        unit="[average BER Fiedler, average BER ours] (layout 2, an S-shaped corridor)",
     ),
     Claim(
         id="ch3.fig313_ratios",
@@ -114,6 +195,7 @@ CLAIMS = [
         kind="number",
         paper=[2.1e-3, 122.1],
         unit="C/varpi",
+        role="validates",
     ),
     Claim(
         id="ch3.power_ratio_decreasing",

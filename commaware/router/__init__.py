@@ -25,6 +25,8 @@ from .objectives import (
     expected_end_to_end_ber,
     lemma7_sigma_bound_db,
     lemma7_threshold,
+    lemma8_exact_threshold_db,
+    lemma8_f,
     lemma8_threshold,
     link_distances,
     log_link_success,
@@ -50,6 +52,15 @@ from .power import (
     z_matrix,
 )
 from .montecarlo import Strategy, WindowExperiment, run_window_draw
-from .window import jitter_select, localization_perturb, objective_map, true_ber_map, window_cells, window_search
+from .window import (
+    jitter_reading_db,
+    jitter_select,
+    localization_perturb,
+    objective_map,
+    rician_db_draw,
+    true_ber_map,
+    window_cells,
+    window_search,
+)
 
 __all__ = [name for name in dir() if not name.startswith("_")]

@@ -6,6 +6,12 @@ samples of each, estimate the channel parameters with Lemma 1, predict both link
 cell with each predictor of 3.1 (Lemma 2), and run the localized window search of 3.3.3 from
 ``n_starts`` random start cells with each strategy. Performance: the true end-to-end BER
 (3.10)–(3.11) of the cell reached, from the simulated (true) CNR including multipath.
+
+Jitter (3.1): after the search converges the robot measures both links at every cell of the
+jitter square and moves to the best *measured* cell. A reading is what a robot would get: the
+persistent path loss + shadowing of the cell plus a fresh multipath draw, independent of the
+multipath of the map the final cell is scored on (so jitter cannot win by selecting on the very
+values it is scored on).
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ from typing import Sequence
 import numpy as np
 
 from .window import (
-    jitter_select,
+    jitter_reading_db,
     localization_perturb,
     objective_map,
     true_ber_map,
@@ -113,7 +119,10 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
     ``ber_localization`` (len(localization_m), n_starts), ``fit_tx``/``fit_rx`` (estimated
     parameters), ``fit_fallbacks`` (links where Lemma 1 failed and the REML fit of
     :func:`commaware.channel.fit.fit_ml` was used instead), ``ber_best`` (the best cell of
-    the map, a bound no strategy beats).
+    the map, a bound no strategy beats), ``converged[name]`` (n_starts,) whether each search
+    stopped at a window optimum (False: it used its ``max_steps``).
+    The jitter readings come from a child stream of ``rng`` (``rng.spawn``), so adding or
+    removing a jitter strategy does not change the other strategies' draws.
     """
     from ..channel.fit import fit_lemma1, fit_ml
     from ..channel.types import ChannelError
@@ -144,21 +153,28 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
         (m1, v1), (m2, v2) = maps[0][key[0]], maps[1][key[0]]
         objs[key] = objective_map(m1.reshape(shape), v1.reshape(shape), m2.reshape(shape), v2.reshape(shape), c, law=key[1])
     true_ber = true_ber_map(fields[0].total_db, fields[1].total_db, c)
-    measured_obj = np.log1p(-true_ber)  # objective from the measured (true) CNRs, for jitter
+    persistent = [f.path_loss_db + f.shadowing_db for f in fields]  # what a fresh reading shares with the map
+    jitter_rng = rng.spawn(1)[0]
     starts = np.column_stack([rng.integers(0, shape[0], exp.n_starts), rng.integers(0, shape[1], exp.n_starts)])
-    out = {"ber_path": {}, "ber_final": {}, "steps": {}, "final_cells": {}}
+    out = {"ber_path": {}, "ber_final": {}, "steps": {}, "final_cells": {}, "converged": {}}
     for s in exp.strategies:
         half = window_cells(s.window_m, exp.step_m)
         paths = np.empty((exp.n_starts, exp.max_steps + 1))
         finals = np.empty(exp.n_starts)
         nsteps = np.empty(exp.n_starts, dtype=int)
         cells = np.empty((exp.n_starts, 2), dtype=int)
+        conv = np.empty(exp.n_starts, dtype=bool)
         for k, st in enumerate(starts):
             wp = window_search(objs[(s.predictor, s.law)], st, half, exp.max_steps)
             b = true_ber[wp.cells[:, 0], wp.cells[:, 1]]
             end = wp.final
+            conv[k] = wp.converged
             if s.jitter_m is not None:
-                end = jitter_select(measured_obj, end, max(0, int(round(0.5 * s.jitter_m / exp.step_m))))
+                h = max(0, int(round(0.5 * s.jitter_m / exp.step_m)))
+                (r0, c0), m_tx = jitter_reading_db(persistent[0], end, h, exp.k_ric, jitter_rng)
+                _, m_rx = jitter_reading_db(persistent[1], end, h, exp.k_ric, jitter_rng)
+                j = int(np.argmax(np.log1p(-true_ber_map(m_tx, m_rx, c))))
+                end = (r0 + j // m_tx.shape[1], c0 + j % m_tx.shape[1])
                 b = np.append(b, true_ber[end])
             paths[k, : b.size] = b[: exp.max_steps + 1]
             paths[k, b.size:] = b[-1]
@@ -169,6 +185,7 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
         out["ber_final"][s.name] = finals
         out["steps"][s.name] = nsteps
         out["final_cells"][s.name] = cells
+        out["converged"][s.name] = conv
     if exp.localization_m:
         base = out["final_cells"][exp.localization_strategy]
         loc = np.empty((len(exp.localization_m), exp.n_starts))

@@ -39,6 +39,8 @@ __all__ = [
     "lemma7_threshold",
     "lemma8_threshold",
     "remark6_thresholds_db",
+    "lemma8_f",
+    "lemma8_exact_threshold_db",
     "lognormal_link_success",
     "dlognormal_link_success_dsnr",
 ]
@@ -265,12 +267,57 @@ def lemma8_threshold(sigma_db, c):
     return (np.exp(1.5 * np.exp(x) - 0.5) - 1.0) / (cc * theta)
 
 
+def lemma8_f(sigma_db, snr, c):
+    """f of (3.46): exp(−0.5(aσ)²)((1 + cϑῩ)^{φ+1} − 0.2(1 + cϑῩ)), with ∂J̄_i/∂Ῡ = 0.2c/f (Lemma 8 proof)."""
+    cc = _check_scalar(c, "c")
+    s = np.asarray(sigma_db, dtype=float)
+    if np.any(s <= 0):
+        raise ValueError(f"sigma_db must be > 0 for Lemma 8, got {sigma_db}")
+    x = (A_DB * s) ** 2
+    phi, theta = comm.gamma_match(s)
+    u = 1.0 + cc * theta * np.asarray(snr, dtype=float)
+    return np.exp(-0.5 * x) * (u ** (phi + 1.0) - 0.2 * u)
+
+
+def lemma8_exact_threshold_db(sigma_db: float, c: float, lo_db: float = -20.0, hi_db: float = 60.0) -> float:
+    """The exact mean SNR (dB) above which ∂f/∂σ < 0 holds, f of (3.46), at ``sigma_db``.
+
+    (3.43)/(3.48) is a sufficient condition derived from the bound (3.47); this is the condition
+    itself, solved numerically: ∂f/∂σ by a central difference (relative step 1e-5), the largest
+    sign change from + to − on a 0.25 dB scan of [lo_db, hi_db], refined by Brent's method.
+    Raises ValueError if ∂f/∂σ does not become negative in the range.
+    """
+    from scipy.optimize import brentq
+
+    s = float(sigma_db)
+    cc = _check_scalar(c, "c")
+    if not s > 0:
+        raise ValueError(f"sigma_db must be > 0 for Lemma 8, got {sigma_db}")
+    h = 1e-5 * s
+
+    def dfds(y_db):
+        y = 10.0 ** (np.asarray(y_db, dtype=float) / 10.0)
+        return (lemma8_f(s + h, y, cc) - lemma8_f(s - h, y, cc)) / (2.0 * h)
+
+    grid = np.arange(lo_db, hi_db + 0.125, 0.25)
+    vals = dfds(grid)
+    if not vals[-1] < 0:
+        raise ValueError(f"d f/d sigma is not negative at {hi_db} dB (sigma_db = {s}); widen hi_db")
+    pos = np.nonzero(vals >= 0)[0]
+    if pos.size == 0:
+        return float(lo_db)
+    k = int(pos[-1])
+    return float(brentq(lambda y: float(dfds(y)), grid[k], grid[k + 1], xtol=1e-10))
+
+
 def remark6_thresholds_db(n_pl, sigma_db, M) -> dict:
-    """The SNR thresholds discussed in Remark 6 (dB): Lemma 7 (3.41), Lemma 8 (3.43), and the binding max."""
+    """The SNR thresholds discussed in Remark 6 (dB): Lemma 7 (3.41), Lemma 8 (3.43) as printed, the
+    binding max of the two, and the exact threshold of ∂f/∂σ < 0 that (3.43) bounds (informative)."""
     c = c_of_m(M)
     t7 = float(10 * np.log10(lemma7_threshold(n_pl, sigma_db, c)))
     t8 = float(10 * np.log10(lemma8_threshold(sigma_db, c)))
     return {"lemma7_db": t7, "lemma8_db": t8, "binding_db": max(t7, t8),
+            "lemma8_exact_db": lemma8_exact_threshold_db(float(sigma_db), c), "sigma_db": float(sigma_db),
             "sigma_bound_db": lemma7_sigma_bound_db(n_pl)}
 
 

@@ -20,6 +20,7 @@ from . import formation as FM
 from . import objectives as O
 from . import power as P
 from .montecarlo import Strategy, WindowExperiment, run_window_draw
+from .section import figure_draws, router_assumptions, write_claims_and_report  # noqa: F401  (the claims script's edge)
 
 log = logging.getLogger(__name__)
 
@@ -29,7 +30,10 @@ __all__ = [
     "run_closed_forms",
     "run_mc_draw",
     "aggregate_mc",
+    "run_profile",
+    "flow_status",
     "write_claims_and_report",
+    "router_assumptions",
     "figure_draws",
 ]
 
@@ -89,6 +93,16 @@ def _formation_pair(env, q0, obj_ours, grad_ours, fp, n_steps, max_step_m):
     return ours, fied
 
 
+def flow_status(tr: FM.Trajectory) -> dict[str, Any]:
+    """Solve status of one gradient flow (issue 12, point 9): it counts as *solved* only if every LP
+    step (3.26)–(3.27) was optimal and the flow stopped because its step fell below the tolerance
+    (converged), not because an LP failed or ``n_steps`` ran out. Its final positions are used by
+    the claims either way, so this status travels with them."""
+    lp_failures = int(np.sum(tr.lp_status != 0))
+    return {"converged": bool(tr.converged), "lp_failures": lp_failures, "steps": int(tr.positions.shape[0] - 1),
+            "solved": bool(tr.converged and lp_failures == 0)}
+
+
 def _pad(series, n):
     s = np.asarray(series, dtype=float)
     return np.concatenate([s, np.full(n - s.size, s[-1])]) if s.size < n else s
@@ -139,6 +153,7 @@ def run_obstacles(out_json, fig_traj, fig_ber, *, M, env, tx_m, rx_m, routers0_m
         "steps_fiedler": int(fied.positions.shape[0] - 1),
         "converged": [bool(ours.converged), bool(fied.converged)],
         "lp_status_nonzero": int(np.sum(ours.lp_status != 0) + np.sum(fied.lp_status != 0)),
+        "flows": {"ours": flow_status(ours), "fiedler": flow_status(fied)},
         "final_ours_m": ours.final,
         "final_fiedler_m": fied.final,
         "lambda2_final": float(fiedler(fied.final, fp)[0]),
@@ -157,17 +172,60 @@ def _ln_ber(q, alpha_snr, n_pl, sigma_db, c):
     return float(1.0 - np.prod(succ))
 
 
-def run_fading_obstacles(out_json, fig_traj, fig_ber, *, M, env, tx_m, rx_m, routers0_m, routers0_three_m,
-                         alpha_snr, n_pl, xi2_db, rho2_db, r_sat_m, r_cut_m, n_steps, max_step_m):
+def _fading_case(e, q0, fp, ber, alpha_snr, n_pl, c, sigma, n_steps, max_step_m):
+    """Gamma-driven (3.38), exact-objective (3.31) and Fiedler (3.29) flows from ``q0``; BER along each."""
+    ours, fied = _formation_pair(
+        e, q0, lambda q: O.chain_objective(q, alpha_snr, n_pl, c, sigma),
+        lambda q: O.chain_gradient(q, alpha_snr, n_pl, c, sigma), fp, n_steps, max_step_m)
+    exact = FM.simulate_formation(
+        q0, e, lambda q: O.chain_objective(q, alpha_snr, n_pl, c, sigma, law="lognormal"),
+        lambda q: O.chain_gradient(q, alpha_snr, n_pl, c, sigma, law="lognormal"), n_steps=n_steps, max_step_m=max_step_m)
+    b_o = np.array([ber(q) for q in ours.positions])
+    b_x = np.array([ber(q) for q in exact.positions])
+    _, order_f = _best_order_ber(fied.final, ber)
+    route = [0, *order_f, q0.shape[0] - 1]
+    b_f = np.array([ber(q[route]) for q in fied.positions])
+    min_sep = float(np.min([np.linalg.norm(a - b) for a, b in itertools.combinations(fied.final[1:-1], 2)]))
+    res = {
+        "ber_ours_final": float(b_o[-1]),
+        "ber_fiedler_final": float(b_f[-1]),
+        "ber_ours_lognormal_objective_final": float(b_x[-1]),
+        "gamma_ber_ours_final": float(-np.expm1(O.chain_objective(ours.final, alpha_snr, n_pl, c, sigma))),
+        "fiedler_min_router_separation_m": min_sep,
+        "fiedler_relay_order": order_f,
+        "max_hop_ours_m": float(O.link_distances(ours.final).max()),
+        "max_hop_lognormal_objective_m": float(O.link_distances(exact.final).max()),
+        "converged": [bool(ours.converged), bool(fied.converged), bool(exact.converged)],
+        "flows": {"ours": flow_status(ours), "fiedler": flow_status(fied), "lognormal_objective": flow_status(exact)},
+        "final_ours_m": ours.final,
+        "final_fiedler_m": fied.final,
+        "final_lognormal_objective_m": exact.final,
+    }
+    return res, (ours, fied, exact, b_o, b_f, b_x)
+
+
+def _three_panels(plt, e, tx_m, rx_m, run, titles, path):
+    ours, fied, exact = run[:3]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    for ax, tr, ttl in zip(axes, (ours, exact, fied), titles):
+        _draw_env(ax, e, tx_m, rx_m)
+        _plot_traj(ax, tr.positions, ttl)
+    cio.save_figure(fig, path)
+
+
+def run_fading_obstacles(out_json, fig_traj, fig_ber, fig_layout2, *, M, env, tx_m, rx_m, routers0_m, routers0_three_m,
+                         alpha_snr, n_pl, xi2_db, rho2_db, r_sat_m, r_cut_m, n_steps, max_step_m, layout2):
     """Figs 3.9–3.10 and footnote 3: Prob PL (3.38) vs Fiedler with the fitted channel of 3.3.3.
 
     The routers plan with the Probabilistic Path Loss predictor, σ² = ξ̂² + ρ̂² (3.4). The
     reported average BER is the exact log-normal average over independent links (3.32) at
     each configuration (Gauss–Hermite), not the gamma approximation the routers optimise.
+    Layout 1 (``env``) runs four and three routers; ``layout2`` (a second obstacle layout:
+    ``env``, ``tx_m``, ``rx_m``, ``routers0_three_m``) runs the footnote's three routers. On
+    both, the gamma-driven, the exact-objective (3.31) and the Fiedler routers are shown.
     """
     plt = _plt()
     c = O.c_of_m(M)
-    e = _env(env)
     sigma = math.sqrt(xi2_db + rho2_db)
     fp = FiedlerParams(r_sat_m=r_sat_m, r_cut_m=r_cut_m, n_pl=n_pl, alpha_snr=alpha_snr)
 
@@ -177,55 +235,32 @@ def run_fading_obstacles(out_json, fig_traj, fig_ber, *, M, env, tx_m, rx_m, rou
     # exact log-normal average (Gauss–Hermite) and deterministic gradient flows: no channel realisation is drawn
     res: dict[str, Any] = {"sigma_db": sigma, "n_draws": 0}
     runs = {}
-    for key, r0 in (("four", routers0_m), ("three", routers0_three_m)):
-        q0 = np.vstack([tx_m, r0, rx_m]).astype(float)
-        ours, fied = _formation_pair(
-            e, q0, lambda q: O.chain_objective(q, alpha_snr, n_pl, c, sigma),
-            lambda q: O.chain_gradient(q, alpha_snr, n_pl, c, sigma), fp, n_steps, max_step_m)
-        exact = FM.simulate_formation(
-            q0, e, lambda q: O.chain_objective(q, alpha_snr, n_pl, c, sigma, law="lognormal"),
-            lambda q: O.chain_gradient(q, alpha_snr, n_pl, c, sigma, law="lognormal"), n_steps=n_steps, max_step_m=max_step_m)
-        b_o = np.array([ber(q) for q in ours.positions])
-        b_x = np.array([ber(q) for q in exact.positions])
-        _, order_f = _best_order_ber(fied.final, ber)
-        route = [0, *order_f, q0.shape[0] - 1]
-        b_f = np.array([ber(q[route]) for q in fied.positions])
-        min_sep = float(np.min([np.linalg.norm(a - b) for a, b in itertools.combinations(fied.final[1:-1], 2)]))
-        runs[key] = (ours, fied, exact, b_o, b_f, b_x)
-        res[key] = {
-            "ber_ours_final": float(b_o[-1]),
-            "ber_fiedler_final": float(b_f[-1]),
-            "ber_ours_lognormal_objective_final": float(b_x[-1]),
-            "gamma_ber_ours_final": float(-np.expm1(O.chain_objective(ours.final, alpha_snr, n_pl, c, sigma))),
-            "fiedler_min_router_separation_m": min_sep,
-            "fiedler_relay_order": order_f,
-            "max_hop_ours_m": float(O.link_distances(ours.final).max()),
-            "max_hop_lognormal_objective_m": float(O.link_distances(exact.final).max()),
-            "converged": [bool(ours.converged), bool(fied.converged), bool(exact.converged)],
-            "final_ours_m": ours.final,
-            "final_fiedler_m": fied.final,
-            "final_lognormal_objective_m": exact.final,
-        }
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    ours, fied, exact, b_o, b_f, b_x = runs["four"]
-    for ax, tr, ttl in ((axes[0], ours, "Fig. 3.9 (left): Prob PL, objective (3.38) (gamma)"),
-                        (axes[1], exact, "Prob PL, exact log-normal objective (3.31)"),
-                        (axes[2], fied, "Fig. 3.9 (right): maximising the Fiedler eigenvalue")):
-        _draw_env(ax, e, tx_m, rx_m)
-        _plot_traj(ax, tr.positions, ttl)
-    cio.save_figure(fig, fig_traj)
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    for key, ls in (("four", "-"), ("three", "--")):
+    e = _env(env)
+    e2 = _env(layout2["env"])
+    cases = (("four", e, tx_m, rx_m, routers0_m), ("three", e, tx_m, rx_m, routers0_three_m),
+             ("three_layout2", e2, layout2["tx_m"], layout2["rx_m"], layout2["routers0_three_m"]))
+    for key, env_k, tx_k, rx_k, r0 in cases:
+        q0 = np.vstack([tx_k, r0, rx_k]).astype(float)
+        res[key], runs[key] = _fading_case(env_k, q0, fp, ber, alpha_snr, n_pl, c, sigma, n_steps, max_step_m)
+    _three_panels(plt, e, tx_m, rx_m, runs["four"],
+                  ("Fig. 3.9 (left): Prob PL, objective (3.38) (gamma)", "Prob PL, exact log-normal objective (3.31)",
+                   "Fig. 3.9 (right): maximising the Fiedler eigenvalue"), fig_traj)
+    _three_panels(plt, e2, layout2["tx_m"], layout2["rx_m"], runs["three_layout2"],
+                  ("layout 2, 3 routers: Prob PL, objective (3.38) (gamma)", "layout 2: exact log-normal objective (3.31)",
+                   "layout 2: maximising the Fiedler eigenvalue"), fig_layout2)
+    fig, ax = plt.subplots(figsize=(5.8, 3.9))
+    for key, ls in (("four", "-"), ("three", "--"), ("three_layout2", ":")):
         _, _, _, b_o, b_f, b_x = runs[key]
         n = max(b_o.size, b_f.size, b_x.size)
-        ax.semilogy(_pad(b_o, n), ls, color="C0", label=f"Prob PL (3.38), {key} routers")
-        ax.semilogy(_pad(b_x, n), ls, color="C2", label=f"Prob PL exact (3.31), {key} routers")
-        ax.semilogy(_pad(b_f, n), ls, color="C1", label=f"Fiedler, {key} routers")
+        lab = key.replace("_", ", ").replace("layout2", "layout 2")
+        ax.semilogy(_pad(b_o, n), ls, color="C0", label=f"Prob PL (3.38), {lab}")
+        ax.semilogy(_pad(b_x, n), ls, color="C2", label=f"Prob PL exact (3.31), {lab}")
+        ax.semilogy(_pad(b_f, n), ls, color="C1", label=f"Fiedler, {lab}")
     ax.set_xlabel("step")
     ax.set_ylabel("average end-to-end BER")
     ax.set_title("Fig. 3.10 (log-normal average, fitted channel of 3.3.3)", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6)
     cio.save_figure(fig, fig_ber)
     cio.write_json(out_json, res)
 
@@ -251,7 +286,8 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
         ok = sol.status == "optimal"
         errs.append(err if ok else math.inf)
         cases.append({"n_pl": case["n_pl"], "status": sol.status, "rel_err": err, "d_closed_m": d9, "d_numeric_m": sol.d_m})
-    res["lemma9"] = {"max_rel_err": float(max(errs)), "cases": cases}
+    res["lemma9"] = {"max_rel_err": float(max(errs)), "cases": cases,
+                     "n_optimal": int(sum(cs["status"] == "optimal" for cs in cases)), "n_cases": len(cases)}
 
     # Lemma 10
     l10 = []
@@ -284,13 +320,14 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
     # Lemmas 5 and 6: gradient flow without obstacles
     env = FM.Environment((-200.0, 200.0, -200.0, 200.0))
     D = float(lemma56_spec["D_m"])
-    off, dev = [], []
+    off, dev, flows56 = [], [], []
     for _ in range(int(lemma56_spec["n_runs"])):
         nr = int(lemma56_spec["n_routers"])
         q0 = np.vstack([[0.0, 0.0], rng.uniform(-0.3 * D, 1.3 * D, size=(nr, 2)), [D, 0.0]])
         tr = FM.simulate_formation(q0, env, lambda q: O.chain_objective(q, lemma56_spec["alpha_snr"], 2.0, c),
                                    lambda q: O.chain_gradient(q, lemma56_spec["alpha_snr"], 2.0, c),
                                    n_steps=int(lemma56_spec["n_steps"]), max_step_m=0.5, tol_m=1e-6)
+        flows56.append(flow_status(tr))
         qf = tr.final
         seg_x = np.clip(qf[1:-1, 0], 0.0, D)
         off.append(float(np.max(np.hypot(qf[1:-1, 0] - seg_x, qf[1:-1, 1]))))
@@ -301,9 +338,12 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
     tr = FM.simulate_formation(q0, env, lambda q: O.chain_objective(q, alpha_u, 2.0, c),
                                lambda q: O.chain_gradient(q, alpha_u, 2.0, c), n_steps=int(lemma56_spec["n_steps"]),
                                max_step_m=0.5, tol_m=1e-6)
+    flow_u = flow_status(tr)
     d_u = O.link_distances(tr.final)
     order_ok = bool(np.all(np.argsort(d_u, kind="stable") == np.argsort(alpha_u, kind="stable")))
     res["lemma5_max_offset_m"] = float(max(off))
+    res["lemma5_flows"] = flows56
+    res["lemma6_unequal_flow"] = flow_u
     res["sampled"]["lemma5_6"] = (f"{int(lemma56_spec['n_runs'])} random start configurations of {int(lemma56_spec['n_routers'])} "
                                   "routers (uniform on the box around TX-RX), path loss only; no channel draw")
     res["lemma6"] = {"max_rel_dev": float(max(dev)), "order_ok": order_ok, "alpha_unequal": alpha_u, "hops_unequal_m": d_u}
@@ -415,6 +455,8 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
     for path in sorted(inputs):
         d = cio.read_json(path)
         by_exp.setdefault(d["experiment"], []).append(d)
+    for draws in by_exp.values():  # draw order, so that per-draw lists of two strategies pair up
+        draws.sort(key=lambda d: int(d["draw"]))
     summary: dict[str, Any] = {"figure": figure, "experiments": {}}
     if figure == "fig3_16":
         fig, ax = plt.subplots(figsize=(5.5, 3.8))
@@ -447,6 +489,12 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
                     "ber_final_q25": float(np.quantile(finals, 0.25)), "ber_final_q75": float(np.quantile(finals, 0.75)),
                     "ber_final_median_all": float(np.median(np.concatenate([d["ber_final"][name] for d in draws]))),
                     "mean_steps": float(np.mean([np.mean(d["steps"][name]) for d in draws])),
+                    # per draw (in draw order): the average final BER over the starts, the unit of the paired claims
+                    "ber_final_per_draw": finals,
+                    "draws": [int(d["draw"]) for d in draws],
+                    # window searches that stopped at a window optimum (the others used all max_steps)
+                    "searches_converged": int(sum(int(np.sum(d["converged"][name])) for d in draws)),
+                    "searches": int(sum(len(d["converged"][name]) for d in draws)),
                 }
                 label = s.get("label") or _STRATEGY_LABELS[s["predictor"]] + f", {s['window_m']:g} m window" + (
                     f" + jitter {s['jitter_m']:g} m" if s.get("jitter_m") else "") + (
@@ -455,6 +503,10 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
                 ax.semilogy(steps, mean_path, color=f"C{j}", ls=":" if s.get("law") == "lognormal" else "-", label=label)
                 ax.fill_between(steps, q25, q75, color=f"C{j}", alpha=0.15)
         es["fit_tx_mean"] = {p: float(np.mean([d["fit_tx"][p] for d in draws])) for p in draws[0]["fit_tx"]}
+        es["fit_rx_mean"] = {p: float(np.mean([d["fit_rx"][p] for d in draws])) for p in draws[0]["fit_rx"]}
+        # sigma-hat of the Prob PL predictor (3.4) per draw and link: sqrt(xi-hat^2 + rho-hat^2)
+        es["sigma_prob_pl_db"] = [[float(math.sqrt(d[k]["xi2_db"] + d[k]["rho2_db"])) for k in ("fit_tx", "fit_rx")]
+                                  for d in draws]
         es["ber_best_mean"] = float(np.mean([d["ber_best"] for d in draws]))
         es["fit_fallbacks"] = [f"draw {d['draw']}: {n}" for d in draws for n in d.get("fit_fallbacks", [])]
         summary["experiments"][exp_name] = es
@@ -473,174 +525,37 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
     cio.write_json(out_json, summary)
 
 
-def figure_draws(figures: Sequence[Mapping[str, Any]], step_draws: Mapping[str, int]) -> list[int]:
-    """Number of draws behind each report figure: its own ``n_draws`` if given, else the count of the
-    step that wrote it, looked up by file stem in ``step_draws`` (0 = deterministic, no random draw)."""
-    out = []
-    for f in figures:
-        n = f.get("n_draws")
-        if n is None:
-            stem = os.path.splitext(os.path.basename(os.fspath(f["path"])))[0]
-            if stem not in step_draws:
-                raise ValueError(f"figures: {f['path']!r} has no n_draws and is not written by a router step "
-                                 f"(known: {sorted(step_draws)})")
-            n = step_draws[stem]
-        if int(n) < 0:
-            raise ValueError(f"figures: n_draws of {f['path']!r} must be >= 0, got {n!r}")
-        out.append(int(n))
-    return out
+def run_profile(out_json, fig_path, *, fig35_json, experiment: str, common: Mapping[str, Any]):
+    """Expected end-to-end BER along the TX–RX segment at the channel the Fig. 3.5 routers estimated
+    (mean over draws of Lemma 1's α̂, n̂ and σ̂ = sqrt(ξ̂² + ρ̂²) of both links), :mod:`.profile`."""
+    from .profile import segment_profile
+
+    agg = cio.read_json(fig35_json)
+    if experiment not in agg["experiments"]:
+        raise ValueError(f"{fig35_json}: experiment {experiment!r} not found (have {sorted(agg['experiments'])})")
+    es = agg["experiments"][experiment]
+    fit = {k: 0.5 * (es["fit_tx_mean"][k] + es["fit_rx_mean"][k]) for k in ("alpha_db", "n_pl")}
+    sig = np.asarray(es["sigma_prob_pl_db"], dtype=float)
+    D = float(np.hypot(*(np.asarray(common["rx_m"], float) - np.asarray(common["tx_m"], float))))
+    prof = segment_profile(fit["alpha_db"], fit["n_pl"], float(sig.mean()), D, int(common["M"]))
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.8, 3.9))
+    labels = {"det_pl": "Det PL (3.14), sigma = 0", "prob_pl_gamma": f"Prob PL (3.37), sigma-hat = {prof.sigma_db:.2f} dB",
+              "prob_pl_lognormal": f"exact log-normal (3.31), sigma-hat = {prof.sigma_db:.2f} dB"}
+    for k, v in prof.curves.items():
+        ax.semilogy(prof.t * D, v, label=f"{labels[k]} ({prof.range_decades[k]:.2f} decades)")
+    ax.set_xlabel("router distance from the TX along the TX-RX segment (m)")
+    ax.set_ylabel("expected end-to-end BER")
+    ax.set_title(f"Fig. 3.5 mechanism: objectives along the segment (alpha-hat {fit['alpha_db']:.2f} dB, "
+                 f"n-hat {fit['n_pl']:.2f}, {es['n_draws']} draws)", fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    cio.save_figure(fig, fig_path)
+    cio.write_json(out_json, {
+        "experiment": experiment, "alpha_db_hat": fit["alpha_db"], "n_pl_hat": fit["n_pl"], "D_m": D,
+        "sigma_hat_db_mean": prof.sigma_db, "sigma_hat_db_min": float(sig.min()), "sigma_hat_db_max": float(sig.max()),
+        "lemma7_sigma_bound_db": prof.lemma7_sigma_bound_db, "range_decades": prof.range_decades, "t_best": prof.t_best,
+        "t": prof.t, "curves": prof.curves, "n_draws": int(es["n_draws"]),
+    })
 
 
-def write_claims_and_report(claims_json, section_json, *, obstacles, fading, closed, mc: Mapping[str, str],
-                            figures: Sequence[Mapping[str, Any]], assumptions: Sequence[Mapping[str, Any]]):
-    """Evaluate the ch. 3 claims on the stage's results and write the report section."""
-    from ..claims import evaluate, write_stage
-    from ..report import assumption, figure, table, write_section
-
-    ob = cio.read_json(obstacles)
-    fa = cio.read_json(fading)
-    cf = cio.read_json(closed)
-    agg = {k: cio.read_json(v) for k, v in mc.items()}
-    nd_cf, nd_ob, nd_fa = int(cf["n_draws"]), int(ob["n_draws"]), int(fa["n_draws"])
-    smp = cf["sampled"]
-    results = []
-    results.append(evaluate("ch3.lemma5_collinear", cf["lemma5_max_offset_m"], details={"sampled": smp["lemma5_6"]},
-                            n_draws=nd_cf))
-    l6 = cf["lemma6"]
-    results.append(evaluate("ch3.lemma6_spacing", [l6["max_rel_dev"], l6["order_ok"]],
-                            details={**l6, "sampled": smp["lemma5_6"] + "; plus one fixed start for unequal alpha"},
-                            n_draws=nd_cf))
-    results.append(evaluate("ch3.lemma9_closed_form", cf["lemma9"]["max_rel_err"], details={"cases": cf["lemma9"]["cases"]},
-                            n_draws=nd_cf))
-    results.append(evaluate("ch3.lemma10_inverse", cf["lemma10_max_rel_err"], details={"sampled": smp["lemma10"]},
-                            n_draws=nd_cf))
-    results.append(evaluate("ch3.limit_368_equals_lemma9", cf["limit_368_rel_err"], details={"sampled": smp["limit_368"]},
-                            n_draws=nd_cf))
-    results.append(evaluate("ch3.remark4_threshold_db", cf["remark4_db"], n_draws=nd_cf))
-    r6 = cf["remark6"]
-    results.append(evaluate("ch3.remark6_threshold_db", r6["binding_db"],
-                            details={"at_sigma_sqrt_21.67": r6, "at_sigma_4.66": cf["remark6_sigma_text_4_66"]},
-                            n_draws=nd_cf))
-    results.append(evaluate("ch3.ber_vs_fiedler_order", ob["log10_ratio"],
-                            details={k: ob[k] for k in ("ber_ours_final", "ber_fiedler_final", "fiedler_relay_order", "converged")},
-                            n_draws=nd_ob))
-    results.append(evaluate("ch3.fig313_ratios", cf["fig313_ratios"], n_draws=nd_cf))
-    results.append(evaluate("ch3.power_ratio_decreasing", cf["power_ratio"]["ok"], n_draws=nd_cf))
-    f12 = cf["fig312"]
-    results.append(evaluate("ch3.fig312_equal_sigma", [f12["diag_rel_gap"], f12["off_diag_worse"]], n_draws=nd_cf))
-    three = fa["three"]
-    results.append(evaluate("ch3.three_routers_ber", [three["ber_fiedler_final"], three["ber_ours_final"]],
-                            details={"four_routers": fa["four"], "three_routers": three}, n_draws=nd_fa))
-
-    def strat(fig, exp, name):
-        return agg[fig]["experiments"][exp]["strategies"][name]
-
-    def spread(fig, exp, names):
-        return {n: [strat(fig, exp, n)["ber_final_q25"], strat(fig, exp, n)["ber_final_q75"]] for n in names}
-
-    e35 = next(iter(agg["fig3_5"]["experiments"]))
-    names35 = ["det_pl", "prob_pl", "prob_plsh"]
-    results.append(evaluate("ch3.predictor_ordering", [strat("fig3_5", e35, n)["ber_final_mean"] for n in names35],
-                            spread=spread("fig3_5", e35, names35), n_draws=agg["fig3_5"]["n_draws"],
-                            details={"strategies": agg["fig3_5"]["experiments"][e35]["strategies"]}))
-    e36 = next(iter(agg["fig3_6"]["experiments"]))
-    s36 = agg["fig3_6"]["experiments"][e36]["strategies"]
-    gains = [float(np.log10(s36[f"det_plsh_{w}"]["ber_final_mean"] / s36[f"prob_plsh_{w}"]["ber_final_mean"])) for w in ("small", "large")]
-    results.append(evaluate("ch3.prob_beats_det_grows_with_window", gains, n_draws=agg["fig3_6"]["n_draws"],
-                            spread={k: [v["ber_final_q25"], v["ber_final_q75"]] for k, v in s36.items()}, details={"strategies": s36}))
-    e37 = next(iter(agg["fig3_7"]["experiments"]))
-    names37 = ["prob_plsh", "prob_plsh_jitter"]
-    results.append(evaluate("ch3.jitter_helps", [strat("fig3_7", e37, n)["ber_final_mean"] for n in names37],
-                            spread=spread("fig3_7", e37, names37), n_draws=agg["fig3_7"]["n_draws"]))
-    ex = agg["fig3_16"]["experiments"]
-    sens = [ex["fig3_16_shadowing"]["sensitivity_decades"], ex["fig3_16_multipath"]["sensitivity_decades"]]
-    results.append(evaluate("ch3.localization_interplay", sens, n_draws=agg["fig3_16"]["n_draws"],
-                            details={k: {kk: v[kk] for kk in ("localization_m", "ber_mean", "ber_q25", "ber_q75")} for k, v in ex.items()}))
-    write_stage(claims_json, results)
-
-    rows = [[r["id"], r["status"], r["measured"], r["paper"]] for r in results]
-    t_mc = []
-    for fig_name, a in sorted(agg.items()):
-        for exp_name, es in sorted(a["experiments"].items()):
-            for name, s in es.get("strategies", {}).items():
-                t_mc.append([fig_name, name, s.get("law", "gamma"), s["ber_final_mean"], s["ber_final_q25"], s["ber_final_q75"],
-                             s["mean_steps"], es["n_draws"], len(es.get("fit_fallbacks", []))])
-    tables = [
-        table("Chapter 3 claims (measured vs dissertation)", ["claim", "status", "measured", "paper"], rows),
-        table("Window-search Monte Carlo: final average end-to-end BER (mean over draws x starts; 25-75 % of per-draw means)",
-              ["figure", "strategy", "objective law", "mean BER", "q25", "q75", "mean steps", "draws",
-               "links where Lemma 1 failed (REML used)"], t_mc),
-        table("Obstacles, path loss only (Figs 3.2-3.4)", ["approach", "final end-to-end BER"],
-              [["BER (ours)", ob["ber_ours_final"]], ["Fiedler", ob["ber_fiedler_final"]]]),
-        table("Fitted channel of 3.3.3 with obstacles (Figs 3.9-3.10, footnote 3): average BER (log-normal)",
-              ["routers", "ours (Prob PL)", "Fiedler", "Fiedler min router separation (m)"],
-              [[k, fa[k]["ber_ours_final"], fa[k]["ber_fiedler_final"], fa[k]["fiedler_min_router_separation_m"]] for k in ("four", "three")]),
-    ]
-    # figures of the deterministic steps take the count of the step that drew them; the Monte Carlo figures
-    # come with theirs (number of channel draws) from the workflow
-    step_draws = {"fig3_2_3_3": nd_ob, "fig3_4": nd_ob, "fig3_9": nd_fa, "fig3_10": nd_fa,
-                  "fig3_11": nd_cf, "fig3_12": nd_cf, "fig3_13": nd_cf, **{k: int(a["n_draws"]) for k, a in agg.items()}}
-    figs = [figure(f["path"], f["caption"], n) for f, n in zip(figures, figure_draws(figures, step_draws))]
-    write_section(
-        section_json, stage="router", title="Chapter 3 — Robotic router formation", order=3,
-        intro=("BER-based router formation (3.10-3.14, 3.36-3.38) with the gradient law (3.21) and the obstacle-constrained "
-               "LP step (3.25-3.27, HiGHS), the Fiedler-eigenvalue baseline (3.29), the localized window search of 3.3.3 with "
-               "each channel predictor of 3.1 on simulated channels, jitter, localization errors (3.5.1), and the power "
-               "management results of 3.4 (Lemma 9 against a Clarabel solve of (3.49), Lemma 10, (3.54), (3.55-3.62), "
-               "the optimal control (3.67-3.69)). Observation (tested in tests/test_router_objectives.py): the gamma "
-               "approximation (3.36) is conservative and its error grows quickly with sigma and with the SNR (exact "
-               "log-normal average by Gauss-Hermite quadrature as reference); at the sigma of the fitted channel "
-               "(4.66 dB) and of Figs 3.5-3.6 (8-10 dB) it overstates the average BER of good links by orders of "
-               "magnitude, which changes where the (3.37)/(3.38)-optimal routers go. Where this matters we also show "
-               "the routers driven by the exact log-normal objective (3.31); the claims use the dissertation's (3.37)/(3.38)."),
-        figures=figs, tables=tables,
-        assumptions=[assumption(a["parameter"], a["value"], a["why"]) for a in assumptions],
-    )
-
-
-def router_assumptions(cfg: Mapping[str, Any]) -> list[dict]:
-    """Every parameter the text of ch. 3 omits, with the value used (from the stage config) and why."""
-    w = cfg["window"]["common"]
-    ob, fa = cfg["obstacles"], cfg["fading_obstacles"]
-    return [
-        {"parameter": "M-QAM constellation", "value": cfg["M"], "why": "M = 4 (c = 0.5) is the value of Remarks 4/6 and Fig. 3.12."},
-        {"parameter": "LP velocity bound (3.26)-(3.27)", "value": "|v_ik| <= kappa |dJ/dq_ik|",
-         "why": "(3.26)-(3.27) alone are unbounded; this box returns exactly the gradient law (3.21) when no wall is active."},
-        {"parameter": "step integration", "value": f"forward Euler, fastest router moves <= max_step_m; step halved until J does not decrease",
-         "why": "the text gives the continuous-time law only; the halving makes the discrete flow monotone."},
-        {"parameter": "wall activation distance", "value": "2 x max_step_m",
-         "why": "constraint (3.25) is applied to the walls a router is near; the distance is not given."},
-        {"parameter": "obstacle layout Figs 3.2-3.4", "value": {"env": ob["env"], "tx_m": ob["tx_m"], "rx_m": ob["rx_m"], "routers0_m": ob["routers0_m"]},
-         "why": "the figure shows obstacles but gives no coordinates; TX-RX 50 m with two walled rectangles; start connected for r-bar = 35.4 m."},
-        {"parameter": "multihop route of the Fiedler configuration", "value": "relay order with the lowest end-to-end BER at the final configuration",
-         "why": "lambda_2 ignores the route; the best order is the most favourable one for the baseline."},
-        {"parameter": "end-to-end BER in Figs 3.2-3.4", "value": "cut-off SNR (3.28) for both approaches",
-         "why": "the comparison of 3.2.3 is set up with the cut-off model."},
-        {"parameter": "layout Figs 3.9-3.10", "value": {"env": fa["env"], "tx_m": fa["tx_m"], "rx_m": fa["rx_m"], "routers0_m": fa["routers0_m"],
-                                                        "routers0_three_m": fa["routers0_three_m"]},
-         "why": "an L-shaped corridor (basement-like) of our choosing; the start positions are spread along it so links start in the concave region (Remark 6)."},
-        {"parameter": "average BER in Figs 3.9-3.10", "value": "exact log-normal average over independent links, sigma^2 = xi^2 + rho^2 = 21.67 dB^2",
-         "why": "beta-hat = 1.2 m is short compared with the hops; links treated as independent as in (3.36). The routers optimise (3.38) (gamma approximation); the exact log-normal objective (3.31) is shown as well."},
-        {"parameter": "alpha_SNR,PL of Figs 3.5-3.7, 3.16", "value": f"{w['alpha_snr_db']} dB",
-         "why": "not given; the fitted value 3320 (35.21 dB) of 3.3.3 is used; the simulated CNR is taken as the SNR (transmit power included)."},
-        {"parameter": "workspace, TX/RX of Figs 3.5-3.7, 3.16", "value": {"extent_m": w["extent_m"], "tx_m": w["tx_m"], "rx_m": w["rx_m"]},
-         "why": "40 x 40 m as in the text; TX and RX positions are not given."},
-        {"parameter": "grid / robot step", "value": f"{w['step_m']} m", "why": "the step of Fig. 3.16 (0.4 m); the window search moves one cell per step."},
-        {"parameter": "window search rule", "value": "move one cell (8-neighbourhood) towards the best cell of the window; stop when the current cell is the best",
-         "why": "3.3.3 describes the search only in words."},
-        {"parameter": "Fig. 3.6 window sizes", "value": "8 x 8 m and 16 x 16 m", "why": "the text says 'two different window sizes'."},
-        {"parameter": "Rician multipath dB variance", "value": "from K_ric (exact quadrature)", "why": "the simulator of commaware.channel; rho^2 follows from K."},
-        {"parameter": "channel estimation", "value": "Lemma 1 fit from the 5 % a priori samples of each link (TX and RX), then Lemma 2",
-         "why": "3.3.3: the router estimates the parameters from the samples."},
-        {"parameter": "jitter", "value": "measure the true CNR (with multipath) of both links at every cell of the 1.6 x 1.6 m square and move to the best",
-         "why": "3.1 describes the jitter strategy only in words."},
-        {"parameter": "localization error", "value": "zero-mean Gaussian per axis on the final position, snapped to the grid",
-         "why": "3.5.1 models it as additive zero-mean Gaussian noise; where it enters is not stated."},
-        {"parameter": "Monte Carlo sizes", "value": {"n_draws": cfg["window"]["n_draws"], "n_starts": w["n_starts"], "max_steps": w["max_steps"]},
-         "why": "default-config sizes (paper scale: 100 draws x 20 starts in config/paper.yaml); random start cells uniform on the grid."},
-        {"parameter": "Fig. 3.12 axes", "value": cfg["closed_forms"]["fig312_spec"], "why": "one router, n_PL = 2, c = 0.5 as in the text; the sigma ranges are ours."},
-        {"parameter": "Fig. 3.13 geometry", "value": {k: cfg["closed_forms"]["fig313_spec"][k] for k in ("tx_m", "rx_m", "routers0_m")},
-         "why": "the text gives M, p_b,th, alpha_PL, T and varpi of the two cases, not the positions."},
-        {"parameter": "Remark 6 sigma", "value": "sqrt(11.68 + 9.99) = 4.655 dB (4.66 in the text)",
-         "why": "the threshold moves by 0.2 dB between 4.655 and 4.66, hence the 0.25 dB band of the claim."},
-    ]

@@ -22,6 +22,8 @@ __all__ = [
     "window_search",
     "WindowPath",
     "jitter_select",
+    "jitter_reading_db",
+    "rician_db_draw",
     "localization_perturb",
     "window_cells",
 ]
@@ -153,6 +155,36 @@ def jitter_select(measured_obj, cell, half_cells: int, valid=None) -> tuple[int,
     win = np.where(ok[r0:r1, c0:c1], o[r0:r1, c0:c1], -np.inf)
     k = int(np.argmax(win))
     return r0 + k // win.shape[1], c0 + k % win.shape[1]
+
+
+def rician_db_draw(k_ric: float, size, rng: np.random.Generator) -> np.ndarray:
+    """Independent Rician multipath readings 10 log10 |h|² (dB), E|h|² = 1, the model of (2.1)
+    used in Figs 3.5–3.7: h = sqrt(K/(K+1)) + sqrt(1/(K+1)) CN(0, 1) (K = inf: 0 dB)."""
+    k = float(k_ric)
+    if not k >= 0:
+        raise ValueError(f"k_ric must be >= 0, got {k_ric}")
+    if np.isinf(k):
+        return np.zeros(size)
+    sc = np.sqrt(1.0 / (2.0 * (k + 1.0)))
+    re = np.sqrt(k / (k + 1.0)) + sc * rng.standard_normal(size)
+    im = sc * rng.standard_normal(size)
+    return 10.0 * np.log10(np.maximum(re * re + im * im, 1e-300))
+
+
+def jitter_reading_db(predictable_db, cell, half_cells: int, k_ric: float, rng: np.random.Generator):
+    """What a robot measures when it jitters (3.1) around ``cell``: at every cell of the square of
+    half-width ``half_cells`` one CNR reading = the persistent part (path loss + shadowing,
+    ``predictable_db``) plus a *fresh* multipath draw, independent of the multipath of the map the
+    final position is scored on. Returns the (row0, col0) corner and the readings (dB) of the square."""
+    if half_cells < 0:
+        raise ValueError(f"half_cells must be >= 0, got {half_cells}")
+    p = np.asarray(predictable_db, dtype=float)
+    ny, nx = p.shape
+    r, c = int(cell[0]), int(cell[1])
+    r0, r1 = max(0, r - half_cells), min(ny, r + half_cells + 1)
+    c0, c1 = max(0, c - half_cells), min(nx, c + half_cells + 1)
+    block = p[r0:r1, c0:c1]
+    return (r0, c0), block + rician_db_draw(k_ric, block.shape, rng)
 
 
 def localization_perturb(cell, sigma_m: float, step_m: float, shape, rng: np.random.Generator) -> tuple[int, int]:

@@ -8,6 +8,8 @@ for _e in RT_EXPS:
     RT_FIG_EXPS.setdefault(RT_WIN["experiments"][_e]["figure"], []).append(_e)
 RT_MC_FIGS = sorted(RT_FIG_EXPS)
 RT_DRAWS = list(range(int(RT_WIN["n_draws"])))
+# the Fig. 3.5 mechanism (expected BER along the TX-RX segment) needs the Fig. 3.5 experiment
+RT_PROFILE_EXP = RT_FIG_EXPS["fig3_5"][0] if "fig3_5" in RT_FIG_EXPS else None
 
 RT_FIGURES = [
     {"path": "results/router/figures/fig3_2_3_3.png",
@@ -25,8 +27,11 @@ RT_FIGURES = [
     {"path": "results/router/figures/fig3_9.png",
      "caption": "Fig. 3.9: four routers with the fitted channel of 3.3.3 (alpha 3320, n 2.32, xi^2 11.68, beta 1.2 m, rho^2 9.99): "
                 "Prob PL with the gamma objective (3.38), with the exact log-normal objective (3.31), and the Fiedler baseline."},
+    {"path": "results/router/figures/fig3_9_layout2.png",
+     "caption": "Second obstacle layout (footnote 3, three routers, same fitted channel): Prob PL with the gamma objective "
+                "(3.38), with the exact log-normal objective (3.31), and the Fiedler baseline."},
     {"path": "results/router/figures/fig3_10.png",
-     "caption": "Fig. 3.10 and footnote 3: average end-to-end BER (exact log-normal average) along the trajectories, four and three routers."},
+     "caption": "Fig. 3.10 and footnote 3: average end-to-end BER (exact log-normal average) along the trajectories, four and three routers (layout 1) and three routers (layout 2)."},
     {"path": "results/router/figures/fig3_11.png", "caption": "Fig. 3.11: power ratio (3.54), p_b,1,m,th = 1e-3, vs m and n_PL."},
     {"path": "results/router/figures/fig3_12.png",
      "caption": "Fig. 3.12: average BER of the path-loss-only design with the same total power (3.55-3.62), one router, vs the fading-aware design."},
@@ -37,6 +42,13 @@ RT_FIGURES = [
      "caption": "Fig. 3.16: average BER vs localization error std for a shadowing-dominated and a multipath-dominated channel (step 0.4 m).",
      "n_draws": len(RT_DRAWS)},
 ]
+if RT_PROFILE_EXP is not None:
+    RT_FIGURES.append(
+        {"path": "results/router/figures/fig3_5_profile.png",
+         "caption": "Fig. 3.5 mechanism: expected end-to-end BER of one router along the TX-RX segment at the channel the routers "
+                    "estimated (mean alpha-hat, n-hat, sigma-hat over the draws): Det PL (3.14), Prob PL (3.37), exact log-normal (3.31); "
+                    "legend: variation over the middle 80 % of the segment.",
+         "n_draws": len(RT_DRAWS)})
 
 
 rule router_obstacles:
@@ -64,6 +76,7 @@ rule router_fading_obstacles:
         json="results/router/fading_obstacles.json",
         traj="results/router/figures/fig3_9.png",
         ber="results/router/figures/fig3_10.png",
+        layout2="results/router/figures/fig3_9_layout2.png",
     input:
         code=lib("router"),
     params:
@@ -147,6 +160,26 @@ rule router_mc_aggregate:
         "../scripts/router_mc_aggregate.py"
 
 
+rule router_profile:
+    output:
+        json="results/router/profile.json",
+        fig="results/router/figures/fig3_5_profile.png",
+    input:
+        fig35="results/router/fig3_5.json",
+        code=lib("router"),
+    params:
+        experiment=RT_PROFILE_EXP,
+        common=RT_WIN["common"],
+    log:
+        "logs/router/profile.log",
+    benchmark:
+        "benchmarks/router/profile.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/router_profile.py"
+
+
 rule router_claims:
     output:
         claims="results/claims/router.json",
@@ -156,12 +189,14 @@ rule router_claims:
         fading="results/router/fading_obstacles.json",
         closed="results/router/closed_forms.json",
         mc=expand("results/router/{figure}.json", figure=RT_MC_FIGS),
+        profile=["results/router/profile.json"] if RT_PROFILE_EXP is not None else [],
         figures=[f["path"] for f in RT_FIGURES],
         code=lib("router", "claims", "report"),
     params:
         mc_figures=RT_MC_FIGS,
         figures=RT_FIGURES,
         cfg=RT,
+        seed=RT["seed"],
     log:
         "logs/router/claims.log",
     benchmark:

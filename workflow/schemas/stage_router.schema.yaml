@@ -40,9 +40,20 @@ $defs:
       localization_strategy: {type: string}
     required: [figure, index, xi_db, k_ric, strategies]
     additionalProperties: false
+  layout:
+    type: object
+    description: "a second obstacle layout for the footnote-3 comparison (three routers)"
+    properties:
+      env: {$ref: "#/$defs/env"}
+      tx_m: {$ref: "#/$defs/point"}
+      rx_m: {$ref: "#/$defs/point"}
+      routers0_three_m: {$ref: "#/$defs/points"}
+    required: [env, tx_m, rx_m, routers0_three_m]
+    additionalProperties: false
   formation:
     type: object
     properties:
+      layout2: {$ref: "#/$defs/layout"}
       env: {$ref: "#/$defs/env"}
       tx_m: {$ref: "#/$defs/point"}
       rx_m: {$ref: "#/$defs/point"}
@@ -62,7 +73,10 @@ properties:
   seed: {type: integer, minimum: 0, default: 2012}
   M: {type: integer, minimum: 2, default: 4, description: "M-QAM constellation size (c = 1.5/(M-1))"}
   obstacles: {$ref: "#/$defs/formation"}
-  fading_obstacles: {$ref: "#/$defs/formation"}
+  fading_obstacles:
+    allOf:
+      - {$ref: "#/$defs/formation"}
+      - {required: [layout2]}
   closed_forms:
     type: object
     properties:

@@ -6,4 +6,5 @@ with logged(snakemake.log[0]):
         snakemake.output.claims, snakemake.output.section, obstacles=snakemake.input.obstacles,
         fading=snakemake.input.fading, closed=snakemake.input.closed,
         mc=dict(zip(snakemake.params.mc_figures, snakemake.input.mc)), figures=snakemake.params.figures,
-        assumptions=router_assumptions(snakemake.params.cfg))
+        assumptions=router_assumptions(snakemake.params.cfg),
+        profile=snakemake.input.profile[0] if snakemake.input.profile else None, seed=snakemake.params.seed)

@@ -1,0 +1,270 @@
+"""Evaluation of the chapter-3 claims on the router stage's results (pure: dicts in, claim results out).
+
+:func:`evaluate_claims` takes the parsed artifacts of the stage (obstacles, fading obstacles,
+closed forms, the Monte Carlo aggregates, the segment profile) and returns one result per
+registered ``ch3.*`` claim (:mod:`commaware.claims.ch3`):
+
+- solves: a claim resting on gradient flows counts those that converged with every LP step
+  optimal (``flows`` of :func:`commaware.router.pipeline.flow_status`) as ``n_solved`` of
+  ``n_total``; a passing verdict on fewer than all becomes ``inconclusive`` (never silent);
+- comparisons ("A is better than B" over channel draws): paired per draw on log10 of the draw's
+  average final BER over the starts, mean paired difference, seeded 95 % bootstrap
+  (:func:`commaware.claims.evaluate_comparison`);
+- a claim whose inputs are absent (its experiment not configured) is ``not computed`` with the reason;
+- every result that is neither ``holds`` nor ``reproduced`` carries a ``why`` built from the numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from ..claims import REGISTRY, complete, evaluate, evaluate_comparison, not_computed
+
+__all__ = ["evaluate_claims", "flows_solved", "mean_se", "compare_per_draw", "why_rule"]
+
+
+def flows_solved(flows: Iterable[Mapping[str, Any]]) -> tuple[int, int]:
+    """(solved, total) over gradient-flow statuses (``solved``: converged and every LP optimal)."""
+    flows = list(flows)
+    return sum(bool(f["solved"]) for f in flows), len(flows)
+
+
+def _flow_note(flows: Mapping[str, Mapping[str, Any]]) -> str:
+    bad = [f"{k} ({'LP failed ' + str(f['lp_failures']) + ' times' if f['lp_failures'] else 'stopped at n_steps = ' + str(f['steps'])})"
+           for k, f in flows.items() if not f["solved"]]
+    return ("flows not converged: " + ", ".join(bad) + "; their last positions were used") if bad else ""
+
+
+def mean_se(values) -> tuple[float, float]:
+    """Mean and standard error (sample sd / sqrt(n); NaN for n < 2) of finite values."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else math.nan
+
+
+def why_rule(result: Mapping[str, Any]) -> str:
+    """Generic computed explanation of a result that did not pass: the measured value against its rule."""
+    return f"measured {result['measured']!r} does not satisfy the rule `{result['rule']}`"
+
+
+def _log10_draws(strategy: Mapping[str, Any]) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return np.log10(np.asarray(strategy["ber_final_per_draw"], dtype=float))
+
+
+def _fmt_mean_se(name: str, values) -> str:
+    m, se = mean_se(values)
+    return f"{name} {m:.3g} ± {se:.2g}" if math.isfinite(se) else f"{name} {m:.3g} (one draw, no standard error)"
+
+
+def compare_per_draw(claim_id: str, a_draws, b_draws, *, seed: int, labels: tuple[str, str],
+                     details: Mapping[str, Any] | None = None, mechanism: str = "") -> dict[str, Any]:
+    """Paired comparison of two strategies' per-draw average BERs, on log10 (mean difference, bootstrap)."""
+    a = np.asarray(a_draws, dtype=float)
+    b = np.asarray(b_draws, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"claim {claim_id}: the two strategies have {a.size} and {b.size} draws; they must pair up")
+    with np.errstate(divide="ignore"):
+        la, lb = np.log10(a), np.log10(b)
+    res = evaluate_comparison(claim_id, la, lb, statistic="mean", seed=seed, details=details)
+    if res["status"] not in ("holds", "reproduced"):
+        parts = [res["why"]] if res["why"] else []
+        parts.append(f"average BER per draw (mean ± s.e. over {a.size} draws): {_fmt_mean_se(labels[0], a)}, "
+                     f"{_fmt_mean_se(labels[1], b)}; mean log10 difference {res['measured']:.3g} decades")
+        if mechanism:
+            parts.append(mechanism)
+        res["why"] = "; ".join(parts)
+    return res
+
+
+def _strategies(agg: Mapping[str, Any], fig: str) -> Mapping[str, Any] | None:
+    a = agg.get(fig)
+    if not a or not a.get("experiments"):
+        return None
+    return next(iter(a["experiments"].values())).get("strategies")
+
+
+def _missing(cid: str, fig: str, names: Iterable[str], strategies) -> dict[str, Any] | None:
+    if strategies is None:
+        return not_computed(cid, f"no experiment of figure {fig} in this configuration (router.window.experiments)")
+    absent = [n for n in names if n not in strategies]
+    if absent:
+        return not_computed(cid, f"figure {fig} has no strategy {', '.join(absent)} in this configuration "
+                                 f"(has {', '.join(sorted(strategies))})")
+    return None
+
+
+def _remark6(cf: Mapping[str, Any]) -> list[dict[str, Any]]:
+    r6, r6t = cf["remark6"], cf["remark6_sigma_text_4_66"]
+    details = {"at_sigma_sqrt_21.67": r6, "at_sigma_4.66": r6t,
+               "lemma8_exact_db": r6["lemma8_exact_db"],
+               "note": "lemma8_exact_db: the mean SNR above which df/dsigma < 0 of (3.46) holds exactly (informative)"}
+    paper7 = REGISTRY["ch3.remark6_lemma7_db"].paper
+    paper8 = REGISTRY["ch3.remark6_lemma8_db"].paper
+    mech = (f"(3.39) needs {r6['lemma7_db']:.2f} dB and (3.43) as printed {r6['lemma8_db']:.2f} dB at sigma = "
+            f"{r6['sigma_db']:.3f} dB ({r6t['lemma7_db']:.2f} and "
+            f"{r6t['lemma8_db']:.2f} dB at sigma = 4.66 dB); the condition (3.43) is meant to secure, df/dsigma < 0 "
+            f"of (3.46), holds exactly from {r6['lemma8_exact_db']:.2f} dB, so the text's {paper8} dB satisfies Lemma 7 "
+            f"and the exact Lemma 8 condition, but not (3.43) as printed, a conservative bound derived from (3.47)")
+    out = []
+    r7 = evaluate("ch3.remark6_lemma7_db", r6["lemma7_db"], details=details, n_draws=int(cf["n_draws"]))
+    if r7["status"] != "reproduced":
+        r7["why"] = f"{mech}; the Lemma 7 threshold differs from {paper7} dB by {r6['lemma7_db'] - paper7:+.2f} dB"
+    out.append(r7)
+    r8 = evaluate("ch3.remark6_lemma8_db", r6["lemma8_db"], details=details, n_draws=int(cf["n_draws"]),
+                  why=None)
+    if r8["status"] != "reproduced":
+        r8["why"] = f"{mech}; (3.43) differs from {paper8} dB by {r6['lemma8_db'] - paper8:+.2f} dB"
+    out.append(r8)
+    return out
+
+
+def _fig35(agg, prof, seed) -> list[dict[str, Any]]:
+    names = ["det_pl", "prob_pl", "prob_plsh"]
+    st = _strategies(agg, "fig3_5")
+    ids = ["ch3.predictor_ordering", "ch3.prob_pl_beats_det_pl", "ch3.prob_plsh_beats_prob_pl"]
+    miss = _missing(ids[0], "fig3_5", names, st)
+    if miss:
+        return [miss] + [not_computed(i, miss["why"]) for i in ids[1:]]
+    n_draws = int(agg["fig3_5"]["n_draws"])
+    stats = {n: dict(zip(("mean_of_draws", "se"), mean_se(st[n]["ber_final_per_draw"])),
+                     q25=st[n]["ber_final_q25"], q75=st[n]["ber_final_q75"]) for n in names}
+    mech = ""
+    if prof is not None:
+        rd = prof["range_decades"]
+        mech = (f"mechanism: the routers' estimated sigma-hat = sqrt(xi-hat^2 + rho-hat^2) is {prof['sigma_hat_db_mean']:.2f} dB "
+                f"(per draw and link {prof['sigma_hat_db_min']:.2f}-{prof['sigma_hat_db_max']:.2f} dB), above Lemma 7's "
+                f"concavity bound {prof['lemma7_sigma_bound_db']:.2f} dB at n-hat = {prof['n_pl_hat']:.2f}; along the "
+                f"TX-RX segment (middle 80 %) the Prob PL objective (3.37) varies by only {rd['prob_pl_gamma']:.2f} decades "
+                f"(exact log-normal {rd['prob_pl_lognormal']:.2f}, Det PL {rd['det_pl']:.2f}), so predictors that differ "
+                f"only in sigma cannot move the router to places an order of magnitude apart")
+    details = {"strategies": st, "mean_se_over_draws": stats, "profile": None if prof is None else
+               {k: prof[k] for k in ("sigma_hat_db_mean", "lemma7_sigma_bound_db", "range_decades", "t_best", "n_pl_hat")}}
+    res = evaluate(ids[0], [st[n]["ber_final_mean"] for n in names], spread=stats, n_draws=n_draws, details=details)
+    if res["status"] != "holds":
+        means = ", ".join(_fmt_mean_se(n, st[n]["ber_final_per_draw"]) for n in names)
+        res["why"] = f"mean final BER (± s.e. over {n_draws} draws): {means}" + (f"; {mech}" if mech else "")
+    out = [res]
+    for cid, (a, b) in zip(ids[1:], (("det_pl", "prob_pl"), ("prob_pl", "prob_plsh"))):
+        out.append(compare_per_draw(cid, st[a]["ber_final_per_draw"], st[b]["ber_final_per_draw"], seed=seed,
+                                    labels=(a, b), details={"a": a, "b": b, "draws": st[a]["draws"]}, mechanism=mech))
+    return out
+
+
+def _fig36(agg, seed) -> list[dict[str, Any]]:
+    names = ["det_plsh_small", "prob_plsh_small", "det_plsh_large", "prob_plsh_large"]
+    st = _strategies(agg, "fig3_6")
+    ids = ["ch3.prob_beats_det_small_window", "ch3.prob_beats_det_large_window", "ch3.prob_beats_det_grows_with_window"]
+    miss = _missing(ids[0], "fig3_6", names, st)
+    if miss:
+        return [not_computed(i, miss["why"]) for i in ids]
+    out = []
+    for cid, w in zip(ids[:2], ("small", "large")):
+        out.append(compare_per_draw(cid, st[f"det_plsh_{w}"]["ber_final_per_draw"], st[f"prob_plsh_{w}"]["ber_final_per_draw"],
+                                    seed=seed, labels=(f"det_plsh_{w}", f"prob_plsh_{w}"), details={"window": w}))
+    g = {w: _log10_draws(st[f"det_plsh_{w}"]) - _log10_draws(st[f"prob_plsh_{w}"]) for w in ("small", "large")}
+    res = evaluate_comparison(ids[2], g["large"], g["small"], statistic="mean", seed=seed,
+                              details={"gain_small_decades_per_draw": g["small"], "gain_large_decades_per_draw": g["large"],
+                                       "strategies": st})
+    if res["status"] != "holds":
+        gs, gl = mean_se(g["small"]), mean_se(g["large"])
+        res["why"] = "; ".join(filter(None, [res["why"],
+                               f"log10 improvement of Prob PL/SH over Det PL/SH (mean ± s.e. over {g['small'].size} draws): "
+                               f"small window {gs[0]:.3g} ± {gs[1]:.2g}, large window {gl[0]:.3g} ± {gl[1]:.2g} decades"]))
+    out.append(res)
+    return out
+
+
+def _fig37(agg, seed) -> dict[str, Any]:
+    names = ["prob_plsh", "prob_plsh_jitter"]
+    st = _strategies(agg, "fig3_7")
+    miss = _missing("ch3.jitter_helps", "fig3_7", names, st)
+    if miss:
+        return miss
+    jit = st["prob_plsh_jitter"]
+    mech = (f"each jitter reading is path loss + shadowing + a fresh multipath draw, so the best of the readings in the "
+            f"{jit['jitter_m']:g} m square is chosen on multipath that the scored map does not share; only the shadowing "
+            f"variation inside the square can help")
+    return compare_per_draw("ch3.jitter_helps", jit["ber_final_per_draw"], st["prob_plsh"]["ber_final_per_draw"], seed=seed,
+                            labels=("with jitter", "without"), details={"strategies": st}, mechanism=mech)
+
+
+def _three_routers(cid: str, case: Mapping[str, Any], layout: str, details) -> dict[str, Any]:
+    flows = {k: case["flows"][k] for k in ("ours", "fiedler")}
+    n_s, n_t = flows_solved(flows.values())
+    res = evaluate(cid, [case["ber_fiedler_final"], case["ber_ours_final"]], details=details, n_draws=0,
+                   n_solved=n_s, n_total=n_t, why=_flow_note(flows) or None)
+    if res["status"] != "holds":
+        paper = REGISTRY[cid].paper
+        res["why"] = "; ".join(filter(None, [
+            f"{layout}: average BER (exact log-normal) Fiedler {case['ber_fiedler_final']:.3g}, ours (3.38) "
+            f"{case['ber_ours_final']:.3g} (text: {paper[0]:.2g} and {paper[1]:.2g}); the gamma objective (3.38) rates ours "
+            f"at {case['gamma_ber_ours_final']:.3g}, i.e. it overstates the BER of good links, and its routers stop with "
+            f"a longest hop of {case['max_hop_ours_m']:.2f} m against {case['max_hop_lognormal_objective_m']:.2f} m for "
+            f"the routers driven by the exact objective (3.31), which reach {case['ber_ours_lognormal_objective_final']:.3g}",
+            res["why"]]))
+    return res
+
+
+def evaluate_claims(ob: Mapping[str, Any], fa: Mapping[str, Any], cf: Mapping[str, Any], agg: Mapping[str, Any],
+                    prof: Mapping[str, Any] | None, *, seed: int) -> list[dict[str, Any]]:
+    """One result per registered ch. 3 claim (absent inputs: ``not computed`` with the reason)."""
+    nd_cf, nd_ob = int(cf["n_draws"]), int(ob["n_draws"])
+    smp = cf["sampled"]
+    results = []
+    f5 = cf["lemma5_flows"]
+    n_s, n_t = flows_solved(f5)
+    results.append(evaluate("ch3.lemma5_collinear", cf["lemma5_max_offset_m"], n_draws=nd_cf, n_solved=n_s, n_total=n_t,
+                            details={"sampled": smp["lemma5_6"], "flows": f5}))
+    l6 = cf["lemma6"]
+    n_s, n_t = flows_solved([*f5, cf["lemma6_unequal_flow"]])
+    results.append(evaluate("ch3.lemma6_spacing", [l6["max_rel_dev"], l6["order_ok"]], n_draws=nd_cf, n_solved=n_s, n_total=n_t,
+                            details={**l6, "sampled": smp["lemma5_6"] + "; plus one fixed start for unequal alpha"}))
+    l9 = cf["lemma9"]
+    results.append(evaluate("ch3.lemma9_closed_form", l9["max_rel_err"], details={"cases": l9["cases"]}, n_draws=nd_cf,
+                            n_solved=l9["n_optimal"], n_total=l9["n_cases"]))
+    results.append(evaluate("ch3.lemma10_inverse", cf["lemma10_max_rel_err"], details={"sampled": smp["lemma10"]}, n_draws=nd_cf))
+    results.append(evaluate("ch3.limit_368_equals_lemma9", cf["limit_368_rel_err"], details={"sampled": smp["limit_368"]},
+                            n_draws=nd_cf))
+    results.append(evaluate("ch3.remark4_threshold_db", cf["remark4_db"], n_draws=nd_cf))
+    results.extend(_remark6(cf))
+    n_s, n_t = flows_solved(ob["flows"].values())
+    r = evaluate("ch3.ber_vs_fiedler_order", ob["log10_ratio"], n_draws=nd_ob, n_solved=n_s, n_total=n_t,
+                 why=_flow_note(ob["flows"]) or None,
+                 details={k: ob[k] for k in ("ber_ours_final", "ber_fiedler_final", "fiedler_relay_order", "flows")})
+    if r["status"] != "reproduced":
+        r["why"] = "; ".join(filter(None, [f"final BER ours {ob['ber_ours_final']:.3g}, Fiedler {ob['ber_fiedler_final']:.3g} "
+                                           f"(best relay order {ob['fiedler_relay_order']}): {ob['log10_ratio']:.2f} decades",
+                                           r["why"]]))
+    results.append(r)
+    results.append(evaluate("ch3.fig313_ratios", cf["fig313_ratios"], n_draws=nd_cf))
+    results.append(evaluate("ch3.power_ratio_decreasing", cf["power_ratio"]["ok"], n_draws=nd_cf))
+    f12 = cf["fig312"]
+    results.append(evaluate("ch3.fig312_equal_sigma", [f12["diag_rel_gap"], f12["off_diag_worse"]], n_draws=nd_cf))
+    results.append(_three_routers("ch3.three_routers_ber", fa["three"], "layout 1",
+                                  {"four_routers": fa["four"], "three_routers": fa["three"]}))
+    if "three_layout2" in fa:
+        results.append(_three_routers("ch3.three_routers_ber_layout2", fa["three_layout2"], "layout 2",
+                                      {"three_routers": fa["three_layout2"]}))
+    results.extend(_fig35(agg, prof, seed))
+    results.extend(_fig36(agg, seed))
+    results.append(_fig37(agg, seed))
+    ex = (agg.get("fig3_16") or {}).get("experiments", {})
+    if {"fig3_16_shadowing", "fig3_16_multipath"} <= set(ex):
+        sens = [ex["fig3_16_shadowing"]["sensitivity_decades"], ex["fig3_16_multipath"]["sensitivity_decades"]]
+        results.append(evaluate("ch3.localization_interplay", sens, n_draws=int(agg["fig3_16"]["n_draws"]),
+                                details={k: {kk: v[kk] for kk in ("localization_m", "ber_mean", "ber_q25", "ber_q75")}
+                                         for k, v in ex.items()}))
+    results = complete(results, prefixes=["ch3."],
+                       reasons={"ch3.localization_interplay": "the experiments fig3_16_shadowing and fig3_16_multipath "
+                                                              "are not both in this configuration",
+                                "ch3.three_routers_ber_layout2": "no second layout (fading_obstacles.layout2) was run"})
+    for r in results:  # every result that does not pass says why, from its numbers
+        if r["status"] not in ("holds", "reproduced") and not r.get("why"):
+            r["why"] = why_rule(r)
+    return results
