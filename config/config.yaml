@@ -224,6 +224,8 @@ router:
           - {name: prob_plsh_small, predictor: prob_plsh, window_m: 8.0}
           - {name: det_plsh_large, predictor: det_plsh, window_m: 16.0}
           - {name: prob_plsh_large, predictor: prob_plsh, window_m: 16.0}
+          - {name: prob_plsh_exact_small, predictor: prob_plsh, window_m: 8.0, law: lognormal}
+          - {name: prob_plsh_exact_large, predictor: prob_plsh, window_m: 16.0, law: lognormal}
       fig3_7:
         figure: fig3_7
         index: 2

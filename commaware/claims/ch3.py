@@ -103,7 +103,7 @@ CLAIMS = [
         statement=("Prob PL gives a lower average end-to-end BER than Det PL (added beside ch3.predictor_ordering by "
                    "issue 13: the same ordering decided by the paired bootstrap rule of issue 12)."),
         rule=("paired over channel draws: d = log10 BER(Det PL) - log10 BER(Prob PL), BER = the draw's average final "
-              "BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies above 0"),
+              "BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies above 0; fewer than 5 paired draws: inconclusive"),
         kind="comparison",
         direction=">",
         unit="decades (mean paired difference of log10 average BER)",
@@ -114,7 +114,7 @@ CLAIMS = [
         statement=("Prob PL/SH gives a lower average end-to-end BER than Prob PL (added beside ch3.predictor_ordering "
                    "by issue 13: the same ordering decided by the paired bootstrap rule of issue 12)."),
         rule=("paired over channel draws: d = log10 BER(Prob PL) - log10 BER(Prob PL/SH), BER = the draw's average final "
-              "BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies above 0"),
+              "BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies above 0; fewer than 5 paired draws: inconclusive"),
         kind="comparison",
         direction=">",
         unit="decades (mean paired difference of log10 average BER)",
@@ -125,7 +125,7 @@ CLAIMS = [
         statement=("Prob PL/SH beats Det PL/SH with the small (8 x 8 m) window (first half of the Fig. 3.6 sentence, "
                    "split out by issue 12 so that each half is decided by the paired bootstrap rule)."),
         rule=("paired over channel draws: d = log10 BER(Det PL/SH) - log10 BER(Prob PL/SH), small window, BER = the "
-              "draw's average final BER over the random starts; mean of d, seeded 95 % bootstrap interval above 0"),
+              "draw's average final BER over the random starts; mean of d, seeded 95 % bootstrap interval above 0; fewer than 5 paired draws: inconclusive"),
         kind="comparison",
         direction=">",
         unit="decades (mean paired difference of log10 average BER)",
@@ -136,7 +136,7 @@ CLAIMS = [
         statement=("Prob PL/SH beats Det PL/SH with the large (16 x 16 m) window (first half of the Fig. 3.6 sentence, "
                    "split out by issue 12 so that each half is decided by the paired bootstrap rule)."),
         rule=("paired over channel draws: d = log10 BER(Det PL/SH) - log10 BER(Prob PL/SH), large window, BER = the "
-              "draw's average final BER over the random starts; mean of d, seeded 95 % bootstrap interval above 0"),
+              "draw's average final BER over the random starts; mean of d, seeded 95 % bootstrap interval above 0; fewer than 5 paired draws: inconclusive"),
         kind="comparison",
         direction=">",
         unit="decades (mean paired difference of log10 average BER)",
@@ -149,7 +149,7 @@ CLAIMS = [
                    "(measured[0] > 0 and measured[1] > measured[0]); it is now the paired bootstrap rule on the growth."),
         rule=("paired over channel draws: g_w = log10 BER(Det PL/SH, w) - log10 BER(Prob PL/SH, w), BER = the draw's "
               "average final BER over the random starts; d = g_large - g_small; mean of d, seeded 95 % bootstrap "
-              "interval; holds if it lies above 0"),
+              "interval; holds if it lies above 0; fewer than 5 paired draws: inconclusive"),
         kind="comparison",
         direction=">",
         unit="decades (mean paired growth of the log10 improvement, 16 m vs 8 m window)",
@@ -163,7 +163,7 @@ CLAIMS = [
                    "noisy, independent measurement (path loss + shadowing + a fresh multipath draw) and the gain is "
                    "decided by the paired bootstrap rule. The old version is not kept: it could not fail."),
         rule=("paired over channel draws: d = log10 BER(with jitter) - log10 BER(without), BER = the draw's average "
-              "final true BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies below 0"),
+              "final true BER over the random starts; mean of d, seeded 95 % bootstrap interval; holds if it lies below 0; fewer than 5 paired draws: inconclusive"),
         kind="comparison",
         direction="<",
         unit="decades (mean paired difference of log10 average BER)",

@@ -23,7 +23,11 @@ import numpy as np
 
 from ..claims import REGISTRY, complete, evaluate, evaluate_comparison, not_computed
 
-__all__ = ["evaluate_claims", "flows_solved", "mean_se", "compare_per_draw", "why_rule"]
+__all__ = ["evaluate_claims", "flows_solved", "mean_se", "compare_per_draw", "why_rule", "MIN_PAIRED_DRAWS"]
+
+#: fewest paired channel draws on which a comparison is decided (fixed with the rules, before any run): a
+#: percentile bootstrap of fewer draws is degenerate (one draw: a point) or far too narrow.
+MIN_PAIRED_DRAWS = 5
 
 
 def flows_solved(flows: Iterable[Mapping[str, Any]]) -> tuple[int, int]:
@@ -35,7 +39,7 @@ def flows_solved(flows: Iterable[Mapping[str, Any]]) -> tuple[int, int]:
 def _flow_note(flows: Mapping[str, Mapping[str, Any]]) -> str:
     bad = [f"{k} ({'LP failed ' + str(f['lp_failures']) + ' times' if f['lp_failures'] else 'stopped at n_steps = ' + str(f['steps'])})"
            for k, f in flows.items() if not f["solved"]]
-    return ("flows not converged: " + ", ".join(bad) + "; their last positions were used") if bad else ""
+    return ("flows not converged: " + ", ".join(bad) + "; their last positions were used.") if bad else ""
 
 
 def mean_se(values) -> tuple[float, float]:
@@ -71,14 +75,24 @@ def compare_per_draw(claim_id: str, a_draws, b_draws, *, seed: int, labels: tupl
         raise ValueError(f"claim {claim_id}: the two strategies have {a.size} and {b.size} draws; they must pair up")
     with np.errstate(divide="ignore"):
         la, lb = np.log10(a), np.log10(b)
-    res = evaluate_comparison(claim_id, la, lb, statistic="mean", seed=seed, details=details)
+    res = _decide(evaluate_comparison(claim_id, la, lb, statistic="mean", seed=seed, details=details))
     if res["status"] not in ("holds", "reproduced"):
         parts = [res["why"]] if res["why"] else []
         parts.append(f"average BER per draw (mean ± s.e. over {a.size} draws): {_fmt_mean_se(labels[0], a)}, "
                      f"{_fmt_mean_se(labels[1], b)}; mean log10 difference {res['measured']:.3g} decades")
         if mechanism:
             parts.append(mechanism)
-        res["why"] = "; ".join(parts)
+        res["why"] = "; ".join(parts) + "."
+    return res
+
+
+def _decide(res: dict[str, Any]) -> dict[str, Any]:
+    """Apply :data:`MIN_PAIRED_DRAWS`: a comparison on fewer paired draws is ``inconclusive`` whatever its interval."""
+    n = res["spread"]["n_pairs"] if res.get("spread") else 0
+    if n < MIN_PAIRED_DRAWS:
+        note = (f"only {n} paired draw(s), fewer than the {MIN_PAIRED_DRAWS} a verdict needs (the interval "
+                f"{res['spread'] and res['spread'].get('ci95')} is not a decision)")
+        res = dict(res, status="inconclusive", why="; ".join(filter(None, [note, res.get("why")])))
     return res
 
 
@@ -165,12 +179,18 @@ def _fig36(agg, seed) -> list[dict[str, Any]]:
         return [not_computed(i, miss["why"]) for i in ids]
     out = []
     for cid, w in zip(ids[:2], ("small", "large")):
+        ex = st.get(f"prob_plsh_exact_{w}")
+        mech = "" if ex is None else (
+            f"the same search driven by the exact log-normal objective (3.31) instead of the gamma approximation (3.37) "
+            f"reaches an average BER of {ex['ber_final_mean']:.3g} (gamma-driven Prob PL/SH {st[f'prob_plsh_{w}']['ber_final_mean']:.3g}, "
+            f"Det PL/SH {st[f'det_plsh_{w}']['ber_final_mean']:.3g})")
         out.append(compare_per_draw(cid, st[f"det_plsh_{w}"]["ber_final_per_draw"], st[f"prob_plsh_{w}"]["ber_final_per_draw"],
-                                    seed=seed, labels=(f"det_plsh_{w}", f"prob_plsh_{w}"), details={"window": w}))
+                                    seed=seed, labels=(f"det_plsh_{w}", f"prob_plsh_{w}"), details={"window": w},
+                                    mechanism=mech))
     g = {w: _log10_draws(st[f"det_plsh_{w}"]) - _log10_draws(st[f"prob_plsh_{w}"]) for w in ("small", "large")}
-    res = evaluate_comparison(ids[2], g["large"], g["small"], statistic="mean", seed=seed,
-                              details={"gain_small_decades_per_draw": g["small"], "gain_large_decades_per_draw": g["large"],
-                                       "strategies": st})
+    res = _decide(evaluate_comparison(ids[2], g["large"], g["small"], statistic="mean", seed=seed,
+                                      details={"gain_small_decades_per_draw": g["small"],
+                                               "gain_large_decades_per_draw": g["large"], "strategies": st}))
     if res["status"] != "holds":
         gs, gl = mean_se(g["small"]), mean_se(g["large"])
         res["why"] = "; ".join(filter(None, [res["why"],
@@ -187,8 +207,9 @@ def _fig37(agg, seed) -> dict[str, Any]:
     if miss:
         return miss
     jit = st["prob_plsh_jitter"]
-    mech = (f"each jitter reading is path loss + shadowing + a fresh multipath draw, so the best of the readings in the "
-            f"{jit['jitter_m']:g} m square is chosen on multipath that the scored map does not share; only the shadowing "
+    moved = f"the jitter left the converged cell in {jit['jitter_moved']} of {jit['searches']} runs; " if "jitter_moved" in jit else ""
+    mech = (f"{moved}each jitter reading is path loss + shadowing + a fresh multipath draw, so the best of the readings in "
+            f"the {jit['jitter_m']:g} m square is chosen on multipath that the scored map does not share; only the shadowing "
             f"variation inside the square can help")
     return compare_per_draw("ch3.jitter_helps", jit["ber_final_per_draw"], st["prob_plsh"]["ber_final_per_draw"], seed=seed,
                             labels=("with jitter", "without"), details={"strategies": st}, mechanism=mech)

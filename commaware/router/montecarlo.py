@@ -120,7 +120,8 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
     parameters), ``fit_fallbacks`` (links where Lemma 1 failed and the REML fit of
     :func:`commaware.channel.fit.fit_ml` was used instead), ``ber_best`` (the best cell of
     the map, a bound no strategy beats), ``converged[name]`` (n_starts,) whether each search
-    stopped at a window optimum (False: it used its ``max_steps``).
+    stopped at a window optimum (False: it used its ``max_steps``), ``jitter_moved[name]`` (jitter
+    strategies only) whether the jitter left the cell the search converged to.
     The jitter readings come from a child stream of ``rng`` (``rng.spawn``), so adding or
     removing a jitter strategy does not change the other strategies' draws.
     """
@@ -164,6 +165,7 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
         nsteps = np.empty(exp.n_starts, dtype=int)
         cells = np.empty((exp.n_starts, 2), dtype=int)
         conv = np.empty(exp.n_starts, dtype=bool)
+        moved = np.zeros(exp.n_starts, dtype=bool)
         for k, st in enumerate(starts):
             wp = window_search(objs[(s.predictor, s.law)], st, half, exp.max_steps)
             b = true_ber[wp.cells[:, 0], wp.cells[:, 1]]
@@ -174,6 +176,7 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
                 (r0, c0), m_tx = jitter_reading_db(persistent[0], end, h, exp.k_ric, jitter_rng)
                 _, m_rx = jitter_reading_db(persistent[1], end, h, exp.k_ric, jitter_rng)
                 j = int(np.argmax(np.log1p(-true_ber_map(m_tx, m_rx, c))))
+                moved[k] = (r0 + j // m_tx.shape[1], c0 + j % m_tx.shape[1]) != end
                 end = (r0 + j // m_tx.shape[1], c0 + j % m_tx.shape[1])
                 b = np.append(b, true_ber[end])
             paths[k, : b.size] = b[: exp.max_steps + 1]
@@ -186,6 +189,8 @@ def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
         out["steps"][s.name] = nsteps
         out["final_cells"][s.name] = cells
         out["converged"][s.name] = conv
+        if s.jitter_m is not None:
+            out.setdefault("jitter_moved", {})[s.name] = moved
     if exp.localization_m:
         base = out["final_cells"][exp.localization_strategy]
         loc = np.empty((len(exp.localization_m), exp.n_starts))

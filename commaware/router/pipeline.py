@@ -496,6 +496,8 @@ def aggregate_mc(inputs: Sequence[str], out_json, fig_path, *, figure: str, expe
                     "searches_converged": int(sum(int(np.sum(d["converged"][name])) for d in draws)),
                     "searches": int(sum(len(d["converged"][name]) for d in draws)),
                 }
+                if s.get("jitter_m"):
+                    es["strategies"][name]["jitter_moved"] = int(sum(int(np.sum(d["jitter_moved"][name])) for d in draws))
                 label = s.get("label") or _STRATEGY_LABELS[s["predictor"]] + f", {s['window_m']:g} m window" + (
                     f" + jitter {s['jitter_m']:g} m" if s.get("jitter_m") else "") + (
                     " (exact log-normal objective)" if s.get("law") == "lognormal" else "")
