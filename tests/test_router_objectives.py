@@ -156,3 +156,23 @@ def test_errors_name_parameter():
         R.log_link_success(10.0, 0.0, -1.0)
     with pytest.raises(ValueError, match="snr"):
         R.end_to_end_ber([-1.0], C)
+
+
+def test_lemma8_exact_threshold_is_the_sign_change_and_below_the_printed_bound():
+    s = np.sqrt(11.68 + 9.99)
+    t = R.lemma8_exact_threshold_db(s, C)
+    h = 1e-5 * s
+
+    def dfds(y_db):
+        y = 10 ** (y_db / 10)
+        return (R.lemma8_f(s + h, y, C) - R.lemma8_f(s - h, y, C)) / (2 * h)
+
+    assert dfds(t - 0.05) > 0 > dfds(t + 0.05)
+    assert all(dfds(y) < 0 for y in np.linspace(t + 0.1, 40.0, 30))  # negative for every larger mean SNR
+    # (3.43) is a sufficient condition from the bound (3.47): it cannot ask for less than the exact condition
+    assert t < 10 * np.log10(R.lemma8_threshold(s, C))
+    assert R.remark6_thresholds_db(2.32, s, 4)["lemma8_exact_db"] == pytest.approx(t)
+    with pytest.raises(ValueError, match="sigma_db"):
+        R.lemma8_exact_threshold_db(0.0, C)
+    with pytest.raises(ValueError, match="hi_db"):
+        R.lemma8_exact_threshold_db(s, C, hi_db=5.0)
