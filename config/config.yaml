@@ -135,7 +135,8 @@ clustering:
   tours: {exact_sizes: [8, 10, 12], heuristic_sizes: [50, 100, 200], large_sizes: [2000, 10000], reps: 2, ortools_time_s: 2.0}
 
 router:
-  # Chapter 3 (robotic router formation). Default sizes keep the whole stage near 2.5 min on 2 cores.
+  # Chapter 3 (robotic router formation). Default sizes aim at a stage of a few minutes on 2 cores (not re-timed on
+  # this loaded machine after issues 12/13 added layout 2, exact-objective strategies in Fig. 3.6 and longer flows).
   # Paper scale (config/paper.yaml): window.n_draws: 100, window.common.n_starts: 20 (step_m stays 0.4).
   seed: 2012
   M: 4
@@ -148,7 +149,7 @@ router:
     n_pl: 2.0
     r_sat_m: 1.0
     r_cut_m: 35.4
-    n_steps: 600
+    n_steps: 1500  # the BER flow converges (step < 1e-4 m) after ~1200 steps; 600 left it unconverged
     max_step_m: 0.5
   fading_obstacles:  # Figs 3.9-3.10 and footnote 3: parameters fitted in 3.3.3
     env: {bounds_m: [0.0, 16.0, 0.0, 12.0], rectangles: [[3.0, 16.0, 3.0, 12.0]]}
@@ -186,7 +187,7 @@ router:
       cases:
         - {M: 4, p_b_th: 1.0e-3, alpha_pl: 1.0e-3, varpi: 5.0e+6}
         - {M: 16, p_b_th: 1.0e-6, alpha_pl: 1.0e-3, varpi: 1.0e+3}
-    lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 3, alpha_snr: 2500.0, n_steps: 800, alpha_unequal: [2500.0, 1200.0, 4000.0]}
+    lemma56_spec: {D_m: 40.0, n_routers: 3, n_runs: 3, alpha_snr: 2500.0, n_steps: 2000, alpha_unequal: [2500.0, 1200.0, 4000.0]}
     remark_spec: {n_pl: 2.32, xi2_db: 11.68, rho2_db: 9.99}
   window:  # Figs 3.5-3.7, 3.16: one router, localized window search, one job per channel draw
     n_draws: 5
