@@ -59,8 +59,9 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
         s = r.get("solves")
         return "" if s is None else f"{s['solved']}/{s['total']}"
 
-    rows = [[r["id"], r["status"], r["measured"], r["spread"] if r["kind"] == "comparison" else r["paper"], solves(r),
-             r.get("why") or ""] for r in sorted(results, key=lambda r: r["id"])]
+    # the report's claims table shows each claim's why; this one lists the stage's verdicts side by side
+    rows = [[r["id"], r["status"], r["measured"], r["spread"] if r["kind"] == "comparison" else r["paper"], solves(r)]
+            for r in sorted(results, key=lambda r: r["id"])]
     t_mc = []
     for fig_name, a in sorted(agg.items()):
         for exp_name, es in sorted(a["experiments"].items()):
@@ -76,7 +77,7 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
     fading_cases = [k for k in ("four", "three", "three_layout2") if k in fa]
     tables = [
         table("Chapter 3 claims (measured vs dissertation; comparisons: the paired 95 % bootstrap interval)",
-              ["claim", "status", "measured", "paper / interval", "solved of total", "why"], rows),
+              ["claim", "status", "measured", "paper / interval", "solved of total"], rows),
         table("Window-search Monte Carlo: final average end-to-end BER (mean over draws x starts; 25-75 % of per-draw means)",
               ["figure", "strategy", "objective law", "mean BER", "q25", "q75", "mean steps",
                "searches stopped at a window optimum", "draws", "links where Lemma 1 failed (REML used)"], t_mc),
