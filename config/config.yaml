@@ -157,7 +157,7 @@ router:
     rx_m: [15.0, 1.5]
     routers0_m: [[0.8, 7.5], [2.2, 4.0], [6.0, 1.0], [10.5, 2.2]]
     routers0_three_m: [[1.0, 7.0], [3.5, 1.5], [9.5, 2.0]]
-    layout2:  # issue 13: a second obstacle layout (an S-shaped corridor) for the three-router comparison
+    layout2:  # issue 13: a second obstacle layout (two offset walls) for the three-router comparison
       env: {bounds_m: [0.0, 20.0, 0.0, 14.0], rectangles: [[5.0, 8.0, 0.0, 9.0], [12.0, 15.0, 5.0, 14.0]]}
       tx_m: [1.5, 12.0]
       rx_m: [18.5, 2.0]

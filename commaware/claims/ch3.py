@@ -185,7 +185,7 @@ CLAIMS = [
         rule="measured[1] < measured[0]",
         kind="property",
         paper=[1.5e-3, 3.1e-4],
-        unit="[average BER Fiedler, average BER ours] (layout 2, an S-shaped corridor)",
+        unit="[average BER Fiedler, average BER ours] (layout 2, two offset walls)",
     ),
     Claim(
         id="ch3.fig313_ratios",

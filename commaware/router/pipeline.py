@@ -204,16 +204,14 @@ def _fading_case(e, q0, fp, ber, alpha_snr, n_pl, c, sigma, n_steps, max_step_m)
     return res, (ours, fied, exact, b_o, b_f, b_x)
 
 
-def _three_panels(plt, e, tx_m, rx_m, run, titles, path):
+def _three_panels(axes, e, tx_m, rx_m, run, titles):
     ours, fied, exact = run[:3]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, tr, ttl in zip(axes, (ours, exact, fied), titles):
         _draw_env(ax, e, tx_m, rx_m)
         _plot_traj(ax, tr.positions, ttl)
-    cio.save_figure(fig, path)
 
 
-def run_fading_obstacles(out_json, fig_traj, fig_ber, fig_layout2, *, M, env, tx_m, rx_m, routers0_m, routers0_three_m,
+def run_fading_obstacles(out_json, fig_traj, fig_ber, fig_three, *, M, env, tx_m, rx_m, routers0_m, routers0_three_m,
                          alpha_snr, n_pl, xi2_db, rho2_db, r_sat_m, r_cut_m, n_steps, max_step_m, layout2):
     """Figs 3.9–3.10 and footnote 3: Prob PL (3.38) vs Fiedler with the fitted channel of 3.3.3.
 
@@ -222,7 +220,8 @@ def run_fading_obstacles(out_json, fig_traj, fig_ber, fig_layout2, *, M, env, tx
     each configuration (Gauss–Hermite), not the gamma approximation the routers optimise.
     Layout 1 (``env``) runs four and three routers; ``layout2`` (a second obstacle layout:
     ``env``, ``tx_m``, ``rx_m``, ``routers0_three_m``) runs the footnote's three routers. On
-    both, the gamma-driven, the exact-objective (3.31) and the Fiedler routers are shown.
+    both, the gamma-driven, the exact-objective (3.31) and the Fiedler routers are shown
+    (``fig_traj``: four routers, layout 1; ``fig_three``: three routers, both layouts).
     """
     plt = _plt()
     c = O.c_of_m(M)
@@ -242,12 +241,18 @@ def run_fading_obstacles(out_json, fig_traj, fig_ber, fig_layout2, *, M, env, tx
     for key, env_k, tx_k, rx_k, r0 in cases:
         q0 = np.vstack([tx_k, r0, rx_k]).astype(float)
         res[key], runs[key] = _fading_case(env_k, q0, fp, ber, alpha_snr, n_pl, c, sigma, n_steps, max_step_m)
-    _three_panels(plt, e, tx_m, rx_m, runs["four"],
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    _three_panels(axes, e, tx_m, rx_m, runs["four"],
                   ("Fig. 3.9 (left): Prob PL, objective (3.38) (gamma)", "Prob PL, exact log-normal objective (3.31)",
-                   "Fig. 3.9 (right): maximising the Fiedler eigenvalue"), fig_traj)
-    _three_panels(plt, e2, layout2["tx_m"], layout2["rx_m"], runs["three_layout2"],
-                  ("layout 2, 3 routers: Prob PL, objective (3.38) (gamma)", "layout 2: exact log-normal objective (3.31)",
-                   "layout 2: maximising the Fiedler eigenvalue"), fig_layout2)
+                   "Fig. 3.9 (right): maximising the Fiedler eigenvalue"))
+    cio.save_figure(fig, fig_traj)
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8.4))  # footnote 3: three routers on both layouts
+    for row, (key, env_k, tx_k, rx_k, _) in zip(axes, cases[1:]):
+        lay = "layout 2" if key.endswith("layout2") else "layout 1"
+        _three_panels(row, env_k, tx_k, rx_k, runs[key],
+                      (f"{lay}, 3 routers: Prob PL, objective (3.38) (gamma)", f"{lay}: exact log-normal objective (3.31)",
+                       f"{lay}: maximising the Fiedler eigenvalue"))
+    cio.save_figure(fig, fig_three)
     fig, ax = plt.subplots(figsize=(5.8, 3.9))
     for key, ls in (("four", "-"), ("three", "--"), ("three_layout2", ":")):
         _, _, _, b_o, b_f, b_x = runs[key]

@@ -96,7 +96,7 @@ def write_claims_and_report(claims_json, section_json, *, obstacles, fading, clo
                             [[k, prof["range_decades"][k], prof["t_best"][k]] for k in sorted(prof["range_decades"])]))
     # figures of the deterministic steps take the count of the step that drew them; the Monte Carlo figures
     # come with theirs (number of channel draws) from the workflow
-    step_draws = {"fig3_2_3_3": nd_ob, "fig3_4": nd_ob, "fig3_9": nd_fa, "fig3_9_layout2": nd_fa, "fig3_10": nd_fa,
+    step_draws = {"fig3_2_3_3": nd_ob, "fig3_4": nd_ob, "fig3_9": nd_fa, "footnote3_three_routers": nd_fa, "fig3_10": nd_fa,
                   "fig3_11": nd_cf, "fig3_12": nd_cf, "fig3_13": nd_cf, **{k: int(a["n_draws"]) for k, a in agg.items()}}
     if prof is not None:
         step_draws["fig3_5_profile"] = int(prof["n_draws"])

@@ -27,9 +27,10 @@ RT_FIGURES = [
     {"path": "results/router/figures/fig3_9.png",
      "caption": "Fig. 3.9: four routers with the fitted channel of 3.3.3 (alpha 3320, n 2.32, xi^2 11.68, beta 1.2 m, rho^2 9.99): "
                 "Prob PL with the gamma objective (3.38), with the exact log-normal objective (3.31), and the Fiedler baseline."},
-    {"path": "results/router/figures/fig3_9_layout2.png",
-     "caption": "Second obstacle layout (footnote 3, three routers, same fitted channel): Prob PL with the gamma objective "
-                "(3.38), with the exact log-normal objective (3.31), and the Fiedler baseline."},
+    {"path": "results/router/figures/footnote3_three_routers.png",
+     "caption": "Footnote 3: three routers on layout 1 (top, the L-shaped corridor) and on a second layout (bottom, two offset "
+                "walls), same fitted channel: Prob PL with the gamma objective (3.38), with the exact log-normal objective (3.31), "
+                "and the Fiedler baseline."},
     {"path": "results/router/figures/fig3_10.png",
      "caption": "Fig. 3.10 and footnote 3: average end-to-end BER (exact log-normal average) along the trajectories, four and three routers (layout 1) and three routers (layout 2)."},
     {"path": "results/router/figures/fig3_11.png", "caption": "Fig. 3.11: power ratio (3.54), p_b,1,m,th = 1e-3, vs m and n_PL."},
@@ -76,7 +77,7 @@ rule router_fading_obstacles:
         json="results/router/fading_obstacles.json",
         traj="results/router/figures/fig3_9.png",
         ber="results/router/figures/fig3_10.png",
-        layout2="results/router/figures/fig3_9_layout2.png",
+        three="results/router/figures/footnote3_three_routers.png",
     input:
         code=lib("router"),
     params:
