@@ -32,3 +32,23 @@ def test_bad_input(kw, msg):
     args.update(kw)
     with pytest.raises(ValueError, match=msg):
         segment_profile(**args)
+
+
+def test_run_profile_reads_the_fig35_estimates_and_names_a_missing_experiment(tmp_path):
+    from commaware import io as cio
+    from commaware.router.pipeline import run_profile
+
+    agg = {"experiments": {"fig3_5": {"n_draws": 2, "fit_tx_mean": {"alpha_db": 30.0, "n_pl": 2.0},
+                                      "fit_rx_mean": {"alpha_db": 32.0, "n_pl": 2.2},
+                                      "sigma_prob_pl_db": [[9.0, 8.0], [10.0, 9.0]]}}}
+    cio.write_json(tmp_path / "fig3_5.json", agg)
+    common = {"tx_m": [5.0, 20.0], "rx_m": [35.0, 20.0], "M": 4}
+    run_profile(tmp_path / "p.json", tmp_path / "p.png", fig35_json=tmp_path / "fig3_5.json", experiment="fig3_5", common=common)
+    out = cio.read_json(tmp_path / "p.json")
+    assert out["alpha_db_hat"] == pytest.approx(31.0) and out["n_pl_hat"] == pytest.approx(2.1)
+    assert out["sigma_hat_db_mean"] == pytest.approx(9.0) and out["D_m"] == pytest.approx(30.0)
+    assert out["range_decades"] == pytest.approx(segment_profile(31.0, 2.1, 9.0, 30.0, 4).range_decades)
+    with pytest.raises(ValueError, match="experiment 'fig3_9' not found"):
+        run_profile(tmp_path / "q.json", tmp_path / "q.png", fig35_json=tmp_path / "fig3_5.json", experiment="fig3_9",
+                    common=common)
+    assert not (tmp_path / "q.json").exists()
