@@ -147,7 +147,7 @@ def test_predictor_ordering_fails_and_explains_with_the_profile():
     res = _run(ob, fa, cf, agg, prof)
     r = res["ch3.predictor_ordering"]
     assert r["status"] == "fails"
-    assert "9.10 dB" in r["why"] and "4.77 dB" in r["why"] and "0.30 decades" in r["why"]
+    assert "9.10 dB" in r["why"] and "4.77 dB" in r["why"] and "0.3 decades" in r["why"]
     assert r["spread"]["det_pl"]["se"] > 0  # means reported with standard errors
     assert res["ch3.prob_pl_beats_det_pl"]["status"] == "fails"
     assert res["ch3.prob_plsh_beats_prob_pl"]["status"] == "holds"

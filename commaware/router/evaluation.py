@@ -154,8 +154,8 @@ def _fig35(agg, prof, seed) -> list[dict[str, Any]]:
         mech = (f"mechanism: the routers' estimated sigma-hat = sqrt(xi-hat^2 + rho-hat^2) is {prof['sigma_hat_db_mean']:.2f} dB "
                 f"(per draw and link {prof['sigma_hat_db_min']:.2f}-{prof['sigma_hat_db_max']:.2f} dB), above Lemma 7's "
                 f"concavity bound {prof['lemma7_sigma_bound_db']:.2f} dB at n-hat = {prof['n_pl_hat']:.2f}; along the "
-                f"TX-RX segment (middle 80 %) the Prob PL objective (3.37) varies by only {rd['prob_pl_gamma']:.2f} decades "
-                f"(exact log-normal {rd['prob_pl_lognormal']:.2f}, Det PL {rd['det_pl']:.2f}), with its minimum at "
+                f"TX-RX segment (middle 80 %) the Prob PL objective (3.37) varies by only {rd['prob_pl_gamma']:.2g} decades "
+                f"(exact log-normal {rd['prob_pl_lognormal']:.2g}, Det PL {rd['det_pl']:.2g}), with its minimum at "
                 f"{prof['t_best']['prob_pl_gamma']:.2f} D from the TX (Det PL: {prof['t_best']['det_pl']:.2f} D), so predictors "
                 f"that differ only in sigma cannot move the router to places an order of magnitude apart")
     details = {"strategies": st, "mean_se_over_draws": stats, "profile": None if prof is None else
