@@ -117,6 +117,9 @@ def test_draws_needed_scales_with_interval():
     assert cmp.verdict(">") == "inconclusive"
     need = cmp.draws_needed()
     assert need is not None and need > 40
+    # an asymmetric interval containing 0 never claims fewer draws than it has
+    skewed = paired_bootstrap(np.r_[np.full(4, 0.1), [-3.0]], seed=0, statistic="mean")
+    assert skewed.verdict(">") == "inconclusive" and skewed.draws_needed() > skewed.n
 
 
 _CMP = Claim(id="chX.cmp", source="-", statement="A beats B", rule="A - B > 0 (paired)", kind="comparison",

@@ -48,13 +48,15 @@ class PairedComparison:
     def draws_needed(self) -> int | None:
         """Draws that would make the interval exclude zero if the estimate stayed as it is.
 
-        The interval's half-width shrinks as 1/sqrt(n), so ``n * (half-width / |estimate|)^2``;
-        ``None`` when the estimate is zero (no number of draws decides it).
+        The interval's extent on the side towards zero, ``w``, shrinks as 1/sqrt(n), so
+        ``n * (w / |estimate|)^2`` (at least ``n`` while the interval contains zero, since then
+        ``w >= |estimate|``); ``None`` when the estimate is zero (no number of draws decides it).
         """
-        half = 0.5 * (self.ci_high - self.ci_low)
-        if self.n == 0 or not math.isfinite(half) or self.estimate == 0:
+        if self.n == 0 or self.estimate == 0 or not math.isfinite(self.ci_low + self.ci_high + self.estimate):
             return None
-        return int(math.ceil(self.n * (half / abs(self.estimate)) ** 2))
+        w = self.estimate - self.ci_low if self.estimate > 0 else self.ci_high - self.estimate
+        return max(int(math.ceil(self.n * (w / abs(self.estimate)) ** 2)), self.n + 1 if w >= abs(self.estimate)
+                   else 1)
 
     def as_spread(self) -> dict[str, Any]:
         """The claim's ``spread``: the interval and everything needed to recompute it."""
