@@ -1,7 +1,7 @@
 """Chapter 6: clustering and path planning for robotic data collection with space-filling curves.
 
 - :mod:`.sfc`: the Sierpinski curve SF and SF^-1 (6.1), Lemma 24.
-- :mod:`.tours`: curve tours, 2-opt, exact and OR-Tools reference tours.
+- :mod:`.tours`: curve tours, 2-opt, exact (DP and a proven-optimal integer program) and OR-Tools reference tours.
 - :mod:`.motion_times`: exact optimal motion times of (6.11)/(6.22), the bound (6.7) and Lemma 25 (6.9)-(6.10).
 - :mod:`.cost`: problem parameters, sensor densities, the communication cost over Voronoi cells (6.2)-(6.4).
 - :mod:`.bounds`: (6.6), (6.12)-(6.16), Theorem 8 (6.17)-(6.20).
@@ -17,8 +17,10 @@ from .algorithms import (
     algorithm3,
     evaluate_plan,
     no_clustering_plan,
+    SingleStop,
     optimal_single_stop,
     optimize_stops,
+    single_stop,
     visit_all_plan,
 )
 from .bounds import (
@@ -46,7 +48,10 @@ from .cost import (
     uniform_density,
 )
 from .motion_times import (
+    MOTION_SOLVERS,
     MotionTimes,
+    generic_motion_times,
+    solve_motion_times,
     energy_accel_j,
     energy_accel_upper_j,
     lemma25_optimal_value_j,
@@ -54,6 +59,15 @@ from .motion_times import (
     upper_bound_times,
 )
 from .sfc import C_SF_SIERPINSKI, MAX_DEPTH, Workspace, curve_mu, curve_polyline, locality_ratio, sf, sf_inverse
-from .tours import BHH_CONSTANT, curve_tour, exact_tour, ortools_tour, tour_legs_m, tour_length_m, two_opt
+from .tours import (
+    BHH_CONSTANT,
+    curve_tour,
+    exact_tour,
+    optimal_tour,
+    ortools_tour,
+    tour_legs_m,
+    tour_length_m,
+    two_opt,
+)
 
 __all__ = [name for name in dir() if not name.startswith("_")]

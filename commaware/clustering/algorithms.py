@@ -19,7 +19,7 @@ from scipy.optimize import minimize
 
 from .bounds import n_c_star
 from .cost import ClusteringParams, Demand, assign_cells, comm_cost_j
-from .motion_times import MotionTimes, _g1, optimal_motion_times
+from .motion_times import MotionTimes, _g1, solve_motion_times
 from .sfc import sf, sf_inverse
 from .tours import curve_tour, tour_legs_m, two_opt
 
@@ -30,6 +30,8 @@ __all__ = [
     "algorithm2",
     "algorithm3",
     "optimal_single_stop",
+    "single_stop",
+    "SingleStop",
     "no_clustering_plan",
     "visit_all_plan",
     "optimize_stops",
@@ -67,18 +69,27 @@ class Plan:
         return float(tour_legs_m(self.stops_m).sum())
 
 
-def evaluate_plan(params: ClusteringParams, demand: Demand, stops_m, history=(), info=None) -> Plan:
-    """Optimal motion times for the tour through ``stops_m`` (in the given order) and the total cost (6.3)."""
+def evaluate_plan(params: ClusteringParams, demand: Demand, stops_m, history=(), info=None,
+                  motion_solver: str = "exact") -> Plan:
+    """Optimal motion times for the tour through ``stops_m`` (in the given order) and the total cost (6.3).
+
+    ``motion_solver``: "exact" (the KKT solution of (6.11)) or "generic" (SLSQP on the same problem,
+    :func:`.motion_times.generic_motion_times`); the solver's status is ``plan.motion.status``.
+    """
     stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
     legs = tour_legs_m(stops)
-    mt = optimal_motion_times(legs, params.motion_budget_s, params.motion)
+    mt = solve_motion_times(legs, params.motion_budget_s, params.motion, motion_solver)
     comm = comm_cost_j(params, demand, stops)
     total = comm + params.varpi * mt.total_j
     return Plan(stops, mt.times_s, comm, mt.total_j, total, mt, tuple(history), dict(info or {}))
 
 
 def no_clustering_plan(params: ClusteringParams, demand: Demand, stop_m=None) -> Plan:
-    """N = 1: one stop (default the centre of W, optimal for uniform sensors, (6.4)); no motion."""
+    """N = 1: one stop (default the centre of W, optimal for uniform sensors on W, (6.4)); no motion.
+
+    For sensors that are not uniform on W (realised sensors, non-uniform p(x)) the centre is not
+    optimal: :func:`single_stop` gives q_1* of (6.21), and :func:`algorithm2` refines a single stop too.
+    """
     q = params.workspace.center_m if stop_m is None else np.asarray(stop_m, dtype=float)
     return evaluate_plan(params, demand, q[None, :], info={"algorithm": "no clustering"})
 
@@ -88,12 +99,14 @@ def algorithm1(
     demand: Demand,
     n_max: int | None = None,
     depth: int = 40,
+    motion_solver: str = "exact",
 ) -> Plan:
     """Algorithm 1 (initial phase): N* equally spaced curve stops phi_i = (2i-1)/(2N), N in 1..N_max.
 
     N_max defaults to ceil(N_c*) of (6.15). For each N the tour is the curve order and the
-    motion times solve (6.11) exactly; N = 1 is the centre of W (6.4). Returns the best plan;
-    ``history`` holds (N, total_j, comm_j, motion_j) for every N tried.
+    motion times solve (6.11) (exactly, or with the generic solver: ``motion_solver``); N = 1 is
+    the centre of W (6.4). Returns the best plan; ``history`` holds (N, total_j, comm_j, motion_j)
+    for every N tried; ``info['motion_status']`` counts the motion solves by status.
     """
     if n_max is None:
         n_max = int(math.ceil(n_c_star(params)))
@@ -101,13 +114,15 @@ def algorithm1(
         raise ValueError(f"n_max must be a positive integer, got {n_max!r}")
     best = no_clustering_plan(params, demand)
     hist = [(1, best.total_j, best.comm_j, best.motion_j)]
+    statuses: dict = {}
     for n in range(2, int(n_max) + 1):
         phi = (2.0 * np.arange(1, n + 1) - 1.0) / (2.0 * n)
-        plan = evaluate_plan(params, demand, sf(phi, depth, params.workspace))
+        plan = evaluate_plan(params, demand, sf(phi, depth, params.workspace), motion_solver=motion_solver)
+        statuses[plan.motion.status] = statuses.get(plan.motion.status, 0) + 1
         hist.append((n, plan.total_j, plan.comm_j, plan.motion_j))
         if plan.total_j < best.total_j:
             best = plan
-    info = {"algorithm": "1", "n_max": int(n_max), "n_star": best.n_stops}
+    info = {"algorithm": "1", "n_max": int(n_max), "n_star": best.n_stops, "motion_status": statuses}
     return dataclasses.replace(best, history=tuple(hist), info=info)
 
 
@@ -276,6 +291,8 @@ def algorithm2(
     max_iter: int = 30,
     rtol: float = 1e-4,
     depth: int = 40,
+    motion_solver: str = "exact",
+    stop_method: str = "newton",
 ) -> Plan:
     """Algorithm 2: Lloyd-type refinement of stops, Voronoi cells, tour and motion times (fixed N).
 
@@ -286,27 +303,34 @@ def algorithm2(
     last iteration, otherwise the old tour is kept and the times are solved again. Stops when the
     total cost decreases by less than ``rtol`` (relative). ``history`` is the total cost per iteration
     (non-increasing by construction); ``info['tour_rejections']`` counts rejected tours.
+
+    A single stop (N = 1, e.g. Algorithm 1 chose no clustering) is refined too: step 3 then
+    moves the stop to the minimiser of the communication cost of its one cell (q_1* of (6.21)),
+    which is cheaper than the centre of W whenever the sensors are not uniform on W.
+    ``motion_solver``/``stop_method``: the solvers of steps 6 and 3 ("exact"/"newton" by default;
+    "generic"/"lbfgsb" for the straightforward general-purpose re-implementation).
+    ``info['stop_step_status']`` and ``info['motion_status']`` keep every solver status.
     """
     if tour_method not in TOUR_METHODS:
         raise ValueError(f"tour_method must be one of {TOUR_METHODS}, got {tour_method!r}")
-    if initial.n_stops == 1:
-        return dataclasses.replace(initial, history=(initial.total_j,), info={**initial.info, "algorithm": "2",
-                                                                               "iterations": 0, "tour_rejections": 0})
     cur = initial
     hist = [cur.total_j]
     rejections = 0
     stop_status = []
+    motion_status = []
     it = 0
     for it in range(1, max_iter + 1):
         cells, _ = assign_cells(demand, cur.stops_m)
-        q_new, st = optimize_stops(params, demand, cur.stops_m, cells, cur.times_s)
+        q_new, st = optimize_stops(params, demand, cur.stops_m, cells, cur.times_s, method=stop_method)
         stop_status.append(st["status"])
-        keep_plan = evaluate_plan(params, demand, q_new)  # old tour (same order), new cells, new times
+        keep_plan = evaluate_plan(params, demand, q_new, motion_solver=motion_solver)  # old tour, new cells/times
+        motion_status.append(keep_plan.motion.status)
         order = _new_tour(params, q_new, tour_method, depth)
         if np.array_equal(order, np.arange(q_new.shape[0])):
             cand = keep_plan
         else:
-            new_plan = evaluate_plan(params, demand, q_new[order])
+            new_plan = evaluate_plan(params, demand, q_new[order], motion_solver=motion_solver)
+            motion_status.append(new_plan.motion.status)
             if new_plan.total_j <= cur.total_j:  # step 7: accept the new tour unless the cost increases
                 cand = new_plan
             else:
@@ -320,40 +344,88 @@ def algorithm2(
         if decrease <= rtol * abs(cur.total_j):
             break
     info = {**initial.info, "algorithm": "2", "iterations": it, "tour_rejections": rejections,
-            "tour_method": tour_method, "stop_step_status": stop_status}
+            "tour_method": tour_method, "stop_step_status": stop_status, "motion_status": motion_status,
+            "motion_solver": motion_solver, "stop_method": stop_method}
     return dataclasses.replace(cur, history=tuple(hist), info=info)
 
 
-def optimal_single_stop(params: ClusteringParams, demand: Demand) -> np.ndarray:
-    """q_1* of (6.21): argmin_q int p(x) ||x - q||^n dx over W (convex; L-BFGS-B from the density mean)."""
+@dataclasses.dataclass(frozen=True)
+class SingleStop:
+    """q_1* of (6.21) and how the solve went.
+
+    stop_m: (2,) the stop, m; status: "optimal" when the projected gradient (the KKT condition
+    on the box W) is below ``tol`` relative to the gradient scale, else "not converged";
+    kkt_residual: that relative projected-gradient norm; solver_success/message/nit: L-BFGS-B's own report;
+    objective: int p(x) ||x - q||^n dx at the stop (m^n).
+    """
+
+    stop_m: np.ndarray
+    status: str
+    kkt_residual: float
+    solver_success: bool
+    message: str
+    nit: int
+    objective: float
+
+
+def single_stop(params: ClusteringParams, demand: Demand, tol: float = 1e-6) -> SingleStop:
+    """q_1* of (6.21): argmin_q int p(x) ||x - q||^n dx over W (convex; L-BFGS-B from the density mean).
+
+    L-BFGS-B's ``success`` flag is kept, but the verdict is the optimality condition itself: the
+    projected gradient on the box W, relative to sum_j w_j n ||x_j - q||^(n-1) (the gradient's scale),
+    must be below ``tol`` (a line-search stop at the optimum is then still "optimal"; a stop far
+    from it is "not converged").
+    """
     x = demand.points_m
     w = demand.weights
     k = params.n_pl
-    q0 = np.clip(w @ x, *zip(*params.workspace.bounds)) if False else w @ x
+    (xa, xb), (ya, yb) = params.workspace.bounds
+    lo = np.array([xa, ya])
+    hi = np.array([xb, yb])
+    q0 = np.clip(w @ x, lo, hi)
     scale = float(np.dot(w, np.linalg.norm(x - q0, axis=1) ** k)) or 1.0
 
-    def fun(q):
+    def raw(q):
         diff = q - x
         r = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        f = np.dot(w, r**k)
+        f = float(np.dot(w, r**k))
         g = (w * k * np.where(r > 0, r ** (k - 2), 0.0)) @ diff
+        return f, g, float(np.dot(w * k, r ** (k - 1)))
+
+    def fun(q):
+        f, g, _ = raw(q)
         return f / scale, g / scale
 
-    res = minimize(fun, q0, jac=True, method="L-BFGS-B", bounds=list(params.workspace.bounds),
+    res = minimize(fun, q0, jac=True, method="L-BFGS-B", bounds=[(xa, xb), (ya, yb)],
                    options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 500})
-    return np.asarray(res.x, dtype=float)
+    q = np.clip(np.asarray(res.x, dtype=float), lo, hi)
+    f, g, gscale = raw(q)
+    # projected gradient: components pushing out of the box at an active bound do not count
+    pg = np.where(((q <= lo) & (g > 0)) | ((q >= hi) & (g < 0)), 0.0, g)
+    resid = float(np.linalg.norm(pg) / max(gscale, 1e-300))
+    status = "optimal" if resid < tol else "not converged"
+    return SingleStop(q, status, resid, bool(res.success), str(res.message), int(res.nit), f)
 
 
-def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_rounds: int = 60) -> Plan:
+def optimal_single_stop(params: ClusteringParams, demand: Demand) -> np.ndarray:
+    """q_1* of (6.21) as an array (2,) (see :func:`single_stop` for the solver status, which this drops)."""
+    return single_stop(params, demand).stop_m
+
+
+def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_rounds: int = 60,
+               motion_solver: str = "exact") -> Plan:
     """Algorithm 3 (non-uniform sensors): add curve stops at arc centres while (6.22) does not increase.
 
     Starts from q_1* of (6.21) with SF^-1(q_1*) as the origin of the curve parameter; each round
     tries the centre of every arc between adjacent stops (in curve order), keeping it if the
     optimal value of (6.22) (Voronoi communication cost + varpi * optimal motion cost along the
     curve-ordered tour) does not increase, and splitting the arc. Stops when a round adds nothing.
-    ``info['rounds']``, ``info['tested']`` count the work; ``history`` the accepted totals.
+    ``info['rounds']``, ``info['tested']`` count the work; ``history`` the accepted totals;
+    ``info['q1_status']`` is the status of the (6.21) solve and ``info['motion_status']`` counts
+    the motion solves by status.
     """
-    q1 = optimal_single_stop(params, demand)
+    q1s = single_stop(params, demand)
+    q1 = q1s.stop_m
     phi0 = float(sf_inverse(q1, depth, params.workspace))
     base = no_clustering_plan(params, demand, q1)
     k = params.n_pl
@@ -367,6 +439,7 @@ def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_ro
     hist = [cur_total]
     tested = 0
     rounds = 0
+    statuses: dict = {}
     divide = True
     while divide and rounds < max_rounds:
         rounds += 1
@@ -382,7 +455,8 @@ def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_ro
             dist = np.minimum(best_d, d_new)
             comm = float(np.dot(wcoef, dist**k))
             legs = tour_legs_m(qs[order])
-            mt = optimal_motion_times(legs, params.motion_budget_s, params.motion)
+            mt = solve_motion_times(legs, params.motion_budget_s, params.motion, motion_solver)
+            statuses[mt.status] = statuses.get(mt.status, 0) + 1
             total = comm + params.varpi * mt.total_j
             tested += 1
             if total <= cur_total:
@@ -398,10 +472,11 @@ def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_ro
         arcs = new_arcs
     order = np.argsort(np.array(stops_phi), kind="stable")
     stops = np.vstack(stops_q)[order]
-    plan = evaluate_plan(params, demand, stops)
+    plan = evaluate_plan(params, demand, stops, motion_solver=motion_solver)
     cur_plan = plan
     info = {"algorithm": "3", "rounds": rounds, "tested": tested, "q1_star_m": q1.tolist(),
-            "phi0": phi0, "n_star": plan.n_stops, "no_clustering_j": base.total_j}
+            "q1_status": q1s.status, "q1_kkt_residual": q1s.kkt_residual, "q1_solver_success": q1s.solver_success,
+            "phi0": phi0, "n_star": plan.n_stops, "no_clustering_j": base.total_j, "motion_status": statuses}
     return dataclasses.replace(cur_plan, history=tuple(hist), info=info)
 
 
@@ -415,5 +490,5 @@ def visit_all_plan(params: ClusteringParams, sensors_m, depth: int = 40) -> Plan
     order = curve_tour(s, params.workspace, depth)
     stops = s[order]
     legs = tour_legs_m(stops)
-    mt = optimal_motion_times(legs, params.motion_budget_s, params.motion)
+    mt = solve_motion_times(legs, params.motion_budget_s, params.motion)
     return Plan(stops, mt.times_s, 0.0, mt.total_j, params.varpi * mt.total_j, mt, (), {"algorithm": "visit all"})

@@ -50,7 +50,7 @@ class ClusteringParams:
 
     Attributes
     ----------
-    workspace: the square W (side S, m).
+    workspace: the workspace W (the square of side S, m, of the text, or a rectangle).
     m_sensors: number of sensors m.
     n_pl: path-loss exponent n_PL.
     chi2_db: total fading variance chi^2_dB = xi^2 + rho^2, dB^2 (uncorrelated channel, 6.2).
@@ -105,7 +105,8 @@ class ClusteringParams:
 
     @property
     def side_m(self) -> float:
-        return float(self.workspace.side_m)
+        """S of 6.3.2: the side of the square W; max(S, H) for a rectangle (:attr:`Workspace.extent_m`)."""
+        return float(self.workspace.extent_m)
 
     @property
     def power_at_1m_w(self) -> float:
@@ -175,13 +176,20 @@ def gaussian_mixture_density(means_m, sigma_m: float, weights=None) -> Callable[
 
 
 def density_demand(pdf: Callable[[np.ndarray], np.ndarray], workspace: Workspace, n_grid: int) -> Demand:
-    """Midpoint quadrature of p(x) on an n_grid x n_grid grid of W; p is normalised over W (6.6)."""
+    """Midpoint quadrature of p(x) on W; p is normalised over W (6.6).
+
+    n_grid cells along the longer side of W and round(n_grid H/S) (>= 2) along the shorter, so the
+    cells stay nearly square on a rectangle (n_grid x n_grid on the square of the text).
+    """
     if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 2:
         raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
     n = int(n_grid)
-    h = workspace.side_m / n
-    c = (np.arange(n) + 0.5) * h
-    xx, yy = np.meshgrid(workspace.x0_m + c, workspace.y0_m + c)
+    w_m, h_m = workspace.side_m, workspace.height_m
+    nx = n if w_m >= h_m else max(2, int(round(n * w_m / h_m)))
+    ny = n if h_m >= w_m else max(2, int(round(n * h_m / w_m)))
+    cx = (np.arange(nx) + 0.5) * (w_m / nx)
+    cy = (np.arange(ny) + 0.5) * (h_m / ny)
+    xx, yy = np.meshgrid(workspace.x0_m + cx, workspace.y0_m + cy)
     pts = np.column_stack([xx.ravel(), yy.ravel()])
     w = np.asarray(pdf(pts), dtype=float)
     if np.any(~np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
@@ -252,6 +260,19 @@ def c1_constant(n_pl: float, n_gauss: int = 200) -> float:
     return float(4.0 * np.einsum("i,j,ij->", wu, wu, (xx**2 + yy**2) ** (0.5 * n_pl)))
 
 
-def no_clustering_cost_uniform_j(params: ClusteringParams) -> float:
-    """E_tot,noCl,unif of (6.4): m alpha S^n (2^R - 1) rho T C_1/(K B R), J (stop at the centre of W)."""
-    return float(params.m_sensors * params.comm_coeff_j * params.side_m**params.n_pl * c1_constant(params.n_pl))
+def no_clustering_cost_uniform_j(params: ClusteringParams, n_gauss: int = 200) -> float:
+    """E_tot,noCl,unif of (6.4): m alpha S^n (2^R - 1) rho T C_1/(K B R), J (stop at the centre of W).
+
+    On a rectangle S x H the factor S^n C_1 becomes the mean of ||x - centre||^n over W (the same
+    Gauss-Legendre rule, on [0, S/2] x [0, H/2]); it equals S^n C_1 when H = S.
+    """
+    ws = params.workspace
+    if ws.is_square:
+        moment = ws.side_m**params.n_pl * c1_constant(params.n_pl, n_gauss)
+    else:
+        g, wg = np.polynomial.legendre.leggauss(n_gauss)
+        ux = 0.25 * ws.side_m * (g + 1.0)
+        uy = 0.25 * ws.height_m * (g + 1.0)
+        xx, yy = np.meshgrid(ux, uy, indexing="ij")
+        moment = float(np.einsum("i,j,ij->", 0.5 * wg, 0.5 * wg, (xx**2 + yy**2) ** (0.5 * params.n_pl)))
+    return float(params.m_sensors * params.comm_coeff_j * moment)

@@ -33,7 +33,13 @@ __all__ = [
     "optimal_motion_times",
     "upper_bound_times",
     "lemma25_optimal_value_j",
+    "generic_motion_times",
+    "MOTION_SOLVERS",
+    "solve_motion_times",
 ]
+
+MOTION_SOLVERS = ("exact", "generic")
+"""``"exact"``: :func:`optimal_motion_times` (KKT multiplier); ``"generic"``: :func:`generic_motion_times` (SLSQP)."""
 
 
 def _kappas(motion) -> tuple[float, float, float, float]:
@@ -253,3 +259,61 @@ def lemma25_optimal_value_j(d_tot_m, n_stops: int, budget_s: float, motion) -> n
     v69 = (2.0 * math.sqrt(k1 * k4) + k2) * d_tot + 2.0 * k4 * math.sqrt(k3 / k1) * n_stops
     v610 = k1 * d_tot**2 / (budget_s - c2 * n_stops) + k2 * d_tot + k4 * budget_s
     return np.where(budget_s >= free, v69, v610)
+
+
+def generic_motion_times(d_m, budget_s: float, motion, max_iter: int = 500) -> MotionTimes:
+    """The motion-time problem of (6.11)/(6.22) handed to a general-purpose NLP solver (SLSQP).
+
+    The same convex problem as :func:`optimal_motion_times` (sum_e E_M(d_e, t_e) of (2.17) s.t.
+    sum_e t_e <= budget_s), solved the straightforward way a MATLAB ``fmincon`` run would solve it:
+    sequential quadratic programming with finite-difference gradients from equal-share times. It
+    serves as the "same formulation" reference of the run-time claim; ``status`` is the solver's
+    own verdict ("optimal" only when SLSQP reports success) and ``kkt_residual`` is measured as in
+    :func:`optimal_motion_times`.
+    """
+    from scipy.optimize import minimize
+
+    k1, k2, k3, k4 = _kappas(motion)
+    d = np.asarray(d_m, dtype=float).reshape(-1)
+    if np.any(~np.isfinite(d)) or np.any(d < 0):
+        raise ValueError("d_m must be finite and >= 0")
+    moving = d > 0
+    times = np.zeros_like(d)
+    if not np.any(moving):
+        return MotionTimes(times, np.zeros_like(d), 0.0, 0.0, False, float(budget_s), "optimal", 0.0)
+    if not (math.isfinite(budget_s) and budget_s > 0):
+        raise ValueError(f"budget_s must be finite and > 0 when some leg has d > 0, got {budget_s!r}")
+    dm = d[moving]
+    scale = float(np.sum(energy_accel_j(dm, np.full(dm.size, budget_s / dm.size), motion))) or 1.0
+    t0 = np.minimum(dm * math.sqrt(k1 / k4), budget_s * dm / dm.sum())  # feasible start
+    lo = 1e-9 * budget_s
+
+    def f(t):
+        return float(np.sum(energy_accel_j(dm, np.maximum(t, lo), motion))) / scale
+
+    res = minimize(f, t0, method="SLSQP", bounds=[(lo, budget_s)] * dm.size,
+                   constraints=[{"type": "ineq", "fun": lambda t: (budget_s - t.sum()) / budget_s}],
+                   options={"maxiter": int(max_iter), "ftol": 1e-12})
+    t = np.clip(np.asarray(res.x, dtype=float), lo, budget_s)
+    if t.sum() > budget_s:
+        t = t * (budget_s / t.sum())
+    times[moving] = t
+    energy = energy_accel_j(d, times, motion)
+    c = math.sqrt(k3 / k1)
+    g1 = _g1(t, c)
+    gp = np.tanh(t / (2 * c)) ** 2 if c > 0 else np.ones_like(t)
+    grad = k1 * dm * dm * gp / (g1 * g1) - k4  # -dE/dt per leg
+    active = bool(t.sum() >= budget_s * (1 - 1e-6))
+    lam = float(np.median(grad)) if active else 0.0
+    resid = float(np.max(np.abs(grad - max(lam, 0.0))) / max(k4, abs(lam), 1e-300))
+    status = "optimal" if res.success else "not converged"
+    return MotionTimes(times, energy, float(energy.sum()), max(lam, 0.0), active, float(budget_s), status, resid)
+
+
+def solve_motion_times(d_m, budget_s: float, motion, solver: str = "exact") -> MotionTimes:
+    """Dispatch the motion-time problem of (6.11)/(6.22) to one of :data:`MOTION_SOLVERS`."""
+    if solver == "exact":
+        return optimal_motion_times(d_m, budget_s, motion)
+    if solver == "generic":
+        return generic_motion_times(d_m, budget_s, motion)
+    raise ValueError(f"motion_solver must be one of {MOTION_SOLVERS}, got {solver!r}")

@@ -52,41 +52,79 @@ C_SF_SIERPINSKI = 2.0
 
 @dataclasses.dataclass(frozen=True)
 class Workspace:
-    """The square workspace W = [x0, x0 + S] x [y0, y0 + S] of ch. 6.
+    """The rectangular workspace W = [x0, x0 + S] x [y0, y0 + H] of ch. 6 (a square when H = S).
+
+    The dissertation's W is a square of side S; a rectangle (e.g. a 40 m x 30 m yard, or the extent
+    of a measured campaign, :meth:`from_bounds`) carries the Sierpinski curve of the unit square by
+    the affine map (x, y) -> (x0 + S x, y0 + H y). That map preserves uniform densities (Lemma 24
+    holds unchanged) and stretches distances by at most max(S, H), so (6.1) holds with S replaced
+    by :attr:`extent_m` = max(S, H), and so do the bounds built on it ((6.6), (6.12)-(6.20)).
 
     Attributes
     ----------
-    side_m: side length S, m (> 0).
+    side_m: side length S along x, m (> 0) (the square's side).
     x0_m, y0_m: lower-left corner, m.
+    height_m: side length H along y, m (> 0); ``None`` (default) gives the square H = S.
     """
 
     side_m: float
     x0_m: float = 0.0
     y0_m: float = 0.0
+    height_m: float | None = None
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.side_m) and self.side_m > 0):
             raise ValueError(f"side_m must be a finite positive length in m, got {self.side_m!r}")
         if not (np.isfinite(self.x0_m) and np.isfinite(self.y0_m)):
             raise ValueError(f"x0_m, y0_m must be finite, got {self.x0_m!r}, {self.y0_m!r}")
+        if self.height_m is None:
+            object.__setattr__(self, "height_m", float(self.side_m))
+        elif not (np.isfinite(self.height_m) and self.height_m > 0):
+            raise ValueError(f"height_m must be a finite positive length in m, got {self.height_m!r}")
+
+    @classmethod
+    def from_bounds(cls, x_min_m: float, x_max_m: float, y_min_m: float, y_max_m: float) -> "Workspace":
+        """The rectangle [x_min, x_max] x [y_min, y_max] (e.g. a campaign's extent), m."""
+        vals = [float(v) for v in (x_min_m, x_max_m, y_min_m, y_max_m)]
+        if not all(np.isfinite(vals)):
+            raise ValueError(f"workspace bounds must be finite, got {vals!r}")
+        if not (vals[1] > vals[0] and vals[3] > vals[2]):
+            raise ValueError(f"workspace bounds need x_max > x_min and y_max > y_min, got {vals!r}")
+        return cls(vals[1] - vals[0], vals[0], vals[2], vals[3] - vals[2])
+
+    @property
+    def width_m(self) -> float:
+        return float(self.side_m)
+
+    @property
+    def extent_m(self) -> float:
+        """max(S, H): the length that replaces S in (6.1) and the bounds of 6.3.2 (S for the square)."""
+        return float(max(self.side_m, self.height_m))
+
+    @property
+    def is_square(self) -> bool:
+        return bool(self.side_m == self.height_m)
 
     @property
     def area_m2(self) -> float:
-        return float(self.side_m) ** 2
+        return float(self.side_m) * float(self.height_m)
 
     @property
     def center_m(self) -> np.ndarray:
-        return np.array([self.x0_m + 0.5 * self.side_m, self.y0_m + 0.5 * self.side_m])
+        return np.array([self.x0_m + 0.5 * self.side_m, self.y0_m + 0.5 * self.height_m])
 
     @property
     def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        return ((self.x0_m, self.x0_m + self.side_m), (self.y0_m, self.y0_m + self.side_m))
+        return ((self.x0_m, self.x0_m + self.side_m), (self.y0_m, self.y0_m + self.height_m))
+
+    def _scale(self) -> np.ndarray:
+        return np.array([self.side_m, self.height_m], dtype=float)
 
     def to_unit(self, points_m: np.ndarray) -> np.ndarray:
-        return (np.asarray(points_m, dtype=float) - [self.x0_m, self.y0_m]) / self.side_m
+        return (np.asarray(points_m, dtype=float) - [self.x0_m, self.y0_m]) / self._scale()
 
     def from_unit(self, unit: np.ndarray) -> np.ndarray:
-        return np.asarray(unit, dtype=float) * self.side_m + [self.x0_m, self.y0_m]
+        return np.asarray(unit, dtype=float) * self._scale() + [self.x0_m, self.y0_m]
 
     def contains(self, points_m: np.ndarray, tol_m: float = 0.0) -> np.ndarray:
         p = np.atleast_2d(np.asarray(points_m, dtype=float))
@@ -126,7 +164,7 @@ def sf(phi, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
     phi: array of parameters; taken modulo 1 (C = [0, 1) is a circle).
     depth: recursion depth L (1..52): SF is evaluated on the depth-L polygonal curve, exact at
         every parameter with at most L binary digits.
-    workspace: the square W (default the unit square).
+    workspace: the workspace W (default the unit square; a rectangle carries the affinely mapped curve).
     Returns an array of shape ``phi.shape + (2,)`` of points in W, m.
     """
     depth = _check_depth(depth)
@@ -180,7 +218,7 @@ def sf_inverse(points, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarr
         raise ValueError("points must be finite")
     tol = 1e-12
     if np.any((u < -tol) | (u > 1.0 + tol)):
-        raise ValueError("points must lie inside the workspace square")
+        raise ValueError("points must lie inside the workspace W")
     u = np.clip(u, 0.0, 1.0)
     x = u[:, 0]
     y = u[:, 1]
@@ -219,12 +257,15 @@ def curve_mu(phi1, phi2) -> np.ndarray:
 
 
 def locality_ratio(phi1, phi2, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
-    """||SF(phi1) - SF(phi2)|| / (S mu(phi1, phi2)): (6.1) says this is <= C_SF (= 2 for Sierpinski)."""
+    """||SF(phi1) - SF(phi2)|| / (S mu(phi1, phi2)): (6.1) says this is <= C_SF (= 2 for Sierpinski).
+
+    S is :attr:`Workspace.extent_m` (the side of the square; max(S, H) for a rectangle).
+    """
     x1 = sf(phi1, depth, workspace)
     x2 = sf(phi2, depth, workspace)
     mu = curve_mu(phi1, phi2)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.linalg.norm(x1 - x2, axis=-1) / (workspace.side_m * mu)
+        ratio = np.linalg.norm(x1 - x2, axis=-1) / (workspace.extent_m * mu)
     return np.where(mu > 0, ratio, 0.0)
 
 

@@ -1,4 +1,4 @@
-"""Tours over points: space-filling-curve tours (6.1), 2-opt, exact (python-tsp) and OR-Tools references."""
+"""Tours over points: space-filling-curve tours (6.1), 2-opt, exact (python-tsp DP; DFJ integer program) and OR-Tools."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ import numpy as np
 
 from .sfc import Workspace, sf_inverse
 
-__all__ = ["tour_legs_m", "tour_length_m", "curve_tour", "two_opt", "exact_tour", "ortools_tour", "BHH_CONSTANT"]
+__all__ = ["tour_legs_m", "tour_length_m", "curve_tour", "two_opt", "exact_tour", "optimal_tour", "ortools_tour",
+           "BHH_CONSTANT"]
 
 BHH_CONSTANT = 0.7124
 """Beardwood-Halton-Hammersley constant: optimal tour ~ 0.7124 sqrt(N A) for N i.i.d. uniform points."""
@@ -133,3 +134,105 @@ def ortools_tour(points_m, time_limit_s: float = 2.0, solution_limit: int | None
         idx = sol.Value(routing.NextVar(idx))
     order = np.asarray(order, dtype=int)
     return order, tour_length_m(p, order), str(routing.status())
+
+
+def optimal_tour(points_m, max_rounds: int = 200, time_limit_s: float | None = None, mip_rel_gap: float = 1e-9):
+    """A closed tour proven optimal: the Dantzig-Fulkerson-Johnson integer program, solved by HiGHS.
+
+    minimise sum_{i<j} d_ij x_ij  s.t.  sum_j x_ij = 2 (every point has degree 2), x binary, and
+    sum_{i<j in S} x_ij <= |S| - 1 for the subtours S found so far (subtour elimination, added
+    lazily). Phase 1 solves the LP relaxation and adds a cut for every connected component of its
+    support until the support is connected; phase 2 solves the integer program and adds a cut for
+    every subtour of its solution until the solution is one tour. The last integer solve is
+    optimal (HiGHS status "Optimal", relative gap <= ``mip_rel_gap``) for a relaxation of the TSP
+    whose optimum is a tour, hence optimal for the TSP: no Concorde, no heuristic.
+
+    Returns ``(order, length_m, info)``; ``info['status']`` is "optimal" or "not proven" (round or
+    time limit hit, or a solve that HiGHS did not report optimal), with the rounds, cuts, the LP
+    bound and the solver messages. Deterministic (HiGHS is run single-threaded on a fixed model).
+    """
+    from scipy.optimize import Bounds, LinearConstraint, milp
+    from scipy.sparse import coo_matrix, csr_matrix, vstack
+    from scipy.sparse.csgraph import connected_components
+
+    p = _pts(points_m)
+    n = p.shape[0]
+    if n < 3:
+        o = np.arange(n)
+        return o, tour_length_m(p, o) if n else 0.0, {"status": "optimal", "rounds": 0, "cuts": 0,
+                                                       "lp_bound_m": float("nan"), "message": "trivial"}
+    if n > 400:
+        raise ValueError(f"optimal_tour builds a dense integer program; n = {n} > 400 points")
+    iu, ju = np.triu_indices(n, 1)
+    cost = np.linalg.norm(p[iu] - p[ju], axis=1)
+    m = cost.size
+    a_deg = coo_matrix((np.ones(2 * m), (np.r_[iu, ju], np.r_[np.arange(m), np.arange(m)])), shape=(n, m)).tocsr()
+    cuts: list = []
+    ub: list = []
+
+    def components(x, thr):
+        s = x > thr
+        g = coo_matrix((np.ones(int(s.sum())), (iu[s], ju[s])), shape=(n, n))
+        return connected_components(g, directed=False)
+
+    def add_cuts(k, lab):
+        for comp in range(k):
+            s = lab == comp
+            cuts.append(csr_matrix((s[iu] & s[ju]).astype(float)))
+            ub.append(float(s.sum() - 1))
+
+    def solve(integer: bool):
+        a = vstack([a_deg] + cuts).tocsr() if cuts else a_deg
+        lo = np.r_[np.full(n, 2.0), np.full(len(cuts), -np.inf)]
+        hi = np.r_[np.full(n, 2.0), np.asarray(ub, dtype=float)]
+        opts = {"mip_rel_gap": float(mip_rel_gap)} if integer else {}
+        if time_limit_s is not None:
+            opts["time_limit"] = float(time_limit_s)
+        return milp(cost, integrality=np.full(m, 1 if integer else 0), bounds=Bounds(0, 1),
+                    constraints=[LinearConstraint(a, lo, hi)], options=opts)
+
+    rounds = 0
+    lp_bound = float("nan")
+    for _ in range(max_rounds):
+        rounds += 1
+        res = solve(False)
+        if res.status != 0:
+            break
+        lp_bound = float(res.fun)
+        k, lab = components(res.x, 1e-9)
+        if k == 1:
+            break
+        add_cuts(k, lab)
+    status = "not proven"
+    message = ""
+    x = None
+    for _ in range(max_rounds):
+        rounds += 1
+        res = solve(True)
+        message = str(res.message)
+        if res.status != 0 or res.x is None:
+            break
+        x = res.x > 0.5
+        k, lab = components(res.x, 0.5)
+        if k == 1:
+            status = "optimal"
+            break
+        add_cuts(k, lab)
+    if x is None:
+        raise RuntimeError(f"optimal_tour: HiGHS found no solution ({message})")
+    # walk the tour (or, if not proven, the first subtour and then the rest in index order)
+    nbr = [[] for _ in range(n)]
+    for i, j in zip(iu[x], ju[x]):
+        nbr[i].append(j)
+        nbr[j].append(i)
+    order, seen, cur, prev = [], np.zeros(n, bool), 0, -1
+    while not seen[cur]:
+        order.append(cur)
+        seen[cur] = True
+        nxt = [v for v in nbr[cur] if v != prev and not seen[v]]
+        prev, cur = cur, (nxt[0] if nxt else cur)
+    order += [i for i in range(n) if not seen[i]]
+    order = np.asarray(order, dtype=int)
+    return order, tour_length_m(p, order), {"status": status, "rounds": rounds, "cuts": len(cuts),
+                                            "lp_bound_m": lp_bound, "message": message,
+                                            "objective_m": float(res.fun) if res.x is not None else float("nan")}
