@@ -96,7 +96,7 @@ clustering:
     uniform: {rates_bps: [2.0e+5, 8.0e+5, 1.6e+6], chi2_db: [32.0, 64.0, 80.0], rate_for_chi2_bps: 8.0e+5}
     nonuniform: {rates_bps: [8.0e+4, 2.0e+5, 1.0e+6], chi2_db: [32.0, 64.0, 80.0], rate_for_chi2_bps: 1.0e+6}
   curve: {depth: 52, n_pairs: 1000, n_uniform: 3000, fig_level: 4, fig_points: 12}
-  tours: {exact_sizes: [7], heuristic_sizes: [20], large_sizes: [300], reps: 1, ortools_time_s: 0.3}
+  tours: {exact_sizes: [7, 12], heuristic_sizes: [20], large_sizes: [300], reps: 2}
 
 router:
   obstacles: {n_steps: 150}

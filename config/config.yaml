@@ -132,7 +132,7 @@ clustering:
     uniform: {rates_bps: [1.0e+5, 2.0e+5, 4.0e+5, 8.0e+5, 1.6e+6], chi2_db: [16.0, 32.0, 48.0, 64.0, 80.0], rate_for_chi2_bps: 8.0e+5}
     nonuniform: {rates_bps: [4.0e+4, 8.0e+4, 2.0e+5, 5.0e+5, 1.0e+6], chi2_db: [16.0, 32.0, 48.0, 64.0, 80.0], rate_for_chi2_bps: 1.0e+6}
   curve: {depth: 52, n_pairs: 20000, n_uniform: 20000, fig_level: 4, fig_points: 12}
-  tours: {exact_sizes: [8, 10, 12], heuristic_sizes: [50, 100, 200], large_sizes: [2000, 10000], reps: 2, ortools_time_s: 2.0}
+  tours: {exact_sizes: [10, 25, 50], heuristic_sizes: [100, 200], large_sizes: [2000, 10000], reps: 8}
 
 router:
   # Chapter 3 (robotic router formation). Default sizes keep the whole stage near 2.5 min on 2 cores.

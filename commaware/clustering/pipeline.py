@@ -39,7 +39,7 @@ from .cost import (
 )
 from .motion_times import energy_accel_upper_j, lemma25_optimal_value_j, upper_bound_times
 from .sfc import Workspace, curve_polyline, locality_ratio, sf_inverse
-from .tours import BHH_CONSTANT, curve_tour, exact_tour, ortools_tour, tour_length_m, two_opt
+from .tours import BHH_CONSTANT, curve_tour, exact_tour, optimal_tour, tour_length_m, two_opt
 
 log = logging.getLogger(__name__)
 
@@ -69,12 +69,16 @@ def alpha_pl_db(setup: Mapping[str, Any]) -> float:
 
 
 def build_params(setup: Mapping[str, Any], sensing_rate_bps: float, chi2_db: float | None = None) -> ClusteringParams:
-    """ClusteringParams from the config's ``setup`` block (kappa = [kappa1, kappa2, kappa3, kappa4])."""
+    """ClusteringParams from the config's ``setup`` block (kappa = [kappa1, kappa2, kappa3, kappa4]).
+
+    ``setup.height_m`` (optional) makes W a side_m x height_m rectangle (the square of 6.6 without it).
+    """
     k = [float(v) for v in setup["kappa"]]
     if len(k) != 4:
         raise ValueError(f"setup.kappa must list kappa1..kappa4, got {setup['kappa']!r}")
     return ClusteringParams(
-        workspace=Workspace(float(setup["side_m"])),
+        workspace=Workspace(float(setup["side_m"]), height_m=None if setup.get("height_m") is None
+                            else float(setup["height_m"])),
         m_sensors=int(setup["m_sensors"]),
         n_pl=float(setup["n_pl"]),
         chi2_db=float(setup["chi2_db"] if chi2_db is None else chi2_db),
@@ -107,17 +111,47 @@ def _sensors(case, params, nonuniform, rng):
     return sample_sensors(rng, params.m_sensors, params.workspace, nonuniform["means_m"], float(nonuniform["sigma_m"]))
 
 
-def _plan(case, params, demand, depth, tour_method, max_iter) -> tuple[Plan, Plan, Plan, float]:
+STOP_OK = ("converged", "no improvement")
+"""Statuses of Algorithm 2's stop step that count as solved (``"stopped"``: the Newton cap was hit)."""
+
+SAME_FORMULATION = ("the same Algorithms 1/3 + 2 with general-purpose solvers, as a MATLAB fmincon run would solve "
+                    "them: SLSQP (finite-difference gradients) for the motion times of (6.11)/(6.22), L-BFGS-B for the "
+                    "stop positions of Algorithm 2, step 3")
+
+
+def _plan(case, params, demand, depth, tour_method, max_iter, motion_solver="exact", stop_method="newton",
+          n_max=None) -> tuple[Plan, Plan, Plan, float]:
     """(initial plan, refined plan, no-clustering plan, wall seconds)."""
     t0 = time.perf_counter()
     if case == "uniform":
-        init = algorithm1(params, demand, depth=depth)
+        init = algorithm1(params, demand, n_max=n_max, depth=depth, motion_solver=motion_solver)
         base = no_clustering_plan(params, demand)
     else:
-        init = algorithm3(params, demand, depth=depth)
+        init = algorithm3(params, demand, depth=depth, motion_solver=motion_solver)
         base = no_clustering_plan(params, demand, np.asarray(init.info["q1_star_m"]))
-    final = algorithm2(params, demand, init, tour_method=tour_method, max_iter=max_iter, depth=depth)
+    final = algorithm2(params, demand, init, tour_method=tour_method, max_iter=max_iter, depth=depth,
+                       motion_solver=motion_solver, stop_method=stop_method)
     return init, final, base, time.perf_counter() - t0
+
+
+def plan_solves(init: Plan, final: Plan) -> dict:
+    """Every solver call behind a plan and how many succeeded (issue: solves that fail must not vanish).
+
+    Counted: the motion-time solves of Algorithm 1/3 and 2 ("optimal"), the (6.21) single-stop
+    solve of Algorithm 3 ("optimal"), and the stop steps of Algorithm 2 (:data:`STOP_OK`).
+    """
+    motion = dict(init.info.get("motion_status", {}))
+    for st in final.info.get("motion_status", []):
+        motion[st] = motion.get(st, 0) + 1
+    stops = list(final.info.get("stop_step_status", []))
+    total = sum(motion.values()) + len(stops)
+    solved = motion.get("optimal", 0) + sum(st in STOP_OK for st in stops)
+    if "q1_status" in init.info:
+        total += 1
+        solved += init.info["q1_status"] == "optimal"
+    return {"solved": int(solved), "total": int(total), "motion_status": motion,
+            "stop_step_status": {k: stops.count(k) for k in sorted(set(stops))},
+            "q1_status": init.info.get("q1_status")}
 
 
 def _plan_summary(init: Plan, final: Plan, base: Plan) -> dict:
@@ -139,8 +173,35 @@ def _plan_summary(init: Plan, final: Plan, base: Plan) -> dict:
         "alg2_tour_rejections": final.info.get("tour_rejections"),
         "alg2_history_j": list(final.history),
         "stop_step_status": sorted(set(final.info.get("stop_step_status", []))),
-        "initial_info": {k: v for k, v in init.info.items() if k != "stop_step_status"},
+        "solves": plan_solves(init, final),
+        "initial_info": {k: v for k, v in init.info.items() if k not in ("stop_step_status", "motion_status")},
     }
+
+
+def nmax_check(params: ClusteringParams, demand, init: Plan, final: Plan, depth: int, tour_method: str,
+               max_iter: int, factor: int = 2) -> dict:
+    """Does Algorithm 1's stop at N_max = ceil(N_c*) (6.15) matter? Algorithm 1 over 1..factor N_max, then 2.
+
+    Returns the best N of Algorithm 1 on the extended range, its cost, and the refined (Algorithm 2)
+    cost from it against the plan's, so the report shows whether more stops would be cheaper.
+    """
+    n_max = int(init.info["n_max"])
+    ext = algorithm1(params, demand, n_max=factor * n_max, depth=depth)
+    beyond = [h for h in ext.history if h[0] > n_max]
+    out = {"n_max": n_max, "n_max_extended": factor * n_max, "n_star": init.n_stops, "n_star_extended": ext.n_stops,
+           "alg1_total_j": init.total_j, "alg1_total_extended_j": ext.total_j,
+           "best_beyond_n_max_j": min((h[1] for h in beyond), default=float("nan")),
+           "final_total_j": final.total_j}
+    if ext.n_stops > n_max:
+        fin = algorithm2(params, demand, ext, tour_method=tour_method, max_iter=max_iter, depth=depth)
+        out["final_total_extended_j"] = fin.total_j
+        out["n_stops_extended"] = fin.n_stops
+    else:
+        out["final_total_extended_j"] = final.total_j
+        out["n_stops_extended"] = final.n_stops
+    out["relative_saving"] = float((final.total_j - out["final_total_extended_j"]) / final.total_j)
+    out["matters"] = bool(ext.n_stops > n_max and out["final_total_extended_j"] < final.total_j)
+    return out
 
 
 # ---------------------------------------------------------------- curve / Lemma 24 / Lemma 25 / Fig. 6.2
@@ -238,9 +299,25 @@ def curve_study(out_json, out_fig, seed: int, depth: int, n_pairs: int, n_unifor
 
 # ---------------------------------------------------------------- tour quality
 
+def _boot_mean_ci(v, seed: int, n_boot: int = 10_000) -> list[float]:
+    """Seeded 95 % percentile-bootstrap interval of the mean of ``v``."""
+    v = np.asarray(v, dtype=float)
+    if v.size < 2:
+        return [float(v.mean()), float(v.mean())] if v.size else [float("nan"), float("nan")]
+    rng = np.random.default_rng(seed)
+    boots = v[rng.integers(0, v.size, size=(n_boot, v.size))].mean(axis=1)
+    return [float(x) for x in np.quantile(boots, [0.025, 0.975])]
+
+
 def tour_study(out_csv, out_json, out_fig, seed: int, exact_sizes: Sequence[int], heuristic_sizes: Sequence[int],
-               reps: int, ortools_time_s: float, large_sizes: Sequence[int] = ()) -> None:
-    """Curve-tour length against exact tours (small N), OR-Tools (medium N) and BHH (large N), i.i.d. uniform."""
+               reps: int, large_sizes: Sequence[int] = ()) -> None:
+    """Curve-tour length against tours proven optimal (exact_sizes), 2-opt (heuristic_sizes) and BHH (large_sizes).
+
+    Proven optimal: the DFJ integer program with lazy subtour elimination solved by HiGHS
+    (:func:`.tours.optimal_tour`; python-tsp's DP cross-checks it for N <= 12). Every instance's
+    solver status is kept; a size's ratio counts only proven instances, and the count is shown.
+    Deterministic (no wall-clock limit anywhere).
+    """
     import pandas as pd
 
     ws = Workspace(1.0)
@@ -252,30 +329,43 @@ def tour_study(out_csv, out_json, out_fig, seed: int, exact_sizes: Sequence[int]
             o = curve_tour(p, ws)
             L = tour_length_m(p, o)
             L2 = tour_length_m(p, two_opt(p, o)) if n <= 1000 else float("nan")
+            status = "-"
             if n in exact_sizes:
-                ref, how = exact_tour(p)[1], "exact (python-tsp DP)"
+                _, ref, info = optimal_tour(p)
+                status = info["status"]
+                how = "proven optimal (DFJ integer program, HiGHS)"
+                if n <= 12:  # independent cross-check of the proof on the smallest sizes
+                    dp = exact_tour(p)[1]
+                    if status == "optimal" and abs(dp - ref) > 1e-9 * ref:
+                        status = "mismatch with DP"
             elif n in heuristic_sizes:
-                _, ref, _status = ortools_tour(p, time_limit_s=ortools_time_s)
-                ref = min(ref, L2)
-                how = "OR-Tools GLS (or 2-opt if shorter)"
+                ref, how, status = L2, "2-opt from the curve tour (an upper bound of the optimum)", "heuristic"
             else:
-                ref, how = BHH_CONSTANT * math.sqrt(n), "BHH asymptote 0.7124 sqrt(N A)"
+                ref, how, status = BHH_CONSTANT * math.sqrt(n), "BHH asymptote 0.7124 sqrt(N A)", "asymptote"
             rows.append({"n": int(n), "rep": r, "curve_m": L, "two_opt_m": L2, "reference_m": ref,
-                         "reference": how, "ratio": L / ref})
+                         "reference": how, "status": status, "ratio": L / ref})
     df = pd.DataFrame(rows)
     write_csv(out_csv, df)
-    summ = df.groupby("n").agg(ratio_mean=("ratio", "mean"), ratio_min=("ratio", "min"),
-                               ratio_max=("ratio", "max")).reset_index()
-    refs = df.groupby("n")["reference"].first()
-    largest_heur = max(heuristic_sizes) if heuristic_sizes else max(exact_sizes)
+    summary = []
+    for n, g in df.groupby("n", sort=True):
+        ok = g[g.status.isin(["optimal", "heuristic", "asymptote"])]
+        summary.append({"n": int(n), "reference": g.reference.iloc[0], "n_total": int(len(g)),
+                        "n_solved": int(len(ok)), "ratio_mean": float(ok.ratio.mean()) if len(ok) else float("nan"),
+                        "ratio_min": float(ok.ratio.min()) if len(ok) else float("nan"),
+                        "ratio_max": float(ok.ratio.max()) if len(ok) else float("nan"),
+                        "ratio_ci95": _boot_mean_ci(ok.ratio.to_numpy(), seed + int(n)),
+                        "two_opt_over_reference": float((ok.two_opt_m / ok.reference_m).mean()) if len(ok) else
+                        float("nan")})
+    proven = [s_ for s_ in summary if s_["n"] in set(map(int, exact_sizes))]
+    heur = [s_ for s_ in summary if s_["n"] in set(map(int, heuristic_sizes))]
+    large = [s_ for s_ in summary if s_["n"] in set(map(int, large_sizes))]
     write_json(out_json, {
-        "summary": [dict(n=int(r.n), ratio_mean=r.ratio_mean, ratio_min=r.ratio_min, ratio_max=r.ratio_max,
-                         reference=refs[r.n]) for r in summ.itertuples()],
-        "largest_reference_n": int(largest_heur),
-        "ratio_at_largest_reference_n": float(summ.set_index("n").loc[largest_heur, "ratio_mean"]),
-        "ratio_spread": {"min": float(df[df.n == largest_heur].ratio.min()),
-                         "max": float(df[df.n == largest_heur].ratio.max())},
+        "summary": summary,
+        "largest_proven": proven[-1] if proven else None,
+        "largest_heuristic": heur[-1] if heur else None,
+        "largest_asymptote": large[-1] if large else None,
         "reps": int(reps),
+        "proven_statuses": {k: int(v) for k, v in df[df.n.isin(list(exact_sizes))].status.value_counts().items()},
     })
     import matplotlib
     matplotlib.use("Agg")
@@ -286,7 +376,7 @@ def tour_study(out_csv, out_json, out_fig, seed: int, exact_sizes: Sequence[int]
         gg = g.groupby("n").ratio.agg(["mean", "min", "max"])
         ax.errorbar(gg.index, gg["mean"], yerr=[gg["mean"] - gg["min"], gg["max"] - gg["mean"]], fmt="o-",
                     label=how, capsize=3)
-    ax.axhspan(1.25, 1.35, color="0.9", label="25-35 % above optimal (6.1)")
+    ax.axhspan(1.30, 1.40, color="0.9", label="roughly 35 % above optimal (6.1), +-5 points")
     ax.set_xscale("log")
     ax.set_xlabel("number of i.i.d. uniform points N")
     ax.set_ylabel("curve tour length / reference")
@@ -298,20 +388,34 @@ def tour_study(out_csv, out_json, out_fig, seed: int, exact_sizes: Sequence[int]
 
 def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: Mapping[str, Any],
               nonuniform: Mapping[str, Any], n_grid: int, depth: int, tour_method: str, max_iter: int,
-              sensitivity_gain_1m_db: Sequence[float] = ()) -> None:
+              sensitivity_gain_1m_db: Sequence[float] = (), same_formulation: bool = True) -> None:
     """Plan one 6.6 example on p(x): Algorithm 1 (uniform) or 3 (non-uniform), then Algorithm 2.
 
     ``sensitivity_gain_1m_db``: offsets of the (assumed) path gain at 1 m for which the example is
-    planned again, to show how the headline ratio depends on that choice.
+    planned again, to show how the headline ratio depends on that choice. The example is also
+    planned on a quadrature grid of half the resolution (``quadrature_error``: the change of the
+    ratio, the numerical tolerance of the ratio claims), and, with ``same_formulation``, solved
+    again with general-purpose solvers (:data:`SAME_FORMULATION`), timed beside the fast planner.
+    For the uniform case Algorithm 1 is also run up to 2 N_max (:func:`nmax_check`).
     """
     params = build_params(setup, float(case_cfg["sensing_rate_bps"]))
     demand = build_demand(case, params, nonuniform, n_grid)
     init, final, base, wall = _plan(case, params, demand, depth, tour_method, max_iter)
     out = {"case": case, "params": params, "wall_s": wall, **_plan_summary(init, final, base)}
+    half = max(8, int(n_grid) // 2)
+    i_h, f_h, b_h, _ = _plan(case, params, build_demand(case, params, nonuniform, half), depth, tour_method, max_iter)
+    out["quadrature"] = {"n_grid": int(n_grid), "n_grid_half": half, "ratio_half": f_h.total_j / b_h.total_j,
+                         "error": abs(f_h.total_j / b_h.total_j - out["ratio"])}
+    if same_formulation:
+        i_g, f_g, b_g, wall_g = _plan(case, params, demand, depth, tour_method, max_iter, motion_solver="generic",
+                                      stop_method="lbfgsb")
+        out["same_formulation"] = {"what": SAME_FORMULATION, "wall_s": wall_g, "ratio": f_g.total_j / b_g.total_j,
+                                   "n_stops": f_g.n_stops, "solves": plan_solves(i_g, f_g)}
     if case == "uniform":
         th = theorem8(params)
         out["theorem8"] = {**th.__dict__, "applies": th.applies}
         out["algorithm1_curve"] = [list(h) for h in init.history]
+        out["nmax_check"] = nmax_check(params, demand, init, final, depth, tour_method, max_iter)
     else:
         pdf = _pdf(case, params, nonuniform)
         dens_grid = pdf(demand.points_m)
@@ -333,18 +437,23 @@ def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: 
 
 
 def _realise(case, params, nonuniform, stops, times, base_stop, rng, depth):
-    sensors = _sensors(case, params, nonuniform, rng)
-    dem = sensor_demand(sensors)
-    from .motion_times import energy_accel_j
+    from .motion_times import energy_accel_j, optimal_motion_times
     from .tours import tour_legs_m
 
+    sensors = _sensors(case, params, nonuniform, rng)
+    dem = sensor_demand(sensors)
     motion = float(energy_accel_j(tour_legs_m(stops), times, params.motion).sum())
     total = comm_cost_j(params, dem, stops) + params.varpi * motion
     nocl = comm_cost_j(params, dem, base_stop[None, :])
     visit = visit_all_plan(params, sensors, depth)
+    # time the visit-all tour would take without the budget (lambda = 0): the budget binds iff T_mo is below it
+    free = optimal_motion_times(tour_legs_m(visit.stops_m), 1e300, params.motion)
     return sensors, {"total_j": float(total), "no_clustering_j": float(nocl), "visit_all_j": visit.total_j,
                      "ratio_no_clustering": float(total / nocl), "ratio_visit_all": float(total / visit.total_j),
-                     "visit_all_time_budget_binds": visit.motion.active}
+                     "visit_all_time_budget_binds": visit.motion.active,
+                     "visit_all_motion_j": float(visit.motion_j), "visit_all_tour_m": visit.tour_length_m,
+                     "visit_all_free_time_s": float(free.times_s.sum()),
+                     "visit_all_motion_status": visit.motion.status}
 
 
 def realise_draw(out_json, plan_json, plan_npz, case: str, draw: int, seed: int, setup, case_cfg, nonuniform,
@@ -362,7 +471,12 @@ def realise_draw(out_json, plan_json, plan_npz, case: str, draw: int, seed: int,
 
 def sweep_point(out_json, case: str, kind: str, value: float, seed: int, setup, case_sweep, nonuniform,
                 n_grid: int, depth: int, tour_method: str, max_iter: int, n_draws: int) -> None:
-    """One point of Figs. 6.5-6.7: plan for a sensing rate (kind 'rate') or channel variance ('chi2')."""
+    """One point of Figs. 6.5-6.7: plan for a sensing rate (kind 'rate') or channel variance ('chi2').
+
+    Also records the share of the period spent transmitting, m rho/(B R), so that the motion budget
+    T_tot (1 - m rho/(B R)) of (6.3) is visible per point, the realised visit-all motion energy,
+    and (uniform) whether stopping Algorithm 1 at N_max matters (:func:`nmax_check`).
+    """
     if kind not in SWEEP_KINDS:
         raise ValueError(f"kind must be one of {SWEEP_KINDS}, got {kind!r}")
     if kind == "rate":
@@ -377,256 +491,16 @@ def sweep_point(out_json, case: str, kind: str, value: float, seed: int, setup, 
         _, res = _realise(case, params, nonuniform, final.stops_m, final.times_s, base.stops_m[0], rng, depth)
         draws.append(res)
     out = {"case": case, "kind": kind, "value": float(value), "wall_s": wall, **_plan_summary(init, final, base),
-           "draws": draws}
+           "sensing_rate_bps": params.sensing_rate_bps, "chi2_db": params.chi2_db,
+           "transmit_share": params.m_sensors * params.sensing_rate_bps / (params.bandwidth_hz * params.rate_bits),
+           "motion_budget_s": params.motion_budget_s, "draws": draws}
     if case == "uniform":
         th = theorem8(params)
         out["theorem8"] = {**th.__dict__, "applies": th.applies}
+        out["nmax_check"] = nmax_check(params, demand, init, final, depth, tour_method, max_iter)
     write_json(out_json, out)
 
 
-# ---------------------------------------------------------------- aggregation
+# ---------------------------------------------------------------- aggregation (figures, claims, report section)
 
-def _q(vals):
-    v = np.asarray(vals, dtype=float)
-    return {"median": float(np.median(v)), "q25": float(np.quantile(v, 0.25)), "q75": float(np.quantile(v, 0.75)),
-            "min": float(v.min()), "max": float(v.max())}
-
-
-def _spearman(x, y) -> float:
-    from scipy.stats import spearmanr
-
-    if len(x) < 3:
-        return float("nan")
-    return float(spearmanr(x, y).statistic)
-
-
-def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, curve_json, tours_json, tour_fig, fig62,
-              plan_jsons: Mapping[str, str], plan_npzs: Mapping[str, str], draw_jsons: Mapping[str, Sequence[str]],
-              sweep_jsons: Sequence[str], setup, nonuniform, seed: int) -> None:
-    """Figures 6.4-6.7, the ch. 6 claims and the report section."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..claims import evaluate, write_stage
-    from ..report import assumption, figure, table, write_section
-
-    curve = read_json(curve_json)
-    tours = read_json(tours_json)
-    plans = {c: read_json(plan_jsons[c]) for c in CASES}
-    npz = {c: read_npz(plan_npzs[c]) for c in CASES}
-    draws = {c: [read_json(p) for p in draw_jsons[c]] for c in CASES}
-    sweeps = [read_json(p) for p in sweep_jsons]
-    n_draws = {c: len(draws[c]) for c in CASES}
-    # plans (Algorithms 1-3 + 2), Theorem 8 and the run time are computed on the density p(x): no sensor draw
-    nd_plan = 0
-
-    # ---- Fig. 6.4
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2))
-    markers = "o^sDvP*Xh<>p"
-    for ax, case in zip(axes, CASES):
-        params = build_params(setup, float(plans[case]["params"]["sensing_rate_bps"]))
-        rng = np.random.default_rng([int(seed), CASES.index(case), 0])  # draw 0, as in realise_draw
-        sensors = _sensors(case, params, nonuniform, rng)
-        stops = npz[case]["stops_m"]
-        cells, _ = assign_cells(sensor_demand(sensors), stops)
-        cmap = plt.get_cmap("tab20")
-        for i in range(stops.shape[0]):
-            s = sensors[cells == i]
-            ax.plot(s[:, 0], s[:, 1], markers[i % len(markers)], color=cmap(i % 20), ms=3.5, alpha=0.8)
-        tp = np.vstack([stops, stops[:1]])
-        ax.plot(tp[:, 0], tp[:, 1], "-", color="tab:blue", lw=1.5)
-        ax.plot(stops[:, 0], stops[:, 1], "o", mfc="none", mec="k", ms=9, mew=1.5)
-        ax.set_xlim(0, params.side_m)
-        ax.set_ylim(0, params.side_m)
-        ax.set_aspect("equal")
-        ax.set_title(f"{case}: N = {stops.shape[0]}, predicted cost = {100 * plans[case]['ratio']:.1f} % of no clustering",
-                     fontsize=9)
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-    save_figure(fig, fig64)
-
-    # ---- sweeps
-    def series(case, kind):
-        pts = sorted([s for s in sweeps if s["case"] == case and s["kind"] == kind], key=lambda s: s["value"])
-        x = np.array([s["value"] for s in pts])
-        pred = np.array([s["ratio"] for s in pts])
-        nocl = [_q([d["ratio_no_clustering"] for d in s["draws"]]) for s in pts]
-        visit = [_q([d["ratio_visit_all"] for d in s["draws"]]) for s in pts]
-        return x, pred, nocl, visit, pts
-
-    def panel(ax, x, q, label, color, pred=None, xl=""):
-        med = np.array([v["median"] for v in q])
-        lo = med - np.array([v["q25"] for v in q])
-        hi = np.array([v["q75"] for v in q]) - med
-        ax.errorbar(x, med, yerr=[lo, hi], fmt="o-", color=color, capsize=3, label=f"{label} (realised, median, IQR)")
-        if pred is not None:
-            ax.plot(x, pred, "--", color=color, label=f"{label} (predicted, p(x))")
-        ax.set_xlabel(xl)
-        ax.set_yscale("log")
-
-    xl = {"rate": "sensing rate per sensor (bps)", "chi2": "channel variance chi^2 (dB^2)"}
-    for figpath, case, which in ((fig65, "uniform", "nocl"), (fig66, "uniform", "visit")):
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for ax, kind in zip(axes, SWEEP_KINDS):
-            x, pred, nocl, visit, _ = series(case, kind)
-            if which == "nocl":
-                panel(ax, x, nocl, "ours / no clustering", "tab:blue", pred, xl[kind])
-            else:
-                panel(ax, x, visit, "ours / visiting every sensor", "tab:red", None, xl[kind])
-            ax.set_ylabel("cost ratio")
-            ax.legend(fontsize=7)
-        save_figure(fig, figpath)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, kind in zip(axes, SWEEP_KINDS):
-        x, pred, nocl, visit, _ = series("nonuniform", kind)
-        panel(ax, x, nocl, "ours / no clustering", "tab:blue", pred, xl[kind])
-        panel(ax, x, visit, "ours / visiting every sensor", "tab:red", None, xl[kind])
-        ax.set_ylabel("cost ratio")
-        ax.legend(fontsize=7)
-    save_figure(fig, fig67)
-
-    # ---- trends
-    trends = {}
-    for case in CASES:
-        for kind in SWEEP_KINDS:
-            x, pred, nocl, visit, _ = series(case, kind)
-            r_nocl = _spearman(x, [v["median"] for v in nocl])
-            r_visit = _spearman(x, [v["median"] for v in visit])
-            trends[f"{case}.{kind}.vs_no_clustering"] = {"spearman": r_nocl, "holds": bool(r_nocl <= -0.8)}
-            trends[f"{case}.{kind}.vs_visit_all"] = {
-                "spearman": r_visit, "holds": bool(r_visit >= 0.8), "x": x,
-                "median_ratio": [v["median"] for v in visit],
-                "visit_all_time_budget_binds": [any(d.get("visit_all_time_budget_binds", False) for d in p["draws"])
-                                                for p in series(case, kind)[4]]}
-            trends[f"{case}.{kind}.vs_no_clustering"]["x"] = x
-            trends[f"{case}.{kind}.vs_no_clustering"]["median_ratio"] = [v["median"] for v in nocl]
-    trend_frac = float(np.mean([t["holds"] for t in trends.values()]))
-
-    # ---- Theorem 8 over uniform configurations
-    th_rows = []
-    for s in [plans["uniform"]] + [s for s in sweeps if s["case"] == "uniform"]:
-        th = s["theorem8"]
-        th_rows.append({"config": s.get("kind", "6.6") + ("" if "kind" not in s else f"={s['value']:g}"),
-                        "total_j": s["total_j"], "initial_total_j": s["initial_total_j"],
-                        "bound_619_j": th["bound_619_j"], "ratio": s["ratio"], "ratio_bound_620": th["ratio_bound_620"],
-                        "cond_617": th["cond_617"], "cond_618": th["cond_618"], "n_c_star": th["n_c_star"],
-                        "n_stops": s["n_stops"]})
-    th_max = max(max(r["total_j"], r["initial_total_j"]) / r["bound_619_j"] for r in th_rows)
-
-    # ---- claims
-    real = {c: _q([d["ratio_no_clustering"] for d in draws[c]]) for c in CASES}
-    runtime = max(plans[c]["wall_s"] for c in CASES)
-    results = [
-        evaluate("ch6.sfc_locality", curve["locality_max_ratio"], None,
-                 {"by_arc_2^-k": curve["locality_by_k"], "random_pairs": curve["locality_random_pairs"],
-                  "n_pairs": curve["n_pairs"], "depth": curve["depth"], "sampled": curve["sampled"]["locality"]},
-                 int(curve["n_draws"])),
-        evaluate("ch6.lemma24_uniform", curve["ks_pvalue"], None,
-                 {"ks_statistic": curve["ks_statistic"], "n_points": curve["n_uniform"],
-                  "sampled": curve["sampled"]["lemma24"]}, int(curve["n_draws"])),
-        evaluate("ch6.lemma25_monotone", curve["lemma25_all_checks"], None,
-                 {"n_checks": curve["lemma25_n_checks"], "sampled": curve["sampled"]["lemma25"]}, int(curve["n_draws"])),
-        evaluate("ch6.theorem8_bound_holds", th_max, None, {"rows": th_rows}, nd_plan),
-        evaluate("ch6.uniform_ratio", plans["uniform"]["ratio"], real["uniform"],
-                 {"initial_ratio_algorithm1": plans["uniform"]["ratio_initial"], "n_stops": plans["uniform"]["n_stops"],
-                  "spread_is": "realised ratio over sensor draws"}, n_draws["uniform"]),
-        evaluate("ch6.nonuniform_ratio", plans["nonuniform"]["ratio"], real["nonuniform"],
-                 {"initial_ratio_algorithm3": plans["nonuniform"]["ratio_initial"],
-                  "n_stops": plans["nonuniform"]["n_stops"], "spread_is": "realised ratio over sensor draws"},
-                 n_draws["nonuniform"]),
-        evaluate("ch6.more_clusters_where_dense", plans["nonuniform"]["fraction_stops_dense_half"], None,
-                 {"mass_in_dense_half": plans["nonuniform"]["fraction_mass_dense_half"]}, nd_plan),
-        evaluate("ch6.trends_fig65_67", trend_frac, None, {"trends": trends}, min(n_draws.values())),
-        evaluate("ch6.sfc_tour_ratio", tours["ratio_at_largest_reference_n"], tours["ratio_spread"],
-                 {"summary": tours["summary"], "n": tours["largest_reference_n"]}, tours["reps"]),
-        evaluate("ch6.runtime", runtime, None, {c: plans[c]["wall_s"] for c in CASES}, nd_plan),
-    ]
-    write_stage(out_claims, results)
-    summary = {"plans": {c: {k: plans[c][k] for k in ("ratio", "ratio_initial", "n_stops", "n_stops_initial", "wall_s",
-                                                      "total_j", "no_clustering_j")} for c in CASES},
-               "realised": real, "trends": trends, "theorem8": th_rows}
-    write_json(out_summary, summary)
-
-    # ---- report section
-    a_db = alpha_pl_db(setup)
-    tables = [
-        table("Headline numbers of 6.6 (predicted on p(x); realised over sensor draws)",
-              ["case", "N (initial)", "N (Alg. 2)", "ratio Alg. 1/3", "ratio Alg. 2", "realised median [IQR]",
-               "dissertation", "wall time (s)"],
-              [[c, plans[c]["n_stops_initial"], plans[c]["n_stops"], round(plans[c]["ratio_initial"], 5),
-                round(plans[c]["ratio"], 5),
-                f"{real[c]['median']:.4f} [{real[c]['q25']:.4f}, {real[c]['q75']:.4f}] ({n_draws[c]} draws)",
-                {"uniform": "0.012 (83.9 s)", "nonuniform": "0.097 (73.2 s)"}[c], round(plans[c]["wall_s"], 2)]
-               for c in CASES]),
-        table("Sensitivity of the headline ratios to the assumed path-loss intercept (not given in the text)",
-              ["case", "alpha_PL,dB", "N", "ratio Alg. 1/3", "ratio Alg. 2"],
-              [[c, round(r["alpha_pl_db"], 2), r["n_stops"], round(r["ratio_initial"], 5), round(r["ratio"], 5)]
-               for c in CASES for r in sorted(plans[c].get("intercept_sensitivity", []) + [
-                   {"alpha_pl_db": a_db, "n_stops": plans[c]["n_stops"], "ratio_initial": plans[c]["ratio_initial"],
-                    "ratio": plans[c]["ratio"]}], key=lambda r: r["alpha_pl_db"])]),
-        table("Theorem 8 on the uniform configurations (cond. (6.18) does not hold for the 6.6 setup; the bound is"
-              " evaluated anyway)", ["config", "N", "E*_tot (J)", "bound (6.19) (J)", "ratio", "bound (6.20)",
-                                     "(6.17)", "(6.18)"],
-              [[r["config"], r["n_stops"], round(r["total_j"], 1), round(r["bound_619_j"], 1), round(r["ratio"], 5),
-                round(r["ratio_bound_620"], 5), r["cond_617"], r["cond_618"]] for r in th_rows]),
-        table("Trends of Figs. 6.5-6.7 (Spearman rho of the median realised ratio against the swept value; the "
-              "benefit over no clustering should grow (rho <= -0.8), the ratio to visiting every sensor should rise "
-              "with rate/variance (rho >= 0.8))", ["trend", "rho", "holds", "visit-all time budget binds at"],
-              [[name, round(t["spearman"], 3), t["holds"],
-                ", ".join(f"{xv:g}" for xv, b in zip(t["x"], t.get("visit_all_time_budget_binds", [])) if b) or "-"]
-               for name, t in sorted(trends.items())]),
-        table("Curve tours vs reference tours (i.i.d. uniform points)", ["N", "mean ratio", "min", "max", "reference"],
-              [[s["n"], round(s["ratio_mean"], 4), round(s["ratio_min"], 4), round(s["ratio_max"], 4), s["reference"]]
-               for s in tours["summary"]]),
-    ]
-    assumptions = [
-        assumption("path-loss intercept alpha_PL,dB", round(a_db, 2),
-                   f"Not in the text. Path gain normalised to {setup['path_gain_1m_db']} dB at the 1 m reference "
-                   f"distance, so alpha_PL,dB = G_1m - (N0 + 10 log10 B) with N0 = {setup['noise_dbw_per_hz']} dBW/Hz "
-                   f"and B = {setup['bandwidth_hz']:g} Hz. A free-space gain of -40 dB at 1 m (2.4 GHz) would make"
-                   " communication dominate by 40 dB (N* of several hundred, ratio ~1e-5)."),
-        assumption("Gaussian covariance '125' of 6.6", f"sigma = {nonuniform['sigma_m']} m (covariance sigma^2 I)",
-                   "A variance of 125 m^2 (sigma 11 m) would give three dots, not visible blobs; the mixture is "
-                   "truncated to W (sensors drawn outside W are redrawn) and p(x) normalised over W as in the text."),
-        assumption("sensing rate of Fig. 6.5/6.6 (right)", "0.8 Mbps",
-                   "The caption's 0.8 Gbps is infeasible (m rho must be below B R = 1 Gbps); 0.8 Mbps is the 6.6 value."),
-        assumption("communication cost when visiting every sensor", 0.0,
-                   "With the robot at the sensor the distance in (6.2) is zero; only the motion cost remains."),
-        assumption("communication integral over Voronoi cells", "midpoint quadrature of p(x)",
-                   "Planning uses the density (the robot knows only p(x)); realised costs use the drawn sensors."),
-        assumption("tour in Algorithm 2", "curve order of the new stops improved by 2-opt",
-                   "The text allows space-filling curves or other heuristics; tours are accepted only if the cost "
-                   "does not increase (Algorithm 2, step 7)."),
-        assumption("Algorithm 2 stopping rule", "relative decrease < 1e-4 or 30 iterations",
-                   "'until the total cost no longer decreases' needs a tolerance."),
-        assumption("curve recursion depth", 40, "SF/SF^-1 resolved to 2^-40 in C (about 1e-3 mm in a 1 km square)."),
-        assumption("reference tours", "python-tsp DP (N <= 12), OR-Tools guided local search with a time limit "
-                   "(the shorter of it and 2-opt; N <= 200), BHH 0.7124 sqrt(N A) (large N, no boundary correction)",
-                   "OR-Tools' time-limited search is the one non-deterministic artifact of this stage, with the run "
-                   "times (plan wall_s, ch6.runtime)."),
-        assumption("motion speed limit", "none", "(2.17) in ch. 6 has no v_max; E_M(0, 0) = 0 for coincident stops."),
-    ]
-    intro = (
-        "Chapter 6: a robot periodically collects data from m sensors i.i.d. with density p(x). Stops are chosen "
-        "on the Sierpinski curve (written here from the triangle bisection of Platzman and Bartholdi), refined by "
-        "the Lloyd-type Algorithm 2; motion times solve (6.11)/(6.22) exactly through the multiplier of the time "
-        "budget with the full motion model (2.17). Predicted costs integrate the communication power over the "
-        "Voronoi cells for p(x); realised costs use drawn sensors. Run times are wall-clock on the shared machine. "
-        "When the sensing rate grows, the motion budget T_tot (1 - m rho/(B R)) shrinks; visiting all m sensors then "
-        "becomes much more expensive, so the ratio to that baseline falls again at high rates (trend table)."
-    )
-    figs = [
-        figure(fig62, "Fig. 6.2: the Sierpinski curve after the construction's recursions (blue), random points (red), "
-                      f"their curve tour (black) and their positions SF^-1 on the unit circle (right); one random set of "
-                      f"{curve['fig_points']} i.i.d. uniform points.", 1),
-        figure(fig64, "Fig. 6.4: clusters (sensor draw 0), stops (black circles) and tours (blue), uniform (left) and "
-                      "non-uniform (right).", 1),
-        figure(fig65, "Fig. 6.5: ratio of our cost to no clustering vs sensing rate (left) and channel variance (right), "
-                      "uniform sensors.", min(n_draws.values())),
-        figure(fig66, "Fig. 6.6: ratio of our cost to visiting every sensor, uniform sensors.", min(n_draws.values())),
-        figure(fig67, "Fig. 6.7: both ratios for non-uniform sensors.", min(n_draws.values())),
-        figure(tour_fig, "Curve-tour length relative to exact/OR-Tools/BHH references (6.1).", tours["reps"]),
-    ]
-    write_section(out_section, "clustering", "Chapter 6 — clustering and path planning with space-filling curves", 6,
-                  intro, figs, tables, assumptions)
+from .aggregate import aggregate  # noqa: E402  (re-exported: the workflow script imports it from here)

@@ -63,7 +63,6 @@ rule clustering_tours:
         heuristic_sizes=CL["tours"]["heuristic_sizes"],
         large_sizes=CL["tours"]["large_sizes"],
         reps=CL["tours"]["reps"],
-        ortools_time_s=CL["tours"]["ortools_time_s"],
     log:
         "logs/clustering/tours.log",
     benchmark:

@@ -34,7 +34,8 @@ properties:
     type: object
     description: "6.6 setup"
     properties:
-      side_m: {$ref: "#/$defs/posnum"}
+      side_m: {$ref: "#/$defs/posnum", description: "side S of W along x, m"}
+      height_m: {$ref: "#/$defs/posnum", description: "side of W along y, m (optional: a rectangle; default the square)"}
       m_sensors: {type: integer, minimum: 1}
       n_pl: {$ref: "#/$defs/posnum"}
       chi2_db: {type: number, minimum: 0}
@@ -94,11 +95,10 @@ properties:
   tours:
     type: object
     properties:
-      exact_sizes: {$ref: "#/$defs/intlist", default: [8, 10, 12]}
-      heuristic_sizes: {$ref: "#/$defs/intlist", default: [50, 100, 200]}
+      exact_sizes: {$ref: "#/$defs/intlist", default: [10, 25, 50], description: "sizes solved to proven optimality (DFJ, HiGHS)"}
+      heuristic_sizes: {$ref: "#/$defs/intlist", default: [100, 200], description: "sizes compared with 2-opt"}
       large_sizes: {$ref: "#/$defs/intlist", default: [2000, 10000]}
       reps: {type: integer, minimum: 1, default: 2}
-      ortools_time_s: {type: number, exclusiveMinimum: 0, default: 2.0}
     additionalProperties: false
 required: [setup, uniform, nonuniform, sweep]
 additionalProperties: false
