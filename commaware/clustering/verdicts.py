@@ -170,7 +170,6 @@ def evaluate_claims(curve: Mapping[str, Any], tours: Mapping[str, Any], plans: M
     out.append(evaluate("ch6.lemma25_monotone", curve["lemma25_all_checks"], None,
                         {"n_checks": curve["lemma25_n_checks"], "sampled": curve["sampled"]["lemma25"]}, nd_curve,
                         why="a closed form (6.9)/(6.10) differs from the numeric optimum or is not monotone"))
-    for r in out:
 
     # ---- Theorem 8 on the uniform configurations
     uni = [plans["uniform"]] + [s for s in sweeps if s["case"] == "uniform"]
