@@ -53,3 +53,52 @@ def test_curve_study_records_what_it_sampled(tmp_path):
     assert "300" in c["sampled"]["lemma24"] and str(4 * 40) in c["sampled"]["locality"]
     assert c["lemma25_all_checks"] is True
     assert (tmp_path / "fig6_2.png").stat().st_size > 0
+
+
+def test_plan_records_solves_same_formulation_and_nmax(tmp_path):
+    pj, pn = tmp_path / "plan.json", tmp_path / "plan.npz"
+    plan_case(pj, pn, "uniform", SETUP, {"sensing_rate_bps": 8e5}, NONUNIF, n_grid=16, depth=30,
+              tour_method="sfc_2opt", max_iter=2)
+    p = read_json(pj)
+    assert p["solves"]["total"] >= p["initial_info"]["n_max"] - 1 > 0
+    assert 0 <= p["solves"]["solved"] <= p["solves"]["total"]
+    sf = p["same_formulation"]
+    assert sf["wall_s"] > 0 and sf["n_stops"] == p["n_stops"]
+    assert sf["ratio"] == pytest.approx(p["ratio"], rel=1e-2)  # the same formulation, other solvers
+    nm = p["nmax_check"]
+    assert nm["n_max_extended"] == 2 * nm["n_max"] and nm["n_star_extended"] >= nm["n_star"]
+    assert nm["final_total_extended_j"] <= nm["final_total_j"] or not nm["matters"]
+    assert p["quadrature"]["n_grid_half"] == 8 and p["quadrature"]["error"] >= 0
+
+
+def test_tour_study_is_deterministic_and_proves_optimality(tmp_path):
+    from commaware.clustering.pipeline import tour_study
+
+    outs = []
+    for k in range(2):
+        c, j, f = tmp_path / f"t{k}.csv", tmp_path / f"t{k}.json", tmp_path / f"t{k}.png"
+        tour_study(c, j, f, seed=6, exact_sizes=[7, 14], heuristic_sizes=[20], reps=2, large_sizes=[300])
+        outs.append((c.read_bytes(), j.read_bytes()))
+    assert outs[0] == outs[1]
+    t = read_json(tmp_path / "t0.json")
+    assert t["largest_proven"]["n"] == 14 and t["largest_proven"]["n_solved"] == 2
+    assert t["proven_statuses"] == {"optimal": 4}
+    assert t["largest_proven"]["ratio_min"] >= 1.0  # no tour beats the proven optimum
+    lo, hi = t["largest_proven"]["ratio_ci95"]
+    assert lo <= t["largest_proven"]["ratio_mean"] <= hi
+
+
+def test_sweep_point_records_the_time_budget(tmp_path):
+    from commaware.clustering.pipeline import sweep_point
+
+    out = tmp_path / "s.json"
+    sweep = {"rates_bps": [8e5], "chi2_db": [64.0], "rate_for_chi2_bps": 8e5}
+    sweep_point(out, "nonuniform", "rate", 1.6e6, 6, SETUP, sweep, NONUNIF, n_grid=16, depth=30,
+                tour_method="sfc_2opt", max_iter=2, n_draws=1)
+    s = read_json(out)
+    assert s["transmit_share"] == pytest.approx(500 * 1.6e6 / (5e8 * 2.0))
+    assert s["motion_budget_s"] == pytest.approx(3600.0 * (1 - s["transmit_share"]))
+    d = s["draws"][0]
+    # the budget binds the visit-all tour exactly when its unconstrained time exceeds the budget
+    assert d["visit_all_time_budget_binds"] == (d["visit_all_free_time_s"] > s["motion_budget_s"])
+    assert d["visit_all_motion_j"] > 0 and d["visit_all_motion_status"] == "optimal"

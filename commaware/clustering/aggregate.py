@@ -212,8 +212,15 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
         "the Lloyd-type Algorithm 2; motion times solve (6.11)/(6.22) exactly through the multiplier of the time "
         "budget with the full motion model (2.17). Predicted costs integrate the communication power over the "
         "Voronoi cells for p(x); realised costs use drawn sensors. Run times are wall-clock on the shared machine. "
-        "When the sensing rate grows, the motion budget T_tot (1 - m rho/(B R)) shrinks; visiting all m sensors then "
-        "becomes much more expensive, so the ratio to that baseline falls again at high rates (trend table)."
+        + " ".join(
+            f"{c}: the motion budget T_tot (1 - m rho/(B R)) binds the visit-all tour (which needs {m['t_free_s']:.0f} s "
+            f"unconstrained) for rho > {m['rho_bind_bps']:.4g} bps (m rho/(B R) > {m['share_bind']:.3f}); over the "
+            f"rate sweep its motion energy goes from {m['visit_all_motion_j'][0]:.4g} J to "
+            f"{m['visit_all_motion_j'][-1]:.4g} J and the ratio to visiting every sensor "
+            + (f"peaks at {m['peak_rate_bps']:g} bps and falls after it"
+               + (", where the budget binds." if m["binds_after_peak"] else ", before the budget binds.")
+               if m["reverses"] else "does not reverse.")
+            for c, m in mech.items() if m)
     )
     figs = [
         figure(fig62, "Fig. 6.2: the Sierpinski curve after the construction's recursions (blue), random points (red), "
