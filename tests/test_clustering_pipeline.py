@@ -62,8 +62,13 @@ def test_plan_records_solves_same_formulation_and_nmax(tmp_path):
     p = read_json(pj)
     assert p["solves"]["total"] >= p["initial_info"]["n_max"] - 1 > 0
     assert 0 <= p["solves"]["solved"] <= p["solves"]["total"]
-    sf = p["same_formulation"]
-    assert sf["wall_s"] > 0 and sf["n_stops"] == p["n_stops"]
+    from commaware.clustering.pipeline import same_formulation_case
+
+    sj = tmp_path / "same.json"
+    same_formulation_case(sj, "uniform", SETUP, {"sensing_rate_bps": 8e5}, NONUNIF, n_grid=16, depth=30,
+                          tour_method="sfc_2opt", max_iter=2)
+    sf = read_json(sj)
+    assert sf["wall_s"] > 0 and sf["n_stops"] == p["n_stops"] and sf["solves"]["total"] > 0
     assert sf["ratio"] == pytest.approx(p["ratio"], rel=1e-2)  # the same formulation, other solvers
     nm = p["nmax_check"]
     assert nm["n_max_extended"] == 2 * nm["n_max"] and nm["n_star_extended"] >= nm["n_star"]

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..io import read_json, read_npz, save_figure, write_json
 from .cost import assign_cells, sensor_demand
-from .verdicts import CASES, SWEEP_KINDS, budget_mechanism, evaluate_claims, quantiles, trend_table
+from .verdicts import CASES, SWEEP_KINDS, budget_mechanism, evaluate_claims, mechanism_sentence, quantiles, trend_table
 
 __all__ = ["aggregate"]
 
@@ -17,7 +17,8 @@ _q = quantiles
 
 def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, curve_json, tours_json, tour_fig, fig62,
               plan_jsons: Mapping[str, str], plan_npzs: Mapping[str, str], draw_jsons: Mapping[str, Sequence[str]],
-              sweep_jsons: Sequence[str], setup, nonuniform, seed: int) -> None:
+              sweep_jsons: Sequence[str], setup, nonuniform, seed: int,
+              same_jsons: Mapping[str, str] | None = None) -> None:
     """Figures 6.4-6.7, the ch. 6 claims and the report section."""
     import matplotlib
     matplotlib.use("Agg")
@@ -30,6 +31,8 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     curve = read_json(curve_json)
     tours = read_json(tours_json)
     plans = {c: read_json(plan_jsons[c]) for c in CASES}
+    for c, path in (same_jsons or {}).items():  # the same formulation with general-purpose solvers (ch6.runtime)
+        plans[c]["same_formulation"] = read_json(path)
     npz = {c: read_npz(plan_npzs[c]) for c in CASES}
     draws = {c: [read_json(p) for p in draw_jsons[c]] for c in CASES}
     sweeps = [read_json(p) for p in sweep_jsons]
@@ -212,15 +215,7 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
         "the Lloyd-type Algorithm 2; motion times solve (6.11)/(6.22) exactly through the multiplier of the time "
         "budget with the full motion model (2.17). Predicted costs integrate the communication power over the "
         "Voronoi cells for p(x); realised costs use drawn sensors. Run times are wall-clock on the shared machine. "
-        + " ".join(
-            f"{c}: the motion budget T_tot (1 - m rho/(B R)) binds the visit-all tour (which needs {m['t_free_s']:.0f} s "
-            f"unconstrained) for rho > {m['rho_bind_bps']:.4g} bps (m rho/(B R) > {m['share_bind']:.3f}); over the "
-            f"rate sweep its motion energy goes from {m['visit_all_motion_j'][0]:.4g} J to "
-            f"{m['visit_all_motion_j'][-1]:.4g} J and the ratio to visiting every sensor "
-            + (f"peaks at {m['peak_rate_bps']:g} bps and falls after it"
-               + (", where the budget binds." if m["binds_after_peak"] else ", before the budget binds.")
-               if m["reverses"] else "does not reverse.")
-            for c, m in mech.items() if m)
+        + " ".join(mechanism_sentence(c, m) for c, m in mech.items() if m)
     )
     figs = [
         figure(fig62, "Fig. 6.2: the Sierpinski curve after the construction's recursions (blue), random points (red), "

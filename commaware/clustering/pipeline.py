@@ -55,6 +55,9 @@ __all__ = [
     "curve_study",
     "tour_study",
     "plan_case",
+    "same_formulation_case",
+    "plan_solves",
+    "nmax_check",
     "realise_draw",
     "sweep_point",
     "aggregate",
@@ -388,15 +391,13 @@ def tour_study(out_csv, out_json, out_fig, seed: int, exact_sizes: Sequence[int]
 
 def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: Mapping[str, Any],
               nonuniform: Mapping[str, Any], n_grid: int, depth: int, tour_method: str, max_iter: int,
-              sensitivity_gain_1m_db: Sequence[float] = (), same_formulation: bool = True) -> None:
+              sensitivity_gain_1m_db: Sequence[float] = ()) -> None:
     """Plan one 6.6 example on p(x): Algorithm 1 (uniform) or 3 (non-uniform), then Algorithm 2.
 
     ``sensitivity_gain_1m_db``: offsets of the (assumed) path gain at 1 m for which the example is
     planned again, to show how the headline ratio depends on that choice. The example is also
     planned on a quadrature grid of half the resolution (``quadrature_error``: the change of the
-    ratio, the numerical tolerance of the ratio claims), and, with ``same_formulation``, solved
-    again with general-purpose solvers (:data:`SAME_FORMULATION`), timed beside the fast planner.
-    For the uniform case Algorithm 1 is also run up to 2 N_max (:func:`nmax_check`).
+    ratio, the numerical tolerance of the ratio claims). For the uniform case Algorithm 1 is also run up to 2 N_max (:func:`nmax_check`).
     """
     params = build_params(setup, float(case_cfg["sensing_rate_bps"]))
     demand = build_demand(case, params, nonuniform, n_grid)
@@ -406,11 +407,6 @@ def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: 
     i_h, f_h, b_h, _ = _plan(case, params, build_demand(case, params, nonuniform, half), depth, tour_method, max_iter)
     out["quadrature"] = {"n_grid": int(n_grid), "n_grid_half": half, "ratio_half": f_h.total_j / b_h.total_j,
                          "error": abs(f_h.total_j / b_h.total_j - out["ratio"])}
-    if same_formulation:
-        i_g, f_g, b_g, wall_g = _plan(case, params, demand, depth, tour_method, max_iter, motion_solver="generic",
-                                      stop_method="lbfgsb")
-        out["same_formulation"] = {"what": SAME_FORMULATION, "wall_s": wall_g, "ratio": f_g.total_j / b_g.total_j,
-                                   "n_stops": f_g.n_stops, "solves": plan_solves(i_g, f_g)}
     if case == "uniform":
         th = theorem8(params)
         out["theorem8"] = {**th.__dict__, "applies": th.applies}
@@ -434,6 +430,22 @@ def plan_case(out_json, out_npz, case: str, setup: Mapping[str, Any], case_cfg: 
     write_json(out_json, out)
     write_npz(out_npz, stops_m=final.stops_m, times_s=final.times_s, initial_stops_m=init.stops_m,
               no_clustering_stop_m=base.stops_m[0])
+
+
+def same_formulation_case(out_json, case: str, setup: Mapping[str, Any], case_cfg: Mapping[str, Any],
+                          nonuniform: Mapping[str, Any], n_grid: int, depth: int, tour_method: str,
+                          max_iter: int) -> None:
+    """The 6.6 example planned again with general-purpose solvers (:data:`SAME_FORMULATION`) and timed.
+
+    The reference for ch6.runtime (issue 12, point 11): our own straightforward implementation of
+    what the dissertation ran, on this machine, beside the fast planner of :func:`plan_case`.
+    """
+    params = build_params(setup, float(case_cfg["sensing_rate_bps"]))
+    demand = build_demand(case, params, nonuniform, n_grid)
+    init, final, base, wall = _plan(case, params, demand, depth, tour_method, max_iter, motion_solver="generic",
+                                    stop_method="lbfgsb")
+    write_json(out_json, {"case": case, "what": SAME_FORMULATION, "wall_s": wall, "ratio": final.total_j / base.total_j,
+                          "n_stops": final.n_stops, "total_j": final.total_j, "solves": plan_solves(init, final)})
 
 
 def _realise(case, params, nonuniform, stops, times, base_stop, rng, depth):

@@ -15,7 +15,7 @@ import numpy as np
 from ..claims import PASSING, not_computed
 from ..claims import evaluate as _evaluate
 
-__all__ = ["CASES", "SWEEP_KINDS", "quantiles", "spearman", "trend_table", "budget_mechanism", "intercept_for_paper",
+__all__ = ["CASES", "SWEEP_KINDS", "mechanism_sentence", "bind_phrase", "quantiles", "spearman", "trend_table", "budget_mechanism", "intercept_for_paper",
            "evaluate_claims", "PAPER_RATIO"]
 
 CASES = ("uniform", "nonuniform")
@@ -88,7 +88,7 @@ def budget_mechanism(sweeps: Sequence[Mapping[str, Any]], case: str) -> dict | N
     br_over_m = p0["value"] / p0["transmit_share"]
     t_tot = p0["motion_budget_s"] / (1.0 - p0["transmit_share"])
     t_free = float(np.median([d["visit_all_free_time_s"] for p in pts for d in p["draws"]]))
-    rho_bind = br_over_m * (1.0 - t_free / t_tot)
+    rho_bind = max(0.0, br_over_m * (1.0 - t_free / t_tot))  # 0: binds at every rate
     visit_j = [float(np.median([d["visit_all_motion_j"] for d in p["draws"]])) for p in pts]
     ratio = [float(np.median([d["ratio_visit_all"] for d in p["draws"]])) for p in pts]
     peak = int(np.argmax(ratio))
@@ -98,6 +98,34 @@ def budget_mechanism(sweeps: Sequence[Mapping[str, Any]], case: str) -> dict | N
             "share_bind": rho_bind / br_over_m, "peak_rate_bps": pts[peak]["value"],
             "reverses": bool(peak < len(pts) - 1),
             "binds_after_peak": bool(peak < len(pts) - 1 and pts[peak + 1]["value"] > rho_bind)}
+
+
+def bind_phrase(m: Mapping[str, Any]) -> str:
+    if m["t_free_s"] >= m["t_tot_s"]:
+        return (f"the visit-all tour needs {m['t_free_s']:.0f} s unconstrained, more than the whole period "
+                f"T_tot = {m['t_tot_s']:.0f} s, so the budget binds it at every rate (from rho -> 0)")
+    return (f"the visit-all tour needs {m['t_free_s']:.0f} s unconstrained, so the budget binds it for "
+            f"rho > {m['rho_bind_bps']:.4g} bps (m rho/(B R) > {m['share_bind']:.3f})")
+
+
+def mechanism_sentence(case: str, m: Mapping[str, Any]) -> str:
+    """The computed explanation of the rate trend against visiting every sensor (issue 13, point 4)."""
+    head = (f"{case}: the motion budget T(1 - m rho/(B R)) shrinks from {m['motion_budget_s'][0]:.0f} s "
+            f"(m rho/(B R) = {m['transmit_share'][0]:.3f}) to {m['motion_budget_s'][-1]:.0f} s "
+            f"({m['transmit_share'][-1]:.3f}); {bind_phrase(m)}; its motion energy rises from "
+            f"{m['visit_all_motion_j'][0]:.4g} J to {m['visit_all_motion_j'][-1]:.4g} J")
+    if not m["reverses"]:
+        return head + "; the ratio to visiting every sensor does not reverse over the sweep."
+    i = m["rates_bps"].index(m["peak_rate_bps"])
+    g_visit = m["visit_all_motion_j"][i + 1] / m["visit_all_motion_j"][i]
+    g_ours = (m["ratio_visit_all"][i + 1] * m["visit_all_motion_j"][i + 1]) / (
+        m["ratio_visit_all"][i] * m["visit_all_motion_j"][i])
+    return (head + f". The ratio to visiting every sensor peaks at {m['peak_rate_bps']:g} bps "
+            f"({m['ratio_visit_all'][i]:.3g}) and falls to {m['ratio_visit_all'][-1]:.3g} at {m['rates_bps'][-1]:g} bps: "
+            f"from {m['rates_bps'][i]:g} to {m['rates_bps'][i + 1]:g} bps the visit-all energy grows x{g_visit:.3g} "
+            f"(its budget-bound term kappa1 d^2/T_mo) while ours grows about x{g_ours:.3g}, so "
+            + ("the reversal comes from the time budget of (6.3)." if m["binds_after_peak"] else
+               "the reversal starts before the budget binds, so the budget does not explain it alone."))
 
 
 def intercept_for_paper(plan: Mapping[str, Any], paper: float) -> float | None:
@@ -213,24 +241,8 @@ def evaluate_claims(curve: Mapping[str, Any], tours: Mapping[str, Any], plans: M
         parts = [f"{len(trends) - len(bad)} of {len(trends)} trends have the expected sign with |rho| >= 0.8; not: "
                  + ", ".join(f"{k} (rho {trends[k]['spearman']:.2f})" for k in bad) + "."] if bad else []
         for c, m in mech.items():
-            if m is None:
-                continue
-            if m["reverses"]:
-                i = m["rates_bps"].index(m["peak_rate_bps"])
-                parts.append(
-                    f"{c}: the ratio to visiting every sensor peaks at {m['peak_rate_bps']:g} bps "
-                    f"({m['ratio_visit_all'][i]:.3g}) and falls to {m['ratio_visit_all'][-1]:.3g} at "
-                    f"{m['rates_bps'][-1]:g} bps. The motion budget T(1 - m rho/(B R)) shrinks from "
-                    f"{m['motion_budget_s'][0]:.0f} s (m rho/(B R) = {m['transmit_share'][0]:.3f}) to "
-                    f"{m['motion_budget_s'][-1]:.0f} s ({m['transmit_share'][-1]:.3f}); the visit-all tour needs "
-                    f"{m['t_free_s']:.0f} s unconstrained, so the budget binds for rho > {m['rho_bind_bps']:.4g} bps "
-                    f"(m rho/(B R) > {m['share_bind']:.3f}), where its motion energy rises from "
-                    f"{m['visit_all_motion_j'][0]:.4g} J to {m['visit_all_motion_j'][-1]:.4g} J: the reversal "
-                    + ("comes from the time budget of (6.3)." if m["binds_after_peak"] else
-                       "starts before the budget binds, so the budget does not explain it alone."))
-            else:
-                parts.append(f"{c}: no reversal of the ratio to visiting every sensor over the rate sweep; the budget "
-                             f"binds for rho > {m['rho_bind_bps']:.4g} bps (m rho/(B R) > {m['share_bind']:.3f}).")
+            if m is not None:
+                parts.append(mechanism_sentence(c, m))
         sv = sum(int(s["solves"]["solved"]) + sum(d.get("visit_all_motion_status", "optimal") == "optimal"
                                                   for d in s["draws"]) for s in sweeps)
         tt = sum(int(s["solves"]["total"]) + len(s["draws"]) for s in sweeps)

@@ -98,6 +98,29 @@ rule clustering_plan:
         "../scripts/clustering_plan.py"
 
 
+rule clustering_same_formulation:
+    output:
+        "results/clustering/same_formulation_{case}.json",
+    wildcard_constraints:
+        case=alt_names(CL_CASES),
+    input:
+        code=CL_CODE,
+    params:
+        case=lambda wc: wc.case,
+        setup=CL["setup"],
+        case_cfg=lambda wc: CL[wc.case],
+        nonuniform=CL["nonuniform"],
+        **CL_PLAN,
+    log:
+        "logs/clustering/same_formulation_{case}.log",
+    benchmark:
+        "benchmarks/clustering/same_formulation_{case}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/clustering_same_formulation.py"
+
+
 rule clustering_draw:
     output:
         "results/clustering/draws/{case}_{draw}.json",
@@ -163,6 +186,7 @@ rule clustering_aggregate:
         tour_fig=CL_FIG["tours"],
         plan_json=expand("results/clustering/plan_{case}.json", case=CL_CASES),
         plan_npz=expand("results/clustering/plan_{case}.npz", case=CL_CASES),
+        same=expand("results/clustering/same_formulation_{case}.json", case=CL_CASES),
         draws=CL_DRAW_JSON,
         sweeps=CL_SWEEP_JSON,
         code=CL_CODE,

@@ -8,6 +8,7 @@ with logged(snakemake.log[0]):
         i.curve, i.tours, i.tour_fig, i.fig62,
         plan_jsons={c: p for c, p in zip(CASES, i.plan_json)},
         plan_npzs={c: p for c, p in zip(CASES, i.plan_npz)},
+        same_jsons={c: p for c, p in zip(CASES, i.same)},
         draw_jsons={c: [p for p in i.draws if f"/{c}_" in p] for c in CASES},
         sweep_jsons=list(i.sweeps),
         **dict(snakemake.params.items()),
