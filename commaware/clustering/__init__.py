@@ -6,7 +6,10 @@
 - :mod:`.cost`: problem parameters, sensor densities, the communication cost over Voronoi cells (6.2)-(6.4).
 - :mod:`.bounds`: (6.6), (6.12)-(6.16), Theorem 8 (6.17)-(6.20).
 - :mod:`.algorithms`: Algorithms 1, 2 and 3 and the baselines (no clustering, visiting every sensor).
-- :mod:`.pipeline`: the functions the workflow scripts call.
+- :mod:`.pipeline`: the functions the workflow scripts call; :mod:`.aggregate`: figures and the report section;
+  :mod:`.verdicts`: the ch. 6 claims decided from the stage's artifacts.
+
+The workspace W is the square of the text or a rectangle (:class:`Workspace`, :meth:`Workspace.from_bounds`).
 """
 
 from .algorithms import (
