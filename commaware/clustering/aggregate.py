@@ -15,6 +15,15 @@ __all__ = ["aggregate"]
 _q = quantiles
 
 
+def _sweep_solves(sweeps, case: str) -> str:
+    """'solves a/b' over a case's sweep plans and visit-all motion solves (no failed solve is dropped)."""
+    pts = [s for s in sweeps if s["case"] == case]
+    solved = sum(int(s["solves"]["solved"]) + sum(d.get("visit_all_motion_status") == "optimal" for d in s["draws"])
+                 for s in pts)
+    total = sum(int(s["solves"]["total"]) + len(s["draws"]) for s in pts)
+    return f"solves {solved}/{total} over {len(pts)} sweep points"
+
+
 def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, curve_json, tours_json, tour_fig, fig62,
               plan_jsons: Mapping[str, str], plan_npzs: Mapping[str, str], draw_jsons: Mapping[str, Sequence[str]],
               sweep_jsons: Sequence[str], setup, nonuniform, seed: int,
@@ -222,12 +231,17 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
                       f"their curve tour (black) and their positions SF^-1 on the unit circle (right); one random set of "
                       f"{curve['fig_points']} i.i.d. uniform points.", 1),
         figure(fig64, "Fig. 6.4: clusters (sensor draw 0), stops (black circles) and tours (blue), uniform (left) and "
-                      "non-uniform (right).", 1),
+                      "non-uniform (right); solves " + ", ".join(
+                          f"{c} {plans[c]['solves']['solved']}/{plans[c]['solves']['total']}" for c in CASES) + ".", 1),
         figure(fig65, "Fig. 6.5: ratio of our cost to no clustering vs sensing rate (left) and channel variance (right), "
-                      "uniform sensors.", min(n_draws.values())),
-        figure(fig66, "Fig. 6.6: ratio of our cost to visiting every sensor, uniform sensors.", min(n_draws.values())),
-        figure(fig67, "Fig. 6.7: both ratios for non-uniform sensors.", min(n_draws.values())),
-        figure(tour_fig, "Curve-tour length relative to exact/OR-Tools/BHH references (6.1).", tours["reps"]),
+                      f"uniform sensors; {_sweep_solves(sweeps, 'uniform')}.", min(n_draws.values())),
+        figure(fig66, "Fig. 6.6: ratio of our cost to visiting every sensor, uniform sensors; "
+                      f"{_sweep_solves(sweeps, 'uniform')}.", min(n_draws.values())),
+        figure(fig67, f"Fig. 6.7: both ratios for non-uniform sensors; {_sweep_solves(sweeps, 'nonuniform')}.",
+               min(n_draws.values())),
+        figure(tour_fig, "Curve-tour length relative to proven-optimal (DFJ), 2-opt and BHH references (6.1); proven "
+                         f"optimal: {tours['proven_statuses'].get('optimal', 0)} of "
+                         f"{sum(tours['proven_statuses'].values())} instances.", tours["reps"]),
     ]
     write_section(out_section, "clustering", "Chapter 6 — clustering and path planning with space-filling curves", 6,
                   intro, figs, tables, assumptions)
