@@ -107,3 +107,10 @@ def test_sweep_point_records_the_time_budget(tmp_path):
     # the budget binds the visit-all tour exactly when its unconstrained time exceeds the budget
     assert d["visit_all_time_budget_binds"] == (d["visit_all_free_time_s"] > s["motion_budget_s"])
     assert d["visit_all_motion_j"] > 0 and d["visit_all_motion_status"] == "optimal"
+
+
+def test_setup_height_gives_a_rectangle():
+    p = build_params({**SETUP, "side_m": 40.0, "height_m": 30.0}, 8e5)
+    assert (p.workspace.side_m, p.workspace.height_m) == (40.0, 30.0)
+    assert p.side_m == 40.0  # S of 6.3.2 is max(S, H) on a rectangle
+    assert build_params(SETUP, 8e5).workspace.is_square

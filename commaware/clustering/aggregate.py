@@ -166,15 +166,16 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
               [[name, round(t["spearman"], 3), t["holds"],
                 ", ".join(f"{xv:g}" for xv, b in zip(t["x"], t.get("visit_all_time_budget_binds", [])) if b) or "-"]
                for name, t in sorted(trends.items())]),
-        table("The time budget T_tot (1 - m rho/(B R)) of (6.3) along the rate sweeps: share of the period spent "
-              "transmitting, the motion budget, the visit-all motion energy (median over draws) and the ratio to "
-              "visiting every sensor; the budget binds the visit-all tour above rho_bind",
-              ["case", "rate (bps)", "m rho/(B R)", "motion budget (s)", "visit-all motion (J)", "binds",
-               "ours / visit-all", "rho_bind (bps)"],
-              [[c, f"{x:g}", round(m["transmit_share"][i], 4), round(m["motion_budget_s"][i], 1),
-                round(m["visit_all_motion_j"][i], 1), bool(x > m["rho_bind_bps"]), round(m["ratio_visit_all"][i], 4),
-                f"{m['rho_bind_bps']:.4g}"]
-               for c in CASES if mech[c] for m in [mech[c]] for i, x in enumerate(m["rates_bps"])]),
+        table("The time budget T_tot (1 - m rho/(B R)) of (6.3) at every sweep point: share of the period spent "
+              "transmitting, the motion budget, the visit-all motion energy (median over draws), whether the budget "
+              "binds the visit-all tour, and the median ratios to visiting every sensor and to no clustering",
+              ["case", "sweep", "value", "m rho/(B R)", "motion budget (s)", "visit-all motion (J)", "binds",
+               "ours / visit-all", "ours / no clustering"],
+              [[c, kind, f"{x:g}", round(t["transmit_share"][i], 4), round(t["motion_budget_s"][i], 1),
+                round(t["visit_all_motion_j"][i], 1), t["visit_all_time_budget_binds"][i], round(t["median_ratio"][i], 5),
+                round(trends[f"{c}.{kind}.vs_no_clustering"]["median_ratio"][i], 5)]
+               for c in CASES for kind in SWEEP_KINDS for t in [trends[f"{c}.{kind}.vs_visit_all"]]
+               for i, x in enumerate(t["x"])]),
         table("Algorithm 1 stops at N_max = ceil(N_c*) (6.15): Algorithm 1 up to 2 N_max, then Algorithm 2 (uniform)",
               ["config", "N_max", "N* (1..N_max)", "N* (1..2 N_max)", "E_tot Alg. 2 (J)", "E_tot from 2 N_max (J)",
                "saving", "matters"],
