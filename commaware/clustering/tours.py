@@ -96,7 +96,11 @@ def exact_tour(points_m) -> tuple[np.ndarray, float]:
 
 
 def ortools_tour(points_m, time_limit_s: float = 2.0, solution_limit: int | None = None, scale: float = 1000.0):
-    """A strong heuristic tour (OR-Tools routing, guided local search). Returns (order, length, status).
+    """A strong heuristic tour (OR-Tools routing, guided local search). Returns (order, length, status name).
+
+    Not used by the workflow (its search is slow here and, with a wall-clock limit, not deterministic);
+    kept for comparisons. ``status`` is OR-Tools' own (e.g. "ROUTING_SUCCESS"; a time-limit stop is
+    "ROUTING_PARTIAL_SUCCESS_LOCAL_OPTIMUM_NOT_REACHED" or similar), so a caller can count it.
 
     Distances are rounded to 1/scale m for the solver; the reported length is recomputed exactly.
     ``solution_limit`` bounds the search deterministically; ``time_limit_s`` is a safety stop.
@@ -133,7 +137,12 @@ def ortools_tour(points_m, time_limit_s: float = 2.0, solution_limit: int | None
         order.append(manager.IndexToNode(idx))
         idx = sol.Value(routing.NextVar(idx))
     order = np.asarray(order, dtype=int)
-    return order, tour_length_m(p, order), str(routing.status())
+    code = int(routing.status())
+    try:
+        name = routing_enums_pb2.RoutingSearchStatus.Value.Name(code)
+    except (AttributeError, ValueError):
+        name = str(code)
+    return order, tour_length_m(p, order), name
 
 
 def optimal_tour(points_m, max_rounds: int = 200, time_limit_s: float | None = None, mip_rel_gap: float = 1e-9):
