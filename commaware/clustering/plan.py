@@ -9,10 +9,10 @@ best N is 1, the single stop is also refined by (6.21) (:func:`optimal_single_st
 if cheaper. Baselines: no clustering (one stop at the centre of W, (6.4)) and visiting every
 sensor (Figs 6.6–6.7).
 
-Workspace: ch. 6 states W as a square. A rectangular extent (e.g. a 40 m × 30 m yard) is
-planned on its bounding square anchored at the extent's lower-left corner (the curve and the
-stop optimisation live there); sensors are only drawn inside the extent, and
-``stops_outside_extent`` counts stops that fall outside it.
+Workspace: ch. 6 states W as a square; a rectangular extent (e.g. a 40 m × 30 m yard) is
+planned on that rectangle itself (:meth:`Workspace.from_bounds`: the curve, the density grid
+and the stop optimisation live there); ``stops_outside_extent`` counts stops that fall
+outside it (0 unless an optimiser leaves the rectangle).
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits
     if not inside.all():
         k = int(np.flatnonzero(~inside)[0])
         raise ValueError(f"{what}: sensors_m point {k} at {s[k].tolist()} m is outside the extent {list(ext)}")
-    ws = Workspace(max(x1 - x0, y1 - y0), x0, y0)
+    ws = Workspace.from_bounds(x0, x1, y0, y1)
     k1, k2, k3, k4 = (float(v) for v in kappa)
     motion = MotionParams(kappa1=k1, kappa2=k2, kappa3=k3, kappa4=k4)
     p = channel_map.params
@@ -136,7 +136,7 @@ def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits
                 "sensing_rate_bps": sensing_rate_bps, "t_tot_s": t_tot_s, "varpi": varpi, "kappa": [k1, k2, k3, k4],
                 "tour_method": tour_method, "max_iter": int(max_iter), "depth": int(depth),
                 "channel": {"alpha_pl_db_per_w": float(p.alpha_db), "n_pl": float(p.n_pl), "chi2_db": float(p.chi2_db)},
-                "workspace": {"side_m": ws.side_m, "x0_m": ws.x0_m, "y0_m": ws.y0_m,
-                              "note": "bounding square of the extent (ch. 6 states W as a square)"}}
+                "workspace": {"width_m": ws.width_m, "height_m": float(ws.height_m), "x0_m": ws.x0_m,
+                              "y0_m": ws.y0_m, "note": "the campaign's rectangular extent (ch. 6 states W as a square)"}}
     return CollectPlan(s, plan, init, no_clustering_plan(params, demand), visit_all_plan(params, s, depth=depth),
                        params, status, out, refined, defaults)
