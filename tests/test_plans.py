@@ -189,12 +189,16 @@ def test_collect_on_a_rectangle_refines_a_single_stop(example_maps):
     maps, _ = example_maps
     sensors = sensor_layout((0.0, 40.0, 0.0, 30.0), 50, seed=1)
     assert np.all((sensors[:, 0] <= 40.0) & (sensors[:, 1] <= 30.0))
-    plan = plan_collect(maps["ap1"], sensors)
+    plan = plan_collect(maps["ap1"], sensors, extent_m=(0.0, 40.0, 0.0, 30.0))
     assert plan.plan.total_j <= plan.initial.total_j + 1e-12
     assert plan.plan.total_j <= plan.no_clustering.total_j + 1e-12
     if plan.plan.n_stops == 1:  # Algorithm 1 chose one stop: (6.21) refines it
         assert plan.refined_single_stop or plan.plan.total_j <= plan.initial.total_j
     assert plan.defaults["channel"]["n_pl"] == pytest.approx(PARAMS_MW.n_pl)
+    # planned on the rectangle itself, not its bounding square: every stop lies in the yard
+    ws = plan.defaults["workspace"]
+    assert (ws["width_m"], ws["height_m"]) == (pytest.approx(40.0), pytest.approx(30.0))
+    assert plan.stops_outside_extent == 0
 
 
 # ----------------------------------------------------------------------------- bad plan input
