@@ -16,6 +16,7 @@ from commaware.channel.fit import (
     _VecchiaProfile,
     design_matrix,
     empirical_correlation,
+    fit_fast,
     fit_lemma1,
     fit_ml,
     fit_path_loss,
@@ -646,3 +647,30 @@ def test_lemma1_recovers_n_pl_within_0p1_on_increasing_domain():
         beta_rel.append(abs(est.beta_m / p.beta_m - 1))
     assert max(errs) <= 0.1, errs
     assert np.mean(xi_rel) <= 0.25 and np.mean(beta_rel) <= 0.25, (xi_rel, beta_rel)
+
+
+def test_convergence_is_reported_not_typed_in(campaigns):
+    """issue 12 point 9: ``converged`` is the solver's own outcome, for Lemma 1 and the fast fit."""
+    s = campaigns[0]
+    lem = fit_lemma1(s).diagnostics
+    assert lem["normal_equations_rel_residual"] < 1e-10
+    assert lem["converged"] is (lem["normal_equations_rel_residual"] < 1e-8)
+    for sub in (s.subset(np.arange(60)), s.subset(np.arange(400))):
+        d = fit_fast(sub).diagnostics
+        assert d["tau_search"] in ("parabolic", "bound", "grid")
+        assert d["converged"] is (d["tau_search"] in ("parabolic", "bound") and math.isfinite(d["objective"]))
+        if d["tau_search"] == "bound":
+            assert d["tau_at_lower_bound"] or d["tau_at_upper_bound"]
+
+
+def test_fast_fit_at_the_tau_bound_is_labelled_bound():
+    """A field without any nugget (no multipath, smooth shadowing): the REML optimum of tau sits at
+    the lower end of the search interval, and the fit says so instead of claiming an interior optimum."""
+    rng = np.random.default_rng(3)
+    q = rng.uniform(0, 40, size=(80, 2))
+    d = np.linalg.norm(q[:, None] - q[None], axis=-1)
+    L = np.linalg.cholesky(9.0 * np.exp(-d / 15.0) + 1e-10 * np.eye(80))
+    y = 40.0 - 20.0 * np.log10(np.maximum(np.linalg.norm(q - [-5.0, 20.0], axis=1), 1.0)) + L @ rng.standard_normal(80)
+    diag = fit_fast(LinkSamples(q=q, y_db=y, q_b=np.array([-5.0, 20.0]))).diagnostics
+    assert diag["tau_search"] == "bound" and diag["tau_at_lower_bound"], diag["tau"]
+    assert diag["converged"]

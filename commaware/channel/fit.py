@@ -50,6 +50,9 @@ __all__ = [
     "fit_fast_factor",
 ]
 
+#: the closed-form solve of Lemma 1 counts as converged when its normal equations hold to this
+#: relative residual (a near-singular 2x2 system is the only way the closed form can fail).
+LEMMA1_SOLVE_RTOL = 1e-8
 #: distances below this are clipped in the path-loss regressor (m): PL(d < D_MIN_M) = PL(D_MIN_M).
 D_MIN_M = 1.0
 #: fewest samples any estimator accepts (2 path-loss + 3 covariance parameters).
@@ -312,7 +315,7 @@ def empirical_correlation(
 
 
 def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=False):
-    """WLS of ln r̂(l) on l over L_Q (Lemma 1). Returns (xi2, beta, used_mask).
+    """WLS of ln r̂(l) on l over L_Q (Lemma 1). Returns (xi2, beta, used_mask, normal-equation residual).
 
     prefix=True (pilot pass) also drops every lag beyond the first bin with r̂ <= 0.
     """
@@ -341,14 +344,18 @@ def _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name, prefix=False):
         raise ValueError(f"weights: expected one of {LEMMA1_WEIGHTS}, got {weights!r}")
     J = np.column_stack([np.ones_like(l), -l])
     JW = J * w[:, None]
-    theta = np.linalg.solve(J.T @ JW, JW.T @ s)
+    A, rhs = J.T @ JW, JW.T @ s
+    theta = np.linalg.solve(A, rhs)
+    # the closed form has no iterations: what can go wrong is the 2x2 solve itself (near-singular
+    # normal equations); its relative residual is the solve's convergence check
+    ne_residual = float(np.linalg.norm(A @ theta - rhs) / max(np.linalg.norm(rhs), np.finfo(float).tiny))
     ln_xi2, inv_beta = float(theta[0]), float(theta[1])
     if not inv_beta > 0:
         raise ChannelError(
             f"{name}: Lemma 1 correlation fit gives 1/beta = {inv_beta:.3g} <= 0 "
             "(the empirical correlation does not decay over the lags used)"
         )
-    return math.exp(ln_xi2), 1.0 / inv_beta, acceptable
+    return math.exp(ln_xi2), 1.0 / inv_beta, acceptable, ne_residual
 
 
 def _efolding_distance(lags, r_hat, counts) -> float | None:
@@ -450,7 +457,7 @@ def fit_lemma1(
         width2 = bin_width_m if bin_width_m is not None else default_width(lag_max)
         (lags, r_hat, counts), bin_w = coarse(width2, lag_max)
         try:
-            xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+            xi2, beta, used, ne_residual = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
         except ChannelError:
             if lag_max >= half_diam:
                 raise
@@ -458,12 +465,12 @@ def fit_lemma1(
             passes[-1]["fallback"] = "fewer than 2 acceptable lags within the pilot range; used half the diameter"
             lag_max = half_diam
             (lags, r_hat, counts), bin_w = coarse(width1, lag_max)
-            xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+            xi2, beta, used, ne_residual = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
     else:
         lag_max = float(max_lag_m)
         bin_w = float(bin_width_m) if bin_width_m is not None else lag_max / DEFAULT_N_BINS
         lags, r_hat, counts = empirical_correlation(samples.q, resid, bin_w, lag_max)
-        xi2, beta, used = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
+        xi2, beta, used, ne_residual = _lemma1_shadowing(lags, r_hat, counts, chi2, weights, name)
     passes.append({"max_lag_m": lag_max, "bin_width_m": bin_w, "xi2_db": xi2, "beta_m": beta})
     rho2 = chi2 - xi2
     clipped = rho2 < 0
@@ -487,7 +494,9 @@ def fit_lemma1(
         "residual_mean_db": float(np.mean(resid)),
         "residual_std_db": float(np.std(resid)),
         "residual_max_abs_db": float(np.max(np.abs(resid))),
-        "converged": True,
+        "solver": "closed form (least squares + weighted least squares, no iterations)",
+        "normal_equations_rel_residual": ne_residual,
+        "converged": bool(math.isfinite(ne_residual) and ne_residual < LEMMA1_SOLVE_RTOL),
         "time_s": time.perf_counter() - t0,
     }
     return ChannelFit(params=params, method="lemma1", diagnostics=diag)
@@ -1362,12 +1371,18 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     vals2 = evals[0][1]
     k = int(np.argmin(vals2))
     h = float(grid2[1] - grid2[0])
+    # how the 1-D search ended: "parabolic" (an interior minimum bracketed by finite neighbours and
+    # refined), "bound" (the minimum lies at an end of the search interval, the profile decreasing
+    # towards it) or "grid" (neither: the search stopped at a fine-grid point it could not refine)
+    at_edge = (k == 0 and j == 0) or (k == grid2.size - 1 and j == grid.size - 1)
+    tau_search = "bound" if at_edge and np.isfinite(vals2[k]) else "grid"
     if 0 < k < grid2.size - 1 and np.all(np.isfinite(vals2[k - 1 : k + 2])):
         # two parabolic steps: through the best fine-grid point and its neighbours (spacing h),
         # then through the new point and +- h/4 around it
         f0, f1, f2 = vals2[k - 1 : k + 2]
         den = f0 - 2.0 * f1 + f2
         if den > 0:
+            tau_search = "parabolic"
             x1 = float(grid2[k]) + 0.5 * h * (f0 - f2) / den
             h2 = 0.25 * h
             x3 = np.clip(np.array([x1 - h2, x1, x1 + h2]), lb, ub)
@@ -1446,7 +1461,8 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         "spectral": "+".join(
             sorted({"eigh" if pt.e is None else "tridiagonal" for pt in getattr(prof, "parts", [prof])})
         ),
-        "converged": True,
+        "tau_search": tau_search,
+        "converged": bool(math.isfinite(obj) and tau_search in ("parabolic", "bound")),
         "time_s": time.perf_counter() - t0,
     }
     return ChannelFit(params=params, method="fast", diagnostics=diag), factor
@@ -1514,7 +1530,10 @@ def fit_fast(
 
     Diagnostics: the variogram (lags, gamma, counts, passes, its own rho²/xi²/sse),
     beta_at_bound, tau, tau_at_{lower,upper}_bound, REML objective, reml_blocks,
-    reml_subsample, full_data_gls, spectral ("eigh"/"tridiagonal"), time.
+    reml_subsample, full_data_gls, spectral ("eigh"/"tridiagonal"), time, and the search's real
+    outcome: ``tau_search`` ("parabolic": interior minimum bracketed and refined; "bound": minimum at
+    an end of the log-tau interval; "grid": stopped at a grid point it could not refine) and
+    ``converged`` (finite objective and tau_search "parabolic" or "bound").
     """
     return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample)[0]
 

@@ -525,16 +525,19 @@ def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None
     io.save_figure(fig, path)
 
 
-def _tail_details(summary: pd.DataFrame, method: str) -> dict[str, Any]:
-    """Calibration diagnostics of ``method`` per dataset/scheme: mean squared standardised error
-    and the fraction beyond ±3.29σ (Gaussian: 1 and 0.001), for the coverage claim's details."""
-    from .quality import TAIL_NOMINAL
-
-    sub = summary[summary.method == method]
-    key = [f"{d}/{s}" for d, s in zip(sub.dataset, sub.scheme)]
-    return {"msse": dict(zip(key, map(float, sub.mean_msse))),
-            "beyond_3p29": dict(zip(key, map(float, sub.mean_beyond_3p29))),
-            "beyond_3p29_gaussian": TAIL_NOMINAL}
+def _paired_table(paired: pd.DataFrame, title: str):
+    """Report table of `comparison.paired_summary`: per group, RMSE, coverage and paired speed of both."""
+    keys = [c for c in ("dataset", "campaign", "scheme") if c in paired.columns]
+    cols = keys + ["n_folds", "n_paired", "n_failed_method", "n_failed_gstools", "mean_rmse_method_db",
+                   "mean_rmse_gstools_db", "paired_mean_rmse_diff_db", "rmse_diff_ci_low", "rmse_diff_ci_high",
+                   "coverage_method", "coverage_gstools", "median_speed_ratio", "q05_speed_ratio",
+                   "median_time_method_s", "median_time_gstools_s"]
+    return table(
+        f"{title}: folds (paired = both succeeded; failures counted per method), mean RMSE of each over the "
+        "paired folds (dB), mean paired RMSE difference (method − gstools, dB) with its seeded 95 % bootstrap "
+        "interval, mean 95 % coverage of each over its own successful folds, and the per-fold paired speed ratio "
+        "time(gstools)/time(method) (median and 5 % quantile) with the median time per fold of each (s)",
+        cols, paired[cols].round(4).values.tolist())
 
 
 def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
@@ -627,50 +630,33 @@ def summarise_stage(
     claims.append(evaluate("ch2.shadowing_predictor_beats_path_loss", gain, n_draws=len(gain)))
     convexity = _lemma3_convexity_check()
     claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity, n_draws=0))
-    # --- real data vs gstools
-    from .quality import goal_check, summarise
+    # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
+    from .quality import summarise
+    from .real_claims import real_data_claims
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
-    real_table = None
+    real_table = paired_table = None
     summary = None
-    if frames:
-        summary = summarise(pd.concat(frames, ignore_index=True))
-        goals = goal_check(summary, method=REFINED_METHOD)
-        # "best commaware predictor" per dataset x scheme: among the methods that fail on no more
-        # folds than gstools does (a method that cannot fit most folds is not a usable predictor)
-        gs_failed = summary[summary.method == "gstools/uk"].set_index(["dataset", "scheme"]).n_failed
-        deltas, best_method = {}, {}
-        for (d, sch), grp in summary[summary.method != "gstools/uk"].groupby(["dataset", "scheme"]):
-            ok = grp[(grp.n_failed <= gs_failed.get((d, sch), 0)) & grp.paired_rmse_minus_gstools_db.notna()]
-            if len(ok):
-                row = ok.loc[ok.paired_rmse_minus_gstools_db.idxmin()]
-                deltas[f"{d}/{sch}"] = float(row.paired_rmse_minus_gstools_db)
-                best_method[f"{d}/{sch}"] = str(row.method)
-        claims.append(evaluate("ch2.matches_gstools_on_real_data", max(deltas.values()) if deltas else None,
-                               spread=deltas, n_draws=len(deltas), details={"best_method": best_method}))
-        claims.append(evaluate("ch2.real_data_coverage", [float(v) for v in goals.mean_coverage95],
-                               spread={f"{d}/{s}": float(v) for d, s, v in
-                                       zip(goals.dataset, goals.scheme, goals.mean_coverage95)},
-                               n_draws=int(len(goals)), details=_tail_details(summary, REFINED_METHOD)))
-        claims.append(evaluate("ch2.faster_than_gstools", float(goals.speedup_vs_gstools.min()),
-                               spread={f"{d}/{s}": float(v) for d, s, v in
-                                       zip(goals.dataset, goals.scheme, goals.speedup_vs_gstools)},
-                               n_draws=int(len(goals))))
+    folds = pd.concat(frames, ignore_index=True) if frames else None
+    real_claims, paired = real_data_claims(
+        folds, "no real-data cross-validation ran: the real datasets are absent or disabled "
+               "(channel.real.enabled), so there is nothing to compare against gstools")
+    claims += real_claims
+    if folds is not None:
+        summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
                 "mean_coverage95", "mean_msse", "mean_beyond_3p29", "mean_total_s", "speedup_vs_gstools"]
         real_table = table(
-            "Real campaigns, commaware against gstools universal kriging on the same samples and folds: mean "
+            "Real campaigns, every method against gstools universal kriging on the same samples and folds "
+            "(comparison table; only the declared method " f"{REFINED_METHOD} enters a claim): mean "
             "RMSE (dB), paired RMSE difference to gstools (dB, ≤ 0: at least as accurate), 95 % coverage, mean "
             "squared standardised error (1 if calibrated), fraction of held-out values beyond ±3.29σ (0.001 "
             "for a Gaussian predictor: far above it means heavier tails than model (2.1)), mean "
-            "fit+predict time per fold (s) and speed-up over gstools",
+            "fit+predict time per fold (s) and the ratio of unpaired mean times to gstools'",
             cols, summary[cols].round(4).values.tolist())
-    else:
-        reason = ("no real-data cross-validation ran: the real datasets are absent or disabled "
-                  "(channel.real.enabled), so there is nothing to compare against gstools")
-        claims += [not_computed(cid, reason) for cid in
-                   ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.faster_than_gstools")]
+        paired_table = _paired_table(paired, f"Real campaigns, the declared method {REFINED_METHOD} paired fold by "
+                                     "fold with gstools")
     write_stage(out_claims, claims)
     figures = list(figures)
     if out_quality_fig is not None:
@@ -705,6 +691,8 @@ def summarise_stage(
         tables.append(table("Simulated campaigns: prediction quality against the true field "
                             "(all unsampled grid points)", ["campaign", *[c for c in simq.columns if c != "campaign"]],
                             simq.round(4).values.tolist()))
+    if paired_table is not None:
+        tables.append(paired_table)
     if real_table is not None:
         tables.append(real_table)
     tables.append(_recovery_table(rec))
@@ -719,12 +707,13 @@ def summarise_stage(
                    "Distances are continuous, so A(l) is taken over distance bins."),
     ]
     assumptions.append(assumption(
-        "Refined predictor of the real-data goals", REFINED_METHOD,
+        "Declared method of the real-data claims (commaware.claims.ch2.METHOD)", REFINED_METHOD,
         "Lemma 2's mean with the universal-kriging interval widened to the conformal quantile of the samples' "
-        "own leave-one-out residuals (commaware.channel.predict). It replaced the t interval "
-        "fast/prob_plsh_ukt (still in the table) after that one's real-data coverage fell just below 0.92 "
-        "in one group, with heavy-tailed errors; it was checked on simulated Gaussian and heavy-tailed "
-        "channels before the real data were run."))
+        "own leave-one-out residuals (commaware.channel.predict). Accuracy, coverage and speed are all "
+        "evaluated on this one method. It replaced the t interval fast/prob_plsh_ukt AFTER that one's "
+        "real-data coverage had been seen (just below 0.92 in one group, with heavy-tailed errors); it was "
+        "checked on simulated Gaussian and heavy-tailed channels before the real data were run again. The t "
+        "interval stays in the table and is reported as the claim ch2.real_data_coverage_t."))
     if not real_present:
         assumptions.append(assumption("real datasets", f"absent ({real_root})",
                                       "The real-data claims were not evaluated: the folder is not present."))

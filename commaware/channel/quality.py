@@ -25,18 +25,25 @@ exact/block-composite REML for the nugget ratio, GLS drift; run through
 `predict.fit_predict_fast`, which shares the fit's Cholesky factor with Lemma 2) and the
 predictor "prob_plsh_cq": Lemma 2's mean, and the universal-kriging interval widened to the
 conformal quantile of the samples' own normalised leave-one-out residuals (the t interval of
-"prob_plsh_ukt" below 19 samples).  History: until this was added the refined predictor was
-"prob_plsh_ukt" (variance (2.3) + the drift term, scaled by (t_{0.975, m-2}/1.96)²), whose
-settings were chosen on simulated campaigns only.  On the real hold-outs it covered 0.92 to 0.95,
-the lowest group just below the issue's 0.92 bound, and `interval_metrics`' tail diagnostics showed
-tails heavier than Gaussian.  The conformal interval was then checked on simulated Gaussian and
-heavy-tailed channels (m = 20-240: coverage 0.93-0.96) before it was run on the real data.  Both
-stay in DEFAULT_METHODS, and the report shows both.  The issue's coverage and speed goals are
-checked on REFINED_METHOD (``goal_check(summary, method=REFINED_METHOD)``).
+"prob_plsh_ukt" below 19 samples).  It is the method declared in the claims registry
+(``commaware.claims.ch2.METHOD``), on which accuracy, coverage and speed are all evaluated.
+History (disclosed in the claim ``ch2.real_data_coverage``): until this was added the refined
+predictor was "prob_plsh_ukt" (variance (2.3) + the drift term, scaled by (t_{0.975, m-2}/1.96)²),
+whose settings had been chosen on simulated campaigns.  On the real hold-outs it covered 0.92 to
+0.95, the lowest group just below the issue's 0.92 bound, and `interval_metrics`' tail diagnostics
+showed tails heavier than Gaussian.  The switch to the conformal interval was therefore made AFTER
+seeing the real-data coverage (it was then checked on simulated Gaussian and heavy-tailed channels,
+m = 20-240: coverage 0.93-0.96, before the real data were run again).  The original t interval
+stays in DEFAULT_METHODS and is reported as its own claim ``ch2.real_data_coverage_t``.  The issue's
+coverage and speed goals are checked on REFINED_METHOD (``goal_check(summary, method=REFINED_METHOD)``).
 
 Timing: ``fit_s`` is the wall time of the parameter fit plus building the predictor
 (the conditioning system of Lemma 2 / the kriging system); ``predict_s`` is the wall
-time of evaluating the prediction at the test points. Both methods do small dense
+time of evaluating the prediction at the test points; ``total_s`` is the wall time of both,
+taken by `evaluate_methods` itself with the same clock (``time.perf_counter``) around each
+method's calls, in the same process, on the same training set (gstools is imported before the
+first fold, so no fold pays the import). The speed claim uses the per-fold ratio of
+``total_s`` (`commaware.channel.comparison`). Both methods do small dense
 linear algebra: measure with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1``) — on a
 shared machine multi-threaded OpenBLAS slows the small Cholesky/SVD calls by 10-30x
 and the speed ratio becomes noise.
@@ -60,6 +67,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..claims.ch2 import METHOD as _CLAIM_METHOD
 from .types import ChannelError, ChannelParams, LinkSamples
 
 __all__ = [
@@ -88,11 +96,12 @@ GSTOOLS_METHOD = "gstools/uk"
 #: ``fit.fit_fast`` (evaluated through ``predict.fit_predict_fast``: one factorisation shared by
 #: the fit and Lemma 2).
 FITTERS = ("lemma1", "ml", "fast")
-#: the refined estimator + predictor that the issue's coverage and speed goals are checked on:
-#: fit_fast (variogram beta + exact REML tau) with the universal-kriging variance and the
-#: small-sample t correction.  Chosen on simulated campaigns (``run_simulated``-like draws of the
-#: dissertation's cases, see the final report of this module's author), not on the real folds.
-REFINED_METHOD = "fast/prob_plsh_cq"
+#: the refined estimator + predictor that the real-data claims (accuracy, coverage, speed) are
+#: checked on: the method declared in the claims registry, ``commaware.claims.ch2.METHOD`` — fit_fast
+#: (variogram beta + exact/block REML tau) with the conformal leave-one-out interval "prob_plsh_cq".
+#: That interval replaced the t interval "prob_plsh_ukt" after the latter's real-data coverage had
+#: been seen (see the module docstring); it was not chosen on simulated campaigns only.
+REFINED_METHOD = _CLAIM_METHOD
 #: default blocked-CV block side in decorrelation distances
 BLOCK_FACTOR = 3.0
 #: absolute floor of the block side, m (below this a block holds ~one sample point)
@@ -112,6 +121,7 @@ _ROW_COLUMNS = [
     "mean_sd_db",
     "fit_s",
     "predict_s",
+    "total_s",
     "n_train",
     "n_test",
     "alpha_db",
@@ -362,7 +372,7 @@ def evaluate_methods(
     Returns
     -------
     One row per (method, fold): method, fitter, predictor, fold, rmse_db, mae_db,
-    bias_db, coverage95, mean_sd_db, fit_s, predict_s, n_train, n_test, the fitted
+    bias_db, coverage95, mean_sd_db, fit_s, predict_s, total_s, n_train, n_test, the fitted
     ChannelParams (NaN for gstools) and ``error`` (empty, or the message of a fit or
     prediction that failed on that fold — its metrics are then NaN; failures are
     recorded, never dropped). The parameter fit is done once per fitter and fold and
@@ -372,6 +382,8 @@ def evaluate_methods(
     from .predict import ChannelPredictor, fit_predict_fast
 
     parsed = _parse_methods(methods, fitters)
+    if any(f == "gstools" for _, f, _ in parsed):
+        import gstools  # noqa: F401 - imported before any timing: no fold pays the import
     rows: list[dict] = []
     for fold, (train_idx, test_idx) in enumerate(splits):
         train_idx = np.asarray(train_idx)
@@ -387,14 +399,16 @@ def evaluate_methods(
         for method, fitter, predictor in parsed:
             base = dict(method=method, fitter=fitter, predictor=predictor, fold=fold, n_train=n_tr, n_test=n_te)
             if fitter == "gstools":
+                t0 = time.perf_counter()
                 try:
                     mean, var, fit_s, pred_s = gstools_universal_kriging(train, test.q)
+                    total_s = time.perf_counter() - t0  # same clock as the commaware methods below
                     met = interval_metrics(mean, var, test.y_db, z)
                 except _FAILURES as exc:
                     rows.append(_row(**base, error=f"{type(exc).__name__}: {exc}"))
                     continue
                 met.pop("n")
-                rows.append(_row(**base, **met, fit_s=fit_s, predict_s=pred_s))
+                rows.append(_row(**base, **met, fit_s=fit_s, predict_s=pred_s, total_s=total_s))
                 continue
             if fitter not in fitted:
                 t0 = time.perf_counter()
@@ -422,7 +436,8 @@ def evaluate_methods(
                 rows.append(_row(**base, **_params_cols(params), fit_s=fit_s, error=f"{type(exc).__name__}: {exc}"))
                 continue
             met.pop("n")
-            rows.append(_row(**base, **met, **_params_cols(params), fit_s=fit_s, predict_s=pred_s))
+            rows.append(_row(**base, **met, **_params_cols(params), fit_s=fit_s, predict_s=pred_s,
+                             total_s=fit_s + pred_s))
     return pd.DataFrame(rows, columns=_ROW_COLUMNS)
 
 
@@ -571,7 +586,8 @@ def summarise(df: pd.DataFrame, by: Sequence[str] | None = None) -> pd.DataFrame
     fold_keys = [c for c in ("dataset", "scheme", "link", "fold") if c in df.columns]
     d = df.copy()
     d["ok"] = d["error"].fillna("").astype(str).eq("") & d["rmse_db"].notna()
-    d["total_s"] = d["fit_s"] + d["predict_s"]
+    if "total_s" not in d.columns:  # per-fold rows written before the column existed
+        d["total_s"] = d["fit_s"] + d["predict_s"]
     g = d[d["method"] == GSTOOLS_METHOD]
     out = []
     for key, grp in d.groupby(by + ["method"], sort=True, dropna=False):

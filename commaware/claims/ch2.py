@@ -5,6 +5,17 @@ Pass rules fixed before running anything; see :mod:`commaware.claims`.
 
 from . import Claim
 
+#: The one commaware method the real-data claims (accuracy, coverage, speed) are evaluated on,
+#: declared here before the comparison runs (issue 12, point 1): ``fit.fit_fast`` through
+#: ``predict.fit_predict_fast`` with the conformal interval "prob_plsh_cq". Every other method stays
+#: in the comparison table, not in a claim.
+METHOD = "fast/prob_plsh_cq"
+#: The interval the coverage claim was first decided on (the t-scaled universal-kriging interval of
+#: the same fit); kept as its own reported claim ``ch2.real_data_coverage_t``.
+T_INTERVAL_METHOD = "fast/prob_plsh_ukt"
+#: The bar of ``ch2.faster_than_gstools`` on the median of the per-fold paired ratio.
+MIN_PAIRED_SPEEDUP = 10.0
+
 CLAIMS = [
     Claim(
         id="ch2.fit_recovers_n_pl",
@@ -53,17 +64,35 @@ CLAIMS = [
     Claim(
         id="ch2.matches_gstools_on_real_data",
         source="2.1 (goal of the foundation issue)",
-        statement="commaware's best predictor is at least as accurate (RMSE) as gstools universal kriging on "
-        "every real dataset and validation scheme.",
+        statement=f"The declared method {METHOD} (claims.ch2.METHOD, fixed before the comparison) is at least "
+        "as accurate as gstools universal kriging on every real dataset and validation scheme: the mean over "
+        "folds of the paired difference RMSE(method) − RMSE(gstools), on the same training and test samples, "
+        "is ≤ 0 dB. Changed after review (issue 12): until then the claim took, per dataset and scheme, the "
+        "best of ~14 methods after the fact; the same ≤ 0 bar now applies to the one declared method.",
         rule="measured <= 0",
         kind="property",
-        unit="max over datasets/schemes of RMSE(best commaware) − RMSE(gstools), dB",
+        unit="max over datasets/schemes of the paired mean RMSE(method) − RMSE(gstools), dB",
     ),
     Claim(
         id="ch2.real_data_coverage",
         source="Lemma 2 (2.3)",
-        statement="On real data, the refined predictor's 95 % interval (likelihood-fitted Prob PL/SH, "
-        "quality.REFINED_METHOD) covers 92–97 % of held-out measurements.",
+        statement=f"On real data, the declared method's 95 % interval ({METHOD}: likelihood-fitted Prob PL/SH "
+        "with the universal-kriging interval widened to the conformal quantile of the samples' own "
+        "leave-one-out residuals) covers 92–97 % of held-out measurements (mean over folds, every dataset "
+        "and scheme). Disclosure: the interval was switched to this conformal one AFTER the first interval "
+        f"({T_INTERVAL_METHOD}, the t-scaled universal-kriging interval) covered 0.92 or just below in one "
+        "real group; that original interval is reported with the same band as ch2.real_data_coverage_t.",
+        rule="len(measured) > 0 and 0.92 <= min(measured) and max(measured) <= 0.97",
+        kind="property",
+        unit="coverage per dataset and validation scheme",
+    ),
+    Claim(
+        id="ch2.real_data_coverage_t",
+        source="Lemma 2 (2.3)",
+        statement=f"On real data, the original refined interval ({T_INTERVAL_METHOD}: variance (2.3) plus the "
+        "drift term, scaled by (t_{0.975,m−2}/1.96)²), the one the coverage claim was first decided on, covers "
+        "92–97 % of held-out measurements (mean over folds, every dataset and scheme); same band as "
+        "ch2.real_data_coverage.",
         rule="len(measured) > 0 and 0.92 <= min(measured) and max(measured) <= 0.97",
         kind="property",
         unit="coverage per dataset and validation scheme",
@@ -71,9 +100,15 @@ CLAIMS = [
     Claim(
         id="ch2.faster_than_gstools",
         source="2.1 (goal of the foundation issue)",
-        statement="Fitting and predicting with commaware is at least 10× faster than gstools on the same samples.",
+        statement=f"Fitting and predicting with the declared method {METHOD} is at least 10× faster than "
+        "gstools universal kriging on the same samples: per fold, the paired ratio time(gstools)/time(method) "
+        "on the same training set (both timed the same way, wall clock of fit + prediction at the test points, "
+        "in the same process, one BLAS thread), and its median over the folds where both succeeded is ≥ 10 in "
+        "every dataset × scheme. Changed after review (issue 12): until then the rule applied the same 10× bar "
+        "to a ratio of unpaired means, each over that method's own successful folds; the 5 % quantile of the "
+        "paired ratio and the folds where either method failed are reported beside it.",
         rule="measured >= 10",
         kind="property",
-        unit="min over datasets/schemes of time(gstools) / time(commaware ml)",
+        unit="min over datasets/schemes of the median per-fold ratio time(gstools) / time(method)",
     ),
 ]

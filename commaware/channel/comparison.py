@@ -1,0 +1,148 @@
+"""Paired per-fold comparison of one declared method against gstools universal kriging.
+
+The real-data claims of ch. 2 (issue 12, points 1-2) are decided on ONE method declared before
+the comparison runs (``commaware.claims.ch2.METHOD``), paired fold by fold with gstools on the
+same training and test samples:
+
+* accuracy: per fold, RMSE(method) − RMSE(gstools); its mean over the folds where both
+  succeeded, with a seeded 95 % bootstrap interval of that mean (`commaware.claims.stats`);
+* coverage: the mean over the method's successful folds of the fraction of held-out
+  measurements inside its 95 % interval (`quality.interval_metrics`);
+* speed: per fold, the ratio time(gstools) / time(method) of the ``total_s`` column (wall time
+  of fit + prediction at the test points, both taken by `quality.evaluate_methods` with the same
+  clock in the same process); its median and 5 % quantile over the folds where both succeeded.
+
+Folds where either method failed are counted (``n_failed_method``, ``n_failed_gstools``,
+``n_failed_either``), never silently dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["paired_folds", "paired_summary", "GSTOOLS_METHOD", "FOLD_KEYS"]
+
+GSTOOLS_METHOD = "gstools/uk"
+#: the columns that identify one fold (whichever of them the per-fold rows have)
+FOLD_KEYS = ("dataset", "campaign", "scheme", "link", "fold")
+
+
+def _ok(d: pd.DataFrame) -> pd.Series:
+    return d["error"].fillna("").astype(str).eq("") & d["rmse_db"].notna()
+
+
+def _total_s(d: pd.DataFrame) -> pd.Series:
+    if "total_s" in d.columns:
+        return d["total_s"].astype(float)
+    return d["fit_s"].astype(float) + d["predict_s"].astype(float)
+
+
+def paired_folds(df: pd.DataFrame, method: str, baseline: str = GSTOOLS_METHOD) -> pd.DataFrame:
+    """One row per fold: the declared ``method`` and the ``baseline`` side by side.
+
+    ``df``: per-fold rows of `quality.evaluate_methods` / `quality.run_real_comparison`.
+    Columns: the fold keys, ``ok_method``, ``ok_baseline``, ``rmse_method_db``,
+    ``rmse_baseline_db``, ``coverage_method``, ``coverage_baseline``, ``time_method_s``,
+    ``time_baseline_s``, ``rmse_diff_db`` (method − baseline) and ``speed_ratio``
+    (time_baseline_s / time_method_s); the last two are NaN unless both succeeded.
+    A fold missing for either method counts as failed for it.
+    """
+    keys = [c for c in FOLD_KEYS if c in df.columns]
+    if not keys:
+        raise ValueError(f"df: none of the fold key columns {FOLD_KEYS} present")
+    missing = [c for c in ("method", "rmse_db", "coverage95", "error") if c not in df.columns]
+    if missing:
+        raise ValueError(f"df: missing columns {missing}")
+    for name in (method, baseline):
+        if not (df["method"] == name).any():
+            raise ValueError(f"df: no rows of method {name!r}")
+    d = df.assign(_ok=_ok(df), _t=_total_s(df))
+    cols = keys + ["_ok", "rmse_db", "coverage95", "_t"]
+    a = d.loc[d["method"] == method, cols]
+    b = d.loc[d["method"] == baseline, cols]
+    if a.duplicated(keys).any() or b.duplicated(keys).any():
+        raise ValueError(f"df: several rows per fold for {method!r} or {baseline!r} (fold keys {keys})")
+    p = a.merge(b, on=keys, how="outer", suffixes=("_m", "_b"), sort=True)
+    out = p[keys].copy()
+    out["ok_method"] = p["_ok_m"].fillna(False).astype(bool)
+    out["ok_baseline"] = p["_ok_b"].fillna(False).astype(bool)
+    out["rmse_method_db"] = p["rmse_db_m"].astype(float)
+    out["rmse_baseline_db"] = p["rmse_db_b"].astype(float)
+    out["coverage_method"] = p["coverage95_m"].astype(float)
+    out["coverage_baseline"] = p["coverage95_b"].astype(float)
+    out["time_method_s"] = p["_t_m"].astype(float)
+    out["time_baseline_s"] = p["_t_b"].astype(float)
+    both = out["ok_method"] & out["ok_baseline"]
+    out["rmse_diff_db"] = np.where(both, out["rmse_method_db"] - out["rmse_baseline_db"], np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = out["time_baseline_s"] / out["time_method_s"]
+    out["speed_ratio"] = np.where(both & (out["time_method_s"] > 0), ratio, np.nan)
+    return out.reset_index(drop=True)
+
+
+def paired_summary(
+    df: pd.DataFrame,
+    method: str,
+    by: Sequence[str] | None = None,
+    baseline: str = GSTOOLS_METHOD,
+    seed: int = 0,
+    n_boot: int = 2000,
+) -> pd.DataFrame:
+    """Per group (default: whichever of dataset/campaign/scheme exist): the paired figures of the claims.
+
+    Columns: n_folds, n_paired (both succeeded), n_failed_method, n_failed_gstools,
+    n_failed_either, paired_mean_rmse_diff_db and its seeded bootstrap interval
+    (rmse_diff_ci_low/high), mean_rmse_method_db / mean_rmse_gstools_db (over the paired
+    folds), coverage_method / coverage_gstools (mean over each one's successful folds),
+    median_speed_ratio, q05_speed_ratio (5 % quantile), min_speed_ratio,
+    median_time_method_s, median_time_gstools_s (over the paired folds).
+    """
+    from ..claims.stats import paired_bootstrap
+
+    folds = paired_folds(df, method, baseline)
+    if by is None:
+        by = [c for c in ("dataset", "campaign", "scheme") if c in folds.columns]
+    by = list(by)
+    rows = []
+    groups = folds.groupby(by, sort=True, dropna=False) if by else [((), folds)]
+    for i, (key, g) in enumerate(groups):
+        key = key if isinstance(key, tuple) else (key,)
+        both = g["ok_method"] & g["ok_baseline"]
+        pg = g[both]
+        rec = dict(zip(by, key))
+        rec.update(
+            n_folds=int(len(g)),
+            n_paired=int(both.sum()),
+            n_failed_method=int((~g["ok_method"]).sum()),
+            n_failed_gstools=int((~g["ok_baseline"]).sum()),
+            n_failed_either=int((~both).sum()),
+        )
+        if len(pg):
+            cmp = paired_bootstrap(pg["rmse_diff_db"].to_numpy(), statistic="mean", seed=seed + i,
+                                   n_boot=n_boot)
+            r = pg["speed_ratio"].to_numpy(dtype=float)
+            rec.update(
+                paired_mean_rmse_diff_db=float(pg["rmse_diff_db"].mean()),
+                rmse_diff_ci_low=cmp.ci_low,
+                rmse_diff_ci_high=cmp.ci_high,
+                mean_rmse_method_db=float(pg["rmse_method_db"].mean()),
+                mean_rmse_gstools_db=float(pg["rmse_baseline_db"].mean()),
+                median_speed_ratio=float(np.median(r)),
+                q05_speed_ratio=float(np.quantile(r, 0.05)),
+                min_speed_ratio=float(np.min(r)),
+                median_time_method_s=float(pg["time_method_s"].median()),
+                median_time_gstools_s=float(pg["time_baseline_s"].median()),
+            )
+        else:
+            rec.update(dict.fromkeys(
+                ("paired_mean_rmse_diff_db", "rmse_diff_ci_low", "rmse_diff_ci_high", "mean_rmse_method_db",
+                 "mean_rmse_gstools_db", "median_speed_ratio", "q05_speed_ratio", "min_speed_ratio",
+                 "median_time_method_s", "median_time_gstools_s"), np.nan))
+        okm, okb = g[g["ok_method"]], g[g["ok_baseline"]]
+        rec["coverage_method"] = float(okm["coverage_method"].mean()) if len(okm) else np.nan
+        rec["coverage_gstools"] = float(okb["coverage_baseline"].mean()) if len(okb) else np.nan
+        rows.append(rec)
+    return pd.DataFrame(rows)

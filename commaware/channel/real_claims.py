@@ -1,0 +1,150 @@
+"""Evaluation of the real-data claims of ch. 2 on the one declared method (issue 12, points 1-3).
+
+Input: the per-fold rows of `quality.run_real_comparison` for every real dataset. The method is
+``commaware.claims.ch2.METHOD`` (declared in the registry before the comparison runs); every claim
+below is evaluated on that same method, paired fold by fold with gstools universal kriging
+(`comparison.paired_summary`):
+
+* ``ch2.matches_gstools_on_real_data`` — max over dataset × scheme of the paired mean
+  RMSE(method) − RMSE(gstools) ≤ 0 dB;
+* ``ch2.real_data_coverage`` — the method's mean 95 % coverage in [0.92, 0.97] in every group;
+* ``ch2.real_data_coverage_t`` — the same band for the original t interval
+  (``claims.ch2.T_INTERVAL_METHOD``) it replaced;
+* ``ch2.faster_than_gstools`` — min over groups of the median per-fold paired ratio
+  time(gstools)/time(method) ≥ ``claims.ch2.MIN_PAIRED_SPEEDUP``; the 5 % quantile and the failed
+  folds are reported beside it.
+
+Each claim counts the folds behind it (``n_solved``/``n_total``): a passing verdict that rests
+on fewer than all folds becomes inconclusive. A claim that does not pass carries a ``why`` built
+from these numbers.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pandas as pd
+
+from ..claims import evaluate, not_computed
+from ..claims.ch2 import METHOD, MIN_PAIRED_SPEEDUP, T_INTERVAL_METHOD
+from .comparison import paired_summary
+
+__all__ = ["real_data_claims", "REAL_CLAIM_IDS", "COVERAGE_BAND"]
+
+REAL_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
+                  "ch2.faster_than_gstools")
+#: the band of both coverage claims (as in their registered rules)
+COVERAGE_BAND = (0.92, 0.97)
+
+
+def _group(row) -> str:
+    return "/".join(str(row[c]) for c in ("dataset", "campaign", "scheme") if c in row.index)
+
+
+def _fold_counts(df: pd.DataFrame, method: str) -> tuple[int, int]:
+    from .comparison import _ok
+
+    d = df[df["method"] == method]
+    return int(_ok(d).sum()), int(len(d))
+
+
+def _coverage_claim(claim_id: str, df: pd.DataFrame, method: str) -> dict[str, Any]:
+    from .comparison import _ok
+    from .quality import TAIL_NOMINAL
+
+    keys = [c for c in ("dataset", "campaign", "scheme") if c in df.columns]
+    d = df[(df["method"] == method)]
+    if not len(d):
+        return not_computed(claim_id, f"the comparison has no rows of method {method!r}")
+    d = d[_ok(d)]
+    per = {}
+    for key, g in d.groupby(keys, sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        per["/".join(map(str, key))] = (float(g["coverage95"].mean()),
+                                        float(g["msse"].mean()) if "msse" in g else float("nan"),
+                                        float(g["beyond_3p29"].mean()) if "beyond_3p29" in g else float("nan"),
+                                        int(len(g)))
+    n_ok, n_total = _fold_counts(df, method)
+    cov = [v[0] for v in per.values()]
+    lo, hi = COVERAGE_BAND
+    outside = {k: v for k, v in per.items() if not lo <= v[0] <= hi}
+    why = None
+    if not per:
+        why = f"{method} succeeded on none of the {n_total} folds, no coverage to measure."
+    elif outside:
+        why = "; ".join(
+            f"{k}: coverage {c:.4f} {'below' if c < lo else 'above'} the band [{lo}, {hi}] over {n} folds "
+            f"(mean squared standardised error {msse:.2f}, 1 if calibrated; {100 * tail:.2f} % of held-out values "
+            f"beyond ±3.29σ, {100 * TAIL_NOMINAL:.1f} % for a Gaussian predictor)"
+            for k, (c, msse, tail, n) in sorted(outside.items())) + "."
+    return evaluate(claim_id, cov if per else None, spread={k: v[0] for k, v in per.items()},
+                    n_draws=len(per), why=why, n_solved=n_ok, n_total=n_total,
+                    details={"method": method, "folds_per_group": {k: v[3] for k, v in per.items()},
+                             "msse": {k: v[1] for k, v in per.items()},
+                             "beyond_3p29": {k: v[2] for k, v in per.items()},
+                             "beyond_3p29_gaussian": TAIL_NOMINAL})
+
+
+def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+    """The four real-data claims from the per-fold rows ``df`` (None/empty: all ``not computed``).
+
+    Returns the claim results and the paired summary table of the declared method (None when absent).
+    """
+    if df is None or not len(df):
+        reason = reason_absent or "no real-data cross-validation ran, nothing to compare against gstools"
+        return [not_computed(cid, reason) for cid in REAL_CLAIM_IDS], None
+    ps = paired_summary(df, METHOD)
+    ps = ps.assign(group=[_group(r) for _, r in ps.iterrows()])
+    n_paired, n_folds = int(ps["n_paired"].sum()), int(ps["n_folds"].sum())
+    fail_counts = {g: {"method": int(a), "gstools": int(b), "either": int(c)}
+                   for g, a, b, c in zip(ps.group, ps.n_failed_method, ps.n_failed_gstools, ps.n_failed_either)}
+    claims = []
+    # ---- accuracy: paired mean RMSE difference, worst group
+    diff = ps.set_index("group")["paired_mean_rmse_diff_db"]
+    worst = diff.idxmax() if diff.notna().any() else None
+    measured = float(diff.max()) if worst is not None else None
+    why = None
+    if worst is None:
+        why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds."
+    elif measured > 0:
+        r = ps.set_index("group").loc[worst]
+        n_above = int((diff > 0).sum())
+        why = (f"{worst}: {METHOD}'s RMSE exceeds gstools' by {measured:+.4f} dB on average over {int(r.n_paired)} "
+               f"paired folds (95 % bootstrap interval of the mean [{r.rmse_diff_ci_low:+.4f}, "
+               f"{r.rmse_diff_ci_high:+.4f}] dB; mean RMSE {r.mean_rmse_method_db:.3f} vs {r.mean_rmse_gstools_db:.3f} "
+               f"dB); {n_above} of {len(diff)} dataset/scheme groups are above 0.")
+    claims.append(evaluate(
+        "ch2.matches_gstools_on_real_data", measured,
+        spread={g: {"mean_diff_db": float(v), "ci95": [float(a), float(b)]}
+                for g, v, a, b in zip(ps.group, ps.paired_mean_rmse_diff_db, ps.rmse_diff_ci_low, ps.rmse_diff_ci_high)},
+        n_draws=n_paired, why=why, n_solved=n_paired, n_total=n_folds,
+        details={"method": METHOD, "failed_folds": fail_counts}))
+    # ---- coverage of the declared method, and of the original t interval
+    claims.append(_coverage_claim("ch2.real_data_coverage", df, METHOD))
+    claims.append(_coverage_claim("ch2.real_data_coverage_t", df, T_INTERVAL_METHOD))
+    # ---- speed: median of the per-fold paired ratio, worst group
+    med = ps.set_index("group")["median_speed_ratio"]
+    slow = med.idxmin() if med.notna().any() else None
+    measured = float(med.min()) if slow is not None else None
+    why = None
+    if slow is None:
+        why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds, no paired time ratio."
+    elif measured < MIN_PAIRED_SPEEDUP:
+        r = ps.set_index("group").loc[slow]
+        n_below = int((med < MIN_PAIRED_SPEEDUP).sum())
+        why = (f"{slow}: the median per-fold ratio time(gstools)/time({METHOD}) is {measured:.2f}× < "
+               f"{MIN_PAIRED_SPEEDUP:g} over {int(r.n_paired)} paired folds (5 % quantile {r.q05_speed_ratio:.2f}×; "
+               f"median time per fold {1e3 * r.median_time_gstools_s:.2f} ms for gstools, "
+               f"{1e3 * r.median_time_method_s:.2f} ms for {METHOD}); {n_below} of {len(med)} groups below the bar.")
+    claims.append(evaluate(
+        "ch2.faster_than_gstools", measured,
+        spread={g: {"median": float(m), "q05": float(q), "min": float(mn)}
+                for g, m, q, mn in zip(ps.group, ps.median_speed_ratio, ps.q05_speed_ratio, ps.min_speed_ratio)},
+        n_draws=n_paired, why=why, n_solved=n_paired, n_total=n_folds,
+        details={"method": METHOD, "statistic": "median over folds of time(gstools)/time(method), both successful",
+                 "q05_min_over_groups": float(ps["q05_speed_ratio"].min()) if ps["q05_speed_ratio"].notna().any()
+                 else None,
+                 "failed_folds": fail_counts,
+                 "median_time_s": {g: {"method": float(a), "gstools": float(b)} for g, a, b in
+                                   zip(ps.group, ps.median_time_method_s, ps.median_time_gstools_s)}}))
+    return claims, ps.drop(columns="group")

@@ -1,0 +1,118 @@
+"""The real-data claims of ch. 2 on crafted per-fold rows whose verdict is known (issue 12, points 1-3)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from commaware.channel.comparison import paired_folds, paired_summary
+from commaware.channel.quality import REFINED_METHOD
+from commaware.channel.real_claims import REAL_CLAIM_IDS, real_data_claims
+from commaware.claims import REGISTRY
+from commaware.claims.ch2 import METHOD, T_INTERVAL_METHOD
+
+GS = "gstools/uk"
+
+
+def _rows(n_folds=10, rmse_m=3.0, rmse_g=3.1, t_m=0.01, t_g=0.5, cov_m=0.95, cov_t=0.94, fail_m=(), fail_g=(),
+          schemes=("blocked_k5", "random_5pct")):
+    rows = []
+    for sch in schemes:
+        for f in range(n_folds):
+            jitter = 0.001 * f
+            for method, rmse, t, cov, fails in ((METHOD, rmse_m, t_m, cov_m, fail_m),
+                                                (T_INTERVAL_METHOD, rmse_m, t_m, cov_t, fail_m),
+                                                (GS, rmse_g, t_g, 0.95, fail_g)):
+                bad = f in fails
+                rows.append({"dataset": "d", "scheme": sch, "link": "l", "fold": f, "method": method,
+                             "rmse_db": np.nan if bad else rmse + jitter, "coverage95": np.nan if bad else cov,
+                             "msse": 1.0, "beyond_3p29": 0.001, "fit_s": t * 0.8, "predict_s": t * 0.2,
+                             "total_s": np.nan if bad else t * (1 + jitter), "error": "ChannelError: x" if bad else ""})
+    return pd.DataFrame(rows)
+
+
+def _by_id(claims):
+    return {c["id"]: c for c in claims}
+
+
+def test_one_declared_method_everywhere():
+    assert REFINED_METHOD == METHOD
+    for cid in ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.faster_than_gstools"):
+        assert METHOD in REGISTRY[cid].statement
+    assert T_INTERVAL_METHOD in REGISTRY["ch2.real_data_coverage"].statement
+    assert "AFTER" in REGISTRY["ch2.real_data_coverage"].statement
+    assert REGISTRY["ch2.real_data_coverage_t"].rule == REGISTRY["ch2.real_data_coverage"].rule
+    assert "paired" in REGISTRY["ch2.faster_than_gstools"].statement
+
+
+def test_all_hold_on_a_clean_comparison():
+    claims, ps = real_data_claims(_rows())
+    c = _by_id(claims)
+    assert set(c) == set(REAL_CLAIM_IDS)
+    assert all(r["status"] == "holds" for r in claims), [(r["id"], r["status"], r["why"]) for r in claims]
+    assert c["ch2.faster_than_gstools"]["measured"] == pytest.approx(50.0, rel=0.01)
+    assert c["ch2.matches_gstools_on_real_data"]["measured"] == pytest.approx(-0.1)
+    assert c["ch2.faster_than_gstools"]["solves"] == {"solved": 20, "total": 20}
+    assert list(ps.n_paired) == [10, 10]
+
+
+def test_speed_is_the_paired_median_not_a_ratio_of_means():
+    df = _rows(n_folds=9)
+    # one very slow gstools fold inflates the mean ratio, not the median
+    gs = (df.method == GS) & (df.fold == 0)
+    df.loc[gs, "total_s"] = 100.0
+    df.loc[df.method == GS, "total_s"] = df.loc[df.method == GS, "total_s"].where(gs, 0.05)
+    c = _by_id(real_data_claims(df)[0])["ch2.faster_than_gstools"]
+    assert c["measured"] == pytest.approx(5.0, rel=0.02)  # median 0.05 / 0.01, although the mean ratio is > 100
+    assert c["status"] == "fails"
+    assert "4.98× < 10" in c["why"]
+    assert c["spread"]["d/blocked_k5"]["q05"] <= c["spread"]["d/blocked_k5"]["median"]
+
+
+def test_accuracy_fails_when_worse_than_gstools_with_a_computed_why():
+    c = _by_id(real_data_claims(_rows(rmse_m=3.2))[0])["ch2.matches_gstools_on_real_data"]
+    assert c["status"] == "fails"
+    assert c["measured"] == pytest.approx(0.1)
+    assert "+0.1000 dB" in c["why"]
+
+
+def test_coverage_and_t_interval_are_separate_claims():
+    c = _by_id(real_data_claims(_rows(cov_m=0.95, cov_t=0.90))[0])
+    assert c["ch2.real_data_coverage"]["status"] == "holds"
+    t = c["ch2.real_data_coverage_t"]
+    assert t["status"] == "fails" and "0.9000 below the band" in t["why"]
+    assert c["ch2.real_data_coverage"]["details"]["method"] == METHOD
+
+
+def test_failed_folds_make_a_pass_inconclusive_and_are_counted():
+    claims, ps = real_data_claims(_rows(fail_g=(3,)))
+    c = _by_id(claims)
+    for cid in ("ch2.matches_gstools_on_real_data", "ch2.faster_than_gstools"):
+        assert c[cid]["status"] == "inconclusive"
+        assert c[cid]["solves"] == {"solved": 18, "total": 20}
+        assert "only 18 of 20" in c[cid]["why"]
+    assert c["ch2.real_data_coverage"]["status"] == "holds"  # the method itself solved every fold
+    assert c["ch2.faster_than_gstools"]["details"]["failed_folds"]["d/blocked_k5"] == {
+        "method": 0, "gstools": 1, "either": 1}
+
+
+def test_not_computed_without_data():
+    claims, ps = real_data_claims(None, "real data absent")
+    assert ps is None
+    assert [r["status"] for r in claims] == ["not computed"] * 4
+    assert all(r["why"] == "real data absent" for r in claims)
+
+
+def test_paired_folds_refuses_missing_method():
+    df = _rows()
+    with pytest.raises(ValueError, match="no rows of method 'ml/prob_plsh'"):
+        paired_folds(df, "ml/prob_plsh")
+    with pytest.raises(ValueError, match="missing columns"):
+        paired_folds(df.drop(columns="coverage95"), METHOD)
+
+
+def test_paired_summary_counts_a_missing_fold_as_failed():
+    df = _rows(n_folds=4)
+    df = df[~((df.method == GS) & (df.fold == 2) & (df.scheme == "random_5pct"))]
+    ps = paired_summary(df, METHOD).set_index("scheme")
+    assert ps.loc["random_5pct", "n_failed_gstools"] == 1 and ps.loc["random_5pct", "n_paired"] == 3
+    assert ps.loc["blocked_k5", "n_failed_either"] == 0
