@@ -82,7 +82,38 @@ def test_online_stop_never_worse_than_worst_chunk_and_uses_the_policy():
         (off["stop_comm_j"] - on["stop_comm_j"]), rel=1e-12)
 
 
-def test_pipeline_end_to_end(tmp_path):
+def _assert_statuses_follow_the_rules(res, require_why=False):
+    """Every ch4 claim of the registry is there, and each status is what its registered rule gives on
+    its own measured value (a passing verdict on fewer than all solves: inconclusive; a failing one has
+    a why), so a status typed in or a rule not applied fails here."""
+    from commaware.claims import PASSING, REGISTRY, check_rule
+    from commaware.claims.stats import verdict
+
+    assert set(res) == {cid for cid in REGISTRY if cid.startswith("ch4.")}
+    for cid, c in res.items():
+        claim = REGISTRY[cid]
+        if c["status"] == "not computed":
+            assert c["why"], cid
+            continue
+        if claim.kind == "comparison":
+            lo, hi = c["spread"]["ci95"]
+            expected = verdict(lo, hi, claim.direction)
+        else:
+            m = c["measured"]
+            ok = m is not None and check_rule(claim.rule, m, claim.paper, c["spread"], cid)
+            expected = {("property", True): "holds", ("property", False): "fails",
+                        ("number", True): "reproduced", ("number", False): "not reproduced"}[(claim.kind, ok)]
+        solves = c.get("solves")
+        if expected in PASSING and solves and solves["solved"] < solves["total"]:
+            expected = "inconclusive"
+        assert c["status"] == expected, (cid, c["status"], expected, c["measured"])
+        if require_why and c["status"] not in PASSING:
+            assert c["why"], f"{cid}: status {c['status']} without a why"
+
+
+@pytest.fixture(scope="module")
+def pipeline_run(tmp_path_factory):
+    tmp_path = tmp_path_factory.mktemp("fixed_path_pipeline")
     draws = []
     for d in range(1):
         out = tmp_path / f"draws/{d}.json"
@@ -100,7 +131,12 @@ def test_pipeline_end_to_end(tmp_path):
     sens = tmp_path / "sens.json"
     aggregate_claims(str(claims), str(csv), str(sens), draws, seed=5, dp=PARAMS["dp"])
     res = {c["id"]: c for c in json.loads(claims.read_text())}
-    assert len(res) == 11 and all(c["status"] in ("holds", "fails", "reproduced", "not reproduced") for c in res.values())
+    return tmp_path, draws, claims, csv, sens, res
+
+
+def test_pipeline_end_to_end(pipeline_run):
+    tmp_path, draws, claims, csv, sens, res = pipeline_run
+    _assert_statuses_follow_the_rules(res)
     assert res["ch4.lemma18_matches_dp"]["status"] == "holds"
     assert res["ch4.theorem2_single_stop"]["status"] == "holds"
     assert [r["alpha_offset_db"] for r in json.loads(sens.read_text())] == [-10.0, 0.0]
@@ -112,3 +148,9 @@ def test_pipeline_end_to_end(tmp_path):
                          **{k: v for k, v in PARAMS.items() if k not in ("seed",)})
     sec = json.loads(section.read_text())
     assert sec["stage"] == "fixed_path" and len(sec["figures"]) == 5 and len(sec["assumptions"]) >= 8
+
+
+@pytest.mark.xfail(strict=False, reason="on main, ch4.lemma16_heavy can be 'not reproduced' without a computed why; "
+                   "the fixed_path stage owns that fix (issue 12 points 6/7)")
+def test_pipeline_claims_that_do_not_pass_carry_a_why(pipeline_run):
+    _assert_statuses_follow_the_rules(pipeline_run[-1], require_why=True)

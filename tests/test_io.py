@@ -1,5 +1,4 @@
 import json
-import math
 
 import numpy as np
 import pytest
@@ -58,7 +57,15 @@ def test_figures_are_byte_identical(tmp_path):
         io.save_figure(fig, tmp_path / name)
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
     assert (tmp_path / "a.svg").read_bytes() == (tmp_path / "b.svg").read_bytes()
-    assert math.isfinite(len((tmp_path / "a.png").read_bytes()))
+    png = (tmp_path / "a.png").read_bytes()
+    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 1000
+    svg = (tmp_path / "a.svg").read_text()
+    assert "<dc:date>" not in svg  # no timestamp: that is what makes the bytes reproducible
+    # a different figure gives different bytes (the identity above is not that of empty files)
+    fig, ax = plt.subplots()
+    ax.plot([0, 1, 2], [0, 1, 0])
+    io.save_figure(fig, tmp_path / "c.png")
+    assert (tmp_path / "c.png").read_bytes() != png
 
 
 def test_artifacts_get_the_usual_file_mode(tmp_path):

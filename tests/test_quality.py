@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from commaware.channel.kriging_baseline import gstools_universal_kriging
+from commaware.channel.simulate import make_grid, sample_field, simulate_channel
 from commaware.channel.quality import (
     blocked_kfold_splits,
     cv_block_size_m,
@@ -262,19 +263,17 @@ def test_summarise_and_goal_check():
 
 
 def _sim_link(seed=0, beta=12.0, xi2=25.0, rho2=1.0, fraction=0.12, n=40):
-    sim = pytest.importorskip("commaware.channel.simulate")
     from commaware.channel.types import ChannelParams
 
     params = ChannelParams(alpha_db=30.0, n_pl=2.5, xi2_db=xi2, beta_m=beta, rho2_db=rho2)
-    grid = sim.make_grid(0.0, n - 1.0, 0.0, n - 1.0, 1.0)
+    grid = make_grid(0.0, n - 1.0, 0.0, n - 1.0, 1.0)
     rng = np.random.default_rng(seed)
-    field = sim.simulate_channel(params, grid, np.array([-3.0, n / 2]), rng, multipath="lognormal")
-    samples, idx = sim.sample_field(field, fraction, rng)
+    field = simulate_channel(params, grid, np.array([-3.0, n / 2]), rng, multipath="lognormal")
+    samples, idx = sample_field(field, fraction, rng)
     return params, field, samples, idx
 
 
 def test_simulated_quality_true_params_calibrated_and_ordered():
-    pytest.importorskip("commaware.channel.predict")
     from commaware.channel.quality import simulated_quality
 
     params, field, samples, idx = _sim_link(seed=1)
@@ -296,7 +295,6 @@ def test_simulated_quality_true_params_calibrated_and_ordered():
 
 
 def test_evaluate_methods_runs_and_orders_sensibly():
-    pytest.importorskip("commaware.channel.predict")
     from commaware.channel.quality import evaluate_methods
 
     _, _, samples, _ = _sim_link(seed=2, fraction=0.1, n=36)
@@ -309,6 +307,10 @@ def test_evaluate_methods_runs_and_orders_sensibly():
     assert set(ok["method"]) >= {"ml/det_pl", "ml/prob_plsh", "gstools/uk"}
     assert (ok["n_train"] + ok["n_test"] == samples.m).all()
     assert (ok["fit_s"] > 0).all() and (ok["predict_s"] > 0).all()
+    # total_s: one clock around each method's fit + prediction (>= the parts gstools reports itself)
+    assert (ok["total_s"] >= ok["fit_s"] + ok["predict_s"] - 1e-9).all()
+    own = ok[ok["method"] != "gstools/uk"]
+    assert np.allclose(own["total_s"], own["fit_s"] + own["predict_s"])
     rm = ok.groupby("method")["rmse_db"].mean()
     assert rm["ml/prob_plsh"] < rm["ml/det_pl"]
     # the ml fit is shared by its predictors within a fold
@@ -321,7 +323,6 @@ def test_evaluate_methods_runs_and_orders_sensibly():
 
 
 def test_evaluate_methods_extra_fitter_true_params():
-    pytest.importorskip("commaware.channel.predict")
     from commaware.channel.fit import ChannelFit
     from commaware.channel.quality import evaluate_methods
 
@@ -336,7 +337,6 @@ def test_evaluate_methods_extra_fitter_true_params():
 
 
 def test_run_link_comparison_schemes_and_same_samples():
-    pytest.importorskip("commaware.channel.predict")
     from commaware.channel.quality import run_link_comparison, summarise
 
     _, _, samples, _ = _sim_link(seed=4, fraction=0.1, n=36)
@@ -362,13 +362,11 @@ def test_run_link_comparison_schemes_and_same_samples():
 
 
 def test_simulated_campaign_quality_rows():
-    pytest.importorskip("commaware.channel.predict")
-    sim = pytest.importorskip("commaware.channel.simulate")
     from commaware.channel.quality import simulated_campaign_quality
     from commaware.channel.types import ChannelParams
 
     params = ChannelParams(alpha_db=30.0, n_pl=2.0, xi2_db=36.0, beta_m=8.0, rho2_db=2.0)
-    grid = sim.make_grid(0.0, 29.0, 0.0, 29.0, 1.0)
+    grid = make_grid(0.0, 29.0, 0.0, 29.0, 1.0)
     df = simulated_campaign_quality(params, grid, np.array([-3.0, 15.0]), 0.15, 7, multipath="lognormal")
     assert "gstools/uk" in set(df["method"])
     assert {"true/prob_plsh", "ml/prob_plsh"} <= set(df["method"])
@@ -380,7 +378,6 @@ def test_simulated_campaign_quality_rows():
 
 
 def test_evaluate_methods_fast_refined_method():
-    pytest.importorskip("commaware.channel.predict")
     from commaware.channel.fit import fit_fast
     from commaware.channel.quality import DEFAULT_METHODS, FITTERS, REFINED_METHOD, evaluate_methods
 

@@ -34,5 +34,19 @@ def test_library_example_runs(monkeypatch):
     code = _blocks("python")[0]
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102
-    assert namespace["pred"].mean_db.shape == (namespace["grid"].points.shape[0],)
-    assert (namespace["einv"] > 0).all()
+    import numpy as np
+
+    pred, grid, fit, einv = namespace["pred"], namespace["grid"], namespace["fit"], namespace["einv"]
+    p = fit.params
+    assert pred.mean_db.shape == pred.var_db.shape == (grid.points.shape[0],)
+    # (2.3): the variance of a new measurement lies between the multipath variance (never conditioned
+    # away) and the prior variance xi² + rho² (conditioning on samples can only reduce it)
+    assert np.all(pred.var_db >= p.rho2_db * (1 - 1e-9)), pred.var_db.min()
+    assert np.all(pred.var_db <= (p.xi2_db + p.rho2_db) * (1 + 1e-9)), pred.var_db.max()
+    # ... and it is reduced near the samples: the grid point nearest a sample is far below the prior
+    assert pred.var_db.min() < 0.5 * (p.xi2_db + p.rho2_db)
+    # (2.13): E{1/Upsilon} of a log-normal CNR, closed form
+    k = np.log(10.0) / 10.0
+    assert np.allclose(einv, np.exp(0.5 * k**2 * pred.var_db - k * pred.mean_db), rtol=1e-10)
+    # the example was simulated with beta = 3 m and xi = 4 dB (data/example/example.yaml)
+    assert 1.5 <= p.beta_m <= 6.0 and 8.0 <= p.xi2_db <= 32.0, p
