@@ -5,6 +5,11 @@ Contract (CONTRIBUTING.md): bad input raises ``ValueError`` (or a subclass such 
 a documented result. Never an internal traceback (IndexError, ZeroDivisionError, KeyError,
 LinAlgError, TypeError, AttributeError, ...) and never a silent NaN in a result.
 
+Every explicit case states exactly what it must give (``check(..., expect=...)``): the exception's
+exact type and a fragment of its message, or a documented result with properties of that result, so
+that a removed validation fails its case. The hypothesis cases (random inputs) keep the generic
+contract above.
+
 Every case tried (hypothesis examples and explicit cases) is counted; the module prints a
 summary line ``bad-input cases tried: N (...)`` at the end of the run.
 """
@@ -91,9 +96,32 @@ INTERNAL_MESSAGES = (
 )
 
 
-def check(kind: str, fn, *args, **kwargs):
-    """Run ``fn``: a ValueError with a message, or a result without NaN; anything else fails."""
+#: ``expect=RESULT``: the case is documented to return a result (no exception)
+RESULT = "result"
+
+
+def check(kind: str, fn, *args, expect=None, **kwargs):
+    """Run ``fn``: a ValueError with a message, or a result without NaN; anything else fails.
+
+    ``expect``: what this case must give, stated exactly — ``(ExceptionType, "message fragment")``
+    (the exception's type must be exactly that type, not a subclass or a parent, and its message must
+    contain the fragment) or ``RESULT`` (a documented result, no exception). Only the hypothesis cases,
+    whose inputs are random, leave it out.
+    """
     COUNTS[kind] += 1
+    if expect is not None:
+        out = _check(kind, fn, *args, **kwargs)
+        if expect == RESULT:
+            assert not isinstance(out, BaseException), f"{kind}: expected a documented result, got {out!r}"
+        else:
+            etype, fragment = expect
+            assert type(out) is etype, f"{kind}: expected {etype.__name__}({fragment!r}), got {out!r}"
+            assert fragment and fragment in str(out), f"{kind}: message {str(out)!r} lacks {fragment!r}"
+        return out
+    return _check(kind, fn, *args, **kwargs)
+
+
+def _check(kind: str, fn, *args, **kwargs):
     try:
         out = fn(*args, **kwargs)
     except ValueError as exc:  # CampaignError, ChannelError are ValueErrors
@@ -190,7 +218,7 @@ EXPLICIT_TABLES = {
     "at the second transmitter": (b"x_m,y_m,rssi_dbm,tx_id\n1,1,-60,a\n10,5,-50,b\n", "undefined at d = 0"),
     "latin-1 encoding": ("x_m,y_m,rssi_dbm,tx_id,note\n1,2,-60,a,caf\u00e9\n".encode("latin-1"), "UTF-8"),
     "utf-16 encoding": (GOOD.encode("utf-16"), "UTF-8"),
-    "unterminated quote": (b'x_m,y_m,rssi_dbm,tx_id\n1,2,"-60,a\n', ""),
+    "unterminated quote": (b'x_m,y_m,rssi_dbm,tx_id\n1,2,"-60,a\n', "malformed CSV"),
     "3-D table, 2-D transmitters": (b"x_m,y_m,z_m,rssi_dbm,tx_id\n1,2,3,-60,a\n", "3-D"),
 }
 
@@ -199,24 +227,25 @@ EXPLICIT_TABLES = {
 def test_explicit_bad_tables(tmp_path, case):
     raw, words = EXPLICIT_TABLES[case]
     csv = _write(tmp_path, "t.csv", raw)
-    out = check("table:explicit", read_campaign, csv, _write(tmp_path, "m.yaml", META_2TX))
-    assert isinstance(out, CampaignError), f"{case}: accepted"
-    assert str(csv) in str(out) and words in str(out), f"{case}: unclear message {out}"
+    out = check("table:explicit", read_campaign, csv, _write(tmp_path, "m.yaml", META_2TX),
+                expect=(CampaignError, words))
+    assert str(csv) in str(out), f"{case}: the message does not name the file: {out}"
 
 
 def test_documented_results_for_odd_tables(tmp_path):
     meta = _write(tmp_path, "m.yaml", META_2TX)
     # UTF-8 byte-order mark: documented as UTF-8, read fine
-    camp = check("table:explicit", read_campaign, _write(tmp_path, "bom.csv", b"\xef\xbb\xbf" + GOOD.encode()), meta)
-    assert not isinstance(camp, ValueError) and len(camp.frame) == 2
-    # huge but finite values: accepted, the derived CNR stays finite
+    camp = check("table:explicit", read_campaign, _write(tmp_path, "bom.csv", b"\xef\xbb\xbf" + GOOD.encode()), meta,
+                 expect=RESULT)
+    assert len(camp.frame) == 2
+    # huge but finite positions: the distance to the transmitter overflows, refused naming the row
     huge = "x_m,y_m,rssi_dbm,tx_id\n1e300,-1e300,1e300,a\n3,4,-1e300,b\n"
-    camp = check("table:explicit", read_campaign, _write(tmp_path, "huge.csv", huge), meta)
-    if not isinstance(camp, ValueError):
-        assert np.isfinite(camp.frame["cnr_db"].to_numpy()).all()
+    out = check("table:explicit", read_campaign, _write(tmp_path, "huge.csv", huge), meta,
+                expect=(CampaignError, "is too far from transmitter"))
+    assert "row 2" in str(out)
     # extra columns are ignored and reported
     camp = check("table:explicit", read_campaign,
-                 _write(tmp_path, "extra.csv", "x_m,y_m,rssi_dbm,tx_id,op\n1,2,-60,a,r1\n"), meta)
+                 _write(tmp_path, "extra.csv", "x_m,y_m,rssi_dbm,tx_id,op\n1,2,-60,a,r1\n"), meta, expect=RESULT)
     assert camp.report["ignored_columns"] == ["op"]
 
 
@@ -224,31 +253,33 @@ def test_huge_rssi_against_huge_noise_does_not_overflow(tmp_path):
     """cnr = rssi - tx power - noise: finite inputs whose difference overflows must not give inf."""
     meta = _write(tmp_path, "m.yaml", "name: x\ntx:\n  a: [0.0, 0.0]\nnoise_dbm: -1.0e308\ntx_power_dbm: 0\n")
     csv = _write(tmp_path, "t.csv", "x_m,y_m,rssi_dbm\n1,1,1e308\n")
-    out = check("table:explicit", read_campaign, csv, meta)
-    assert isinstance(out, CampaignError), "cnr_db overflowed to inf silently"
-    assert "row 2" in str(out) and "rssi_dbm" in str(out)
+    out = check("table:explicit", read_campaign, csv, meta, expect=(CampaignError, "minus tx_power_dbm and nois"))
+    assert "row 2" in str(out) and "column 'rssi_dbm'" in str(out)
     # positions whose distance to the transmitter overflows float64
     out = check("table:explicit", read_campaign, _write(tmp_path, "far.csv", "x_m,y_m,rssi_dbm\n1e308,1e308,-60\n"),
-                _write(tmp_path, "m1.yaml", META_1TX))
-    assert isinstance(out, CampaignError) and "overflows" in str(out) and "row 2" in str(out)
+                _write(tmp_path, "m1.yaml", META_1TX), expect=(CampaignError, "is too far from transmitter"))
+    assert "overflows" in str(out) and "row 2" in str(out)
 
 
 def test_frames_with_wrong_dtypes():
     meta = CampaignMeta(name="m", tx={"a": [0.0, 0.0]})
     frames = [
-        pd.DataFrame({"x_m": [1.0], "y_m": [True], "rssi_dbm": [-60.0]}),
-        pd.DataFrame({"x_m": [1.0, np.nan], "y_m": [2.0, 3.0], "rssi_dbm": [-60.0, -61.0]}),
-        pd.DataFrame({"x_m": [1.0], "y_m": [np.inf], "rssi_dbm": [-60.0]}),
-        pd.DataFrame({"x_m": [1.0], "y_m": [[1, 2]], "rssi_dbm": [-60.0]}),
-        pd.DataFrame({"x_m": [], "y_m": [], "rssi_dbm": []}),
-        pd.DataFrame({"x_m": [1.0], "y_m": [2.0]}),
-        pd.DataFrame({"x_m": ["1"], "y_m": [None], "rssi_dbm": ["-60"]}),
-        pd.DataFrame([[1.0, 2.0, -60.0, 3.0]], columns=["x_m", "y_m", "rssi_dbm", "x_m"]),
-        pd.DataFrame({"x_m": pd.to_datetime(["2020-01-01"]), "y_m": [2.0], "rssi_dbm": [-60.0]}),
+        (pd.DataFrame({"x_m": [1.0], "y_m": [True], "rssi_dbm": [-60.0]}), "column 'y_m': values must be numbers, got dtype bool"),
+        (pd.DataFrame({"x_m": [1.0, np.nan], "y_m": [2.0, 3.0], "rssi_dbm": [-60.0, -61.0]}),
+         "row 3, column 'x_m': NaN / missing value is not allowed"),
+        (pd.DataFrame({"x_m": [1.0], "y_m": [np.inf], "rssi_dbm": [-60.0]}), "column 'y_m': infinite value is not allowed"),
+        (pd.DataFrame({"x_m": [1.0], "y_m": [[1, 2]], "rssi_dbm": [-60.0]}), "'[1, 2]' is not a number"),
+        (pd.DataFrame({"x_m": [], "y_m": [], "rssi_dbm": []}), "the table has no data rows"),
+        (pd.DataFrame({"x_m": [1.0], "y_m": [2.0]}), "column 'rssi_dbm': required column is missing"),
+        (pd.DataFrame({"x_m": ["1"], "y_m": [None], "rssi_dbm": ["-60"]}),
+         "column 'y_m': 'None' (NaN / missing value) is not allowed"),
+        (pd.DataFrame([[1.0, 2.0, -60.0, 3.0]], columns=["x_m", "y_m", "rssi_dbm", "x_m"]),
+         "column 'x_m': duplicate column name"),
+        (pd.DataFrame({"x_m": pd.to_datetime(["2020-01-01"]), "y_m": [2.0], "rssi_dbm": [-60.0]}),
+         "column 'x_m': values must be numbers, got dtype datetime64"),
     ]
-    for f in frames:
-        out = check("frame:explicit", validate_frame, f, meta)
-        assert isinstance(out, ValueError), f"accepted {f!r}"
+    for f, words in frames:
+        check("frame:explicit", validate_frame, f, meta, expect=(CampaignError, words))
 
 
 # ====================================================================== ingestion: metadata
@@ -298,51 +329,54 @@ def test_random_bytes_as_metadata(raw):
         check("meta:bytes", read_meta, _write(Path(d), "m.yaml", raw))
 
 
-EXPLICIT_METAS = {
-    "empty": "",
-    "a list": "- 1\n- 2\n",
-    "no tx": "name: x\n",
-    "tx not a mapping": "name: x\ntx: [1, 2]\n",
-    "tx position text": "name: x\ntx:\n  a: hello\n",
-    "tx position 1-D": "name: x\ntx:\n  a: [1.0]\n",
-    "tx position NaN": "name: x\ntx:\n  a: [.nan, 0]\n",
-    "tx position inf": "name: x\ntx:\n  a: [.inf, 0]\n",
-    "mixed dims": "name: x\ntx:\n  a: [0, 0]\n  b: [0, 0, 1]\n",
-    "power text": "name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: loud\n",
-    "power NaN": "name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: .nan\n",
-    "noise inf": "name: x\ntx:\n  a: [0, 0]\nnoise_dbm: -.inf\n",
-    "power bool": "name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: true\n",
-    "bad duplicates mode": "name: x\ntx:\n  a: [0, 0]\nduplicates: sometimes\n",
-    "unknown key": "name: x\ntx:\n  a: [0, 0]\ncolour: red\n",
-    "invalid yaml": "name: [x\ntx: {a: [0, 0]\n",
-    "name with markup": "name: '<script>alert(1)</script>'\ntx:\n  a: [0, 0]\n",
-    "empty tx": "name: x\ntx: {}\n",
-    "duplicate keys": "name: x\nname: y\ntx:\n  a: [0, 0]\n",
+EXPLICIT_METAS = {  # case: (metadata text, message fragment; None: documented result)
+    "empty": ("", "empty metadata file"),
+    "a list": ("- 1\n- 2\n", "top level must be a mapping of keys, got list"),
+    "no tx": ("name: x\n", "key 'tx': required key is missing"),
+    "tx not a mapping": ("name: x\ntx: [1, 2]\n", "key 'tx': [1, 2] is not of type 'object'"),
+    "tx position text": ("name: x\ntx:\n  a: hello\n", "key 'tx.a': 'hello' is not of type 'array'"),
+    "tx position 1-D": ("name: x\ntx:\n  a: [1.0]\n", "key 'tx.a': [1.0] is too short"),
+    "tx position NaN": ("name: x\ntx:\n  a: [.nan, 0]\n", "key 'tx.a': non-finite coordinate"),
+    "tx position inf": ("name: x\ntx:\n  a: [.inf, 0]\n", "key 'tx.a': non-finite coordinate"),
+    "mixed dims": ("name: x\ntx:\n  a: [0, 0]\n  b: [0, 0, 1]\n", "transmitter 'b' is 3-D but 'a' is 2-D"),
+    "power text": ("name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: loud\n", "key 'tx_power_dbm': 'loud' is not of type 'number'"),
+    "power NaN": ("name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: .nan\n", "key 'tx_power_dbm': must be finite, got nan"),
+    "noise inf": ("name: x\ntx:\n  a: [0, 0]\nnoise_dbm: -.inf\n", "key 'noise_dbm': must be finite, got -inf"),
+    "power bool": ("name: x\ntx:\n  a: [0, 0]\ntx_power_dbm: true\n", "key 'tx_power_dbm': True is not of type 'number'"),
+    "bad duplicates mode": ("name: x\ntx:\n  a: [0, 0]\nduplicates: sometimes\n",
+                            "key 'duplicates': 'sometimes' is not one of"),
+    "unknown key": ("name: x\ntx:\n  a: [0, 0]\ncolour: red\n", "key 'colour': unknown key"),
+    "invalid yaml": ("name: [x\ntx: {a: [0, 0]\n", "not valid YAML (line 2)"),
+    "name with markup": ("name: '<script>alert(1)</script>'\ntx:\n  a: [0, 0]\n", "key 'name': '<script>alert(1)</script>' does not match"),
+    "empty tx": ("name: x\ntx: {}\n", "key 'tx': {} should be non-empty"),
+    # PyYAML keeps the last value of a repeated key: documented YAML behaviour, a result
+    "duplicate keys": ("name: x\nname: y\ntx:\n  a: [0, 0]\n", None),
 }
 
 
 @pytest.mark.parametrize("case", sorted(EXPLICIT_METAS))
 def test_explicit_bad_metadata(tmp_path, case):
-    p = _write(tmp_path, "m.yaml", EXPLICIT_METAS[case])
-    out = check("meta:explicit", read_meta, p)
-    if case != "duplicate keys":  # PyYAML keeps the last value: documented YAML behaviour
-        assert isinstance(out, CampaignError), f"{case}: accepted {out!r}"
-        assert str(p) in str(out)
+    text, words = EXPLICIT_METAS[case]
+    p = _write(tmp_path, "m.yaml", text)
+    if words is None:
+        out = check("meta:explicit", read_meta, p, expect=RESULT)
+        assert out.name == "y" and out.tx == {"a": (0.0, 0.0)}
+        return
+    out = check("meta:explicit", read_meta, p, expect=(CampaignError, words))
+    assert str(p) in str(out)
 
 
 def test_metadata_in_latin1_is_refused(tmp_path):
     p = _write(tmp_path, "m.yaml", "name: x\ndescription: caf\u00e9\ntx:\n  a: [0, 0]\n".encode("latin-1"))
-    out = check("meta:explicit", read_meta, p)
-    assert isinstance(out, CampaignError) and "UTF-8" in str(out)
+    check("meta:explicit", read_meta, p, expect=(CampaignError, "not valid UTF-8 (byte 0xe9"))
 
 
 def test_missing_files(tmp_path):
-    out = check("table:explicit", read_campaign, tmp_path / "nope.csv", _write(tmp_path, "m.yaml", META_1TX))
-    assert isinstance(out, CampaignError) and "not found" in str(out)
-    out = check("meta:explicit", read_meta, tmp_path / "nope.yaml")
-    assert isinstance(out, CampaignError) and "not found" in str(out)
-    out = check("table:explicit", read_campaign, tmp_path, _write(tmp_path, "m.yaml", META_1TX))
-    assert isinstance(out, CampaignError)
+    check("table:explicit", read_campaign, tmp_path / "nope.csv", _write(tmp_path, "m.yaml", META_1TX),
+          expect=(CampaignError, "nope.csv: table file not found"))
+    check("meta:explicit", read_meta, tmp_path / "nope.yaml", expect=(CampaignError, "nope.yaml: metadata file not found"))
+    check("table:explicit", read_campaign, tmp_path, _write(tmp_path, "m.yaml", META_1TX),
+          expect=(CampaignError, "is a directory, not a CSV file"))
 
 
 # ====================================================================== chapter 4: fixed path
@@ -374,6 +408,22 @@ FP_BAD = {
 }
 
 
+FP_EXPECT = {  # every degenerate problem is refused when it is built, naming the parameter
+    "zero time budget": "t_tot_s must be finite and > 0, got 0.0",
+    "negative time budget": "t_tot_s must be finite and > 0, got -5.0",
+    "time below the minimum motion time": "t_tot_s = 1.0 is below D/v_max",
+    "NaN bits": "q_bits_per_hz (Q_tot/B) must be finite and > 0, got nan",
+    "inf bits": "q_bits_per_hz (Q_tot/B) must be finite and > 0, got inf",
+    "negative bits": "q_bits_per_hz (Q_tot/B) must be finite and > 0, got -1.0",
+    "NaN channel": "einv_w must be finite",
+    "negative channel": "einv_w must be > 0",
+    "zero-length segment": "d_m must be > 0",
+    "negative segment": "d_m must be > 0",
+    "length mismatch": "d_m has 4 sub-trajectories but einv_w has 3",
+    "no segments": "d_m must not be empty",
+}
+
+
 @pytest.mark.parametrize("case", sorted(FP_BAD))
 def test_fixed_path_degenerate_problems(case):
     from commaware.fixed_path import solve_coopt
@@ -383,21 +433,18 @@ def test_fixed_path_degenerate_problems(case):
     def run():
         return solve_coopt(_fp_problem(d, e, q, t))
 
-    out = check("fixed_path", run)
-    if not isinstance(out, ValueError):  # a documented result: infeasible reported by status
-        assert out.status != "optimal" or case in {"zero-length segment"}, f"{case}: {out.status}"
+    check("fixed_path", run, expect=(ValueError, FP_EXPECT[case]))
 
 
 def test_fixed_path_zero_bits_and_single_segment():
     from commaware.fixed_path import solve_coopt, solve_coopt_kkt
 
     for solver in (solve_coopt, solve_coopt_kkt):
-        out = check("fixed_path", lambda: solver(_fp_problem([10.0] * 4, [20.0] * 4, 0.0, 100.0)))
-        if not isinstance(out, ValueError):
-            assert out.status == "optimal" and np.allclose(out.bits_per_hz, 0.0, atol=1e-6)
-        out = check("fixed_path", lambda: solver(_fp_problem([10.0], [20.0], 50.0, 30.0)))
-        if not isinstance(out, ValueError):
-            assert out.status == "optimal" and abs(out.bits_per_hz.sum() - 50.0) <= 1e-4 * 50.0
+        # nothing to send: refused when the problem is built (Q_tot/B must be > 0)
+        check("fixed_path", lambda: solver(_fp_problem([10.0] * 4, [20.0] * 4, 0.0, 100.0)),
+              expect=(ValueError, "q_bits_per_hz (Q_tot/B) must be finite and > 0, got 0.0"))
+        out = check("fixed_path", lambda: solver(_fp_problem([10.0], [20.0], 50.0, 30.0)), expect=RESULT)
+        assert out.status == "optimal" and abs(out.bits_per_hz.sum() - 50.0) <= 1e-4 * 50.0
 
 
 # ====================================================================== chapter 5: site visiting
@@ -430,6 +477,23 @@ SV_BAD = {
 }
 
 
+SV_EXPECT = {  # None: a documented result (coincident nodes are visited in turn)
+    "zero time budget": "t_tot_s: the time budget must be > 0",
+    "negative time": "t_tot_s: the time budget must be > 0",
+    "NaN time": "t_tot_s: the time budget must be > 0",
+    "too little time to reach the POI": "t_tot_s: no visiting order fits in the time budget",
+    "zero bits": "q_norm: bits must be finite and >= 0 with a positive total",
+    "negative bits": "q_norm: bits must be finite and >= 0 with a positive total",
+    "NaN bits": "q_norm: bits must be finite and >= 0 with a positive total",
+    "coincident POIs": None,
+    "POI at the start": None,
+    "single node": "xy_m: need an (m >= 2, 2) array of positions, got shape (1, 2)",
+    "no node": "xy_m: need an (m >= 2, 2) array of positions, got shape (0, 2)",
+    "mismatched bits": "q_norm: need one Q_i/B per node (2), got 3",
+    "NaN position": "xy_m: positions must be finite",
+}
+
+
 SV_KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse or handle these inputs
 
 
@@ -448,10 +512,10 @@ def test_site_visit_degenerate_problems(case):
                           motion, 5.0)
         return solve_site_visit(p, time_limit_s=20.0)
 
-    out = check("site_visit", run)
-    if not isinstance(out, ValueError) and case in {"zero time budget", "negative time",
-                                                    "too little time to reach the POI"}:
-        assert getattr(out, "status", "optimal") != "optimal", f"{case}: reported optimal"
+    words = SV_EXPECT[case]
+    out = check("site_visit", run, expect=RESULT if words is None else (ValueError, words))
+    if words is None:  # a documented result: every node visited once
+        assert sorted(out.order) == list(range(len(xy))), out.order
 
 
 J_NCOMM_CASES = {
@@ -470,6 +534,22 @@ J_NCOMM_CASES = {
 }
 
 
+J_NCOMM_EXPECT = {  # a message fragment (ValueError) or the documented value
+    "zero bits": 0.0,
+    "zero time": np.inf,  # bits to send and no time: no rate carries them (infinite energy)
+    "zero bits zero time": 0.0,
+    "negative time": "t_s: time budget T must be >= 0",
+    "NaN bits": "q_norm: number of bits Q/B must be finite and >= 0",
+    "inf time": 7.5,
+    "empty rates": "rates: need R^0 = 0 and at least one positive rate, got []",
+    "single rate": "rates: need R^0 = 0 and at least one positive rate, got [4.0]",
+    "only rate zero": "rates: need R^0 = 0 and at least one positive rate, got [0.0]",
+    "unsorted rates": "rates: the first rate R^0 must be 0 (idle), got 4.0",
+    "more bits than the top rate carries": np.inf,
+    "array bits": [0.0, 7.5, 150.0],
+}
+
+
 KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse or handle these inputs
 
 
@@ -481,12 +561,12 @@ def test_j_ncomm_degenerate(case):
     from commaware.site_visit import j_ncomm
 
     q, t, r = J_NCOMM_CASES[case]
-    out = check("site_visit", j_ncomm, q, t, r)
-    if not isinstance(out, ValueError):
-        arr = np.asarray(out, float)
-        assert not np.isnan(arr).any()
-        if case in {"zero bits", "zero bits zero time"}:
-            assert np.all(arr == 0.0), f"{case}: {arr}"
+    want = J_NCOMM_EXPECT[case]
+    if isinstance(want, str):
+        check("site_visit", j_ncomm, q, t, r, expect=(ValueError, want))
+        return
+    out = check("site_visit", j_ncomm, q, t, r, expect=RESULT)
+    assert np.array_equal(np.asarray(out, float), np.asarray(want, float)), f"{case}: {out}"
 
 
 # ====================================================================== chapter 6: clustering
@@ -518,6 +598,22 @@ CL_CASES = {
 }
 
 
+CL_EXPECT = {  # None: a documented plan
+    "single sensor": None,
+    "two coincident sensors": None,
+    "all sensors coincident": None,
+    "sensor at the corner": None,
+    "zero time budget": "t_tot_s must be finite and > 0, got 0.0",
+    "zero sensing rate": "sensing_rate_bps must be finite and > 0, got 0.0",
+    "negative rate": "sensing_rate_bps must be finite and > 0, got -1.0",
+    "zero sensors": "m_sensors must be a positive integer, got 0",
+    "NaN path-loss exponent": "n_pl must be finite and > 0, got nan",
+    "sensor outside the square": None,  # reported as is: the sensor demand does not check the square
+    "NaN sensor": "points_m must be finite and weights finite and >= 0",
+    "tiny time budget": None,
+}
+
+
 @pytest.mark.parametrize("case", sorted(CL_CASES))
 def test_clustering_degenerate_problems(case):
     from commaware.clustering import algorithm1, sensor_demand
@@ -527,7 +623,11 @@ def test_clustering_degenerate_problems(case):
     def run():
         return algorithm1(_cl_params(**kw), sensor_demand(np.asarray(sensors, float)), n_max=8)
 
-    check("clustering", run)
+    words = CL_EXPECT[case]
+    out = check("clustering", run, expect=RESULT if words is None else (ValueError, words))
+    if words is None:  # a documented plan: finite, non-negative energies, stops inside the square
+        assert np.isfinite(out.total_j) and out.total_j >= 0 and out.comm_j >= 0 and out.motion_j >= 0
+        assert np.all((out.stops_m >= 0) & (out.stops_m <= 1000.0))
 
 
 SF_CASES = {
@@ -545,6 +645,21 @@ SF_CASES = {
 }
 
 
+SF_EXPECT = {  # None: a documented result (one curve parameter in [0, 1] per point)
+    "empty": None,
+    "single point": None,
+    "coincident": None,
+    "corners": None,
+    "outside": "points must lie inside the workspace square",
+    "negative": "points must lie inside the workspace square",
+    "NaN": "points must be finite",
+    "inf": "points must be finite",
+    "1-D": None,  # one point given as a flat pair
+    "3 columns": "points must have shape (..., 2), got (1, 3)",
+    "text": "points must be an array of numbers of shape (..., 2), got list with non-numeric entries",
+}
+
+
 SF_KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse or handle these inputs
 
 
@@ -555,17 +670,21 @@ SF_KNOWN_BUGS: dict = {}  # fixed: build_problem/j_ncomm/sf_inverse now refuse o
 def test_sf_inverse_degenerate(case):
     from commaware.clustering import sf_inverse
 
-    out = check("clustering", sf_inverse, SF_CASES[case])
-    if not isinstance(out, ValueError):
+    words = SF_EXPECT[case]
+    out = check("clustering", sf_inverse, SF_CASES[case], expect=RESULT if words is None else (ValueError, words))
+    if words is None:
         arr = np.asarray(out, float)
+        assert arr.shape == np.asarray(SF_CASES[case]).shape[:-1], f"{case}: shape {arr.shape}"
         assert np.all((arr >= 0) & (arr <= 1)), f"{case}: {arr}"
 
 
-@pytest.mark.parametrize("depth", [0, -1, 100, 2.5])
-def test_sf_inverse_bad_depth(depth):
+@pytest.mark.parametrize("depth,words", [(0, "depth must be in 1..52, got 0"), (-1, "depth must be in 1..52, got -1"),
+                                         (100, "depth must be in 1..52, got 100"),
+                                         (2.5, "depth must be an integer, got 2.5")])
+def test_sf_inverse_bad_depth(depth, words):
     from commaware.clustering import sf_inverse
 
-    check("clustering", sf_inverse, np.array([[0.5, 0.5]]), depth=depth)
+    check("clustering", sf_inverse, np.array([[0.5, 0.5]]), depth=depth, expect=(ValueError, words))
 
 
 # ====================================================================== chapter 3: router objectives
@@ -583,48 +702,85 @@ ROUTER_Q = {
 }
 
 
+ROUTER_EXPECT = {  # None: a documented result
+    "coincident routers": None,
+    "all coincident": None,
+    "single node": "q must be an (m, 2) array of node positions with m >= 2, got shape (1, 2)",
+    "two nodes": None,
+    "empty": "q must be an (m, 2) array of node positions with m >= 2, got shape (0, 2)",
+    "NaN position": "q contains non-finite positions",
+    "inf position": "q contains non-finite positions",
+    "1-D": "q must be an (m, 2) array of node positions with m >= 2, got shape (3,)",
+    "huge distances": "d_m must be finite and >= 0",
+}
+
+
 @pytest.mark.parametrize("case", sorted(ROUTER_Q))
 @pytest.mark.parametrize("sigma_db,law", [(0.0, "gamma"), (8.0, "gamma"), (8.0, "lognormal")])
 def test_router_objectives_degenerate(case, sigma_db, law):
     from commaware.router import chain_gradient, chain_objective
 
     q = ROUTER_Q[case]
-    check("router", chain_objective, q, 2500.0, 2.0, 0.5, sigma_db, law)
-    check("router", chain_gradient, q, 2500.0, 2.0, 0.5, sigma_db, law)
+    words = ROUTER_EXPECT[case]
+    expect = RESULT if words is None else (ValueError, words)
+    obj = check("router", chain_objective, q, 2500.0, 2.0, 0.5, sigma_db, law, expect=expect)
+    grad = check("router", chain_gradient, q, 2500.0, 2.0, 0.5, sigma_db, law, expect=expect)
+    if words is None:  # documented: a finite objective <= 0, one gradient row per relay (the m - 2 inner nodes)
+        assert math.isfinite(obj) and obj <= 0.0
+        assert np.shape(grad) == (len(q) - 2, 2) and np.all(np.isfinite(grad))
 
 
-@pytest.mark.parametrize("args", [
-    (2500.0, 2.0, 0.0), (2500.0, 2.0, -1.0), (0.0, 2.0, 0.5), (-1.0, 2.0, 0.5), (float("nan"), 2.0, 0.5),
-    (2500.0, 0.0, 0.5), (2500.0, float("inf"), 0.5),
+@pytest.mark.parametrize("args,words", [
+    ((2500.0, 2.0, 0.0), "c must be a finite positive number, got 0.0"),
+    ((2500.0, 2.0, -1.0), "c must be a finite positive number, got -1.0"),
+    ((0.0, 2.0, 0.5), "alpha_snr must be > 0"),
+    ((-1.0, 2.0, 0.5), "alpha_snr must be > 0"),
+    ((float("nan"), 2.0, 0.5), "alpha_snr must be finite"),
+    ((2500.0, 0.0, 0.5), "n_pl must be a finite positive number, got 0.0"),
+    ((2500.0, float("inf"), 0.5), "n_pl must be a finite positive number, got inf"),
 ])
-def test_router_objective_bad_parameters(args):
+def test_router_objective_bad_parameters(args, words):
     from commaware.router import chain_objective
 
     q = np.array([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]])
-    check("router", chain_objective, q, *args)
+    check("router", chain_objective, q, *args, expect=(ValueError, words))
 
 
 def test_router_bad_law():
     from commaware.router import chain_objective
 
-    out = check("router", chain_objective, np.array([[0.0, 0.0], [5.0, 0.0]]), 2500.0, 2.0, 0.5, 4.0, "rayleigh")
-    assert isinstance(out, ValueError)
+    check("router", chain_objective, np.array([[0.0, 0.0], [5.0, 0.0]]), 2500.0, 2.0, 0.5, 4.0, "rayleigh",
+          expect=(ValueError, "law must be 'gamma' (3.37) or 'lognormal' (3.31), got 'rayleigh'"))
 
 
-@pytest.mark.parametrize("case", ["zero variance", "NaN mean", "negative variance", "shape mismatch", "empty"])
+MAP_EXPECT = {  # 2-D maps (ny, nx), so that each case reaches its own check; None: a documented result
+    "zero variance": None,
+    "NaN mean": "snr must be >= 0 (linear)",  # reported as is: the message does not say "NaN"
+    "negative variance": "prediction variances must be >= 0",
+    "shape mismatch": "map 2 has shape (1, 2), expected (1, 3)",
+    "empty": None,
+    "1-D maps": "maps must be 2-D (ny, nx), got shape (3,)",
+}
+
+
+@pytest.mark.parametrize("case", sorted(MAP_EXPECT))
 def test_router_objective_map_degenerate(case):
     from commaware.router import objective_map
 
-    m = np.array([10.0, 20.0, 30.0])
-    v = np.array([1.0, 2.0, 3.0])
+    m = np.array([[10.0, 20.0, 30.0]])
+    v = np.array([[1.0, 2.0, 3.0]])
     args = {
-        "zero variance": (m, np.zeros(3), m, np.zeros(3)),
-        "NaN mean": (np.array([10.0, np.nan, 30.0]), v, m, v),
+        "zero variance": (m, np.zeros((1, 3)), m, np.zeros((1, 3))),
+        "NaN mean": (np.array([[10.0, np.nan, 30.0]]), v, m, v),
         "negative variance": (m, -v, m, v),
-        "shape mismatch": (m, v, m[:2], v[:2]),
-        "empty": (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0)),
+        "shape mismatch": (m, v, m[:, :2], v[:, :2]),
+        "empty": (np.zeros((0, 0)),) * 4,
+        "1-D maps": (m[0], v[0], m[0], v[0]),
     }[case]
-    check("router", objective_map, *args, 0.5)
+    words = MAP_EXPECT[case]
+    out = check("router", objective_map, *args, 0.5, expect=RESULT if words is None else (ValueError, words))
+    if words is None:
+        assert np.shape(out) == np.shape(args[0]) and np.all(np.isfinite(out)) and np.all(np.asarray(out) <= 0)
 
 
 # ====================================================================== wrong types into the planners
@@ -652,6 +808,21 @@ def _wrong_type_cases():
     }
 
 
+WRONG_TYPE_EXPECT = {  # exact type and message fragment, as they are today (see the docstring below)
+    "fixed_path: text lengths": (ValueError, "could not convert string to float: 'a'"),
+    "fixed_path: text bits": (ValueError, "could not convert string to float: 'many'"),
+    "fixed_path: None time": (TypeError, "float() argument must be a string or a real number, not 'NoneType'"),
+    "router: text positions": (ValueError, "could not convert string to float: 'a'"),
+    "router: ragged positions": (ValueError, "setting an array element with a sequence"),
+    "router: None alpha": (ValueError, "alpha_snr must be finite"),
+    "site_visit: text bits": (ValueError, "could not convert string to float: 'x'"),
+    "site_visit: shapes that do not broadcast": (ValueError, "shape mismatch: objects cannot be broadcast"),
+    "site_visit: text positions": (ValueError, "could not convert string to float: 'a'"),
+    "site_visit: einv returning NaN": (ValueError, "einv_fn: must return one positive finite E{1/Upsilon} per point"),
+    "clustering: text sensors": (ValueError, "could not convert string to float: 'a'"),
+}
+
+
 @pytest.mark.parametrize("case", sorted(_wrong_type_cases()))
 def test_planners_refuse_wrong_types(case):
     """Wrong types are refused with ValueError/TypeError (never IndexError & co, never a result).
@@ -662,5 +833,7 @@ def test_planners_refuse_wrong_types(case):
     """
     COUNTS["planners:wrong types"] += 1
     fn = _wrong_type_cases()[case]
-    with pytest.raises((ValueError, TypeError)):
+    etype, words = WRONG_TYPE_EXPECT[case]
+    with pytest.raises(etype) as info:
         fn()
+    assert type(info.value) is etype and words in str(info.value), repr(info.value)
