@@ -4,8 +4,13 @@
 - :mod:`.table` — canonical RSSI table ingestion/validation (CampaignMeta, read_campaign, ...)
 - :mod:`.simulate` — the probabilistic channel simulator (path loss + exponentially correlated
   shadowing by circulant embedding + Rician / log-normal multipath)
-- :mod:`.fit` — Lemma 1 (fit_lemma1) and the refined (RE)ML estimator (fit_ml)
+- :mod:`.fit` — every estimator of the channel parameters, re-exported from one module each:
+  :mod:`.fit_base` (ChannelFit, regressors, Lemma 1's LS path loss), :mod:`.lemma1` (Lemma 1,
+  fit_lemma1), :mod:`.likelihood` (exact / Vecchia (RE)ML, fit_ml), :mod:`.variogram` and
+  :mod:`.spectral_reml` (the two steps of the fast estimator) and :mod:`.fast_fit` (fit_fast)
 - :mod:`.predict` — Lemma 2 and the four predictors of 3.1 (ChannelPredictor, PREDICTORS)
+- :mod:`.quality` — prediction quality on measured campaigns against gstools (:mod:`.metrics`,
+  :mod:`.splits`, :mod:`.quality_sim`, :mod:`.comparison`, :mod:`.real_claims`)
 """
 
 from .types import ChannelError, ChannelParams, LinkSamples

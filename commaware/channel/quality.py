@@ -55,11 +55,15 @@ the CV at MAX_CV_POINTS for the runtime budget, same samples for every method),
 `summarise` (per dataset/scheme/method, with the speed ratio and the paired RMSE
 difference to gstools), `goal_check` (the issue's goal: RMSE <= gstools, coverage in
 [0.92, 0.97], >= 10x faster), and ``python -m commaware.channel.quality [--simulated]``.
+
+Layout: the metrics live in :mod:`.metrics`, the validation designs in :mod:`.splits`, the
+simulated-campaign evaluation in :mod:`.quality_sim` and the paired comparison of the declared
+method with gstools in :mod:`.comparison`; this module re-exports them (its public names are
+unchanged) and holds the evaluation of methods on measured campaigns and its summaries.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -68,7 +72,23 @@ import numpy as np
 import pandas as pd
 
 from ..claims.ch2 import METHOD as _CLAIM_METHOD
-from .types import ChannelError, ChannelParams, LinkSamples
+from .comparison import GSTOOLS_METHOD
+from .metrics import TAIL_NOMINAL, TAIL_Z, _FAILURES, interval_metrics  # noqa: F401 - re-exported
+from .quality_sim import (  # noqa: F401 - re-exported
+    SIMULATED_CASES,
+    run_simulated,
+    simulated_campaign_quality,
+    simulated_quality,
+)
+from .splits import (  # noqa: F401 - re-exported
+    BLOCK_FACTOR,
+    MIN_BLOCK_M,
+    _rng,
+    blocked_kfold_splits,
+    cv_block_size_m,
+    random_holdout_splits,
+)
+from .types import ChannelParams, LinkSamples
 
 __all__ = [
     "interval_metrics",
@@ -91,7 +111,6 @@ __all__ = [
     "main",
 ]
 
-GSTOOLS_METHOD = "gstools/uk"
 #: the parameter fitters a method name may start with ("<fitter>/<predictor>"); "fast" is
 #: ``fit.fit_fast`` (evaluated through ``predict.fit_predict_fast``: one factorisation shared by
 #: the fit and Lemma 2).
@@ -102,10 +121,6 @@ FITTERS = ("lemma1", "ml", "fast")
 #: That interval replaced the t interval "prob_plsh_ukt" after the latter's real-data coverage had
 #: been seen (see the module docstring); it was not chosen on simulated campaigns only.
 REFINED_METHOD = _CLAIM_METHOD
-#: default blocked-CV block side in decorrelation distances
-BLOCK_FACTOR = 3.0
-#: absolute floor of the block side, m (below this a block holds ~one sample point)
-MIN_BLOCK_M = 1.0
 
 _ROW_COLUMNS = [
     "method",
@@ -131,169 +146,6 @@ _ROW_COLUMNS = [
     "rho2_db",
     "error",
 ]
-
-
-#: tail threshold of interval_metrics' ``beyond_3p29`` (two-sided 99.9 % Gaussian quantile).
-TAIL_Z = 3.2905
-#: the Gaussian value of ``beyond_3p29``.
-TAIL_NOMINAL = 0.001
-
-
-def _rng(rng) -> np.random.Generator:
-    if isinstance(rng, np.random.Generator):
-        return rng
-    return np.random.default_rng(rng)
-
-
-# --------------------------------------------------------------------------- metrics
-
-
-def interval_metrics(mean_db, var_db, truth_db, z: float = 1.96) -> dict:
-    """Accuracy and interval coverage of a Gaussian prediction.
-
-    Parameters
-    ----------
-    mean_db: predicted mean (2.2)/(2.4), dB.
-    var_db: predicted variance (2.3)/(2.5), dB² (0 for the deterministic predictors);
-        broadcast against ``mean_db``.
-    truth_db: the values actually measured / simulated, dB.
-    z: half-width of the interval in standard deviations (1.96: nominal 95 %).
-
-    Returns
-    -------
-    dict with ``rmse_db``, ``mae_db``, ``bias_db`` (mean of mean_db − truth_db),
-    ``coverage95`` (fraction of |truth − mean| <= z·sqrt(var); for var = 0 this is the
-    fraction of exact hits, ~0 on continuous data — reported as is), ``msse`` (mean squared
-    standardised error mean((truth − mean)² / var): 1 for a calibrated Gaussian predictor; NaN
-    when some var = 0), ``beyond_3p29`` (fraction with |truth − mean| > 3.29·σ: 0.001 for a
-    Gaussian predictor — far above it means heavier tails than the model, which no rescaling
-    of the variance fixes without over-covering the rest), ``mean_sd_db`` (mean predicted σ)
-    and ``n``.
-    """
-    mean = np.asarray(mean_db, dtype=float)
-    truth = np.asarray(truth_db, dtype=float)
-    if mean.shape != truth.shape:
-        raise ValueError(f"mean_db has shape {mean.shape} but truth_db has shape {truth.shape}")
-    try:
-        var = np.broadcast_to(np.asarray(var_db, dtype=float), mean.shape)
-    except ValueError as exc:
-        raise ValueError(f"var_db of shape {np.shape(var_db)} does not broadcast to {mean.shape}") from exc
-    if mean.size == 0:
-        raise ValueError("mean_db: no predictions (empty array)")
-    if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(truth)) and np.all(np.isfinite(var))):
-        raise ValueError("mean_db/var_db/truth_db: non-finite value")
-    if np.any(var < 0):
-        raise ValueError("var_db: negative variance")
-    if not (z > 0 and math.isfinite(z)):
-        raise ValueError(f"z must be positive and finite, got {z}")
-    err = mean - truth
-    sd = np.sqrt(var)
-    return {
-        "rmse_db": float(np.sqrt(np.mean(err**2))),
-        "mae_db": float(np.mean(np.abs(err))),
-        "bias_db": float(np.mean(err)),
-        "coverage95": float(np.mean(np.abs(err) <= z * sd)),
-        "msse": float(np.mean(err**2 / var)) if np.all(var > 0) else float("nan"),
-        "beyond_3p29": float(np.mean(np.abs(err) > TAIL_Z * sd)),
-        "mean_sd_db": float(np.mean(sd)),
-        "n": int(mean.size),
-    }
-
-
-# --------------------------------------------------------------------------- splits
-
-
-def blocked_kfold_splits(q, block_m: float, k: int, rng) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Spatially blocked k-fold cross-validation splits.
-
-    The horizontal plane (first two coordinates of ``q``) is cut into square blocks of
-    side ``block_m`` anchored at the minimum corner of the samples; the occupied blocks
-    are visited in a random order (``rng``) and each is assigned to the fold that so far
-    holds the fewest samples, so that folds are random, whole-block and balanced in
-    sample count. Fold i tests on its blocks and trains on all the others.
-
-    Returns ``k`` pairs ``(train_idx, test_idx)`` of sorted int arrays; the test sets
-    are disjoint and together cover every sample.
-    """
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    if q.ndim != 2 or q.shape[0] == 0:
-        raise ValueError(f"q must be a non-empty (m, d) array, got shape {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise ValueError("q: non-finite position")
-    if not (isinstance(k, (int, np.integer)) and k >= 2):
-        raise ValueError(f"k must be an integer >= 2, got {k!r}")
-    if not (math.isfinite(block_m) and block_m > 0):
-        raise ValueError(f"block_m must be positive and finite, got {block_m}")
-    xy = q[:, : min(2, q.shape[1])]
-    cell = np.floor((xy - xy.min(axis=0)) / block_m).astype(np.int64)
-    _, block_of = np.unique(cell, axis=0, return_inverse=True)
-    block_of = block_of.reshape(-1)
-    n_blocks = int(block_of.max()) + 1
-    if n_blocks < k:
-        raise ChannelError(
-            f"block_m = {block_m:g} m gives only {n_blocks} occupied blocks, fewer than k = {k} folds"
-        )
-    sizes = np.bincount(block_of, minlength=n_blocks)
-    order = _rng(rng).permutation(n_blocks)
-    fold_of_block = np.empty(n_blocks, dtype=np.int64)
-    load = np.zeros(k, dtype=np.int64)
-    for b in order:
-        f = int(np.argmin(load))
-        fold_of_block[b] = f
-        load[f] += sizes[b]
-    fold = fold_of_block[block_of]
-    idx = np.arange(q.shape[0])
-    return [(idx[fold != f], idx[fold == f]) for f in range(k)]
-
-
-def random_holdout_splits(m: int, train_fraction: float, n_repeats: int, rng) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Random hold-outs: train on round(train_fraction·m) random samples, test on the rest.
-
-    ``train_fraction`` is the dissertation's a-priori sample fraction (e.g. 0.05, 0.10).
-    Returns ``n_repeats`` pairs ``(train_idx, test_idx)`` of sorted int arrays.
-    """
-    if not (isinstance(m, (int, np.integer)) and m >= 2):
-        raise ValueError(f"m must be an integer >= 2, got {m!r}")
-    if not (0.0 < train_fraction < 1.0):
-        raise ValueError(f"train_fraction must be in (0, 1), got {train_fraction}")
-    if not (isinstance(n_repeats, (int, np.integer)) and n_repeats >= 1):
-        raise ValueError(f"n_repeats must be an integer >= 1, got {n_repeats!r}")
-    n_train = int(round(train_fraction * m))
-    if not (1 <= n_train <= m - 1):
-        raise ValueError(f"train_fraction = {train_fraction} of m = {m} gives {n_train} training samples")
-    g = _rng(rng)
-    out = []
-    for _ in range(n_repeats):
-        perm = g.permutation(m)
-        out.append((np.sort(perm[:n_train]), np.sort(perm[n_train:])))
-    return out
-
-
-def cv_block_size_m(
-    beta_m: float,
-    q,
-    k: int = 5,
-    factor: float = BLOCK_FACTOR,
-    min_block_m: float = MIN_BLOCK_M,
-) -> float:
-    """Block side for blocked CV: ``factor`` decorrelation distances, clipped.
-
-    block = clip(factor·beta_m, floor, cap) with floor = max(min_block_m, extent/20)
-    and cap = extent/ceil(sqrt(2k)), where extent is the larger side of the horizontal
-    bounding box of ``q``. The floor keeps blocks wider than the sample spacing when
-    the fitted beta is tiny (blocked CV would degenerate into random CV); the cap keeps
-    at least ~2k blocks when beta is comparable to the site, so that k folds exist.
-    """
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    xy = q[:, : min(2, q.shape[1])]
-    extent = float(np.max(xy.max(axis=0) - xy.min(axis=0)))
-    if not extent > 0:
-        raise ValueError("q: all samples at one position, no blocks can be formed")
-    if not (math.isfinite(beta_m) and beta_m >= 0):
-        raise ValueError(f"beta_m must be finite and >= 0, got {beta_m}")
-    floor = max(min_block_m, extent / 20.0)
-    cap = extent / math.ceil(math.sqrt(2 * k))
-    return float(min(max(factor * beta_m, floor), max(cap, floor)))
 
 
 # --------------------------------------------------------------------------- methods
@@ -332,9 +184,6 @@ def _parse_methods(methods: Sequence[str], extra: Mapping | None = None) -> list
             )
         parsed.append((name, fitter, predictor))
     return parsed
-
-
-_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError, RuntimeError)
 
 
 def _row(method, fitter, predictor, fold, n_train, n_test, **kw) -> dict:
@@ -439,130 +288,6 @@ def evaluate_methods(
             rows.append(_row(**base, **met, **_params_cols(params), fit_s=fit_s, predict_s=pred_s,
                              total_s=fit_s + pred_s))
     return pd.DataFrame(rows, columns=_ROW_COLUMNS)
-
-
-def simulated_quality(
-    field,
-    samples: LinkSamples,
-    sample_idx,
-    fits: Mapping,
-    z: float = 1.96,
-    gstools: bool = False,
-) -> pd.DataFrame:
-    """Each fitter × predictor against the true simulated field at all unsampled points.
-
-    Parameters
-    ----------
-    field: a ``SimulatedField`` (``grid.points`` (n, 2) in the order of
-        ``total_db.ravel()``).
-    samples: the a priori samples drawn from ``field`` (``sample_field``).
-    sample_idx: their flat grid indices (excluded from the evaluation).
-    fits: name -> ``ChannelFit`` (or plain ``ChannelParams``, e.g. the true parameters
-        as an oracle reference).
-    gstools: also add a ``gstools/uk`` row (universal kriging on the same samples).
-
-    Returns
-    -------
-    One row per (fit, predictor): fitter, predictor, method ("<fitter>/<predictor>"),
-    rmse_db, mae_db, bias_db, coverage95, mean_sd_db, n, the parameters used, and the
-    prediction wall time. Truth is ``total_db`` (with multipath): the interval (2.3)
-    is for a new measurement.
-    """
-    from .predict import ALL_PREDICTORS as PREDICTORS
-    from .predict import ChannelPredictor
-
-    if not fits:
-        raise ValueError("fits: no fitted parameters given")
-    points = np.asarray(field.grid.points, dtype=float)
-    truth_all = np.asarray(field.total_db, dtype=float).reshape(-1)
-    if points.shape[0] != truth_all.shape[0]:
-        raise ValueError(f"field: {points.shape[0]} grid points but {truth_all.shape[0]} field values")
-    sample_idx = np.asarray(sample_idx, dtype=np.int64).reshape(-1)
-    if sample_idx.shape[0] != samples.m:
-        raise ValueError(f"sample_idx has {sample_idx.shape[0]} entries but samples has {samples.m}")
-    if sample_idx.size and (sample_idx.min() < 0 or sample_idx.max() >= truth_all.shape[0]):
-        raise ValueError("sample_idx: index outside the grid")
-    mask = np.ones(truth_all.shape[0], dtype=bool)
-    mask[sample_idx] = False
-    if not mask.any():
-        raise ValueError("sample_idx: every grid point is sampled, nothing left to evaluate")
-    pts, truth = points[mask], truth_all[mask]
-    rows = []
-    for name, fit in fits.items():
-        params = fit if isinstance(fit, ChannelParams) else fit.params
-        pred_obj = ChannelPredictor.from_samples(samples, params)
-        for predictor in PREDICTORS:
-            t0 = time.perf_counter()
-            p = pred_obj.predict(pts, predictor)
-            dt = time.perf_counter() - t0
-            met = interval_metrics(p.mean_db, p.var_db, truth, z)
-            rows.append(
-                {
-                    "fitter": name,
-                    "predictor": predictor,
-                    "method": f"{name}/{predictor}",
-                    **met,
-                    **params.as_dict(),
-                    "predict_s": dt,
-                }
-            )
-    if gstools:
-        from .kriging_baseline import gstools_universal_kriging
-
-        mean, var, fit_s, pred_s = gstools_universal_kriging(samples, pts)
-        rows.append(
-            {
-                "fitter": "gstools",
-                "predictor": "uk",
-                "method": GSTOOLS_METHOD,
-                **interval_metrics(mean, var, truth, z),
-                "fit_s": fit_s,
-                "predict_s": pred_s,
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-def simulated_campaign_quality(
-    params: ChannelParams,
-    grid,
-    q_b,
-    fraction: float,
-    rng,
-    multipath: str = "rician",
-    k_ric: float | None = None,
-    gstools: bool = True,
-) -> pd.DataFrame:
-    """Simulate one channel draw, sample a ``fraction`` of it, fit, score against the truth.
-
-    Fitters: the true parameters ("true", an oracle), Lemma 1 ("lemma1", left out with
-    its error in ``fit_errors`` if it fails), the likelihood fit ("ml") and ``fit_fast``
-    ("fast"); then
-    `simulated_quality` (with gstools if asked). Adds columns ``fit_s`` for the fitters
-    and ``m`` (number of samples).
-    """
-    from . import fit as _fit
-    from .simulate import sample_field, simulate_channel
-
-    g = _rng(rng)
-    field = simulate_channel(params, grid, q_b, g, multipath=multipath, k_ric=k_ric)
-    samples, idx = sample_field(field, fraction, g)
-    fits: dict = {"true": params}
-    fit_s: dict = {"true": 0.0}
-    errors = []
-    for name, fn in (("lemma1", _fit.fit_lemma1), ("ml", _fit.fit_ml), ("fast", _fit.fit_fast)):
-        t0 = time.perf_counter()
-        try:
-            fits[name] = fn(samples)
-            fit_s[name] = time.perf_counter() - t0
-        except _FAILURES as exc:
-            errors.append(f"{name}: {type(exc).__name__}: {exc}")
-    df = simulated_quality(field, samples, idx, fits, gstools=gstools)
-    mask = df["fitter"].isin(list(fit_s))
-    df.loc[mask, "fit_s"] = df.loc[mask, "fitter"].map(fit_s)
-    df["m"] = samples.m
-    df["fit_errors"] = "; ".join(errors)
-    return df
 
 
 # --------------------------------------------------------------------------- summaries
@@ -788,46 +513,6 @@ def _load_real(root: Path) -> dict[str, dict[str, LinkSamples]]:
                 links[f"{cname}/{lname}"] = s
         out[name] = links
     return out
-
-
-#: simulated campaigns of the dissertation (Fig. 3.5: n_PL = 2, xi = 10 dB, beta = 10 m, K_ric = 5;
-#: sec. 5.3: n_PL = 4.4, xi = 2.6 dB, beta = 22.6 m, K_ric = 3.9, 5 % a priori samples).
-#: alpha_db only shifts the map and does not affect any error; 40 dB is arbitrary.
-SIMULATED_CASES = {
-    "fig3.5": dict(n_pl=2.0, xi_db=10.0, beta_m=10.0, k_ric=5.0),
-    "sec5.3": dict(n_pl=4.4, xi_db=2.6, beta_m=22.6, k_ric=3.9),
-}
-
-
-def run_simulated(
-    n_draws: int = 3,
-    fractions: Sequence[float] = (0.05, 0.10),
-    side_m: float = 50.0,
-    step_m: float = 1.0,
-    seed: int = 0,
-) -> pd.DataFrame:
-    """`simulated_campaign_quality` for SIMULATED_CASES × fractions × draws (seed [seed, case, f, draw]).
-
-    Workspace: a side_m × side_m square grid of step_m, transmitter 5 m outside the middle
-    of its left edge; multipath Rician with the case's K (rho² = its dB variance).
-    """
-    from .simulate import make_grid, rician_db_moments
-
-    grid = make_grid(0.0, side_m, 0.0, side_m, step_m)
-    q_b = np.array([-5.0, side_m / 2])
-    frames = []
-    for ci, (case, c) in enumerate(SIMULATED_CASES.items()):
-        params = ChannelParams(40.0, c["n_pl"], c["xi_db"] ** 2, c["beta_m"], rician_db_moments(c["k_ric"])[1])
-        for fi, f in enumerate(fractions):
-            for draw in range(n_draws):
-                df = simulated_campaign_quality(
-                    params, grid, q_b, f, np.random.default_rng([seed, ci, fi, draw]), "rician", c["k_ric"]
-                )
-                df.insert(0, "draw", draw)
-                df.insert(0, "fraction", f)
-                df.insert(0, "case", case)
-                frames.append(df)
-    return pd.concat(frames, ignore_index=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,317 @@
+"""The fast refined estimator of the channel parameters of (2.1) (:func:`fit_fast`): beta from the
+variogram fit (:mod:`.variogram`), then the spectral / blocked REML for the nugget ratio
+rho²/xi² at that beta (:mod:`.spectral_reml`), the drift by GLS; :func:`fit_fast_factor` also
+returns Lemma 2's Cholesky factor so that the fit and the predictor share one factorisation.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.linalg import lapack
+from scipy.spatial.distance import squareform
+
+from .types import ChannelError, ChannelParams, LinkSamples
+from .fit_base import ChannelFit, MIN_SAMPLES, _diameter, _exp_corr, _pairwise_distances, _spatial_setup
+from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
+from .variogram import FAST_MIN_BINS, FAST_VARIO_WEIGHTS, _bin_pairs, _fit_variogram, _pair_lags
+
+__all__ = ['FAST_VARIO_MAX_M', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
+
+
+#: fit_fast: at most this many samples enter the variogram step (seeded subsample above; m²/2 pairs).
+FAST_VARIO_MAX_M = 3000
+
+#: fit_fast: up to this many samples the REML step for tau is exact on all of them; above, a
+#: composite REML over spatial blocks of at most this many samples (or one compact subsample).
+FAST_EXACT_MAX_M = 128
+
+#: fit_fast: largest variogram lag, as a fraction of the sample diameter.
+FAST_MAX_LAG_FRACTION = 0.5
+
+#: fit_fast: when the REML step ran on a subsample, theta_PL and xi² are re-estimated by GLS on all
+#: samples (one Cholesky) up to this many samples.
+FAST_FULL_MAX_M = 1000
+
+#: fit_fast: second variogram pass over lags up to this many first-pass betas (if shorter).
+FAST_LAG_BETAS = 4.0
+
+#: fit_fast: coarse log-tau grid of the REML step over [1e-6, 1e3], refined by bounded Brent.
+FAST_TAU_GRID = 8
+
+#: how fit_fast picks the REML subsample when m > exact_max_m.
+FAST_REML_SUBSAMPLES = ("blocks", "compact")
+
+
+def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_factor, reml_subsample):
+    if reml_subsample not in FAST_REML_SUBSAMPLES:
+        raise ValueError(f"reml_subsample: expected one of {FAST_REML_SUBSAMPLES}, got {reml_subsample!r}")
+    if vario_weights not in FAST_VARIO_WEIGHTS:
+        raise ValueError(f"vario_weights: expected one of {FAST_VARIO_WEIGHTS}, got {vario_weights!r}")
+    for nm, v in (("vario_max_m", vario_max_m), ("exact_max_m", exact_max_m)):
+        if not (isinstance(v, (int, np.integer)) and v >= MIN_SAMPLES):
+            raise ValueError(f"{nm}: must be an integer >= {MIN_SAMPLES}, got {v!r}")
+    t0 = time.perf_counter()
+    H, y, name, m, q, diam = _spatial_setup(samples, "the fast fit")
+    # ---- 1. OLS residuals (Lemma 1's path loss)
+    theta_ols, *_ = np.linalg.lstsq(H, y, rcond=None)
+    resid = y - H @ theta_ols
+    if not float(resid @ resid) > 0:
+        raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
+    # ---- 2. variogram beta (seeded subsample of the pairs for large m)
+    rng = None  # seeded generator, created on first use (only for subsampling)
+    if m > vario_max_m:
+        rng = np.random.default_rng(seed)
+        vsub = np.sort(rng.permutation(m)[:vario_max_m])
+    else:
+        vsub = slice(None)
+    qv, rv = q[vsub], resid[vsub]
+    d_pairs, g_pairs = _pair_lags(qv, rv)
+    lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
+    diam_v = diam if qv.shape[0] == m else _diameter(qv)
+    half = FAST_MAX_LAG_FRACTION * diam_v
+    max_lag = half
+    lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
+    if lags.size < 2:  # tiny samples: every pair, over the whole diameter
+        max_lag = diam_v * (1.0 + 1e-9)
+        lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
+    if lags.size < 2:
+        raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
+    beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+    n_pass = 1
+    if FAST_LAG_BETAS * beta < max_lag:
+        # second pass: the exponential variogram is informative over a few beta only (it is at
+        # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
+        lag2 = FAST_LAG_BETAS * beta
+        # only the pairs below lag2 can enter its bins (the rest fall in the dropped overflow
+        # bin): binning them alone, in the same order, gives the same sums and counts
+        near = np.flatnonzero(d_pairs < lag2)
+        out2 = _bin_pairs(d_pairs.take(near), g_pairs.take(near), lag2, None)
+        if out2[0].size >= FAST_MIN_BINS:
+            max_lag = lag2
+            lags, gamma, counts = out2
+            beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+            n_pass = 2
+    # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
+    def full_corr():
+        # R_beta on all samples; from the variogram's condensed pair distances when they cover
+        # every sample (same distances as cdist, half the exponentials, no second distance pass)
+        if qv.shape[0] == m:
+            Rc = squareform(_exp_corr(d_pairs.copy(), beta))
+            Rc.flat[:: m + 1] = 1.0  # exp(-0 / beta)
+            return Rc
+        return _exp_corr(_pairwise_distances(q), beta)
+
+    if m <= exact_max_m:
+        esub = np.arange(m)
+        R = full_corr()
+        prof = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
+        n_blocks = 1
+    elif reml_subsample == "blocks":
+        esub = np.arange(m)
+        R = full_corr() if m <= FAST_FULL_MAX_M else None
+        prof = _BlockReml(q, y, H, beta, exact_max_m, R)
+        n_blocks = len(prof.blocks)
+    else:  # "compact": the exact_max_m samples nearest to a seeded random sample
+        if rng is None:
+            rng = np.random.default_rng(seed)
+        c0 = q[int(rng.integers(m))]
+        esub = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
+        R = _exp_corr(_pairwise_distances(q[esub]), beta)
+        prof = _SpectralReml(R, y[esub], H[esub], eig=esub.size <= FAST_EIGH_MAX_M)
+        n_blocks = 1
+    lb, ub = math.log(1e-6), math.log(1e3)
+    grid = np.linspace(lb, ub, FAST_TAU_GRID)
+    vals = prof.grid(grid)[0]
+    if not np.any(np.isfinite(vals)):
+        raise ChannelError(f"{name}: REML profile not finite at any tau (beta = {beta:.4g} m)")
+    j = int(np.argmin(vals))
+    grid2 = np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_TAU_GRID)
+    evals = [(grid2, *prof.grid(grid2))]  # (log tau, objective, theta, s2) of every evaluation
+    vals2 = evals[0][1]
+    k = int(np.argmin(vals2))
+    h = float(grid2[1] - grid2[0])
+    # how the 1-D search ended: "parabolic" (an interior minimum bracketed by finite neighbours and
+    # refined), "bound" (the minimum lies at an end of the search interval, the profile decreasing
+    # towards it) or "grid" (neither: the search stopped at a fine-grid point it could not refine)
+    at_edge = (k == 0 and j == 0) or (k == grid2.size - 1 and j == grid.size - 1)
+    tau_search = "bound" if at_edge and np.isfinite(vals2[k]) else "grid"
+    if 0 < k < grid2.size - 1 and np.all(np.isfinite(vals2[k - 1 : k + 2])):
+        # two parabolic steps: through the best fine-grid point and its neighbours (spacing h),
+        # then through the new point and +- h/4 around it
+        f0, f1, f2 = vals2[k - 1 : k + 2]
+        den = f0 - 2.0 * f1 + f2
+        if den > 0:
+            tau_search = "parabolic"
+            x1 = float(grid2[k]) + 0.5 * h * (f0 - f2) / den
+            h2 = 0.25 * h
+            x3 = np.clip(np.array([x1 - h2, x1, x1 + h2]), lb, ub)
+            evals.append((x3, *prof.grid(x3)))
+            f0, f1, f2 = evals[-1][1]
+            den = f0 - 2.0 * f1 + f2
+            if np.isfinite(den) and den > 0:
+                x4 = np.clip(np.array([x1 + 0.5 * h2 * (f0 - f2) / den]), lb, ub)
+                evals.append((x4, *prof.grid(x4)))
+    xs = np.concatenate([e[0] for e in evals])
+    objs = np.concatenate([e[1] for e in evals])
+    jj = int(np.argmin(objs))
+    x_t = float(xs[jj])
+    obj = float(objs[jj])
+    theta = np.concatenate([e[2] for e in evals])[jj]
+    s2 = float(np.concatenate([e[3] for e in evals])[jj])
+    n_tau_eval = int(grid.size + xs.size)
+    tau = math.exp(x_t)
+    params = ChannelParams(
+        alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta), rho2_db=float(s2 * tau)
+    )
+    factor = None
+    full_gls = m > exact_max_m and m <= FAST_FULL_MAX_M
+    if full_gls:
+        # tau from the subsample; theta_PL (GLS) and xi² = S / (m - 2) from every sample at
+        # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
+        Rf = R if (R is not None and R.shape[0] == m) else full_corr()
+        Rf.flat[:: m + 1] += tau
+        # Rf is exactly symmetric: factor its Fortran-ordered transpose in place (no copy)
+        Lv, info = lapack.dpotrf(Rf.T if Rf.flags.c_contiguous else Rf, lower=1, clean=1, overwrite_a=1)
+        if info == 0:
+            Zw, _ = lapack.dtrtrs(Lv, np.asfortranarray(np.column_stack([y, H])), lower=1)
+            G = Zw.T @ Zw
+            A = G[1:, 1:]
+            theta = np.linalg.solve(A, G[1:, 0])
+            S = float(G[0, 0] - G[0, 1:] @ theta)
+            if S > 0:
+                s2 = S / (m - H.shape[1])
+                params = ChannelParams(
+                    alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta),
+                    rho2_db=float(s2 * tau),
+                )
+                factor = Lv * math.sqrt(s2)
+            else:
+                full_gls = False
+        else:
+            full_gls = False
+    elif want_factor and m <= exact_max_m:
+        # Phi = xi² (R + tau I) at the estimate, for Lemma 2 (reuses the distance matrix)
+        Phi = R
+        Phi *= s2
+        Phi.flat[:: m + 1] += s2 * tau
+        L, info = lapack.dpotrf(Phi.T if Phi.flags.c_contiguous else Phi, lower=1, clean=1, overwrite_a=1)
+        factor = L if info == 0 else None
+    diag = {
+        "n_samples": m,
+        "vario_subsample": int(qv.shape[0]),
+        "vario_weights": vario_weights,
+        "vario_max_lag_m": float(max_lag),
+        "vario_passes": n_pass,
+        "vario_lags_m": lags.tolist(),
+        "vario_gamma_db2": gamma.tolist(),
+        "vario_counts": counts.astype(int).tolist(),
+        "vario_rho2_db": v_rho2,
+        "vario_xi2_db": v_xi2,
+        "vario_sse": v_sse,
+        "beta_at_bound": bool(beta <= lo_beta * 1.0001 or beta >= hi_beta / 1.0001),
+        "reml_subsample": int(esub.size),
+        "reml_blocks": int(n_blocks),
+        "full_data_gls": bool(full_gls),
+        "objective": float(obj),
+        "tau": tau,
+        "tau_at_lower_bound": bool(x_t - lb < 1e-3),
+        "tau_at_upper_bound": bool(ub - x_t < 1e-3),
+        "n_tau_evaluations": n_tau_eval,
+        "spectral": "+".join(
+            sorted({"eigh" if pt.e is None else "tridiagonal" for pt in getattr(prof, "parts", [prof])})
+        ),
+        "tau_search": tau_search,
+        "converged": bool(math.isfinite(obj) and tau_search in ("parabolic", "bound")),
+        "time_s": time.perf_counter() - t0,
+    }
+    return ChannelFit(params=params, method="fast", diagnostics=diag), factor
+
+
+def fit_fast(
+    samples: LinkSamples,
+    vario_weights: str = "counts",
+    seed: int = 0,
+    vario_max_m: int = FAST_VARIO_MAX_M,
+    exact_max_m: int = FAST_EXACT_MAX_M,
+    reml_subsample: str = "blocks",
+) -> ChannelFit:
+    """Fast refined estimator (method "fast"): variogram beta, then exact REML for the nugget ratio.
+
+    Same Gaussian model as :func:`fit_ml`: Y = H theta_PL + omega_SH + omega_MP,
+    Cov = xi² R_beta + rho² I, [R_beta]_ij = exp(-||q_i - q_j||/beta).  Two steps:
+
+    1. beta from the empirical (Matheron) semivariogram of the OLS residuals r = Y_H (Lemma 1's
+       path loss): gammâ_k = sum (r_i - r_j)² / (2 n_k) over the unordered pairs of lag bin k,
+       lag l_k = the bin's mean pair distance (exact pairwise distances from scipy's pdist,
+       binned with np.bincount; no Python loop over pairs; a seeded subsample of
+       ``vario_max_m`` = 3000 samples only for this step when m is larger).  Bins: equal width
+       up to FAST_MAX_LAG_FRACTION = 1/2 of the sample diameter (the whole diameter if fewer
+       than 2 bins are non-empty), about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins.
+       The model gamma(l) = rho² + xi² (1 - exp(-l/beta)) is linear in (rho², xi²) for fixed
+       beta, so min_beta min_{rho², xi² >= 0} sum_k w_k (gammâ_k - gamma(l_k))² is a closed-form
+       2x2 weighted LS per beta (edges of the quadrant handled exactly, ``_variogram_wls``),
+       vectorised over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter (the
+       fit_ml bounds), then a second grid of 40 between the neighbours of the best.  Second
+       pass: if FAST_LAG_BETAS (4) x beta is below the first max lag, the bins are redone over
+       [0, 4 beta] and beta refitted (the exponential variogram is at 98 % of its sill at
+       4 beta; far lags only add noise and make the bins too coarse for a short beta — found on
+       the simulated 200 m x 200 m campaigns of tests/test_fit.py, beta = 6 m).  Weights
+       (``vario_weights``): "counts" (default, w_k = n_k) or "cressie" (w_k = n_k / gamma(l_k)²,
+       Cressie 1985, one reweighting pass); on simulated campaigns of the dissertation's cases
+       (m = 7-168) both give the same RMSE and coverage to ~0.01 dB / 0.005, "counts" is cheaper.
+    2. At that beta, REML for tau = rho²/xi² with the drift and xi² profiled out, as in
+       fit_ml: obj(tau) = (m - 2) log S + log|V| + log|H^T V^-1 H|, V = R_beta + tau I,
+       theta = (H^T V^-1 H)^-1 H^T V^-1 Y (GLS), S = e^T V^-1 e, xi² = S / (m - 2),
+       rho² = tau xi².  One spectral factorisation of R_beta makes every tau O(m)
+       (``_SpectralReml``): the eigendecomposition R = U diag(lambda) U^T for m <=
+       FAST_EIGH_MAX_M = 80, else the Householder tridiagonalisation R = Q T Q^T (LAPACK dsytrd
+       + dormqr; cheaper than eigh above ~80 samples) with the tridiagonal LDL^T of T + tau I.
+       Search: FAST_TAU_GRID = 8 log-tau values over [1e-6, 1e3], 8 more between the
+       neighbours of the best, two parabolic steps — the global optimum of the 1-D profile to
+       ~1e-4 in -2 log L.
+       * m <= ``exact_max_m`` (128): exact REML on all samples.
+       * m > exact_max_m, ``reml_subsample="blocks"`` (default): composite REML over spatial
+         blocks of <= exact_max_m samples (recursive median bisection, ``_BlockReml``: V
+         approximated by its block diagonal, theta and xi² shared) — cost linear in m; then
+         theta_PL (GLS) and xi² = S/(m - 2) are recomputed on all samples at (beta, tau) with
+         one Cholesky of R + tau I, which is also Lemma 2's factor (:func:`fit_fast_factor`),
+         when m <= FAST_FULL_MAX_M = 1000 (above: from the composite REML).  ``"compact"``: REML on the exact_max_m samples
+         nearest to a seeded random sample instead (cheaper, noisier: a single small window).
+       exact_max_m = 128 and the blocks were chosen on simulated campaigns (dissertation cases,
+       m = 84-260): RMSE within 0.02 dB of exact REML on all samples; blocks of 64 lost up to
+       0.08 dB, a random subsample of 128 up to 0.03 dB.
+
+    Choices: beta is the parameter the likelihood pins down worst and most expensively (flat
+    profile, 10-20 factorisations in fit_ml); the variogram gives it in O(m²) without any
+    factorisation.  tau and xi² — which set the Lemma 2 weights and the predicted variance —
+    come from the (composite) REML, the drift from GLS.  Cost: O(m²) + one O(m³) spectral step
+    on at most 128-sample blocks + (for large m) one Cholesky, shared with Lemma 2.
+
+    Diagnostics: the variogram (lags, gamma, counts, passes, its own rho²/xi²/sse),
+    beta_at_bound, tau, tau_at_{lower,upper}_bound, REML objective, reml_blocks,
+    reml_subsample, full_data_gls, spectral ("eigh"/"tridiagonal"), time, and the search's real
+    outcome: ``tau_search`` ("parabolic": interior minimum bracketed and refined; "bound": minimum at
+    an end of the log-tau interval; "grid": stopped at a grid point it could not refine) and
+    ``converged`` (finite objective and tau_search "parabolic" or "bound").
+    """
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample)[0]
+
+
+def fit_fast_factor(
+    samples: LinkSamples,
+    vario_weights: str = "counts",
+    seed: int = 0,
+    vario_max_m: int = FAST_VARIO_MAX_M,
+    exact_max_m: int = FAST_EXACT_MAX_M,
+    reml_subsample: str = "blocks",
+) -> tuple[ChannelFit, np.ndarray | None]:
+    """:func:`fit_fast` plus the lower Cholesky factor of Phi = xi² R_beta + rho² I at the estimate.
+
+    The factor (m, m) is what Lemma 2 needs (``ChannelPredictor.from_cholesky``); the fit's
+    distance matrix is reused.  None if m > exact_max_m (the REML ran on a subsample) or Phi is
+    not numerically positive definite; build the predictor with ``from_samples`` then.
+    """
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)

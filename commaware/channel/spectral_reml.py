@@ -1,0 +1,216 @@
+"""The spectral / blocked REML of the fast estimator (step 2 of :func:`fast_fit.fit_fast`): the
+restricted likelihood of tau = rho²/xi² at a fixed beta, obj(tau) = (m - 2) log S + log|V| +
+log|H^T V^-1 H|, V = R_beta + tau I, with theta_PL and xi² profiled out (the model (2.1)).
+
+* :class:`_SpectralReml` — one spectral factorisation of R_beta (eigendecomposition, or the
+  Householder tridiagonalisation R = Q T Q^T with the tridiagonal LDL^T of T + tau I) makes every
+  tau O(m);
+* :class:`_BlockReml` — composite REML over spatial blocks (:func:`_spatial_blocks`, recursive
+  median bisection): V approximated by its block diagonal, theta and xi² shared.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lapack
+
+from .types import ChannelError
+from .fit_base import _exp_corr, _pairwise_distances
+
+__all__ = ['FAST_EIGH_MAX_M']
+
+
+def _householder_apply_t(c: np.ndarray, tau: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Q^T X for the Q = H_0 ... H_{m-2} of LAPACK dsytrd(lower) (reflector i: v = e_{i+1} +
+    c[i+2:, i], H_i = I - tau_i v v^T).  Q = diag(1, Q') where Q' is the Q of a QR
+    factorisation with reflectors below the diagonal of c[1:, :m-1], so this is LAPACK dormqr on
+    X[1:] — what dormtr does (not wrapped by scipy).  Returns a new array."""
+    m = c.shape[0]
+    out = np.array(X, dtype=float, order="F", copy=True)
+    if m > 1:
+        k = out.shape[1]
+        cq, _, info = lapack.dormqr("L", "T", c[1:, : m - 1], tau, out[1:], max(1, 64 * k))
+        if info != 0:  # pragma: no cover - LAPACK argument error
+            raise ChannelError(f"dormqr failed (info = {info})")
+        out[1:] = cq
+    return out
+
+
+class _SpectralReml:
+    """Exact REML profile over tau = rho²/xi² at fixed beta, O(m) per tau.
+
+    R_beta = Q T Q^T with T tridiagonal (Householder tridiagonalisation, LAPACK dsytrd — about a
+    third of the cost of a full eigendecomposition) or, for m <= FAST_EIGH_MAX_M, diagonal
+    (eigendecomposition, cheaper than dsytrd + reflectors there).  Then V = R + tau I =
+    Q (T + tau I) Q^T with the same Q for every tau: with Z = Q^T [y, H], log|V| and
+    Z^T V^-1 Z come from the LDL^T of T + tau I (LAPACK dpttrf/dpttrs, O(m); closed form and
+    vectorised over the tau grid when T is diagonal).  The GLS drift, S = e^T V^-1 e and
+    log|H^T V^-1 H| follow from the 3 x 3 Gram G = Z^T (T + tau I)^-1 Z:
+    A = G[1:, 1:], theta = A^-1 G[1:, 0], S = G[0, 0] - G[0, 1:] theta.
+    A grid of taus (and, in :class:`_BlockReml`, every block) is evaluated by one stacked
+    dpttrf/dpttrs call (:func:`_tridiagonal_grams`), identical to one factorisation per tau.
+    """
+
+    def __init__(self, R, y, H, eig: bool, overwrite: bool = False):
+        self.m, self.p = H.shape
+        Y = np.column_stack([y, H])
+        if eig:
+            lam, U = np.linalg.eigh(R)
+            self.d = np.maximum(lam, 0.0)  # R is PSD; clip round-off
+            self.e = None
+            self.Z = U.T @ Y
+            self.ZZ = (self.Z[:, :, None] * self.Z[:, None, :]).reshape(self.m, 9)
+        else:
+            # R is exactly symmetric (built from symmetric distances), so its transpose is the same
+            # matrix: hand LAPACK the Fortran-ordered view instead of a transposing copy; with
+            # overwrite (the caller's scratch block) no copy at all
+            Rf = R.T if R.flags.c_contiguous else R
+            c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
+            if info != 0:  # pragma: no cover - LAPACK argument error
+                raise ChannelError(f"dsytrd failed (info = {info})")
+            self.d, self.e = d, e
+            self.Z = _householder_apply_t(c, tq, Y)
+
+    def _finish(self, G, logdet):
+        """objective, theta, s2 from Grams G (n, 3, 3) and log|T + tau I| (n,); inf where invalid."""
+        A00, A01, A11 = G[:, 1, 1], G[:, 1, 2], G[:, 2, 2]
+        b0, b1 = G[:, 1, 0], G[:, 2, 0]
+        det_a = A00 * A11 - A01 * A01
+        with np.errstate(divide="ignore", invalid="ignore"):
+            th0 = (A11 * b0 - A01 * b1) / det_a
+            th1 = (A00 * b1 - A01 * b0) / det_a
+            S = G[:, 0, 0] - b0 * th0 - b1 * th1
+            dof = self.m - self.p
+            obj = dof * np.log(S) + logdet + np.log(det_a)
+        obj = np.where((det_a > 0) & (S > 0) & np.isfinite(obj), obj, np.inf)
+        return obj, np.column_stack([th0, th1]), S / dof
+
+    def grid(self, log_taus: np.ndarray):
+        """(objective, theta (n, 2), s2) at every log tau of the grid."""
+        return self._finish(*self.gram(log_taus))
+
+    def gram(self, log_taus: np.ndarray):
+        """Z^T V^-1 Z (n, 3, 3) and log|V| (n,) at every log tau of the grid (NaN/inf if not PD)."""
+        taus = np.exp(np.asarray(log_taus, dtype=float))
+        if self.e is None:  # diagonal: vectorised over the grid
+            DT = self.d[None, :] + taus[:, None]  # (n, m)
+            G = ((1.0 / DT) @ self.ZZ).reshape(-1, 3, 3)
+            return G, np.sum(np.log(DT), axis=1)
+        return _tridiagonal_grams([self], taus, self.__dict__.setdefault("_stack_cache", {}))[0]
+
+    def _gram_loop(self, taus: np.ndarray):
+        """One LDL^T (dpttrf/dpttrs) per tau; NaN/inf where T + tau I is not PD."""
+        n = taus.size
+        G = np.full((n, 3, 3), np.nan)
+        logdet = np.full(n, np.inf)
+        for k in range(n):
+            dl, el, info = lapack.dpttrf(self.d + taus[k], self.e)
+            if info != 0:
+                continue
+            X, info = lapack.dpttrs(dl, el, self.Z)
+            G[k] = self.Z.T @ X
+            logdet[k] = float(np.sum(np.log(dl)))
+        return G, logdet
+
+
+def _tridiagonal_grams(parts, taus: np.ndarray, cache: dict | None = None):
+    """(G (n, 3, 3), log|T + tau I| (n,)) of every tridiagonal part at every tau, in one LAPACK call.
+
+    The n_parts x n tridiagonal systems T_p + tau_k I are stacked into one block-diagonal
+    tridiagonal matrix (zero off-diagonal between consecutive systems) and factorised by a single
+    dpttrf / solved by a single dpttrs: a zero coupling leaves the LDL^T recurrences of every
+    system unchanged (e/d = 0 and d - 0·0 = d exactly), so this is the per-tau loop
+    (:meth:`_SpectralReml._gram_loop`) without its Python overhead.  If any system is not PD
+    (dpttrf stops there) the per-tau loop is used instead, which marks the failing taus.
+    ``cache`` (a dict owned by the caller) keeps the stacked off-diagonals and right-hand sides
+    per grid size n (they do not depend on tau).
+    """
+    n = taus.size
+    sizes = [pt.d.size for pt in parts]
+    hit = cache.get(n) if cache is not None else None
+    if hit is None:
+        ee, zz = [], []
+        for pt, mp in zip(parts, sizes):
+            e2 = np.zeros((n, mp))
+            e2[:, : mp - 1] = pt.e
+            ee.append(e2.reshape(-1))
+            zz.append(np.tile(pt.Z, (n, 1)))
+        hit = (np.concatenate(ee)[:-1], np.asfortranarray(np.concatenate(zz)))
+        if cache is not None:
+            cache[n] = hit
+    ee, zs = hit
+    dd = np.concatenate([(pt.d[None, :] + taus[:, None]).reshape(-1) for pt in parts])
+    dl, el, info = lapack.dpttrf(dd, ee)
+    if info != 0:
+        return [pt._gram_loop(taus) for pt in parts]
+    X, info = lapack.dpttrs(dl, el, zs)
+    if info != 0:  # pragma: no cover - LAPACK argument error
+        return [pt._gram_loop(taus) for pt in parts]
+    logd = np.log(dl)
+    out, a = [], 0
+    for pt, mp in zip(parts, sizes):
+        b = a + n * mp
+        Xp = X[a:b].reshape(n, mp, 3)
+        G = np.matmul(pt.Z.T[None, :, :], Xp)
+        out.append((G, np.sum(logd[a:b].reshape(n, mp), axis=1)))
+        a = b
+    return out
+
+
+class _BlockReml(_SpectralReml):
+    """Composite REML over spatial blocks (independent-block approximation of V).
+
+    The samples are split into blocks of at most ``max_block`` samples by recursive median
+    bisection along the longer horizontal side (:func:`_spatial_blocks`); each block gets its own
+    eigendecomposition (O(m_b³), so the cost is linear in m), and V is approximated by its
+    block diagonal: log|V| and Z^T V^-1 Z are sums over the blocks, with the drift theta and
+    xi² shared (GLS / REML on the summed Gram).  Exact when there is a single block.
+    """
+
+    def __init__(self, q, y, H, beta, max_block, R_full=None):
+        self.m, self.p = H.shape
+        self.blocks = _spatial_blocks(q, max_block)
+        self.parts = []
+        for idx in self.blocks:
+            if R_full is not None:  # slice the full correlation matrix (computed once by the caller)
+                R = R_full.take(idx, 0)[:, idx]  # = R_full[np.ix_(idx, idx)], cheaper
+            else:
+                R = _exp_corr(_pairwise_distances(q[idx]), beta)
+            # R is a scratch copy here: the spectral step may overwrite it
+            self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M, overwrite=True))
+
+    def gram(self, log_taus):
+        taus = np.exp(np.asarray(log_taus, dtype=float))
+        tri = [pt for pt in self.parts if pt.e is not None]
+        res = dict(zip(map(id, tri), _tridiagonal_grams(tri, taus, self.__dict__.setdefault("_stack_cache", {})))) if tri else {}
+        G = logdet = None
+        for part in self.parts:
+            g, l = res[id(part)] if part.e is not None else part.gram(log_taus)
+            if G is None:
+                G, logdet = g.copy(), l.copy()
+            else:
+                G += g
+                logdet += l
+        return G, logdet
+
+
+def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
+    """Index blocks of at most max_block samples: recursive median bisection of the horizontal
+    plane (split the block along its longer side at the median; deterministic)."""
+    xy = q[:, : min(2, q.shape[1])]
+    out, stack = [], [np.arange(q.shape[0])]
+    while stack:
+        idx = stack.pop()
+        if idx.size <= max_block:
+            out.append(np.sort(idx))
+            continue
+        pts = xy[idx]
+        ax = int(np.argmax(np.ptp(pts, axis=0)))
+        order = idx[np.argsort(pts[:, ax], kind="stable")]
+        h = idx.size // 2
+        stack.extend([order[h:], order[:h]])
+    return out
+
+
+#: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples.
+FAST_EIGH_MAX_M = 80
