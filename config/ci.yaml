@@ -22,6 +22,11 @@ channel:
       q_b: [0.0, 0.0]
       fraction: 0.10
       seed: 2
+  # One small user campaign (2 links, ~130 samples each), so the user-campaign quality check runs in CI.
+  tables:
+    example:
+      csv: data/example/example.csv
+      meta: data/example/example.yaml
   # Parameter recovery of Lemma 1 over seeds: the designs of config/config.yaml, fewer seeds and a
   # smaller comparison sample.
   recovery:
@@ -45,6 +50,7 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 1
+    tables: true
 
 fixed_path:
   seed: 2016

@@ -77,6 +77,8 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 3
+    # user campaigns (channel.tables) get the same comparison, shown per campaign in the report
+    tables: true
 
 fixed_path:
   # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown

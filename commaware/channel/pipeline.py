@@ -42,6 +42,7 @@ __all__ = [
     "predict_campaigns",
     "simulated_quality_step",
     "real_quality_step",
+    "table_quality_step",
     "recovery_study",
     "decomposition_figure",
     "summarise_stage",
@@ -379,21 +380,34 @@ def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, datase
     Every method (Lemma 1, likelihood fit, gstools universal kriging) sees the same samples and
     folds; see :func:`commaware.channel.quality.run_link_comparison`.
     """
-    from .quality import run_real_comparison
-
     links = {}
     for link_id, (csv_path, meta_path) in sorted(link_files.items()):
         (tx, samples), = _load_links(csv_path, meta_path).items()
         links[link_id] = samples
-    df = run_real_comparison(
-        links, dataset, seed=int(quality["seed"]), progress=log.info,
+    io.write_csv(out_csv, _comparison(links, dataset, quality))
+
+
+def _comparison(links: Mapping[str, LinkSamples], name: str, quality: Mapping[str, Any]) -> pd.DataFrame:
+    from .quality import run_real_comparison
+
+    return run_real_comparison(
+        links, name, seed=int(quality["seed"]), progress=log.info,
         k=int(quality["kfold"]), block_factor=float(quality["block_betas"]),
         min_block_m=float(quality["min_block_m"]),
         train_fractions=tuple(float(f) for f in quality["holdout_fractions"]),
         n_repeats=int(quality["holdout_repeats"]),
         max_cv_points=quality.get("max_cv_points"), max_link_points=quality.get("max_link_points"),
     )
-    io.write_csv(out_csv, df)
+
+
+def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Mapping[str, Any]) -> None:
+    """The real datasets' quality check on a user campaign (``channel.tables``): blocked k-fold CV and
+    random hold-outs of every method, gstools on the same samples and folds, on every link (transmitter)
+    of the campaign; the rows carry ``dataset`` = the campaign name and ``link`` = the transmitter id."""
+    links = _load_links(csv_path, meta_path)
+    if not links:
+        raise ValueError(f"{csv_path}: campaign {campaign!r} has no link to validate")
+    io.write_csv(out_csv, _comparison(links, campaign, quality))
 
 
 def recovery_study(out_csv, designs: Sequence[Mapping[str, Any]], seeds: int) -> None:
@@ -525,6 +539,32 @@ def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None
     io.save_figure(fig, path)
 
 
+def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence[str]):
+    """The quality check of every user campaign (issue 14, point 5): the report table (declared method and
+    gstools per campaign and scheme) and one measured sentence per campaign for the section's intro."""
+    from .comparison import paired_summary
+
+    frames = [pd.read_csv(p) for _, p in sorted(table_quality.items())]
+    frames = [f for f in frames if len(f)]
+    unchecked = sorted(set(campaigns) - set(table_quality))
+    note = ""
+    if unchecked:
+        note += (f" User campaigns without a quality check (channel.quality.tables is off): {', '.join(unchecked)}.")
+    if not frames:
+        return None, note
+    paired = paired_summary(pd.concat(frames, ignore_index=True), REFINED_METHOD)
+    for name, g in paired.groupby("dataset", sort=True):
+        parts = [f"{s}: RMSE {r.mean_rmse_method_db:.2f} dB (gstools {r.mean_rmse_gstools_db:.2f} dB), 95 % coverage "
+                 f"{r.coverage_method:.3f} (gstools {r.coverage_gstools:.3f}) over {int(r.n_paired)} of "
+                 f"{int(r.n_folds)} folds" for s, r in zip(g.scheme, g.itertuples())]
+        note += f" User campaign {name}, how far to trust its map ({REFINED_METHOD}): " + "; ".join(parts) + "."
+    tab = _paired_table(paired.rename(columns={"dataset": "campaign"}),
+                        "User campaigns (channel.tables), quality check before planning on their maps: the "
+                        f"declared method {REFINED_METHOD} and gstools on the same blocked-CV and random hold-out "
+                        "folds as the real datasets")
+    return tab, note
+
+
 def _paired_table(paired: pd.DataFrame, title: str):
     """Report table of `comparison.paired_summary`: per group, RMSE, coverage and paired speed of both."""
     keys = [c for c in ("dataset", "campaign", "scheme") if c in paired.columns]
@@ -594,8 +634,14 @@ def summarise_stage(
     out_claims, out_section, fits: Mapping[str, str], sim_quality: Mapping[str, str],
     real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
     sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
+    table_quality: Mapping[str, str] | None = None, user_campaigns: Sequence[str] = (),
 ) -> None:
-    """Evaluate the ch. 2 claims and write the channel section of the report."""
+    """Evaluate the ch. 2 claims and write the channel section of the report.
+
+    ``table_quality``: user campaign -> its hold-out comparison rows (`table_quality_step`), shown per
+    campaign (declared method and gstools: RMSE and coverage); ``user_campaigns``: every user campaign of the
+    run (those without a comparison are listed as not checked)."""
+    user_campaigns = list(user_campaigns)
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
     rec = pd.read_csv(recovery_csv)
@@ -693,6 +739,9 @@ def summarise_stage(
                             simq.round(4).values.tolist()))
     if paired_table is not None:
         tables.append(paired_table)
+    user_table, user_note = _user_campaign_quality(table_quality or {}, user_campaigns)
+    if user_table is not None:
+        tables.append(user_table)
     if real_table is not None:
         tables.append(real_table)
     tables.append(_recovery_table(rec))
@@ -724,7 +773,7 @@ def summarise_stage(
                "and the CNR is predicted at unvisited points with Lemma 2, for each predictor of 3.1. "
                "Quality is measured against the true field on simulated campaigns and by blocked "
                "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
-               "universal kriging." + _calibration_note(summary, REFINED_METHOD)),
+               "universal kriging." + _calibration_note(summary, REFINED_METHOD) + user_note),
         figures=[figure(f["path"], f["caption"], f.get("n_draws")) for f in figures],
         tables=tables,
         assumptions=assumptions,

@@ -20,6 +20,8 @@ if REAL_PRESENT:
             REAL[_ds] = sorted(_LINK_LISTERS[_ds](os.path.join(REAL_ROOT, _ds)))
 REAL_LINKS = sorted(link for links in REAL.values() for link in links)
 CAMPAIGNS = SIM + TABLES + REAL_LINKS
+# user campaigns get the same blocked / random hold-out comparison as the real datasets
+TABLE_QUALITY = TABLES if CH["quality"].get("tables", True) else []
 
 
 rule channel_simulate:
@@ -226,6 +228,26 @@ rule channel_quality_real:
         "../scripts/channel_quality_real.py"
 
 
+rule channel_quality_table:
+    input:
+        unpack(lambda wc: campaign_files(wc.campaign)),
+        code=lib("channel"),
+    output:
+        "results/channel/quality/table_{campaign}.csv",
+    wildcard_constraints:
+        campaign=alt_names(TABLE_QUALITY),
+    params:
+        quality=CH["quality"],
+    log:
+        "logs/channel/quality_table_{campaign}.log",
+    benchmark:
+        "benchmarks/channel/quality_table_{campaign}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_table.py"
+
+
 rule channel_recovery:
     input:
         code=lib("channel"),
@@ -270,6 +292,7 @@ rule channel_summary:
         maps=expand("results/channel/predict/{c}.npz", c=CAMPAIGNS),
         sim_quality=expand("results/channel/quality/sim_{c}.csv", c=SIM),
         real_quality=expand("results/channel/quality/real_{d}.csv", d=sorted(REAL)),
+        table_quality=expand("results/channel/quality/table_{c}.csv", c=TABLE_QUALITY),
         recovery="results/channel/recovery.csv",
         figures=[f["path"] for f in CHANNEL_FIGURES],
         code=lib("channel", "claims", "report"),
@@ -281,6 +304,8 @@ rule channel_summary:
         campaigns=CAMPAIGNS,
         sim=SIM,
         real=sorted(REAL),
+        table_quality=TABLE_QUALITY,
+        tables=TABLES,
         figures=CHANNEL_FIGURES,
         sim_specs=CH["simulated"],
         real_root=CH["real"]["root"],

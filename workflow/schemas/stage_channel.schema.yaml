@@ -110,5 +110,6 @@ properties:
       holdout_repeats: {type: integer, minimum: 1, default: 3}
       max_link_points: {type: [integer, "null"], minimum: 50, default: 1000, description: "each real link is reduced to a seeded subset of this size before validation"}
       max_cv_points: {type: [integer, "null"], minimum: 50, default: 300, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3))"}
+      tables: {type: boolean, default: true, description: "also run the blocked / random hold-out comparison (declared method against gstools) on every user campaign of channel.tables"}
     default: {}
 required: [simulated]

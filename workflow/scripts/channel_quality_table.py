@@ -1,0 +1,6 @@
+from commaware.channel.pipeline import table_quality_step
+from commaware.runlog import logged
+
+with logged(snakemake.log[0]):
+    table_quality_step(snakemake.input.csv, snakemake.input.meta, snakemake.output[0], snakemake.wildcards.campaign,
+                       snakemake.params.quality)
