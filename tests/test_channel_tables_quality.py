@@ -3,7 +3,8 @@
 import pandas as pd
 import pytest
 
-from commaware.channel.pipeline import _user_campaign_quality, table_quality_step
+from commaware.channel.pipeline import table_quality_step
+from commaware.channel.summary import _user_campaign_quality
 from commaware.claims.ch2 import METHOD
 from conftest import REPO
 
