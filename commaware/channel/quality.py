@@ -355,6 +355,10 @@ def goal_check(
 ) -> pd.DataFrame:
     """The issue's goal per summary group: RMSE <= gstools (paired), coverage in band, >= 10x faster.
 
+    A quick look only: its speed test is the ratio of unpaired mean times (``speedup_vs_gstools``).
+    The claims are decided on the declared method with the per-fold paired ratio and the paired RMSE
+    difference of :func:`commaware.channel.comparison.paired_summary` (:mod:`.real_claims`).
+
     ``summary`` is the output of `summarise`; the gstools/uk figures of the same group are
     joined as ``gstools_*`` columns so that one row shows both methods side by side.
     """
@@ -583,6 +587,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(goal_check(summ).to_string(**fmt))
         print()
         print(goal_check(summ, method=REFINED_METHOD).to_string(**fmt))
+        print()
+        from .comparison import paired_summary
+
+        print(f"# {REFINED_METHOD} paired fold by fold with {GSTOOLS_METHOD} (what the claims use)")
+        print(paired_summary(df, REFINED_METHOD).to_string(**fmt))
     return 0
 
 
