@@ -90,6 +90,7 @@ def test_failed_folds_make_a_pass_inconclusive_and_are_counted():
         assert c[cid]["status"] == "inconclusive"
         assert c[cid]["solves"] == {"solved": 18, "total": 20}
         assert "only 18 of 20" in c[cid]["why"]
+        assert "d/blocked_k5: fast/prob_plsh_cq failed on 0, gstools on 1 of 10 folds" in c[cid]["why"]
     assert c["ch2.real_data_coverage"]["status"] == "holds"  # the method itself solved every fold
     assert c["ch2.faster_than_gstools"]["details"]["failed_folds"]["d/blocked_k5"] == {
         "method": 0, "gstools": 1, "either": 1}

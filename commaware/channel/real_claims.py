@@ -98,6 +98,14 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[
     n_paired, n_folds = int(ps["n_paired"].sum()), int(ps["n_folds"].sum())
     fail_counts = {g: {"method": int(a), "gstools": int(b), "either": int(c)}
                    for g, a, b, c in zip(ps.group, ps.n_failed_method, ps.n_failed_gstools, ps.n_failed_either)}
+    failed = "; ".join(f"{g}: {METHOD} failed on {a}, gstools on {b} of {n} folds"
+                       for g, a, b, n in zip(ps.group, ps.n_failed_method, ps.n_failed_gstools, ps.n_folds) if a or b)
+    failed = f"Folds where a method failed (counted, kept out of the paired statistic): {failed}." if failed else None
+
+    def _why(*parts):
+        text = " ".join(p for p in parts if p)
+        return text or None
+
     claims = []
     # ---- accuracy: paired mean RMSE difference, worst group
     diff = ps.set_index("group")["paired_mean_rmse_diff_db"]
@@ -117,7 +125,7 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[
         "ch2.matches_gstools_on_real_data", measured,
         spread={g: {"mean_diff_db": float(v), "ci95": [float(a), float(b)]}
                 for g, v, a, b in zip(ps.group, ps.paired_mean_rmse_diff_db, ps.rmse_diff_ci_low, ps.rmse_diff_ci_high)},
-        n_draws=n_paired, why=why, n_solved=n_paired, n_total=n_folds,
+        n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
         details={"method": METHOD, "failed_folds": fail_counts}))
     # ---- coverage of the declared method, and of the original t interval
     claims.append(_coverage_claim("ch2.real_data_coverage", df, METHOD))
@@ -140,7 +148,7 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[
         "ch2.faster_than_gstools", measured,
         spread={g: {"median": float(m), "q05": float(q), "min": float(mn)}
                 for g, m, q, mn in zip(ps.group, ps.median_speed_ratio, ps.q05_speed_ratio, ps.min_speed_ratio)},
-        n_draws=n_paired, why=why, n_solved=n_paired, n_total=n_folds,
+        n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
         details={"method": METHOD, "statistic": "median over folds of time(gstools)/time(method), both successful",
                  "q05_min_over_groups": float(ps["q05_speed_ratio"].min()) if ps["q05_speed_ratio"].notna().any()
                  else None,
