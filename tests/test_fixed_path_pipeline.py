@@ -98,6 +98,35 @@ def test_online_stop_never_worse_than_worst_chunk_and_uses_the_policy():
         (off["stop_comm_j"] - on["stop_comm_j"]), rel=1e-12)
 
 
+def _assert_statuses_follow_the_rules(res, require_why=False):
+    """Every ch4 claim of the registry is there, and each status is what its registered rule gives on
+    its own measured value (a passing verdict on fewer than all solves: inconclusive; a failing one has
+    a why), so a status typed in or a rule not applied fails here."""
+    from commaware.claims import PASSING, REGISTRY, check_rule
+    from commaware.claims.stats import verdict
+
+    assert set(res) == {cid for cid in REGISTRY if cid.startswith("ch4.")}
+    for cid, c in res.items():
+        claim = REGISTRY[cid]
+        if c["status"] == "not computed":
+            assert c["why"], cid
+            continue
+        if claim.kind == "comparison":
+            lo, hi = c["spread"]["ci95"]
+            expected = verdict(lo, hi, claim.direction)
+        else:
+            m = c["measured"]
+            ok = m is not None and check_rule(claim.rule, m, claim.paper, c["spread"], cid)
+            expected = {("property", True): "holds", ("property", False): "fails",
+                        ("number", True): "reproduced", ("number", False): "not reproduced"}[(claim.kind, ok)]
+        solves = c.get("solves")
+        if expected in PASSING and solves and solves["solved"] < solves["total"]:
+            expected = "inconclusive"
+        assert c["status"] == expected, (cid, c["status"], expected, c["measured"])
+        if require_why and c["status"] not in PASSING:
+            assert c["why"], f"{cid}: status {c['status']} without a why"
+
+
 CAL = dict(seed=9, n_draws=2, station_distance_m=[100.0, 200.0], cnr_closest_db=[0.0, 10.0])
 
 
@@ -135,6 +164,7 @@ def test_pipeline_end_to_end(tmp_path):
     res = {c["id"]: c for c in json.loads(claims.read_text())}
     assert set(res) == {k for k in REGISTRY if k.startswith("ch4.")}
     assert {k: c["status"] for k, c in res.items()} == EXPECTED_STATUS
+    _assert_statuses_follow_the_rules(res, require_why=True)
     for c in res.values():
         assert (c["status"] in PASSING) or c["why"], c["id"]  # every non-passing claim carries a computed why
     assert res["ch4.ratio_no_planning"]["role"] == "validates" and res["ch4.lemma16_heavy"]["role"] == "calibrates"

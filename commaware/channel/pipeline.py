@@ -11,6 +11,8 @@ Artifacts (per campaign ``<c>``):
 - ``results/channel/fit/<c>.json`` — Lemma 1 and likelihood fits per link, with diagnostics;
 - ``results/channel/predict/<c>.npz`` — predicted mean/variance maps per predictor;
 - figures under ``results/channel/figures/``.
+
+The claims and the report section (``summarise_stage``) live in :mod:`.summary`.
 """
 
 from __future__ import annotations
@@ -25,9 +27,6 @@ import numpy as np
 import pandas as pd
 
 from .. import io
-from ..claims import evaluate, not_computed, write_stage
-from ..report import assumption, figure, table, write_section
-from .quality import REFINED_METHOD
 from .types import ChannelParams, LinkSamples
 
 log = logging.getLogger(__name__)
@@ -42,6 +41,7 @@ __all__ = [
     "predict_campaigns",
     "simulated_quality_step",
     "real_quality_step",
+    "table_quality_step",
     "recovery_study",
     "decomposition_figure",
     "summarise_stage",
@@ -379,21 +379,34 @@ def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, datase
     Every method (Lemma 1, likelihood fit, gstools universal kriging) sees the same samples and
     folds; see :func:`commaware.channel.quality.run_link_comparison`.
     """
-    from .quality import run_real_comparison
-
     links = {}
     for link_id, (csv_path, meta_path) in sorted(link_files.items()):
         (tx, samples), = _load_links(csv_path, meta_path).items()
         links[link_id] = samples
-    df = run_real_comparison(
-        links, dataset, seed=int(quality["seed"]), progress=log.info,
+    io.write_csv(out_csv, _comparison(links, dataset, quality))
+
+
+def _comparison(links: Mapping[str, LinkSamples], name: str, quality: Mapping[str, Any]) -> pd.DataFrame:
+    from .quality import run_real_comparison
+
+    return run_real_comparison(
+        links, name, seed=int(quality["seed"]), progress=log.info,
         k=int(quality["kfold"]), block_factor=float(quality["block_betas"]),
         min_block_m=float(quality["min_block_m"]),
         train_fractions=tuple(float(f) for f in quality["holdout_fractions"]),
         n_repeats=int(quality["holdout_repeats"]),
         max_cv_points=quality.get("max_cv_points"), max_link_points=quality.get("max_link_points"),
     )
-    io.write_csv(out_csv, df)
+
+
+def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Mapping[str, Any]) -> None:
+    """The real datasets' quality check on a user campaign (``channel.tables``): blocked k-fold CV and
+    random hold-outs of every method, gstools on the same samples and folds, on every link (transmitter)
+    of the campaign; the rows carry ``dataset`` = the campaign name and ``link`` = the transmitter id."""
+    links = _load_links(csv_path, meta_path)
+    if not links:
+        raise ValueError(f"{csv_path}: campaign {campaign!r} has no link to validate")
+    io.write_csv(out_csv, _comparison(links, campaign, quality))
 
 
 def recovery_study(out_csv, designs: Sequence[Mapping[str, Any]], seeds: int) -> None:
@@ -464,279 +477,4 @@ def decomposition_figure(out_fig, spec: Mapping[str, Any], length_m: float = 14.
     io.save_figure(fig, out_fig)
 
 
-# --------------------------------------------------------------------------------------
-# claims and report section
-
-
-def _lemma3_convexity_check() -> dict[str, Any]:
-    from ..motion import MotionParams, energy_accel
-
-    ok = True
-    worst = np.inf
-    t = np.logspace(-2, 3, 400)
-    for kappa in ((4.39, 24.67, 5.47, 14.77), (0.77, 10.1, 5.47, 4.24), (7.4, 0.29, 1.0, 0.5)):
-        p = MotionParams(kappa1=kappa[0], kappa2=kappa[1], kappa3=kappa[2], kappa4=kappa[3])
-        for d in (0.5, 10.0, 240.0):
-            e = energy_accel(d, t, p)
-            # second differences on a log grid -> convexity in t needs the non-uniform formula
-            h1, h2 = np.diff(t)[:-1], np.diff(t)[1:]
-            second = 2 * (h1 * e[2:] - (h1 + h2) * e[1:-1] + h2 * e[:-2]) / (h1 * h2 * (h1 + h2))
-            scale = np.abs(e[1:-1]) / t[1:-1] ** 2
-            rel = second / scale
-            worst = min(worst, float(rel.min()))
-            ok &= bool(np.all(rel > -1e-9))
-    return {"convex": ok, "min_scaled_second_difference": worst}
-
-
-def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None:
-    """RMSE and per-fold time of each method, per dataset and validation scheme (real campaigns)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
-    if summary is None or not len(summary):
-        for ax in axes:
-            ax.text(0.5, 0.5, "no real campaigns (dataset folder absent)", ha="center", va="center")
-            ax.set_axis_off()
-        io.save_figure(fig, path)
-        return
-    methods = ["lemma1/prob_plsh", "ml/prob_plsh", refined, "gstools/uk"]
-    groups = sorted({(d, s) for d, s in zip(summary.dataset, summary.scheme)})
-    width = 0.8 / len(methods)
-    x = np.arange(len(groups))
-    for k, method in enumerate(methods):
-        sub = summary[summary.method == method].set_index(["dataset", "scheme"])
-        rmse = [float(sub.mean_rmse_db.get(g, np.nan)) for g in groups]
-        t = [float(sub.mean_total_s.get(g, np.nan)) * 1e3 for g in groups]
-        axes[0].bar(x + (k - 1.5) * width, rmse, width, label=method)
-        axes[1].bar(x + (k - 1.5) * width, t, width, label=method)
-    labels = [f"{d.split('_')[0]}\n{s}" for d, s in groups]
-    for ax, ylabel in zip(axes, ("mean RMSE on held-out samples (dB)", "fit + predict time per fold (ms)")):
-        ax.set_xticks(x, labels, fontsize=8)
-        ax.set_ylabel(ylabel)
-    axes[0].set_ylim(bottom=max(0.0, float(np.nanmin(summary.mean_rmse_db)) - 1.0))
-    axes[1].set_yscale("log")
-    axes[0].legend(fontsize=8)
-    axes[0].set_title("accuracy: commaware vs gstools universal kriging")
-    axes[1].set_title("speed (same samples and folds)")
-    fig.tight_layout()
-    io.save_figure(fig, path)
-
-
-def _tail_details(summary: pd.DataFrame, method: str) -> dict[str, Any]:
-    """Calibration diagnostics of ``method`` per dataset/scheme: mean squared standardised error
-    and the fraction beyond ±3.29σ (Gaussian: 1 and 0.001), for the coverage claim's details."""
-    from .quality import TAIL_NOMINAL
-
-    sub = summary[summary.method == method]
-    key = [f"{d}/{s}" for d, s in zip(sub.dataset, sub.scheme)]
-    return {"msse": dict(zip(key, map(float, sub.mean_msse))),
-            "beyond_3p29": dict(zip(key, map(float, sub.mean_beyond_3p29))),
-            "beyond_3p29_gaussian": TAIL_NOMINAL}
-
-
-def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
-    """Measured sentences on the real-data calibration of ``method`` (and of the t interval
-    fast/prob_plsh_ukt it replaced): coverage range, mean squared standardised error, tails."""
-    if summary is None or not len(summary):
-        return ""
-    from .quality import TAIL_NOMINAL
-
-    parts = []
-    for name in dict.fromkeys([method, "fast/prob_plsh_ukt"]):
-        sub = summary[summary.method == name].dropna(subset=["mean_coverage95"])
-        if not len(sub):
-            continue
-        worst = sub.loc[sub.mean_coverage95.idxmin()]
-        tails = float(sub.mean_beyond_3p29.median())
-        verdict = ("heavier tails than the Gaussian model (2.1) assumes" if tails > 2 * TAIL_NOMINAL
-                   else "tails consistent with a Gaussian predictor")
-        parts.append(
-            f" {name} on the real hold-outs: 95 % coverage {sub.mean_coverage95.min():.4f}–"
-            f"{sub.mean_coverage95.max():.4f} (lowest: {worst.dataset}/{worst.scheme}); mean squared "
-            f"standardised error {sub.mean_msse.min():.2f}–{sub.mean_msse.max():.2f} (1 if calibrated); "
-            f"{100 * sub.mean_beyond_3p29.min():.2f}–{100 * sub.mean_beyond_3p29.max():.2f} % of held-out values "
-            f"beyond ±3.29σ (a calibrated Gaussian predictor: {100 * TAIL_NOMINAL:.1f} %), i.e. {verdict}.")
-    return "".join(parts)
-
-
-def _recovery_errors(rec: pd.DataFrame) -> tuple[pd.Series, pd.Series, pd.Series]:
-    """|n̂_PL − n_PL|, |ξ̂²/ξ² − 1| and |β̂/β − 1| per row of the recovery table."""
-    return ((rec.est_n_pl - rec.true_n_pl).abs(),
-            (rec.est_xi2_db - rec.true_xi2_db).abs() / rec.true_xi2_db,
-            (rec.est_beta_m - rec.true_beta_m).abs() / rec.true_beta_m)
-
-
-def _recovery_table(rec: pd.DataFrame):
-    """Per design and fitter: samples, the exact SE of n̂_PL, and the measured errors over seeds."""
-    rows = []
-    for (design, method), g in rec.groupby(["design", "method"], sort=False):
-        n_err, xi_rel, beta_rel = _recovery_errors(g)
-        rows.append([design, "yes" if bool(g.claim.iloc[0]) else "no", method, len(g), int(g.n_samples.median()),
-                     round(float(g.se_n_pl.mean()), 4), round(float(n_err.max()), 4), round(float(n_err.mean()), 4),
-                     round(float(xi_rel.mean()), 4), round(float(beta_rel.mean()), 4)])
-    return table(
-        "Parameter recovery over seeds (simulated, Fig. 3.8 parameters). SE(n̂_PL) is the exact standard "
-        "error of Lemma 1's least-squares n̂_PL for the design, (H^T H)^-1 H^T Σ H (H^T H)^-1: inside a fixed "
-        "workspace it does not shrink with more samples, because the shadowing is averaged over only "
-        "(workspace area)/(2π β²) independent patches. The claims are evaluated on the design marked "
-        "'claim'; the full per-seed rows are in results/channel/recovery.csv.",
-        ["design", "claim", "fitter", "seeds", "samples", "SE(n̂_PL)", "max |n̂−n|", "mean |n̂−n|",
-         "mean |ξ̂²/ξ²−1|", "mean |β̂/β−1|"], rows)
-
-
-def summarise_stage(
-    out_claims, out_section, fits: Mapping[str, str], sim_quality: Mapping[str, str],
-    real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
-    sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
-) -> None:
-    """Evaluate the ch. 2 claims and write the channel section of the report."""
-    claims = []
-    # --- recovery of the parameters (Lemma 1) over seeds
-    rec = pd.read_csv(recovery_csv)
-    lem = rec[(rec.method == "lemma1") & rec.claim.astype(bool)]
-    n_err, xi_rel, beta_rel = _recovery_errors(lem)
-    claims.append(evaluate("ch2.fit_recovers_n_pl", float(n_err.max()),
-                           spread={"mean": float(n_err.mean()), "se_n_pl": float(lem.se_n_pl.mean())},
-                           n_draws=len(lem),
-                           details={"n_samples": int(lem.n_samples.iloc[0]), "design": str(lem.design.iloc[0])}))
-    claims.append(evaluate("ch2.fit_recovers_shadowing",
-                           float(max(xi_rel.mean(), beta_rel.mean())),
-                           spread={"xi2_mean_rel_err": float(xi_rel.mean()),
-                                   "beta_mean_rel_err": float(beta_rel.mean())},
-                           n_draws=len(lem), details={"design": str(lem.design.iloc[0])}))
-    # --- predictor quality on the simulated campaigns
-    qrows = []
-    for name, path in sorted(sim_quality.items()):
-        df = pd.read_csv(path)
-        df.insert(0, "campaign", name)
-        qrows.append(df)
-    simq = pd.concat(qrows, ignore_index=True) if qrows else pd.DataFrame()
-    cov, gain = [], []
-    for name, df in simq.groupby("campaign") if len(simq) else []:
-        ml = df[df.fitter == "ml"]
-        get = lambda pred, col: float(ml.loc[ml.predictor == pred, col].iloc[0])  # noqa: E731
-        cov.append(get("prob_plsh", "coverage95"))
-        spec = sim_specs[name]
-        if spec["params"]["xi2_db"] > 0 and spec["params"]["beta_m"] > 0:
-            gain.append(get("prob_pl", "rmse_db") - get("prob_plsh", "rmse_db"))
-    claims.append(evaluate("ch2.prob_predictor_calibrated", cov, n_draws=len(cov),
-                           details={"campaigns": sorted(sim_quality)}))
-    claims.append(evaluate("ch2.shadowing_predictor_beats_path_loss", gain, n_draws=len(gain)))
-    convexity = _lemma3_convexity_check()
-    claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity, n_draws=0))
-    # --- real data vs gstools
-    from .quality import goal_check, summarise
-
-    frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
-    frames = [f for f in frames if len(f)]
-    real_table = None
-    summary = None
-    if frames:
-        summary = summarise(pd.concat(frames, ignore_index=True))
-        goals = goal_check(summary, method=REFINED_METHOD)
-        # "best commaware predictor" per dataset x scheme: among the methods that fail on no more
-        # folds than gstools does (a method that cannot fit most folds is not a usable predictor)
-        gs_failed = summary[summary.method == "gstools/uk"].set_index(["dataset", "scheme"]).n_failed
-        deltas, best_method = {}, {}
-        for (d, sch), grp in summary[summary.method != "gstools/uk"].groupby(["dataset", "scheme"]):
-            ok = grp[(grp.n_failed <= gs_failed.get((d, sch), 0)) & grp.paired_rmse_minus_gstools_db.notna()]
-            if len(ok):
-                row = ok.loc[ok.paired_rmse_minus_gstools_db.idxmin()]
-                deltas[f"{d}/{sch}"] = float(row.paired_rmse_minus_gstools_db)
-                best_method[f"{d}/{sch}"] = str(row.method)
-        claims.append(evaluate("ch2.matches_gstools_on_real_data", max(deltas.values()) if deltas else None,
-                               spread=deltas, n_draws=len(deltas), details={"best_method": best_method}))
-        claims.append(evaluate("ch2.real_data_coverage", [float(v) for v in goals.mean_coverage95],
-                               spread={f"{d}/{s}": float(v) for d, s, v in
-                                       zip(goals.dataset, goals.scheme, goals.mean_coverage95)},
-                               n_draws=int(len(goals)), details=_tail_details(summary, REFINED_METHOD)))
-        claims.append(evaluate("ch2.faster_than_gstools", float(goals.speedup_vs_gstools.min()),
-                               spread={f"{d}/{s}": float(v) for d, s, v in
-                                       zip(goals.dataset, goals.scheme, goals.speedup_vs_gstools)},
-                               n_draws=int(len(goals))))
-        cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
-                "mean_coverage95", "mean_msse", "mean_beyond_3p29", "mean_total_s", "speedup_vs_gstools"]
-        real_table = table(
-            "Real campaigns, commaware against gstools universal kriging on the same samples and folds: mean "
-            "RMSE (dB), paired RMSE difference to gstools (dB, ≤ 0: at least as accurate), 95 % coverage, mean "
-            "squared standardised error (1 if calibrated), fraction of held-out values beyond ±3.29σ (0.001 "
-            "for a Gaussian predictor: far above it means heavier tails than model (2.1)), mean "
-            "fit+predict time per fold (s) and speed-up over gstools",
-            cols, summary[cols].round(4).values.tolist())
-    else:
-        reason = ("no real-data cross-validation ran: the real datasets are absent or disabled "
-                  "(channel.real.enabled), so there is nothing to compare against gstools")
-        claims += [not_computed(cid, reason) for cid in
-                   ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.faster_than_gstools")]
-    write_stage(out_claims, claims)
-    figures = list(figures)
-    if out_quality_fig is not None:
-        _plot_real_quality(out_quality_fig, summary, REFINED_METHOD)
-        n_folds = int(summary[summary.method == REFINED_METHOD].n_folds.sum()) if summary is not None else 0
-        figures.append({"path": str(out_quality_fig), "n_draws": n_folds,
-                        "caption": "Real campaigns: mean RMSE and fit+predict time per fold of Lemma 1, the "
-                                   f"likelihood fit and the refined estimator ({REFINED_METHOD}) against gstools "
-                                   "universal kriging, per dataset and validation scheme (draws = validation "
-                                   "folds over all links)."})
-
-    # --- report section
-    fit_rows = []
-    for campaign, path in sorted(fits.items()):
-        res = io.read_json(path)
-        for link_id, entry in sorted(res["links"].items()):
-            for method in ("lemma1", "ml", "fast"):
-                e = entry.get(method, {})
-                if e.get("ok"):
-                    p = e["params"]
-                    fit_rows.append([campaign, link_id, method, entry["n_samples"],
-                                     round(p["alpha_db"], 2), round(p["n_pl"], 3), round(p["xi2_db"], 2),
-                                     round(p["beta_m"], 2), round(p["rho2_db"], 2)])
-                else:
-                    fit_rows.append([campaign, link_id, method, entry["n_samples"], "failed: " + e.get("error", ""),
-                                     "", "", "", ""])
-    tables = [table("Fitted channel parameters per campaign and link: Lemma 1, the likelihood (REML) fit and "
-                    "the fast refined fit",
-                    ["campaign", "link", "method", "m", "α (dB)", "n_PL", "ξ² (dB²)", "β (m)", "ρ² (dB²)"],
-                    fit_rows)]
-    if len(simq):
-        tables.append(table("Simulated campaigns: prediction quality against the true field "
-                            "(all unsampled grid points)", ["campaign", *[c for c in simq.columns if c != "campaign"]],
-                            simq.round(4).values.tolist()))
-    if real_table is not None:
-        tables.append(real_table)
-    tables.append(_recovery_table(rec))
-    assumptions = [
-        assumption("α_PL,dB of the Fig. 3.8 campaign", sim_specs.get("sim_fig38", {}).get("params", {}).get("alpha_db"),
-                   "10 log10(α̂_SNR,PL = 3320) of 3.3.3: the SNR intercept used as CNR intercept (1 W)."),
-        assumption("α_PL,dB of the downtown campaign", sim_specs.get("sim_downtown", {}).get("params", {}).get("alpha_db"),
-                   "Not in the text; chosen so that CNR stays in 0–60 dB over the workspace with noise −104 dBm."),
-        assumption("Rician multipath in dB", "10 log10|h|², E|h|² = 1",
-                   "Multipath of Figs 3.5–3.7 and 5.3 is uncorrelated Rician with factor K_ric."),
-        assumption("Correlation bins of Lemma 1", "see commaware.channel.fit.fit_lemma1 defaults",
-                   "Distances are continuous, so A(l) is taken over distance bins."),
-    ]
-    assumptions.append(assumption(
-        "Refined predictor of the real-data goals", REFINED_METHOD,
-        "Lemma 2's mean with the universal-kriging interval widened to the conformal quantile of the samples' "
-        "own leave-one-out residuals (commaware.channel.predict). It replaced the t interval "
-        "fast/prob_plsh_ukt (still in the table) after that one's real-data coverage fell just below 0.92 "
-        "in one group, with heavy-tailed errors; it was checked on simulated Gaussian and heavy-tailed "
-        "channels before the real data were run."))
-    if not real_present:
-        assumptions.append(assumption("real datasets", f"absent ({real_root})",
-                                      "The real-data claims were not evaluated: the folder is not present."))
-    write_section(
-        out_section, stage="channel", order=2,
-        title="Chapter 2 — probabilistic channel prediction",
-        intro=("Channel parameters are fitted with Lemma 1 (least squares) and with a likelihood estimator, "
-               "and the CNR is predicted at unvisited points with Lemma 2, for each predictor of 3.1. "
-               "Quality is measured against the true field on simulated campaigns and by blocked "
-               "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
-               "universal kriging." + _calibration_note(summary, REFINED_METHOD)),
-        figures=[figure(f["path"], f["caption"], f.get("n_draws")) for f in figures],
-        tables=tables,
-        assumptions=assumptions,
-    )
+from .summary import summarise_stage  # noqa: E402,F401 - the workflow step of the report section
