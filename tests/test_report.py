@@ -108,3 +108,13 @@ def test_solver_times_table():
     assert [r["id"] for r in rows] == ["ch5.t", "ch6.t"]
     assert rows[0]["speedup"] == 200.0 and "optimal" in rows[0]["solver"]
     assert rows[1]["speedup"] == 5.0
+
+
+def test_a_claim_that_does_not_pass_needs_a_why(tmp_path):
+    from commaware.report.build import check_against_registry
+
+    bad = evaluate("ch2.fit_recovers_n_pl", 0.5)  # fails, and no why was given
+    with pytest.raises(ValueError, match="ch2.fit_recovers_n_pl"):
+        check_against_registry([bad])
+    ok = evaluate("ch2.fit_recovers_n_pl", 0.5, why="the standard error is 0.117 on this design")
+    assert {c["id"]: c for c in check_against_registry([ok])}["ch2.fit_recovers_n_pl"]["status"] == "fails"

@@ -22,7 +22,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import jinja2
 import pandas as pd
 
-from ..claims import REGISTRY, STATUSES, complete
+from ..claims import PASSING, REGISTRY, STATUSES, complete
 from ..io import atomic_path, read_json, to_jsonable, write_json
 
 log = logging.getLogger(__name__)
@@ -64,6 +64,9 @@ def check_against_registry(claims: Sequence[Mapping[str, Any]], stages_run: Iter
     unknown = sorted(c["id"] for c in claims if c["id"] not in REGISTRY)
     if unknown:
         raise ValueError(f"claims not in the registry: {unknown}")
+    no_why = sorted(c["id"] for c in claims if c["status"] not in PASSING and not c.get("why"))
+    if no_why:
+        raise ValueError(f"claims that neither hold nor reproduce must carry a computed 'why'; these do not: {no_why}")
     run = None if stages_run is None else set(stages_run)
     reasons = {}
     for prefix, stage in CLAIM_STAGES.items():
