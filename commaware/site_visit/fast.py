@@ -30,6 +30,7 @@ import time
 
 import numpy as np
 
+from .causal_bound import best_causal_bound
 from .order_lp import (OrderLPResult, g_price, order_dual_bound, order_dual_bounds_all_k, relaxed_bounds_all_k,
                        relaxed_order_bound, solve_order_lp)
 from .problem import SiteVisitProblem, Trajectory, trajectory
@@ -169,7 +170,8 @@ def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 24,
-                     time_limit_s: float = 600.0, stop_price_tables: bool = True) -> SiteVisitSolution:
+                     time_limit_s: float = 600.0, stop_price_tables: bool = True,
+                     causal_bound: bool = True) -> SiteVisitSolution:
     """Solve (5.26) exactly by branch and bound over visiting orders (module docstring)."""
     t0 = time.perf_counter()
     m = p.m
@@ -215,7 +217,8 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
     tables.append(t1 if f1 >= f2 else t2)
 
     best = {"energy": math.inf, "tr": None, "res": None}
-    stats = {"lp": 0, "nodes": 0, "pruned": math.inf}
+    stats = {"lp": 0, "nodes": 0, "pruned": math.inf, "causal": 0}
+    stop_prices: list = []  # stop-budget duals of the incumbent LPs (prices for the causal bound)
 
     def thresh():
         e = best["energy"]
@@ -257,8 +260,14 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
                 if prune(float(r_b)):
                     continue
                 tr = trajectory(p, order, j, int(k))
+                if causal_bound and stop_prices:
+                    stats["causal"] += 1
+                    if prune(best_causal_bound(p, tr, stop_prices[-3:][::-1], thresh())):
+                        continue
                 res = solve_order_lp(p, tr)
                 stats["lp"] += 1
+                if math.isfinite(res.stop_price) and res.stop_price not in stop_prices:
+                    stop_prices.append(float(res.stop_price))
                 if res.status not in ("optimal", "infeasible_time", "Infeasible"):
                     raise RuntimeError(f"fixed-order LP of {order} ended with status {res.status}")
                 if res.energy_j < best["energy"]:
