@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from .causal_bound import best_causal_bound
+from .causal_bound import best_causal_bound, prune_positions, truncate_trajectory
 from .order_lp import (OrderLPResult, g_price, order_dual_bound, order_dual_bounds_all_k, relaxed_bounds_all_k,
                        relaxed_order_bound, solve_order_lp)
 from .problem import SiteVisitProblem, Trajectory, trajectory
@@ -255,11 +255,17 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
             live = [int(k) for k in live if not prune(float(b[k]))]
             if not live:
                 continue
+            if causal_bound and stop_prices:  # causal bounds on ranges of positions, halved until pruned
+                stats["causal"] += 1
+                live, least = prune_positions(p, tr_full, live, stop_prices[-2:], thresh())
+                stats["pruned"] = min(stats["pruned"], least)
+                if not live:
+                    continue
             rb = relaxed_bounds_all_k(p, tr_full, live)
             for k, r_b in sorted(zip(live, rb), key=lambda x: x[1]):
                 if prune(float(r_b)):
                     continue
-                tr = trajectory(p, order, j, int(k))
+                tr = truncate_trajectory(p, tr_full, int(k))
                 if causal_bound and stop_prices:
                     stats["causal"] += 1
                     if prune(best_causal_bound(p, tr, stop_prices[-3:][::-1], thresh())):

@@ -65,13 +65,12 @@ def least_feasible_time_s(xy_m, q_norm, r_max: float, v_max: float) -> float:
         return float(q.sum() / r_max)
     if n > 8:
         return float(q.sum() / r_max)
-    best = math.inf
-    for perm in itertools.permutations(range(1, n + 1)):
-        order = (0,) + perm
-        arr = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy[list(order)], axis=0), axis=1))]) / v_max
-        rest = np.cumsum(q[list(order)][::-1])[::-1] / r_max
-        best = min(best, float(np.max(arr + rest)))
-    return best
+    perms = np.array(list(itertools.permutations(range(1, n + 1))), dtype=int).reshape(-1, n)
+    orders = np.hstack([np.zeros((perms.shape[0], 1), dtype=int), perms])  # all orders at once
+    seg = np.linalg.norm(np.diff(xy[orders], axis=1), axis=2)
+    arr = np.hstack([np.zeros((orders.shape[0], 1)), np.cumsum(seg, axis=1)]) / v_max
+    rest = np.cumsum(q[orders][:, ::-1], axis=1)[:, ::-1] / r_max
+    return float(np.min(np.max(arr + rest, axis=1)))
 
 
 @dataclasses.dataclass(frozen=True)
