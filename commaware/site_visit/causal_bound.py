@@ -169,7 +169,7 @@ def chain_greedy(cap: np.ndarray, g: np.ndarray, res: np.ndarray, rtol: float = 
     return fill
 
 
-def best_causal_bound(p: SiteVisitProblem, tr: Trajectory, mus, target: float, n_bisect: int = 6) -> float:
+def best_causal_bound(p: SiteVisitProblem, tr: Trajectory, mus, target: float, n_bisect: int = 3) -> float:
     """max of L(mu) over the prices ``mus`` and a short bisection on the subgradient; stops as
     soon as the bound reaches ``target`` (a valid lower bound on the LP in every case)."""
     best = -math.inf

@@ -156,16 +156,23 @@ def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None
 
 def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
     """C[S, v]: min weight of a path from node v through all POIs in bit-set S (POI u = bit u-1),
-    then the final weight f[last]; the leg leaving v has position n - |S| (W[position])."""
+    then the final weight f[last]; the leg leaving v has position n - |S| (W[position]).
+
+    Vectorised by layers of |S|: C[S, v] = min_{u in S} W[n - |S|][v, u] + C[S - {u}, u]."""
     m = W.shape[1]
     n = m - 1
     C = np.full((1 << n, m), np.inf)
     C[0, :] = f
-    for S in range(1, 1 << n):
-        b = np.array([u for u in range(n) if (S >> u) & 1], dtype=int)
-        nodes = b + 1
-        sub = S ^ (1 << b)
-        C[S, :] = np.min(W[n - b.size][:, nodes] + C[sub, nodes][None, :], axis=1)
+    subsets = np.arange(1 << n)
+    bits = (subsets[:, None] >> np.arange(n)[None, :]) & 1  # (2^n, n)
+    size = bits.sum(axis=1)
+    for s in range(1, n + 1):
+        S = subsets[size == s]
+        inS = bits[S].astype(bool)  # (k, n)
+        sub = S[:, None] ^ (1 << np.arange(n))[None, :]  # (k, n): S without POI u
+        rest = np.where(inS, C[sub, np.arange(1, m)[None, :]], np.inf)  # C[S - {u}, u]
+        val = W[n - s][None, :, 1:] + rest[:, None, :]  # (k, m, n): W[v, u] + C[S - {u}, u]
+        C[S, :] = val.min(axis=2)
     return C
 
 
