@@ -5,6 +5,8 @@
 Targets (2-core machine, sub-routes <= 2 m, proven optimal to a relative gap <= 1e-4):
 5.3 high demand < 5 s, low demand < 1 s, worst of 10 seeded 7-POI instances < 10 s, a 10-POI
 instance < 60 s. The channel is the default-config workspace (config/config.yaml, site_visit).
+Issue 11: plan_visit with 7 POIs on a 100 x 100 cell map at Q/B = 20, 100, 300 bits/Hz per POI solves in
+<= 5 s (the CPU time is recorded in extra_info).
 """
 
 import os
@@ -72,3 +74,43 @@ def test_bench_10poi(benchmark, setup):
     xy = rng.uniform(3.0, 47.0, (11, 2))
     sol = _run(benchmark, make(xy, 100.0, 300.0))
     benchmark.extra_info.update(n_lp=sol.n_lp, n_nodes=sol.n_nodes)
+
+
+# ---------------------------------------------------------------- issue 11: plan_visit, 7 POIs, 100 x 100 cells
+# Acceptance: "a visit plan with 7 POIs on a 100 x 100 cell map solves in <= 5 s" (proven optimal).
+POIS7 = [[44.9, 44.9], [39.2, 35.4], [44.9, 25.9], [35.4, 18.4], [27.8, 26.9], [20.3, 18.4], [12.7, 25.9]]
+
+
+@pytest.fixture(scope="module")
+def map100():
+    from commaware.channel import ChannelParams
+    from commaware.channel.maps import ChannelMap
+
+    x = np.arange(0.0, 49.5 + 1e-9, 0.5)
+    X, Y = np.meshgrid(x, x)
+    prm = ChannelParams(75.0, 4.4, 6.76, 22.6, 0.0)
+    mean = prm.alpha_db - 10 * prm.n_pl * np.log10(np.maximum(np.hypot(X, Y), 0.5))
+    m = ChannelMap.from_db(x, x, mean, np.full_like(mean, 4.0), (0.0, 0.0), prm, unit="1/W")
+    assert m.shape == (100, 100)
+    return m
+
+
+@pytest.mark.parametrize("qb", [20.0, 100.0, 300.0])
+def test_bench_plan_visit_7poi_100x100(benchmark, map100, qb):
+    import time
+
+    from commaware.site_visit import plan_visit
+
+    cpu = {}
+
+    def run():
+        t0 = time.process_time()
+        plan = plan_visit(map100, [8.9, 14.6], POIS7, qb, 300.0, baseline=False)
+        cpu["s"] = time.process_time() - t0
+        return plan
+
+    plan = benchmark.pedantic(run, rounds=1, iterations=1)
+    assert plan.status == "optimal" and plan.gap <= 1e-6
+    assert sorted(plan.order) == list(range(8))
+    benchmark.extra_info.update(q_bits_per_hz=qb, cpu_s=cpu["s"], energy_j=plan.energy_j, order=list(plan.order),
+                                solve_time_s=plan.solve_time_s, target_s=5.0)

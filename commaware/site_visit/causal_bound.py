@@ -138,20 +138,19 @@ def chain_greedy(cap: np.ndarray, g: np.ndarray, res: np.ndarray, rtol: float = 
     P = cap.size
     fill = np.zeros(P)
     tol = rtol * max(1.0, float(res[-1]))
-    rows = np.arange(n1)[:, None]
+    inrow_all = (g[None, :] <= np.arange(n1)[:, None]) * cap[None, :]  # (n1, P): capacity counted in row r
     blocked = -1  # pieces with g <= blocked are dead (a row r >= g is tight)
     pos = 0
     while pos < P and res[-1] > tol:
         live = g[pos:] > blocked
         c = np.where(live, cap[pos:], 0.0)
-        inrow = g[pos:][None, :] <= rows  # (n1, P - pos): piece counts in row r
-        U = np.cumsum(np.where(inrow, c[None, :], 0.0), axis=1)
+        U = np.cumsum(inrow_all[:, pos:] * live[None, :], axis=1)
         over = U > res[:, None]
-        hit = np.where(over.any(axis=1), over.argmax(axis=1), P - pos)  # first piece overflowing row r
-        t = int(hit.min())
+        anyo = over.any(axis=1)
+        t = int(np.where(anyo, over.argmax(axis=1), P - pos).min())  # first piece overflowing a row
         fill[pos: pos + t] = c[:t]
-        done = U[:, t - 1] if t > 0 else np.zeros(n1)
-        res = res - done
+        if t > 0:
+            res = res - U[:, t - 1]
         if t == P - pos:
             pos = P
             break
