@@ -7,6 +7,8 @@
 - :mod:`.milp` — the plain (5.26) in Pyomo/HiGHS;
 - :mod:`.order_lp`, :mod:`.fast` — the exact fast path: fixed-order LPs (highspy) inside a
   branch and bound over visiting orders with Lagrangian/Held-Karp bounds;
+- :mod:`.causal_bound` — the causality-aware leaf bound of the fast path (stop budget priced,
+  the rest an exact polymatroid greedy; equals the fixed-order LP at the optimal price);
 - :mod:`.online` — online adaptation LP (5.29)-(5.30);
 - :mod:`.properties` — checks of Theorems 4, 6, 7;
 - :mod:`.pipeline` — the workflow steps.

@@ -220,9 +220,10 @@ def truncate_trajectory(p: SiteVisitProblem, tr_full: Trajectory, k: int) -> Tra
 
 
 def prune_positions(p: SiteVisitProblem, tr_full: Trajectory, ks, mus, thresh: float) -> tuple[list, float]:
-    """Final positions of ``ks`` (sorted) that the range bounds of :func:`causal_bound_range`
-    cannot prune at ``thresh``, and the least bound among the pruned ranges (for the proven
-    gap; ``inf`` if none was pruned). Ranges are halved until they are pruned or single."""
+    """Final positions of ``ks`` (sorted) that the range bounds of :func:`causal_bound_all_k`
+    (range k_min..k_max, on the trajectory cut at k_max) cannot prune at ``thresh``, and the
+    least bound among the pruned ranges (for the proven gap; ``inf`` if none was pruned).
+    Ranges are halved until they are pruned or single."""
     keep, least = [], math.inf
     stack = [list(ks)]
     while stack:
@@ -230,7 +231,7 @@ def prune_positions(p: SiteVisitProblem, tr_full: Trajectory, ks, mus, thresh: f
         tr = truncate_trajectory(p, tr_full, rng[-1])
         b = -math.inf
         for mu in mus:
-            b = max(b, causal_bound_range(p, tr, rng[0], mu))
+            b = max(b, causal_bound_all_k(p, tr, rng[0], mu))
             if b >= thresh:
                 break
         if b >= thresh:
@@ -241,8 +242,3 @@ def prune_positions(p: SiteVisitProblem, tr_full: Trajectory, ks, mus, thresh: f
             h = len(rng) // 2
             stack += [rng[h:], rng[:h]]
     return sorted(keep), least
-
-
-def causal_bound_range(p: SiteVisitProblem, tr_hi: Trajectory, k_min: int, mu: float) -> float:
-    """:func:`causal_bound_all_k` for the positions k_min..``tr_hi.final_pos``."""
-    return causal_bound_all_k(p, tr_hi, k_min, mu)

@@ -17,8 +17,11 @@ max over *all* sub-routes of the instance of -g gives, for every order,
 a weak-duality bound (valid for any lambda). Several lambda values are used at once (the
 bound is their maximum): the maximiser of the root bound (golden section, the root bound
 is concave in lambda) and the bit prices of the incumbent LPs. Leaves that survive are
-filtered with the exact causality-free value of the order (:func:`relaxed_order_bound`)
-before their LP is solved. Pruning uses ``bound >= incumbent (1 - rel_gap)``, so the
+filtered with causality-aware Lagrangian bounds (:mod:`.causal_bound`: the stop budget priced
+at the incumbents' stop duals, the rest solved exactly by a polymatroid greedy; first on ranges
+of final positions, halved until pruned, then per position with a short bisection on the
+price) and the exact causality-free value of the order (:func:`relaxed_order_bound`) before
+their LP is solved. Pruning uses ``bound >= incumbent (1 - rel_gap)``, so the
 returned solution is optimal to ``rel_gap`` (default 1e-6) of (5.26).
 """
 
