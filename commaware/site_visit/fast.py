@@ -17,8 +17,11 @@ max over *all* sub-routes of the instance of -g gives, for every order,
 a weak-duality bound (valid for any lambda). Several lambda values are used at once (the
 bound is their maximum): the maximiser of the root bound (golden section, the root bound
 is concave in lambda) and the bit prices of the incumbent LPs. Leaves that survive are
-filtered with the exact causality-free value of the order (:func:`relaxed_order_bound`)
-before their LP is solved. Pruning uses ``bound >= incumbent (1 - rel_gap)``, so the
+filtered with causality-aware Lagrangian bounds (:mod:`.causal_bound`: the stop budget priced
+at the incumbents' stop duals, the rest solved exactly by a polymatroid greedy; first on ranges
+of final positions, halved until pruned, then per position with a short bisection on the
+price) and the exact causality-free value of the order (:func:`relaxed_order_bound`) before
+their LP is solved. Pruning uses ``bound >= incumbent (1 - rel_gap)``, so the
 returned solution is optimal to ``rel_gap`` (default 1e-6) of (5.26).
 """
 
@@ -30,6 +33,7 @@ import time
 
 import numpy as np
 
+from .causal_bound import best_causal_bound, prune_positions, truncate_trajectory
 from .order_lp import (OrderLPResult, g_price, order_dual_bound, order_dual_bounds_all_k, relaxed_bounds_all_k,
                        relaxed_order_bound, solve_order_lp)
 from .problem import SiteVisitProblem, Trajectory, trajectory
@@ -155,21 +159,29 @@ def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None
 
 def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
     """C[S, v]: min weight of a path from node v through all POIs in bit-set S (POI u = bit u-1),
-    then the final weight f[last]; the leg leaving v has position n - |S| (W[position])."""
+    then the final weight f[last]; the leg leaving v has position n - |S| (W[position]).
+
+    Vectorised by layers of |S|: C[S, v] = min_{u in S} W[n - |S|][v, u] + C[S - {u}, u]."""
     m = W.shape[1]
     n = m - 1
     C = np.full((1 << n, m), np.inf)
     C[0, :] = f
-    for S in range(1, 1 << n):
-        b = np.array([u for u in range(n) if (S >> u) & 1], dtype=int)
-        nodes = b + 1
-        sub = S ^ (1 << b)
-        C[S, :] = np.min(W[n - b.size][:, nodes] + C[sub, nodes][None, :], axis=1)
+    subsets = np.arange(1 << n)
+    bits = (subsets[:, None] >> np.arange(n)[None, :]) & 1  # (2^n, n)
+    size = bits.sum(axis=1)
+    for s in range(1, n + 1):
+        S = subsets[size == s]
+        inS = bits[S].astype(bool)  # (k, n)
+        sub = S[:, None] ^ (1 << np.arange(n))[None, :]  # (k, n): S without POI u
+        rest = np.where(inS, C[sub, np.arange(1, m)[None, :]], np.inf)  # C[S - {u}, u]
+        val = W[n - s][None, :, 1:] + rest[:, None, :]  # (k, m, n): W[v, u] + C[S - {u}, u]
+        C[S, :] = val.min(axis=2)
     return C
 
 
 def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 24,
-                     time_limit_s: float = 600.0, stop_price_tables: bool = True) -> SiteVisitSolution:
+                     time_limit_s: float = 600.0, stop_price_tables: bool = True,
+                     causal_bound: bool = True) -> SiteVisitSolution:
     """Solve (5.26) exactly by branch and bound over visiting orders (module docstring)."""
     t0 = time.perf_counter()
     m = p.m
@@ -215,7 +227,8 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
     tables.append(t1 if f1 >= f2 else t2)
 
     best = {"energy": math.inf, "tr": None, "res": None}
-    stats = {"lp": 0, "nodes": 0, "pruned": math.inf}
+    stats = {"lp": 0, "nodes": 0, "pruned": math.inf, "causal": 0}
+    stop_prices: list = []  # stop-budget duals of the incumbent LPs (prices for the causal bound)
 
     def thresh():
         e = best["energy"]
@@ -252,13 +265,25 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
             live = [int(k) for k in live if not prune(float(b[k]))]
             if not live:
                 continue
+            if causal_bound and stop_prices:  # causal bounds on ranges of positions, halved until pruned
+                stats["causal"] += 1
+                live, least = prune_positions(p, tr_full, live, stop_prices[-2:], thresh())
+                stats["pruned"] = min(stats["pruned"], least)
+                if not live:
+                    continue
             rb = relaxed_bounds_all_k(p, tr_full, live)
             for k, r_b in sorted(zip(live, rb), key=lambda x: x[1]):
                 if prune(float(r_b)):
                     continue
-                tr = trajectory(p, order, j, int(k))
+                tr = truncate_trajectory(p, tr_full, int(k))
+                if causal_bound and stop_prices:
+                    stats["causal"] += 1
+                    if prune(best_causal_bound(p, tr, stop_prices[-3:][::-1], thresh())):
+                        continue
                 res = solve_order_lp(p, tr)
                 stats["lp"] += 1
+                if math.isfinite(res.stop_price) and res.stop_price not in stop_prices:
+                    stop_prices.append(float(res.stop_price))
                 if res.status not in ("optimal", "infeasible_time", "Infeasible"):
                     raise RuntimeError(f"fixed-order LP of {order} ended with status {res.status}")
                 if res.energy_j < best["energy"]:
