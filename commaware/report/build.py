@@ -1,35 +1,35 @@
-"""Build ``reports/index.html``: one self-contained page from the stages' artifacts.
+"""Build the report ``reports/``: the index with the verdicts, one page per chapter/stage, performance.
 
 Inputs are artifacts only (DESIGN.md): the claim results ``results/claims/*.json``,
-the report sections ``results/report/*.json`` (with their figures), and the
-Snakemake benchmark files. Figures are embedded as ``data:`` URIs, the style
-sheet is inlined, so the page works offline; every string goes through
-jinja2's autoescaping.
+the report sections ``results/report/*.json`` (with their figures), the Snakemake
+benchmark files and Snakemake's job metadata (provenance, :mod:`commaware.report.provenance`).
+Claims are checked against the registry; the pages are rendered by :mod:`commaware.report.site`
+(figures as files beside the pages, style and the sort script inlined, so the folder works
+offline; every string goes through jinja2's autoescaping).
 """
 
 from __future__ import annotations
 
-import base64
 import datetime as _dt
 import importlib.metadata
-import json
 import logging
 import os
 import subprocess
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-import jinja2
 import pandas as pd
 
 from ..claims import REGISTRY, STATUSES, complete
-from ..io import atomic_path, read_json, to_jsonable, write_json
+from ..io import read_json, to_jsonable, write_json
+from . import present
+from .site import write_site
 
 log = logging.getLogger(__name__)
 
-__all__ = ["build_report", "gather_claims", "check_against_registry", "read_benchmarks", "provenance", "solver_times"]
+__all__ = ["build_report", "gather_claims", "check_against_registry", "read_benchmarks", "provenance", "solver_times",
+           "machine"]
 
-_MIME = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
 PACKAGES = ("numpy", "scipy", "pandas", "cvxpy", "clarabel", "pyomo", "highspy", "gstools", "matplotlib",
             "jinja2", "snakemake", "python-tsp", "ortools")
 
@@ -101,10 +101,14 @@ def read_benchmarks(directory: str | os.PathLike) -> pd.DataFrame:
 
 
 def solver_times(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """The timing claims (unit in seconds) with our time beside the dissertation's reported time.
+    """The timing claims (unit in seconds): our time, the dissertation's, and the same formulation here.
 
-    A claim's measured value is either a number of seconds or a mapping with ``time_s``
-    (and optionally ``status``/``gap`` of the solver).
+    A claim's measured value is a number of seconds or a mapping with ``time_s`` (ours: the fast
+    path) and optionally ``same_formulation_s`` + ``same_formulation`` (the dissertation's own
+    formulation solved here on the same machine, issue 12 point 11) and solver ``status``/``gap``.
+    Ratios: ``speedup`` = 2016 time / ours (hardware + solver + algorithm),
+    ``paper_over_same`` = 2016 time / same formulation here (hardware + solver: same problem),
+    ``same_over_ours`` = same formulation here / ours (the algorithm alone: same machine).
     """
     rows = []
     for c in claims:
@@ -113,17 +117,31 @@ def solver_times(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
             continue
         m = c.get("measured")
         t = m.get("time_s") if isinstance(m, dict) else m
-        if not isinstance(t, (int, float)) or isinstance(t, bool):
+        if not _is_number(t):
             continue
         paper = c.get("paper")
+        p = float(paper) if _is_number(paper) else None
+        same = m.get("same_formulation_s") if isinstance(m, dict) else None
+        same = float(same) if _is_number(same) else None
+        t = float(t)
         rows.append({
-            "id": c["id"], "statement": c["statement"], "ours_s": float(t),
-            "paper_s": float(paper) if isinstance(paper, (int, float)) else None,
-            "speedup": float(paper) / float(t) if isinstance(paper, (int, float)) and t > 0 else None,
-            "solver": ", ".join(f"{k} {_fmt(v)}" for k, v in m.items() if k != "time_s") if isinstance(m, dict) else "",
+            "id": c["id"], "statement": c["statement"], "stage": c.get("stage"), "ours_s": t,
+            "paper_s": p,
+            "speedup": p / t if p is not None and t > 0 else None,
+            "same_s": same,
+            "same_what": str(m.get("same_formulation", "")) if isinstance(m, dict) else "",
+            "paper_over_same": p / same if p is not None and same else None,
+            "same_over_ours": same / t if same is not None and t > 0 else None,
+            "solver": ", ".join(f"{k} {_fmt(v)}" for k, v in m.items()
+                                if k not in ("time_s", "same_formulation_s", "same_formulation"))
+            if isinstance(m, dict) else "",
             "status": c["status"],
         })
     return rows
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and x == x
 
 
 def _git(root: str | os.PathLike, *args: str) -> str:
@@ -153,34 +171,31 @@ def provenance(root: str | os.PathLike) -> dict[str, Any]:
     }
 
 
-def _data_uri(path: Path) -> str:
-    mime = _MIME.get(path.suffix.lower(), "application/octet-stream")
-    return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
-
-
 def _fmt(value: Any) -> str:
-    if value is None:
-        return "—"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, (list, tuple)):
-        if len(value) > 8:
-            return "[" + ", ".join(_fmt(v) for v in value[:8]) + f", … ({len(value)} values)]"
-        return "[" + ", ".join(_fmt(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return ", ".join(f"{k}: {_fmt(v)}" for k, v in value.items())
-    return str(value)
+    return present.fmt(value)
 
 
-def _draws(n: Any) -> str:
-    """How many random draws stand behind a number or a figure (0: deterministic)."""
-    if n is None:
-        return "draws not stated"
-    if int(n) == 0:
-        return "deterministic, no random draw"
-    return f"{int(n)} draw{'s' if int(n) != 1 else ''}"
+def machine() -> dict[str, Any]:
+    """The machine the report (and, in one run, the benchmarks) ran on: CPU model, cores, memory, OS."""
+    import platform
+
+    cpu = platform.processor() or platform.machine()
+    mem_gb = None
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+        with open("/proc/meminfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("MemTotal:"):
+                    mem_gb = round(int(line.split()[1]) / 1024 ** 2, 1)
+                    break
+    except OSError:
+        pass
+    return {"cpu": cpu, "logical_cores": os.cpu_count(), "memory_gb": mem_gb,
+            "os": f"{platform.system()} {platform.release()}"}
 
 
 def build_report(
@@ -193,51 +208,44 @@ def build_report(
     datasets: Sequence[Mapping[str, str]] = (),
     root: str | os.PathLike = ".",
     title: str = "commaware — reproduction report",
+    pages_dir: str | os.PathLike | None = None,
+    rules: Mapping[str, Any] | None = None,
 ) -> None:
-    """Render the report page and the gathered claims (both atomically).
+    """Render the report (index + pages, :mod:`commaware.report.site`) and the gathered claims.
 
     ``datasets``: one mapping per dataset used (name, citation, license, source).
-    Figure paths in sections are resolved against ``root``.
+    Figure paths in sections are resolved against ``root``. ``pages_dir`` (default: ``pages``
+    beside ``out_html``) receives the chapter pages, figures, table CSVs and provenance.
+    ``rules``: :func:`commaware.report.provenance.describe_rules` of the workflow (scripts and
+    params per rule), used with Snakemake's job metadata for the provenance panels.
     """
     root = Path(root)
+    config = to_jsonable(dict(config))
     claims = check_against_registry(gather_claims(claim_paths), config.get("stages"))
-    sections = sorted((read_json(p) for p in section_paths), key=lambda s: (s["order"], s["stage"]))
-    for section in sections:
-        for fig in section["figures"]:
-            path = root / fig["path"]
-            if not path.is_file():
-                raise FileNotFoundError(f"section {section['stage']}: figure {fig['path']} does not exist")
-            fig["src"] = _data_uri(path)
-        for tab in section["tables"]:
-            tab["rows"] = [[_fmt(v) for v in row] for row in tab["rows"]]
+    sections = sorted(((_rel_to(p, root), read_json(p)) for p in section_paths),
+                      key=lambda ps: (ps[1]["order"], ps[1]["stage"]))
     bench = read_benchmarks(benchmark_dir)
     per_stage = (bench.groupby("stage").agg(jobs=("job", "size"), s=("s", "sum"), max_rss_mb=("max_rss_mb", "max"))
                  .reset_index() if len(bench) else pd.DataFrame(columns=["stage", "jobs", "s", "max_rss_mb"]))
-    counts = {s: sum(c["status"] == s for c in claims) for s in STATUSES}
-    env = jinja2.Environment(
-        loader=jinja2.PackageLoader("commaware.report", "templates"),
-        autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
-    env.filters["fmt"] = _fmt
-    env.filters["draws"] = _draws
-    html = env.get_template("index.html").render(
-        title=title,
-        css=(Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8"),
-        claims=claims,
-        counts=counts,
-        sections=sections,
-        bench=bench.sort_values(["stage", "job"]).to_dict("records"),
-        per_stage=per_stage.to_dict("records"),
-        total_s=float(bench["s"].sum()) if len(bench) else 0.0,
-        solver_rows=solver_times(claims),
-        prov=provenance(root),
-        config_text=json.dumps(to_jsonable(config), indent=2, sort_keys=True),
-        datasets=list(datasets),
-        generated=_dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-    )
+    run = {**provenance(root), "generated": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
+    performance = {
+        "bench": bench.sort_values(["stage", "job"]).to_dict("records"),
+        "per_stage": per_stage.to_dict("records"),
+        "total_s": float(bench["s"].sum()) if len(bench) else 0.0,
+        "solver_rows": solver_times(claims),
+        "machine": machine(),
+    }
+    write_site(out_html, Path(pages_dir) if pages_dir is not None else Path(out_html).parent / "pages",
+               claims=claims, sections=sections, root=root, config=config, rules=dict(rules or {}), run=run,
+               performance=performance, datasets=datasets, title=title)
     write_json(out_claims, claims)
-    with atomic_path(out_html) as tmp:
-        tmp.write_text(html, encoding="utf-8")
+
+
+def _rel_to(path: str | os.PathLike, root: Path) -> str:
+    p = Path(path)
+    if p.is_absolute():
+        try:
+            return p.resolve().relative_to(root.resolve()).as_posix()
+        except ValueError:
+            return p.as_posix()
+    return p.as_posix()

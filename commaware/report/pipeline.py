@@ -31,7 +31,8 @@ def datasets_from_metas(meta_paths: Sequence[str | os.PathLike]) -> list[dict[st
 
 
 def report_step(out_html, out_claims, claim_paths, section_paths, meta_paths, benchmark_dir,
-                config: Mapping[str, Any], title: str) -> None:
+                config: Mapping[str, Any], title: str, pages_dir=None, rules: Mapping[str, Any] | None = None) -> None:
     """Build the report from the stage artifacts (see :func:`commaware.report.build.build_report`)."""
     build_report(out_html, out_claims, claim_paths, section_paths, benchmark_dir, config,
-                 datasets=datasets_from_metas(meta_paths), root=".", title=title)
+                 datasets=datasets_from_metas(meta_paths), root=".", title=title, pages_dir=pages_dir,
+                 rules=rules)

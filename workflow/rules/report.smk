@@ -1,4 +1,10 @@
-"""Report stage: gather every stage's claims and sections into reports/index.html."""
+"""Report stage: every stage's claims and sections -> reports/index.html and reports/pages/.
+
+Provenance: ``params.rules`` describes every rule of the workflow (script, params by name), and the
+builder reads Snakemake's job metadata (.snakemake/metadata) for the rule and inputs of each artifact.
+"""
+
+from commaware.report.provenance import describe_rules
 
 
 rule report:
@@ -10,13 +16,16 @@ rule report:
         ),
         metas=expand("results/channel/campaigns/{c}.yaml", c=CAMPAIGNS),
         code=lib("report", "claims"),
+        assets=sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(ROOT, "commaware", "report", "templates", "*.js"))),
     output:
         html="reports/index.html",
         claims="reports/claims.json",
+        pages=directory("reports/pages"),
     params:
         config=config,
         title=config.get("report", {}).get("title", "commaware — reproduction report"),
         benchmarks="benchmarks",
+        rules=describe_rules(workflow.rules),
     log:
         "logs/report/report.log",
     benchmark:

@@ -1,0 +1,245 @@
+"""The report's pages: an index with the verdicts, one page per chapter/stage, a performance page.
+
+Layout of ``reports/`` (all relative links, so the folder works from disk with no network)::
+
+    index.html                overview: claims by status per chapter, one-sentence summaries, run provenance
+    claims.json               every registered claim (written by :func:`commaware.report.build.build_report`)
+    pages/<stage>.html        one page per chapter/stage: claim cards, figures, tables, assumptions
+    pages/performance.html    job times and memory, benchmark tables, solver times side by side
+    pages/figures/<stage>/    the figures, copied from results/ (lazily loaded)
+    pages/tables/<stage>/     every table as CSV (the artifact it comes from, or its rows)
+    pages/provenance.json     the full provenance record of every figure, table and claim
+
+Style and the sort script are inlined into each page (no external file, font or script).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import re
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import jinja2
+
+from . import present
+from .provenance import artifact_provenance
+
+__all__ = ["write_site", "CHAPTERS", "page_name"]
+
+#: Chapter of each stage (the dissertation's numbering); other stages show their section title.
+CHAPTERS = {"channel": "Ch. 2", "router": "Ch. 3", "fixed_path": "Ch. 4", "site_visit": "Ch. 5", "clustering": "Ch. 6"}
+#: Tables with more rows are collapsed by default; beyond MAX_ROWS only the CSV holds the rest.
+COLLAPSE_ROWS = 12
+MAX_ROWS = 400
+TEMPLATES = Path(__file__).parent / "templates"
+
+
+def page_name(stage: str) -> str:
+    """File name of a stage's page (under ``pages/``)."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", stage) + ".html"
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "-", str(text)).strip("-").lower() or "x"
+
+
+def _rel(path: str | os.PathLike, root: Path) -> str:
+    p = Path(path)
+    if p.is_absolute():
+        try:
+            return p.resolve().relative_to(root.resolve()).as_posix()
+        except ValueError:
+            return p.as_posix()
+    return p.as_posix()
+
+
+def _env() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["fmt"] = present.fmt
+    env.filters["draws"] = present.draws_text
+    env.filters["header"] = present.header
+    env.filters["slug"] = _slug
+    env.filters["rule_words"] = present.rule_in_words
+    env.filters["interval"] = present.interval
+    env.filters["jsonpretty"] = lambda v: json.dumps(v, indent=1, sort_keys=True, ensure_ascii=False, default=str)
+    return env
+
+
+def _csv_text(columns: Sequence[Any], rows: Sequence[Sequence[Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([str(c) for c in columns])
+    for r in rows:
+        w.writerow(["" if v is None else (repr(v) if isinstance(v, float) else v) for v in r])
+    return buf.getvalue()
+
+
+def _cell(v: Any) -> dict[str, Any]:
+    """A table cell: its text and, for numbers, the raw value the sort script orders by."""
+    raw = v if isinstance(v, (int, float)) and not isinstance(v, bool) and v == v else None
+    return {"text": present.fmt(v), "v": raw}
+
+
+def _prepare_section(section: dict[str, Any], section_path: str, claims_by_id: Mapping[str, dict],
+                     ctx: Mapping[str, Any], out: Path) -> dict[str, Any]:
+    stage = section["stage"]
+    root: Path = ctx["root"]
+    prov = ctx["prov"]
+    figs = []
+    used: set[str] = set()
+    for i, f in enumerate(section.get("figures", [])):
+        src = root / f["path"]
+        if not src.is_file():
+            raise FileNotFoundError(f"section {stage}: figure {f['path']} does not exist")
+        name = Path(f["path"]).name
+        if name in used:
+            name = f"{i}_{name}"
+        used.add(name)
+        dest = out / "figures" / stage / name
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, dest)
+        fid = f"fig-{_slug(stage)}-{i + 1}"
+        p = artifact_provenance(f["path"], stage, root=root, config=ctx["config"], rules=ctx["rules"],
+                                commit=ctx["commit"], declared=f, n_draws=f.get("n_draws"))
+        prov[fid] = p
+        ids = [c for c in (f.get("claims") or []) if c in claims_by_id]
+        figs.append({**f, "id": fid, "src": f"figures/{stage}/{name}", "prov": p, "claim_ids": ids,
+                     "number": i + 1})
+        for cid in ids:
+            claims_by_id[cid].setdefault("figures", []).append(figs[-1])
+    tabs = []
+    for i, t in enumerate(section.get("tables", [])):
+        tid = f"tab-{_slug(stage)}-{i + 1}"
+        rows = [list(r) for r in t.get("rows", [])]
+        columns = list(t.get("columns", []))
+        artifact = t.get("csv")
+        dest = out / "tables" / stage / (Path(artifact).name if artifact else f"table-{i + 1}.csv")
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        if artifact and (root / artifact).is_file():
+            shutil.copyfile(root / artifact, dest)
+            prov_path = artifact
+        else:
+            dest.write_text(_csv_text(columns, rows), encoding="utf-8")
+            prov_path = section_path
+        p = artifact_provenance(prov_path, stage, root=root, config=ctx["config"], rules=ctx["rules"],
+                                commit=ctx["commit"], declared=t, n_draws=t.get("n_draws"))
+        prov[tid] = p
+        tabs.append({
+            "id": tid, "caption": t.get("caption", ""), "number": i + 1,
+            "columns": [{"name": str(c), "label": present.header(c), "wall": present.is_timing_column(c)}
+                        for c in columns],
+            "rows": [[_cell(v) for v in r] for r in rows[:MAX_ROWS]],
+            "n_rows": len(rows), "collapsed": len(rows) > COLLAPSE_ROWS, "csv": f"tables/{stage}/{dest.name}",
+            "kind": t.get("kind"), "prov": p, "claim_ids": [c for c in (t.get("claims") or []) if c in claims_by_id],
+        })
+    return {**section, "figures": figs, "tables": tabs, "page": page_name(stage)}
+
+
+def _claim_view(c: dict[str, Any], ctx: Mapping[str, Any]) -> dict[str, Any]:
+    stage = c.get("stage", "?")
+    path = f"results/claims/{stage}.json"
+    p = artifact_provenance(path, stage, root=ctx["root"], config=ctx["config"], rules=ctx["rules"],
+                            commit=ctx["commit"], n_draws=c.get("n_draws"))
+    ctx["prov"][f"claim-{c['id']}"] = p
+    return {**c, "page": page_name(stage), "prov": p, "figures": [], "interval_text": present.interval(c.get("spread")),
+            "rule_text": present.rule_in_words(c.get("rule", ""), c.get("kind"))}
+
+
+def write_site(
+    out_index: str | os.PathLike,
+    pages_dir: str | os.PathLike,
+    *,
+    claims: Sequence[dict[str, Any]],
+    sections: Sequence[tuple[str, dict[str, Any]]],
+    root: Path,
+    config: Mapping[str, Any],
+    rules: Mapping[str, Any],
+    run: Mapping[str, Any],
+    performance: Mapping[str, Any],
+    datasets: Sequence[Mapping[str, str]],
+    title: str,
+) -> None:
+    """Render every page into a temporary folder, then move the folder and the index in place."""
+    out_index = Path(out_index)
+    pages_dir = Path(pages_dir)
+    pages_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".pages-", dir=pages_dir.parent))
+    try:
+        ctx = {"root": root, "config": config, "rules": rules, "commit": run["commit"], "prov": {}}
+        views = {c["id"]: _claim_view(c, ctx) for c in claims}
+        pages: dict[str, dict[str, Any]] = {}
+        for path, sec in sections:
+            pages[sec["stage"]] = _prepare_section(dict(sec), path, views, ctx, tmp)
+        for c in views.values():  # a stage with claims but no section (not run) still gets its page
+            st = c.get("stage", "?")
+            if st not in pages:
+                order = 2 + list(CHAPTERS).index(st) if st in CHAPTERS else 90
+                pages[st] = {"stage": st, "title": f"{CHAPTERS.get(st, st)} — {st} (no section: stage not run)",
+                             "order": order, "intro": "", "figures": [], "tables": [], "assumptions": [],
+                             "page": page_name(st)}
+        ordered = sorted(pages.values(), key=lambda s: (s["order"], s["stage"]))
+        for s in ordered:
+            s["chapter"] = CHAPTERS.get(s["stage"], "")
+            s["claims"] = sorted((c for c in views.values() if c.get("stage") == s["stage"]),
+                                 key=lambda c: (present.STATUS_ORDER.index(c["status"]), c["id"]))
+            s["counts"] = present.counts_by_status(s["claims"])
+            s["summary"] = present.chapter_summary(s["claims"])
+            s["groups"] = [(st, [c for c in s["claims"] if c["status"] == st]) for st in present.STATUS_ORDER]
+        nav = [{"href": s["page"], "label": (s["chapter"] + " " if s["chapter"] else "") + _short(s)}
+               for s in ordered] + [{"href": "performance.html", "label": "Performance"}]
+        env = _env()
+        css = (TEMPLATES / "style.css").read_text(encoding="utf-8")
+        js = (TEMPLATES / "sort.js").read_text(encoding="utf-8")
+        common = {"title": title, "css": css, "js": js, "nav": nav, "run": run, "statuses": present.STATUS_ORDER}
+        for s in ordered:
+            html = env.get_template("page.html").render(**common, prefix="", home="../index.html", s=s,
+                                                        current=s["page"])
+            (tmp / s["page"]).write_text(html, encoding="utf-8")
+        bench_tables = [(s, t) for s in ordered for t in s["tables"] if t.get("kind") == "benchmark"]
+        html = env.get_template("performance.html").render(**common, prefix="", home="../index.html",
+                                                           current="performance.html", perf=performance,
+                                                           bench_tables=bench_tables)
+        (tmp / "performance.html").write_text(html, encoding="utf-8")
+        not_passing = [c for st in present.STATUS_ORDER[:3] for c in sorted(views.values(), key=lambda c: c["id"])
+                       if c["status"] == st]
+        totals = present.counts_by_status(views.values())
+        index = env.get_template("index.html").render(**common, prefix="pages/", home="index.html", current="index",
+                                                      pages=ordered, totals=totals, not_passing=not_passing,
+                                                      n_claims=len(views), datasets=list(datasets),
+                                                      config_text=json.dumps(config, indent=2, sort_keys=True,
+                                                                             default=str))
+        (tmp / "provenance.json").write_text(json.dumps(ctx["prov"], indent=1, sort_keys=True, default=str) + "\n",
+                                             encoding="utf-8")
+        index_tmp = out_index.with_name(f".{out_index.name}.tmp")
+        index_tmp.write_text(index, encoding="utf-8")
+        if pages_dir.exists():
+            shutil.rmtree(pages_dir)
+        os.chmod(tmp, 0o755)
+        os.replace(tmp, pages_dir)
+        os.replace(index_tmp, out_index)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _short(section: Mapping[str, Any]) -> str:
+    """A short navigation label: the section title after its dash, else the stage name."""
+    title = str(section.get("title", section["stage"]))
+    for dash in (" — ", " - ", ": "):
+        if dash in title:
+            title = title.split(dash, 1)[1]
+            break
+    words = title.split()
+    return " ".join(words[:4]) + ("…" if len(words) > 4 else "")
