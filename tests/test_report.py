@@ -207,8 +207,8 @@ def test_same_formulation_beside_ours(tmp_path, monkeypatch):
     perf = (_build(tmp_path) / "pages" / "performance.html").read_text()
     tr = re.search(r'<tr><td><a href="site_visit.html#claim-ch5.solve_time_x">(.*?)</tr>', perf, flags=re.S).group(1)
     cells = [re.sub(r"<[^>]+>", "", c) for c in re.findall(r"<td\b[^>]*>(.*?)</td>", tr, flags=re.S)]
-    assert cells[1:8] == ["solve time", "120", "0.4", "300", "plain (5.26) in Pyomo + HiGHS", "6", "20"]
-    assert cells[8] == "15"
+    assert cells[0:7] == ["solve time", "120", "0.4", "300", "plain (5.26) in Pyomo + HiGHS", "6", "20"]
+    assert cells[7] == "15"
 
 
 def _fake_metadata(root, path, record):
