@@ -1,12 +1,14 @@
-"""The report in a real browser: headless Chromium renders ``reports/index.html`` of a tiny run.
+"""The report in a real browser: headless Chromium loads ``reports/`` of a tiny run from disk.
 
 Chromium is driven through the DevTools protocol on a pipe (``--remote-debugging-pipe``: the
 browser reads commands on fd 3 and writes replies/events on fd 4, NUL-terminated JSON), so no
-Python package beyond the standard library is needed. Checked: every image loads
-(``naturalWidth > 0``), no console errors or uncaught exceptions, the claims table is present,
-a screenshot is saved, the page is self-contained (no http(s) references, no network request
-other than ``file:``/``data:``, rendered with networking disabled) and markup planted in a
-campaign description is shown as text (no injected element, no script run).
+Python package beyond the standard library is needed. The run is a copy of the shared channel
+run made a git repository (so the report names a real commit), with only the report job rerun.
+Checked (issue 15): the index and every page load with networking disabled, with no console
+error, no failed request and every image loaded; the overview counts equal ``claims.json``; a
+claim link leads to its card; a provenance panel opens and names its rule, config keys and the
+commit; a table sorts by a click; page sizes; markup planted in a campaign description is shown
+as text (no injected element, no script run).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import EVIL_DESCRIPTION
+from conftest import EVIL_DESCRIPTION, run_snakemake
 
 CHROMIUM = os.environ.get("COMMAWARE_CHROMIUM", "/usr/bin/chromium")
 pytestmark = [
@@ -132,52 +134,53 @@ class DevTools:
         self.log.close()
 
 
-CHECK_JS = r"""
-(() => {
-  const imgs = Array.from(document.images).map(i => ({src: i.src.slice(0, 40), complete: i.complete,
-                                                      w: i.naturalWidth, h: i.naturalHeight}));
-  const table = document.getElementById('claims-table');
-  return JSON.stringify({
-    title: document.title,
-    images: imgs,
-    claimsTable: !!table,
-    claimRows: table ? table.querySelectorAll('tbody tr, tr').length : 0,
-    scripts: document.scripts.length,
-    pwned: window.__pwned || 0,
-    evilText: document.body.innerText.includes('<script>window.__pwned = 1;'),
-    onerrorImgs: document.querySelectorAll('img[onerror]').length,
-  });
-})()
-"""
+
+def _git(cwd: Path, *args: str) -> str:
+    env = {**os.environ, "GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t",
+           "GIT_COMMITTER_EMAIL": "t@t"}
+    return subprocess.run(["git", *args], cwd=cwd, check=True, capture_output=True, text=True, env=env).stdout.strip()
 
 
 @pytest.fixture(scope="module")
-def rendered(channel_run, tmp_path_factory):
-    """Render the report offline; returns (page facts, console problems, request URLs, screenshot path)."""
-    html = channel_run / "reports" / "index.html"
-    out_dir = tmp_path_factory.mktemp("browser")
-    # render a copy in a folder of its own: a self-contained page needs nothing beside it
-    page = out_dir / "index.html"
-    shutil.copy2(html, page)
-    profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=out_dir)
-    dt = DevTools(profile)
-    try:
-        target = dt.send("Target.createTarget", url="about:blank")["targetId"]
-        session = dt.send("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
+def git_run(channel_run, tmp_path_factory) -> tuple[Path, str]:
+    """The shared channel run copied into a git repository, its report rebuilt there: (folder, commit)."""
+    wd = tmp_path_factory.mktemp("git_run") / "wd"
+    shutil.copytree(channel_run, wd, symlinks=True)
+    _git(wd, "init", "-q")
+    _git(wd, "add", "Snakefile", "workflow", "commaware", "config", "tiny.yaml")
+    _git(wd, "commit", "-q", "-m", "tiny run")
+    run_snakemake(wd, "all", "--forcerun", "report")
+    return wd, _git(wd, "rev-parse", "HEAD")
+
+
+class Browser:
+    """One headless Chromium with one page target, networking disabled."""
+
+    def __init__(self, profile: str) -> None:
+        self.dt = DevTools(profile)
+        target = self.dt.send("Target.createTarget", url="about:blank")["targetId"]
+        self.session = self.dt.send("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
         for domain in ("Page", "Runtime", "Log", "Network"):
-            dt.send(f"{domain}.enable", session=session)
-        dt.send("Network.emulateNetworkConditions", session=session, offline=True, latency=0,
-                downloadThroughput=-1, uploadThroughput=-1)
-        dt.send("Page.navigate", session=session, url=page.as_uri())
-        dt.wait_event("Page.loadEventFired", timeout=120)
-        dt.drain(1.0)
-        facts = json.loads(dt.send("Runtime.evaluate", session=session, expression=CHECK_JS,
-                                   returnByValue=True)["result"]["value"])
-        shot = dt.send("Page.captureScreenshot", session=session, format="png", captureBeyondViewport=False)
-        shot_path = out_dir / "report.png"
-        shot_path.write_bytes(base64.b64decode(shot["data"]))
+            self.dt.send(f"{domain}.enable", session=self.session)
+        self.dt.send("Network.emulateNetworkConditions", session=self.session, offline=True, latency=0,
+                     downloadThroughput=-1, uploadThroughput=-1)
+
+    def goto(self, url: str) -> None:
+        self.dt.events = [e for e in self.dt.events if e.get("method") != "Page.loadEventFired"]
+        self.dt.send("Page.navigate", session=self.session, url=url)
+        self.dt.wait_event("Page.loadEventFired", timeout=120)
+        self.dt.drain(0.3)
+
+    def js(self, expression: str):
+        res = self.dt.send("Runtime.evaluate", session=self.session, expression=expression, returnByValue=True,
+                           awaitPromise=True)
+        if "exceptionDetails" in res:
+            raise AssertionError(f"script failed: {res['exceptionDetails']}")
+        return res["result"].get("value")
+
+    def problems_and_requests(self):
         problems, requests = [], []
-        for ev in dt.events:
+        for ev in self.dt.events:
             m, p = ev.get("method"), ev.get("params", {})
             if m == "Runtime.exceptionThrown":
                 problems.append(("exception", p["exceptionDetails"].get("text"),
@@ -190,47 +193,165 @@ def rendered(channel_run, tmp_path_factory):
                 requests.append(p["request"]["url"])
             elif m == "Network.loadingFailed":
                 problems.append(("network", p.get("errorText"), p.get("requestId")))
+        return problems, requests
+
+    def close(self) -> None:
+        self.dt.close()
+
+
+# every image loaded once made eager (the pages load figures lazily)
+IMAGES_JS = r"""
+(async () => {
+  const imgs = Array.from(document.images);
+  imgs.forEach(i => { i.loading = 'eager'; });
+  await Promise.all(imgs.map(i => i.complete ? null : new Promise(r => { i.onload = i.onerror = r; })));
+  return imgs.map(i => ({src: i.getAttribute('src'), ok: i.complete && i.naturalWidth > 0}));
+})()
+"""
+FACTS_JS = r"""
+(() => JSON.stringify({
+  title: document.title,
+  nav: Array.from(document.querySelectorAll('nav.bar a')).map(a => a.getAttribute('href')),
+  counts: Array.from(document.querySelectorAll('#overview tr[data-stage] td[data-status]')).map(td =>
+      [td.closest('tr').dataset.stage, td.dataset.status, parseInt(td.dataset.count, 10),
+       td.querySelector('a') ? td.querySelector('a').getAttribute('href') : null]),
+  claimLinks: Array.from(document.querySelectorAll('a.claim-link')).map(a => a.getAttribute('href')),
+  pwned: window.__pwned || 0,
+  evilText: document.body.innerText.includes('<script>window.__pwned = 1;'),
+  onerrorImgs: document.querySelectorAll('img[onerror]').length,
+}))()
+"""
+
+
+@pytest.fixture(scope="module")
+def site(git_run, tmp_path_factory):
+    """Every page of the report, loaded from a copy of ``reports/`` in a folder of its own."""
+    wd, commit = git_run
+    out = tmp_path_factory.mktemp("browser")
+    reports = out / "reports"
+    shutil.copytree(wd / "reports", reports)  # a self-contained folder needs nothing beside it
+    pages = [reports / "index.html", *sorted((reports / "pages").glob("*.html"))]
+    b = Browser(tempfile.mkdtemp(prefix="chromium-profile-", dir=out))
+    loaded = {}
+    try:
+        for page in pages:
+            b.goto(page.as_uri())
+            images = b.js(IMAGES_JS)
+            loaded[page.relative_to(reports).as_posix()] = {"images": images}
+        b.goto((reports / "index.html").as_uri())
+        facts = json.loads(b.js(FACTS_JS))
+        shot = b.dt.send("Page.captureScreenshot", session=b.session, format="png", captureBeyondViewport=False)
+        shot_path = out / "index.png"
+        shot_path.write_bytes(base64.b64decode(shot["data"]))
+        # follow the first claim link of the index to its card
+        link = facts["claimLinks"][0]
+        b.goto((reports / link.split("#")[0]).as_uri() + "#" + link.split("#", 1)[1])
+        target = json.loads(b.js("JSON.stringify({hash: location.hash, tag: (document.querySelector(':target') || {}).tagName,"
+                                 " cls: (document.querySelector(':target') || {className: ''}).className,"
+                                 " id: (document.querySelector(':target') || {}).id,"
+                                 " y: (document.querySelector(':target') || {getBoundingClientRect: () => ({top: -1})})"
+                                 ".getBoundingClientRect().top})"))
+        # open one provenance panel that names a config key, on the channel page
+        b.goto((reports / "pages" / "channel.html").as_uri())
+        panel = json.loads(b.js(r"""(() => {
+          const d = Array.from(document.querySelectorAll('details.prov')).find(x => x.innerHTML.includes('← config'));
+          if (!d) return JSON.stringify(null);
+          d.open = true;
+          return JSON.stringify({visible: d.querySelector('dl').getBoundingClientRect().height > 0,
+                                 rule: d.querySelector('.prov-rule code') ? d.querySelector('.prov-rule code').textContent : null,
+                                 config: Array.from(d.querySelectorAll('.prov-config code')).map(c => c.textContent),
+                                 commit: d.querySelector('.prov-commit code').textContent});
+        })()"""))
+        # sort the per-job table of the performance page by wall time, twice
+        b.goto((reports / "pages" / "performance.html").as_uri())
+        sorting = json.loads(b.js(r"""(() => {
+          const t = document.getElementById('per-job'), th = t.querySelectorAll('th')[2];
+          const col = () => Array.from(t.tBodies[0].rows).map(r => parseFloat(r.children[2].dataset.v));
+          const before = col(); th.click(); const up = col(); th.click(); const down = col();
+          return JSON.stringify({before, up, down, sort: th.getAttribute('aria-sort')});
+        })()"""))
+        problems, requests = b.problems_and_requests()
     finally:
-        dt.close()
-    return facts, problems, requests, shot_path
+        b.close()
+    return {"reports": reports, "pages": pages, "loaded": loaded, "facts": facts, "target": target, "link": link,
+            "panel": panel, "sorting": sorting, "problems": problems, "requests": requests, "shot": shot_path,
+            "commit": commit, "wd": wd}
 
 
-def test_every_image_loads(rendered):
-    facts = rendered[0]
-    assert facts["images"], "the report shows no image"
-    broken = [i for i in facts["images"] if not i["complete"] or i["w"] <= 0]
-    assert not broken, f"images that did not load: {broken}"
+def test_every_page_loads_with_its_images(site):
+    assert set(site["loaded"]) >= {"index.html", "pages/channel.html", "pages/performance.html"}
+    broken = {p: [i for i in v["images"] if not i["ok"]] for p, v in site["loaded"].items()}
+    assert not any(broken.values()), f"images that did not load: {broken}"
+    assert site["loaded"]["pages/channel.html"]["images"], "the channel page shows no figure"
 
 
-def test_no_console_errors(rendered):
-    assert rendered[1] == [], f"console errors / exceptions / failed loads: {rendered[1]}"
+def test_no_console_errors_or_failed_requests(site):
+    assert site["problems"] == [], f"console errors / exceptions / failed loads: {site['problems']}"
 
 
-def test_claims_table_present(rendered):
-    facts = rendered[0]
-    assert facts["claimsTable"] and facts["claimRows"] >= 2, facts
+def test_offline_and_self_contained(site):
+    remote = [u for u in site["requests"] if not u.startswith(("file:", "data:", "about:"))]
+    assert not remote, f"the pages asked the network for {remote[:5]}"
+    for page in site["pages"]:
+        html = page.read_text(encoding="utf-8")
+        refs = re.findall(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//[^"'\s>]*""", html, flags=re.I)
+        assert not refs, f"{page.name}: external references: {refs[:5]}"
+        assert not re.search(r"@import|url\(\s*['\"]?https?:|<link\b", html, flags=re.I), page.name
 
 
-def test_screenshot_saved(rendered):
-    shot = rendered[3]
-    data = shot.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, f"screenshot {shot}: {len(data)} bytes"
+def test_page_sizes(site):
+    sizes = {p.name: p.stat().st_size for p in site["pages"]}
+    assert sizes["index.html"] < 300_000, sizes
+    assert all(s < 1_500_000 for s in sizes.values()), sizes
 
 
-def test_page_is_self_contained_and_offline(rendered, channel_run):
-    html = (channel_run / "reports" / "index.html").read_text(encoding="utf-8")
-    refs = re.findall(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//[^"'\s>]*""", html, flags=re.I)
-    assert not refs, f"external references: {refs[:5]}"
-    assert not re.search(r"@import|url\(\s*['\"]?https?:", html, flags=re.I)
-    remote = [u for u in rendered[2] if not u.startswith(("file:", "data:", "about:"))]
-    assert not remote, f"the page asked the network for {remote[:5]}"
+def test_overview_counts_equal_claims_json(site):
+    claims = json.loads((site["reports"] / "claims.json").read_text())
+    counts = site["facts"]["counts"]
+    assert counts, "the overview table has no counts"
+    stages = {c[0] for c in counts}
+    assert {"channel", "router", "fixed_path", "site_visit", "clustering"} <= stages
+    for stage, status, n, href in counts:
+        assert n == sum(c["stage"] == stage and c["status"] == status for c in claims), (stage, status)
+        assert (href is not None) == (n > 0)
+    assert sum(c[2] for c in counts) == len(claims)
 
 
-def test_adversarial_description_is_escaped(rendered, channel_run):
-    facts = rendered[0]
+def test_claim_link_leads_to_its_card(site):
+    t = site["target"]
+    assert t["hash"] == "#" + site["link"].split("#", 1)[1]
+    assert t["tag"] == "ARTICLE" and "claim" in t["cls"].split() and f"#{t['id']}" == t["hash"], t
+    assert 0 <= t["y"] < 2000, f"the card is not scrolled into view: {t}"
+
+
+def test_provenance_panel_names_rule_config_and_commit(site):
+    p = site["panel"]
+    assert p is not None, "no provenance panel on the channel page names a config key"
+    assert p["visible"]
+    meta_rules = {json.loads(f.read_text()).get("rule") for f in (site["wd"] / ".snakemake" / "metadata").iterdir()
+                  if f.is_file()}
+    assert p["rule"] in meta_rules, p
+    assert any(c.startswith("channel.") for c in p["config"]), p
+    assert p["commit"] == site["commit"] and re.fullmatch(r"[0-9a-f]{40}", p["commit"])
+
+
+def test_table_sorts_by_a_click(site):
+    s = site["sorting"]
+    assert len(s["up"]) >= 3
+    assert s["up"] == sorted(s["before"]) and s["down"] == sorted(s["before"], reverse=True)
+    assert s["sort"] == "descending"
+
+
+def test_screenshot_saved(site):
+    data = site["shot"].read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, f"{site['shot']}: {len(data)} bytes"
+
+
+def test_adversarial_description_is_escaped(site):
+    facts = site["facts"]
     assert facts["pwned"] == 0, "markup from a campaign description ran in the page"
     assert facts["onerrorImgs"] == 0, "an injected <img onerror> element is in the DOM"
     assert facts["evilText"], "the description is not shown as text"
-    html = (channel_run / "reports" / "index.html").read_text(encoding="utf-8")
+    html = (site["reports"] / "index.html").read_text(encoding="utf-8")
     assert EVIL_DESCRIPTION not in html
     assert "&lt;script&gt;window.__pwned" in html

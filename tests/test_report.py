@@ -293,3 +293,22 @@ def test_chapter_summary():
     assert present.chapter_summary(claims) == ("12 of 13 pass (11 hold, 1 reproduced); Remark 6 (ch3.r6) fails: "
                                               "Lemma 8's threshold does not follow from (3.43).")
     assert present.chapter_summary([]) == "No claims registered for this part."
+
+
+@pytest.mark.workflow
+def test_snakemake_report_from_a_finished_run(channel_run, tmp_path):
+    """`snakemake --report` works on a finished run: the stages' report(...) outputs, by chapter."""
+    import shutil
+    import zipfile
+
+    from conftest import run_snakemake
+
+    wd = tmp_path / "wd"
+    shutil.copytree(channel_run, wd, symlinks=True)
+    run_snakemake(wd, "--report", "reports/workflow.zip", cores=1)
+    names = zipfile.ZipFile(wd / "reports" / "workflow.zip").namelist()
+    assert any(n.endswith("report.html") for n in names), names[:20]
+    assert any(n.endswith("fit_example.png") for n in names), names
+    assert any(n.endswith("decomposition.png") for n in names), names
+    # the run itself is untouched: nothing is rerun
+    assert "Nothing to be done" in run_snakemake(wd, "-n", "all").stdout + run_snakemake(wd, "-n", "all").stderr

@@ -212,7 +212,7 @@ def write_site(
                                                            current="performance.html", perf=performance,
                                                            bench_tables=bench_tables)
         (tmp / "performance.html").write_text(html, encoding="utf-8")
-        not_passing = [c for st in present.STATUS_ORDER[:3] for c in sorted(views.values(), key=lambda c: c["id"])
+        not_passing = [c for st in present.STATUS_ORDER[:4] for c in sorted(views.values(), key=lambda c: c["id"])
                        if c["status"] == st]
         totals = present.counts_by_status(views.values())
         index = env.get_template("index.html").render(**common, prefix="pages/", home="index.html", current="index",

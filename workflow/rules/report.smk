@@ -7,6 +7,11 @@ builder reads Snakemake's job metadata (.snakemake/metadata) for the rule and in
 from commaware.report.provenance import describe_rules
 
 
+# Snakemake's own report (`snakemake --report reports/workflow.html`): the stages mark their final figures
+# and tables with report(...), captions in workflow/report/<stage>.rst, one category per chapter.
+report: "../report/workflow.rst"
+
+
 rule report:
     input:
         claims=lambda wc: sorted(p for paths in REPORT_INPUTS.values() for p in paths if p.startswith("results/claims/")),
