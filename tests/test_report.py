@@ -311,4 +311,5 @@ def test_snakemake_report_from_a_finished_run(channel_run, tmp_path):
     assert any(n.endswith("fit_example.png") for n in names), names
     assert any(n.endswith("decomposition.png") for n in names), names
     # the run itself is untouched: nothing is rerun
-    assert "Nothing to be done" in run_snakemake(wd, "-n", "all").stdout + run_snakemake(wd, "-n", "all").stderr
+    proc = run_snakemake(wd, "-n", "all")
+    assert "Nothing to be done" in proc.stdout + proc.stderr
