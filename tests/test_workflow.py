@@ -46,6 +46,14 @@ def _changed(before: dict[str, int], after: dict[str, int]) -> set[str]:
     return {k for k, v in after.items() if before.get(k) != v}
 
 
+def _pages_apart(changed: set[str]) -> set[str]:
+    """The changed files with the report's pages folder (one output, ``directory("reports/pages")``,
+    rewritten as a whole with the index) counted once, as ``reports/pages``."""
+    pages = {k for k in changed if k.startswith("reports/pages/")}
+    assert not pages or "reports/pages/channel.html" in pages, sorted(pages)
+    return (changed - pages) | ({"reports/pages"} if pages else set())
+
+
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory) -> Path:
     wd = copy_workflow(tmp_path_factory.mktemp("wf"), TINY)
@@ -55,7 +63,8 @@ def workdir(tmp_path_factory) -> Path:
 
 def test_full_run_produces_report(workdir):
     html = (workdir / "reports" / "index.html").read_text()
-    assert "claims-table" in html
+    assert '<table id="overview">' in html and 'href="pages/channel.html"' in html
+    assert 'id="claim-ch2.' in (workdir / "reports" / "pages" / "channel.html").read_text()
     assert (workdir / "results" / "claims" / "channel.json").is_file()
     assert (workdir / "benchmarks" / "channel" / "fit_example.tsv").is_file()
     assert (workdir / "logs" / "channel" / "fit_example.log").is_file()
@@ -77,14 +86,14 @@ def test_changed_campaign_file_reruns_exactly_its_jobs(workdir):
     csv.write_text("\n".join(lines) + "\n")
     before = _snapshot(workdir)
     _snakemake(workdir, "all")
-    changed = _changed(before, _snapshot(workdir))
+    changed = _pages_apart(_changed(before, _snapshot(workdir)))
     assert changed == {
         "results/channel/campaigns/example.csv", "results/channel/campaigns/example.yaml",
         "results/channel/fit/example.json", "results/channel/figures/fit_example.png",
         "results/channel/predict/example.npz", "results/channel/figures/map_example.png",
         "results/claims/channel.json", "results/report/channel.json",
         "results/channel/figures/quality_real.png",
-        "reports/index.html", "reports/claims.json",
+        "reports/index.html", "reports/claims.json", "reports/pages",
     }
 
 
@@ -94,7 +103,7 @@ def test_changed_config_value_reruns_exactly_what_uses_it(workdir):
     (workdir / "tiny.yaml").write_text(yaml.safe_dump(cfg))
     before = _snapshot(workdir)
     _snakemake(workdir, "all")
-    changed = _changed(before, _snapshot(workdir))
+    changed = _pages_apart(_changed(before, _snapshot(workdir)))
     assert changed == {
         "results/channel/campaigns/sim_downtown.csv", "results/channel/campaigns/sim_downtown.yaml",
         "results/channel/truth/sim_downtown.npz",
@@ -103,7 +112,7 @@ def test_changed_config_value_reruns_exactly_what_uses_it(workdir):
         "results/channel/quality/sim_sim_downtown.csv",
         "results/claims/channel.json", "results/report/channel.json",
         "results/channel/figures/quality_real.png",
-        "reports/index.html", "reports/claims.json",
+        "reports/index.html", "reports/claims.json", "reports/pages",
     }
 
 

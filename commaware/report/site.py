@@ -142,7 +142,7 @@ def _prepare_section(section: dict[str, Any], section_path: str, claims_by_id: M
                         for c in columns],
             "rows": [[_cell(v) for v in r] for r in rows[:MAX_ROWS]],
             "n_rows": len(rows), "collapsed": len(rows) > COLLAPSE_ROWS, "csv": f"tables/{stage}/{dest.name}",
-            "kind": t.get("kind"), "prov": p, "claim_ids": [c for c in (t.get("claims") or []) if c in claims_by_id],
+            "kind": t.get("kind"), "prov": p, "page": page_name(stage), "claim_ids": [c for c in (t.get("claims") or []) if c in claims_by_id],
         })
     return {**section, "figures": figs, "tables": tabs, "page": page_name(stage)}
 
@@ -207,7 +207,7 @@ def write_site(
             html = env.get_template("page.html").render(**common, prefix="", home="../index.html", s=s,
                                                         current=s["page"])
             (tmp / s["page"]).write_text(html, encoding="utf-8")
-        bench_tables = [(s, t) for s in ordered for t in s["tables"] if t.get("kind") == "benchmark"]
+        bench_tables = [(s, t) for s in ordered for t in s["tables"] if _is_benchmark(t)]
         html = env.get_template("performance.html").render(**common, prefix="", home="../index.html",
                                                            current="performance.html", perf=performance,
                                                            bench_tables=bench_tables)
@@ -232,6 +232,17 @@ def write_site(
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+_TIME_HEADER = re.compile(r"\b(time|times|wall|runtime)\b.*\((s|ms)\)", re.I)
+
+
+def _is_benchmark(t: Mapping[str, Any]) -> bool:
+    """A table for the performance page: declared ``kind="benchmark"``, or (undeclared) one with a
+    measured-time column (``fit_s``, ``time (s)``, ...)."""
+    if t.get("kind") is not None:
+        return t["kind"] == "benchmark"
+    return any(c["wall"] or _TIME_HEADER.search(c["name"]) for c in t["columns"])
 
 
 def _short(section: Mapping[str, Any]) -> str:
