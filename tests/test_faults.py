@@ -32,8 +32,13 @@ pytestmark = pytest.mark.workflow
 
 #: Artifacts that carry measured wall times (and why); everything else must be byte-identical.
 WALL_TIME_FILES = {
-    "reports/index.html": "the Performance page tabulates each job's benchmark wall time and memory, the "
-                          "section tables repeat predict_s / fit_s, and Provenance says when it was generated",
+    "reports/index.html": "names the run's folder (the absent real-data folder <workdir>/../shared)",
+    "reports/pages/channel.html": "the section tables repeat predict_s / fit_s, and the provenance panels show "
+                                  "the content hashes of inputs that carry wall times (the fits, the section)",
+    "reports/pages/performance.html": "tabulates each job's benchmark wall time and memory and says when the "
+                                      "report was generated",
+    "reports/pages/provenance.json": "content hashes of inputs that carry wall times",
+    "reports/pages/tables/channel/table-2.csv": "column predict_s of the simulated-campaign quality table",
     "results/channel/fit/example.json": "fit_s and diagnostics.time_s: wall time of each fit",
     "results/channel/fit/sim_downtown.json": "fit_s and diagnostics.time_s: wall time of each fit",
     "results/channel/fit/sim_fig38.json": "fit_s and diagnostics.time_s: wall time of each fit",
@@ -59,8 +64,10 @@ def _mask_json(obj):
 
 def _mask_html_table(m: re.Match) -> str:
     table = m.group(0)
-    heads = [re.sub(r"<[^>]+>", "", h).strip() for h in re.findall(r"<th\b[^>]*>(.*?)</th>", table, flags=re.S)]
-    idx = {i for i, h in enumerate(heads) if TIMING_KEY.match(h)}
+    ths = re.findall(r"<th\b([^>]*)>(.*?)</th>", table, flags=re.S)
+    heads = [re.sub(r"<[^>]+>", "", h).strip() for _, h in ths]
+    idx = {i for i, (attrs, h) in enumerate(zip([a for a, _ in ths], heads))
+           if TIMING_KEY.match(h) or "data-wall-time" in attrs}
     if not idx:
         return table
 
@@ -76,6 +83,8 @@ def _masked(path: Path, workdir: Path):
     and the run's folder (the report names the absent real-data folder ``<workdir>/../shared``)
     replaced by a placeholder."""
     text = path.read_text(encoding="utf-8").replace(str(workdir.parent), "<parent>")
+    if path.name == "provenance.json":  # the report's provenance: content hashes of wall-time inputs
+        text = re.sub(r'"sha256": "[0-9a-f]{12}"', '"sha256": "<hash>"', text)
     if path.suffix == ".json":
         return _mask_json(json.loads(text))
     if path.suffix == ".csv":
@@ -86,6 +95,8 @@ def _masked(path: Path, workdir: Path):
     if path.suffix == ".html":  # the Performance section and the timing columns of the section tables
         text = re.sub(r'<h2 id="performance">.*?(?=<h2 |</body>)', "", text, flags=re.S)
         text = re.sub(r"generated \d{4}-\d\d-\d\d \d\d:\d\d(:\d\d)? UTC", "generated <time>", text)
+        text = re.sub(r"Total job time: [^ ]+ s", "Total job time: <s> s", text)
+        text = re.sub(r'(<code class="h">|sha256 <code>)[0-9a-f]{12}</code>', r"\1<hash></code>", text)
         return re.sub(r"<table\b.*?</table>", _mask_html_table, text, flags=re.S)
     raise AssertionError(f"no masking rule for {path}")
 
