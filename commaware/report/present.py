@@ -138,14 +138,15 @@ def chapter_summary(claims: Sequence[Mapping[str, Any]]) -> str:
     bad = [c for s in STATUS_ORDER[:4] for c in claims if c["status"] == s]
     computed_bad = [c for c in bad if c["status"] != "not computed"]
     for c in computed_bad[:2]:
-        reason = _first_sentence(str(c.get("why") or "no reason recorded"))
+        reason = _first_sentence(str(c.get("why") or "the stage recorded no reason"))
         text += f"; {c.get('source') or c['id']} ({c['id']}) {c['status']}: {reason}"
     if len(computed_bad) > 2:
         text += f"; and {len(computed_bad) - 2} more not passing"
     if counts["not computed"]:
         text += f"; {counts['not computed']} not computed"
         if not computed_bad:
-            text += f" ({_first_sentence(str(bad[0].get('why') or ''), 120)})"
+            reason = re.sub(r"^not computed:\s*", "", str(bad[0].get("why") or ""))
+            text += f" ({_first_sentence(reason, 120)})"
     return text + "."
 
 

@@ -213,6 +213,8 @@ def artifact_provenance(
     if declared.get("config_keys"):
         config_values = resolve_config_keys(config, declared["config_keys"], f"{stage}: {path}")
     inputs = [i for i in meta.get("input", []) if isinstance(i, str)]
+    # data artifacts first, then the library code the rule declares (lib(...))
+    inputs = sorted(inputs, key=lambda i: (i.startswith("commaware/"), inputs.index(i)))
     listed = [{"path": i, "sha256": short_hash(i if os.path.isabs(i) else root / i)} for i in inputs[:MAX_INPUTS]]
     seed = _seed(params, config_values, config.get(stage))
     source = ("declared by the section" if declared.get("rule") else

@@ -186,9 +186,10 @@ def write_site(
             st = c.get("stage", "?")
             if st not in pages:
                 order = 2 + list(CHAPTERS).index(st) if st in CHAPTERS else 90
-                pages[st] = {"stage": st, "title": f"{CHAPTERS.get(st, st)} — {st} (no section: stage not run)",
-                             "order": order, "intro": "", "figures": [], "tables": [], "assumptions": [],
-                             "page": page_name(st)}
+                pages[st] = {"stage": st, "title": f"{CHAPTERS.get(st, st)} — {st}", "order": order,
+                             "intro": f"The stage '{st}' wrote no report section in this run; its registered "
+                                      "claims are listed with the reason they were not computed.",
+                             "figures": [], "tables": [], "assumptions": [], "page": page_name(st), "nav": st}
         ordered = sorted(pages.values(), key=lambda s: (s["order"], s["stage"]))
         for s in ordered:
             s["chapter"] = CHAPTERS.get(s["stage"], "")
@@ -197,7 +198,7 @@ def write_site(
             s["counts"] = present.counts_by_status(s["claims"])
             s["summary"] = present.chapter_summary(s["claims"])
             s["groups"] = [(st, [c for c in s["claims"] if c["status"] == st]) for st in present.STATUS_ORDER]
-        nav = [{"href": s["page"], "label": (s["chapter"] + " " if s["chapter"] else "") + _short(s)}
+        nav = [{"href": s["page"], "label": (s["chapter"] + " " if s["chapter"] else "") + s.get("nav", _short(s))}
                for s in ordered] + [{"href": "performance.html", "label": "Performance"}]
         env = _env()
         css = (TEMPLATES / "style.css").read_text(encoding="utf-8")
@@ -212,11 +213,13 @@ def write_site(
                                                            current="performance.html", perf=performance,
                                                            bench_tables=bench_tables)
         (tmp / "performance.html").write_text(html, encoding="utf-8")
-        not_passing = [c for st in present.STATUS_ORDER[:4] for c in sorted(views.values(), key=lambda c: c["id"])
-                       if c["status"] == st]
+        by_id = sorted(views.values(), key=lambda c: c["id"])
+        not_passing = [c for st in present.STATUS_ORDER[:3] for c in by_id if c["status"] == st]
+        not_computed = [c for c in by_id if c["status"] == "not computed"]
         totals = present.counts_by_status(views.values())
         index = env.get_template("index.html").render(**common, prefix="pages/", home="index.html", current="index",
                                                       pages=ordered, totals=totals, not_passing=not_passing,
+                                                      not_computed=not_computed,
                                                       n_claims=len(views), datasets=list(datasets),
                                                       config_text=json.dumps(config, indent=2, sort_keys=True,
                                                                              default=str))
