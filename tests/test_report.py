@@ -305,7 +305,7 @@ def test_snakemake_report_from_a_finished_run(channel_run, tmp_path):
 
     wd = tmp_path / "wd"
     shutil.copytree(channel_run, wd, symlinks=True)
-    run_snakemake(wd, "--report", "reports/workflow.zip", cores=1)
+    run_snakemake(wd, "all", "--report", "reports/workflow.zip", cores=1)  # with the target: Snakemake 9 needs it
     names = zipfile.ZipFile(wd / "reports" / "workflow.zip").namelist()
     assert any(n.endswith("report.html") for n in names), names[:20]
     assert any(n.endswith("fit_example.png") for n in names), names
