@@ -74,7 +74,9 @@ def check_against_registry(claims: Sequence[Mapping[str, Any]], stages_run: Iter
     added = complete(claims, reasons)
     out = [dict(c) for c in added]
     for c in out:
-        c.setdefault("stage", next((s for p, s in CLAIM_STAGES.items() if c["id"].startswith(p)), "?"))
+        # a claim of a prefix outside CLAIM_STAGES (e.g. a new stage's "plans.x") belongs to its prefix
+        c.setdefault("stage", next((s for p, s in CLAIM_STAGES.items() if c["id"].startswith(p)),
+                                   c["id"].split(".", 1)[0]))
     return sorted(out, key=lambda c: c["id"])
 
 
