@@ -191,6 +191,7 @@ def write_site(
                                       "claims are listed with the reason they were not computed.",
                              "figures": [], "tables": [], "assumptions": [], "page": page_name(st), "nav": st}
         ordered = sorted(pages.values(), key=lambda s: (s["order"], s["stage"]))
+        _match_figures_by_number(views, pages)
         for s in ordered:
             s["chapter"] = CHAPTERS.get(s["stage"], "")
             s["claims"] = sorted((c for c in views.values() if c.get("stage") == s["stage"]),
@@ -235,6 +236,24 @@ def write_site(
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+_FIG_NUMBER = re.compile(r"Figs?\.\s*(\d+\.\d+)")
+
+
+def _match_figures_by_number(views: Mapping[str, dict[str, Any]], pages: Mapping[str, dict[str, Any]]) -> None:
+    """A claim no figure declares (``figure(..., claims=[...])``) gets the figures of its stage whose
+    caption names a figure number its source names (source "Fig. 3.6" -> caption "Fig. 3.6: ...")."""
+    for c in views.values():
+        if c["figures"]:
+            continue
+        wanted = set(_FIG_NUMBER.findall(str(c.get("source", ""))))
+        page = pages.get(c.get("stage"))
+        if not wanted or page is None:
+            continue
+        for f in page["figures"]:
+            if wanted & set(_FIG_NUMBER.findall(str(f.get("caption", "")))):
+                c["figures"].append({**f, "matched": "by figure number"})
 
 
 _TIME_HEADER = re.compile(r"\b(time|times|wall|runtime)\b.*\((s|ms)\)", re.I)
