@@ -177,11 +177,14 @@ def test_solver_times_table():
     claims = [
         {"id": "ch5.t", "statement": "s", "unit": "s", "paper": 100.0, "status": "reproduced",
          "measured": {"time_s": 0.5, "status": "optimal", "gap": 0.0}},
-        {"id": "ch6.t", "statement": "s", "unit": "s, wall", "paper": 10.0, "status": "reproduced", "measured": 2.0},
+        {"id": "ch6.runtime", "statement": "s", "unit": "s, wall", "paper": 10.0, "status": "reproduced",
+         "measured": 2.0},
         {"id": "ch2.x", "statement": "s", "unit": "dB", "paper": None, "status": "holds", "measured": 1.0},
+        {"id": "ch4.lemma16_heavy", "statement": "mission time", "unit": "s", "paper": 154.0, "status": "holds",
+         "measured": 153.8},
     ]
     rows = solver_times(claims)
-    assert [r["id"] for r in rows] == ["ch5.t", "ch6.t"]
+    assert [r["id"] for r in rows] == ["ch5.t", "ch6.runtime"]
     assert rows[0]["speedup"] == 200.0 and "optimal" in rows[0]["solver"]
     assert rows[1]["speedup"] == 5.0 and rows[1]["same_s"] is None and rows[1]["same_over_ours"] is None
 

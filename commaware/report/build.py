@@ -14,6 +14,7 @@ import datetime as _dt
 import importlib.metadata
 import logging
 import os
+import re
 import subprocess
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
@@ -105,9 +106,10 @@ def read_benchmarks(directory: str | os.PathLike) -> pd.DataFrame:
 def solver_times(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The timing claims (unit in seconds): our time, the dissertation's, and the same formulation here.
 
-    A claim's measured value is a number of seconds or a mapping with ``time_s`` (ours: the fast
+    A claim's measured value is a mapping with ``time_s`` (ours: the fast
     path) and optionally ``same_formulation_s`` + ``same_formulation`` (the dissertation's own
-    formulation solved here on the same machine, issue 12 point 11) and solver ``status``/``gap``.
+    formulation solved here on the same machine, issue 12 point 11) and solver ``status``/``gap``, or a
+    plain number of seconds when the claim's id names a time (``..._time_...``, ``runtime``).
     Ratios: ``speedup`` = 2016 time / ours (hardware + solver + algorithm),
     ``paper_over_same`` = 2016 time / same formulation here (hardware + solver: same problem),
     ``same_over_ours`` = same formulation here / ours (the algorithm alone: same machine).
@@ -121,6 +123,8 @@ def solver_times(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         t = m.get("time_s") if isinstance(m, dict) else m
         if not _is_number(t):
             continue
+        if not isinstance(m, dict) and not re.search(r"time|runtime|speed", c["id"]):
+            continue  # a plain number of seconds that is not a computing time (e.g. a mission time)
         paper = c.get("paper")
         p = float(paper) if _is_number(paper) else None
         same = m.get("same_formulation_s") if isinstance(m, dict) else None
