@@ -95,7 +95,7 @@ rule channel_fit:
         code=lib("channel"),
     output:
         fit="results/channel/fit/{campaign}.json",
-        fig="results/channel/figures/fit_{campaign}.png",
+        fig=report("results/channel/figures/fit_{campaign}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="fits"),
     wildcard_constraints:
         campaign=alt_names(SIM + TABLES),
     log:
@@ -115,7 +115,7 @@ rule channel_predict:
         code=lib("channel"),
     output:
         npz="results/channel/predict/{campaign}.npz",
-        fig="results/channel/figures/map_{campaign}.png",
+        fig=report("results/channel/figures/map_{campaign}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="maps"),
     wildcard_constraints:
         campaign=alt_names(SIM + TABLES),
     params:
@@ -147,7 +147,7 @@ for _ds, _links in REAL.items():
             code=lib("channel"),
         output:
             fit=[f"results/channel/fit/{link}.json" for link in _links],
-            fig=f"results/channel/figures/fit_{_links[0]}.png",
+            fig=report(f"results/channel/figures/fit_{_links[0]}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="fits"),
         params:
             campaigns=_links,
             figures={_links[0]: f"results/channel/figures/fit_{_links[0]}.png"},
@@ -170,7 +170,7 @@ for _ds, _links in REAL.items():
             code=lib("channel"),
         output:
             npz=[f"results/channel/predict/{link}.npz" for link in _links],
-            fig=f"results/channel/figures/map_{_links[0]}.png",
+            fig=report(f"results/channel/figures/map_{_links[0]}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="maps"),
         params:
             campaigns=_links,
             figures={_links[0]: f"results/channel/figures/map_{_links[0]}.png"},
@@ -194,7 +194,7 @@ rule channel_quality_sim:
         fit="results/channel/fit/{campaign}.json",
         code=lib("channel"),
     output:
-        "results/channel/quality/sim_{campaign}.csv",
+        report("results/channel/quality/sim_{campaign}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     log:
         "logs/channel/quality_sim_{campaign}.log",
     benchmark:
@@ -210,7 +210,7 @@ rule channel_quality_real:
         csv=lambda wc: [campaign_files(l)["csv"] for l in REAL[wc.dataset]],
         code=lib("channel"),
     output:
-        "results/channel/quality/real_{dataset}.csv",
+        report("results/channel/quality/real_{dataset}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     wildcard_constraints:
         dataset=alt_names(sorted(REAL)),
     params:
@@ -230,7 +230,7 @@ rule channel_recovery:
     input:
         code=lib("channel"),
     output:
-        "results/channel/recovery.csv",
+        report("results/channel/recovery.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     params:
         designs=recovery_designs(CH["recovery"]),
         seeds=CH["recovery"]["seeds"],
@@ -248,7 +248,7 @@ rule channel_decomposition:
     input:
         code=lib("channel"),
     output:
-        "results/channel/figures/decomposition.png",
+        report("results/channel/figures/decomposition.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
     params:
         spec=CH["simulated"]["sim_fig38"] if "sim_fig38" in CH["simulated"] else CH["simulated"][SIM[0]],
     log:
@@ -276,7 +276,7 @@ rule channel_summary:
     output:
         claims="results/claims/channel.json",
         section="results/report/channel.json",
-        quality_fig="results/channel/figures/quality_real.png",
+        quality_fig=report("results/channel/figures/quality_real.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
     params:
         campaigns=CAMPAIGNS,
         sim=SIM,

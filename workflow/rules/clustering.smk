@@ -30,7 +30,7 @@ CL_PLAN = dict(n_grid=CL["n_grid"], depth=CL["depth"], tour_method=CL["tour_meth
 rule clustering_curve:
     output:
         json="results/clustering/curve.json",
-        fig=CL_FIG["fig62"],
+        fig=report(CL_FIG["fig62"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
     input:
         code=CL_CODE,
     params:
@@ -52,9 +52,9 @@ rule clustering_curve:
 
 rule clustering_tours:
     output:
-        csv="results/clustering/tours.csv",
+        csv=report("results/clustering/tours.csv", caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="tables"),
         json="results/clustering/tours.json",
-        fig=CL_FIG["tours"],
+        fig=report(CL_FIG["tours"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
     input:
         code=CL_CODE,
     params:
@@ -171,10 +171,10 @@ rule clustering_aggregate:
         claims="results/claims/clustering.json",
         section="results/report/clustering.json",
         summary="results/clustering/summary.json",
-        fig64=CL_FIG["fig64"],
-        fig65=CL_FIG["fig65"],
-        fig66=CL_FIG["fig66"],
-        fig67=CL_FIG["fig67"],
+        fig64=report(CL_FIG["fig64"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
+        fig65=report(CL_FIG["fig65"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
+        fig66=report(CL_FIG["fig66"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
+        fig67=report(CL_FIG["fig67"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
     params:
         setup=CL["setup"],
         nonuniform=CL["nonuniform"],

@@ -50,7 +50,7 @@ rule fixed_path_claims:
         code=FP_CODE,
     output:
         claims="results/claims/fixed_path.json",
-        summary="results/fixed_path/summary.csv",
+        summary=report("results/fixed_path/summary.csv", caption="../report/fixed_path.rst", category="Ch. 4 fixed path", subcategory="tables"),
         sensitivity="results/fixed_path/alpha_sensitivity.json",
     params:
         seed=FP["seed"],
@@ -70,7 +70,7 @@ rule fixed_path_figures:
         draws=FP_DRAW_JSON,
         code=FP_CODE,
     output:
-        **FP_FIGURES,
+        **{k: report(v, caption="../report/fixed_path.rst", category="Ch. 4 fixed path", subcategory="figures") for k, v in FP_FIGURES.items()},
     params:
         noise_dbm=FP["noise_dbm"],
         motion=FP["motion"],

@@ -42,8 +42,8 @@ RT_FIGURES = [
 rule router_obstacles:
     output:
         json="results/router/obstacles.json",
-        traj="results/router/figures/fig3_2_3_3.png",
-        ber="results/router/figures/fig3_4.png",
+        traj=report("results/router/figures/fig3_2_3_3.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
+        ber=report("results/router/figures/fig3_4.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
         code=lib("router"),
     params:
@@ -62,8 +62,8 @@ rule router_obstacles:
 rule router_fading_obstacles:
     output:
         json="results/router/fading_obstacles.json",
-        traj="results/router/figures/fig3_9.png",
-        ber="results/router/figures/fig3_10.png",
+        traj=report("results/router/figures/fig3_9.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
+        ber=report("results/router/figures/fig3_10.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
         code=lib("router"),
     params:
@@ -82,9 +82,9 @@ rule router_fading_obstacles:
 rule router_closed_forms:
     output:
         json="results/router/closed_forms.json",
-        fig311="results/router/figures/fig3_11.png",
-        fig312="results/router/figures/fig3_12.png",
-        fig313="results/router/figures/fig3_13.png",
+        fig311=report("results/router/figures/fig3_11.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
+        fig312=report("results/router/figures/fig3_12.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
+        fig313=report("results/router/figures/fig3_13.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
         code=lib("router"),
     params:
@@ -128,7 +128,7 @@ rule router_mc_draw:
 rule router_mc_aggregate:
     output:
         json="results/router/{figure}.json",
-        fig="results/router/figures/{figure}.png",
+        fig=report("results/router/figures/{figure}.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     wildcard_constraints:
         figure=alt_names(RT_MC_FIGS),
     input:

@@ -165,7 +165,7 @@ rule site_visit_go_draw:
 rule site_visit_go_aggregate:
     output:
         json="results/site_visit/go/aggregate.json",
-        png=SV_FIGURES["fig54"],
+        png=report(SV_FIGURES["fig54"], caption="../report/site_visit.rst", category="Ch. 5 site visits", subcategory="figures"),
     input:
         draws=SV_DRAW_JSON,
         code=SV_CODE,
@@ -184,8 +184,8 @@ rule site_visit_go_aggregate:
 
 rule site_visit_figures:
     output:
-        fig52=SV_FIGURES["fig52"],
-        fig53=SV_FIGURES["fig53"],
+        fig52=report(SV_FIGURES["fig52"], caption="../report/site_visit.rst", category="Ch. 5 site visits", subcategory="figures"),
+        fig53=report(SV_FIGURES["fig53"], caption="../report/site_visit.rst", category="Ch. 5 site visits", subcategory="figures"),
     input:
         ws="results/site_visit/workspace.npz",
         low="results/site_visit/solution_low.json",
