@@ -195,12 +195,23 @@ def summarise_stage(
     claims.append(evaluate("ch2.fit_recovers_n_pl", float(n_err.max()),
                            spread={"mean": float(n_err.mean()), "se_n_pl": float(lem.se_n_pl.mean())},
                            n_draws=len(lem),
-                           details={"n_samples": int(lem.n_samples.iloc[0]), "design": str(lem.design.iloc[0])}))
+                           details={"n_samples": int(lem.n_samples.iloc[0]), "design": str(lem.design.iloc[0])},
+                           why=(f"on the design '{lem.design.iloc[0]}' ({int(lem.n_samples.iloc[0])} samples, "
+                                f"{len(lem)} seed{'s' if len(lem) != 1 else ''}) the exact standard error of "
+                                f"Lemma 1's n̂_PL is {float(lem.se_n_pl.mean()):.3g}: the worst seed misses by "
+                                f"{float(n_err.max()):.3g} (mean {float(n_err.mean()):.3g}), "
+                                f"{float(n_err.max()) / max(float(lem.se_n_pl.mean()), 1e-12):.2g} standard errors; "
+                                "±0.1 on every seed needs a design whose SE is well below 0.1 / 2.5")))
     claims.append(evaluate("ch2.fit_recovers_shadowing",
                            float(max(xi_rel.mean(), beta_rel.mean())),
                            spread={"xi2_mean_rel_err": float(xi_rel.mean()),
                                    "beta_mean_rel_err": float(beta_rel.mean())},
-                           n_draws=len(lem), details={"design": str(lem.design.iloc[0])}))
+                           n_draws=len(lem), details={"design": str(lem.design.iloc[0])},
+                           why=(f"mean relative error of ξ̂² {float(xi_rel.mean()):.3g} and of β̂ "
+                                f"{float(beta_rel.mean()):.3g} over {len(lem)} seed{'s' if len(lem) != 1 else ''} "
+                                f"of {int(lem.n_samples.iloc[0])} samples on the design '{lem.design.iloc[0]}' "
+                                "(the dissertation's statement is for 2,000+ samples; the empirical correlation "
+                                "of Lemma 1 is noisy on fewer)")))
     # --- predictor quality on the simulated campaigns
     qrows = []
     for name, path in sorted(sim_quality.items()):

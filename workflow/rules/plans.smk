@@ -18,7 +18,7 @@ rule plans_run:
     output:
         json="results/plans/{plan}/plan.json",
         csv="results/plans/{plan}/plan.csv",
-        fig="results/plans/{plan}/plan.png",
+        fig=report("results/plans/{plan}/plan.png", caption="../report/plans.rst", category="Plans on measured maps", subcategory="figures"),
     wildcard_constraints:
         plan=alt_names(sorted(PLANS)),
     params:
