@@ -26,6 +26,7 @@ from pathlib import Path
 
 import pytest
 
+from commaware.report.present import is_timing_column  # the report's own rule for a wall-time column
 from conftest import artifact_digests, copy_workflow, run_snakemake, snakemake_cmd
 
 pytestmark = pytest.mark.workflow
@@ -39,6 +40,9 @@ WALL_TIME_FILES = {
                                       "report was generated",
     "reports/pages/provenance.json": "content hashes of inputs that carry wall times",
     "reports/pages/tables/channel/table-2.csv": "column predict_s of the simulated-campaign quality table",
+    "reports/pages/tables/channel/table-3.csv": "per user campaign: median times and speed ratios of the "
+                                                "declared method against gstools",
+    "results/channel/quality/table_example.csv": "columns fit_s / predict_s / total_s of each hold-out fold",
     "results/channel/fit/example.json": "fit_s and diagnostics.time_s: wall time of each fit",
     "results/channel/fit/sim_downtown.json": "fit_s and diagnostics.time_s: wall time of each fit",
     "results/channel/fit/sim_fig38.json": "fit_s and diagnostics.time_s: wall time of each fit",
@@ -47,16 +51,16 @@ WALL_TIME_FILES = {
     "results/channel/recovery.csv": "column fit_s: wall time of each recovery fit",
     "results/report/channel.json": "the quality and recovery tables carry predict_s / fit_s",
 }
-TIMING_KEY = re.compile(r"^(time|fit|predict|solve|solve_time|wall|elapsed|runtime)_s$")
+
 
 
 def _mask_json(obj):
     if isinstance(obj, dict):
         cols = obj.get("columns")
         if isinstance(cols, list) and isinstance(obj.get("rows"), list):  # a report table
-            idx = [i for i, c in enumerate(cols) if isinstance(c, str) and TIMING_KEY.match(c)]
+            idx = [i for i, c in enumerate(cols) if isinstance(c, str) and is_timing_column(c)]
             obj = dict(obj, rows=[[None if i in idx else v for i, v in enumerate(r)] for r in obj["rows"]])
-        return {k: (None if TIMING_KEY.match(str(k)) else _mask_json(v)) for k, v in obj.items()}
+        return {k: (None if is_timing_column(str(k)) else _mask_json(v)) for k, v in obj.items()}
     if isinstance(obj, list):
         return [_mask_json(v) for v in obj]
     return obj
@@ -67,7 +71,7 @@ def _mask_html_table(m: re.Match) -> str:
     ths = re.findall(r"<th\b([^>]*)>(.*?)</th>", table, flags=re.S)
     heads = [re.sub(r"<[^>]+>", "", h).strip() for _, h in ths]
     idx = {i for i, (attrs, h) in enumerate(zip([a for a, _ in ths], heads))
-           if TIMING_KEY.match(h) or "data-wall-time" in attrs}
+           if is_timing_column(h) or "data-wall-time" in attrs}
     if not idx:
         return table
 
@@ -89,7 +93,7 @@ def _masked(path: Path, workdir: Path):
         return _mask_json(json.loads(text))
     if path.suffix == ".csv":
         rows = list(csv.reader(io.StringIO(text)))
-        idx = [i for i, c in enumerate(rows[0]) if TIMING_KEY.match(c)]
+        idx = [i for i, c in enumerate(rows[0]) if is_timing_column(c)]
         assert idx, f"{path}: listed as carrying wall times but has no timing column"
         return [rows[0]] + [[None if i in idx else v for i, v in enumerate(r)] for r in rows[1:]]
     if path.suffix == ".html":  # the Performance section and the timing columns of the section tables
