@@ -650,8 +650,8 @@ SF_EXPECT = {  # None: a documented result (one curve parameter in [0, 1] per po
     "single point": None,
     "coincident": None,
     "corners": None,
-    "outside": "points must lie inside the workspace square",
-    "negative": "points must lie inside the workspace square",
+    "outside": "points must lie inside the workspace",
+    "negative": "points must lie inside the workspace",
     "NaN": "points must be finite",
     "inf": "points must be finite",
     "1-D": None,  # one point given as a flat pair

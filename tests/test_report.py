@@ -333,9 +333,9 @@ def test_claim_without_declared_figure_gets_the_figure_its_source_names(tmp_path
 def test_a_claim_that_does_not_pass_needs_a_why(tmp_path):
     from commaware.report.build import check_against_registry
 
-    bad = evaluate("ch2.fit_recovers_n_pl", 0.5)  # fails, and no why was given
-    with pytest.raises(ValueError, match="ch2.fit_recovers_n_pl"):
-        check_against_registry([bad])
+    bad = evaluate("ch2.fit_recovers_n_pl", 0.5)  # fails, and no why was given: named, never a silent gap
+    got = {c["id"]: c for c in check_against_registry([bad])}["ch2.fit_recovers_n_pl"]
+    assert got["why_missing"] and "the stage gave no explanation: measured 0.5" in got["why"]
     ok = evaluate("ch2.fit_recovers_n_pl", 0.5, why="the standard error is 0.117 on this design")
     assert {c["id"]: c for c in check_against_registry([ok])}["ch2.fit_recovers_n_pl"]["status"] == "fails"
 

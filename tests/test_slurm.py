@@ -206,8 +206,10 @@ def test_sweep_on_slurm_matches_local_run(slurm_cluster, tmp_path):
     assert proc.returncode == 0, f"slurm run failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}"
     out = proc.stdout + proc.stderr
     # the draws really went through Slurm: one Slurm job per draw
-    submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", out)
+    # (the draws read the chapter's calibration, whose own jobs go through Slurm as well)
+    submitted = re.findall(r"has been submitted with SLURM jobid (\d+) \(log: [^)]*rule_fixed_path_draw/", out)
     assert len(submitted) == N_DRAWS, out[-3000:]
+    assert re.search(r"SLURM jobid \d+ \(log: [^)]*rule_fixed_path_calibration/", out), out[-3000:]
     a = artifact_digests(local, tops=("results",))
     b = artifact_digests(wd, tops=("results",))
     assert sorted(a) == sorted(b) == sorted(TARGETS)

@@ -227,11 +227,26 @@ def summarise_stage(
         spec = sim_specs[name]
         if spec["params"]["xi2_db"] > 0 and spec["params"]["beta_m"] > 0:
             gain.append(get("prob_pl", "rmse_db") - get("prob_plsh", "rmse_db"))
-    claims.append(evaluate("ch2.prob_predictor_calibrated", cov, n_draws=len(cov),
-                           details={"campaigns": sorted(sim_quality)}))
-    claims.append(evaluate("ch2.shadowing_predictor_beats_path_loss", gain, n_draws=len(gain)))
+    names = sorted(sim_quality)
+    shadowed = [n for n in sorted(simq.campaign.unique()) if sim_specs[n]["params"]["xi2_db"] > 0
+                and sim_specs[n]["params"]["beta_m"] > 0] if len(simq) else []
+    claims.append(evaluate(
+        "ch2.prob_predictor_calibrated", cov, n_draws=len(cov), details={"campaigns": names},
+        why=(f"95 % coverage of Prob PL/SH per simulated campaign: "
+             + ", ".join(f"{n} {c:.3f}" for n, c in zip(sorted(simq.campaign.unique()), cov))
+             + " (band 0.90-0.99; one hold-out split per campaign, so a small campaign's coverage is a "
+               "binomial estimate from few held-out points)") if cov else
+            "no simulated campaign was evaluated (channel.simulated is empty)"))
+    claims.append(evaluate(
+        "ch2.shadowing_predictor_beats_path_loss", gain, n_draws=len(gain),
+        why=(f"RMSE(Prob PL) − RMSE(Prob PL/SH) per simulated campaign with shadowing: "
+             + ", ".join(f"{n} {g:+.3f} dB" for n, g in zip(shadowed, gain))
+             + "; the gain needs samples closer than the decorrelation distance β to the predicted points, "
+               "so a sparse or tiny campaign can show none") if gain else
+            "no simulated campaign with shadowing (ξ² > 0 and β > 0) was evaluated"))
     convexity = _lemma3_convexity_check()
-    claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity, n_draws=0))
+    claims.append(evaluate("ch2.lemma3_convex", convexity["convex"], details=convexity, n_draws=0,
+                           why=None if convexity["convex"] else f"the numeric convexity check of (2.17) failed: {convexity}"))
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
     from .real_claims import real_data_claims

@@ -65,9 +65,19 @@ def check_against_registry(claims: Sequence[Mapping[str, Any]], stages_run: Iter
     unknown = sorted(c["id"] for c in claims if c["id"] not in REGISTRY)
     if unknown:
         raise ValueError(f"claims not in the registry: {unknown}")
-    no_why = sorted(c["id"] for c in claims if c["status"] not in PASSING and not c.get("why"))
-    if no_why:
-        raise ValueError(f"claims that neither hold nor reproduce must carry a computed 'why'; these do not: {no_why}")
+    # a claim that does not pass carries its stage's computed why; a stage that gave none is named, and the
+    # reader sees the measured value against the rule instead of a silent gap (the report is still built)
+    filled = []
+    for c in claims:
+        if c["status"] not in PASSING and not c.get("why"):
+            filled.append({**c, "why": (f"the stage gave no explanation: measured {c.get('measured')!r} against "
+                                        f"the rule `{c.get('rule')}`"), "why_missing": True})
+        else:
+            filled.append(c)
+    missing = sorted(c["id"] for c in filled if c.get("why_missing"))
+    if missing:
+        log.warning("claims without a computed why from their stage: %s", missing)
+    claims = filled
     run = None if stages_run is None else set(stages_run)
     reasons = {}
     for prefix, stage in CLAIM_STAGES.items():
