@@ -101,7 +101,8 @@ def test_campaign_csv_edit_reruns_its_chain_and_its_plans_only(workdir):
     with _Edit(csv, "\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n"):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
     expected = {("channel_ingest_table", "campaign=example"), ("channel_fit", "campaign=example"),
-                ("channel_predict", "campaign=example"), ("channel_summary", ""), ("plans_summary", ""),
+                ("channel_predict", "campaign=example"), ("channel_quality_table", "campaign=example"),
+                ("channel_summary", ""), ("plans_summary", ""),
                 ("report", "")} | {("plans_run", f"plan={p}") for p in EXAMPLE_PLANS}
     assert jobs == expected
 

@@ -212,5 +212,8 @@ def test_sweep_on_slurm_matches_local_run(slurm_cluster, tmp_path):
     assert re.search(r"SLURM jobid \d+ \(log: [^)]*rule_fixed_path_calibration/", out), out[-3000:]
     a = artifact_digests(local, tops=("results",))
     b = artifact_digests(wd, tops=("results",))
-    assert sorted(a) == sorted(b) == sorted(TARGETS)
+    assert sorted(a) == sorted(b)
+    assert set(TARGETS) <= set(a), sorted(set(TARGETS) - set(a))
+    # besides the draws: only the calibration the draws read (issue 13), made on Slurm and locally alike
+    assert all(k.startswith("results/fixed_path/calibration") for k in set(a) - set(TARGETS)), sorted(a)
     assert a == b, "artifacts of the Slurm run differ from the local run"

@@ -93,6 +93,7 @@ def test_changed_campaign_file_reruns_exactly_its_jobs(workdir):
         "results/channel/predict/example.npz", "results/channel/figures/map_example.png",
         "results/claims/channel.json", "results/report/channel.json",
         "results/channel/figures/quality_real.png",
+        "results/channel/quality/table_example.csv",  # the campaign's own hold-out check against gstools
         "reports/index.html", "reports/claims.json", "reports/pages",
     }
 
