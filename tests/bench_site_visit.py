@@ -78,21 +78,7 @@ def test_bench_10poi(benchmark, setup):
 
 # ---------------------------------------------------------------- issue 11: plan_visit, 7 POIs, 100 x 100 cells
 # Acceptance: "a visit plan with 7 POIs on a 100 x 100 cell map solves in <= 5 s" (proven optimal).
-POIS7 = [[44.9, 44.9], [39.2, 35.4], [44.9, 25.9], [35.4, 18.4], [27.8, 26.9], [20.3, 18.4], [12.7, 25.9]]
-
-
-@pytest.fixture(scope="module")
-def map100():
-    from commaware.channel import ChannelParams
-    from commaware.channel.maps import ChannelMap
-
-    x = np.arange(0.0, 49.5 + 1e-9, 0.5)
-    X, Y = np.meshgrid(x, x)
-    prm = ChannelParams(75.0, 4.4, 6.76, 22.6, 0.0)
-    mean = prm.alpha_db - 10 * prm.n_pl * np.log10(np.maximum(np.hypot(X, Y), 0.5))
-    m = ChannelMap.from_db(x, x, mean, np.full_like(mean, 4.0), (0.0, 0.0), prm, unit="1/W")
-    assert m.shape == (100, 100)
-    return m
+from conftest import POIS7  # noqa: E402  (its map is conftest's map100 fixture)
 
 
 @pytest.mark.parametrize("qb", [20.0, 100.0, 300.0])

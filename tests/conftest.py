@@ -108,3 +108,25 @@ def channel_run(tmp_path_factory) -> Path:
     meta_path.write_text(yaml.safe_dump(meta, allow_unicode=True))
     run_snakemake(wd, "all")
     return wd
+
+
+# ----------------------------------------------------------------------------- the 7-POI visit on a 100 x 100 map
+# Issue 11's acceptance case, shared by tests/test_site_visit_causal.py and tests/bench_site_visit.py.
+POIS7 = [[44.9, 44.9], [39.2, 35.4], [44.9, 25.9], [35.4, 18.4], [27.8, 26.9], [20.3, 18.4], [12.7, 25.9]]
+
+
+@pytest.fixture(scope="module")
+def map100():
+    """A 100 x 100 cell map (0.5 m cells) of path loss only, transmitter at the origin, in 1/W."""
+    import numpy as np
+
+    from commaware.channel import ChannelParams
+    from commaware.channel.maps import ChannelMap
+
+    x = np.arange(0.0, 49.5 + 1e-9, 0.5)
+    X, Y = np.meshgrid(x, x)
+    prm = ChannelParams(75.0, 4.4, 6.76, 22.6, 0.0)
+    mean = prm.alpha_db - 10 * prm.n_pl * np.log10(np.maximum(np.hypot(X, Y), 0.5))
+    m = ChannelMap.from_db(x, x, mean, np.full_like(mean, 4.0), (0.0, 0.0), prm, unit="1/W")
+    assert m.shape == (100, 100)
+    return m

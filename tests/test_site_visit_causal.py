@@ -11,8 +11,6 @@ import numpy as np
 import pytest
 import scipy.optimize as so
 
-from commaware.channel import ChannelParams
-from commaware.channel.maps import ChannelMap
 from commaware.comm import k_coefficient
 from commaware.site_visit import plan as plan_mod
 from commaware.site_visit.causal_bound import (causal_bound_all_k, causal_lagrangian_bound, chain_greedy,
@@ -22,9 +20,9 @@ from commaware.site_visit.go_or_not import CommSetup
 from commaware.site_visit.milp import solve_site_visit_milp
 from commaware.site_visit.order_lp import solve_order_lp
 from commaware.site_visit.problem import build_problem, trajectory
+from conftest import POIS7  # the acceptance case; its map is conftest's map100 fixture
 from test_site_visit_milp import instance
 
-POIS7 = [[44.9, 44.9], [39.2, 35.4], [44.9, 25.9], [35.4, 18.4], [27.8, 26.9], [20.3, 18.4], [12.7, 25.9]]
 START = [8.9, 14.6]
 
 
@@ -131,17 +129,6 @@ def test_least_feasible_time_matches_the_loop_over_orders():
 
 
 # ------------------------------------------------------------- the 100 x 100 cell map of the acceptance case
-@pytest.fixture(scope="module")
-def map100():
-    x = np.arange(0.0, 49.5 + 1e-9, 0.5)
-    X, Y = np.meshgrid(x, x)
-    prm = ChannelParams(75.0, 4.4, 6.76, 22.6, 0.0)
-    mean = prm.alpha_db - 10 * prm.n_pl * np.log10(np.maximum(np.hypot(X, Y), 0.5))
-    m = ChannelMap.from_db(x, x, mean, np.full_like(mean, 4.0), (0.0, 0.0), prm, unit="1/W")
-    assert m.shape == (100, 100)
-    return m
-
-
 def _problem(m, pois, qb, t, sub):
     comm = CommSetup(plan_mod.DEFAULT_RATES, float(k_coefficient(plan_mod.DEFAULT_P_B_TH)))
     xy = np.vstack([START, pois])

@@ -24,7 +24,7 @@ import pandas as pd
 from ..claims import PASSING, REGISTRY, STATUSES, complete
 from ..io import read_json, to_jsonable, write_json
 from . import present
-from .site import write_site
+from .site import _rel, write_site
 
 log = logging.getLogger(__name__)
 
@@ -241,7 +241,7 @@ def build_report(
     root = Path(root)
     config = to_jsonable(dict(config))
     claims = check_against_registry(gather_claims(claim_paths), config.get("stages"))
-    sections = sorted(((_rel_to(p, root), read_json(p)) for p in section_paths),
+    sections = sorted(((_rel(p, root), read_json(p)) for p in section_paths),
                       key=lambda ps: (ps[1]["order"], ps[1]["stage"]))
     bench = read_benchmarks(benchmark_dir)
     per_stage = (bench.groupby("stage").agg(jobs=("job", "size"), s=("s", "sum"), max_rss_mb=("max_rss_mb", "max"))
@@ -259,12 +259,3 @@ def build_report(
                performance=performance, datasets=datasets, title=title)
     write_json(out_claims, claims)
 
-
-def _rel_to(path: str | os.PathLike, root: Path) -> str:
-    p = Path(path)
-    if p.is_absolute():
-        try:
-            return p.resolve().relative_to(root.resolve()).as_posix()
-        except ValueError:
-            return p.as_posix()
-    return p.as_posix()
