@@ -400,3 +400,36 @@ def test_evaluate_methods_fast_refined_method():
         sd = r["mean_sd_db"]
         assert sd["prob_plsh"] <= sd["prob_plsh_uk"] <= sd["prob_plsh_ukt"]
         assert r.loc["prob_plsh", "coverage95"] <= r.loc["prob_plsh_ukt", "coverage95"]
+
+
+def test_evaluate_methods_times_the_minimum_of_repeats():
+    """Short runs are repeated up to timing_repeats times (fit and prediction, commaware and gstools
+    alike); total_s is the sum of the two minima; the metrics do not depend on the repeats."""
+    from commaware.channel.quality import evaluate_methods, random_holdout_splits
+
+    rng = np.random.default_rng(3)
+    q = rng.uniform(0, 20, size=(60, 2))
+    y = -40 - 20 * np.log10(np.maximum(np.linalg.norm(q - 10, axis=1), 1)) + rng.normal(0, 2, 60)
+    samples = LinkSamples(q=q, y_db=y, q_b=np.array([10.0, 10.0]), name="t")
+    splits = random_holdout_splits(60, 0.5, 1, np.random.default_rng(0))
+    methods = ["fast/prob_plsh_cq", "fast/prob_plsh", "gstools/uk"]
+    one = evaluate_methods(samples, splits, methods, timing_repeats=1)
+    three = evaluate_methods(samples, splits, methods, timing_repeats=3, repeat_below_s=60.0)
+    never = evaluate_methods(samples, splits, methods, timing_repeats=3, repeat_below_s=0.0)
+    assert list(one["timing_runs"]) == ["1+1"] * 3
+    assert list(three["timing_runs"]) == ["3+3"] * 3
+    assert list(never["timing_runs"]) == ["1+1"] * 3
+    np.testing.assert_allclose(three["total_s"], three["fit_s"] + three["predict_s"])
+    for col in ("rmse_db", "coverage95", "mean_sd_db"):
+        np.testing.assert_array_equal(one[col].to_numpy(), three[col].to_numpy())
+
+
+@pytest.mark.parametrize("kw,msg", [({"timing_repeats": 0}, "timing_repeats"), ({"repeat_below_s": -1.0}, "repeat_below_s"),
+                                    ({"repeat_below_s": float("nan")}, "repeat_below_s")])
+def test_evaluate_methods_rejects_bad_timing_settings(kw, msg):
+    from commaware.channel.quality import evaluate_methods
+
+    q = np.random.default_rng(0).uniform(0, 10, size=(20, 2))
+    samples = LinkSamples(q=q, y_db=-50 + q[:, 0], q_b=np.zeros(2), name="t")
+    with pytest.raises(ValueError, match=msg):
+        evaluate_methods(samples, [(np.arange(10), np.arange(10, 20))], ["fast/prob_plsh"], **kw)

@@ -267,8 +267,8 @@ def fit_fast(
        theta = (H^T V^-1 H)^-1 H^T V^-1 Y (GLS), S = e^T V^-1 e, xi² = S / (m - 2),
        rho² = tau xi².  One spectral factorisation of R_beta makes every tau O(m)
        (``_SpectralReml``): the eigendecomposition R = U diag(lambda) U^T for m <=
-       FAST_EIGH_MAX_M = 80, else the Householder tridiagonalisation R = Q T Q^T (LAPACK dsytrd
-       + dormqr; cheaper than eigh above ~80 samples) with the tridiagonal LDL^T of T + tau I.
+       FAST_EIGH_MAX_M = 32, else the Householder tridiagonalisation R = Q T Q^T (LAPACK dsytrd
+       + dormqr; cheaper than eigh above ~30-40 samples) with the tridiagonal LDL^T of T + tau I.
        Search: FAST_TAU_GRID = 8 log-tau values over [1e-6, 1e3], 8 more between the
        neighbours of the best, two parabolic steps — the global optimum of the 1-D profile to
        ~1e-4 in -2 log L.

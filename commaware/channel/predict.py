@@ -49,7 +49,7 @@ import functools
 import math
 
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import blas, lapack
 from scipy.spatial.distance import cdist
 
 from .fit import design_matrix, link_distances
@@ -79,6 +79,11 @@ CONFORMAL_LEVEL = 0.95
 CONFORMAL_MIN_M = 19
 #: default number of prediction points handled per block (memory O(chunk x m)).
 DEFAULT_CHUNK = 2048
+#: up to this many samples the predictor also keeps L⁻¹ (the inverse of Φ's Cholesky factor; one LAPACK
+#: dtrtri, m³/3 flops, 8 m² bytes): the variance at n points is then one triangular matrix product
+#: L⁻¹ Ψᵀ (BLAS dtrmm, n m² flops; several times faster than the triangular solve of the same flop
+#: count) and the leave-one-out scores of "prob_plsh_cq" are O(m²).  Above, triangular solves only.
+CHOL_INV_MAX_M = 4000
 
 try:  # the formula (2.13) lives in commaware.comm when that module provides it
     from commaware.comm import expected_inverse_cnr as _comm_expected_inverse_cnr  # type: ignore
@@ -165,7 +170,8 @@ class ChannelPredictor:
     ``params``, the lower Cholesky factor ``chol`` of Φ (m, m), ``weights`` = Φ⁻¹ (Y - H θ_PL)
     (m,), and ``name`` (the link); for the refined predictors ``h_white`` = L⁻¹ H_Q (m, 2) and
     ``drift_gram`` = H_Qᵀ Φ⁻¹ H_Q (2, 2) and its inverse ``drift_gram_inv`` (computed by the
-    constructors; None if H_Qᵀ Φ⁻¹ H_Q is singular, e.g. all samples at one distance).
+    constructors; None if H_Qᵀ Φ⁻¹ H_Q is singular, e.g. all samples at one distance), and, for
+    m <= CHOL_INV_MAX_M, ``chol_inv`` = L⁻¹ (m, m, lower triangular; Fortran order) and ``design`` = H_Q (m, 2).
     Immutable; predict() is thread-safe.
     """
 
@@ -178,6 +184,8 @@ class ChannelPredictor:
     h_white: np.ndarray | None = None
     drift_gram: np.ndarray | None = None
     drift_gram_inv: np.ndarray | None = None
+    chol_inv: np.ndarray | None = None
+    design: np.ndarray | None = None
 
     @classmethod
     def from_samples(cls, samples: LinkSamples, params: ChannelParams) -> "ChannelPredictor":
@@ -240,11 +248,18 @@ class ChannelPredictor:
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
         gram = A if det > 1e-12 * A[0, 0] * A[1, 1] else None
         Ainv = np.linalg.inv(gram) if gram is not None else None
-        for arr in (L, w, Hw, A) + ((Ainv,) if Ainv is not None else ()):
+        Linv = None
+        if samples.m <= CHOL_INV_MAX_M:
+            Lf = L if L.flags.f_contiguous else np.asfortranarray(L)
+            Linv, info = lapack.dtrtri(Lf, lower=1)
+            if info != 0:
+                Linv = None
+        for arr in (L, w, Hw, A, H) + tuple(a for a in (Ainv, Linv) if a is not None):
             arr.setflags(write=False)
         return cls(
             q=q, q_b=samples.q_b, params=params, chol=L, weights=w, name=samples.name,
             h_white=Hw if gram is not None else None, drift_gram=gram, drift_gram_inv=Ainv,
+            chol_inv=Linv, design=H,
         )
 
     @property
@@ -259,11 +274,13 @@ class ChannelPredictor:
         name = self.name or "link"
         if self.drift_gram is None:
             raise ChannelError(f"{name}: H_Q^T Φ^-1 H_Q is singular, no leave-one-out residuals")
-        Linv, info = lapack.dtrtri(self.chol, lower=1)  # L⁻¹ (m³/3 flops)
-        if info != 0:
-            raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
-        Fh = Linv.T @ self.h_white  # Φ⁻¹ H
         Ainv = self.drift_gram_inv if self.drift_gram_inv is not None else np.linalg.inv(self.drift_gram)
+        Linv = self.chol_inv
+        if Linv is None:
+            Linv, info = lapack.dtrtri(self.chol, lower=1)  # L⁻¹ (m³/3 flops)
+            if info != 0:
+                raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
+        Fh = Linv.T @ self.h_white  # Φ⁻¹ H
         # P Y = Φ⁻¹(Y - Hθ) - Φ⁻¹H A⁻¹ Hᵀ Φ⁻¹(Y - Hθ) for any θ; Hᵀ = (L L⁻¹H)ᵀ
         py = self.weights - Fh @ (Ainv @ (self.h_white.T @ (self.chol.T @ self.weights)))
         p_diag = np.einsum("ij,ij->j", Linv, Linv) - np.einsum("ij,jk,ik->i", Fh, Ainv, Fh)
@@ -364,7 +381,10 @@ class ChannelPredictor:
             Psi *= p.xi2_db  # (c, m): rows are Ψ(q)^T
             mean[a:b] += Psi @ self.weights
             if need_var:
-                V = _tri_solve(self.chol, Psi.T)
+                if self.chol_inv is not None:  # L⁻¹ Ψᵀ by BLAS dtrmm (Ψᵀ is Fortran-ordered)
+                    V = blas.dtrmm(1.0, self.chol_inv, Psi.T, lower=1)
+                else:
+                    V = _tri_solve(self.chol, Psi.T)
                 vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
                 if uk:
                     # h - H^T Φ^-1 Ψ = h - (L^-1 H)^T (L^-1 Ψ)

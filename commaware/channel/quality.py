@@ -42,7 +42,8 @@ Timing: ``fit_s`` is the wall time of the parameter fit plus building the predic
 time of evaluating the prediction at the test points; ``total_s`` is the wall time of both,
 taken by `evaluate_methods` itself with the same clock (``time.perf_counter``) around each
 method's calls, in the same process, on the same training set (gstools is imported before the
-first fold, so no fold pays the import). The speed claim uses the per-fold ratio of
+first fold, so no fold pays the import); each is the minimum of up to TIMING_REPEATS = 3 runs (a
+part is rerun only while it takes less than REPEAT_BELOW_S = 0.5 s), for gstools as for commaware. The speed claim uses the per-fold ratio of
 ``total_s`` (`commaware.channel.comparison`). Both methods do small dense
 linear algebra: measure with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1``) — on a
 shared machine multi-threaded OpenBLAS slows the small Cholesky/SVD calls by 10-30x
@@ -64,6 +65,7 @@ unchanged) and holds the evaluation of methods on measured campaigns and its sum
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -111,6 +113,12 @@ __all__ = [
     "main",
 ]
 
+#: evaluate_methods: each method's fit and prediction are run up to this many times per fold and the
+#: minimum time is kept (issue 14: the minimum of a few repeats) ...
+TIMING_REPEATS = 3
+#: ... but a part is repeated only while a run takes less than this (s): long runs are not noisy.
+REPEAT_BELOW_S = 0.5
+
 #: the parameter fitters a method name may start with ("<fitter>/<predictor>"); "fast" is
 #: ``fit.fit_fast`` (evaluated through ``predict.fit_predict_fast``: one factorisation shared by
 #: the fit and Lemma 2).
@@ -137,6 +145,7 @@ _ROW_COLUMNS = [
     "fit_s",
     "predict_s",
     "total_s",
+    "timing_runs",
     "n_train",
     "n_test",
     "alpha_db",
@@ -188,7 +197,8 @@ def _parse_methods(methods: Sequence[str], extra: Mapping | None = None) -> list
 
 def _row(method, fitter, predictor, fold, n_train, n_test, **kw) -> dict:
     row = dict.fromkeys(_ROW_COLUMNS, np.nan)
-    row.update(method=method, fitter=fitter, predictor=predictor, fold=fold, n_train=n_train, n_test=n_test, error="")
+    row.update(method=method, fitter=fitter, predictor=predictor, fold=fold, n_train=n_train, n_test=n_test, error="",
+               timing_runs="")
     row.update(kw)
     return row
 
@@ -203,6 +213,8 @@ def evaluate_methods(
     methods: Sequence[str],
     z: float = 1.96,
     fitters: Mapping | None = None,
+    timing_repeats: int = TIMING_REPEATS,
+    repeat_below_s: float = REPEAT_BELOW_S,
 ) -> pd.DataFrame:
     """Fit on each split's training samples, predict its test samples, score.
 
@@ -224,9 +236,34 @@ def evaluate_methods(
     bias_db, coverage95, mean_sd_db, fit_s, predict_s, total_s, n_train, n_test, the fitted
     ChannelParams (NaN for gstools) and ``error`` (empty, or the message of a fit or
     prediction that failed on that fold — its metrics are then NaN; failures are
-    recorded, never dropped). The parameter fit is done once per fitter and fold and
-    shared by its predictors, so their ``fit_s`` is the same number.
+    recorded, never dropped). The parameter fit is shared by a fitter's predictors, so their
+    ``fit_s`` is the same number.
+
+    Timing (issue 14: "one BLAS thread, the minimum of a few repeats, both methods timed the same
+    way in the same process"): every method's fit and its prediction are each run up to
+    ``timing_repeats`` times — a part is repeated only while its first run took less than
+    ``repeat_below_s`` (a long run is not made noisier by a scheduler tick) — and the minimum is
+    kept; ``total_s`` = min fit time + min prediction time, the same rule for gstools (its own fit
+    and prediction clocks) as for the commaware methods.  Each repeat of a prediction runs on a
+    fresh copy of the predictor (nothing it caches, such as the leave-one-out scores of
+    "prob_plsh_cq", is reused).  Metrics come from the first run (the repeats are identical).
+    Column ``timing_runs``: the runs behind the fit and prediction minima ("fit+predict").
     """
+    if not (isinstance(timing_repeats, (int, np.integer)) and timing_repeats >= 1):
+        raise ValueError(f"timing_repeats: must be an integer >= 1, got {timing_repeats!r}")
+    if not (np.isfinite(repeat_below_s) and repeat_below_s >= 0):
+        raise ValueError(f"repeat_below_s: must be finite and >= 0, got {repeat_below_s!r}")
+
+    def _min_time(first_s, run):
+        """min(first_s, further runs of run()) while the runs stay below repeat_below_s."""
+        best, n = first_s, 1
+        while n < timing_repeats and best < repeat_below_s:
+            t0 = time.perf_counter()
+            run()
+            best = min(best, time.perf_counter() - t0)
+            n += 1
+        return best, n
+
     from .kriging_baseline import gstools_universal_kriging
     from .predict import ChannelPredictor, fit_predict_fast
 
@@ -248,45 +285,63 @@ def evaluate_methods(
         for method, fitter, predictor in parsed:
             base = dict(method=method, fitter=fitter, predictor=predictor, fold=fold, n_train=n_tr, n_test=n_te)
             if fitter == "gstools":
-                t0 = time.perf_counter()
                 try:
                     mean, var, fit_s, pred_s = gstools_universal_kriging(train, test.q)
-                    total_s = time.perf_counter() - t0  # same clock as the commaware methods below
                     met = interval_metrics(mean, var, test.y_db, z)
                 except _FAILURES as exc:
                     rows.append(_row(**base, error=f"{type(exc).__name__}: {exc}"))
                     continue
+                # the same rule as for the commaware methods: each part (fit, prediction) is repeated
+                # while its best run is below repeat_below_s (gstools' API runs both parts per call)
+                n_fit = n_pred = 1
+                while True:
+                    more_fit = n_fit < timing_repeats and fit_s < repeat_below_s
+                    more_pred = n_pred < timing_repeats and pred_s < repeat_below_s
+                    if not (more_fit or more_pred):
+                        break
+                    _, _, f2, p2 = gstools_universal_kriging(train, test.q)
+                    if more_fit:
+                        fit_s, n_fit = min(fit_s, f2), n_fit + 1
+                    if more_pred:
+                        pred_s, n_pred = min(pred_s, p2), n_pred + 1
                 met.pop("n")
-                rows.append(_row(**base, **met, fit_s=fit_s, predict_s=pred_s, total_s=total_s))
+                rows.append(_row(**base, **met, fit_s=fit_s, predict_s=pred_s, total_s=fit_s + pred_s,
+                                 timing_runs=f"{n_fit}+{n_pred}"))
                 continue
             if fitter not in fitted:
+                if fitter == "fast" and not (fitters and "fast" in fitters):
+                    # fit + Lemma 2 factorisation in one pass (one O(m³) step shared)
+                    def run_fit(train=train):
+                        return fit_predict_fast(train)
+                else:
+                    def run_fit(train=train, fitter=fitter):
+                        fit = _fitter(fitter, fitters)(train)
+                        return fit, ChannelPredictor.from_samples(train, fit.params)
                 t0 = time.perf_counter()
                 try:
-                    if fitter == "fast" and not (fitters and "fast" in fitters):
-                        # fit + Lemma 2 factorisation in one pass (one O(m³) step shared)
-                        fit, pred_obj = fit_predict_fast(train)
-                    else:
-                        fit = _fitter(fitter, fitters)(train)
-                        pred_obj = ChannelPredictor.from_samples(train, fit.params)
-                    fitted[fitter] = (pred_obj, fit.params, time.perf_counter() - t0)
+                    fit, pred_obj = run_fit()
+                    fit_s, n_fit = _min_time(time.perf_counter() - t0, run_fit)
+                    fitted[fitter] = (pred_obj, fit.params, fit_s, n_fit)
                 except _FAILURES as exc:
                     fitted[fitter] = exc
             entry = fitted[fitter]
             if isinstance(entry, Exception):
                 rows.append(_row(**base, error=f"{type(entry).__name__}: {entry}"))
                 continue
-            pred_obj, params, fit_s = entry
+            pred_obj, params, fit_s, n_fit = entry
+            fresh = dataclasses.replace(pred_obj)  # nothing cached by another predictor's call
             t1 = time.perf_counter()
             try:
-                p = pred_obj.predict(test.q, predictor)
-                pred_s = time.perf_counter() - t1
+                p = fresh.predict(test.q, predictor)
+                pred_s, n_pred = _min_time(time.perf_counter() - t1,
+                                           lambda: dataclasses.replace(pred_obj).predict(test.q, predictor))
                 met = interval_metrics(p.mean_db, p.var_db, test.y_db, z)
             except _FAILURES as exc:
                 rows.append(_row(**base, **_params_cols(params), fit_s=fit_s, error=f"{type(exc).__name__}: {exc}"))
                 continue
             met.pop("n")
             rows.append(_row(**base, **met, **_params_cols(params), fit_s=fit_s, predict_s=pred_s,
-                             total_s=fit_s + pred_s))
+                             total_s=fit_s + pred_s, timing_runs=f"{n_fit}+{n_pred}"))
     return pd.DataFrame(rows, columns=_ROW_COLUMNS)
 
 

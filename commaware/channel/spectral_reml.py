@@ -212,5 +212,7 @@ def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
     return out
 
 
-#: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples.
-FAST_EIGH_MAX_M = 80
+#: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples
+#: (measured with the four tau grids of the search, one BLAS thread: eigh + closed form is cheaper
+#: below ~30-40 samples, dsytrd + dpttrf above; 80 before issue 14).
+FAST_EIGH_MAX_M = 32
