@@ -7,6 +7,7 @@ fit is a closed-form 2x2 WLS per beta on a log grid of betas.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -29,9 +30,33 @@ FAST_BETA_GRID = 40
 FAST_VARIO_WEIGHTS = ("cressie", "counts")
 
 
+#: _pair_lags: up to this many samples the pairs come from cached upper-triangle indices (numpy
+#: only; scipy's pdist costs ~0.1-0.2 ms of argument handling per call, most of the whole pair
+#: computation at small m); above, from pdist.  Same pairs, same order, same values.
+PAIR_INDEX_MAX_M = 400
+
+
+@functools.lru_cache(maxsize=16)
+def _triu_pairs(m: int) -> tuple[np.ndarray, np.ndarray]:
+    i, j = np.triu_indices(m, 1)
+    i.setflags(write=False)
+    j.setflags(write=False)
+    return i, j
+
+
 def _pair_lags(q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Every unordered pair i < j: distance d_ij and semivariance (r_i - r_j)² / 2 (condensed
     order of scipy's pdist; O(m²) memory m(m-1)/2, no Python loop)."""
+    m = q.shape[0]
+    if m <= PAIR_INDEX_MAX_M:
+        i, j = _triu_pairs(m)
+        diff = q.take(i, axis=0)
+        diff -= q.take(j, axis=0)
+        diff *= diff
+        dr = r.take(i) - r.take(j)
+        dr *= dr
+        dr *= 0.5
+        return np.sqrt(diff.sum(axis=1)), dr
     from scipy.spatial.distance import pdist
 
     return pdist(q), 0.5 * pdist(r[:, None], "sqeuclidean")
@@ -79,6 +104,12 @@ def _variogram_wls_sse(lags, gamma, w, betas):
     better of a = 0, b = max(<wFg>/<wFF>, 0) (pure exponential) and b = 0, a = <wg>/<w>
     (pure nugget).  Returns (sse (n_beta,), aux) — aux for :func:`_variogram_wls_ab`.
     """
+    with np.errstate(all="ignore"):
+        return _variogram_wls_sse_raw(lags, gamma, w, betas)
+
+
+def _variogram_wls_sse_raw(lags, gamma, w, betas):
+    """:func:`_variogram_wls_sse` without its np.errstate (the caller holds one)."""
     F = 1.0 - np.exp(lags[None, :] * (-1.0 / betas[:, None]))  # (n_beta, n_bins)
     wg = w * gamma
     sw, swg, swgg = float(w.sum()), float(wg.sum()), float(wg @ gamma)
@@ -86,13 +117,12 @@ def _variogram_wls_sse(lags, gamma, w, betas):
     swff = (F * F) @ w
     swfg = F @ wg
     det = sw * swff - swf * swf
-    with np.errstate(all="ignore"):
-        a = (swff * swg - swf * swfg) / det
-        b = (sw * swfg - swf * swg) / det
-        b_a0 = np.maximum(swfg / swff, 0.0)
-        interior = (det > 0) & (a >= 0) & (b >= 0)
-        # the interior SSE is only kept where `interior` holds, so a and b need no zeroing first
-        sse_in = swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff
+    a = (swff * swg - swf * swfg) / det
+    b = (sw * swfg - swf * swg) / det
+    b_a0 = np.maximum(swfg / swff, 0.0)
+    interior = (det > 0) & (a >= 0) & (b >= 0)
+    # the interior SSE is only kept where `interior` holds, so a and b need no zeroing first
+    sse_in = swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff
     sse_a0 = swgg - 2 * b_a0 * swfg + b_a0 * b_a0 * swff  # a = 0 edge
     a_b0 = swg / sw
     sse_b0 = swgg - a_b0 * swg  # b = 0 edge (pure nugget)
@@ -134,21 +164,33 @@ def _fit_variogram(lags, gamma, counts, lo, hi, weights):
     Returns (beta, rho2, xi2, sse).  ``weights``: "counts" (w_k = n_k) or "cressie"
     (Cressie 1985: w_k = n_k / gamma_model(l_k)², one reweighting pass from the counts fit).
     """
-    grid = np.linspace(math.log(lo), math.log(hi), FAST_BETA_GRID)
+    grid = _lin(math.log(lo), math.log(hi))
     betas = np.exp(grid)
 
     def search(w):
-        s, _ = _variogram_wls_sse(lags, gamma, w, betas)
+        s, _ = _variogram_wls_sse_raw(lags, gamma, w, betas)
         j = int(np.argmin(s))
-        betas2 = np.exp(np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_BETA_GRID))
-        s2, aux = _variogram_wls_sse(lags, gamma, w, betas2)
+        betas2 = np.exp(_lin(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]))
+        s2, aux = _variogram_wls_sse_raw(lags, gamma, w, betas2)
         j2 = int(np.argmin(s2))
         a2, b2 = _variogram_wls_ab(aux, j2)
         return float(betas2[j2]), a2, b2, float(s2[j2])
 
-    beta, a, b, s = search(counts)
-    if weights == "cressie":
-        model = a + b * (1.0 - np.exp(-lags / beta))
-        floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
-        beta, a, b, s = search(counts / np.maximum(model, floor) ** 2)
+    with np.errstate(all="ignore"):
+        beta, a, b, s = search(counts)
+        if weights == "cressie":
+            model = a + b * (1.0 - np.exp(-lags / beta))
+            floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
+            beta, a, b, s = search(counts / np.maximum(model, floor) ** 2)
     return beta, a, b, s
+
+
+_UNIT_BETA_GRID = np.linspace(0.0, 1.0, FAST_BETA_GRID)
+
+
+def _lin(a: float, b: float) -> np.ndarray:
+    """FAST_BETA_GRID equally spaced values from a to b (both included): np.linspace without its overhead."""
+    out = _UNIT_BETA_GRID * (b - a)
+    out += a
+    out[-1] = b
+    return out
