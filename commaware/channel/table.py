@@ -410,8 +410,80 @@ def _decode(raw: bytes, source: str) -> str:
                     "save the file with UTF-8 encoding", row=line) from None
 
 
+_ASCII_SPACE = np.zeros(256, dtype=bool)
+_ASCII_SPACE[[9, 10, 11, 12, 13, 28, 29, 30, 31, 32]] = True  # what str.strip() removes in ASCII
+
+
+def _read_csv_fast(raw: bytes) -> tuple[pd.DataFrame, np.ndarray] | None:
+    """The plain-file path of :func:`_read_csv_strings` (same frame and line numbers), or None.
+
+    Plain: ASCII, no '"', no NUL, every carriage return followed by a line feed, a header line,
+    data lines with exactly the header's number of fields and no data line made of only blanks
+    and commas (an empty line is fine).  Then every record is one line (line n = the nth
+    '\\n'-terminated line, as csv.reader counts them) and fields are the comma-separated
+    pieces.  Numeric columns (NUMERIC_COLUMNS) come back as float64 when the C parser reads
+    every value as a finite number (it accepts what ``pd.to_numeric`` accepts, rounding
+    correctly); anything else (a bad field count, a bad value, a quote) returns None so that
+    the record-by-record reader reports it.
+    """
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if not raw.isascii() or b'"' in raw or b"\x00" in raw or raw.count(b"\r") != raw.count(b"\r\n"):
+        return None
+    b = np.frombuffer(raw, dtype=np.uint8)
+    ends = np.flatnonzero(b == 10)
+    if b.size and b[-1] != 10:
+        ends = np.append(ends, b.size)
+    n_lines = ends.size
+    if n_lines < 2:
+        return None
+    starts = np.concatenate([[0], ends[:-1] + 1])  # every line's bytes: [starts[i], starts[i + 1])
+    is_comma = b == 44
+    n_fields = np.add.reduceat(is_comma, starts, dtype=np.int64) + 1
+    nonblank = np.logical_or.reduceat(~(_ASCII_SPACE[b] | is_comma), starts)
+    lines_nb = np.flatnonzero(nonblank)
+    if lines_nb.size < 2:
+        return None  # no header or no data rows: the csv path words the message
+    h = int(lines_nb[0])
+    header = [f.strip() for f in next(csv.reader([raw[starts[h]:ends[h]].decode("ascii")]))]
+    data = lines_nb[1:]
+    if np.any(n_fields[data] != len(header)):
+        return None
+    after = np.arange(h + 1, n_lines)
+    blank_after = after[~nonblank[after]]
+    width = ends[blank_after] - starts[blank_after]
+    if np.any(width > 1) or np.any((width == 1) & (b[np.minimum(starts[blank_after], b.size - 1)] != 13)):
+        return None  # a blank line with blanks or commas in it (pandas would read it as a row)
+    if len(set(header)) != len(header) or not all(header):
+        return None
+    numeric = [i for i, c in enumerate(header) if c in NUMERIC_COLUMNS]
+    body = raw[starts[h + 1]:] if h + 1 < n_lines else b""
+    try:
+        frame = pd.read_csv(
+            io.BytesIO(body), header=None, names=list(range(len(header))), index_col=False,
+            dtype={i: (np.float64 if i in numeric else "category") for i in range(len(header))},
+            na_filter=False, skip_blank_lines=True, quoting=csv.QUOTE_NONE, engine="c",
+            skipinitialspace=False, encoding="ascii",
+        )
+    except (ValueError, pd.errors.ParserError):
+        return None
+    if len(frame) != data.size:
+        return None
+    for i in numeric:
+        if not np.isfinite(frame[i].to_numpy()).all():
+            return None
+    frame.columns = header
+    return frame, (data + 1).astype(np.int64)
+
+
 def _read_csv_strings(path: str | os.PathLike) -> tuple[pd.DataFrame, np.ndarray]:
-    """Read a CSV as strings, with the line number of every data record."""
+    """Read a CSV as strings, with the line number of every data record.
+
+    A plain file (:func:`_read_csv_fast`: ASCII, no quotes, no NUL, no lone carriage return,
+    no blank-but-not-empty data line) is read by pandas' C parser, its numeric columns parsed
+    as float64 when every value is a finite number; any other file, or a plain file with a
+    problem, is read record by record with :mod:`csv` (the messages of the module docstring).
+    """
     source = os.fspath(path)
     try:
         raw = Path(path).read_bytes()
@@ -421,6 +493,9 @@ def _read_csv_strings(path: str | os.PathLike) -> tuple[pd.DataFrame, np.ndarray
         raise _fail(source, "is a directory, not a CSV file") from None
     except OSError as exc:
         raise _fail(source, f"cannot read table file ({exc.strerror})") from None
+    fast = _read_csv_fast(raw)
+    if fast is not None:
+        return fast
     text = _decode(raw, source)
     if not text.strip():
         raise _fail(source, "empty file (expected a header line 'x_m,y_m,rssi_dbm,...' and data rows)")
@@ -494,11 +569,10 @@ def _numeric(series: pd.Series, col: str, rows: np.ndarray, source: str) -> np.n
     return values
 
 
-def _tx_counts(tx_ids: Sequence[str], mask: np.ndarray) -> dict[str, int]:
-    """Number of True entries of ``mask`` per transmitter id."""
-    uniq, inv = np.unique(np.asarray(tx_ids, dtype=str), return_inverse=True)
-    counts = np.bincount(inv.reshape(-1), weights=np.asarray(mask, dtype=float), minlength=len(uniq))
-    return {str(k): int(round(v)) for k, v in zip(uniq, counts)}
+def _tx_index_counts(known: Sequence[str], tx_index: np.ndarray, mask: np.ndarray) -> dict[str, int]:
+    """Number of True entries of ``mask`` per transmitter of ``known`` (tx_index: row -> known)."""
+    counts = np.bincount(tx_index, weights=np.asarray(mask, dtype=float), minlength=len(known))
+    return {str(t): int(round(v)) for t, v in zip(known, counts)}
 
 
 def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<frame>", *,
@@ -545,28 +619,31 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
     # transmitter ids
     known = list(meta.tx)
     if "tx_id" in frame.columns:
-        tx_raw = frame["tx_id"]
-        tx_ids = tx_raw.astype(str).str.strip().to_numpy(dtype=object)
-        missing = tx_raw.isna().to_numpy() | (tx_ids == "")
+        # per distinct value (pd.factorize; NaN -> code -1): str(v).strip(), as
+        # tx_raw.astype(str).str.strip() would give row by row, without a string op per row
+        codes, uniq = pd.factorize(frame["tx_id"])
+        uniq_ids = np.array([str(u).strip() for u in uniq] + [""], dtype=object)  # code -1 -> ""
+        missing = uniq_ids[codes] == ""
         if missing.any():
             i = int(np.flatnonzero(missing)[0])
             raise _fail(source, "missing tx_id", row=int(rows[i]), column="tx_id")
-        unknown = ~np.isin(tx_ids.astype(str), np.asarray(known, dtype=str))
+        uniq_index = pd.Index(known).get_indexer(uniq_ids)
+        tx_index = uniq_index[codes]
+        unknown = tx_index < 0
         if unknown.any():
             i = int(np.flatnonzero(unknown)[0])
-            raise _fail(source, f"tx_id '{tx_ids[i]}' is not in the metadata (known: {', '.join(known)})",
+            raise _fail(source, f"tx_id '{uniq_ids[codes[i]]}' is not in the metadata (known: {', '.join(known)})",
                         row=int(rows[i]), column="tx_id")
-        tx_ids = tx_ids.astype(str)
     else:
         if len(known) != 1:
             raise _fail(source, f"required column is missing: the metadata lists {len(known)} transmitters "
                         f"({', '.join(known)}), so every row must say which (tx_id)", row=1, column="tx_id")
-        tx_ids = np.full(n, known[0], dtype=object).astype(str)
+        tx_index = np.zeros(n, dtype=np.intp)
+    tx_ids = np.asarray(known, dtype=object)[tx_index]
 
     # distance to the transmitter
     pos = np.column_stack([data[c] for c in pos_cols])
     tx_pos = np.asarray([meta.tx[t] for t in known], dtype=float)
-    tx_index = pd.Index(known).get_indexer(tx_ids)
     with np.errstate(over="ignore"):
         dist = np.linalg.norm(pos - tx_pos[tx_index], axis=1)
     if not np.isfinite(dist).all():  # guard: finite coordinates whose distance overflows float64
@@ -580,8 +657,7 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
                     f"at {tx_pos[tx_index[i]].tolist()}; samples must be at least {MIN_DISTANCE_M} m away "
                     "(path loss 10 n log10(d) is undefined at d = 0)", row=int(rows[i]), column=",".join(pos_cols))
 
-    rows_read = {t: 0 for t in known}
-    rows_read.update(_tx_counts(tx_ids, np.ones(n, dtype=bool)))
+    rows_read = _tx_index_counts(known, tx_index, np.ones(n, dtype=bool))
 
     # censoring
     rssi = data["rssi_dbm"]
@@ -592,8 +668,7 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
         raise _fail(source, f"rssi_dbm {rssi[i]!r} minus tx_power_dbm and noise_dbm overflows (CNR not finite)",
                     row=int(rows[i]), column="rssi_dbm")
     censored = np.zeros(n, dtype=bool) if meta.censor_floor_dbm is None else rssi <= meta.censor_floor_dbm
-    cens_tx = {t: 0 for t in known}
-    cens_tx.update(_tx_counts(tx_ids, censored))
+    cens_tx = _tx_index_counts(known, tx_index, censored)
     keep = ~censored
     if not keep.any():
         raise _fail(source, f"no usable reading: all {n} rows are censored (rssi_dbm <= "
@@ -608,8 +683,7 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
     # duplicates (same tx_id and position)
     key = ["tx_id"] + pos_cols
     dup_mask = table.duplicated(subset=key, keep="first").to_numpy()
-    dup_tx = {t: 0 for t in known}
-    dup_tx.update(_tx_counts(table["tx_id"].to_numpy(), dup_mask))
+    dup_tx = _tx_index_counts(known, tx_index[keep], dup_mask)
     merged_tx = {t: 0 for t in known}
     if dup_mask.any():
         if meta.duplicates == "refuse":
@@ -627,7 +701,11 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
 
     # canonical order and columns
     order = ["tx_id"] + (["t_s"] if has_t else []) + pos_cols + ["rssi_dbm"]
-    table = table.sort_values(order, kind="mergesort").reset_index(drop=True)
+    # = table.sort_values(order, kind="mergesort"): a stable lexicographic sort, tx_id by its
+    # rank among the sorted transmitter ids (np.lexsort takes the primary key last)
+    tx_rank = pd.Index(sorted(set(known))).get_indexer(table["tx_id"].to_numpy(dtype=object))
+    perm = np.lexsort([table[c].to_numpy() for c in order[:0:-1]] + [tx_rank])
+    table = table.take(perm).reset_index(drop=True)
     table["cnr_db"] = table["rssi_dbm"] - meta.tx_power_dbm - meta.noise_dbm
     cols = pos_cols + ["rssi_dbm", "tx_id"] + (["t_s"] if has_t else []) + ["cnr_db"]
     table = table[cols]
