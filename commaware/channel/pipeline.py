@@ -261,12 +261,13 @@ def predict_campaign(
 ) -> None:
     """Predict every link's CNR map with each predictor of 3.1 (Lemma 2), from the likelihood fit.
 
-    Links with more than ``max_samples`` samples are conditioned on a seeded random subset of
-    that size (Lemma 2 costs O(m³) once and O(m) per point; the shadowing correlation of a dense
-    link is captured long before m reaches thousands). The number used is logged.
+    Links with more than ``max_samples`` samples (default
+    :data:`commaware.channel.local_predict.EXACT_MAX_M`) are mapped by local kriging
+    (:class:`commaware.channel.local_predict.LocalPredictor`: Lemma 2 on the LOCAL_K samples
+    nearest to each tile of the grid, at the same fitted parameters) instead of the exact Lemma 2
+    (O(m³) once and O(m²) per point for (2.3)); which one was used is logged.
     """
-    from .predict import ChannelPredictor
-    from .quality import subsample_link
+    from .local_predict import EXACT_MAX_M, LOCAL_K, make_predictor
 
     links = _load_links(csv_path, meta_path)
     fits = io.read_json(fit_json)["links"]
@@ -285,10 +286,12 @@ def predict_campaign(
         if samples.q.shape[1] == 3:
             z = float(np.mean(samples.q[:, 2]))
         t0 = time.perf_counter()
-        if max_samples is not None and samples.m > max_samples:
-            log.info("%s/%s: conditioning on %d of %d samples", campaign, link_id, max_samples, samples.m)
-            samples = subsample_link(samples, max_samples, np.random.default_rng([len(link_id), samples.m]))
-        predictor = ChannelPredictor.from_samples(samples, params)
+        predictor, kind = make_predictor(samples, params, EXACT_MAX_M if max_samples is None else int(max_samples))
+        if kind == "local":
+            log.info("%s/%s: %d samples > %d: local kriging, each grid tile conditioned on its %d nearest samples",
+                     campaign, link_id, samples.m, EXACT_MAX_M if max_samples is None else max_samples, LOCAL_K)
+        else:
+            log.info("%s/%s: exact Lemma 2 on all %d samples", campaign, link_id, samples.m)
         arrays[f"{link_id}__x_m"] = grid.x_m
         arrays[f"{link_id}__y_m"] = grid.y_m
         for name in predictors:
