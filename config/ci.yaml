@@ -51,6 +51,11 @@ channel:
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 1
     tables: true
+  large_benchmark:
+    sizes: [500, 2000]
+    csv_rows: 10000
+    exact_max_m: 2000
+    repeats: 2
 
 fixed_path:
   seed: 2016

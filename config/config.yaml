@@ -79,6 +79,13 @@ channel:
     holdout_repeats: 3
     # user campaigns (channel.tables) get the same comparison, shown per campaign in the report
     tables: true
+  # Large campaigns (issue 14): fit + 100 x 100 map per size and the 1M-row CSV ingestion, written to
+  # benchmarks/channel/large_campaigns.csv (python -m commaware.channel.large_bench does the same).
+  large_benchmark:
+    sizes: [500, 2000, 20000, 200000]
+    csv_rows: 1000000
+    exact_max_m: 2000
+    repeats: 3
 
 fixed_path:
   # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown

@@ -112,4 +112,20 @@ properties:
       max_cv_points: {type: [integer, "null"], minimum: 50, default: 300, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3))"}
       tables: {type: boolean, default: true, description: "also run the blocked / random hold-out comparison (declared method against gstools) on every user campaign of channel.tables"}
     default: {}
+  large_benchmark:
+    type: object
+    description: "benchmark of large campaigns (commaware.channel.large_bench): fit + 100 x 100 map per size, ingestion of a large CSV"
+    properties:
+      sizes:
+        type: array
+        items: {type: integer, minimum: 3, maximum: 631601}
+        minItems: 1
+        default: [500, 2000, 20000, 200000]
+        description: "simulated campaign sizes m"
+      csv_rows: {type: integer, minimum: 0, default: 1000000, description: "rows of the ingested CSV campaign (0: no ingestion row)"}
+      exact_max_m: {type: integer, minimum: 0, default: 2000, description: "largest m at which the exact Lemma 2 map is also computed, for the accuracy of the local predictor"}
+      repeats: {type: integer, minimum: 1, default: 3, description: "timed repeats per size (the minimum is reported)"}
+      seed: {type: integer, minimum: 0, default: 0}
+    additionalProperties: false
+    default: {}
 required: [simulated]
