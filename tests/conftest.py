@@ -44,6 +44,7 @@ TINY_CHANNEL = {
         },
         "real": {"enabled": False},
         "recovery": {"seeds": 1, "n_samples": 300, "spec": {"extent_m": [-10.0, 10.0, -10.0, 10.0]}, "compare": []},
+        "large_benchmark": {"sizes": [500], "csv_rows": 2000, "exact_max_m": 500, "repeats": 1},
     },
 }
 WORKFLOW_PIECES = ("Snakefile", "workflow", "config", "data", "commaware", "profiles")
