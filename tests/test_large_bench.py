@@ -113,3 +113,20 @@ def test_predict_campaign_uses_local_kriging_above_the_threshold(tmp_path, caplo
     with caplog.at_level(logging.INFO, logger="commaware.channel.pipeline"):
         predict_campaign(csv, yml, fit_json, npz, None, "big", ["prob_plsh"], None, 12, max_samples=200)
     assert "exact Lemma 2 on all 200 samples" in caplog.text
+
+
+def test_canonical_csv_writer_matches_pandas():
+    rng = np.random.default_rng(0)
+    special = np.array([0.0, -0.0, 1e22, 1e-7, 1e16, 5e-324, 0.1 + 0.2, 3.0, -2.5e-5, 1e15, 123.0])
+    n = 5000 + special.size
+    frame = pd.DataFrame({
+        "x_m": np.concatenate([rng.normal(0, 1e3, 5000), special]),
+        "y_m": np.concatenate([rng.lognormal(0, 30, 5000), special[::-1]]),
+        "tx_id": pd.Series(rng.choice(["a", "tx-2", "b_c"], n), dtype=object),
+        "t_s": np.round(rng.uniform(0, 1e5, n), 1),
+    })
+    want = frame.to_csv(index=False, lineterminator="\n")
+    assert table._canonical_csv_text(frame) == want
+    quoted = frame.copy()
+    quoted.loc[3, "tx_id"] = 'a,"b"'
+    assert table._canonical_csv_text(quoted) == quoted.to_csv(index=False, lineterminator="\n")

@@ -106,3 +106,34 @@ def test_make_predictor_switches_at_the_threshold():
     assert kind == "exact" and isinstance(pred, ChannelPredictor)
     pred, kind = make_predictor(s, PARAMS, exact_max_m=99)
     assert kind == "local" and isinstance(pred, LocalPredictor)
+
+
+def test_dense_samples_get_small_tiles_that_keep_each_points_nearest_samples():
+    rng = np.random.default_rng(7)
+    q = rng.uniform(0.0, 60.0, size=(20_000, 2))
+    s = LinkSamples(q, rng.normal(size=q.shape[0]), Q_B, name="dense")
+    lp = LocalPredictor.from_samples(s, PARAMS, k=40, tile_points=256)
+    pts = _grid()
+    tiles, neigh = lp.tiles(pts)
+    assert sorted(np.concatenate(tiles).tolist()) == list(range(pts.shape[0]))  # a partition
+    assert neigh.shape == (len(tiles), 40) and len(tiles) > pts.shape[0] // 256
+    from commaware.channel.local_predict import LOCAL_COVER
+
+    for t, nb in zip(tiles, neigh):
+        c = pts[t].mean(axis=0)
+        r_k = lp.tree.query(c, k=40)[0][-1]
+        radius = np.sqrt(np.max(np.sum((pts[t] - c) ** 2, axis=1)))
+        assert t.size == 1 or radius <= LOCAL_COVER * r_k
+        # every sample within (1 - LOCAL_COVER) r_k of a point of the tile is conditioned on
+        for i in t:
+            near = lp.tree.query_ball_point(pts[i], (1 - LOCAL_COVER) * r_k * (1 - 1e-9))
+            assert np.all(np.isin(near, nb))
+    # sparse samples: the starting tiles are kept (no split needed)
+    sparse = LocalPredictor.from_samples(_link(300, seed=8), PARAMS, k=160, tile_points=256)
+    assert len(sparse.tiles(pts)[0]) <= 2 * len(table_blocks(pts, 256))
+
+
+def table_blocks(pts, n):
+    from commaware.channel.spectral_reml import _spatial_blocks
+
+    return _spatial_blocks(pts, n)

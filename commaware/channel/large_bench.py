@@ -22,7 +22,8 @@ For every size m:
 - RMSE and 95 % coverage of the map on the held-out truth (:func:`.metrics.interval_metrics`);
   where m <= ``exact_max_m`` (the exact predictor fits in memory and time) both the exact and
   the local predictor at the same fitted parameters, with the mean absolute difference of their
-  means (dB) and of their σ (dB), the RMSE/coverage of each and the exact map's time (one run).
+  means (dB) and of their σ (dB), the RMSE/coverage of each and the time of each map alone
+  (exact_map_s, local_map_s: from the samples and the fitted parameters, minimum of the repeats).
 
 Ingestion (``csv_rows`` > 0): a campaign CSV of that many rows (two transmitters, ~5 % repeated
 positions of a stationary robot, ~2 % readings at the censor floor) written in a temporary
@@ -91,7 +92,7 @@ MAP_PREDICTOR = "prob_plsh"
 
 COLUMNS = [
     "case", "m", "predictor", "fit_s", "map_s", "total_s", "peak_mb", "target_s", "meets_target",
-    "rmse_db", "coverage95", "exact_map_s", "rmse_exact_db", "coverage95_exact", "rmse_local_db",
+    "rmse_db", "coverage95", "exact_map_s", "local_map_s", "rmse_exact_db", "coverage95_exact", "rmse_local_db",
     "coverage95_local", "mean_absdiff_db", "sd_absdiff_db", "write_s", "repeats",
 ]
 
@@ -201,10 +202,17 @@ def _worker_fit_map(npz: str, repeats: int, exact_max_m: int) -> dict:
     met = interval_metrics(pred.mean_db, pred.var_db, truth)
     out.update(rmse_db=met["rmse_db"], coverage95=met["coverage95"])
     if m <= exact_max_m:
-        t0 = time.perf_counter()
-        ex = ChannelPredictor.from_samples(samples, fit.params).predict(grid, MAP_PREDICTOR)
-        out["exact_map_s"] = time.perf_counter() - t0
-        lo = LocalPredictor.from_samples(samples, fit.params).predict(grid, MAP_PREDICTOR)
+        times = {"exact": math.inf, "local": math.inf}
+        for _ in range(repeats):
+            for name, cls in (("exact", ChannelPredictor), ("local", LocalPredictor)):
+                t0 = time.perf_counter()
+                p = cls.from_samples(samples, fit.params).predict(grid, MAP_PREDICTOR)
+                times[name] = min(times[name], time.perf_counter() - t0)
+                if name == "exact":
+                    ex = p
+                else:
+                    lo = p
+        out.update(exact_map_s=times["exact"], local_map_s=times["local"])
         me, ml = interval_metrics(ex.mean_db, ex.var_db, truth), interval_metrics(lo.mean_db, lo.var_db, truth)
         out.update(
             rmse_exact_db=me["rmse_db"], coverage95_exact=me["coverage95"],

@@ -8,8 +8,10 @@ e.g. Chilès & Delfiner 2012, 3.6; Cressie 1993, 3.2):
 
 - the prediction points are grouped into spatial tiles of at most ``tile_points`` points
   (recursive median bisection of the horizontal plane, deterministic);
-- each tile is conditioned on the ``k`` samples nearest to its centroid (one
-  ``scipy.spatial.cKDTree`` query for all tiles), N = that neighbourhood;
+- each tile is conditioned on the ``k`` samples nearest to its centroid (``scipy.spatial.cKDTree``
+  queries, one per round for all tiles), N = that neighbourhood; a tile wider than
+  LOCAL_COVER = 1/2 of its neighbourhood's radius is bisected again, so that dense samples get
+  small tiles (every point keeps its own nearest samples in N);
 - on N, Lemma 2 with the *global* fitted parameters (no local refit):
   mean (2.2) Ῡ_dB(q) = H_q θ_PL + Ψ_N(q)ᵀ Φ_N⁻¹ (Y_N - H_N θ_PL),
   variance (2.3) σ²(q) = ξ² + ρ² - Ψ_N(q)ᵀ Φ_N⁻¹ Ψ_N(q), Φ_N = Ω_N + ρ² I
@@ -57,6 +59,7 @@ from .types import ChannelError, ChannelParams, LinkSamples
 __all__ = [
     "LOCAL_K",
     "LOCAL_TILE_POINTS",
+    "LOCAL_COVER",
     "EXACT_MAX_M",
     "LOCAL_PREDICTORS",
     "LocalPredictor",
@@ -65,12 +68,16 @@ __all__ = [
 
 #: default neighbourhood size (samples each tile is conditioned on).
 LOCAL_K = 160
-#: default largest number of prediction points per tile.
-LOCAL_TILE_POINTS = 64
+#: default largest number of prediction points per tile (before the coverage split, :meth:`LocalPredictor.tiles`).
+LOCAL_TILE_POINTS = 256
+#: a tile is split while its radius exceeds this fraction of its neighbourhood's radius.
+LOCAL_COVER = 0.5
 #: above this many samples a map uses :class:`LocalPredictor` instead of the exact Lemma 2
-#: (:func:`make_predictor`): the exact variance (2.3) costs m² flops per point, ~10¹⁰ for a
-#: 100 x 100 grid at m = 1,000 (about a second on one core), above the 1 s budget of m = 2,000.
-EXACT_MAX_M = 1000
+#: (:func:`make_predictor`, the large-campaign benchmark): the exact variance (2.3) costs m²
+#: flops per point, 2.5·10⁹ for a 100 x 100 grid at m = 500 — what the 0.2 s budget of issue 14
+#: at m = 500 allows on one core; the local one ~k² (1 + k / (3 x points per tile)) ≈ 4·10⁴ per
+#: point whatever m.
+EXACT_MAX_M = 500
 #: the predictors :meth:`LocalPredictor.predict` provides.
 LOCAL_PREDICTORS = PREDICTORS + ("prob_plsh_uk", "prob_plsh_ukt")
 
@@ -176,9 +183,41 @@ class LocalPredictor:
         A.setflags(write=False)
         return A
 
-    def tiles(self, pts: np.ndarray) -> list[np.ndarray]:
-        """Index sets of the prediction points per tile (<= tile_points each, deterministic)."""
-        return _spatial_blocks(pts, self.tile_points)
+    def tiles(self, pts: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+        """The tiles of the prediction points and each tile's neighbourhood: (index sets of the
+        points, (n_tiles, k) sorted sample indices).
+
+        Start from median-bisection tiles of <= tile_points points; a tile whose radius (largest
+        distance of its points to their centroid) exceeds LOCAL_COVER x the radius of its
+        neighbourhood (distance from the centroid to its k-th nearest sample) is bisected again,
+        until it holds one point: every point of a tile then has its nearest samples within
+        (1 - LOCAL_COVER) x that radius in the neighbourhood, whatever the sample density.
+        Deterministic.  With k >= m every neighbourhood is all the samples.
+        """
+        start = _spatial_blocks(pts, self.tile_points)
+        if self.k >= self.m:
+            return start, np.broadcast_to(np.arange(self.m), (len(start), self.m))
+        done_t, done_n = [], []
+        todo = start
+        while todo:
+            centres = np.array([pts[t].mean(axis=0) for t in todo])
+            dist, neigh = self.tree.query(centres, k=self.k)
+            dist = dist.reshape(len(todo), self.k)
+            neigh = neigh.reshape(len(todo), self.k)
+            nxt = []
+            for t, c, r_k, nb in zip(todo, centres, dist[:, -1], neigh):
+                radius = float(np.sqrt(np.max(np.sum((pts[t] - c) ** 2, axis=1))))
+                if t.size > 1 and radius > LOCAL_COVER * r_k:
+                    xy = pts[t, : min(2, pts.shape[1])]
+                    ax = int(np.argmax(np.ptp(xy, axis=0)))
+                    order = t[np.argsort(xy[:, ax], kind="stable")]
+                    h = t.size // 2
+                    nxt.extend([np.sort(order[:h]), np.sort(order[h:])])
+                else:
+                    done_t.append(t)
+                    done_n.append(np.sort(nb))
+            todo = nxt
+        return done_t, np.array(done_n)
 
     def predict(self, points, predictor: str = "prob_plsh", z_m: float | None = None) -> Prediction:
         """Predicted mean and variance of the CNR at ``points`` (n, d) by ``predictor``.
@@ -214,13 +253,7 @@ class LocalPredictor:
             scale = _small_sample_factor_cached(self.m) if predictor == "prob_plsh_ukt" else 1.0
         if n == 0:
             return Prediction(mean, var, predictor)
-        tiles = self.tiles(pts)
-        if self.k >= self.m:
-            neigh = np.broadcast_to(np.arange(self.m), (len(tiles), self.m))
-        else:
-            centres = np.array([pts[t].mean(axis=0) for t in tiles])
-            _, neigh = self.tree.query(centres, k=self.k)
-            neigh = np.sort(neigh.reshape(len(tiles), self.k), axis=1)
+        tiles, neigh = self.tiles(pts)
         for t, nb in zip(tiles, neigh):
             qn = self.q[nb]
             L = _phi_factor(qn, p, name)

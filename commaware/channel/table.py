@@ -751,6 +751,35 @@ def read_campaign(csv_path: str | os.PathLike, meta_path: str | os.PathLike | Ca
     return validate_frame(frame, meta, source=os.fspath(csv_path), row_numbers=lines)
 
 
+_CSV_SPECIAL = (",", '"', "\n", "\r")
+
+
+def _canonical_csv_text(frame: pd.DataFrame) -> str:
+    """``frame.to_csv(index=False, lineterminator="\\n")``, built column by column (about 5x
+    faster) when every column is finite float64 (written as repr(float), as to_csv writes it) or
+    holds non-empty strings that need no CSV quoting; otherwise by pandas itself."""
+
+    def plain(v) -> bool:
+        return isinstance(v, str) and v != "" and v == v.strip() and not any(ch in v for ch in _CSV_SPECIAL)
+
+    names = [str(c) for c in frame.columns]
+    parts = []
+    for c in frame.columns:
+        col = frame[c]
+        if col.dtype == np.float64 and np.isfinite(col.to_numpy()).all():
+            parts.append(list(map(repr, col.tolist())))
+            continue
+        values = col.tolist()
+        if col.dtype != object or not all(plain(v) for v in set(values)):
+            return frame.to_csv(index=False, lineterminator="\n")
+        parts.append(values)
+    if not all(plain(n) for n in names):
+        return frame.to_csv(index=False, lineterminator="\n")
+    lines = [",".join(names)]
+    lines.extend(map(",".join, zip(*parts)))
+    return "\n".join(lines) + "\n"
+
+
 def write_campaign(campaign: Campaign, csv_path: str | os.PathLike, meta_path: str | os.PathLike) -> None:
     """Write a campaign as canonical CSV + metadata YAML, atomically and deterministically.
 
@@ -763,7 +792,7 @@ def write_campaign(campaign: Campaign, csv_path: str | os.PathLike, meta_path: s
     if not isinstance(campaign, Campaign):
         raise TypeError(f"campaign must be a Campaign, got {type(campaign).__name__}")
     cols = [c for c in campaign.frame.columns if c != "cnr_db"]
-    text = campaign.frame[cols].to_csv(index=False, lineterminator="\n")
+    text = _canonical_csv_text(campaign.frame[cols])
     meta_text = yaml.safe_dump(meta_to_dict(campaign.meta), sort_keys=True, allow_unicode=True,
                                default_flow_style=None, width=100)
     with atomic_path(csv_path) as tmp:
