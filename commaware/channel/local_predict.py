@@ -19,7 +19,7 @@ e.g. Chilès & Delfiner 2012, 3.6; Cressie 1993, 3.2):
 
 The approximation sets the weights of the samples outside N to zero.  With the exponential
 correlation exp(-d/β) the kriging weights of far samples are screened by the near ones, so the
-error is small when N reaches a few β beyond the tile (the benchmark
+error is small once N surrounds every point of the tile with samples (the benchmark
 :mod:`commaware.channel.large_bench` and ``tests/test_local_predict.py`` measure it against
 the exact predictor).  The variance (2.3) conditioned on a subset of the samples is never below
 (2.3) conditioned on all of them, so the local σ is conservative; the block-diagonal Gram of
