@@ -55,9 +55,12 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
             raise ValueError(f"{nm}: must be an integer >= {MIN_SAMPLES}, got {v!r}")
     t0 = time.perf_counter()
     H, y, name, m, q, diam = _spatial_setup(samples, "the fast fit")
-    # ---- 1. OLS residuals (Lemma 1's path loss)
-    theta_ols, *_ = np.linalg.lstsq(H, y, rcond=None)
-    resid = y - H @ theta_ols
+    # ---- 1. OLS residuals (Lemma 1's path loss), closed form on the centred regressor (H = [1, x]:
+    # the same least-squares fit as lstsq, without its SVD; _spatial_setup refused a constant x)
+    x = H[:, 1]
+    xc = x - x.mean()
+    slope = float(xc @ y) / float(xc @ xc)
+    resid = y - y.mean() - slope * xc
     if not float(resid @ resid) > 0:
         raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
     # ---- 2. variogram beta (seeded subsample of the pairs for large m)
