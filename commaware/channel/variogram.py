@@ -31,9 +31,10 @@ FAST_VARIO_WEIGHTS = ("cressie", "counts")
 
 
 #: _pair_lags: up to this many samples the pairs come from cached upper-triangle indices (numpy
-#: only; scipy's pdist costs ~0.1-0.2 ms of argument handling per call, most of the whole pair
-#: computation at small m); above, from pdist.  Same pairs, same order, same values.
-PAIR_INDEX_MAX_M = 400
+#: only; scipy's pdist costs ~0.05 ms of argument handling per call, most of the whole pair
+#: computation at small m; measured break-even ~50 samples); above, from pdist.  Same pairs, same
+#: order, same values.
+PAIR_INDEX_MAX_M = 48
 
 
 @functools.lru_cache(maxsize=16)
