@@ -190,7 +190,9 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
                     alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta),
                     rho2_db=float(s2 * tau),
                 )
-                factor = Lv * math.sqrt(s2)
+                if want_factor:  # Lemma 2's factor of Phi = s2 V, scaled in place (Lv is not used again)
+                    Lv *= math.sqrt(s2)
+                    factor = Lv
             else:
                 full_gls = False
         else:
