@@ -173,6 +173,23 @@ def test_benchmarks_table(tmp_path):
     assert df.to_dict("records") == [{"stage": "channel", "job": "fit_x", "s": 1.5, "max_rss_mb": 120.5}]
 
 
+def test_benchmark_csv_tables_on_the_performance_page(tmp_path):
+    """A CSV under benchmarks/ (a benchmark script's table) is shown on the performance page, escaped,
+    with the caption of a known file; an unreadable one is skipped."""
+    from commaware.report.build import BENCHMARK_CAPTIONS, read_benchmark_tables
+
+    _artifacts(tmp_path, name="ok")
+    (tmp_path / "benchmarks" / "channel" / "large_campaigns.csv").write_text(
+        f"case,m,total_s,note\nfit_map,500,0.1875,{EVIL}\nfit_map,2000,0.75,\n")
+    (tmp_path / "benchmarks" / "channel" / "empty.csv").write_text("")
+    tables = read_benchmark_tables(tmp_path / "benchmarks")
+    assert [t["path"] for t in tables] == ["channel/large_campaigns.csv"]
+    assert tables[0]["rows"] == [["fit_map", 500, 0.1875, EVIL], ["fit_map", 2000, 0.75, None]]
+    perf = (_build(tmp_path) / "pages" / "performance.html").read_text()
+    assert "benchmarks/channel/large_campaigns.csv" in perf and BENCHMARK_CAPTIONS["channel/large_campaigns.csv"][:40] in perf
+    assert 'data-v="0.1875"' in perf and EVIL not in perf
+
+
 def test_solver_times_table():
     claims = [
         {"id": "ch5.t", "statement": "s", "unit": "s", "paper": 100.0, "status": "reproduced",

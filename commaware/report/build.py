@@ -116,6 +116,39 @@ def read_benchmarks(directory: str | os.PathLike) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["stage", "job", "s", "max_rss_mb"])
 
 
+#: what the benchmark tables written as CSV under benchmarks/ measure (shown above each on the
+#: performance page; a CSV not listed here is shown with its path only)
+BENCHMARK_CAPTIONS = {
+    "channel/large_campaigns.csv": (
+        "Large campaigns (issue 14, point 4): fit_fast + a 100 × 100 map per campaign size m (exact Lemma 2 up "
+        "to local_predict.EXACT_MAX_M samples, local kriging above), one BLAS thread, minimum of the repeats, "
+        "peak memory of a fresh process; targets ≤ 0.2 s (m = 500), ≤ 1 s (2,000), ≤ 5 s (20,000), ≤ 60 s "
+        "(200,000), ≤ 4 GB; RMSE/coverage on held-out simulated truth and the local map against the exact one "
+        "where both are computed; and the ingestion (read + validation) of a large CSV campaign (≤ 20 s at "
+        "1,000,000 rows). Same table: python -m commaware.channel.large_bench."),
+}
+
+
+def read_benchmark_tables(directory: str | os.PathLike, max_rows: int = 200) -> list[dict[str, Any]]:
+    """The CSV tables under ``directory`` (benchmark scripts and timing studies, wall times allowed
+    there): one dict per file with its path (relative), caption, columns and rows (at most
+    ``max_rows`` shown; ``n_rows`` is the full count).  Unreadable files are logged and skipped."""
+    root = Path(directory)
+    out = []
+    for path in sorted(root.rglob("*.csv")) if root.is_dir() else []:
+        rel = path.relative_to(root).as_posix()
+        try:
+            df = pd.read_csv(path)
+        except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+            log.warning("benchmark table %s unreadable: %s", path, exc)
+            continue
+        rows = [[None if (isinstance(v, float) and v != v) else (v.item() if hasattr(v, "item") else v) for v in r]
+                for r in df.head(max_rows).itertuples(index=False, name=None)]
+        out.append({"path": rel, "caption": BENCHMARK_CAPTIONS.get(rel, ""), "columns": [str(c) for c in df.columns],
+                    "rows": rows, "n_rows": int(len(df))})
+    return out
+
+
 def solver_times(claims: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The timing claims (unit in seconds): our time, the dissertation's, and the same formulation here.
 
@@ -252,6 +285,7 @@ def build_report(
         "per_stage": per_stage.to_dict("records"),
         "total_s": float(bench["s"].sum()) if len(bench) else 0.0,
         "solver_rows": solver_times(claims),
+        "csv_tables": read_benchmark_tables(benchmark_dir),
         "machine": machine(),
     }
     write_site(out_html, Path(pages_dir) if pages_dir is not None else Path(out_html).parent / "pages",
