@@ -72,7 +72,7 @@ properties:
         items: {enum: [det_pl, prob_pl, det_plsh, prob_plsh]}
         default: [det_pl, prob_pl, det_plsh, prob_plsh]
       real_grid_cells: {type: integer, minimum: 10, default: 80}
-      max_samples: {type: integer, minimum: 50, default: 1500, description: "prediction maps condition on at most this many samples (seeded subset)"}
+      max_samples: {type: integer, minimum: 50, default: 1500, description: "links with more samples are mapped by local (neighbourhood) kriging, commaware.channel.local_predict; exact Lemma 2 up to this many"}
     default: {}
   recovery:
     type: object
