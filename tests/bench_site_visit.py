@@ -6,7 +6,7 @@ Targets (2-core machine, sub-routes <= 2 m, proven optimal to a relative gap <= 
 5.3 high demand < 5 s, low demand < 1 s, worst of 10 seeded 7-POI instances < 10 s, a 10-POI
 instance < 60 s. The channel is the default-config workspace (config/config.yaml, site_visit).
 Issue 11: plan_visit with 7 POIs on a 100 x 100 cell map at Q/B = 20, 100, 300 bits/Hz per POI solves in
-<= 5 s (the CPU time is recorded in extra_info).
+<= 5 s (target <= 2 s of CPU; the CPU time and the search counters are recorded in extra_info).
 """
 
 import os
@@ -55,7 +55,8 @@ def test_bench_5_3(benchmark, setup, case):
     cfg, make = setup
     c = cfg["cases"][case]
     sol = _run(benchmark, make(cfg["pois_m"], c["q_bits_per_hz"], c["t_tot_s"]))
-    benchmark.extra_info.update(order=list(sol.order), length_m=sol.length_m, n_lp=sol.n_lp, n_nodes=sol.n_nodes)
+    benchmark.extra_info.update(order=list(sol.order), length_m=sol.length_m, n_lp=sol.n_lp, n_nodes=sol.n_nodes,
+                                search=sol.counts)
 
 
 @pytest.mark.parametrize("k", range(10))
@@ -65,7 +66,7 @@ def test_bench_random_7poi(benchmark, setup, k):
     xy = rng.uniform(3.0, 47.0, (8, 2))
     qb = [20.0, 100.0, 300.0][k % 3]
     sol = _run(benchmark, make(xy, qb, 300.0))
-    benchmark.extra_info.update(q_bits_per_hz=qb, n_lp=sol.n_lp, n_nodes=sol.n_nodes)
+    benchmark.extra_info.update(q_bits_per_hz=qb, n_lp=sol.n_lp, n_nodes=sol.n_nodes, search=sol.counts)
 
 
 def test_bench_10poi(benchmark, setup):
@@ -73,7 +74,7 @@ def test_bench_10poi(benchmark, setup):
     rng = np.random.default_rng([int(cfg["seed"]), 52, 100])
     xy = rng.uniform(3.0, 47.0, (11, 2))
     sol = _run(benchmark, make(xy, 100.0, 300.0))
-    benchmark.extra_info.update(n_lp=sol.n_lp, n_nodes=sol.n_nodes)
+    benchmark.extra_info.update(n_lp=sol.n_lp, n_nodes=sol.n_nodes, search=sol.counts)
 
 
 # ---------------------------------------------------------------- issue 11: plan_visit, 7 POIs, 100 x 100 cells
@@ -99,4 +100,4 @@ def test_bench_plan_visit_7poi_100x100(benchmark, map100, qb):
     assert plan.status == "optimal" and plan.gap <= 1e-6
     assert sorted(plan.order) == list(range(8))
     benchmark.extra_info.update(q_bits_per_hz=qb, cpu_s=cpu["s"], energy_j=plan.energy_j, order=list(plan.order),
-                                solve_time_s=plan.solve_time_s, target_s=5.0)
+                                solve_time_s=plan.solve_time_s, target_s=5.0, target_cpu_s=2.0, search=plan.search)

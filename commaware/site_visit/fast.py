@@ -21,8 +21,15 @@ filtered with causality-aware Lagrangian bounds (:mod:`.causal_bound`: the stop 
 at the incumbents' stop duals, the rest solved exactly by a polymatroid greedy; first on ranges
 of final positions, halved until pruned, then per position with a short bisection on the
 price) and the exact causality-free value of the order (:func:`relaxed_order_bound`) before
-their LP is solved. Pruning uses ``bound >= incumbent (1 - rel_gap)``, so the
-returned solution is optimal to ``rel_gap`` (default 1e-6) of (5.26).
+their LP is solved. Partial orders that survive the additive bound are also bounded with the
+causality-aware bound of :mod:`.prefix_bound` (the fixed legs' time and causality kept
+exactly, the rest of the time on the best channel the completion can reach): at high demand
+the additive bound is weak (the energy comes from the time pressure) and this one prunes
+before the leaves; it is skipped once it has pruned under 2 % of 100 or more partial orders
+(a low-demand instance), which changes only the work, never the result. Optionally
+(``stop_levels`` > 1) the stop price of the additive bound is chosen per group of final
+positions (:func:`stop_level_tables`). Pruning uses ``bound >= incumbent (1 - rel_gap)``, so
+the returned solution is optimal to ``rel_gap`` (default 1e-6) of (5.26).
 """
 
 from __future__ import annotations
@@ -36,9 +43,10 @@ import numpy as np
 from .causal_bound import best_causal_bound, prune_positions, truncate_trajectory
 from .order_lp import (OrderLPResult, g_price, order_dual_bound, order_dual_bounds_all_k, relaxed_bounds_all_k,
                        relaxed_order_bound, solve_order_lp)
+from .prefix_bound import PrefixBound
 from .problem import SiteVisitProblem, Trajectory, trajectory
 
-__all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "evaluate_order"]
+__all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "stop_groups", "stop_level_tables", "evaluate_order"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,6 +76,7 @@ class SiteVisitSolution:
     n_lp: int = 0
     n_nodes: int = 0
     t_mo: np.ndarray | None = None  # solver's motion times (plain MILP); None = l/v_max
+    counts: dict | None = None  # search counters (fast path): LPs, nodes, leaves, tables, pruning by bound
 
     @property
     def length_m(self) -> float:
@@ -128,33 +137,115 @@ def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None
     ``mu=None`` takes mu = max(-g) over every sub-route (then no stop term is needed);
     otherwise each stop-capable sub-route adds s_max * min(0, g + mu), with s_max >= the
     stop budget T - L/v_max of every order (valid because each s_h <= s_max)."""
-    flat = flat or _Flat(p)
-    r, v, km = p.comm.r, p.motion.v_max, p.motion.kappa_m
+    g = _prices(p, lam, nu, flat or _Flat(p))
+    if mu is None:
+        mu, smax = g["mu_max"], 0.0
+    else:
+        mu, smax = max(float(mu), 0.0), float(s_max)
+    return _tables_at(p, g, mu, smax)
+
+
+def _prices(p: SiteVisitProblem, lam: float, nu, flat: _Flat) -> dict:
+    """g of every sub-route at bit price lambda and causality prices nu: per leg position on the
+    E sub-routes (``g_pos``), on the final routes (``gfin``, price lambda: pi_n = 0), and the
+    largest -g over the instance (``mu_max``)."""
+    r = p.comm.r
     n = p.m - 1
     pi = _suffix(np.asarray(nu, dtype=float), n)
     fins = [(i, j, fr) for i, fl in enumerate(p.finals) for j, fr in enumerate(fl)]
     gfin = [g_price(fr.einv / p.comm.k, lam, r) for (_, _, fr) in fins]
     g_pos = [g_price(flat.w, lam - pi[k], r) for k in range(n)]
-    if mu is None:
-        gmin = min(0.0, min(float(g[: int(fr.n_acpt[-1]) + 1].min()) for g, (_, _, fr) in zip(gfin, fins)))
-        for g in g_pos:
-            gmin = min(gmin, float(g.min()))
-        mu, smax = -gmin, 0.0
-    else:
-        mu, smax = max(float(mu), 0.0), float(s_max)
+    g_edges = min([0.0] + [float(g.min()) for g in g_pos])
+    gmin = min(g_edges, min(float(g[: int(fr.n_acpt[-1]) + 1].min()) for g, (_, _, fr) in zip(gfin, fins)))
+    return {"lam": lam, "pi": pi, "fins": fins, "gfin": gfin, "g_pos": g_pos, "g_edges": g_edges,
+            "mu_max": -gmin, "flat": flat}
+
+
+def _tables_at(p: SiteVisitProblem, g: dict, mu: float, smax: float):
+    """(W, F, const) of :func:`lagrangian_tables` at stop price mu from the prices ``g``."""
+    flat, pi = g["flat"], g["pi"]
+    v, km = p.motion.v_max, p.motion.kappa_m
+    n = p.m - 1
     W = np.full((n, p.m, p.m), np.inf)
     for k in range(n):
-        per = km * flat.d + flat.d / v * (g_pos[k] + mu) + smax * np.minimum(0.0, g_pos[k] + mu)
+        per = km * flat.d + flat.d / v * (g["g_pos"][k] + mu) + smax * np.minimum(0.0, g["g_pos"][k] + mu)
         sums = np.add.reduceat(per, flat.starts)
         W[k, flat.ii, flat.jj] = sums - p.q_norm[flat.jj] * pi[k + 1]
     F = [[None] * len(fl) for fl in p.finals]
-    for g, (i, j, fr) in zip(gfin, fins):
-        per = km * fr.d_m + fr.d_m / v * (g + mu)
+    for gf, (i, j, fr) in zip(g["gfin"], g["fins"]):
+        per = km * fr.d_m + fr.d_m / v * (gf + mu)
         cum = np.concatenate([[0.0], np.cumsum(per)])
-        stop_term = np.cumsum(smax * np.minimum(0.0, g[fr.n_acpt] + mu))
+        stop_term = np.cumsum(smax * np.minimum(0.0, gf[fr.n_acpt] + mu))
         F[i][j] = cum[fr.n_acpt] + stop_term  # motion up to (not through) N_k, stops at N_1..N_k
-    const = lam * p.q_tot_norm - mu * p.t_tot_s - p.q_norm[0] * pi[0]
+    const = g["lam"] * p.q_tot_norm - mu * p.t_tot_s - p.q_norm[0] * pi[0]
     return W, F, const
+
+
+def stop_groups(p: SiteVisitProblem, n_levels: int, flat: _Flat | None = None) -> tuple[int, list]:
+    """Partition of the final positions (i, j, k) into at most ``n_levels`` groups by the best
+    channel a stop may use: w_k = min(w_E, min_{k' <= k} w(N_k')), w = E{1/Upsilon}/K and w_E the
+    least w over every E sub-route of the instance (lambda-free: g is monotone in w). Returns
+    (number of groups, per final route L_{i,j} the group index of each position k); group 0
+    holds the positions that reach no channel better than w_E."""
+    flat = flat or _Flat(p)
+    w_e = float(flat.w.min())
+    wk = {(i, j): np.minimum(w_e, np.minimum.accumulate(fr.einv[fr.n_acpt] / p.comm.k))
+          for i, fl in enumerate(p.finals) for j, fr in enumerate(fl)}
+    vals = np.unique(np.concatenate(list(wk.values())))[::-1]  # descending; vals[0] == w_e
+    chunks = [vals[:1]] + [c for c in np.array_split(vals[1:], max(1, n_levels - 1)) if c.size] if n_levels > 1 \
+        else [vals]
+    lo = np.array([c[-1] for c in chunks])  # the least w of each group (descending)
+    grp = [[None] * len(fl) for fl in p.finals]
+    for (i, j), w in wk.items():
+        grp[i][j] = np.minimum(np.searchsorted(-lo, -w, side="left"), len(chunks) - 1).astype(int)
+    return len(chunks), grp
+
+
+def stop_level_tables(p: SiteVisitProblem, lam: float, nu, groups: tuple[int, list], flat: _Flat | None = None,
+                      mu: float | None = None, s_max: float = 0.0, only: int | None = None) -> list:
+    """The additive bound of :func:`lagrangian_tables` with the stop price chosen per group of
+    final positions (:func:`stop_groups`): one (mu_g, W_g, F_g, const_g) per group, F_g finite
+    only on the group's own positions (``only``: that group alone).
+
+    Why it is valid (it never removes the optimum). For an order o stopping at final position k
+    of route L_{i,j}, the fixed-order LP is bounded below by its Lagrangian dual with the stop
+    budget kept as a constraint (:func:`.order_lp.order_dual_bound`):
+
+        J_o,k >= lambda Q/B - sum_u Q_{o_u}/B pi_u + sum_h tau_h g_h + S_o,k gamma_o,k + kappa_M L_o,k,
+
+    S_o,k = T - L_o,k / v_max >= 0 (else the LP is infeasible), gamma_o,k = min g over the
+    sub-routes where (5.26) allows a stop: every E sub-route of o and the acceptable indices
+    N_0..N_k of L_{i,j}. Hence gamma_o,k >= -mu_k, mu_k = -min(g_E, min_{k' <= k} g(N_k')),
+    g_E the least g over every E sub-route of the instance at every leg position (independent
+    of o), and for any mu >= mu_k, S_o,k gamma_o,k >= -mu S_o,k. With mu fixed, -mu S_o,k =
+    -mu T + sum_h mu tau_h is additive over the legs: the bound is the table of
+    :func:`lagrangian_tables` at that mu. Group g uses mu_g = max of mu_k over its positions
+    (>= mu_k for each member) and keeps only its positions in F_g, so the Held-Karp minimum over
+    the completions of a partial order within group g is <= the LP value of every completion
+    ending at a position of g; the search takes, per group, the best of its tables (each table
+    may use other prices lambda, nu) and then the least over the groups. With one group this
+    is the instance-wide mu = max(-g) of :func:`lagrangian_tables`. ``mu`` given: the
+    stop-price variant of :func:`lagrangian_tables` (valid for every position), restricted to
+    each group."""
+    g = _prices(p, lam, nu, flat or _Flat(p))
+    n_g, grp = groups
+    out = []
+    for a in range(n_g) if only is None else [only]:
+        if mu is None:
+            m_a = 0.0
+            for gf, (i, j, fr) in zip(g["gfin"], g["fins"]):
+                sel = grp[i][j] == a
+                if sel.any():
+                    m_a = max(m_a, -min(g["g_edges"], float(np.minimum.accumulate(gf[fr.n_acpt])[sel].min())))
+            W, F, const = _tables_at(p, g, m_a, 0.0)
+        else:
+            m_a = max(float(mu), 0.0)
+            W, F, const = _tables_at(p, g, m_a, float(s_max))
+        for i, row in enumerate(F):
+            for j in range(len(row)):
+                F[i][j] = np.where(grp[i][j] == a, F[i][j], np.inf)
+        out.append((m_a, W, F, const))
+    return out
 
 
 def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -181,53 +272,94 @@ def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 24,
                      time_limit_s: float = 600.0, stop_price_tables: bool = True,
-                     causal_bound: bool = True) -> SiteVisitSolution:
-    """Solve (5.26) exactly by branch and bound over visiting orders (module docstring)."""
+                     causal_bound: bool = True, stop_levels: int = 1, prefix_bound: bool = True) -> SiteVisitSolution:
+    """Solve (5.26) exactly by branch and bound over visiting orders (module docstring).
+
+    ``stop_levels``: number of groups of final positions with their own stop price and bit
+    price in the additive bound (:func:`stop_level_tables`; 1 = one instance-wide stop price).
+    ``prefix_bound``: also prune partial orders with the causality-aware bound of
+    :mod:`.prefix_bound` (exact time and causality of the fixed legs).
+    Counters of the search are in ``counts`` of the solution."""
     t0 = time.perf_counter()
     m = p.m
     n = m - 1
     if n > 14:
         raise ValueError(f"xy_m: {n} POIs is beyond the exact order search (<= 14)")
+    if not (isinstance(stop_levels, (int, np.integer)) and stop_levels >= 1):
+        raise ValueError(f"stop_levels: must be an integer >= 1, got {stop_levels!r}")
     L = p.length_matrix()
     full = (1 << n) - 1
     Clen = _held_karp(np.broadcast_to(L, (n, m, m)), np.zeros(m))
     vt = p.motion.v_max * p.t_tot_s
     flat = _Flat(p)
+    groups = stop_groups(p, int(stop_levels), flat)
+    n_g = groups[0]
+    gk = groups[1]
 
-    tables: list = []  # dicts: lam, nu, W, F, C, const
-
+    # tables: prices (lam, nu) of every table; stacked over tables t and groups a: W (t, a, n, m, m),
+    # Held-Karp C (t, a, 2^n, m), const (t, a), and per final (v, j) the value F + const of every
+    # final position in its own group, fk[v][j] (t, K)
+    meta: list = []  # per table: lam, nu, auto
+    st = {"W": None, "C": None, "const": None, "fk": None}
     s_max = max(0.0, p.t_tot_s - Clen[full, 0] / p.motion.v_max)
 
-    def make(lam, nu, mu=None):
-        W, F, const = lagrangian_tables(p, lam, nu, flat, mu, s_max)
-        fmin = np.array([min(float(np.min(x)) for x in row) for row in F])
-        return {"lam": lam, "nu": np.asarray(nu, dtype=float), "W": W, "F": F, "const": const, "auto": mu is None,
-                "C": _held_karp(W, fmin)}
+    def group_table(lam, nu, mu=None, only=None):
+        out = []
+        for (_, W, F, const) in stop_level_tables(p, lam, nu, groups, flat, mu, s_max, only):
+            fmin = np.array([min(float(np.min(x)) for x in row) for row in F])
+            out.append((W, _held_karp(W, fmin), F, const))
+        return out
 
-    def root(lam):
-        t = make(lam, ())
-        return t["C"][full, 0] + t["const"], t
+    def add(lam, nu, mu=None, parts=None):
+        parts = parts or group_table(lam, nu, mu)
+        W = np.stack([x[0] for x in parts])[None]
+        C = np.stack([x[1] for x in parts])[None]
+        const = np.array([x[3] for x in parts])[None]
+        fk = [[None] * len(fl) for fl in p.finals]
+        for v, fl in enumerate(p.finals):
+            for j in range(len(fl)):
+                fk[v][j] = (np.choose(gk[v][j], [x[2][v][j] + x[3] for x in parts]))[None]
+        if st["W"] is None:
+            st.update(W=W, C=C, const=const, fk=fk)
+        else:
+            st["W"] = np.concatenate([st["W"], W])
+            st["C"] = np.concatenate([st["C"], C])
+            st["const"] = np.concatenate([st["const"], const])
+            st["fk"] = [[np.concatenate([st["fk"][v][j], fk[v][j]]) for j in range(len(row))]
+                        for v, row in enumerate(st["fk"])]
+        meta.append({"lam": lam, "nu": np.asarray(nu, dtype=float), "auto": mu is None})
 
-    # lambda for the root table: maximise the (concave) root bound, golden section on log(lambda)
+    # lambda of the root tables: per group, maximise the group's root bound (golden section on log(lambda))
     a_max = float(np.max(np.diff(np.exp2(p.comm.r)) / np.diff(p.comm.r)))
     w_min = min(float(flat.w.min()), min(float(fr.einv.min()) for fl in p.finals for fr in fl) / p.comm.k)
     gr = (math.sqrt(5) - 1) / 2
-    a_, b_ = math.log(w_min * 1e-3), math.log(w_min * a_max * 4.0)
-    x1, x2 = b_ - gr * (b_ - a_), a_ + gr * (b_ - a_)
-    (f1, t1), (f2, t2) = root(math.exp(x1)), root(math.exp(x2))
-    for _ in range(20):
-        if f1 < f2:
-            a_, x1, f1, t1 = x1, x2, f2, t2
-            x2 = a_ + gr * (b_ - a_)
-            f2, t2 = root(math.exp(x2))
-        else:
-            b_, x2, f2, t2 = x2, x1, f1, t1
-            x1 = b_ - gr * (b_ - a_)
-            f1, t1 = root(math.exp(x1))
-    tables.append(t1 if f1 >= f2 else t2)
+    root_lams = []
+    for a in range(n_g):
+        def root(lam):
+            W, C, F, const = group_table(lam, (), only=a)[0]
+            return float(C[full, 0] + const)
+
+        a_, b_ = math.log(w_min * 1e-3), math.log(w_min * a_max * 4.0)
+        x1, x2 = b_ - gr * (b_ - a_), a_ + gr * (b_ - a_)
+        f1, f2 = root(math.exp(x1)), root(math.exp(x2))
+        for _ in range(20):
+            if f1 < f2:
+                a_, x1, f1 = x1, x2, f2
+                x2 = a_ + gr * (b_ - a_)
+                f2 = root(math.exp(x2))
+            else:
+                b_, x2, f2 = x2, x1, f1
+                x1 = b_ - gr * (b_ - a_)
+                f1 = root(math.exp(x1))
+        lam_a = math.exp(x1 if f1 >= f2 else x2)
+        if lam_a not in root_lams:
+            root_lams.append(lam_a)
+    for lam_a in root_lams:
+        add(lam_a, ())
 
     best = {"energy": math.inf, "tr": None, "res": None}
-    stats = {"lp": 0, "nodes": 0, "pruned": math.inf, "causal": 0}
+    stats = {"lp": 0, "nodes": 0, "pruned": math.inf, "causal": 0, "leaves": 0, "leaf_table": 0, "leaf_dual": 0,
+             "leaf_range": 0, "leaf_relaxed": 0, "leaf_causal": 0, "prefix_bounds": 0, "prefix_pruned": 0}
     stop_prices: list = []  # stop-budget duals of the incumbent LPs (prices for the causal bound)
 
     def thresh():
@@ -240,45 +372,52 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
             return True
         return False
 
-    def prefix_of(order, t):
-        W = t["W"]
-        return float(sum(W[r, order[r], order[r + 1]] for r in range(len(order) - 1)))
-
     def sync(order, prefix):
-        while len(prefix) < len(tables):
-            prefix.append(prefix_of(order, tables[len(prefix)]))
+        """Extend the prefix weights (t, a) of ``order`` to tables added since they were computed."""
+        t_have = prefix[0].shape[0]
+        if t_have < len(meta):
+            W = st["W"][t_have:]
+            ext = sum((W[:, :, r, order[r], order[r + 1]] for r in range(len(order) - 1)),
+                      np.zeros(W.shape[:2]))
+            prefix[0] = np.concatenate([prefix[0], ext])
 
     def leaf(order, prefix):
+        stats["leaves"] += 1
         v = order[-1]
         for j, fr in enumerate(p.finals[v]):
             nk = fr.n_acpt.size
-            tb = np.max([prefix[t] + tab["F"][v][j] + tab["const"] for t, tab in enumerate(tables)], axis=0)
+            tb = np.max(prefix[0][:, gk[v][j]] + st["fk"][v][j], axis=0)
             live = np.flatnonzero(tb < thresh())
             if live.size < nk:
                 stats["pruned"] = min(stats["pruned"], float(np.min(tb[tb >= thresh()])))
             if live.size == 0:
+                stats["leaf_table"] += 1
                 continue
             tr_full = trajectory(p, order, j, int(live.max()))
-            db = np.max([order_dual_bounds_all_k(p, tr_full, t["lam"], t["nu"]) for t in tables[-4:] if t["auto"]],
+            db = np.max([order_dual_bounds_all_k(p, tr_full, t["lam"], t["nu"]) for t in meta[-4:] if t["auto"]],
                         axis=0)
             b = np.maximum(tb[: db.size], db)
             live = [int(k) for k in live if not prune(float(b[k]))]
             if not live:
+                stats["leaf_dual"] += 1
                 continue
             if causal_bound and stop_prices:  # causal bounds on ranges of positions, halved until pruned
                 stats["causal"] += 1
                 live, least = prune_positions(p, tr_full, live, stop_prices[-2:], thresh())
                 stats["pruned"] = min(stats["pruned"], least)
                 if not live:
+                    stats["leaf_range"] += 1
                     continue
             rb = relaxed_bounds_all_k(p, tr_full, live)
             for k, r_b in sorted(zip(live, rb), key=lambda x: x[1]):
                 if prune(float(r_b)):
+                    stats["leaf_relaxed"] += 1
                     continue
                 tr = truncate_trajectory(p, tr_full, int(k))
                 if causal_bound and stop_prices:
                     stats["causal"] += 1
                     if prune(best_causal_bound(p, tr, stop_prices[-3:][::-1], thresh())):
+                        stats["leaf_causal"] += 1
                         continue
                 res = solve_order_lp(p, tr)
                 stats["lp"] += 1
@@ -288,13 +427,15 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
                     raise RuntimeError(f"fixed-order LP of {order} ended with status {res.status}")
                 if res.energy_j < best["energy"]:
                     best.update(energy=res.energy_j, tr=tr, res=res)
-                    if len(tables) < max_tables and math.isfinite(res.bit_price):
-                        tables.append(make(res.bit_price, res.causal_prices))
+                    if len(meta) < max_tables and math.isfinite(res.bit_price):
+                        add(res.bit_price, res.causal_prices)
                         if stop_price_tables:
-                            tables.append(make(res.bit_price, res.causal_prices, res.stop_price))
+                            add(res.bit_price, res.causal_prices, res.stop_price)
                         sync(order, prefix)
 
-    def dfs(order, S, prefix, length):
+    pb = PrefixBound(p, Clen) if prefix_bound else None
+
+    def dfs(order, S, prefix, length, w_pre=math.inf):
         stats["nodes"] += 1
         if time.perf_counter() - t0 > time_limit_s:
             raise TimeoutError
@@ -302,23 +443,31 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
         sync(order, prefix)
         if length + Clen[S, v] > vt + 1e-9:
             return
-        if prune(max(prefix[t] + tab["C"][S, v] + tab["const"] for t, tab in enumerate(tables))):
+        pre = prefix[0]
+        if prune(float(np.min(np.max(pre + st["C"][:, :, S, v] + st["const"], axis=0)))):
             return
+        if pb is not None and math.isfinite(thresh()) and not (
+                stats["prefix_bounds"] >= 100 and stats["prefix_pruned"] < 0.02 * stats["prefix_bounds"]):
+            stats["prefix_bounds"] += 1
+            if prune(pb.value(order, S, length, w_pre)):
+                stats["prefix_pruned"] += 1
+                return
         if S == 0:
             leaf(order, prefix)
             return
         pos = len(order) - 1
         kids = [u for u in range(1, m) if (S >> (u - 1)) & 1]
-        guide = [t for t in tables if t["auto"]][-1]
-        kids.sort(key=lambda u: guide["W"][pos, v, u] + guide["C"][S ^ (1 << (u - 1)), u])
+        ig = [t for t, x in enumerate(meta) if x["auto"]][-1]
+        kids.sort(key=lambda u: float(np.min(pre[ig] + st["W"][ig, :, pos, v, u] + st["const"][ig]
+                                             + st["C"][ig, :, S ^ (1 << (u - 1)), u])))
         for u in kids:
             sync(order, prefix)
-            dfs(order + (u,), S ^ (1 << (u - 1)),
-                [prefix[t] + tab["W"][pos, v, u] for t, tab in enumerate(tables)], length + L[v, u])
+            dfs(order + (u,), S ^ (1 << (u - 1)), [prefix[0] + st["W"][:, :, pos, v, u]], length + L[v, u],
+                min(w_pre, float(pb.e_min[v, u]) if pb is not None else math.inf))
 
     status = "optimal"
     try:
-        dfs((0,), full, [0.0], 0.0)
+        dfs((0,), full, [np.zeros((len(meta), n_g))], 0.0)
     except TimeoutError:
         status = "time_limit"
     if best["tr"] is None:
@@ -327,6 +476,13 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
     lb = min(inc, stats["pruned"]) if status == "optimal" else -math.inf
     gap = max(0.0, (inc - lb) / max(abs(inc), 1e-12)) if math.isfinite(lb) else math.inf
     res, tr = best["res"], best["tr"]
+    counts = {"n_lp": stats["lp"], "n_nodes": stats["nodes"], "n_leaves": stats["leaves"],
+              "n_tables": len(meta), "n_stop_groups": n_g, "n_prefix_bounds": stats["prefix_bounds"],
+              "n_prefix_pruned": stats["prefix_pruned"], "n_causal_bounds": stats["causal"],
+              "leaves_pruned_by": {"table": stats["leaf_table"], "dual": stats["leaf_dual"],
+                                   "causal_range": stats["leaf_range"]},
+              "positions_pruned_by": {"relaxed": stats["leaf_relaxed"], "causal": stats["leaf_causal"]}}
     return SiteVisitSolution(tr.order, tr.final_route, tr.final_pos, tr, res.t_tr, res.t_st, res.energy_j,
                              res.comm_energy_j, res.motion_energy_j, status, gap, lb,
-                             time.perf_counter() - t0, "order_branch_and_bound", stats["lp"], stats["nodes"])
+                             time.perf_counter() - t0, "order_branch_and_bound", stats["lp"], stats["nodes"],
+                             counts=counts)

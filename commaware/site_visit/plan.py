@@ -91,6 +91,7 @@ class VisitPlan:
     times_s: dict
     baseline: dict | None
     defaults: dict
+    search: dict | None = None  # counters of the exact search (LPs, nodes, leaves, bounds); not in as_dict
 
     def as_dict(self) -> dict[str, Any]:
         return {"order": list(self.order), "station_point_m": self.station_point_m.tolist(),
@@ -201,4 +202,4 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
                 "status": res.status, "order": list(sol.order)}
     return VisitPlan(tuple(int(o) for o in sol.order), station, _stop_points(route), route, sol.energy_j,
                      sol.comm_energy_j, sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s,
-                     _times(route), base, defaults)
+                     _times(route), base, defaults, sol.counts)

@@ -1,0 +1,122 @@
+"""A causality-aware lower bound on every completion of a partial visiting order of (5.26).
+
+The additive Lagrangian bound of :mod:`.fast` prices the causality rows and the stop budget
+once per table; at high demand (Q close to R_max T) it is weak: the root bound of the 7-POI
+acceptance case at Q/B = 300 bits/Hz per POI is ~0.6 kJ for an optimum of ~23.5 kJ, because
+the energy then comes from the time pressure (bits that must leave far from the station,
+as soon as they are gathered) and no fixed price sees it. This bound keeps the time and the
+causality of the fixed part exactly.
+
+Partial order o_0..o_d (legs 0..d-1 fixed, arrival at v = o_d after the length l_P), remaining
+POIs R. Every completion (the legs through R, the final route, the stops) and its fixed-order
+LP (:mod:`.order_lp`, Theorem 6.1: tau = l/v_max) satisfy:
+
+- the prefix legs keep their sub-routes, motion times and causality rows
+  sum_{h in legs 0..r} q_h <= Qcum_r (r < d: these right-hand sides are known);
+- everything else happens in the remaining time T_rem = T - l_P / v_max: the completion legs
+  (length L_c >= L_R = the shortest path from v through R, so at least L_R / v_max seconds, on
+  sub-routes whose channel is no better than w_B, the best over the E sub-routes among R and v),
+  the final route and all the stops (on sub-routes no better than w_A, the best channel over
+  the prefix, the completion edges and the final routes of the possible last nodes).
+
+Relaxation (each step can only lower the optimum): drop the causality rows r >= d (the
+completion's and the unknown right-hand sides), give the completion L_R / v_max seconds at
+channel w_B (pool B) and T_rem - L_R / v_max seconds at channel w_A (pool A): a completion
+spends L_c / v_max >= L_R / v_max seconds on its legs at channels >= w_B, so moving its excess
+leg time into pool A (channel w_A <= w_B) and its other time (<= T_rem - L_c / v_max) there
+too only lowers the cost. The cost of sending q bits/Hz in t seconds on channel w is at least
+the convex piecewise-linear min over time sharing of the rates (Lemma 20): pieces of
+capacity t (R^{l+1} - R^l) and marginal cost w a_l, a_l = (2^{R^{l+1}} - 2^{R^l}) /
+(R^{l+1} - R^l). What is left is a linear cost over pieces with capacities, a chain of nested
+prefix rows and the demand: a truncated polymatroid, minimised exactly by the greedy
+(:func:`.causal_bound.chain_greedy`, Edmonds 1970). Adding the motion energy kappa_M (l_P +
+L_R) (a lower bound on kappa_M L) gives a lower bound on the LP value of every completion and
+every final position; if the greedy cannot meet the demand, no completion is feasible.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .causal_bound import chain_greedy
+from .problem import SiteVisitProblem
+
+__all__ = ["PrefixBound"]
+
+
+class PrefixBound:
+    """Precomputed pieces of every E sub-route and the channels w_A, w_B by (R, v) of one
+    instance; :meth:`value` is the bound of the module docstring for a partial order."""
+
+    def __init__(self, p: SiteVisitProblem, shortest_rest_m: np.ndarray):
+        self.p = p
+        r = p.comm.r
+        self.dr = np.diff(r)
+        self.a = np.diff(np.exp2(r)) / self.dr
+        self.v = p.motion.v_max
+        self.rest_m = shortest_rest_m  # (2^n, m): shortest path from v through the POIs of R
+        m, n = p.m, p.m - 1
+        k = p.comm.k
+        self.cost, self.cap = {}, {}
+        e_min = np.full((m, m), np.inf)
+        for (i, j), e in p.edges.items():
+            w = e.einv / k
+            self.cost[(i, j)] = (w[:, None] * self.a[None, :]).ravel()
+            self.cap[(i, j)] = ((e.d_m / self.v)[:, None] * self.dr[None, :]).ravel()
+            e_min[i, j] = float(w.min())
+        f_min = np.array([min(float(fr.einv.min()) for fr in fl) / k for fl in p.finals])
+        self.e_min = e_min
+        subsets = np.arange(1 << n)
+        bits = ((subsets[:, None] >> np.arange(n)[None, :]) & 1).astype(bool)  # POI u = bit u-1
+        inside = np.full(1 << n, np.inf)  # best edge channel with both ends in R
+        fin_r = np.full(1 << n, np.inf)  # best final-route channel of a node of R
+        for s in range(1, 1 << n):
+            nodes = np.flatnonzero(bits[s]) + 1
+            inside[s] = e_min[np.ix_(nodes, nodes)].min() if nodes.size > 1 else np.inf
+            fin_r[s] = f_min[nodes].min()
+        into = np.full((1 << n, m), np.inf)  # best channel of an edge v -> R
+        for v in range(m):
+            for s in range(1, 1 << n):
+                into[s, v] = e_min[v, np.flatnonzero(bits[s]) + 1].min()
+        self.w_b = np.minimum(inside[:, None], into)  # (2^n, m); inf for R empty
+        # w_A without the prefix: completion edges and the final routes of the possible last nodes
+        self.w_a_rest = np.minimum(self.w_b, np.where(subsets[:, None] == 0, f_min[None, :], fin_r[:, None]))
+        self.qcum_cache: dict = {}
+
+    def value(self, order: tuple, S: int, length_m: float, w_prefix_min: float) -> float:
+        """Lower bound (J) on every completion of ``order`` (remaining POI bit-set ``S``, prefix
+        length ``length_m``, best channel on the prefix ``w_prefix_min``); ``inf`` if none is
+        feasible."""
+        p = self.p
+        v = order[-1]
+        d = len(order) - 1
+        t_rem = p.t_tot_s - length_m / self.v
+        t_b = float(self.rest_m[S, v]) / self.v
+        t_a = t_rem - t_b
+        if t_a < -1e-9:
+            return math.inf
+        t_a = max(t_a, 0.0)
+        w_a = min(w_prefix_min, float(self.w_a_rest[S, v]))
+        costs, caps, rows = [], [], []
+        for r_ in range(d):
+            c = self.cost[(order[r_], order[r_ + 1])]
+            costs.append(c)
+            caps.append(self.cap[(order[r_], order[r_ + 1])])
+            rows.append(np.full(c.size, r_))
+        costs.append(w_a * self.a)
+        caps.append(t_a * self.dr)
+        rows.append(np.full(self.a.size, d))
+        if S and t_b > 0:
+            costs.append(float(self.w_b[S, v]) * self.a)
+            caps.append(t_b * self.dr)
+            rows.append(np.full(self.a.size, d))
+        cost, cap, row = np.concatenate(costs), np.concatenate(caps), np.concatenate(rows)
+        srt = np.argsort(cost, kind="stable")
+        qcum = np.cumsum(p.q_norm[list(order[:d])]) if d else np.zeros(0)
+        fill = chain_greedy(cap[srt], row[srt], np.append(qcum, p.q_tot_norm))
+        if fill is None:
+            return math.inf
+        rest = float(self.rest_m[S, v])
+        return float(fill @ cost[srt]) + p.motion.kappa_m * (length_m + rest)
