@@ -20,11 +20,15 @@ LP (:mod:`.order_lp`, Theorem 6.1: tau = l/v_max) satisfy:
   the prefix, the completion edges and the final routes of the possible last nodes).
 
 Relaxation (each step can only lower the optimum): drop the causality rows r >= d (the
-completion's and the unknown right-hand sides), give the completion L_R / v_max seconds at
-channel w_B (pool B) and T_rem - L_R / v_max seconds at channel w_A (pool A): a completion
-spends L_c / v_max >= L_R / v_max seconds on its legs at channels >= w_B, so moving its excess
-leg time into pool A (channel w_A <= w_B) and its other time (<= T_rem - L_c / v_max) there
-too only lowers the cost. The cost of sending q bits/Hz in t seconds on channel w is at least
+completion's and the unknown right-hand sides); give the completion, for each u in R, t_u =
+(the shortest edge into u from R and v) / v_max seconds at channel w_in(u) (the best channel
+of those edges), L_R / v_max - sum_u t_u seconds at channel w_B (pool B) and T_rem - L_R /
+v_max seconds at channel w_A (pool A). A completion enters each u of R by exactly one leg,
+of length >= t_u v_max and on channels >= w_in(u); the rest of its leg time, L_c / v_max -
+sum_u t_u >= L_R / v_max - sum_u t_u, is on channels >= w_B: moving the first L_R / v_max -
+sum_u t_u seconds of it into pool B, its excess leg time into pool A (channel w_A <= w_B) and
+its other time (<= T_rem - L_c / v_max) there too only lowers the cost (sum_u t_u <= L_R /
+v_max: a path through R has one in-edge per u). The cost of sending q bits/Hz in t seconds on channel w is at least
 the convex piecewise-linear min over time sharing of the rates (Lemma 20): pieces of
 capacity t (R^{l+1} - R^l) and marginal cost w a_l, a_l = (2^{R^{l+1}} - 2^{R^l}) /
 (R^{l+1} - R^l). What is left is a linear cost over pieces with capacities, a chain of nested
@@ -68,6 +72,7 @@ class PrefixBound:
             e_min[i, j] = float(w.min())
         f_min = np.array([min(float(fr.einv.min()) for fr in fl) / k for fl in p.finals])
         self.e_min = e_min
+        self.len_m = p.length_matrix()
         subsets = np.arange(1 << n)
         bits = ((subsets[:, None] >> np.arange(n)[None, :]) & 1).astype(bool)  # POI u = bit u-1
         inside = np.full(1 << n, np.inf)  # best edge channel with both ends in R
@@ -109,9 +114,16 @@ class PrefixBound:
         caps.append(t_a * self.dr)
         rows.append(np.full(self.a.size, d))
         if S and t_b > 0:
-            costs.append(float(self.w_b[S, v]) * self.a)
-            caps.append(t_b * self.dr)
-            rows.append(np.full(self.a.size, d))
+            # the leg into each u of R: at least t_u = min in-edge length / v_max seconds on
+            # channels >= w_in(u) (in-edges from R and v); the rest of L_R / v_max on channels >= w_B
+            rem = np.flatnonzero((S >> np.arange(p.m - 1)) & 1) + 1
+            src = np.append(rem, v)
+            w_in = self.e_min[np.ix_(src, rem)].min(axis=0)
+            t_in = self.len_m[np.ix_(src, rem)].min(axis=0) / self.v
+            t_extra = max(t_b - float(t_in.sum()), 0.0)
+            costs += [(w_in[:, None] * self.a[None, :]).ravel(), float(self.w_b[S, v]) * self.a]
+            caps += [(t_in[:, None] * self.dr[None, :]).ravel(), t_extra * self.dr]
+            rows.append(np.full(rem.size * self.a.size + self.a.size, d))
         cost, cap, row = np.concatenate(costs), np.concatenate(caps), np.concatenate(rows)
         srt = np.argsort(cost, kind="stable")
         qcum = np.cumsum(p.q_norm[list(order[:d])]) if d else np.zeros(0)
