@@ -13,7 +13,7 @@ import pytest
 
 from commaware.site_visit.fast import _Flat, _held_karp, solve_site_visit, stop_groups, stop_level_tables
 from commaware.site_visit.order_lp import solve_order_lp
-from commaware.site_visit.prefix_bound import PrefixBound
+from commaware.site_visit.prefix_bound import PrefixBound, _coarsen, _min_stair
 from commaware.site_visit.problem import trajectory
 from test_site_visit_milp import instance
 
@@ -138,3 +138,21 @@ def test_prefix_bound_prunes_the_high_demand_acceptance_case(map100):
     assert with_pb.energy_j == pytest.approx(without.energy_j, rel=1e-6)
     assert with_pb.counts["n_prefix_pruned"] > 0
     assert with_pb.counts["n_leaves"] < without.counts["n_leaves"]
+
+
+def test_staircases_min_and_coarsening_stay_below():
+    rng = np.random.default_rng(4)
+    ts, ws = [], []
+    for _ in range(3):
+        t = np.r_[0.0, np.cumsum(rng.uniform(0.5, 3.0, 20))]
+        ts.append(t)
+        ws.append(np.sort(rng.uniform(0.1, 5.0, t.size))[::-1])
+    t, w = _min_stair(ts, ws)
+    tc, wc = _coarsen(t, w, 5)
+    assert tc.size <= 5 and tc[0] == 0.0
+    grid = np.linspace(0.0, t[-1] + 5.0, 2000)
+    at = lambda tt, ww: ww[np.searchsorted(tt, grid, side="right") - 1]  # noqa: E731
+    exact = np.min([at(a, b) for a, b in zip(ts, ws)], axis=0)
+    np.testing.assert_allclose(at(t, w), exact)
+    assert np.all(at(tc, wc) <= exact + 1e-15)
+    assert np.all(np.diff(wc) <= 0)

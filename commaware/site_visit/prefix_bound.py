@@ -16,19 +16,28 @@ LP (:mod:`.order_lp`, Theorem 6.1: tau = l/v_max) satisfy:
 - everything else happens in the remaining time T_rem = T - l_P / v_max: the completion legs
   (length L_c >= L_R = the shortest path from v through R, so at least L_R / v_max seconds, on
   sub-routes whose channel is no better than w_B, the best over the E sub-routes among R and v),
-  the final route and all the stops (on sub-routes no better than w_A, the best channel over
-  the prefix, the completion edges and the final routes of the possible last nodes).
+  the stops (on channels >= w_s = min(best channel of the prefix, w_B)) and the final phase
+  after the last POI u: moving at v_max along a final route of u, or stopped at one of its
+  acceptable indices already reached, the robot is at time t after leaving u on a channel >=
+  stair_u(t) = w(N_k) for D_k / v_max <= t < D_{k+1} / v_max (D_k: distance to N_k; acceptable
+  indices are the prefix minima of the route, so every sub-route before N_{k+1} has a channel
+  >= w(N_k)). stair_R = the pointwise min over the possible last nodes (R, or v at a leaf) and
+  their final routes, coarsened to a few segments by giving each merged run its last (least)
+  value.
 
 Relaxation (each step can only lower the optimum): drop the causality rows r >= d (the
 completion's and the unknown right-hand sides); give the completion, for each u in R, t_u =
 (the shortest edge into u from R and v) / v_max seconds at channel w_in(u) (the best channel
 of those edges), L_R / v_max - sum_u t_u seconds at channel w_B (pool B) and T_rem - L_R /
-v_max seconds at channel w_A (pool A). A completion enters each u of R by exactly one leg,
-of length >= t_u v_max and on channels >= w_in(u); the rest of its leg time, L_c / v_max -
-sum_u t_u >= L_R / v_max - sum_u t_u, is on channels >= w_B: moving the first L_R / v_max -
-sum_u t_u seconds of it into pool B, its excess leg time into pool A (channel w_A <= w_B) and
-its other time (<= T_rem - L_c / v_max) there too only lowers the cost (sum_u t_u <= L_R /
-v_max: a path through R has one in-edge per u). The cost of sending q bits/Hz in t seconds on channel w is at least
+v_max seconds on the profile min(w_s, stair_R(tau)), tau in [0, T_rem - L_R / v_max) (pool
+A). A completion enters each u of R by exactly one leg, of length >= t_u v_max and on
+channels >= w_in(u); the rest of its leg time, L_c / v_max - sum_u t_u >= L_R / v_max -
+sum_u t_u, is on channels >= w_B (sum_u t_u <= L_R / v_max: a path through R has one in-edge
+per u). Map its first L_R / v_max - sum_u t_u seconds to pool B; its final phase (T_f
+seconds) to tau in [0, T_f) of pool A (stair_R(tau) <= its channel at tau); its excess leg
+time and its stops (T_rem - L_R / v_max - T_f seconds in all, on channels >= w_s) to the
+rest of pool A (where the profile is <= w_s). Each second keeps or lowers its channel, so
+the cost only decreases. The cost of sending q bits/Hz in t seconds on channel w is at least
 the convex piecewise-linear min over time sharing of the rates (Lemma 20): pieces of
 capacity t (R^{l+1} - R^l) and marginal cost w a_l, a_l = (2^{R^{l+1}} - 2^{R^l}) /
 (R^{l+1} - R^l). What is left is a linear cost over pieces with capacities, a chain of nested
@@ -54,7 +63,7 @@ class PrefixBound:
     """Precomputed pieces of every E sub-route and the channels w_A, w_B by (R, v) of one
     instance; :meth:`value` is the bound of the module docstring for a partial order."""
 
-    def __init__(self, p: SiteVisitProblem, shortest_rest_m: np.ndarray):
+    def __init__(self, p: SiteVisitProblem, shortest_rest_m: np.ndarray, n_seg: int = 12):
         self.p = p
         r = p.comm.r
         self.dr = np.diff(r)
@@ -70,25 +79,47 @@ class PrefixBound:
             self.cost[(i, j)] = (w[:, None] * self.a[None, :]).ravel()
             self.cap[(i, j)] = ((e.d_m / self.v)[:, None] * self.dr[None, :]).ravel()
             e_min[i, j] = float(w.min())
-        f_min = np.array([min(float(fr.einv.min()) for fr in fl) / k for fl in p.finals])
         self.e_min = e_min
         self.len_m = p.length_matrix()
         subsets = np.arange(1 << n)
         bits = ((subsets[:, None] >> np.arange(n)[None, :]) & 1).astype(bool)  # POI u = bit u-1
         inside = np.full(1 << n, np.inf)  # best edge channel with both ends in R
-        fin_r = np.full(1 << n, np.inf)  # best final-route channel of a node of R
         for s in range(1, 1 << n):
             nodes = np.flatnonzero(bits[s]) + 1
             inside[s] = e_min[np.ix_(nodes, nodes)].min() if nodes.size > 1 else np.inf
-            fin_r[s] = f_min[nodes].min()
         into = np.full((1 << n, m), np.inf)  # best channel of an edge v -> R
         for v in range(m):
             for s in range(1, 1 << n):
                 into[s, v] = e_min[v, np.flatnonzero(bits[s]) + 1].min()
         self.w_b = np.minimum(inside[:, None], into)  # (2^n, m); inf for R empty
-        # w_A without the prefix: completion edges and the final routes of the possible last nodes
-        self.w_a_rest = np.minimum(self.w_b, np.where(subsets[:, None] == 0, f_min[None, :], fin_r[:, None]))
-        self.qcum_cache: dict = {}
+        # final phase staircases: per node u, the least channel a robot on one of u's final routes can
+        # be on at time t after leaving u (moving at v_max or stopped at an earlier acceptable index)
+        self.n_seg = n_seg
+        self.stairs = [None] + [self._stair(u, n_seg) for u in range(1, m)]
+        self.stair_of_set = {}  # POI bit-set of possible last nodes -> pointwise-min staircase (t_s, w)
+
+    def _stair(self, u: int, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
+        """(start times (s), channel) of the staircase of node u: segment k starts when N_k is
+        reached at v_max (D_k / v_max) and has channel w(N_k) (acceptable indices are the prefix
+        minima, so every sub-route before N_{k+1} has a channel >= w(N_k)); pointwise min over u's
+        final routes, coarsened to at most ``n_seg`` segments (each merged segment takes its
+        least, i.e. last, channel: a lower staircase, still valid)."""
+        k = self.p.comm.k
+        ts, ws = [], []
+        for fr in self.p.finals[u]:
+            dk = np.concatenate([[0.0], np.cumsum(fr.d_m)])[fr.n_acpt] / self.v
+            ts.append(dk)
+            ws.append(fr.einv[fr.n_acpt] / k)
+        return _coarsen(*_min_stair(ts, ws), n_seg)
+
+    def _stair_set(self, mask: int) -> tuple[np.ndarray, np.ndarray]:
+        st = self.stair_of_set.get(mask)
+        if st is None:
+            nodes = np.flatnonzero((mask >> np.arange(self.p.m - 1)) & 1) + 1
+            st = _coarsen(*_min_stair([self.stairs[u][0] for u in nodes], [self.stairs[u][1] for u in nodes]),
+                          self.n_seg)
+            self.stair_of_set[mask] = st
+        return st
 
     def value(self, order: tuple, S: int, length_m: float, w_prefix_min: float) -> float:
         """Lower bound (J) on every completion of ``order`` (remaining POI bit-set ``S``, prefix
@@ -103,16 +134,22 @@ class PrefixBound:
         if t_a < -1e-9:
             return math.inf
         t_a = max(t_a, 0.0)
-        w_a = min(w_prefix_min, float(self.w_a_rest[S, v]))
         costs, caps, rows = [], [], []
         for r_ in range(d):
             c = self.cost[(order[r_], order[r_ + 1])]
             costs.append(c)
             caps.append(self.cap[(order[r_], order[r_ + 1])])
             rows.append(np.full(c.size, r_))
-        costs.append(w_a * self.a)
-        caps.append(t_a * self.dr)
-        rows.append(np.full(self.a.size, d))
+        # pool A, the time after L_R / v_max: the final phase (staircase of the possible last nodes,
+        # from its start) and the stops and excess leg time (channel >= w_s)
+        t_st, w_st = self._stair_set(S if S else 1 << (v - 1))
+        w_s = min(w_prefix_min, float(self.w_b[S, v])) if S else w_prefix_min
+        ends = np.append(t_st[1:], np.inf)
+        dur = np.clip(np.minimum(ends, t_a) - t_st, 0.0, None)
+        ch = np.minimum(w_st, w_s)
+        costs.append((ch[:, None] * self.a[None, :]).ravel())
+        caps.append((dur[:, None] * self.dr[None, :]).ravel())
+        rows.append(np.full(ch.size * self.a.size, d))
         if S and t_b > 0:
             # the leg into each u of R: at least t_u = min in-edge length / v_max seconds on
             # channels >= w_in(u) (in-edges from R and v); the rest of L_R / v_max on channels >= w_B
@@ -132,3 +169,23 @@ class PrefixBound:
             return math.inf
         rest = float(self.rest_m[S, v])
         return float(fill @ cost[srt]) + p.motion.kappa_m * (length_m + rest)
+
+
+def _min_stair(ts: list, ws: list) -> tuple[np.ndarray, np.ndarray]:
+    """Pointwise minimum of nonincreasing staircases (start times, values), each starting at 0."""
+    t = np.unique(np.concatenate(ts))
+    w = np.full(t.size, np.inf)
+    for ti, wi in zip(ts, ws):
+        idx = np.searchsorted(ti, t, side="right") - 1
+        w = np.minimum(w, wi[idx])
+    w = np.minimum.accumulate(w)
+    return t, w
+
+
+def _coarsen(t: np.ndarray, w: np.ndarray, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
+    """At most ``n_seg`` segments: merge runs of segments, each run taking its last (least) value."""
+    if t.size <= n_seg:
+        return t, w
+    cut = np.unique(np.round(np.linspace(0, t.size, n_seg + 1)).astype(int))[:-1]
+    last = np.append(cut[1:], t.size) - 1
+    return t[cut], w[last]
