@@ -97,6 +97,8 @@ class PrefixBound:
         self.n_seg = n_seg
         self.stairs = [None] + [self._stair(u, n_seg) for u in range(1, m)]
         self.stair_of_set = {}  # POI bit-set of possible last nodes -> pointwise-min staircase (t_s, w)
+        self._rest: dict = {}  # (R, v) -> pool pieces independent of the prefix
+        self._path: dict = {}  # depth -> (order, prefix pieces, Qcum) of the current search path
 
     def _stair(self, u: int, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
         """(start times (s), channel) of the staircase of node u: segment k starts when N_k is
@@ -121,6 +123,47 @@ class PrefixBound:
             self.stair_of_set[mask] = st
         return st
 
+    def _prefix_pieces(self, order: tuple):
+        """Pieces (cost, capacity, causality row) of the prefix legs, built on the parent's (the
+        search extends one leg at a time); also the prefix's Qcum rows."""
+        d = len(order) - 1
+        if d == 0:
+            return np.zeros(0), np.zeros(0), np.zeros(0, dtype=int)
+        hit = self._path.get(d - 1)
+        if hit is None or hit[0] != order:
+            par = self._prefix_pieces(order[:-1]) if d > 1 else (np.zeros(0), np.zeros(0), np.zeros(0, dtype=int))
+            e = (order[-2], order[-1])
+            c = self.cost[e]
+            qcum = np.cumsum(self.p.q_norm[list(order[:-1])])
+            hit = (order, np.concatenate([par[0], c]), np.concatenate([par[1], self.cap[e]]),
+                   np.concatenate([par[2], np.full(c.size, d - 1)]), qcum)
+            self._path[d - 1] = hit
+        return hit[1], hit[2], hit[3]
+
+    def _rest_pieces(self, S: int, v: int):
+        """Staircase of pool A (start, channel, end) and the pieces of pool B for (R, v) (cached)."""
+        key = (S, v)
+        got = self._rest.get(key)
+        if got is None:
+            t_st, w_st = self._stair_set(S if S else 1 << (v - 1))
+            ends = np.append(t_st[1:], np.inf)
+            t_b = float(self.rest_m[S, v]) / self.v
+            if S and t_b > 0:
+                # the leg into each u of R: at least t_u = min in-edge length / v_max seconds on
+                # channels >= w_in(u) (in-edges from R and v); the rest of L_R / v_max on channels >= w_B
+                rem = np.flatnonzero((S >> np.arange(self.p.m - 1)) & 1) + 1
+                src = np.append(rem, v)
+                w_in = self.e_min[np.ix_(src, rem)].min(axis=0)
+                t_in = self.len_m[np.ix_(src, rem)].min(axis=0) / self.v
+                t_extra = max(t_b - float(t_in.sum()), 0.0)
+                b_cost = np.concatenate([(w_in[:, None] * self.a[None, :]).ravel(), float(self.w_b[S, v]) * self.a])
+                b_cap = np.concatenate([(t_in[:, None] * self.dr[None, :]).ravel(), t_extra * self.dr])
+            else:
+                b_cost = b_cap = np.zeros(0)
+            got = (t_st, w_st, ends, b_cost, b_cap)
+            self._rest[key] = got
+        return got
+
     def value(self, order: tuple, S: int, length_m: float, w_prefix_min: float) -> float:
         """Lower bound (J) on every completion of ``order`` (remaining POI bit-set ``S``, prefix
         length ``length_m``, best channel on the prefix ``w_prefix_min``); ``inf`` if none is
@@ -134,36 +177,19 @@ class PrefixBound:
         if t_a < -1e-9:
             return math.inf
         t_a = max(t_a, 0.0)
-        costs, caps, rows = [], [], []
-        for r_ in range(d):
-            c = self.cost[(order[r_], order[r_ + 1])]
-            costs.append(c)
-            caps.append(self.cap[(order[r_], order[r_ + 1])])
-            rows.append(np.full(c.size, r_))
+        pc, pcap, prow = self._prefix_pieces(order)
         # pool A, the time after L_R / v_max: the final phase (staircase of the possible last nodes,
         # from its start) and the stops and excess leg time (channel >= w_s)
-        t_st, w_st = self._stair_set(S if S else 1 << (v - 1))
+        t_st, w_st, ends, b_cost, b_cap = self._rest_pieces(S, v)
         w_s = min(w_prefix_min, float(self.w_b[S, v])) if S else w_prefix_min
-        ends = np.append(t_st[1:], np.inf)
         dur = np.clip(np.minimum(ends, t_a) - t_st, 0.0, None)
         ch = np.minimum(w_st, w_s)
-        costs.append((ch[:, None] * self.a[None, :]).ravel())
-        caps.append((dur[:, None] * self.dr[None, :]).ravel())
-        rows.append(np.full(ch.size * self.a.size, d))
-        if S and t_b > 0:
-            # the leg into each u of R: at least t_u = min in-edge length / v_max seconds on
-            # channels >= w_in(u) (in-edges from R and v); the rest of L_R / v_max on channels >= w_B
-            rem = np.flatnonzero((S >> np.arange(p.m - 1)) & 1) + 1
-            src = np.append(rem, v)
-            w_in = self.e_min[np.ix_(src, rem)].min(axis=0)
-            t_in = self.len_m[np.ix_(src, rem)].min(axis=0) / self.v
-            t_extra = max(t_b - float(t_in.sum()), 0.0)
-            costs += [(w_in[:, None] * self.a[None, :]).ravel(), float(self.w_b[S, v]) * self.a]
-            caps += [(t_in[:, None] * self.dr[None, :]).ravel(), t_extra * self.dr]
-            rows.append(np.full(rem.size * self.a.size + self.a.size, d))
+        costs = [pc, (ch[:, None] * self.a[None, :]).ravel(), b_cost]
+        caps = [pcap, (dur[:, None] * self.dr[None, :]).ravel(), b_cap]
+        rows = [prow, np.full(ch.size * self.a.size + b_cost.size, d)]
         cost, cap, row = np.concatenate(costs), np.concatenate(caps), np.concatenate(rows)
         srt = np.argsort(cost, kind="stable")
-        qcum = np.cumsum(p.q_norm[list(order[:d])]) if d else np.zeros(0)
+        qcum = self._path[d - 1][4] if d else np.zeros(0)
         fill = chain_greedy(cap[srt], row[srt], np.append(qcum, p.q_tot_norm))
         if fill is None:
             return math.inf
