@@ -156,3 +156,15 @@ def test_staircases_min_and_coarsening_stay_below():
     np.testing.assert_allclose(at(t, w), exact)
     assert np.all(at(tc, wc) <= exact + 1e-15)
     assert np.all(np.diff(wc) <= 0)
+
+
+@pytest.mark.parametrize("seed,n_poi,qb,alpha,t", SMALL)
+def test_position_bounds_are_below_each_fixed_order_lp(seed, n_poi, qb, alpha, t):
+    p = instance(seed, n_poi, qb, alpha, t=t)
+    lps = _all_lps(p)
+    pb = PrefixBound(p, _rest_lengths(p))
+    for order, vals in lps.items():
+        w_pre = min(float(p.edges[(order[r], order[r + 1])].einv.min()) / p.comm.k for r in range(n_poi))
+        b = pb.position_values(order, 0, list(range(len(vals))), w_pre)
+        assert np.all(b <= np.asarray(vals) * (1 + 1e-9) + 1e-9), (order, b, vals)
+        assert np.all(np.isinf(b) <= np.isinf(vals))  # inf only where the LP is infeasible

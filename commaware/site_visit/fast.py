@@ -25,7 +25,8 @@ their LP is solved. Partial orders that survive the additive bound are also boun
 causality-aware bound of :mod:`.prefix_bound` (the fixed legs' time and causality kept
 exactly, the rest of the time on the best channel the completion can reach): at high demand
 the additive bound is weak (the energy comes from the time pressure) and this one prunes
-before the leaves; it is skipped once it has pruned under 2 % of 100 or more partial orders
+before the leaves; at a leaf, its per-position form (:meth:`.PrefixBound.position_values`)
+filters the final positions before the range causal bounds. Both are skipped once it has pruned under 2 % of 100 or more partial orders
 (a low-demand instance), which changes only the work, never the result. Optionally
 (``stop_levels`` > 1) the stop price of the additive bound is chosen per group of final
 positions (:func:`stop_level_tables`). Pruning uses ``bound >= incumbent (1 - rel_gap)``, so
@@ -359,7 +360,7 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
 
     best = {"energy": math.inf, "tr": None, "res": None}
     stats = {"lp": 0, "nodes": 0, "pruned": math.inf, "causal": 0, "leaves": 0, "leaf_table": 0, "leaf_dual": 0,
-             "leaf_range": 0, "leaf_relaxed": 0, "leaf_causal": 0, "prefix_bounds": 0, "prefix_pruned": 0}
+             "leaf_range": 0, "leaf_relaxed": 0, "leaf_causal": 0, "prefix_bounds": 0, "prefix_pruned": 0, "table_pruned": 0, "length_pruned": 0, "leaf_prefix": 0}
     stop_prices: list = []  # stop-budget duals of the incumbent LPs (prices for the causal bound)
 
     def thresh():
@@ -381,7 +382,7 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
                       np.zeros(W.shape[:2]))
             prefix[0] = np.concatenate([prefix[0], ext])
 
-    def leaf(order, prefix):
+    def leaf(order, prefix, w_pre):
         stats["leaves"] += 1
         v = order[-1]
         for j, fr in enumerate(p.finals[v]):
@@ -401,6 +402,12 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
             if not live:
                 stats["leaf_dual"] += 1
                 continue
+            if pb is not None and pb_on():  # causal per-position bounds (prefix_bound.position_values)
+                pv = pb.position_values(order, j, live, w_pre)
+                live = [k for k, b_k in zip(live, pv) if not prune(float(b_k))]
+                if not live:
+                    stats["leaf_prefix"] += 1
+                    continue
             if causal_bound and stop_prices:  # causal bounds on ranges of positions, halved until pruned
                 stats["causal"] += 1
                 live, least = prune_positions(p, tr_full, live, stop_prices[-2:], thresh())
@@ -435,6 +442,11 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
 
     pb = PrefixBound(p, Clen) if prefix_bound else None
 
+    def pb_on():
+        """Use the prefix bounds once there is an incumbent, unless they prune under 2 % of 100+ tries."""
+        return math.isfinite(thresh()) and not (
+            stats["prefix_bounds"] >= 100 and stats["prefix_pruned"] < 0.02 * stats["prefix_bounds"])
+
     def dfs(order, S, prefix, length, w_pre=math.inf):
         stats["nodes"] += 1
         if time.perf_counter() - t0 > time_limit_s:
@@ -442,18 +454,19 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
         v = order[-1]
         sync(order, prefix)
         if length + Clen[S, v] > vt + 1e-9:
+            stats["length_pruned"] += 1
             return
         pre = prefix[0]
         if prune(float(np.min(np.max(pre + st["C"][:, :, S, v] + st["const"], axis=0)))):
+            stats["table_pruned"] += 1
             return
-        if pb is not None and math.isfinite(thresh()) and not (
-                stats["prefix_bounds"] >= 100 and stats["prefix_pruned"] < 0.02 * stats["prefix_bounds"]):
+        if pb is not None and pb_on():
             stats["prefix_bounds"] += 1
             if prune(pb.value(order, S, length, w_pre)):
                 stats["prefix_pruned"] += 1
                 return
         if S == 0:
-            leaf(order, prefix)
+            leaf(order, prefix, w_pre)
             return
         pos = len(order) - 1
         kids = [u for u in range(1, m) if (S >> (u - 1)) & 1]
@@ -478,8 +491,10 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
     res, tr = best["res"], best["tr"]
     counts = {"n_lp": stats["lp"], "n_nodes": stats["nodes"], "n_leaves": stats["leaves"],
               "n_tables": len(meta), "n_stop_groups": n_g, "n_prefix_bounds": stats["prefix_bounds"],
-              "n_prefix_pruned": stats["prefix_pruned"], "n_causal_bounds": stats["causal"],
+              "n_prefix_pruned": stats["prefix_pruned"],
+              "n_table_pruned": stats["table_pruned"], "n_length_pruned": stats["length_pruned"], "n_causal_bounds": stats["causal"],
               "leaves_pruned_by": {"table": stats["leaf_table"], "dual": stats["leaf_dual"],
+                                   "prefix_positions": stats["leaf_prefix"],
                                    "causal_range": stats["leaf_range"]},
               "positions_pruned_by": {"relaxed": stats["leaf_relaxed"], "causal": stats["leaf_causal"]}}
     return SiteVisitSolution(tr.order, tr.final_route, tr.final_pos, tr, res.t_tr, res.t_st, res.energy_j,

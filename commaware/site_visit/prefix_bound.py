@@ -99,6 +99,7 @@ class PrefixBound:
         self.stair_of_set = {}  # POI bit-set of possible last nodes -> pointwise-min staircase (t_s, w)
         self._rest: dict = {}  # (R, v) -> pool pieces independent of the prefix
         self._path: dict = {}  # depth -> (order, prefix pieces, Qcum) of the current search path
+        self._fin: dict = {}  # (node, final route) -> final-route pieces
 
     def _stair(self, u: int, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
         """(start times (s), channel) of the staircase of node u: segment k starts when N_k is
@@ -196,6 +197,47 @@ class PrefixBound:
         rest = float(self.rest_m[S, v])
         return float(fill @ cost[srt]) + p.motion.kappa_m * (length_m + rest)
 
+
+    def position_values(self, order: tuple, final_route: int, ks, w_prefix_min: float) -> np.ndarray:
+        """Lower bounds (J) on the fixed-order LP of a complete ``order`` ending on
+        ``final_route`` at each final position k of ``ks``: the legs' pieces and causality rows
+        exactly, the final route's motion up to N_k exactly (after the last POI: no causality
+        row), and the stop budget S_k = T - L_k / v_max as one pool on the best channel a stop
+        may use (min of the legs' best and w(N_0..N_k)), in the demand row. Valid: every stop of
+        the LP is on a channel >= that one and within S_k; moving it there and dropping its
+        causality row only lowers the cost. ``inf`` where S_k < 0 or the demand cannot be met."""
+        p = self.p
+        v = order[-1]
+        fr = p.finals[v][final_route]
+        key = (v, final_route)
+        fin = self._fin.get(key)
+        if fin is None:
+            w = fr.einv / p.comm.k
+            fin = ((w[:, None] * self.a[None, :]).ravel(), ((fr.d_m / self.v)[:, None] * self.dr[None, :]).ravel(),
+                   np.concatenate([[0.0], np.cumsum(fr.d_m)]), np.minimum.accumulate(w[fr.n_acpt]))
+            self._fin[key] = fin
+        f_cost, f_cap, cum_d, w_acc = fin
+        pc, pcap, prow = self._prefix_pieces(order)
+        n = len(order) - 1
+        res = np.append(self._path[n - 1][4], p.q_tot_norm)
+        l_poi = float(sum(self.len_m[order[r], order[r + 1]] for r in range(n)))
+        out = np.full(len(ks), math.inf)
+        na = self.a.size
+        for i, k in enumerate(ks):
+            nk = int(fr.n_acpt[k])
+            length = l_poi + float(cum_d[nk])
+            slack = p.t_tot_s - length / self.v
+            if slack < -1e-9:
+                continue
+            w_stop = min(w_prefix_min, float(w_acc[k]))
+            cost = np.concatenate([pc, f_cost[: nk * na], w_stop * self.a])
+            cap = np.concatenate([pcap, f_cap[: nk * na], max(slack, 0.0) * self.dr])
+            row = np.concatenate([prow, np.full(nk * na + na, n)])
+            srt = np.argsort(cost, kind="stable")
+            fill = chain_greedy(cap[srt], row[srt], res)
+            if fill is not None:
+                out[i] = float(fill @ cost[srt]) + p.motion.kappa_m * length
+        return out
 
 def _min_stair(ts: list, ws: list) -> tuple[np.ndarray, np.ndarray]:
     """Pointwise minimum of nonincreasing staircases (start times, values), each starting at 0."""
