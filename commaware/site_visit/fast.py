@@ -23,11 +23,12 @@ of final positions, halved until pruned, then per position with a short bisectio
 price) and the exact causality-free value of the order (:func:`relaxed_order_bound`) before
 their LP is solved. Partial orders that survive the additive bound are also bounded with the
 causality-aware bound of :mod:`.prefix_bound` (the fixed legs' time and causality kept
-exactly, the rest of the time on the best channel the completion can reach): at high demand
-the additive bound is weak (the energy comes from the time pressure) and this one prunes
-before the leaves; at a leaf, its per-position form (:meth:`.PrefixBound.position_values`)
-filters the final positions before the range causal bounds. Both are skipped once it has pruned under 2 % of 100 or more partial orders
-(a low-demand instance), which changes only the work, never the result. Optionally
+exactly, the rest of the time on the best channels the completion can reach, the final
+phase on the staircase of the final routes): at high demand the additive bound is weak (the
+energy comes from the time pressure) and this one prunes before the leaves; at a leaf, its
+per-position form (:meth:`.PrefixBound.position_values`) filters the final positions before
+the range causal bounds. Both are skipped once they have pruned under 2 % of 100 or more
+partial orders (a low-demand instance), which changes only the work, never the result. Optionally
 (``stop_levels`` > 1) the stop price of the additive bound is chosen per group of final
 positions (:func:`stop_level_tables`). Pruning uses ``bound >= incumbent (1 - rel_gap)``, so
 the returned solution is optimal to ``rel_gap`` (default 1e-6) of (5.26).
