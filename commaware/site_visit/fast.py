@@ -48,7 +48,8 @@ from .order_lp import (OrderLPResult, g_price, order_dual_bound, order_dual_boun
 from .prefix_bound import PrefixBound
 from .problem import SiteVisitProblem, Trajectory, trajectory
 
-__all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "stop_groups", "stop_level_tables", "evaluate_order"]
+__all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "stop_groups", "stop_level_tables",
+           "evaluate_order"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -274,9 +275,17 @@ def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int = 24,
                      time_limit_s: float = 600.0, stop_price_tables: bool = True,
-                     causal_bound: bool = True, stop_levels: int = 1, prefix_bound: bool = True) -> SiteVisitSolution:
+                     causal_bound: bool = True, stop_levels: int = 1,
+                     prefix_bound: bool = True) -> SiteVisitSolution:
     """Solve (5.26) exactly by branch and bound over visiting orders (module docstring).
 
+    ``rel_gap``: a node is pruned when its bound >= incumbent (1 - rel_gap), so the result is
+    proven optimal to that relative gap (``status`` "optimal", ``gap`` <= rel_gap).
+    ``max_tables``: at most this many Lagrangian tables (prices from the root and from the
+    incumbents' LP duals; each costs one Held-Karp table). ``time_limit_s``: wall-clock limit,
+    after which the incumbent is returned with ``status`` "time_limit" and an infinite gap.
+    ``stop_price_tables``: also a table at each incumbent's stop-budget dual.
+    ``causal_bound``: the causality-aware leaf bounds of :mod:`.causal_bound`.
     ``stop_levels``: number of groups of final positions with their own stop price and bit
     price in the additive bound (:func:`stop_level_tables`; 1 = one instance-wide stop price).
     ``prefix_bound``: also prune partial orders with the causality-aware bound of
@@ -361,7 +370,8 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
 
     best = {"energy": math.inf, "tr": None, "res": None}
     stats = {"lp": 0, "nodes": 0, "pruned": math.inf, "causal": 0, "leaves": 0, "leaf_table": 0, "leaf_dual": 0,
-             "leaf_range": 0, "leaf_relaxed": 0, "leaf_causal": 0, "prefix_bounds": 0, "prefix_pruned": 0, "table_pruned": 0, "length_pruned": 0, "leaf_prefix": 0}
+             "leaf_range": 0, "leaf_relaxed": 0, "leaf_causal": 0, "prefix_bounds": 0, "prefix_pruned": 0,
+             "table_pruned": 0, "length_pruned": 0, "leaf_prefix": 0}
     stop_prices: list = []  # stop-budget duals of the incumbent LPs (prices for the causal bound)
 
     def thresh():
@@ -493,7 +503,8 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
     counts = {"n_lp": stats["lp"], "n_nodes": stats["nodes"], "n_leaves": stats["leaves"],
               "n_tables": len(meta), "n_stop_groups": n_g, "n_prefix_bounds": stats["prefix_bounds"],
               "n_prefix_pruned": stats["prefix_pruned"],
-              "n_table_pruned": stats["table_pruned"], "n_length_pruned": stats["length_pruned"], "n_causal_bounds": stats["causal"],
+              "n_table_pruned": stats["table_pruned"], "n_length_pruned": stats["length_pruned"],
+              "n_causal_bounds": stats["causal"],
               "leaves_pruned_by": {"table": stats["leaf_table"], "dual": stats["leaf_dual"],
                                    "prefix_positions": stats["leaf_prefix"],
                                    "causal_range": stats["leaf_range"]},
