@@ -168,3 +168,14 @@ def test_position_bounds_are_below_each_fixed_order_lp(seed, n_poi, qb, alpha, t
         b = pb.position_values(order, 0, list(range(len(vals))), w_pre)
         assert np.all(b <= np.asarray(vals) * (1 + 1e-9) + 1e-9), (order, b, vals)
         assert np.all(np.isinf(b) <= np.isinf(vals))  # inf only where the LP is infeasible
+
+
+def test_subset_channels_match_the_loop():
+    p = instance(2, 4, 100.0, 70.0)
+    pb = PrefixBound(p, _rest_lengths(p))
+    n = p.m - 1
+    for S in range(1 << n):
+        R = [u for u in range(1, n + 1) if (S >> (u - 1)) & 1]
+        for v in range(p.m):
+            ref = min([pb.e_min[a, b] for a in R + [v] for b in R if a != b] + [math.inf])
+            assert pb.w_b[S, v] == ref, (S, v)

@@ -81,16 +81,17 @@ class PrefixBound:
             e_min[i, j] = float(w.min())
         self.e_min = e_min
         self.len_m = p.length_matrix()
-        subsets = np.arange(1 << n)
-        bits = ((subsets[:, None] >> np.arange(n)[None, :]) & 1).astype(bool)  # POI u = bit u-1
-        inside = np.full(1 << n, np.inf)  # best edge channel with both ends in R
-        for s in range(1, 1 << n):
-            nodes = np.flatnonzero(bits[s]) + 1
-            inside[s] = e_min[np.ix_(nodes, nodes)].min() if nodes.size > 1 else np.inf
-        into = np.full((1 << n, m), np.inf)  # best channel of an edge v -> R
-        for v in range(m):
-            for s in range(1, 1 << n):
-                into[s, v] = e_min[v, np.flatnonzero(bits[s]) + 1].min()
+        # by subset R (POI u = bit u-1), built bit by bit (R = R' + {u}, R' < 2^(u-1)):
+        # into[R, v] = best channel of an edge v -> R, outof[R, v] = of an edge R -> v,
+        # inside[R] = of an edge with both ends in R
+        into = np.full((1 << n, m), np.inf)
+        outof = np.full((1 << n, m), np.inf)
+        inside = np.full(1 << n, np.inf)
+        for b in range(n):
+            u, lo, hi = b + 1, 0, 1 << b
+            into[hi: 2 * hi] = np.minimum(into[lo:hi], e_min[:, u][None, :])
+            outof[hi: 2 * hi] = np.minimum(outof[lo:hi], e_min[u, :][None, :])
+            inside[hi: 2 * hi] = np.minimum(inside[lo:hi], np.minimum(into[lo:hi, u], outof[lo:hi, u]))
         self.w_b = np.minimum(inside[:, None], into)  # (2^n, m); inf for R empty
         # final phase staircases: per node u, the least channel a robot on one of u's final routes can
         # be on at time t after leaving u (moving at v_max or stopped at an earlier acceptable index)
