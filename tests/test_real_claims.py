@@ -99,7 +99,7 @@ def test_failed_folds_make_a_pass_inconclusive_and_are_counted():
 def test_not_computed_without_data():
     claims, ps = real_data_claims(None, "real data absent")
     assert ps is None
-    assert [r["status"] for r in claims] == ["not computed"] * 4
+    assert [r["status"] for r in claims] == ["not computed"] * len(REAL_CLAIM_IDS)
     assert all(r["why"] == "real data absent" for r in claims)
 
 
@@ -117,3 +117,122 @@ def test_paired_summary_counts_a_missing_fold_as_failed():
     ps = paired_summary(df, METHOD).set_index("scheme")
     assert ps.loc["random_5pct", "n_failed_gstools"] == 1 and ps.loc["random_5pct", "n_paired"] == 3
     assert ps.loc["blocked_k5", "n_failed_either"] == 0
+
+
+# ----------------------------------------------------------------------------- issue 14, point 2: the margin rules
+
+
+def test_margin_rules_are_new_claims_beside_the_old_ones():
+    from commaware.claims.ch2 import MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, RMSE_TOLERANCE_DB
+
+    assert (MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, RMSE_TOLERANCE_DB) == (20.0, 10.0, 0.05)
+    assert REGISTRY["ch2.faster_than_gstools"].rule == "measured >= 10"
+    assert REGISTRY["ch2.matches_gstools_on_real_data"].rule == "measured <= 0"
+    for cid in ("ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05", "ch2.stress_speed_margin",
+                "ch2.stress_accuracy", "ch2.stress_coverage"):
+        assert "issue 14" in REGISTRY[cid].statement and METHOD in REGISTRY[cid].statement
+    for cid in ("ch2.stress_speed_margin", "ch2.stress_accuracy", "ch2.stress_coverage"):
+        assert "heldout" in REGISTRY[cid].statement and "seeds" in REGISTRY[cid].statement
+
+
+def _ratio_rows(ratios, rmse_diff=-0.01, schemes=("blocked_k5",)):
+    """Crafted per-fold rows whose paired speed ratio of fold f is ratios[f] (gstools 1 s per fold)."""
+    rows = []
+    for sch in schemes:
+        for f, r in enumerate(ratios):
+            for method, rmse, t in ((METHOD, 3.0 + rmse_diff, 1.0 / r), (T_INTERVAL_METHOD, 3.0 + rmse_diff, 1.0 / r),
+                                    (GS, 3.0, 1.0)):
+                rows.append({"dataset": "d", "scheme": sch, "link": "l", "fold": f, "method": method, "rmse_db": rmse,
+                             "coverage95": 0.95, "msse": 1.0, "beyond_3p29": 0.001, "fit_s": t, "predict_s": 0.0,
+                             "total_s": t, "error": ""})
+    return pd.DataFrame(rows)
+
+
+def test_speed_margin_holds_with_median_and_q05_above_the_bars():
+    c = _by_id(real_data_claims(_ratio_rows([25.0] * 20))[0])
+    m = c["ch2.faster_than_gstools_margin"]
+    assert m["status"] == "holds", m["why"]
+    assert m["measured"]["min_median"] == pytest.approx(25.0) and m["measured"]["min_q05"] == pytest.approx(25.0)
+    assert m["spread"]["d/blocked_k5"]["n_paired"] == 20
+    assert c["ch2.matches_gstools_within_0p05"]["status"] == "holds"
+
+
+def test_speed_margin_fails_on_a_slow_tail_although_the_median_passes():
+    # median 30x, but 3 of 20 folds at 5x: the 5 % quantile is 5x < 10x
+    ratios = [30.0] * 17 + [5.0] * 3
+    c = _by_id(real_data_claims(_ratio_rows(ratios))[0])
+    m = c["ch2.faster_than_gstools_margin"]
+    assert m["status"] == "fails"
+    assert m["measured"]["min_median"] == pytest.approx(30.0)
+    assert m["measured"]["min_q05"] == pytest.approx(5.0)
+    assert "5 % quantile 5.00×" in m["why"] and "1 of 1 groups miss the margin" in m["why"]
+    assert c["ch2.faster_than_gstools"]["status"] == "holds"  # the old 10x median rule is unaffected
+
+
+def test_speed_margin_fails_on_the_median_between_10_and_20():
+    m = _by_id(real_data_claims(_ratio_rows([15.0] * 20))[0])["ch2.faster_than_gstools_margin"]
+    assert m["status"] == "fails" and "median 15.00×" in m["why"]
+
+
+def test_accuracy_within_0p05_holds_above_0_and_fails_above_0p05():
+    c = _by_id(real_data_claims(_ratio_rows([30.0] * 10, rmse_diff=0.03))[0])
+    assert c["ch2.matches_gstools_on_real_data"]["status"] == "fails"  # the old <= 0 rule
+    assert c["ch2.matches_gstools_within_0p05"]["status"] == "holds"
+    c = _by_id(real_data_claims(_ratio_rows([30.0] * 10, rmse_diff=0.08))[0])["ch2.matches_gstools_within_0p05"]
+    assert c["status"] == "fails" and "+0.0800 dB" in c["why"] and "above +0.05 dB" in c["why"]
+
+
+def test_margin_pass_on_fewer_than_all_folds_is_inconclusive():
+    df = _ratio_rows([30.0] * 10)
+    bad = (df.method == GS) & (df.fold == 4)
+    df.loc[bad, "rmse_db"] = np.nan
+    df.loc[bad, "error"] = "LinAlgError: singular"
+    m = _by_id(real_data_claims(df)[0])["ch2.faster_than_gstools_margin"]
+    assert m["status"] == "inconclusive" and m["solves"] == {"solved": 9, "total": 10}
+    assert "gstools on 1 of 10 folds" in m["why"]
+
+
+def _stress_rows(cov=0.95, ratio=40.0, rmse_diff=0.0):
+    rows = []
+    for camp in ("few", "many"):
+        for sch in ("blocked_k5", "heldout"):
+            for seed in range(3):
+                for f in range(5 if sch == "blocked_k5" else 1):
+                    for method, rmse, t, c in ((METHOD, 2.0 + rmse_diff, 1.0 / ratio, cov),
+                                               (T_INTERVAL_METHOD, 2.0 + rmse_diff, 1.0 / ratio, cov),
+                                               (GS, 2.0, 1.0, 0.95)):
+                        rows.append({"dataset": "stress", "campaign": camp, "scheme": sch, "link": f"{camp}/seed{seed}",
+                                     "fold": f, "method": method, "rmse_db": rmse, "coverage95": c, "msse": 1.0,
+                                     "beyond_3p29": 0.001, "fit_s": t, "predict_s": 0.0, "total_s": t, "error": ""})
+    return pd.DataFrame(rows)
+
+
+def test_stress_claims_hold_group_per_campaign_and_scheme_pooling_seeds():
+    from commaware.channel.real_claims import STRESS_CLAIM_IDS, stress_claims
+
+    claims, ps = stress_claims(_stress_rows())
+    c = _by_id(claims)
+    assert set(c) == set(STRESS_CLAIM_IDS)
+    assert all(r["status"] == "holds" for r in claims), [(r["id"], r["why"]) for r in claims]
+    assert sorted(c["ch2.stress_speed_margin"]["spread"]) == ["stress/few/blocked_k5", "stress/few/heldout",
+                                                              "stress/many/blocked_k5", "stress/many/heldout"]
+    assert c["ch2.stress_speed_margin"]["spread"]["stress/few/blocked_k5"]["n_paired"] == 15  # 5 folds x 3 seeds
+    assert c["ch2.stress_speed_margin"]["spread"]["stress/few/heldout"]["n_paired"] == 3
+    assert len(ps) == 4
+
+
+def test_stress_claims_fail_with_a_computed_why():
+    from commaware.channel.real_claims import stress_claims
+
+    c = _by_id(stress_claims(_stress_rows(cov=0.85, ratio=8.0, rmse_diff=0.2))[0])
+    assert c["ch2.stress_coverage"]["status"] == "fails" and "0.8500 below the band" in c["ch2.stress_coverage"]["why"]
+    assert c["ch2.stress_speed_margin"]["status"] == "fails" and "4 of 4 groups" in c["ch2.stress_speed_margin"]["why"]
+    assert c["ch2.stress_accuracy"]["status"] == "fails" and "+0.2000 dB" in c["ch2.stress_accuracy"]["why"]
+
+
+def test_stress_claims_not_computed_without_rows():
+    from commaware.channel.real_claims import STRESS_CLAIM_IDS, stress_claims
+
+    claims, ps = stress_claims(None, "stress set off")
+    assert ps is None and [r["status"] for r in claims] == ["not computed"] * len(STRESS_CLAIM_IDS)
+    assert all(r["why"] == "stress set off" for r in claims)

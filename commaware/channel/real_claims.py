@@ -12,7 +12,13 @@ below is evaluated on that same method, paired fold by fold with gstools univers
   (``claims.ch2.T_INTERVAL_METHOD``) it replaced;
 * ``ch2.faster_than_gstools`` — min over groups of the median per-fold paired ratio
   time(gstools)/time(method) ≥ ``claims.ch2.MIN_PAIRED_SPEEDUP``; the 5 % quantile and the failed
-  folds are reported beside it.
+  folds are reported beside it;
+* issue 14, point 2 (new rules, kept beside the old ones): ``ch2.faster_than_gstools_margin`` —
+  in every group median ≥ ``MARGIN_MEDIAN_SPEEDUP`` (20) AND 5 % quantile ≥ ``MARGIN_Q05_SPEEDUP``
+  (10); ``ch2.matches_gstools_within_0p05`` — paired mean RMSE difference ≤ ``RMSE_TOLERANCE_DB``.
+
+The same three rules (speed margin, accuracy within 0.05 dB, coverage band) on the stress set of
+:mod:`.stress` (per campaign × scheme, folds pooled over seeds): :func:`stress_claims`.
 
 Each claim counts the folds behind it (``n_solved``/``n_total``): a passing verdict that rests
 on fewer than all folds becomes inconclusive. A claim that does not pass carries a ``why`` built
@@ -26,13 +32,15 @@ from typing import Any
 import pandas as pd
 
 from ..claims import evaluate, not_computed
-from ..claims.ch2 import METHOD, MIN_PAIRED_SPEEDUP, T_INTERVAL_METHOD
+from ..claims.ch2 import (MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP, RMSE_TOLERANCE_DB,
+                          T_INTERVAL_METHOD)
 from .comparison import paired_summary
 
-__all__ = ["real_data_claims", "REAL_CLAIM_IDS", "COVERAGE_BAND"]
+__all__ = ["real_data_claims", "stress_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND"]
 
 REAL_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
-                  "ch2.faster_than_gstools")
+                  "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
+STRESS_CLAIM_IDS = ("ch2.stress_speed_margin", "ch2.stress_accuracy", "ch2.stress_coverage")
 #: the band of both coverage claims (as in their registered rules)
 COVERAGE_BAND = (0.92, 0.97)
 
@@ -85,14 +93,8 @@ def _coverage_claim(claim_id: str, df: pd.DataFrame, method: str) -> dict[str, A
                              "beyond_3p29_gaussian": TAIL_NOMINAL})
 
 
-def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
-    """The four real-data claims from the per-fold rows ``df`` (None/empty: all ``not computed``).
-
-    Returns the claim results and the paired summary table of the declared method (None when absent).
-    """
-    if df is None or not len(df):
-        reason = reason_absent or "no real-data cross-validation ran, nothing to compare against gstools"
-        return [not_computed(cid, reason) for cid in REAL_CLAIM_IDS], None
+def _paired(df: pd.DataFrame):
+    """The paired summary of METHOD (with a ``group`` label), fold counts, failure counts and sentence."""
     ps = paired_summary(df, METHOD)
     ps = ps.assign(group=[_group(r) for _, r in ps.iterrows()])
     n_paired, n_folds = int(ps["n_paired"].sum()), int(ps["n_folds"].sum())
@@ -101,32 +103,87 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[
     failed = "; ".join(f"{g}: {METHOD} failed on {a}, gstools on {b} of {n} folds"
                        for g, a, b, n in zip(ps.group, ps.n_failed_method, ps.n_failed_gstools, ps.n_folds) if a or b)
     failed = f"Folds where a method failed (counted, kept out of the paired statistic): {failed}." if failed else None
+    return ps, n_paired, n_folds, fail_counts, failed
 
-    def _why(*parts):
-        text = " ".join(p for p in parts if p)
-        return text or None
 
-    claims = []
-    # ---- accuracy: paired mean RMSE difference, worst group
+def _why(*parts):
+    text = " ".join(p for p in parts if p)
+    return text or None
+
+
+def _accuracy_claim(claim_id: str, ps: pd.DataFrame, bar_db: float, n_paired: int, n_folds: int,
+                    fail_counts, failed) -> dict[str, Any]:
+    """Max over groups of the paired mean RMSE(method) − RMSE(gstools) against ``bar_db``."""
     diff = ps.set_index("group")["paired_mean_rmse_diff_db"]
     worst = diff.idxmax() if diff.notna().any() else None
     measured = float(diff.max()) if worst is not None else None
     why = None
     if worst is None:
         why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds."
-    elif measured > 0:
+    elif measured > bar_db:
         r = ps.set_index("group").loc[worst]
-        n_above = int((diff > 0).sum())
+        n_above = int((diff > bar_db).sum())
         why = (f"{worst}: {METHOD}'s RMSE exceeds gstools' by {measured:+.4f} dB on average over {int(r.n_paired)} "
                f"paired folds (95 % bootstrap interval of the mean [{r.rmse_diff_ci_low:+.4f}, "
                f"{r.rmse_diff_ci_high:+.4f}] dB; mean RMSE {r.mean_rmse_method_db:.3f} vs {r.mean_rmse_gstools_db:.3f} "
-               f"dB); {n_above} of {len(diff)} dataset/scheme groups are above 0.")
-    claims.append(evaluate(
-        "ch2.matches_gstools_on_real_data", measured,
+               f"dB); {n_above} of {len(diff)} groups are above {bar_db:+g} dB.")
+    return evaluate(
+        claim_id, measured,
         spread={g: {"mean_diff_db": float(v), "ci95": [float(a), float(b)]}
                 for g, v, a, b in zip(ps.group, ps.paired_mean_rmse_diff_db, ps.rmse_diff_ci_low, ps.rmse_diff_ci_high)},
         n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
-        details={"method": METHOD, "failed_folds": fail_counts}))
+        details={"method": METHOD, "bar_db": bar_db, "failed_folds": fail_counts})
+
+
+def _speed_details(ps: pd.DataFrame, fail_counts) -> dict[str, Any]:
+    return {"method": METHOD, "statistic": "median over folds of time(gstools)/time(method), both successful",
+            "q05_min_over_groups": float(ps["q05_speed_ratio"].min()) if ps["q05_speed_ratio"].notna().any()
+            else None,
+            "failed_folds": fail_counts,
+            "median_time_s": {g: {"method": float(a), "gstools": float(b)} for g, a, b in
+                              zip(ps.group, ps.median_time_method_s, ps.median_time_gstools_s)}}
+
+
+def _speed_spread(ps: pd.DataFrame) -> dict[str, Any]:
+    return {g: {"median": float(m), "q05": float(q), "min": float(mn), "n_paired": int(n)}
+            for g, m, q, mn, n in zip(ps.group, ps.median_speed_ratio, ps.q05_speed_ratio, ps.min_speed_ratio,
+                                      ps.n_paired)}
+
+
+def _speed_margin_claim(claim_id: str, ps: pd.DataFrame, n_paired: int, n_folds: int, fail_counts,
+                        failed) -> dict[str, Any]:
+    """In every group: median ratio ≥ MARGIN_MEDIAN_SPEEDUP and 5 % quantile ≥ MARGIN_Q05_SPEEDUP (issue 14)."""
+    g = ps.set_index("group")
+    med, q05 = g["median_speed_ratio"], g["q05_speed_ratio"]
+    measured = None
+    why = None
+    if not med.notna().any():
+        why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds, no paired time ratio."
+    else:
+        measured = {"min_median": float(med.min()), "min_q05": float(q05.min()),
+                    "group_min_median": str(med.idxmin()), "group_min_q05": str(q05.idxmin())}
+        bad = g[(med < MARGIN_MEDIAN_SPEEDUP) | (q05 < MARGIN_Q05_SPEEDUP) | med.isna()]
+        if len(bad):
+            why = (f"{len(bad)} of {len(g)} groups miss the margin (median ≥ {MARGIN_MEDIAN_SPEEDUP:g}×, 5 % quantile "
+                   f"≥ {MARGIN_Q05_SPEEDUP:g}×): " + "; ".join(
+                       f"{k}: median {r.median_speed_ratio:.2f}×, 5 % quantile {r.q05_speed_ratio:.2f}× over "
+                       f"{int(r.n_paired)} paired folds (median time per fold {1e3 * r.median_time_gstools_s:.1f} ms "
+                       f"gstools, {1e3 * r.median_time_method_s:.1f} ms {METHOD})"
+                       for k, r in bad.sort_values("median_speed_ratio").iterrows()) + ".")
+    return evaluate(claim_id, measured, spread=_speed_spread(ps), n_draws=n_paired, why=_why(why, failed),
+                    n_solved=n_paired, n_total=n_folds, details=_speed_details(ps, fail_counts))
+
+
+def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+    """The real-data claims (``REAL_CLAIM_IDS``) from the per-fold rows ``df`` (None/empty: all ``not computed``).
+
+    Returns the claim results and the paired summary table of the declared method (None when absent).
+    """
+    if df is None or not len(df):
+        reason = reason_absent or "no real-data cross-validation ran, nothing to compare against gstools"
+        return [not_computed(cid, reason) for cid in REAL_CLAIM_IDS], None
+    ps, n_paired, n_folds, fail_counts, failed = _paired(df)
+    claims = [_accuracy_claim("ch2.matches_gstools_on_real_data", ps, 0.0, n_paired, n_folds, fail_counts, failed)]
     # ---- coverage of the declared method, and of the original t interval
     claims.append(_coverage_claim("ch2.real_data_coverage", df, METHOD))
     claims.append(_coverage_claim("ch2.real_data_coverage_t", df, T_INTERVAL_METHOD))
@@ -145,14 +202,28 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[
                f"median time per fold {1e3 * r.median_time_gstools_s:.2f} ms for gstools, "
                f"{1e3 * r.median_time_method_s:.2f} ms for {METHOD}); {n_below} of {len(med)} groups below the bar.")
     claims.append(evaluate(
-        "ch2.faster_than_gstools", measured,
-        spread={g: {"median": float(m), "q05": float(q), "min": float(mn)}
-                for g, m, q, mn in zip(ps.group, ps.median_speed_ratio, ps.q05_speed_ratio, ps.min_speed_ratio)},
+        "ch2.faster_than_gstools", measured, spread=_speed_spread(ps),
         n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
-        details={"method": METHOD, "statistic": "median over folds of time(gstools)/time(method), both successful",
-                 "q05_min_over_groups": float(ps["q05_speed_ratio"].min()) if ps["q05_speed_ratio"].notna().any()
-                 else None,
-                 "failed_folds": fail_counts,
-                 "median_time_s": {g: {"method": float(a), "gstools": float(b)} for g, a, b in
-                                   zip(ps.group, ps.median_time_method_s, ps.median_time_gstools_s)}}))
+        details=_speed_details(ps, fail_counts)))
+    # ---- issue 14, point 2: the margin rules
+    claims.append(_speed_margin_claim("ch2.faster_than_gstools_margin", ps, n_paired, n_folds, fail_counts, failed))
+    claims.append(_accuracy_claim("ch2.matches_gstools_within_0p05", ps, RMSE_TOLERANCE_DB, n_paired, n_folds,
+                                  fail_counts, failed))
+    return claims, ps.drop(columns="group")
+
+
+def stress_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+    """The stress-set claims (``STRESS_CLAIM_IDS``) from the per-fold rows of the stress comparison.
+
+    ``df``: rows of :func:`commaware.channel.stress_quality.stress_comparison` (dataset "stress",
+    campaign, scheme, link = campaign/seed, fold). Groups are campaign × scheme, folds pooled over seeds.
+    Returns the claims and the paired summary of the declared method (None when absent).
+    """
+    if df is None or not len(df):
+        reason = reason_absent or "the stress comparison did not run (channel.stress.enabled is off)"
+        return [not_computed(cid, reason) for cid in STRESS_CLAIM_IDS], None
+    ps, n_paired, n_folds, fail_counts, failed = _paired(df)
+    claims = [_speed_margin_claim("ch2.stress_speed_margin", ps, n_paired, n_folds, fail_counts, failed),
+              _accuracy_claim("ch2.stress_accuracy", ps, RMSE_TOLERANCE_DB, n_paired, n_folds, fail_counts, failed),
+              _coverage_claim("ch2.stress_coverage", df, METHOD)]
     return claims, ps.drop(columns="group")

@@ -15,6 +15,24 @@ METHOD = "fast/prob_plsh_cq"
 T_INTERVAL_METHOD = "fast/prob_plsh_ukt"
 #: The bar of ``ch2.faster_than_gstools`` on the median of the per-fold paired ratio.
 MIN_PAIRED_SPEEDUP = 10.0
+#: Issue 14, point 2 (new rules, fixed before any run at the real sizes of point 3): per dataset x scheme,
+#: the median per-fold paired ratio time(gstools)/time(method) >= MARGIN_MEDIAN_SPEEDUP and its 5 %
+#: quantile >= MARGIN_Q05_SPEEDUP; the paired mean RMSE(method) - RMSE(gstools) <= RMSE_TOLERANCE_DB.
+MARGIN_MEDIAN_SPEEDUP = 20.0
+MARGIN_Q05_SPEEDUP = 10.0
+RMSE_TOLERANCE_DB = 0.05
+#: The rule shared by the two margin speed claims (real data and stress set).
+_MARGIN_RULE = "measured['min_median'] >= 20 and measured['min_q05'] >= 10"
+#: The stress-set design (issue 14, points 1-2), fixed before the stress comparison first ran.
+STRESS_DESIGN = ("per stress campaign of commaware.channel.stress (robot log with repeated positions, clusters, "
+                 "corridor, sparse outdoor area, strong and weak shadowing, few and many samples), drawn with "
+                 "several seeds (stress_campaigns(seed=s), channel.stress.seeds): blocked k-fold CV on the "
+                 "campaign's samples (k = channel.quality.kfold, blocks of channel.quality.block_betas times the "
+                 "TRUE decorrelation distance, on a seeded subset of at most channel.stress.max_cv_points "
+                 "samples), and a 'heldout' scheme that trains on the samples (at most "
+                 "channel.stress.max_link_points) and tests on the campaign's held-out truth points (same "
+                 "shadowing field, independent multipath); both methods on the same folds in the same process, "
+                 "one BLAS thread; a group is one campaign x scheme, its folds pooled over the seeds")
 
 CLAIMS = [
     Claim(
@@ -110,5 +128,57 @@ CLAIMS = [
         rule="measured >= 10",
         kind="property",
         unit="min over datasets/schemes of the median per-fold ratio time(gstools) / time(method)",
+    ),
+    Claim(
+        id="ch2.faster_than_gstools_margin",
+        source="2.1 (issue 14, point 2)",
+        statement=f"With margin (rule set by issue 14, point 2, fixed before any run at the real sizes of its "
+        f"point 3; the 10x rule of issue 12 stays as ch2.faster_than_gstools): for the declared method {METHOD}, "
+        "the per-fold paired ratio time(gstools)/time(method) (fit + prediction at the test points, same "
+        "training set, same process, one BLAS thread) has median >= 20 and 5 % quantile >= 10 in every real "
+        "dataset x scheme, over the folds where both succeeded (failed folds counted).",
+        rule=_MARGIN_RULE,
+        kind="property",
+        unit="× (min over datasets/schemes of the median and of the 5 % quantile of the per-fold ratio)",
+    ),
+    Claim(
+        id="ch2.matches_gstools_within_0p05",
+        source="2.1 (issue 14, point 2)",
+        statement=f"The declared method {METHOD} is as accurate as gstools universal kriging within 0.05 dB on "
+        "every real dataset and validation scheme: the mean over folds of the paired difference RMSE(method) − "
+        "RMSE(gstools) is ≤ +0.05 dB (rule set by issue 14, point 2; the ≤ 0 rule of issue 12 stays as "
+        "ch2.matches_gstools_on_real_data). Coverage, the third rule of issue 14 point 2 ([0.92, 0.97]), is "
+        "the unchanged ch2.real_data_coverage.",
+        rule="measured <= 0.05",
+        kind="property",
+        unit="max over datasets/schemes of the paired mean RMSE(method) − RMSE(gstools), dB",
+    ),
+    Claim(
+        id="ch2.stress_speed_margin",
+        source="2.1 (issue 14, points 1-2)",
+        statement=f"On the stress set, {METHOD} keeps the speed margin of issue 14 point 2 against gstools: "
+        "median per-fold paired ratio time(gstools)/time(method) >= 20 and 5 % quantile >= 10 in every "
+        "campaign x scheme. Design: " + STRESS_DESIGN + ".",
+        rule=_MARGIN_RULE,
+        kind="property",
+        unit="× (min over campaigns/schemes of the median and of the 5 % quantile of the per-fold ratio)",
+    ),
+    Claim(
+        id="ch2.stress_accuracy",
+        source="2.1 (issue 14, points 1-2)",
+        statement=f"On the stress set, {METHOD}'s paired mean RMSE(method) − RMSE(gstools) is ≤ +0.05 dB in "
+        "every campaign x scheme (rule of issue 14 point 2). Design: " + STRESS_DESIGN + ".",
+        rule="measured <= 0.05",
+        kind="property",
+        unit="max over campaigns/schemes of the paired mean RMSE(method) − RMSE(gstools), dB",
+    ),
+    Claim(
+        id="ch2.stress_coverage",
+        source="Lemma 2 (2.3) (issue 14, points 1-2)",
+        statement=f"On the stress set, {METHOD}'s 95 % interval covers 92–97 % of the held-out values (mean over "
+        "folds) in every campaign x scheme (rule of issue 14 point 2). Design: " + STRESS_DESIGN + ".",
+        rule="len(measured) > 0 and 0.92 <= min(measured) and max(measured) <= 0.97",
+        kind="property",
+        unit="coverage per stress campaign and validation scheme",
     ),
 ]
