@@ -50,7 +50,17 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 1
+    # small on purpose (the default config evaluates at 2,000): keep CI well under 30 min
+    max_link_points: 1000
+    max_cv_points: 300
     tables: true
+  # Stress set: every campaign at a fifth of its size, 2 seeds.
+  stress:
+    enabled: true
+    seeds: 2
+    scale: 0.2
+    max_cv_points: 300
+    max_link_points: 1000
 
 fixed_path:
   seed: 2016

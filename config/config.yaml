@@ -77,8 +77,19 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 3
+    # real size (issue 14, point 3): up to 2,000 samples per link and per blocked-CV subset, gstools too
+    max_link_points: 2000
+    max_cv_points: 2000
     # user campaigns (channel.tables) get the same comparison, shown per campaign in the report
     tables: true
+  # Stress set (issue 14, points 1-2): every campaign of commaware.channel.stress at full size, 3 seeds,
+  # blocked CV and held-out truth points, declared method against gstools (claims ch2.stress_*).
+  stress:
+    enabled: true
+    seeds: 3
+    scale: 1.0
+    max_cv_points: 2000
+    max_link_points: 2000
 
 fixed_path:
   # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown

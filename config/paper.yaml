@@ -26,3 +26,13 @@ clustering:
   # Ch. 6 gives no count of sensor placements; 100 per configuration, as for Fig. 5.4 (the figures'
   # expected costs then carry a 95 % interval of about +-2 % of their spread).
   n_draws: 100
+
+channel:
+  # Issue 14, point 3: the real datasets evaluated at full size (every sample of every link, blocked CV on
+  # the whole link; gstools too), and the stress set without caps.
+  quality:
+    max_link_points: null
+    max_cv_points: null
+  stress:
+    max_cv_points: null
+    max_link_points: null

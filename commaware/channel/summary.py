@@ -180,12 +180,15 @@ def summarise_stage(
     real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
     sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
     table_quality: Mapping[str, str] | None = None, user_campaigns: Sequence[str] = (),
+    stress_quality: str | None = None,
 ) -> None:
     """Evaluate the ch. 2 claims and write the channel section of the report.
 
     ``table_quality``: user campaign -> its hold-out comparison rows (`table_quality_step`), shown per
     campaign (declared method and gstools: RMSE and coverage); ``user_campaigns``: every user campaign of the
-    run (those without a comparison are listed as not checked)."""
+    run (those without a comparison are listed as not checked); ``stress_quality``: the per-fold rows of the
+    stress comparison (`quality_steps.stress_quality_step`; None: the stress set is off, its claims are
+    ``not computed``)."""
     user_campaigns = list(user_campaigns)
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
@@ -260,6 +263,12 @@ def summarise_stage(
         folds, "no real-data cross-validation ran: the real datasets are absent or disabled "
                "(channel.real.enabled), so there is nothing to compare against gstools")
     claims += real_claims
+    from .real_claims import stress_claims
+
+    stress_folds = pd.read_csv(stress_quality) if stress_quality else None
+    s_claims, stress_paired = stress_claims(
+        stress_folds, "the stress comparison did not run: channel.stress.enabled is off in this configuration")
+    claims += s_claims
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
@@ -310,6 +319,12 @@ def summarise_stage(
                             simq.round(4).values.tolist()))
     if paired_table is not None:
         tables.append(paired_table)
+    if stress_paired is not None:
+        tables.append(_paired_table(
+            stress_paired.drop(columns="dataset"),
+            f"Stress set (commaware.channel.stress: simulated campaigns of very different character), the declared "
+            f"method {REFINED_METHOD} paired fold by fold with gstools; per campaign x scheme the folds of all seeds "
+            "are pooled, 'heldout' = trained on the samples, tested on the campaign's held-out truth points"))
     user_table, user_note = _user_campaign_quality(table_quality or {}, user_campaigns)
     if user_table is not None:
         tables.append(user_table)

@@ -3,6 +3,7 @@
 import re
 
 from commaware.channel import adapters as _adapters
+from commaware.channel.stress import STRESS_NAMES as _STRESS_NAMES
 
 CH = config["channel"]
 SIM = sorted(CH["simulated"])
@@ -22,6 +23,13 @@ REAL_LINKS = sorted(link for links in REAL.values() for link in links)
 CAMPAIGNS = SIM + TABLES + REAL_LINKS
 # user campaigns get the same blocked / random hold-out comparison as the real datasets
 TABLE_QUALITY = TABLES if CH["quality"].get("tables", True) else []
+# the stress set of simulated campaigns (commaware.channel.stress): one job per campaign x seed
+STRESS = CH.get("stress", {})
+STRESS_JOBS = (
+    [f"{n}_s{s}" for n in STRESS.get("names", _STRESS_NAMES) for s in range(int(STRESS.get("seeds", 1)))]
+    if STRESS.get("enabled", True)
+    else []
+)
 
 
 rule channel_simulate:
@@ -207,17 +215,39 @@ rule channel_quality_sim:
         "../scripts/channel_quality_sim.py"
 
 
+# Real datasets: one quality job per link (at real size gstools' kriging takes seconds per fold, so
+# the cores share the links), then one small job per dataset concatenating the links' rows in the
+# sorted link order into the file the summary reads.
+rule channel_quality_real_link:
+    input:
+        unpack(lambda wc: campaign_files(wc.link)),
+        code=lib("channel"),
+    output:
+        "results/channel/quality/real/{dataset}/{link}.csv",
+    wildcard_constraints:
+        dataset=alt_names(sorted(REAL)),
+        link=alt_names(REAL_LINKS),
+    params:
+        index=lambda wc: REAL[wc.dataset].index(wc.link),
+        quality=CH["quality"],
+    log:
+        "logs/channel/quality_real/{dataset}/{link}.log",
+    benchmark:
+        "benchmarks/channel/quality_real/{dataset}/{link}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_real_link.py"
+
+
 rule channel_quality_real:
     input:
-        csv=lambda wc: [campaign_files(l)["csv"] for l in REAL[wc.dataset]],
+        links=lambda wc: [f"results/channel/quality/real/{wc.dataset}/{l}.csv" for l in REAL[wc.dataset]],
         code=lib("channel"),
     output:
         report("results/channel/quality/real_{dataset}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     wildcard_constraints:
         dataset=alt_names(sorted(REAL)),
-    params:
-        links=lambda wc: {l: (campaign_files(l)["csv"], campaign_files(l)["meta"]) for l in REAL[wc.dataset]},
-        quality=CH["quality"],
     log:
         "logs/channel/quality_real_{dataset}.log",
     benchmark:
@@ -225,7 +255,47 @@ rule channel_quality_real:
     conda:
         "../envs/commaware.yaml"
     script:
-        "../scripts/channel_quality_real.py"
+        "../scripts/channel_quality_concat.py"
+
+
+# The stress set: the declared method against gstools on every stress campaign x seed (blocked CV
+# and the held-out truth points), concatenated into results/channel/quality/stress.csv.
+rule channel_quality_stress:
+    input:
+        code=lib("channel"),
+    output:
+        "results/channel/quality/stress/{job}.csv",
+    wildcard_constraints:
+        job=alt_names(STRESS_JOBS),
+    params:
+        name=lambda wc: wc.job.rsplit("_s", 1)[0],
+        seed=lambda wc: int(wc.job.rsplit("_s", 1)[1]),
+        stress=STRESS,
+        quality=CH["quality"],
+    log:
+        "logs/channel/quality_stress/{job}.log",
+    benchmark:
+        "benchmarks/channel/quality_stress/{job}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_stress.py"
+
+
+rule channel_quality_stress_all:
+    input:
+        links=expand("results/channel/quality/stress/{job}.csv", job=STRESS_JOBS),
+        code=lib("channel"),
+    output:
+        "results/channel/quality/stress.csv",
+    log:
+        "logs/channel/quality_stress.log",
+    benchmark:
+        "benchmarks/channel/quality_stress.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_concat.py"
 
 
 rule channel_quality_table:
@@ -293,6 +363,7 @@ rule channel_summary:
         sim_quality=expand("results/channel/quality/sim_{c}.csv", c=SIM),
         real_quality=expand("results/channel/quality/real_{d}.csv", d=sorted(REAL)),
         table_quality=expand("results/channel/quality/table_{c}.csv", c=TABLE_QUALITY),
+        stress_quality=["results/channel/quality/stress.csv"] if STRESS_JOBS else [],
         recovery="results/channel/recovery.csv",
         figures=[f["path"] for f in CHANNEL_FIGURES],
         code=lib("channel", "claims", "report"),

@@ -108,8 +108,24 @@ properties:
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         default: [0.05, 0.10]
       holdout_repeats: {type: integer, minimum: 1, default: 3}
-      max_link_points: {type: [integer, "null"], minimum: 50, default: 1000, description: "each real link is reduced to a seeded subset of this size before validation"}
-      max_cv_points: {type: [integer, "null"], minimum: 50, default: 300, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3))"}
+      max_link_points: {type: [integer, "null"], minimum: 50, default: 2000, description: "each real link is reduced to a seeded subset of this size before validation (null: full size)"}
+      max_cv_points: {type: [integer, "null"], minimum: 50, default: 2000, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3); null: the whole link)"}
       tables: {type: boolean, default: true, description: "also run the blocked / random hold-out comparison (declared method against gstools) on every user campaign of channel.tables"}
+    default: {}
+  stress:
+    type: object
+    description: "the stress set of simulated campaigns (commaware.channel.stress), declared method against gstools; the defaults are a quick run, config/config.yaml sets the default run's sizes"
+    properties:
+      enabled: {type: boolean, default: true, description: "run the stress comparison (its claims are 'not computed' when off)"}
+      names:
+        type: array
+        items: {enum: [robot_log, clustered, corridor, outdoor_sparse, strong_shadowing, weak_shadowing, few, many]}
+        minItems: 1
+        uniqueItems: true
+        default: [robot_log, clustered, corridor, outdoor_sparse, strong_shadowing, weak_shadowing, few, many]
+      seeds: {type: integer, minimum: 1, default: 1, description: "draws of every campaign (stress_campaigns(seed=0..seeds-1)), one job each"}
+      scale: {type: number, exclusiveMinimum: 0, default: 0.1, description: "multiplies every campaign's sample count (at least 10 samples)"}
+      max_cv_points: {type: [integer, "null"], minimum: 10, default: 300, description: "blocked CV on a seeded subset of at most this many samples"}
+      max_link_points: {type: [integer, "null"], minimum: 10, default: 1000, description: "the heldout scheme trains on at most this many samples"}
     default: {}
 required: [simulated]
