@@ -61,6 +61,13 @@ channel:
     scale: 0.2
     max_cv_points: 300
     max_link_points: 1000
+  # Time against m: a coarse grid, gstools up to 300 samples.
+  scaling:
+    per_decade: 2
+    n_test: 100
+    gstools_max_m: 300
+    repeats: 2
+    sim_samples: 600
 
 fixed_path:
   seed: 2016

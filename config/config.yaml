@@ -90,6 +90,18 @@ channel:
     scale: 1.0
     max_cv_points: 2000
     max_link_points: 2000
+  # Time against m (issue 14, point 3): the declared method and gstools on nested subsets of the
+  # largest link of each real dataset, m from 50 to the link's size; gstools up to 2,000 samples.
+  scaling:
+    enabled: true
+    n_test: 200
+    m_min: 50
+    per_decade: 4
+    gstools_max_m: 2000
+    repeats: 3
+    repeat_budget_s: 10.0
+    seed: 3
+    sim_samples: 3000  # the simulated campaign timed instead when the real data are absent
 
 fixed_path:
   # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown

@@ -36,3 +36,5 @@ channel:
   stress:
     max_cv_points: null
     max_link_points: null
+  scaling:
+    gstools_max_m: null

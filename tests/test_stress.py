@@ -61,3 +61,69 @@ def test_bad_arguments():
         stress_campaigns(names=("desert",))
     with pytest.raises(ValueError, match="scale must be positive"):
         stress_campaigns(scale=0.0)
+
+
+# ----------------------------------------------------------------------------- the paired stress comparison
+
+
+@pytest.fixture(scope="module")
+def corridor_rows():
+    from commaware.channel.stress_quality import stress_comparison
+
+    return stress_comparison("corridor", 1, k=3, scale=0.1, max_cv_points=40, max_link_points=50)
+
+
+def test_stress_comparison_design(corridor_rows):
+    from commaware.channel.comparison import paired_summary
+    from commaware.channel.stress_quality import STRESS_METHODS
+    from commaware.claims.ch2 import T_INTERVAL_METHOD
+
+    df = corridor_rows
+    assert {METHOD, T_INTERVAL_METHOD, "gstools/uk"} <= set(STRESS_METHODS) == set(df.method)
+    assert set(df.scheme) == {"blocked_k3", "heldout"}
+    assert set(df.dataset) == {"stress"} and set(df.campaign) == {"corridor"} and set(df.link) == {"corridor/seed1"}
+    cv = df[(df.scheme == "blocked_k3") & (df.method == METHOD)]
+    assert len(cv) == 3 and cv.n_link.max() == 40  # the CV subset cap
+    assert (cv.n_train + cv.n_test == 40).all()  # every sample is tested exactly once over the folds
+    ho = df[(df.scheme == "heldout") & (df.method == METHOD)]
+    camp = stress_campaigns(seed=1, names=("corridor",), scale=0.1)["corridor"]
+    assert len(ho) == 1 and int(ho.n_train.iloc[0]) == 50 and int(ho.n_test.iloc[0]) == camp.test_q.shape[0]
+    # the block side comes from the TRUE beta (3 m): 3 betas, clipped by cv_block_size_m
+    assert np.isfinite(cv.block_m).all()
+    ps = paired_summary(df, METHOD)
+    assert list(ps.n_paired) == [3, 1] and ps.n_failed_either.sum() == 0
+
+
+def test_stress_comparison_is_deterministic_but_for_the_wall_times(corridor_rows):
+    from commaware.channel.stress_quality import stress_comparison
+
+    again = stress_comparison("corridor", 1, k=3, scale=0.1, max_cv_points=40, max_link_points=50)
+    cols = [c for c in again.columns if not c.endswith("_s")]
+    pd_testing = pytest.importorskip("pandas.testing")
+    pd_testing.assert_frame_equal(again[cols], corridor_rows[cols])
+
+
+def test_stress_comparison_bad_arguments():
+    from commaware.channel.stress_quality import stress_comparison
+
+    with pytest.raises(ValueError, match="unknown stress campaign 'desert'"):
+        stress_comparison("desert", 0)
+    with pytest.raises(ValueError, match="k must be an integer >= 2"):
+        stress_comparison("few", 0, k=1)
+    with pytest.raises(ValueError, match="max_cv_points must be >= 10"):
+        stress_comparison("few", 0, max_cv_points=5)
+
+
+def test_concat_step_keeps_the_order_and_refuses_nothing(tmp_path):
+    import pandas as pd
+
+    from commaware.channel.quality_steps import concat_quality_step
+
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    pd.DataFrame({"link": ["b"], "x": [2]}).to_csv(a, index=False)
+    pd.DataFrame({"link": ["a"], "x": [1]}).to_csv(b, index=False)
+    concat_quality_step([str(a), str(b)], tmp_path / "out.csv")
+    assert list(pd.read_csv(tmp_path / "out.csv").link) == ["b", "a"]
+    with pytest.raises(ValueError, match="no per-fold row files"):
+        concat_quality_step([], tmp_path / "none.csv")
+    assert not (tmp_path / "none.csv").exists()

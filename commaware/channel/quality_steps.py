@@ -6,7 +6,10 @@
   ``results/channel/quality/real/<dataset>/<link>.csv``;
 * :func:`concat_quality_step` — the per-link (or per stress campaign × seed) rows concatenated in
   the given order into one CSV (``results/channel/quality/real_<dataset>.csv``, ``stress.csv``);
-* :func:`stress_quality_step` — one stress campaign × seed (`stress_quality.stress_comparison`).
+* :func:`stress_quality_step` — one stress campaign × seed (`stress_quality.stress_comparison`);
+* :func:`scaling_step` / :func:`scaling_figure_step` — time against m of the declared method and
+  gstools (`scaling.scaling_study`): accuracy per m to ``results/channel/scaling/<source>.csv``,
+  wall times to ``benchmarks/channel/scaling_<source>.csv``, the log-log figure.
 
 Each writes atomically (:mod:`commaware.io`) and logs one progress line.
 """
@@ -21,10 +24,12 @@ from typing import Any
 import pandas as pd
 
 from .. import io
+from .types import LinkSamples
 
 log = logging.getLogger(__name__)
 
-__all__ = ["real_link_quality_step", "concat_quality_step", "stress_quality_step", "link_kwargs"]
+__all__ = ["real_link_quality_step", "concat_quality_step", "stress_quality_step", "link_kwargs", "scaling_step",
+           "scaling_figure_step"]
 
 
 def link_kwargs(quality: Mapping[str, Any]) -> dict[str, Any]:
@@ -78,3 +83,68 @@ def stress_quality_step(out_csv, name: str, seed: int, stress: Mapping[str, Any]
     io.write_csv(out_csv, df)
     log.info("stress/%s seed %d: m = %d, %d fold rows, %.1f s", name, int(seed), int(df["n_link"].max()), len(df),
              time.perf_counter() - t0)
+
+
+def _scaling_kwargs(scaling: Mapping[str, Any]) -> dict[str, Any]:
+    return dict(n_test=int(scaling["n_test"]), m_min=int(scaling["m_min"]), per_decade=int(scaling["per_decade"]),
+                gstools_max_m=scaling.get("gstools_max_m"), repeats=int(scaling["repeats"]),
+                repeat_budget_s=float(scaling["repeat_budget_s"]), seed=int(scaling["seed"]))
+
+
+def scaling_step(link_files: Mapping[str, tuple[str, str]] | None, out_accuracy, out_times, source: str,
+                 scaling: Mapping[str, Any]) -> None:
+    """Time against m (`scaling.scaling_study`) on the largest link of ``link_files`` (link -> csv, meta;
+    ties: the first name), or, when ``link_files`` is None, on the stress campaign "many" (seed
+    ``scaling.seed``) resized to ``scaling.sim_samples`` samples. Accuracy goes to ``out_accuracy`` (deterministic), wall times to ``out_times``."""
+    from .pipeline import _load_links
+    from .scaling import scaling_study
+
+    if link_files is None:
+        from .stress import _SIZES, stress_campaigns
+
+        n = int(scaling.get("sim_samples", 3000))
+        samples = stress_campaigns(seed=int(scaling["seed"]), names=("many",), scale=n / _SIZES["many"])["many"].samples
+    else:
+        if not link_files:
+            raise ValueError(f"{source}: no links to time")
+        links = {}
+        for link, (csv_path, meta_path) in sorted(link_files.items()):
+            (s,) = _load_links(csv_path, meta_path).values()
+            links[link] = s
+        name = max(sorted(links), key=lambda k: links[k].m)
+        samples = links[name]
+        samples = LinkSamples(samples.q, samples.y_db, samples.q_b, name=name)
+    log.info("%s: timing on %s (m = %d)", source, samples.name, samples.m)
+    acc, times = scaling_study(samples, source, progress=log.info, **_scaling_kwargs(scaling))
+    io.write_csv(out_accuracy, acc)
+    io.write_csv(out_times, times)
+
+
+def scaling_figure_step(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], out_png,
+                        gstools_max_m: int | None) -> None:
+    """The log-log figure of fit + prediction time against m, both methods, one panel per source."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    times = pd.concat([pd.read_csv(p) for p in time_csvs], ignore_index=True) if time_csvs else pd.DataFrame()
+    sources = sorted(times["source"].unique()) if len(times) else []
+    fig, axes = plt.subplots(1, max(1, len(sources)), figsize=(5.2 * max(1, len(sources)), 4.2), squeeze=False)
+    for ax, src in zip(axes[0], sources):
+        d = times[times.source == src]
+        for method, g in d.groupby("method", sort=True):
+            g = g.sort_values("m")
+            ax.loglog(g["m"], g["total_s"], "o-", label=method)
+        ax.set_title(f"{src}: {d['link'].iloc[0]} ({int(d['n_test'].iloc[0])} test points)", fontsize=9)
+        ax.set_xlabel("training samples m")
+        ax.set_ylabel("fit + prediction wall time (s), min of repeats")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    if not sources:
+        axes[0][0].text(0.5, 0.5, "no timing ran", ha="center", va="center")
+        axes[0][0].set_axis_off()
+    cap = "every m" if gstools_max_m is None else f"m ≤ {int(gstools_max_m)}"
+    fig.suptitle(f"Time against m, one BLAS thread, same process (gstools timed for {cap} only)", fontsize=10)
+    fig.tight_layout()
+    io.save_figure(fig, out_png)

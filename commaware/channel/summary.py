@@ -110,6 +110,26 @@ def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence
     return tab, note
 
 
+def _scaling_table(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], gstools_max_m: int | None):
+    """Per source, m and method: RMSE and 95 % coverage on the fixed test set, and the minimum wall time."""
+    acc = pd.concat([pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in accuracy_csvs], ignore_index=True)
+    keys = ["source", "m", "method"]
+    if time_csvs:
+        t = pd.concat([pd.read_csv(p) for p in time_csvs], ignore_index=True)[keys + ["total_s", "repeats"]]
+        acc = acc.merge(t, on=keys, how="left")
+    else:
+        acc = acc.assign(total_s=np.nan, repeats=np.nan)
+    acc = acc.sort_values(keys, kind="stable")
+    cols = ["source", "link", "m", "method", "n_test", "rmse_db", "coverage95", "total_s", "repeats", "error"]
+    cap = "every m" if gstools_max_m is None else f"m ≤ {int(gstools_max_m)}"
+    return table(
+        "Time against m (issue 14, point 3): per source (largest link of each real dataset), number of training "
+        f"samples m (nested seeded subsets) and method ({REFINED_METHOD}, gstools/uk for {cap}): RMSE (dB) and 95 % "
+        "coverage on the same held-out test samples for every m, and the minimum fit + prediction wall time (s) "
+        "over the repeats (one BLAS thread, same process)",
+        cols, acc[cols].round(4).astype(object).where(acc[cols].notna(), None).values.tolist())
+
+
 def _paired_table(paired: pd.DataFrame, title: str):
     """Report table of `comparison.paired_summary`: per group, RMSE, coverage and paired speed of both."""
     keys = [c for c in ("dataset", "campaign", "scheme") if c in paired.columns]
@@ -180,7 +200,8 @@ def summarise_stage(
     real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
     sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
     table_quality: Mapping[str, str] | None = None, user_campaigns: Sequence[str] = (),
-    stress_quality: str | None = None,
+    stress_quality: str | None = None, scaling: Sequence[str] = (), scaling_times: Sequence[str] = (),
+    scaling_fig: str | None = None, gstools_max_m: int | None = 2000,
 ) -> None:
     """Evaluate the ch. 2 claims and write the channel section of the report.
 
@@ -188,7 +209,9 @@ def summarise_stage(
     campaign (declared method and gstools: RMSE and coverage); ``user_campaigns``: every user campaign of the
     run (those without a comparison are listed as not checked); ``stress_quality``: the per-fold rows of the
     stress comparison (`quality_steps.stress_quality_step`; None: the stress set is off, its claims are
-    ``not computed``)."""
+    ``not computed``); ``scaling``/``scaling_times``/``scaling_fig``: accuracy per m, wall times per m
+    and the log-log figure of time against m (`quality_steps.scaling_step`), gstools timed up to
+    ``gstools_max_m``."""
     user_campaigns = list(user_campaigns)
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
@@ -294,6 +317,16 @@ def summarise_stage(
                                    "universal kriging, per dataset and validation scheme (draws = validation "
                                    "folds over all links)."})
 
+    if scaling_fig:
+        cap = "every m" if gstools_max_m is None else f"m ≤ {int(gstools_max_m)} (channel.scaling.gstools_max_m)"
+        figures.append({"path": str(scaling_fig), "n_draws": 0, "claims": ["ch2.faster_than_gstools_margin"],
+                        "caption": f"Fit + prediction wall time against the number of training samples m (log-log), "
+                                   f"{REFINED_METHOD} and gstools universal kriging on nested seeded subsets of the "
+                                   "largest real link of each dataset (a simulated campaign when the real data are "
+                                   "absent), a fixed set of held-out test samples, one BLAS thread, both in the same "
+                                   f"process, minimum of a few repeats; gstools timed for {cap} only. Wall times: "
+                                   "benchmarks/channel/scaling_<source>.csv; accuracy per m in the table below."})
+
     # --- report section
     fit_rows = []
     for campaign, path in sorted(fits.items()):
@@ -319,6 +352,8 @@ def summarise_stage(
                             simq.round(4).values.tolist()))
     if paired_table is not None:
         tables.append(paired_table)
+    if scaling:
+        tables.append(_scaling_table(scaling, scaling_times, gstools_max_m))
     if stress_paired is not None:
         tables.append(_paired_table(
             stress_paired.drop(columns="dataset"),
@@ -360,7 +395,7 @@ def summarise_stage(
                "Quality is measured against the true field on simulated campaigns and by blocked "
                "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
                "universal kriging." + _calibration_note(summary, REFINED_METHOD) + user_note),
-        figures=[figure(f["path"], f["caption"], f.get("n_draws")) for f in figures],
+        figures=[figure(f["path"], f["caption"], f.get("n_draws"), claims=f.get("claims")) for f in figures],
         tables=tables,
         assumptions=assumptions,
     )

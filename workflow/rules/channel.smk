@@ -30,6 +30,9 @@ STRESS_JOBS = (
     if STRESS.get("enabled", True)
     else []
 )
+# time against m (declared method vs gstools): the largest link of each real dataset, else a simulated one
+SCALING = CH.get("scaling", {})
+SCALING_SOURCES = (sorted(REAL) or ["sim"]) if SCALING.get("enabled", True) else []
 
 
 rule channel_simulate:
@@ -298,6 +301,51 @@ rule channel_quality_stress_all:
         "../scripts/channel_quality_concat.py"
 
 
+# Time against m (issue 14, point 3): accuracy per m in results/, the wall times in benchmarks/.
+rule channel_scaling:
+    input:
+        csv=lambda wc: [campaign_files(l)["csv"] for l in REAL.get(wc.source, [])],
+        meta=lambda wc: [campaign_files(l)["meta"] for l in REAL.get(wc.source, [])],
+        code=lib("channel"),
+    output:
+        accuracy="results/channel/scaling/{source}.csv",
+        times="benchmarks/channel/scaling_{source}.csv",
+    wildcard_constraints:
+        source=alt_names(SCALING_SOURCES),
+    params:
+        links=lambda wc: {l: (campaign_files(l)["csv"], campaign_files(l)["meta"]) for l in REAL[wc.source]}
+        if wc.source in REAL
+        else None,
+        scaling=SCALING,
+    log:
+        "logs/channel/scaling_{source}.log",
+    benchmark:
+        "benchmarks/channel/scaling_{source}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_scaling.py"
+
+
+rule channel_scaling_figure:
+    input:
+        accuracy=expand("results/channel/scaling/{s}.csv", s=SCALING_SOURCES),
+        times=expand("benchmarks/channel/scaling_{s}.csv", s=SCALING_SOURCES),
+        code=lib("channel"),
+    output:
+        report("results/channel/figures/scaling.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
+    params:
+        gstools_max_m=SCALING.get("gstools_max_m", 2000),
+    log:
+        "logs/channel/scaling_figure.log",
+    benchmark:
+        "benchmarks/channel/scaling_figure.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_scaling_figure.py"
+
+
 rule channel_quality_table:
     input:
         unpack(lambda wc: campaign_files(wc.campaign)),
@@ -364,6 +412,9 @@ rule channel_summary:
         real_quality=expand("results/channel/quality/real_{d}.csv", d=sorted(REAL)),
         table_quality=expand("results/channel/quality/table_{c}.csv", c=TABLE_QUALITY),
         stress_quality=["results/channel/quality/stress.csv"] if STRESS_JOBS else [],
+        scaling=expand("results/channel/scaling/{s}.csv", s=SCALING_SOURCES),
+        scaling_times=expand("benchmarks/channel/scaling_{s}.csv", s=SCALING_SOURCES),
+        scaling_fig=["results/channel/figures/scaling.png"] if SCALING_SOURCES else [],
         recovery="results/channel/recovery.csv",
         figures=[f["path"] for f in CHANNEL_FIGURES],
         code=lib("channel", "claims", "report"),
@@ -381,6 +432,7 @@ rule channel_summary:
         sim_specs=CH["simulated"],
         real_root=CH["real"]["root"],
         real_present=REAL_PRESENT,
+        scaling=SCALING,
     log:
         "logs/channel/summary.log",
     benchmark:
@@ -395,5 +447,6 @@ REPORT_INPUTS["channel"] = [
     "results/claims/channel.json",
     "results/report/channel.json",
     "results/channel/figures/quality_real.png",
+    *(["results/channel/figures/scaling.png"] if SCALING_SOURCES else []),
     *[f["path"] for f in CHANNEL_FIGURES],
 ]

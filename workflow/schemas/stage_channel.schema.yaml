@@ -128,4 +128,18 @@ properties:
       max_cv_points: {type: [integer, "null"], minimum: 10, default: 300, description: "blocked CV on a seeded subset of at most this many samples"}
       max_link_points: {type: [integer, "null"], minimum: 10, default: 1000, description: "the heldout scheme trains on at most this many samples"}
     default: {}
+  scaling:
+    type: object
+    description: "time against m of the declared method and gstools on nested subsets of the largest real link of each dataset (a simulated campaign when the real data are absent); the defaults are a quick run, config/config.yaml sets the default run's sizes"
+    properties:
+      enabled: {type: boolean, default: true}
+      n_test: {type: integer, minimum: 10, default: 100, description: "fixed held-out test samples"}
+      m_min: {type: integer, minimum: 10, default: 50, description: "smallest training set"}
+      per_decade: {type: integer, minimum: 1, default: 2, description: "points of the log grid of m per decade"}
+      gstools_max_m: {type: [integer, "null"], minimum: 10, default: 300, description: "gstools is timed up to this m only (null: every m)"}
+      repeats: {type: integer, minimum: 1, default: 1, description: "the minimum wall time of up to this many runs"}
+      repeat_budget_s: {type: number, minimum: 0, default: 10.0, description: "a run is repeated only while the method's time at this m stays below this"}
+      seed: {type: integer, minimum: 0, default: 3}
+      sim_samples: {type: integer, minimum: 100, default: 600, description: "samples of the simulated campaign (stress campaign 'many', resized) timed when the real data are absent"}
+    default: {}
 required: [simulated]

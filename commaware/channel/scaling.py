@@ -1,0 +1,109 @@
+"""Time against the number of training samples m, declared method vs gstools (issue 14, point 3).
+
+Design: on one link (the largest real link of a dataset, or a simulated campaign when the real data
+are absent) a seeded permutation fixes a test set of ``n_test`` held-out samples and, from the other
+samples, NESTED training sets: the first m of the permutation for every m of a log grid from
+``m_min`` (50) to all remaining samples (:func:`m_grid`). For each m, the declared method
+(``commaware.claims.ch2.METHOD``: fit + Lemma 2 prediction at the test points through
+`quality.evaluate_methods`) and gstools universal kriging (up to ``gstools_max_m`` training samples,
+its O(m³) system being the cost) are timed in the same process, with the same clock, one BLAS
+thread (the workflow sets it), keeping the minimum wall time of up to ``repeats`` runs (a run is
+repeated only while that method's time at this m stays under ``repeat_budget_s``, so a 60 s
+gstools fit is not run three times). Accuracy (RMSE, 95 % coverage on the fixed test set) is that of
+the first run: deterministic, written apart from the wall times.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..claims.ch2 import METHOD
+from .comparison import GSTOOLS_METHOD
+from .types import LinkSamples
+
+__all__ = ["m_grid", "scaling_study", "ACCURACY_COLUMNS", "TIME_COLUMNS"]
+
+ACCURACY_COLUMNS = ["source", "link", "m", "method", "n_test", "rmse_db", "coverage95", "error"]
+TIME_COLUMNS = ["source", "link", "m", "method", "n_test", "fit_s", "predict_s", "total_s", "repeats"]
+
+
+def m_grid(m_max: int, m_min: int = 50, per_decade: int = 4) -> list[int]:
+    """Integers on a log grid from ``m_min`` to ``m_max`` (both included), ``per_decade`` per decade."""
+    if not (isinstance(m_min, (int, np.integer)) and m_min >= 10):
+        raise ValueError(f"m_min must be an integer >= 10, got {m_min!r}")
+    if not (isinstance(m_max, (int, np.integer)) and m_max >= m_min):
+        raise ValueError(f"m_max must be an integer >= m_min = {m_min}, got {m_max!r}")
+    if not (isinstance(per_decade, (int, np.integer)) and per_decade >= 1):
+        raise ValueError(f"per_decade must be a positive integer, got {per_decade!r}")
+    n = max(2, int(np.ceil(np.log10(m_max / m_min) * per_decade)) + 1)
+    grid = np.unique(np.round(np.geomspace(m_min, m_max, n)).astype(int))
+    return [int(v) for v in grid]
+
+
+def scaling_study(
+    samples: LinkSamples,
+    source: str,
+    *,
+    n_test: int = 200,
+    m_min: int = 50,
+    per_decade: int = 4,
+    gstools_max_m: int | None = 2000,
+    repeats: int = 3,
+    repeat_budget_s: float = 10.0,
+    seed=0,
+    methods: tuple[str, ...] = (METHOD, GSTOOLS_METHOD),
+    progress=None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Accuracy and minimum wall time per m of ``methods`` on nested subsets of ``samples`` (see the module).
+
+    Returns ``(accuracy, times)`` with the columns ``ACCURACY_COLUMNS`` and ``TIME_COLUMNS``; gstools
+    rows exist only for m ≤ ``gstools_max_m`` (None: every m). ``progress``: optional callable
+    receiving one line per m.
+    """
+    from .quality import evaluate_methods
+
+    if not (isinstance(n_test, (int, np.integer)) and n_test >= 10):
+        raise ValueError(f"n_test must be an integer >= 10, got {n_test!r}")
+    if samples.m < n_test + m_min:
+        raise ValueError(f"{samples.name or 'link'}: {samples.m} samples, need at least n_test + m_min = "
+                         f"{n_test + m_min}")
+    if not (isinstance(repeats, (int, np.integer)) and repeats >= 1):
+        raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+    if gstools_max_m is not None and gstools_max_m < m_min:
+        raise ValueError(f"gstools_max_m must be >= m_min = {m_min} or None, got {gstools_max_m!r}")
+    perm = np.random.default_rng(seed).permutation(samples.m)
+    test_idx = np.sort(perm[:n_test])
+    pool = perm[n_test:]
+    acc, times = [], []
+    grid = set(m_grid(int(pool.size), m_min, per_decade))
+    if gstools_max_m is not None and gstools_max_m < pool.size:
+        grid.add(int(gstools_max_m))  # gstools' last point is measured exactly at its cap
+    for m in sorted(grid):
+        train_idx = np.sort(pool[:m])
+        for method in methods:
+            if method == GSTOOLS_METHOD and gstools_max_m is not None and m > gstools_max_m:
+                continue
+            best, first, spent, runs = None, None, 0.0, 0
+            while runs < repeats and (runs == 0 or spent < repeat_budget_s):
+                row = evaluate_methods(samples, [(train_idx, test_idx)], [method]).iloc[0]
+                runs += 1
+                if first is None:
+                    first = row
+                if isinstance(row["error"], str) and row["error"]:
+                    break  # a failed run is recorded once, not timed again
+                spent += float(row["total_s"])
+                if best is None or row["total_s"] < best["total_s"]:
+                    best = row
+            err = first["error"] if isinstance(first["error"], str) else ""
+            acc.append({"source": source, "link": samples.name, "m": m, "method": method, "n_test": int(n_test),
+                        "rmse_db": float(first["rmse_db"]), "coverage95": float(first["coverage95"]), "error": err})
+            if best is not None:
+                times.append({"source": source, "link": samples.name, "m": m, "method": method,
+                              "n_test": int(n_test), "fit_s": float(best["fit_s"]),
+                              "predict_s": float(best["predict_s"]), "total_s": float(best["total_s"]),
+                              "repeats": runs})
+        if progress is not None:
+            last = {t["method"]: t["total_s"] for t in times if t["m"] == m}
+            progress(f"{source}: m = {m}: " + ", ".join(f"{k} {v:.3f} s" for k, v in sorted(last.items())))
+    return pd.DataFrame(acc, columns=ACCURACY_COLUMNS), pd.DataFrame(times, columns=TIME_COLUMNS)

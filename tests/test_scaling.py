@@ -1,0 +1,61 @@
+"""Time against m (issue 14, point 3): the design of the study, not its times (no timing assertions)."""
+
+import numpy as np
+import pytest
+
+from commaware.channel.scaling import ACCURACY_COLUMNS, TIME_COLUMNS, m_grid, scaling_study
+from commaware.channel.stress import stress_campaigns
+from commaware.claims.ch2 import METHOD
+
+GS = "gstools/uk"
+
+
+def test_m_grid_is_a_log_grid_with_both_ends():
+    g = m_grid(2000)
+    assert g[0] == 50 and g[-1] == 2000 and g == sorted(set(g))
+    ratios = np.diff(np.log10(g))
+    assert np.allclose(ratios, ratios[0], atol=0.01)  # evenly spaced in log m (up to rounding)
+    assert len(g) == int(np.ceil(np.log10(2000 / 50) * 4)) + 1
+    assert m_grid(60) == [50, 60] and m_grid(50) == [50]
+    with pytest.raises(ValueError, match="m_max must be an integer >= m_min = 50"):
+        m_grid(40)
+    with pytest.raises(ValueError, match="m_min must be an integer >= 10"):
+        m_grid(100, m_min=5)
+
+
+@pytest.fixture(scope="module")
+def study():
+    s = stress_campaigns(seed=0, names=("clustered",), scale=0.5)["clustered"].samples  # 200 samples
+    return s, scaling_study(s, "sim", n_test=40, m_min=20, per_decade=2, gstools_max_m=60, repeats=2)
+
+
+def test_gstools_only_up_to_its_cap_and_measured_at_it(study):
+    s, (acc, times) = study
+    assert list(acc.columns) == ACCURACY_COLUMNS and list(times.columns) == TIME_COLUMNS
+    ms = sorted(set(acc.m))
+    assert ms[0] == 20 and ms[-1] == s.m - 40 and 60 in ms
+    assert sorted(acc[acc.method == GS].m) == [m for m in ms if m <= 60]
+    assert sorted(acc[acc.method == METHOD].m) == ms
+    assert (acc.error == "").all() and (acc.n_test == 40).all()
+    assert (times.total_s > 0).all() and times.repeats.between(1, 2).all()
+    assert set(zip(times.m, times.method)) == set(zip(acc.m, acc.method))
+
+
+def test_accuracy_is_deterministic_and_scored_on_one_test_set(study):
+    s, (acc, _) = study
+    again, _ = scaling_study(s, "sim", n_test=40, m_min=20, per_decade=2, gstools_max_m=60, repeats=1)
+    assert again.equals(acc)
+    # the largest m trains on every sample but the test set: its RMSE is finite and its coverage a fraction
+    last = acc[(acc.method == METHOD) & (acc.m == acc.m.max())].iloc[0]
+    assert np.isfinite(last.rmse_db) and 0.0 <= last.coverage95 <= 1.0
+
+
+def test_bad_arguments():
+    s = stress_campaigns(seed=0, names=("few",))["few"].samples  # 20 samples
+    with pytest.raises(ValueError, match="need at least n_test \\+ m_min = 60"):
+        scaling_study(s, "sim", n_test=10, m_min=50)
+    big = stress_campaigns(seed=0, names=("clustered",), scale=0.5)["clustered"].samples
+    with pytest.raises(ValueError, match="gstools_max_m must be >= m_min = 50"):
+        scaling_study(big, "sim", n_test=20, gstools_max_m=30)
+    with pytest.raises(ValueError, match="repeats must be a positive integer"):
+        scaling_study(big, "sim", n_test=20, repeats=0)
