@@ -52,3 +52,47 @@ def test_report_shows_rmse_and_coverage_per_campaign(example_quality):
 def test_no_comparison_no_table():
     tab, note = _user_campaign_quality({}, ["example"])
     assert tab is None and "example" in note
+
+
+def _one_link_campaign(tmp_path, tx):
+    import yaml
+
+    df = pd.read_csv(REPO / "data/example/example.csv")
+    meta = yaml.safe_load((REPO / "data/example/example.yaml").read_text())
+    meta["tx"] = {tx: meta["tx"][tx]}
+    meta["name"] = f"example_{tx}"
+    csv, yml = tmp_path / f"{tx}.csv", tmp_path / f"{tx}.yaml"
+    df[df.tx_id == tx].to_csv(csv, index=False)
+    yml.write_text(yaml.safe_dump(meta))
+    return csv, yml
+
+
+def test_one_job_per_real_link_gives_the_rows_of_the_per_dataset_run(tmp_path):
+    """The real datasets' quality check runs one job per link (issue 14, point 3): link i of the sorted
+    dataset gets the seed [seed, i] of `run_real_comparison`, so its rows are those of the per-dataset run."""
+    from commaware.channel.pipeline import _load_links
+    from commaware.channel.quality import run_real_comparison
+    from commaware.channel.quality_steps import concat_quality_step, link_kwargs, real_link_quality_step
+
+    files = {tx: _one_link_campaign(tmp_path, tx) for tx in ("ap1", "ap2")}
+    links = {tx: next(iter(_load_links(*f).values())) for tx, f in files.items()}
+    whole = run_real_comparison(links, "ds", seed=QUALITY["seed"], **link_kwargs(QUALITY))
+    outs = []
+    for i, tx in enumerate(sorted(files)):
+        out = tmp_path / f"rows_{tx}.csv"
+        real_link_quality_step(*files[tx], out, "ds", tx, i, QUALITY)
+        outs.append(str(out))
+    concat_quality_step(outs, tmp_path / "real_ds.csv")
+    per_link = pd.read_csv(tmp_path / "real_ds.csv")
+    cols = [c for c in whole.columns if not c.endswith("_s") and c != "error"]
+    pd.testing.assert_frame_equal(per_link[cols].reset_index(drop=True), whole[cols].reset_index(drop=True),
+                                  check_dtype=False, rtol=1e-9)
+
+
+def test_a_real_link_table_must_hold_one_transmitter(tmp_path):
+    from commaware.channel.quality_steps import real_link_quality_step
+
+    with pytest.raises(ValueError, match="exactly one transmitter, found 2"):
+        real_link_quality_step(REPO / "data/example/example.csv", REPO / "data/example/example.yaml",
+                               tmp_path / "x.csv", "ds", "example", 0, QUALITY)
+    assert not (tmp_path / "x.csv").exists()
