@@ -50,12 +50,21 @@ def test_accuracy_is_deterministic_and_scored_on_one_test_set(study):
     assert np.isfinite(last.rmse_db) and 0.0 <= last.coverage95 <= 1.0
 
 
+def test_a_small_link_keeps_four_fifths_for_training():
+    s = stress_campaigns(seed=0, names=("clustered",), scale=0.3)["clustered"].samples  # 120 samples
+    acc, _ = scaling_study(s, "sim", n_test=200, m_min=50, per_decade=2, gstools_max_m=None, repeats=1)
+    assert set(acc.n_test) == {24} and acc.m.max() == 96 and acc.m.min() == 50
+    assert set(acc[acc.method == GS].m) == set(acc.m)  # no cap: gstools at every m
+
+
 def test_bad_arguments():
     s = stress_campaigns(seed=0, names=("few",))["few"].samples  # 20 samples
-    with pytest.raises(ValueError, match="need at least n_test \\+ m_min = 60"):
-        scaling_study(s, "sim", n_test=10, m_min=50)
+    with pytest.raises(ValueError, match="stress/few: 20 samples, need at least 30"):
+        scaling_study(s, "sim")
     big = stress_campaigns(seed=0, names=("clustered",), scale=0.5)["clustered"].samples
-    with pytest.raises(ValueError, match="gstools_max_m must be >= m_min = 50"):
-        scaling_study(big, "sim", n_test=20, gstools_max_m=30)
+    with pytest.raises(ValueError, match="gstools_max_m must be >= 10"):
+        scaling_study(big, "sim", n_test=20, gstools_max_m=5)
     with pytest.raises(ValueError, match="repeats must be a positive integer"):
         scaling_study(big, "sim", n_test=20, repeats=0)
+    with pytest.raises(ValueError, match="n_test must be an integer >= 10"):
+        scaling_study(big, "sim", n_test=5)

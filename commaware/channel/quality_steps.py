@@ -32,6 +32,12 @@ __all__ = ["real_link_quality_step", "concat_quality_step", "stress_quality_step
            "scaling_figure_step"]
 
 
+def _progress(msg: str) -> None:
+    """One progress line: to the step's log and to stdout (shown by Snakemake as the job ends)."""
+    log.info(msg)
+    print(msg, flush=True)
+
+
 def link_kwargs(quality: Mapping[str, Any]) -> dict[str, Any]:
     """The keyword arguments of `quality.run_link_comparison` from the ``channel.quality`` config."""
     return dict(k=int(quality["kfold"]), block_factor=float(quality["block_betas"]),
@@ -59,7 +65,7 @@ def real_link_quality_step(csv_path, meta_path, out_csv, dataset: str, link: str
     df.insert(0, "link", link)
     df.insert(0, "dataset", dataset)
     io.write_csv(out_csv, df)
-    log.info("%s/%s: m = %d, %d fold rows, %.1f s", dataset, link, samples.m, len(df), time.perf_counter() - t0)
+    _progress(f"{dataset}/{link}: m = {samples.m}, {len(df)} fold rows, {time.perf_counter() - t0:.1f} s")
 
 
 def concat_quality_step(inputs: Sequence[str], out_csv) -> None:
@@ -81,8 +87,8 @@ def stress_quality_step(out_csv, name: str, seed: int, stress: Mapping[str, Any]
                            min_block_m=float(quality["min_block_m"]), scale=float(stress["scale"]),
                            max_cv_points=stress.get("max_cv_points"), max_link_points=stress.get("max_link_points"))
     io.write_csv(out_csv, df)
-    log.info("stress/%s seed %d: m = %d, %d fold rows, %.1f s", name, int(seed), int(df["n_link"].max()), len(df),
-             time.perf_counter() - t0)
+    _progress(f"stress/{name} seed {int(seed)}: m = {int(df['n_link'].max())}, {len(df)} fold rows, "
+              f"{time.perf_counter() - t0:.1f} s")
 
 
 def _scaling_kwargs(scaling: Mapping[str, Any]) -> dict[str, Any]:

@@ -65,19 +65,22 @@ def scaling_study(
 
     if not (isinstance(n_test, (int, np.integer)) and n_test >= 10):
         raise ValueError(f"n_test must be an integer >= 10, got {n_test!r}")
-    if samples.m < n_test + m_min:
-        raise ValueError(f"{samples.name or 'link'}: {samples.m} samples, need at least n_test + m_min = "
-                         f"{n_test + m_min}")
+    if samples.m < 30:
+        raise ValueError(f"{samples.name or 'link'}: {samples.m} samples, need at least 30")
+    # a small link keeps 4/5 of its samples for training: at most a fifth is the test set, and the grid
+    # then starts at min(m_min, what is left)
+    n_test = int(min(n_test, max(10, samples.m // 5)))
+    m_min = int(min(m_min, samples.m - n_test))
     if not (isinstance(repeats, (int, np.integer)) and repeats >= 1):
         raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
-    if gstools_max_m is not None and gstools_max_m < m_min:
-        raise ValueError(f"gstools_max_m must be >= m_min = {m_min} or None, got {gstools_max_m!r}")
+    if gstools_max_m is not None and gstools_max_m < 10:
+        raise ValueError(f"gstools_max_m must be >= 10 or None, got {gstools_max_m!r}")
     perm = np.random.default_rng(seed).permutation(samples.m)
     test_idx = np.sort(perm[:n_test])
     pool = perm[n_test:]
     acc, times = [], []
     grid = set(m_grid(int(pool.size), m_min, per_decade))
-    if gstools_max_m is not None and gstools_max_m < pool.size:
+    if gstools_max_m is not None and m_min < gstools_max_m < pool.size:
         grid.add(int(gstools_max_m))  # gstools' last point is measured exactly at its cap
     for m in sorted(grid):
         train_idx = np.sort(pool[:m])
