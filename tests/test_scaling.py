@@ -68,3 +68,19 @@ def test_bad_arguments():
         scaling_study(big, "sim", n_test=20, repeats=0)
     with pytest.raises(ValueError, match="n_test must be an integer >= 10"):
         scaling_study(big, "sim", n_test=5)
+
+
+def test_report_table_joins_accuracy_and_min_time(study, tmp_path):
+    from commaware.channel.summary import _scaling_table
+
+    _, (acc, times) = study
+    a, t = tmp_path / "sim.csv", tmp_path / "scaling_sim.csv"
+    acc.to_csv(a, index=False)
+    times.to_csv(t, index=False)
+    tab = _scaling_table([str(a)], [str(t)], 60)
+    cols = tab["columns"]
+    assert cols[:4] == ["source", "link", "m", "method"] and "total_s" in cols and "repeats" not in cols
+    assert len(tab["rows"]) == len(acc) and "m ≤ 60" in tab["caption"]
+    first = tab["rows"][0]
+    row = times[(times.m == first[2]) & (times.method == first[3])].iloc[0]
+    assert first[cols.index("total_s")] == pytest.approx(row.total_s, abs=1e-4)

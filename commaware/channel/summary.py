@@ -115,12 +115,12 @@ def _scaling_table(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], gstoo
     acc = pd.concat([pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in accuracy_csvs], ignore_index=True)
     keys = ["source", "m", "method"]
     if time_csvs:
-        t = pd.concat([pd.read_csv(p) for p in time_csvs], ignore_index=True)[keys + ["total_s", "repeats"]]
+        t = pd.concat([pd.read_csv(p) for p in time_csvs], ignore_index=True)[keys + ["total_s"]]
         acc = acc.merge(t, on=keys, how="left")
     else:
-        acc = acc.assign(total_s=np.nan, repeats=np.nan)
+        acc = acc.assign(total_s=np.nan)
     acc = acc.sort_values(keys, kind="stable")
-    cols = ["source", "link", "m", "method", "n_test", "rmse_db", "coverage95", "total_s", "repeats", "error"]
+    cols = ["source", "link", "m", "method", "n_test", "rmse_db", "coverage95", "total_s", "error"]
     cap = "every m" if gstools_max_m is None else f"m ≤ {int(gstools_max_m)}"
     return table(
         "Time against m (issue 14, point 3): per source (largest link of each real dataset), number of training "
@@ -352,6 +352,11 @@ def summarise_stage(
                             simq.round(4).values.tolist()))
     if paired_table is not None:
         tables.append(paired_table)
+    user_table, user_note = _user_campaign_quality(table_quality or {}, user_campaigns)
+    if user_table is not None:
+        tables.append(user_table)
+    if real_table is not None:
+        tables.append(real_table)
     if scaling:
         tables.append(_scaling_table(scaling, scaling_times, gstools_max_m))
     if stress_paired is not None:
@@ -360,11 +365,6 @@ def summarise_stage(
             f"Stress set (commaware.channel.stress: simulated campaigns of very different character), the declared "
             f"method {REFINED_METHOD} paired fold by fold with gstools; per campaign x scheme the folds of all seeds "
             "are pooled, 'heldout' = trained on the samples, tested on the campaign's held-out truth points"))
-    user_table, user_note = _user_campaign_quality(table_quality or {}, user_campaigns)
-    if user_table is not None:
-        tables.append(user_table)
-    if real_table is not None:
-        tables.append(real_table)
     tables.append(_recovery_table(rec))
     assumptions = [
         assumption("α_PL,dB of the Fig. 3.8 campaign", sim_specs.get("sim_fig38", {}).get("params", {}).get("alpha_db"),

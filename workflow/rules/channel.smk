@@ -27,12 +27,12 @@ TABLE_QUALITY = TABLES if CH["quality"].get("tables", True) else []
 STRESS = CH.get("stress", {})
 STRESS_JOBS = (
     [f"{n}_s{s}" for n in STRESS.get("names", _STRESS_NAMES) for s in range(int(STRESS.get("seeds", 1)))]
-    if STRESS.get("enabled", True)
+    if STRESS.get("enabled", False)
     else []
 )
 # time against m (declared method vs gstools): the largest link of each real dataset, else a simulated one
 SCALING = CH.get("scaling", {})
-SCALING_SOURCES = (sorted(REAL) or ["sim"]) if SCALING.get("enabled", True) else []
+SCALING_SOURCES = (sorted(REAL) or ["sim"]) if SCALING.get("enabled", False) else []
 
 
 rule channel_simulate:

@@ -116,7 +116,7 @@ properties:
     type: object
     description: "the stress set of simulated campaigns (commaware.channel.stress), declared method against gstools; the defaults are a quick run, config/config.yaml sets the default run's sizes"
     properties:
-      enabled: {type: boolean, default: true, description: "run the stress comparison (its claims are 'not computed' when off)"}
+      enabled: {type: boolean, default: false, description: "run the stress comparison (its claims are 'not computed' when off); off unless the config turns it on (config/config.yaml does), so the tiny test configurations stay small"}
       names:
         type: array
         items: {enum: [robot_log, clustered, corridor, outdoor_sparse, strong_shadowing, weak_shadowing, few, many]}
@@ -132,7 +132,7 @@ properties:
     type: object
     description: "time against m of the declared method and gstools on nested subsets of the largest real link of each dataset (a simulated campaign when the real data are absent); the defaults are a quick run, config/config.yaml sets the default run's sizes"
     properties:
-      enabled: {type: boolean, default: true}
+      enabled: {type: boolean, default: false, description: "off unless the config turns it on (config/config.yaml does): its figure plots wall times, so a run with it is not byte-reproducible"}
       n_test: {type: integer, minimum: 10, default: 100, description: "fixed held-out test samples"}
       m_min: {type: integer, minimum: 10, default: 50, description: "smallest training set"}
       per_decade: {type: integer, minimum: 1, default: 2, description: "points of the log grid of m per decade"}
