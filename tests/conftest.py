@@ -44,6 +44,10 @@ TINY_CHANNEL = {
         },
         "real": {"enabled": False},
         "recovery": {"seeds": 1, "n_samples": 300, "spec": {"extent_m": [-10.0, 10.0, -10.0, 10.0]}, "compare": []},
+        # the stress set and the time-vs-m study (on in config/config.yaml) are off here: the tiny runs stay
+        # small, and byte-reproducible (the time-vs-m figure plots wall times)
+        "stress": {"enabled": False},
+        "scaling": {"enabled": False},
     },
 }
 WORKFLOW_PIECES = ("Snakefile", "workflow", "config", "data", "commaware", "profiles")
