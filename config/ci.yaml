@@ -50,12 +50,29 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 1
+    # small on purpose (the default config evaluates at 2,000): keep CI well under 30 min
+    max_link_points: 1000
+    max_cv_points: 300
     tables: true
   large_benchmark:
     sizes: [500, 2000]
     csv_rows: 10000
     exact_max_m: 2000
     repeats: 2
+  # Stress set: every campaign at a fifth of its size, 2 seeds.
+  stress:
+    enabled: true
+    seeds: 2
+    scale: 0.2
+    max_cv_points: 300
+    max_link_points: 1000
+  # Time against m: a coarse grid, gstools up to 300 samples.
+  scaling:
+    per_decade: 2
+    n_test: 100
+    gstools_max_m: 300
+    repeats: 2
+    sim_samples: 600
 
 fixed_path:
   seed: 2016

@@ -77,6 +77,9 @@ channel:
     min_block_m: 2.0
     holdout_fractions: [0.05, 0.10]
     holdout_repeats: 3
+    # real size (issue 14, point 3): up to 2,000 samples per link and per blocked-CV subset, gstools too
+    max_link_points: 2000
+    max_cv_points: 2000
     # user campaigns (channel.tables) get the same comparison, shown per campaign in the report
     tables: true
   # Large campaigns (issue 14): fit + 100 x 100 map per size and the 1M-row CSV ingestion, written to
@@ -86,6 +89,26 @@ channel:
     csv_rows: 1000000
     exact_max_m: 2000
     repeats: 3
+  # Stress set (issue 14, points 1-2): every campaign of commaware.channel.stress at full size, 3 seeds,
+  # blocked CV and held-out truth points, declared method against gstools (claims ch2.stress_*).
+  stress:
+    enabled: true
+    seeds: 3
+    scale: 1.0
+    max_cv_points: 1000
+    max_link_points: 1000
+  # Time against m (issue 14, point 3): the declared method and gstools on nested subsets of the
+  # largest link of each real dataset, m from 50 to the link's size; gstools up to 2,000 samples.
+  scaling:
+    enabled: true
+    n_test: 200
+    m_min: 50
+    per_decade: 4
+    gstools_max_m: 2000
+    repeats: 3
+    repeat_budget_s: 10.0
+    seed: 3
+    sim_samples: 3000  # the simulated campaign timed instead when the real data are absent
 
 fixed_path:
   # Chapter 4 (4.3 set-up). The channel along the 240 m path is simulated with the downtown

@@ -110,6 +110,26 @@ def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence
     return tab, note
 
 
+def _scaling_table(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], gstools_max_m: int | None):
+    """Per source, m and method: RMSE and 95 % coverage on the fixed test set, and the minimum wall time."""
+    acc = pd.concat([pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in accuracy_csvs], ignore_index=True)
+    keys = ["source", "m", "method"]
+    if time_csvs:
+        t = pd.concat([pd.read_csv(p) for p in time_csvs], ignore_index=True)[keys + ["total_s"]]
+        acc = acc.merge(t, on=keys, how="left")
+    else:
+        acc = acc.assign(total_s=np.nan)
+    acc = acc.sort_values(keys, kind="stable")
+    cols = ["source", "link", "m", "method", "n_test", "rmse_db", "coverage95", "total_s", "error"]
+    cap = "every m" if gstools_max_m is None else f"m ≤ {int(gstools_max_m)}"
+    return table(
+        "Time against m (issue 14, point 3): per source (largest link of each real dataset), number of training "
+        f"samples m (nested seeded subsets) and method ({REFINED_METHOD}, gstools/uk for {cap}): RMSE (dB) and 95 % "
+        "coverage on the same held-out test samples for every m, and the minimum fit + prediction wall time (s) "
+        "over the repeats (one BLAS thread, same process)",
+        cols, acc[cols].round(4).astype(object).where(acc[cols].notna(), None).values.tolist())
+
+
 def _paired_table(paired: pd.DataFrame, title: str):
     """Report table of `comparison.paired_summary`: per group, RMSE, coverage and paired speed of both."""
     keys = [c for c in ("dataset", "campaign", "scheme") if c in paired.columns]
@@ -180,12 +200,18 @@ def summarise_stage(
     real_quality: Mapping[str, str], recovery_csv, figures: Sequence[Mapping[str, str]],
     sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
     table_quality: Mapping[str, str] | None = None, user_campaigns: Sequence[str] = (),
+    stress_quality: str | None = None, scaling: Sequence[str] = (), scaling_times: Sequence[str] = (),
+    scaling_fig: str | None = None, gstools_max_m: int | None = 2000,
 ) -> None:
     """Evaluate the ch. 2 claims and write the channel section of the report.
 
     ``table_quality``: user campaign -> its hold-out comparison rows (`table_quality_step`), shown per
     campaign (declared method and gstools: RMSE and coverage); ``user_campaigns``: every user campaign of the
-    run (those without a comparison are listed as not checked)."""
+    run (those without a comparison are listed as not checked); ``stress_quality``: the per-fold rows of the
+    stress comparison (`quality_steps.stress_quality_step`; None: the stress set is off, its claims are
+    ``not computed``); ``scaling``/``scaling_times``/``scaling_fig``: accuracy per m, wall times per m
+    and the log-log figure of time against m (`quality_steps.scaling_step`), gstools timed up to
+    ``gstools_max_m``."""
     user_campaigns = list(user_campaigns)
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
@@ -260,6 +286,12 @@ def summarise_stage(
         folds, "no real-data cross-validation ran: the real datasets are absent or disabled "
                "(channel.real.enabled), so there is nothing to compare against gstools")
     claims += real_claims
+    from .real_claims import stress_claims
+
+    stress_folds = pd.read_csv(stress_quality) if stress_quality else None
+    s_claims, stress_paired = stress_claims(
+        stress_folds, "the stress comparison did not run: channel.stress.enabled is off in this configuration")
+    claims += s_claims
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
@@ -284,6 +316,16 @@ def summarise_stage(
                                    f"likelihood fit and the refined estimator ({REFINED_METHOD}) against gstools "
                                    "universal kriging, per dataset and validation scheme (draws = validation "
                                    "folds over all links)."})
+
+    if scaling_fig:
+        cap = "every m" if gstools_max_m is None else f"m ≤ {int(gstools_max_m)} (channel.scaling.gstools_max_m)"
+        figures.append({"path": str(scaling_fig), "n_draws": 0, "claims": ["ch2.faster_than_gstools_margin"],
+                        "caption": f"Fit + prediction wall time against the number of training samples m (log-log), "
+                                   f"{REFINED_METHOD} and gstools universal kriging on nested seeded subsets of the "
+                                   "largest real link of each dataset (a simulated campaign when the real data are "
+                                   "absent), a fixed set of held-out test samples, one BLAS thread, both in the same "
+                                   f"process, minimum of a few repeats; gstools timed for {cap} only. Wall times: "
+                                   "benchmarks/channel/scaling_<source>.csv; accuracy per m in the table below."})
 
     # --- report section
     fit_rows = []
@@ -315,6 +357,14 @@ def summarise_stage(
         tables.append(user_table)
     if real_table is not None:
         tables.append(real_table)
+    if scaling:
+        tables.append(_scaling_table(scaling, scaling_times, gstools_max_m))
+    if stress_paired is not None:
+        tables.append(_paired_table(
+            stress_paired.drop(columns="dataset"),
+            f"Stress set (commaware.channel.stress: simulated campaigns of very different character), the declared "
+            f"method {REFINED_METHOD} paired fold by fold with gstools; per campaign x scheme the folds of all seeds "
+            "are pooled, 'heldout' = trained on the samples, tested on the campaign's held-out truth points"))
     tables.append(_recovery_table(rec))
     assumptions = [
         assumption("α_PL,dB of the Fig. 3.8 campaign", sim_specs.get("sim_fig38", {}).get("params", {}).get("alpha_db"),
@@ -345,7 +395,7 @@ def summarise_stage(
                "Quality is measured against the true field on simulated campaigns and by blocked "
                "cross-validation and random 5 %/10 % hold-outs on real campaigns, side by side with gstools "
                "universal kriging." + _calibration_note(summary, REFINED_METHOD) + user_note),
-        figures=[figure(f["path"], f["caption"], f.get("n_draws")) for f in figures],
+        figures=[figure(f["path"], f["caption"], f.get("n_draws"), claims=f.get("claims")) for f in figures],
         tables=tables,
         assumptions=assumptions,
     )

@@ -3,6 +3,7 @@
 import re
 
 from commaware.channel import adapters as _adapters
+from commaware.channel.stress import STRESS_NAMES as _STRESS_NAMES
 
 CH = config["channel"]
 SIM = sorted(CH["simulated"])
@@ -22,6 +23,16 @@ REAL_LINKS = sorted(link for links in REAL.values() for link in links)
 CAMPAIGNS = SIM + TABLES + REAL_LINKS
 # user campaigns get the same blocked / random hold-out comparison as the real datasets
 TABLE_QUALITY = TABLES if CH["quality"].get("tables", True) else []
+# the stress set of simulated campaigns (commaware.channel.stress): one job per campaign x seed
+STRESS = CH.get("stress", {})
+STRESS_JOBS = (
+    [f"{n}_s{s}" for n in STRESS.get("names", _STRESS_NAMES) for s in range(int(STRESS.get("seeds", 1)))]
+    if STRESS.get("enabled", False)
+    else []
+)
+# time against m (declared method vs gstools): the largest link of each real dataset, else a simulated one
+SCALING = CH.get("scaling", {})
+SCALING_SOURCES = (sorted(REAL) or ["sim"]) if SCALING.get("enabled", False) else []
 
 
 rule channel_simulate:
@@ -207,17 +218,39 @@ rule channel_quality_sim:
         "../scripts/channel_quality_sim.py"
 
 
+# Real datasets: one quality job per link (at real size gstools' kriging takes seconds per fold, so
+# the cores share the links), then one small job per dataset concatenating the links' rows in the
+# sorted link order into the file the summary reads.
+rule channel_quality_real_link:
+    input:
+        unpack(lambda wc: campaign_files(wc.link)),
+        code=lib("channel"),
+    output:
+        "results/channel/quality/real/{dataset}/{link}.csv",
+    wildcard_constraints:
+        dataset=alt_names(sorted(REAL)),
+        link=alt_names(REAL_LINKS),
+    params:
+        index=lambda wc: REAL[wc.dataset].index(wc.link),
+        quality=CH["quality"],
+    log:
+        "logs/channel/quality_real/{dataset}/{link}.log",
+    benchmark:
+        "benchmarks/channel/quality_real/{dataset}/{link}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_real_link.py"
+
+
 rule channel_quality_real:
     input:
-        csv=lambda wc: [campaign_files(l)["csv"] for l in REAL[wc.dataset]],
+        links=lambda wc: [f"results/channel/quality/real/{wc.dataset}/{l}.csv" for l in REAL[wc.dataset]],
         code=lib("channel"),
     output:
         report("results/channel/quality/real_{dataset}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     wildcard_constraints:
         dataset=alt_names(sorted(REAL)),
-    params:
-        links=lambda wc: {l: (campaign_files(l)["csv"], campaign_files(l)["meta"]) for l in REAL[wc.dataset]},
-        quality=CH["quality"],
     log:
         "logs/channel/quality_real_{dataset}.log",
     benchmark:
@@ -225,7 +258,92 @@ rule channel_quality_real:
     conda:
         "../envs/commaware.yaml"
     script:
-        "../scripts/channel_quality_real.py"
+        "../scripts/channel_quality_concat.py"
+
+
+# The stress set: the declared method against gstools on every stress campaign x seed (blocked CV
+# and the held-out truth points), concatenated into results/channel/quality/stress.csv.
+rule channel_quality_stress:
+    input:
+        code=lib("channel"),
+    output:
+        "results/channel/quality/stress/{job}.csv",
+    wildcard_constraints:
+        job=alt_names(STRESS_JOBS),
+    params:
+        name=lambda wc: wc.job.rsplit("_s", 1)[0],
+        seed=lambda wc: int(wc.job.rsplit("_s", 1)[1]),
+        stress=STRESS,
+        quality=CH["quality"],
+    log:
+        "logs/channel/quality_stress/{job}.log",
+    benchmark:
+        "benchmarks/channel/quality_stress/{job}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_stress.py"
+
+
+rule channel_quality_stress_all:
+    input:
+        links=expand("results/channel/quality/stress/{job}.csv", job=STRESS_JOBS),
+        code=lib("channel"),
+    output:
+        "results/channel/quality/stress.csv",
+    log:
+        "logs/channel/quality_stress.log",
+    benchmark:
+        "benchmarks/channel/quality_stress.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_concat.py"
+
+
+# Time against m (issue 14, point 3): accuracy per m in results/, the wall times in benchmarks/.
+rule channel_scaling:
+    input:
+        csv=lambda wc: [campaign_files(l)["csv"] for l in REAL.get(wc.source, [])],
+        meta=lambda wc: [campaign_files(l)["meta"] for l in REAL.get(wc.source, [])],
+        code=lib("channel"),
+    output:
+        accuracy="results/channel/scaling/{source}.csv",
+        times="benchmarks/channel/scaling_{source}.csv",
+    wildcard_constraints:
+        source=alt_names(SCALING_SOURCES),
+    params:
+        links=lambda wc: {l: (campaign_files(l)["csv"], campaign_files(l)["meta"]) for l in REAL[wc.source]}
+        if wc.source in REAL
+        else None,
+        scaling=SCALING,
+    log:
+        "logs/channel/scaling_{source}.log",
+    benchmark:
+        "benchmarks/channel/scaling_{source}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_scaling.py"
+
+
+rule channel_scaling_figure:
+    input:
+        accuracy=expand("results/channel/scaling/{s}.csv", s=SCALING_SOURCES),
+        times=expand("benchmarks/channel/scaling_{s}.csv", s=SCALING_SOURCES),
+        code=lib("channel"),
+    output:
+        report("results/channel/figures/scaling.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
+    params:
+        gstools_max_m=SCALING.get("gstools_max_m", 2000),
+    log:
+        "logs/channel/scaling_figure.log",
+    benchmark:
+        "benchmarks/channel/scaling_figure.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_scaling_figure.py"
 
 
 rule channel_quality_table:
@@ -293,6 +411,10 @@ rule channel_summary:
         sim_quality=expand("results/channel/quality/sim_{c}.csv", c=SIM),
         real_quality=expand("results/channel/quality/real_{d}.csv", d=sorted(REAL)),
         table_quality=expand("results/channel/quality/table_{c}.csv", c=TABLE_QUALITY),
+        stress_quality=["results/channel/quality/stress.csv"] if STRESS_JOBS else [],
+        scaling=expand("results/channel/scaling/{s}.csv", s=SCALING_SOURCES),
+        scaling_times=expand("benchmarks/channel/scaling_{s}.csv", s=SCALING_SOURCES),
+        scaling_fig=["results/channel/figures/scaling.png"] if SCALING_SOURCES else [],
         recovery="results/channel/recovery.csv",
         figures=[f["path"] for f in CHANNEL_FIGURES],
         code=lib("channel", "claims", "report"),
@@ -310,6 +432,7 @@ rule channel_summary:
         sim_specs=CH["simulated"],
         real_root=CH["real"]["root"],
         real_present=REAL_PRESENT,
+        scaling=SCALING,
     log:
         "logs/channel/summary.log",
     benchmark:
@@ -324,5 +447,6 @@ REPORT_INPUTS["channel"] = [
     "results/claims/channel.json",
     "results/report/channel.json",
     "results/channel/figures/quality_real.png",
+    *(["results/channel/figures/scaling.png"] if SCALING_SOURCES else []),
     *[f["path"] for f in CHANNEL_FIGURES],
 ]

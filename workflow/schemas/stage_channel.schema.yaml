@@ -108,8 +108,8 @@ properties:
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         default: [0.05, 0.10]
       holdout_repeats: {type: integer, minimum: 1, default: 3}
-      max_link_points: {type: [integer, "null"], minimum: 50, default: 1000, description: "each real link is reduced to a seeded subset of this size before validation"}
-      max_cv_points: {type: [integer, "null"], minimum: 50, default: 300, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3))"}
+      max_link_points: {type: [integer, "null"], minimum: 50, default: 2000, description: "each real link is reduced to a seeded subset of this size before validation (null: full size)"}
+      max_cv_points: {type: [integer, "null"], minimum: 50, default: 2000, description: "blocked CV runs on a seeded subset of this size (gstools' kriging is O(m^3); null: the whole link)"}
       tables: {type: boolean, default: true, description: "also run the blocked / random hold-out comparison (declared method against gstools) on every user campaign of channel.tables"}
     default: {}
   large_benchmark:
@@ -127,5 +127,34 @@ properties:
       repeats: {type: integer, minimum: 1, default: 3, description: "timed repeats per size (the minimum is reported)"}
       seed: {type: integer, minimum: 0, default: 0}
     additionalProperties: false
+  stress:
+    type: object
+    description: "the stress set of simulated campaigns (commaware.channel.stress), declared method against gstools; the defaults are a quick run, config/config.yaml sets the default run's sizes"
+    properties:
+      enabled: {type: boolean, default: false, description: "run the stress comparison (its claims are 'not computed' when off); off unless the config turns it on (config/config.yaml does), so the tiny test configurations stay small"}
+      names:
+        type: array
+        items: {enum: [robot_log, clustered, corridor, outdoor_sparse, strong_shadowing, weak_shadowing, few, many]}
+        minItems: 1
+        uniqueItems: true
+        default: [robot_log, clustered, corridor, outdoor_sparse, strong_shadowing, weak_shadowing, few, many]
+      seeds: {type: integer, minimum: 1, default: 1, description: "draws of every campaign (stress_campaigns(seed=0..seeds-1)), one job each"}
+      scale: {type: number, exclusiveMinimum: 0, default: 0.1, description: "multiplies every campaign's sample count (at least 10 samples)"}
+      max_cv_points: {type: [integer, "null"], minimum: 10, default: 300, description: "blocked CV on a seeded subset of at most this many samples"}
+      max_link_points: {type: [integer, "null"], minimum: 10, default: 1000, description: "the heldout scheme trains on at most this many samples"}
+    default: {}
+  scaling:
+    type: object
+    description: "time against m of the declared method and gstools on nested subsets of the largest real link of each dataset (a simulated campaign when the real data are absent); the defaults are a quick run, config/config.yaml sets the default run's sizes"
+    properties:
+      enabled: {type: boolean, default: false, description: "off unless the config turns it on (config/config.yaml does): its figure plots wall times, so a run with it is not byte-reproducible"}
+      n_test: {type: integer, minimum: 10, default: 100, description: "fixed held-out test samples"}
+      m_min: {type: integer, minimum: 10, default: 50, description: "smallest training set"}
+      per_decade: {type: integer, minimum: 1, default: 2, description: "points of the log grid of m per decade"}
+      gstools_max_m: {type: [integer, "null"], minimum: 10, default: 300, description: "gstools is timed up to this m only (null: every m)"}
+      repeats: {type: integer, minimum: 1, default: 1, description: "the minimum wall time of up to this many runs"}
+      repeat_budget_s: {type: number, minimum: 0, default: 10.0, description: "a run is repeated only while the method's time at this m stays below this"}
+      seed: {type: integer, minimum: 0, default: 3}
+      sim_samples: {type: integer, minimum: 100, default: 600, description: "samples of the simulated campaign (stress campaign 'many', resized) timed when the real data are absent"}
     default: {}
 required: [simulated]
