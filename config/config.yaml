@@ -90,7 +90,9 @@ channel:
     exact_max_m: 2000
     repeats: 3
   # Stress set (issue 14, points 1-2): every campaign of commaware.channel.stress at full size, 3 seeds,
-  # blocked CV and held-out truth points, declared method against gstools (claims ch2.stress_*).
+  # blocked CV and held-out truth points, declared method against gstools (claims ch2.stress_*); at most
+  # 1,000 samples per scheme (the 3,000-sample "many" campaign is subsampled: gstools takes ~30 s per fold
+  # at 1,600 training samples, and the real links already measure that size).
   stress:
     enabled: true
     seeds: 3
