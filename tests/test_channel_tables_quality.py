@@ -84,7 +84,9 @@ def test_one_job_per_real_link_gives_the_rows_of_the_per_dataset_run(tmp_path):
         outs.append(str(out))
     concat_quality_step(outs, tmp_path / "real_ds.csv")
     per_link = pd.read_csv(tmp_path / "real_ds.csv")
-    cols = [c for c in whole.columns if not c.endswith("_s") and c != "error"]
+    from commaware.report.present import is_timing_column
+
+    cols = [c for c in whole.columns if not is_timing_column(c) and c != "error"]
     pd.testing.assert_frame_equal(per_link[cols].reset_index(drop=True), whole[cols].reset_index(drop=True),
                                   check_dtype=False, rtol=1e-9)
 

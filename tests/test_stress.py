@@ -98,7 +98,9 @@ def test_stress_comparison_is_deterministic_but_for_the_wall_times(corridor_rows
     from commaware.channel.stress_quality import stress_comparison
 
     again = stress_comparison("corridor", 1, k=3, scale=0.1, max_cv_points=40, max_link_points=50)
-    cols = [c for c in again.columns if not c.endswith("_s")]
+    from commaware.report.present import is_timing_column
+
+    cols = [c for c in again.columns if not is_timing_column(c)]
     pd_testing = pytest.importorskip("pandas.testing")
     pd_testing.assert_frame_equal(again[cols], corridor_rows[cols])
 
