@@ -47,12 +47,11 @@ import dataclasses
 import functools
 
 import numpy as np
-from scipy.linalg import lapack
 from scipy.spatial import cKDTree
-from scipy.spatial.distance import cdist
 
 from .fit_base import design_matrix, link_distances
-from .predict import PREDICTORS, Prediction, _check_params, _small_sample_factor_cached, _tri_solve
+from .predict import (PREDICTORS, Prediction, _check_params, _exp_cov, _lift_points, _phi_cholesky,
+                      _small_sample_factor_cached, _tri_solve)
 from .spectral_reml import _spatial_blocks
 from .types import ChannelError, ChannelParams, LinkSamples
 
@@ -82,43 +81,9 @@ EXACT_MAX_M = 500
 LOCAL_PREDICTORS = PREDICTORS + ("prob_plsh_uk", "prob_plsh_ukt")
 
 
-def _lift_points(points, z_m, d: int, name: str) -> np.ndarray:
-    """Points as an (n, d) array; 2-D points with 3-D samples are lifted to z = z_m (as
-    :meth:`ChannelPredictor.predict` does)."""
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
-    if pts.ndim != 2:
-        raise ChannelError(f"points: expected an (n, {d}) array, got shape {pts.shape}")
-    if pts.shape[1] == d:
-        if z_m is not None and d == 2:
-            raise ChannelError("z_m: only meaningful for 2-D points with 3-D samples")
-    elif pts.shape[1] == 2 and d == 3:
-        if z_m is None:
-            raise ChannelError(f"z_m: the samples of {name} are 3-D, give the height of the 2-D points")
-        if not np.isfinite(z_m):
-            raise ChannelError(f"z_m: must be finite, got {z_m}")
-        pts = np.column_stack([pts, np.full(pts.shape[0], float(z_m))])
-    else:
-        raise ChannelError(f"points: {pts.shape[1]}-D but the samples of {name} are {d}-D")
-    if not np.all(np.isfinite(pts)):
-        raise ChannelError("points: non-finite position")
-    return pts
-
-
 def _phi_factor(q: np.ndarray, p: ChannelParams, name: str) -> np.ndarray:
-    """Lower Cholesky factor of Φ = ξ² exp(-D/β) + ρ² I on the positions q (Lemma 2)."""
-    k = q.shape[0]
-    Phi = cdist(q, q)
-    np.multiply(Phi, -1.0 / p.beta_m, out=Phi)
-    np.exp(Phi, out=Phi)
-    Phi *= p.xi2_db
-    Phi.flat[:: k + 1] += p.rho2_db
-    L, info = lapack.dpotrf(Phi, lower=1, clean=1, overwrite_a=1)
-    if info != 0:
-        raise ChannelError(
-            f"{name}: Φ = Ω + ρ² I of a neighbourhood is not positive definite (leading minor {info}); "
-            "duplicate sample positions need rho2_db > 0"
-        )
-    return L
+    """Lower Cholesky factor of Φ = ξ² exp(-D/β) + ρ² I on a neighbourhood's positions q (Lemma 2)."""
+    return _phi_cholesky(q, p, name, what="Φ = Ω + ρ² I of a neighbourhood")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -264,10 +229,7 @@ class LocalPredictor:
                 w = _tri_solve(L, Z[:, 0], trans=1)
             else:
                 w = _tri_solve(L, _tri_solve(L, self.resid_db[nb]), trans=1)
-            Psi = cdist(pts[t], qn)
-            np.multiply(Psi, -1.0 / p.beta_m, out=Psi)
-            np.exp(Psi, out=Psi)
-            Psi *= p.xi2_db  # (c, k): rows are Ψ_N(q)ᵀ
+            Psi = _exp_cov(pts[t], qn, p)  # (c, k): rows are Ψ_N(q)ᵀ
             mean[t] += Psi @ w
             if need_var:
                 V = _tri_solve(L, Psi.T)

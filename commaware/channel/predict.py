@@ -136,6 +136,51 @@ def _small_sample_factor_cached(m: int) -> float:
     return small_sample_factor(m)
 
 
+def _lift_points(points, z_m, d: int, name: str) -> np.ndarray:
+    """Points as a finite (n, d) array; 2-D points with 3-D samples are lifted to the plane z = z_m."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    if pts.ndim != 2:
+        raise ChannelError(f"points: expected an (n, {d}) array, got shape {pts.shape}")
+    if pts.shape[1] == d:
+        if z_m is not None and d == 2:
+            raise ChannelError("z_m: only meaningful for 2-D points with 3-D samples")
+    elif pts.shape[1] == 2 and d == 3:
+        if z_m is None:
+            raise ChannelError(f"z_m: the samples of {name} are 3-D, give the height of the 2-D points")
+        if not np.isfinite(z_m):
+            raise ChannelError(f"z_m: must be finite, got {z_m}")
+        pts = np.column_stack([pts, np.full(pts.shape[0], float(z_m))])
+    else:
+        raise ChannelError(f"points: {pts.shape[1]}-D but the samples of {name} are {d}-D")
+    if not np.all(np.isfinite(pts)):
+        raise ChannelError("points: non-finite position")
+    return pts
+
+
+def _exp_cov(a: np.ndarray, b: np.ndarray, params: ChannelParams) -> np.ndarray:
+    """ξ² exp(-||a_i - b_j|| / β), shape (len(a), len(b)): Ω between two point sets (Ψ of Lemma 2)."""
+    C = cdist(a, b)
+    np.multiply(C, -1.0 / params.beta_m, out=C)
+    np.exp(C, out=C)
+    C *= params.xi2_db
+    return C
+
+
+def _phi_cholesky(q: np.ndarray, params: ChannelParams, name: str, what: str = "Φ = Ω + ρ² I") -> np.ndarray:
+    """Lower Cholesky factor of Φ = ξ² exp(-D_Q/β) + ρ² I on the positions q (Lemma 2); ChannelError
+    naming ``what`` of link ``name`` when Φ is not positive definite."""
+    m = q.shape[0]
+    Phi = _exp_cov(q, q, params)
+    Phi.flat[:: m + 1] += params.rho2_db
+    L, info = lapack.dpotrf(Phi, lower=1, clean=1, overwrite_a=1)
+    if info != 0:
+        raise ChannelError(
+            f"{name}: {what} is not positive definite (leading minor {info}); "
+            "duplicate sample positions need rho2_db > 0"
+        )
+    return L
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Prediction:
     """Predicted CNR at a set of points: mean Ῡ_dB (dB), variance σ²_dB (dB², >= 0), predictor name."""
@@ -202,22 +247,7 @@ class ChannelPredictor:
             raise ChannelError(f"{name}: no samples to condition on")
         if params.xi2_db == 0 and params.rho2_db == 0:
             raise ChannelError(f"{name}: xi2_db = rho2_db = 0, Φ = 0 is singular")
-        q = samples.q
-        theta = np.array([params.alpha_db, params.n_pl])
-        resid = samples.y_db - design_matrix(link_distances(q, samples.q_b)) @ theta
-        m = samples.m
-        Phi = cdist(q, q)
-        np.multiply(Phi, -1.0 / params.beta_m, out=Phi)
-        np.exp(Phi, out=Phi)
-        Phi *= params.xi2_db
-        Phi.flat[:: m + 1] += params.rho2_db
-        L, info = lapack.dpotrf(Phi, lower=1, clean=1, overwrite_a=1)
-        if info != 0:
-            raise ChannelError(
-                f"{name}: Φ = Ω + ρ² I is not positive definite (leading minor {info}); "
-                "duplicate sample positions need rho2_db > 0"
-            )
-        return cls._from_factor(samples, params, L)
+        return cls._from_factor(samples, params, _phi_cholesky(samples.q, params, name))
 
     @classmethod
     def from_cholesky(cls, samples: LinkSamples, params: ChannelParams, chol: np.ndarray) -> "ChannelPredictor":
@@ -304,26 +334,7 @@ class ChannelPredictor:
         return float((q / special.ndtri(0.5 * (1.0 + CONFORMAL_LEVEL))) ** 2)
 
     def _points(self, points, z_m) -> np.ndarray:
-        pts = np.atleast_2d(np.asarray(points, dtype=float))
-        d = self.q.shape[1]
-        if pts.ndim != 2:
-            raise ChannelError(f"points: expected an (n, {d}) array, got shape {pts.shape}")
-        if pts.shape[1] == d:
-            if z_m is not None and d == 2:
-                raise ChannelError("z_m: only meaningful for 2-D points with 3-D samples")
-        elif pts.shape[1] == 2 and d == 3:
-            if z_m is None:
-                raise ChannelError(
-                    f"z_m: the samples of {self.name or 'link'} are 3-D, give the height of the 2-D points"
-                )
-            if not np.isfinite(z_m):
-                raise ChannelError(f"z_m: must be finite, got {z_m}")
-            pts = np.column_stack([pts, np.full(pts.shape[0], float(z_m))])
-        else:
-            raise ChannelError(f"points: {pts.shape[1]}-D but the samples of {self.name or 'link'} are {d}-D")
-        if not np.all(np.isfinite(pts)):
-            raise ChannelError("points: non-finite position")
-        return pts
+        return _lift_points(points, z_m, self.q.shape[1], self.name or "link")
 
     def path_loss_db(self, points, z_m: float | None = None) -> np.ndarray:
         """H_q θ_PL at the points, dB (3.1)."""
@@ -375,10 +386,7 @@ class ChannelPredictor:
             hq = hmat  # (n, 2)
         for a in range(0, n, chunk_size):
             b = min(n, a + chunk_size)
-            Psi = cdist(pts[a:b], self.q)
-            np.multiply(Psi, -1.0 / p.beta_m, out=Psi)
-            np.exp(Psi, out=Psi)
-            Psi *= p.xi2_db  # (c, m): rows are Ψ(q)^T
+            Psi = _exp_cov(pts[a:b], self.q, p)  # (c, m): rows are Ψ(q)^T
             mean[a:b] += Psi @ self.weights
             if need_var:
                 if self.chol_inv is not None:  # L⁻¹ Ψᵀ by BLAS dtrmm (Ψᵀ is Fortran-ordered)
