@@ -11,12 +11,17 @@ import time
 
 import numpy as np
 from scipy.linalg import lapack
-from scipy.spatial.distance import squareform
 
 from .types import ChannelError, ChannelParams, LinkSamples
 from .fit_base import ChannelFit, MIN_SAMPLES, _diameter, _exp_corr, _pairwise_distances, _spatial_setup
 from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
-from .variogram import FAST_MIN_BINS, FAST_VARIO_WEIGHTS, _bin_pairs, _fit_variogram, _pair_lags
+from . import kernels
+from .variogram import FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS, _fit_variogram_compiled
+
+
+def _bins(d, g, max_lag):
+    """The variogram bins of ``variogram._bin_pairs(d, g, max_lag, None)``, compiled."""
+    return kernels.bin_pairs(d, g, max_lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
 
 __all__ = ['FAST_VARIO_MAX_M', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
 
@@ -70,41 +75,36 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         vsub = np.sort(rng.permutation(m)[:vario_max_m])
     else:
         vsub = slice(None)
-    qv, rv = q[vsub], resid[vsub]
-    d_pairs, g_pairs = _pair_lags(qv, rv)
+    qv, rv = np.ascontiguousarray(q[vsub]), np.ascontiguousarray(resid[vsub])
+    d_pairs, g_pairs = kernels.pair_lags(qv, rv)
     lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
     diam_v = diam if qv.shape[0] == m else _diameter(qv)
     half = FAST_MAX_LAG_FRACTION * diam_v
     max_lag = half
-    lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
+    lags, gamma, counts = _bins(d_pairs, g_pairs, max_lag)
     if lags.size < 2:  # tiny samples: every pair, over the whole diameter
         max_lag = diam_v * (1.0 + 1e-9)
-        lags, gamma, counts = _bin_pairs(d_pairs, g_pairs, max_lag, None)
+        lags, gamma, counts = _bins(d_pairs, g_pairs, max_lag)
     if lags.size < 2:
         raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
-    beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+    beta, v_rho2, v_xi2, v_sse = _fit_variogram_compiled(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
     n_pass = 1
     if FAST_LAG_BETAS * beta < max_lag:
         # second pass: the exponential variogram is informative over a few beta only (it is at
         # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
         lag2 = FAST_LAG_BETAS * beta
-        # only the pairs below lag2 can enter its bins (the rest fall in the dropped overflow
-        # bin): binning them alone, in the same order, gives the same sums and counts
-        near = np.flatnonzero(d_pairs < lag2)
-        out2 = _bin_pairs(d_pairs.take(near), g_pairs.take(near), lag2, None)
+        out2 = _bins(d_pairs, g_pairs, lag2)
         if out2[0].size >= FAST_MIN_BINS:
             max_lag = lag2
             lags, gamma, counts = out2
-            beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+            beta, v_rho2, v_xi2, v_sse = _fit_variogram_compiled(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
             n_pass = 2
     # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
     def full_corr():
         # R_beta on all samples; from the variogram's condensed pair distances when they cover
         # every sample (same distances as cdist, half the exponentials, no second distance pass)
         if qv.shape[0] == m:
-            Rc = squareform(_exp_corr(d_pairs.copy(), beta))
-            Rc.flat[:: m + 1] = 1.0  # exp(-0 / beta)
-            return Rc
+            return kernels.corr_from_pairs(d_pairs, m, beta)
         return _exp_corr(_pairwise_distances(q), beta)
 
     if m <= exact_max_m:
@@ -125,46 +125,19 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         R = _exp_corr(_pairwise_distances(q[esub]), beta)
         prof = _SpectralReml(R, y[esub], H[esub], eig=esub.size <= FAST_EIGH_MAX_M)
         n_blocks = 1
+    # the 1-D search over log tau (coarse grid, fine grid, two parabolic steps), compiled
     lb, ub = math.log(1e-6), math.log(1e3)
-    grid = np.linspace(lb, ub, FAST_TAU_GRID)
-    vals = prof.grid(grid)[0]
-    if not np.any(np.isfinite(vals)):
+    x_t, obj, th0, th1, s2, n_tau_eval, status = kernels.tau_search(
+        *prof.stacked(), float(prof.m - prof.p), lb, ub, FAST_TAU_GRID
+    )
+    if status < 0:
         raise ChannelError(f"{name}: REML profile not finite at any tau (beta = {beta:.4g} m)")
-    j = int(np.argmin(vals))
-    grid2 = np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)], FAST_TAU_GRID)
-    evals = [(grid2, *prof.grid(grid2))]  # (log tau, objective, theta, s2) of every evaluation
-    vals2 = evals[0][1]
-    k = int(np.argmin(vals2))
-    h = float(grid2[1] - grid2[0])
-    # how the 1-D search ended: "parabolic" (an interior minimum bracketed by finite neighbours and
+    # how the search ended: "parabolic" (an interior minimum bracketed by finite neighbours and
     # refined), "bound" (the minimum lies at an end of the search interval, the profile decreasing
     # towards it) or "grid" (neither: the search stopped at a fine-grid point it could not refine)
-    at_edge = (k == 0 and j == 0) or (k == grid2.size - 1 and j == grid.size - 1)
-    tau_search = "bound" if at_edge and np.isfinite(vals2[k]) else "grid"
-    if 0 < k < grid2.size - 1 and np.all(np.isfinite(vals2[k - 1 : k + 2])):
-        # two parabolic steps: through the best fine-grid point and its neighbours (spacing h),
-        # then through the new point and +- h/4 around it
-        f0, f1, f2 = vals2[k - 1 : k + 2]
-        den = f0 - 2.0 * f1 + f2
-        if den > 0:
-            tau_search = "parabolic"
-            x1 = float(grid2[k]) + 0.5 * h * (f0 - f2) / den
-            h2 = 0.25 * h
-            x3 = np.clip(np.array([x1 - h2, x1, x1 + h2]), lb, ub)
-            evals.append((x3, *prof.grid(x3)))
-            f0, f1, f2 = evals[-1][1]
-            den = f0 - 2.0 * f1 + f2
-            if np.isfinite(den) and den > 0:
-                x4 = np.clip(np.array([x1 + 0.5 * h2 * (f0 - f2) / den]), lb, ub)
-                evals.append((x4, *prof.grid(x4)))
-    xs = np.concatenate([e[0] for e in evals])
-    objs = np.concatenate([e[1] for e in evals])
-    jj = int(np.argmin(objs))
-    x_t = float(xs[jj])
-    obj = float(objs[jj])
-    theta = np.concatenate([e[2] for e in evals])[jj]
-    s2 = float(np.concatenate([e[3] for e in evals])[jj])
-    n_tau_eval = int(grid.size + xs.size)
+    tau_search = kernels.TAU_SEARCH_STATUS[int(status)]
+    theta = (th0, th1)
+    n_tau_eval = int(n_tau_eval)
     tau = math.exp(x_t)
     params = ChannelParams(
         alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta), rho2_db=float(s2 * tau)
@@ -232,7 +205,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         "converged": bool(math.isfinite(obj) and tau_search in ("parabolic", "bound")),
         "time_s": time.perf_counter() - t0,
     }
-    return ChannelFit(params=params, method="fast", diagnostics=diag), factor
+    return ChannelFit(params=params, method="fast", diagnostics=diag), factor, H
 
 
 def fit_fast(
@@ -319,4 +292,16 @@ def fit_fast_factor(
     distance matrix is reused.  None if m > exact_max_m (the REML ran on a subsample) or Phi is
     not numerically positive definite; build the predictor with ``from_samples`` then.
     """
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)[:2]
+
+
+def _fit_fast_factor_design(
+    samples: LinkSamples,
+    vario_weights: str = "counts",
+    seed: int = 0,
+    vario_max_m: int = FAST_VARIO_MAX_M,
+    exact_max_m: int = FAST_EXACT_MAX_M,
+    reml_subsample: str = "blocks",
+):
+    """:func:`fit_fast_factor` plus the design matrix H_Q (m, 2) it built (for the predictor)."""
     return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)

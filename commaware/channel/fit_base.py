@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import scipy.linalg
@@ -58,7 +59,8 @@ def _check_samples(samples: LinkSamples, what: str) -> tuple[np.ndarray, np.ndar
         )
     H = design_matrix(link_distances(samples.q, samples.q_b))
     dcol = H[:, 1]
-    if np.ptp(dcol) <= 1e-9 * max(1.0, float(np.max(np.abs(dcol)))):
+    lo, hi = float(dcol.min()), float(dcol.max())
+    if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # ptp <= 1e-9 max(1, max |d|)
         raise ChannelError(
             f"{_name(samples)}: all samples are at the same distance from q_b "
             f"(H_Q = [1, -D_Q] is singular, the path loss (alpha_PL, n_PL) is not identifiable)"
@@ -77,7 +79,9 @@ def _spatial_setup(samples: LinkSamples, what: str):
 
 
 def _diameter(q: np.ndarray) -> float:
-    return float(np.linalg.norm(np.ptp(q, axis=0)))
+    """Diagonal of the bounding box, ||ptp(q, axis=0)|| (sqrt of the dot product, as np.linalg.norm)."""
+    v = q.max(axis=0) - q.min(axis=0)
+    return math.sqrt(float(v @ v))
 
 
 @dataclasses.dataclass(frozen=True)

@@ -131,6 +131,14 @@ def _tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
     return X
 
 
+@functools.lru_cache(maxsize=1)
+def _conformal_z() -> float:
+    """z_{(1 + CONFORMAL_LEVEL) / 2} (1.96 for 95 %)."""
+    from scipy import special
+
+    return float(special.ndtri(0.5 * (1.0 + CONFORMAL_LEVEL)))
+
+
 @functools.lru_cache(maxsize=256)
 def _small_sample_factor_cached(m: int) -> float:
     return small_sample_factor(m)
@@ -266,9 +274,12 @@ class ChannelPredictor:
         return cls._from_factor(samples, params, L)
 
     @classmethod
-    def _from_factor(cls, samples: LinkSamples, params: ChannelParams, L: np.ndarray) -> "ChannelPredictor":
+    def _from_factor(cls, samples: LinkSamples, params: ChannelParams, L: np.ndarray,
+                     H: np.ndarray | None = None) -> "ChannelPredictor":
+        """The predictor from the factor L of Φ; ``H``: H_Q of these samples if already built."""
         q = samples.q
-        H = design_matrix(link_distances(q, samples.q_b))
+        if H is None:
+            H = design_matrix(link_distances(q, samples.q_b))
         theta = np.array([params.alpha_db, params.n_pl])
         rhs = np.column_stack([samples.y_db - H @ theta, H])
         Z = _tri_solve(L, rhs)
@@ -277,7 +288,9 @@ class ChannelPredictor:
         A = Hw.T @ Hw
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
         gram = A if det > 1e-12 * A[0, 0] * A[1, 1] else None
-        Ainv = np.linalg.inv(gram) if gram is not None else None
+        Ainv = None
+        if gram is not None:  # 2 x 2 inverse in closed form (np.linalg.inv costs ~30 µs of overhead)
+            Ainv = np.array([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]]) / det
         Linv = None
         if samples.m <= CHOL_INV_MAX_M:
             Lf = L if L.flags.f_contiguous else np.asfortranarray(L)
@@ -313,8 +326,8 @@ class ChannelPredictor:
         Fh = Linv.T @ self.h_white  # Φ⁻¹ H
         # P Y = Φ⁻¹(Y - Hθ) - Φ⁻¹H A⁻¹ Hᵀ Φ⁻¹(Y - Hθ) for any θ; Hᵀ = (L L⁻¹H)ᵀ
         py = self.weights - Fh @ (Ainv @ (self.h_white.T @ (self.chol.T @ self.weights)))
-        p_diag = np.einsum("ij,ij->j", Linv, Linv) - np.einsum("ij,jk,ik->i", Fh, Ainv, Fh)
-        if not np.all(p_diag > 0):
+        p_diag = np.einsum("ij,ij->j", Linv, Linv) - np.einsum("ij,ij->i", Fh @ Ainv, Fh)
+        if not p_diag.min() > 0:
             raise ChannelError(f"{name}: leave-one-out variances are not positive (Φ is ill-conditioned)")
         out = np.abs(py) / np.sqrt(p_diag)
         out.setflags(write=False)
@@ -327,11 +340,9 @@ class ChannelPredictor:
         m = self.m
         if m < CONFORMAL_MIN_M:
             return _small_sample_factor_cached(m)
-        from scipy import special
-
         k = math.ceil(CONFORMAL_LEVEL * (m + 1))
         q = float(np.partition(self.loo_scores, k - 1)[k - 1])
-        return float((q / special.ndtri(0.5 * (1.0 + CONFORMAL_LEVEL))) ** 2)
+        return float((q / _conformal_z()) ** 2)
 
     def _points(self, points, z_m) -> np.ndarray:
         return _lift_points(points, z_m, self.q.shape[1], self.name or "link")
@@ -423,9 +434,9 @@ def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
     :func:`commaware.channel.fit.fit_fast_factor`; falls back to :meth:`ChannelPredictor.from_samples`
     when the fit did not produce the factor (m above its exact_max_m).
     """
-    from .fit import fit_fast_factor
+    from .fast_fit import _fit_fast_factor_design
 
-    fit, L = fit_fast_factor(samples, **fit_kwargs)
+    fit, L, H = _fit_fast_factor_design(samples, **fit_kwargs)
     if L is None:
         return fit, ChannelPredictor.from_samples(samples, fit.params)
-    return fit, ChannelPredictor._from_factor(samples, fit.params, L)
+    return fit, ChannelPredictor._from_factor(samples, fit.params, L, H)

@@ -71,6 +71,13 @@ class _SpectralReml:
             self.d, self.e = d, e
             self.Z = _householder_apply_t(c, tq, Y)
 
+    def stacked(self):
+        """(D, E, Z) for :func:`kernels.tau_search`: the diagonal of T (the eigenvalues on the eigh
+        path), its off-diagonal padded with a final 0 (all 0 on the eigh path) and Q^T [y, H]
+        (C order)."""
+        e = np.zeros(self.m) if self.e is None else np.append(self.e, 0.0)
+        return self.d, e, np.ascontiguousarray(self.Z)
+
     def _finish(self, G, logdet):
         """objective, theta, s2 from Grams G (n, 3, 3) and log|T + tau I| (n,); inf where invalid."""
         A00, A01, A11 = G[:, 1, 1], G[:, 1, 2], G[:, 2, 2]
@@ -178,6 +185,14 @@ class _BlockReml(_SpectralReml):
                 R = _exp_corr(_pairwise_distances(q[idx]), beta)
             # R is a scratch copy here: the spectral step may overwrite it
             self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M, overwrite=True))
+
+    def stacked(self):
+        """(D, E, Z) of every block stacked (zero coupling between blocks): the block-composite
+        objective is the sum over the blocks, which :func:`kernels.tau_search` evaluates in one pass."""
+        st = [pt.stacked() for pt in self.parts]
+        if len(st) == 1:
+            return st[0]
+        return tuple(np.concatenate([s[i] for s in st]) for i in range(3))
 
     def gram(self, log_taus):
         taus = np.exp(np.asarray(log_taus, dtype=float))

@@ -186,6 +186,22 @@ def _fit_variogram(lags, gamma, counts, lo, hi, weights):
     return beta, a, b, s
 
 
+def _fit_variogram_compiled(lags, gamma, counts, lo, hi, weights):
+    """:func:`_fit_variogram` with each grid search done by the compiled
+    :func:`kernels.variogram_grid_fit` (same search, same weights; what fit_fast uses)."""
+    from .kernels import variogram_grid_fit
+
+    glo, ghi = math.log(lo), math.log(hi)
+    beta, a, b, s = variogram_grid_fit(lags, gamma, counts, glo, ghi, FAST_BETA_GRID)
+    if weights == "cressie":
+        with np.errstate(all="ignore"):
+            model = a + b * (1.0 - np.exp(-lags / beta))
+            floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
+            w = counts / np.maximum(model, floor) ** 2
+        beta, a, b, s = variogram_grid_fit(lags, gamma, w, glo, ghi, FAST_BETA_GRID)
+    return float(beta), float(a), float(b), float(s)
+
+
 _UNIT_BETA_GRID = np.linspace(0.0, 1.0, FAST_BETA_GRID)
 
 

@@ -1,0 +1,346 @@
+"""Compiled inner loops of the fast estimator (:func:`fast_fit.fit_fast`), by numba.
+
+At the sizes users have (m = 50-2,000 samples per link) the fast estimator's arithmetic is small
+and its cost was mostly Python and numpy call overhead: four stacked LAPACK calls per tau grid,
+a dozen small numpy reductions per evaluation of the REML objective, a few hundred numpy calls per
+fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled call each:
+
+* :func:`tau_search` — the whole 1-D REML search over log tau of step 2 of ``fit_fast``
+  (coarse grid, fine grid, two parabolic steps), each evaluation an LDL^T factorisation and
+  solve of the tridiagonal (or diagonal) T + tau I with the recurrences of LAPACK dpttrf /
+  dptts2, the GLS drift and the profiled objective of :meth:`spectral_reml._SpectralReml._finish`;
+* :func:`pair_lags` — every pair's distance and semivariance (scipy's pdist order);
+* :func:`corr_from_pairs` — R_beta from those distances;
+* :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
+* :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
+  weighted least squares (:func:`variogram._variogram_wls_sse`).
+
+The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
+check that both give the same numbers (to round-off: sums run in a different order).  Compiled
+on first use and cached next to this file (``cache=True``); no fastmath, so results are the same
+on every run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["tau_search", "pair_lags", "corr_from_pairs", "bin_pairs", "variogram_grid_fit", "TAU_SEARCH_STATUS"]
+
+#: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
+TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
+
+# error_model="numpy": float division by zero gives inf / nan as in numpy (no ZeroDivisionError)
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@_jit
+def _objective(D, E, Z, tau, dof, X):
+    """REML objective at tau and its (theta0, theta1, s2): one LDL^T of T + tau I (dpttrf), the
+    solve X = (T + tau I)^-1 Z (dptts2), the 3 x 3 Gram Z^T X, then ``_SpectralReml._finish``.
+    Returns (obj, th0, th1, s2); obj = inf where T + tau I is not positive definite or the
+    profile is invalid."""
+    M = D.shape[0]
+    dl = np.empty(M)
+    el = np.empty(M)
+    # dpttrf: d_i = D_i + tau - e_{i-1}^2 / d_{i-1}, el_i = e_i / d_i (stops at d_i <= 0)
+    di = D[0] + tau
+    for i in range(M - 1):
+        if not di > 0.0:
+            return math.inf, math.nan, math.nan, math.nan
+        dl[i] = di
+        ei = E[i]
+        li = ei / di
+        el[i] = li
+        di = (D[i + 1] + tau) - li * ei
+    if not di > 0.0:
+        return math.inf, math.nan, math.nan, math.nan
+    dl[M - 1] = di
+    # dptts2: forward L, then D^-1 and backward L^T
+    for c in range(3):
+        X[0, c] = Z[0, c]
+    for i in range(1, M):
+        for c in range(3):
+            X[i, c] = Z[i, c] - X[i - 1, c] * el[i - 1]
+    for c in range(3):
+        X[M - 1, c] = X[M - 1, c] / dl[M - 1]
+    for i in range(M - 2, -1, -1):
+        for c in range(3):
+            X[i, c] = X[i, c] / dl[i] - X[i + 1, c] * el[i]
+    g00 = 0.0
+    b0 = 0.0
+    b1 = 0.0
+    a00 = 0.0
+    a01 = 0.0
+    a11 = 0.0
+    logdet = 0.0
+    for i in range(M):
+        z0, z1, z2 = Z[i, 0], Z[i, 1], Z[i, 2]
+        x0, x1, x2 = X[i, 0], X[i, 1], X[i, 2]
+        g00 += z0 * x0
+        b0 += z1 * x0
+        b1 += z2 * x0
+        a00 += z1 * x1
+        a01 += z1 * x2
+        a11 += z2 * x2
+        logdet += math.log(dl[i])
+    det_a = a00 * a11 - a01 * a01
+    if not det_a > 0.0:
+        return math.inf, math.nan, math.nan, math.nan
+    th0 = (a11 * b0 - a01 * b1) / det_a
+    th1 = (a00 * b1 - a01 * b0) / det_a
+    S = g00 - b0 * th0 - b1 * th1
+    if not S > 0.0:
+        return math.inf, math.nan, math.nan, math.nan
+    obj = dof * math.log(S) + logdet + math.log(det_a)
+    if not math.isfinite(obj):
+        return math.inf, math.nan, math.nan, math.nan
+    return obj, th0, th1, S / dof
+
+
+@_jit
+def _linspace(a, b, n):
+    """np.linspace(a, b, n) with the same arithmetic (i * step + a, last point exactly b)."""
+    out = np.empty(n)
+    step = (b - a) / (n - 1)
+    for i in range(n):
+        out[i] = i * step + a
+    out[n - 1] = b
+    return out
+
+
+@_jit
+def _lin_unit(a, b, n):
+    """``variogram._lin``: the unit grid np.linspace(0, 1, n) scaled to [a, b] (last point exactly b)."""
+    out = np.empty(n)
+    step = 1.0 / (n - 1)
+    for i in range(n):
+        out[i] = (i * step) * (b - a) + a
+    out[n - 1] = b
+    return out
+
+
+@_jit
+def tau_search(D, E, Z, dof, lb, ub, n_grid):
+    """The REML search over x = log tau in [lb, ub] of ``fit_fast`` (step 2), in one call.
+
+    ``D`` (M,), ``E`` (M,) and ``Z`` (M, 3): the stacked tridiagonal systems of every part (diagonal
+    of T, off-diagonal with 0 between parts, Q^T [y, H]); the objective is the sum over the parts
+    (one part: exact REML; several: the block-composite REML).  ``dof`` = m - 2.
+
+    Search (the same as before this kernel): ``n_grid`` values of x over [lb, ub]; ``n_grid`` more
+    between the neighbours of the best; if the best fine point is interior with finite neighbours
+    and the parabola through them is convex, a parabolic step to x1 and the three points
+    x1 - h/4, x1, x1 + h/4, then one more parabolic step through those (clipped to [lb, ub]).
+    The result is the best of the fine grid and the parabolic points.
+
+    Returns (x, obj, theta0, theta1, s2, n_evaluations, status): status 2 "parabolic", 1 "bound"
+    (minimum at an end of the interval), 0 "grid", -1 no finite objective on the coarse grid.
+    """
+    M = D.shape[0]
+    X = np.empty((M, 3))
+    grid = _linspace(lb, ub, n_grid)
+    best_j = -1
+    best_v = math.inf
+    for i in range(n_grid):
+        v = _objective(D, E, Z, math.exp(grid[i]), dof, X)[0]
+        if v < best_v:  # first minimum, as np.argmin
+            best_v = v
+            best_j = i
+    if best_j < 0:
+        return math.nan, math.inf, math.nan, math.nan, math.nan, n_grid, -1
+    j = best_j
+    grid2 = _linspace(grid[max(j - 1, 0)], grid[min(j + 1, n_grid - 1)], n_grid)
+    # every evaluation of the fine grid and the parabolic steps: x, obj, theta0, theta1, s2
+    xs = np.empty(n_grid + 4)
+    res = np.empty((n_grid + 4, 4))
+    for i in range(n_grid):
+        xs[i] = grid2[i]
+        o, t0, t1, s2 = _objective(D, E, Z, math.exp(grid2[i]), dof, X)
+        res[i, 0], res[i, 1], res[i, 2], res[i, 3] = o, t0, t1, s2
+    n = n_grid
+    k = 0
+    for i in range(1, n_grid):
+        if res[i, 0] < res[k, 0]:
+            k = i
+    h = grid2[1] - grid2[0]
+    at_edge = (k == 0 and j == 0) or (k == n_grid - 1 and j == n_grid - 1)
+    status = 1 if (at_edge and math.isfinite(res[k, 0])) else 0
+    if 0 < k < n_grid - 1 and math.isfinite(res[k - 1, 0]) and math.isfinite(res[k, 0]) and math.isfinite(res[k + 1, 0]):
+        f0, f1, f2 = res[k - 1, 0], res[k, 0], res[k + 1, 0]
+        den = f0 - 2.0 * f1 + f2
+        if den > 0:
+            status = 2
+            x1 = grid2[k] + 0.5 * h * (f0 - f2) / den
+            h2 = 0.25 * h
+            for c in range(3):
+                xc = min(max(x1 + (c - 1) * h2, lb), ub)
+                xs[n] = xc
+                o, t0, t1, s2 = _objective(D, E, Z, math.exp(xc), dof, X)
+                res[n, 0], res[n, 1], res[n, 2], res[n, 3] = o, t0, t1, s2
+                n += 1
+            f0, f1, f2 = res[n - 3, 0], res[n - 2, 0], res[n - 1, 0]
+            den = f0 - 2.0 * f1 + f2
+            if math.isfinite(den) and den > 0:
+                x4 = min(max(x1 + 0.5 * h2 * (f0 - f2) / den, lb), ub)
+                xs[n] = x4
+                o, t0, t1, s2 = _objective(D, E, Z, math.exp(x4), dof, X)
+                res[n, 0], res[n, 1], res[n, 2], res[n, 3] = o, t0, t1, s2
+                n += 1
+    jj = 0
+    for i in range(1, n):
+        if res[i, 0] < res[jj, 0]:
+            jj = i
+    return xs[jj], res[jj, 0], res[jj, 1], res[jj, 2], res[jj, 3], n_grid + n, status
+
+
+@_jit
+def pair_lags(q, r):
+    """Every unordered pair i < j (scipy's condensed pdist order): distance ||q_i - q_j|| and
+    semivariance (r_i - r_j)² / 2."""
+    m, dim = q.shape
+    n = m * (m - 1) // 2
+    d = np.empty(n)
+    g = np.empty(n)
+    k = 0
+    for i in range(m):
+        for j in range(i + 1, m):
+            s = 0.0
+            for c in range(dim):
+                t = q[i, c] - q[j, c]
+                s += t * t
+            d[k] = math.sqrt(s)
+            t = r[i] - r[j]
+            g[k] = 0.5 * (t * t)
+            k += 1
+    return d, g
+
+
+@_jit
+def corr_from_pairs(d, m, beta):
+    """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), unit
+    diagonal: what squareform(exp(-d / beta)) gives, without the intermediate arrays."""
+    R = np.empty((m, m))
+    c = -1.0 / beta
+    k = 0
+    for i in range(m):
+        R[i, i] = 1.0
+        for j in range(i + 1, m):
+            v = math.exp(d[k] * c)
+            R[i, j] = v
+            R[j, i] = v
+            k += 1
+    return R
+
+
+@_jit
+def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
+    """The lag bins of :func:`variogram._bin_pairs`: bin k = {k w <= d < (k+1) w}, w = max_lag /
+    n_bins (n_bins <= 0: about ``pairs_per_bin`` pairs per bin, clipped to [min_bins, max_bins]);
+    returns (lags = mean pair distance, gamma = mean semivariance, counts) of the non-empty bins."""
+    n = d.shape[0]
+    if n_bins <= 0:
+        n_in = 0
+        for i in range(n):
+            if d[i] < max_lag:
+                n_in += 1
+        n_bins = min(max(n_in // pairs_per_bin, min_bins), max_bins)
+    w = max_lag / n_bins
+    inv = 1.0 / w
+    ct = np.zeros(n_bins)
+    sg = np.zeros(n_bins)
+    sd = np.zeros(n_bins)
+    for i in range(n):
+        k = int(d[i] * inv)
+        if k < n_bins:
+            ct[k] += 1.0
+            sg[k] += g[i]
+            sd[k] += d[i]
+    nk = 0
+    for k in range(n_bins):
+        if ct[k] > 0:
+            nk += 1
+    lags = np.empty(nk)
+    gamma = np.empty(nk)
+    counts = np.empty(nk)
+    a = 0
+    for k in range(n_bins):
+        if ct[k] > 0:
+            lags[a] = sd[k] / ct[k]
+            gamma[a] = sg[k] / ct[k]
+            counts[a] = ct[k]
+            a += 1
+    return lags, gamma, counts
+
+
+@_jit
+def _wls_at(lags, gamma, w, beta, sw, swg, swgg):
+    """SSE and (a, b) = (rho², xi²) of the 2x2 WLS at one beta: ``variogram._variogram_wls_sse``
+    and ``_variogram_wls_ab`` term by term (interior solution, else the better quadrant edge)."""
+    swf = 0.0
+    swff = 0.0
+    swfg = 0.0
+    c = -1.0 / beta
+    for k in range(lags.shape[0]):
+        f = 1.0 - math.exp(lags[k] * c)
+        wf = w[k] * f
+        swf += wf
+        swff += wf * f
+        swfg += wf * gamma[k]
+    det = sw * swff - swf * swf
+    a = (swff * swg - swf * swfg) / det
+    b = (sw * swfg - swf * swg) / det
+    r = swfg / swff
+    b_a0 = r if (r != r or r > 0.0) else 0.0  # np.maximum(r, 0): NaN stays NaN
+    if det > 0 and a >= 0 and b >= 0:
+        return swgg - 2 * a * swg - 2 * b * swfg + a * a * sw + 2 * a * b * swf + b * b * swff, a, b
+    sse_a0 = swgg - 2 * b_a0 * swfg + b_a0 * b_a0 * swff
+    a_b0 = swg / sw
+    sse_b0 = swgg - a_b0 * swg
+    if sse_a0 <= sse_b0:
+        return sse_a0, 0.0, b_a0
+    return sse_b0, a_b0, 0.0
+
+
+@_jit
+def _argmin_first(v, n):
+    """np.argmin of v[:n]: the first minimum, or the first NaN if there is one."""
+    j = 0
+    for i in range(n):
+        if v[i] != v[i]:
+            return i
+        if v[i] < v[j]:
+            j = i
+    return j
+
+
+@_jit
+def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
+    """min over beta of the variogram's 2x2 WLS: ``n_grid`` log-spaced betas over [lo, hi], then
+    ``n_grid`` between the neighbours of the best (``variogram._fit_variogram``'s search, one
+    weighting).  Returns (beta, a, b, sse)."""
+    sw = 0.0
+    swg = 0.0
+    swgg = 0.0
+    for k in range(lags.shape[0]):
+        wg = w[k] * gamma[k]
+        sw += w[k]
+        swg += wg
+        swgg += wg * gamma[k]
+    grid = _lin_unit(log_lo, log_hi, n_grid)
+    sse = np.empty(n_grid)
+    for i in range(n_grid):
+        sse[i] = _wls_at(lags, gamma, w, math.exp(grid[i]), sw, swg, swgg)[0]
+    j = _argmin_first(sse, n_grid)
+    grid2 = _lin_unit(grid[max(j - 1, 0)], grid[min(j + 1, n_grid - 1)], n_grid)
+    aa = np.empty(n_grid)
+    bb = np.empty(n_grid)
+    betas = np.empty(n_grid)
+    for i in range(n_grid):
+        betas[i] = math.exp(grid2[i])
+        sse[i], aa[i], bb[i] = _wls_at(lags, gamma, w, betas[i], sw, swg, swgg)
+    j2 = _argmin_first(sse, n_grid)
+    return betas[j2], aa[j2], bb[j2], sse[j2]

@@ -1,0 +1,148 @@
+"""The compiled kernels of the fast estimator (commaware.channel.kernels) against the numpy / LAPACK
+implementations they replace in fit_fast (same search, same arithmetic up to summation order)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from commaware.channel import kernels as K
+from commaware.channel.fit_base import _exp_corr, _pairwise_distances, design_matrix, link_distances
+from commaware.channel.spectral_reml import _BlockReml, _SpectralReml
+from commaware.channel.variogram import (
+    FAST_BETA_GRID,
+    FAST_MAX_BINS,
+    FAST_MIN_BINS,
+    FAST_PAIRS_PER_BIN,
+    _bin_pairs,
+    _fit_variogram,
+    _fit_variogram_compiled,
+    _pair_lags,
+    _variogram_wls_sse,
+)
+
+LB, UB = math.log(1e-6), math.log(1e3)
+
+
+def _reference_search(prof, n_grid=8):
+    """The numpy search fit_fast ran before the kernel (coarse grid, fine grid, two parabolic steps)."""
+    grid = np.linspace(LB, UB, n_grid)
+    vals = prof.grid(grid)[0]
+    j = int(np.argmin(vals))
+    grid2 = np.linspace(grid[max(j - 1, 0)], grid[min(j + 1, n_grid - 1)], n_grid)
+    evals = [(grid2, *prof.grid(grid2))]
+    vals2 = evals[0][1]
+    k = int(np.argmin(vals2))
+    h = grid2[1] - grid2[0]
+    if 0 < k < n_grid - 1 and np.all(np.isfinite(vals2[k - 1 : k + 2])):
+        f0, f1, f2 = vals2[k - 1 : k + 2]
+        den = f0 - 2 * f1 + f2
+        if den > 0:
+            x1 = float(grid2[k]) + 0.5 * h * (f0 - f2) / den
+            h2 = 0.25 * h
+            x3 = np.clip(np.array([x1 - h2, x1, x1 + h2]), LB, UB)
+            evals.append((x3, *prof.grid(x3)))
+            f0, f1, f2 = evals[-1][1]
+            den = f0 - 2 * f1 + f2
+            if np.isfinite(den) and den > 0:
+                x4 = np.clip(np.array([x1 + 0.5 * h2 * (f0 - f2) / den]), LB, UB)
+                evals.append((x4, *prof.grid(x4)))
+    xs = np.concatenate([e[0] for e in evals])
+    objs = np.concatenate([e[1] for e in evals])
+    jj = int(np.argmin(objs))
+    theta = np.concatenate([e[2] for e in evals])[jj]
+    s2 = np.concatenate([e[3] for e in evals])[jj]
+    return xs[jj], objs[jj], theta, s2, grid.size + xs.size
+
+
+def _link(rng, m):
+    q = rng.uniform(0.0, 50.0, (m, 2))
+    qb = np.array([-5.0, -5.0])
+    y = 50.0 - 20.0 * np.log10(link_distances(q, qb)) + 3.0 * rng.standard_normal(m)
+    return q, y, design_matrix(link_distances(q, qb))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_tau_search_matches_the_numpy_search(seed):
+    """Same objective (1e-11 relative), same evaluation count; the minimiser agrees to the objective's
+    round-off (the parabolic steps amplify ~1e-13 differences of a flat profile)."""
+    rng = np.random.default_rng(seed)
+    for m in (12, 40, 100, 300):
+        q, y, H = _link(rng, m)
+        beta = float(rng.uniform(0.5, 20.0))
+        R = _exp_corr(_pairwise_distances(q), beta)
+        prof = _SpectralReml(R.copy(), y, H, eig=m <= 32) if m <= 128 else _BlockReml(q, y, H, beta, 128, R.copy())
+        x0, obj0, th0, s20, n0 = _reference_search(prof)
+        x, obj, t0, t1, s2, n, status = K.tau_search(*prof.stacked(), float(m - 2), LB, UB, 8)
+        assert status in K.TAU_SEARCH_STATUS
+        assert n == n0
+        assert obj == pytest.approx(obj0, rel=1e-11)
+        assert x == pytest.approx(x0, abs=1e-4)
+        np.testing.assert_allclose([t0, t1, s2], [*th0, s20], rtol=1e-4)
+
+
+def test_tau_search_objective_equals_the_lapack_gram():
+    """At the returned tau the kernel's objective is _SpectralReml.grid's (dpttrf/dpttrs) value."""
+    rng = np.random.default_rng(3)
+    q, y, H = _link(rng, 90)
+    prof = _SpectralReml(_exp_corr(_pairwise_distances(q), 4.0), y, H, eig=False)
+    x, obj, t0, t1, s2, _, _ = K.tau_search(*prof.stacked(), 88.0, LB, UB, 8)
+    o, th, s = prof.grid(np.array([x]))
+    assert obj == pytest.approx(float(o[0]), rel=1e-12)
+    np.testing.assert_allclose([t0, t1, s2], [*th[0], s[0]], rtol=1e-10)
+
+
+def test_tau_search_not_positive_definite_everywhere():
+    """A matrix that is not PD at any tau of the grid: status -1 (fit_fast raises ChannelError)."""
+    D = np.full(5, -1e6)
+    out = K.tau_search(D, np.zeros(5), np.ones((5, 3)), 3.0, LB, UB, 8)
+    assert out[-1] == -1 and math.isinf(out[1])
+
+
+@pytest.mark.parametrize("m", [3, 30, 150])
+def test_pair_lags_and_bins_match_numpy(m):
+    rng = np.random.default_rng(m)
+    q = rng.uniform(0, 30, (m, 3 if m == 30 else 2))
+    r = rng.standard_normal(m)
+    d0, g0 = _pair_lags(q, r)
+    d1, g1 = K.pair_lags(q, r)
+    np.testing.assert_allclose(d1, d0, rtol=1e-15, atol=0)
+    np.testing.assert_allclose(g1, g0, rtol=1e-14, atol=0)
+    for frac in (0.2, 0.5, 1.01):
+        lag = frac * float(d0.max())
+        a = _bin_pairs(d0, g0, lag, None)
+        b = K.bin_pairs(d0, g0, lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
+        for u, v in zip(a, b):
+            np.testing.assert_allclose(v, u, rtol=1e-12)
+    R = K.corr_from_pairs(d0, m, 2.5)
+    np.testing.assert_allclose(R, _exp_corr(_pairwise_distances(q), 2.5), rtol=1e-14)
+    assert np.array_equal(R, R.T)
+
+
+@pytest.mark.parametrize("weights", ["counts", "cressie"])
+def test_variogram_fit_matches_numpy(weights):
+    """Same SSE, and the compiled beta is a minimiser of the numpy SSE too.  Where the profile is flat
+    to round-off (a pure-nugget variogram: every short beta fits alike) the grid point picked can
+    differ, and at a tie between the two quadrant edges the split of the sill can; the fit cannot."""
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        m = int(rng.integers(8, 200))
+        q = rng.uniform(0, 40, (m, 2))
+        r = rng.standard_normal(m) * rng.uniform(0.5, 4)
+        d, g = _pair_lags(q, r)
+        lags, gamma, counts = _bin_pairs(d, g, 0.5 * float(d.max()), None)
+        if lags.size < 2:
+            continue
+        lo, hi = 1e-3 * float(d.max()), 10.0 * float(d.max())
+        b0, a0, x0, s0 = _fit_variogram(lags, gamma, counts, lo, hi, weights)
+        b1, a1, x1, s1 = _fit_variogram_compiled(lags, gamma, counts, lo, hi, weights)
+        assert s1 == pytest.approx(s0, rel=1e-9, abs=1e-12)
+        if weights == "counts":
+            s_at = float(_variogram_wls_sse(lags, gamma, counts, np.array([b1]))[0][0])
+            assert s_at == pytest.approx(s0, rel=1e-9, abs=1e-12)
+            model0 = a0 + x0 * (1 - np.exp(-lags / b0))
+            model1 = a1 + x1 * (1 - np.exp(-lags / b1))
+            np.testing.assert_allclose(model1, model0, rtol=1e-6, atol=1e-9 * float(gamma.max()))
+    assert FAST_BETA_GRID >= 3
