@@ -146,3 +146,24 @@ def test_variogram_fit_matches_numpy(weights):
             model1 = a1 + x1 * (1 - np.exp(-lags / b1))
             np.testing.assert_allclose(model1, model0, rtol=1e-6, atol=1e-9 * float(gamma.max()))
     assert FAST_BETA_GRID >= 3
+
+
+def test_vectorised_exp_is_within_about_one_ulp_of_libm():
+    """exp_neg against np.exp on [-708, 0] (and the Cody-Waite interval), 0 below -708."""
+    rng = np.random.default_rng(5)
+    for x in (-rng.uniform(0.0, 708.0, 200_000), rng.uniform(-0.35, 0.0, 50_000), np.array([0.0, -1e-300, -708.0])):
+        got, ref = K.exp_neg(x), np.exp(x)
+        assert np.max(np.abs(got - ref) / ref) <= 2.5 * np.finfo(float).eps
+    assert np.array_equal(K.exp_neg(np.array([-708.5, -1e4, -np.inf])), np.zeros(3))
+
+
+def test_exp_cov_matches_cdist_and_exp():
+    from scipy.spatial.distance import cdist
+
+    rng = np.random.default_rng(6)
+    for dim in (2, 3):
+        a, b = rng.uniform(0, 500, (300, dim)), rng.uniform(0, 500, (70, dim))
+        ref = 9.0 * np.exp(-cdist(a, b) / 12.0)
+        got = K.exp_cov(a, b, 12.0, 9.0)
+        assert got.flags.c_contiguous and got.shape == (300, 70)
+        np.testing.assert_allclose(got, ref, rtol=1e-13, atol=1e-300)

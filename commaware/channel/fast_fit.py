@@ -154,9 +154,12 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         if info == 0:
             Zw, _ = lapack.dtrtrs(Lv, np.asfortranarray(np.column_stack([y, H])), lower=1)
             G = Zw.T @ Zw
-            A = G[1:, 1:]
-            theta = np.linalg.solve(A, G[1:, 0])
-            S = float(G[0, 0] - G[0, 1:] @ theta)
+            # the 2 x 2 GLS normal equations A theta = b in closed form (Cramer; A is PD here)
+            a00, a01, a11 = float(G[1, 1]), float(G[1, 2]), float(G[2, 2])
+            b0, b1 = float(G[1, 0]), float(G[2, 0])
+            det_a = a00 * a11 - a01 * a01
+            theta = ((a11 * b0 - a01 * b1) / det_a, (a00 * b1 - a01 * b0) / det_a)
+            S = float(G[0, 0]) - b0 * theta[0] - b1 * theta[1] if det_a > 0 else -1.0
             if S > 0:
                 s2 = S / (m - H.shape[1])
                 params = ChannelParams(

@@ -220,23 +220,6 @@ def pair_lags(q, r):
 
 
 @_jit
-def corr_from_pairs(d, m, beta):
-    """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), unit
-    diagonal: what squareform(exp(-d / beta)) gives, without the intermediate arrays."""
-    R = np.empty((m, m))
-    c = -1.0 / beta
-    k = 0
-    for i in range(m):
-        R[i, i] = 1.0
-        for j in range(i + 1, m):
-            v = math.exp(d[k] * c)
-            R[i, j] = v
-            R[j, i] = v
-            k += 1
-    return R
-
-
-@_jit
 def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
     """The lag bins of :func:`variogram._bin_pairs`: bin k = {k w <= d < (k+1) w}, w = max_lag /
     n_bins (n_bins <= 0: about ``pairs_per_bin`` pairs per bin, clipped to [min_bins, max_bins]);
@@ -344,3 +327,109 @@ def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
         sse[i], aa[i], bb[i] = _wls_at(lags, gamma, w, betas[i], sw, swg, swgg)
     j2 = _argmin_first(sse, n_grid)
     return betas[j2], aa[j2], bb[j2], sse[j2]
+
+
+
+# --------------------------------------------------------------------------- vectorised exp
+# numpy's float64 exp is scalar libm here (~5 ns per value, a third of a prediction's cost at m = 100,
+# n = 2,000); this one compiles to AVX2/FMA: exp(x) = 2^k exp(r), k = round(x / ln 2),
+# r = x - k ln 2 (Cody-Waite: ln 2 in two parts, |r| <= ln(2)/2), exp(r) by its Taylor polynomial
+# of degree 13 (truncation < 4e-18 on |r| <= 0.347), 2^k from the exponent bits.  Within 1.1 ulp of
+# libm's exp on [-708, 0] (tests/test_kernels.py); 0 below -708 (e^-708 = 3e-308: a covariance
+# that small is 0 to every sum it enters).
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_EXP_LO = -708.0
+
+# fastmath "contract" only: a * b + c may become one fused multiply-add (more accurate, and the
+# same on every run of one machine); no reassociation, which would break the two-part reduction
+_jit_vec = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+
+
+@_jit_vec
+def _exp_row(x, out, bits):
+    """out[j] = exp(x[j]) for x[j] <= 0 (x[j] < -708: 0), vectorised; ``bits`` is int64 scratch."""
+    m = x.shape[0]
+    for j in range(m):
+        xj = x[j]
+        xj = xj if xj > _EXP_LO else _EXP_LO
+        k = math.floor(xj * _LOG2E + 0.5)
+        r = (xj - k * _LN2_HI) - k * _LN2_LO
+        p = 1.0 / 6227020800.0
+        p = p * r + 1.0 / 479001600.0
+        p = p * r + 1.0 / 39916800.0
+        p = p * r + 1.0 / 3628800.0
+        p = p * r + 1.0 / 362880.0
+        p = p * r + 1.0 / 40320.0
+        p = p * r + 1.0 / 5040.0
+        p = p * r + 1.0 / 720.0
+        p = p * r + 1.0 / 120.0
+        p = p * r + 1.0 / 24.0
+        p = p * r + 1.0 / 6.0
+        p = p * r + 0.5
+        p = p * r + 1.0
+        p = p * r + 1.0
+        out[j] = p
+        bits[j] = (np.int64(k) + 1023) << 52
+    scale = bits.view(np.float64)
+    for j in range(m):
+        out[j] = out[j] * scale[j] if x[j] >= _EXP_LO else 0.0
+
+
+@_jit_vec
+def exp_neg(x):
+    """exp(x) of a 1-D array of x <= 0 by the vectorised exp (x < -708: 0)."""
+    out = np.empty(x.shape[0])
+    _exp_row(x, out, np.empty(x.shape[0], np.int64))
+    return out
+
+
+@_jit_vec
+def corr_from_pairs(d, m, beta):
+    """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), unit
+    diagonal, by the vectorised exp (squareform(exp(-d / beta)) without its intermediate arrays)."""
+    n = d.shape[0]
+    x = np.empty(n)
+    c = -1.0 / beta
+    for k in range(n):
+        x[k] = d[k] * c
+    e = np.empty(n)
+    _exp_row(x, e, np.empty(n, np.int64))
+    R = np.empty((m, m))
+    k = 0
+    for i in range(m):
+        R[i, i] = 1.0
+        for j in range(i + 1, m):
+            R[i, j] = e[k]
+            R[j, i] = e[k]
+            k += 1
+    return R
+
+
+@_jit_vec
+def exp_cov(a, b, beta, xi2):
+    """xi2 exp(-||a_i - b_j|| / beta) (len(a), len(b)), C order: the covariance of Lemma 2 between two
+    point sets (``predict._exp_cov``), distance, scaling and the vectorised exp fused row by row."""
+    n, dim = a.shape
+    m = b.shape[0]
+    out = np.empty((n, m))
+    x = np.empty(m)
+    bits = np.empty(m, np.int64)
+    c = -1.0 / beta
+    bt = np.ascontiguousarray(b.T)
+    for i in range(n):
+        for j in range(m):
+            x[j] = 0.0
+        for k in range(dim):
+            ak = a[i, k]
+            for j in range(m):
+                t = ak - bt[k, j]
+                x[j] += t * t
+        for j in range(m):
+            x[j] = math.sqrt(x[j]) * c
+        row = out[i]
+        _exp_row(x, row, bits)
+        for j in range(m):
+            row[j] *= xi2
+    return out

@@ -52,6 +52,7 @@ import numpy as np
 from scipy.linalg import blas, lapack
 from scipy.spatial.distance import cdist
 
+from . import kernels as _kernels
 from .fit import design_matrix, link_distances
 from .types import ChannelError, ChannelParams, LinkSamples
 
@@ -166,12 +167,11 @@ def _lift_points(points, z_m, d: int, name: str) -> np.ndarray:
 
 
 def _exp_cov(a: np.ndarray, b: np.ndarray, params: ChannelParams) -> np.ndarray:
-    """ξ² exp(-||a_i - b_j|| / β), shape (len(a), len(b)): Ω between two point sets (Ψ of Lemma 2)."""
-    C = cdist(a, b)
-    np.multiply(C, -1.0 / params.beta_m, out=C)
-    np.exp(C, out=C)
-    C *= params.xi2_db
-    return C
+    """ξ² exp(-||a_i - b_j|| / β), shape (len(a), len(b)), C order: Ω between two point sets (Ψ of
+    Lemma 2); compiled (:func:`kernels.exp_cov`: distances and a vectorised exp fused, within a few
+    ulp of cdist + np.exp, ~2x faster)."""
+    return _kernels.exp_cov(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
+                            float(params.beta_m), float(params.xi2_db))
 
 
 def _phi_cholesky(q: np.ndarray, params: ChannelParams, name: str, what: str = "Φ = Ω + ρ² I") -> np.ndarray:
@@ -400,8 +400,10 @@ class ChannelPredictor:
             Psi = _exp_cov(pts[a:b], self.q, p)  # (c, m): rows are Ψ(q)^T
             mean[a:b] += Psi @ self.weights
             if need_var:
-                if self.chol_inv is not None:  # L⁻¹ Ψᵀ by BLAS dtrmm (Ψᵀ is Fortran-ordered)
-                    V = blas.dtrmm(1.0, self.chol_inv, Psi.T, lower=1)
+                if self.chol_inv is not None:
+                    # L⁻¹ Ψᵀ by BLAS dtrmm, in place in Ψ (Ψᵀ is Fortran-ordered; the mean above
+                    # was its last use): no copy of the (m, c) block
+                    V = blas.dtrmm(1.0, self.chol_inv, Psi.T, lower=1, overwrite_b=1)
                 else:
                     V = _tri_solve(self.chol, Psi.T)
                 vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
