@@ -226,15 +226,16 @@ def fit_fast(
 
     1. beta from the empirical (Matheron) semivariogram of the OLS residuals r = Y_H (Lemma 1's
        path loss): gammâ_k = sum (r_i - r_j)² / (2 n_k) over the unordered pairs of lag bin k,
-       lag l_k = the bin's mean pair distance (exact pairwise distances from scipy's pdist,
-       binned with np.bincount; no Python loop over pairs; a seeded subsample of
+       lag l_k = the bin's mean pair distance (exact pairwise distances in scipy's pdist order,
+       binned in one pass: the compiled :func:`kernels.pair_lags` / :func:`kernels.bin_pairs`,
+       with :func:`variogram._pair_lags` / ``_bin_pairs`` as the numpy reference; a seeded subsample of
        ``vario_max_m`` = 3000 samples only for this step when m is larger).  Bins: equal width
        up to FAST_MAX_LAG_FRACTION = 1/2 of the sample diameter (the whole diameter if fewer
        than 2 bins are non-empty), about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins.
        The model gamma(l) = rho² + xi² (1 - exp(-l/beta)) is linear in (rho², xi²) for fixed
        beta, so min_beta min_{rho², xi² >= 0} sum_k w_k (gammâ_k - gamma(l_k))² is a closed-form
        2x2 weighted LS per beta (edges of the quadrant handled exactly, ``_variogram_wls``),
-       vectorised over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter (the
+       (compiled, :func:`kernels.variogram_grid_fit`) over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter (the
        fit_ml bounds), then a second grid of 40 between the neighbours of the best.  Second
        pass: if FAST_LAG_BETAS (4) x beta is below the first max lag, the bins are redone over
        [0, 4 beta] and beta refitted (the exponential variogram is at 98 % of its sill at
@@ -252,7 +253,9 @@ def fit_fast(
        + dormqr; cheaper than eigh above ~30-40 samples) with the tridiagonal LDL^T of T + tau I.
        Search: FAST_TAU_GRID = 8 log-tau values over [1e-6, 1e3], 8 more between the
        neighbours of the best, two parabolic steps — the global optimum of the 1-D profile to
-       ~1e-4 in -2 log L.
+       ~1e-4 in -2 log L.  The whole search is one compiled call
+       (:func:`kernels.tau_search`: the dpttrf / dptts2 recurrences per tau, block parts stacked);
+       :class:`_SpectralReml`'s LAPACK evaluation is its reference.
        * m <= ``exact_max_m`` (128): exact REML on all samples.
        * m > exact_max_m, ``reml_subsample="blocks"`` (default): composite REML over spatial
          blocks of <= exact_max_m samples (recursive median bisection, ``_BlockReml``: V

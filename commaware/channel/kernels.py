@@ -200,22 +200,31 @@ def tau_search(D, E, Z, dof, lb, ub, n_grid):
 @_jit
 def pair_lags(q, r):
     """Every unordered pair i < j (scipy's condensed pdist order): distance ||q_i - q_j|| and
-    semivariance (r_i - r_j)² / 2."""
+    semivariance (r_i - r_j)² / 2 (the coordinates are read transposed, so that the loop over j
+    vectorises)."""
     m, dim = q.shape
     n = m * (m - 1) // 2
     d = np.empty(n)
     g = np.empty(n)
+    qt = np.ascontiguousarray(q.T)
+    acc = np.empty(m)
     k = 0
-    for i in range(m):
-        for j in range(i + 1, m):
-            s = 0.0
-            for c in range(dim):
-                t = q[i, c] - q[j, c]
-                s += t * t
-            d[k] = math.sqrt(s)
-            t = r[i] - r[j]
-            g[k] = 0.5 * (t * t)
-            k += 1
+    for i in range(m - 1):
+        w = m - i - 1
+        for j in range(w):
+            acc[j] = 0.0
+        for c in range(dim):
+            a = qt[c, i]
+            row = qt[c]
+            for j in range(w):
+                t = a - row[i + 1 + j]
+                acc[j] += t * t
+        ri = r[i]
+        for j in range(w):
+            d[k + j] = math.sqrt(acc[j])
+            t = ri - r[i + 1 + j]
+            g[k + j] = 0.5 * (t * t)
+        k += w
     return d, g
 
 
@@ -233,15 +242,21 @@ def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
         n_bins = min(max(n_in // pairs_per_bin, min_bins), max_bins)
     w = max_lag / n_bins
     inv = 1.0 / w
-    ct = np.zeros(n_bins)
-    sg = np.zeros(n_bins)
-    sd = np.zeros(n_bins)
+    # four interleaved histograms (pair i -> copy i % 4), summed in a fixed order at the end: neighbouring
+    # pairs often fall in the same bin, and one histogram would serialise on its accumulators
+    ct4 = np.zeros((4, n_bins))
+    sg4 = np.zeros((4, n_bins))
+    sd4 = np.zeros((4, n_bins))
     for i in range(n):
         k = int(d[i] * inv)
         if k < n_bins:
-            ct[k] += 1.0
-            sg[k] += g[i]
-            sd[k] += d[i]
+            c = i & 3
+            ct4[c, k] += 1.0
+            sg4[c, k] += g[i]
+            sd4[c, k] += d[i]
+    ct = (ct4[0] + ct4[1]) + (ct4[2] + ct4[3])
+    sg = (sg4[0] + sg4[1]) + (sg4[2] + sg4[3])
+    sd = (sd4[0] + sd4[1]) + (sd4[2] + sd4[3])
     nk = 0
     for k in range(n_bins):
         if ct[k] > 0:

@@ -3,6 +3,10 @@ exponential correlation xi² exp(-l/beta) of (2.1) from the binned empirical (Ma
 semivariogram of the OLS residuals, gammâ_k = sum (r_i - r_j)² / (2 n_k), fitted by weighted least
 squares to gamma(l) = rho² + xi² (1 - exp(-l/beta)) — linear in (rho², xi²) for fixed beta, so the
 fit is a closed-form 2x2 WLS per beta on a log grid of betas.
+
+fit_fast runs the pair, bin and grid-search steps compiled (:mod:`.kernels`, via
+:func:`_fit_variogram_compiled`); the numpy functions here are their reference implementations
+(tests/test_kernels.py checks that both agree).
 """
 
 from __future__ import annotations
