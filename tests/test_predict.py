@@ -515,3 +515,22 @@ def test_inverse_factor_path_equals_triangular_solves(monkeypatch, predictor):
     np.testing.assert_allclose(a.var_db, b.var_db, rtol=1e-9, atol=1e-9)
     if predictor == "prob_plsh_cq":
         np.testing.assert_allclose(fast.loo_scores, slow.loo_scores, rtol=1e-9)
+
+
+@pytest.mark.parametrize("m", [5, 64, 65, 150, 241, 801])
+def test_blocked_triangular_inverse_equals_dtrtri(m):
+    from scipy.linalg import lapack
+
+    from commaware.channel.predict import _tri_inverse
+
+    rng = np.random.default_rng(m)
+    A = rng.standard_normal((m, m))
+    L = np.asfortranarray(np.linalg.cholesky(A @ A.T + m * np.eye(m)))
+    X, info = _tri_inverse(L)
+    ref, info0 = lapack.dtrtri(L, lower=1)
+    assert info == info0 == 0
+    np.testing.assert_allclose(X, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+    assert np.array_equal(np.triu(X, 1), np.zeros((m, m)))
+    np.testing.assert_allclose(X @ L, np.eye(m), atol=1e-12)
+    L[m // 2 + 1, m // 2 + 1] = 0.0  # singular: info points at the zero pivot (1-based)
+    assert _tri_inverse(L)[1] == m // 2 + 2

@@ -132,6 +132,37 @@ def _tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
     return X
 
 
+#: _tri_inverse: triangles up to this size are inverted by LAPACK dtrtri directly; larger ones by 2 x 2
+#: blocks, L⁻¹ = [[A⁻¹, 0], [-C⁻¹ B A⁻¹, C⁻¹]] for L = [[A, 0], [B, C]], the off-diagonal block by two
+#: BLAS-3 dtrmm (OpenBLAS' dtrtri runs at about half the speed of its dtrmm at m = 150-500: measured
+#: 328 against 532 µs at m = 240, one thread; the same within ±5 % at m = 100 and 1,000).
+TRI_INV_LEAF = 64
+#: ... and above this size dtrtri is used whole again (no gain measured there).
+TRI_INV_BLOCKED_MAX_M = 800
+
+
+def _tri_inverse(L: np.ndarray) -> tuple[np.ndarray, int]:
+    """(L⁻¹, info) for a lower-triangular L (Fortran order, strict upper triangle 0, as dpotrf's
+    clean factor; info as LAPACK dtrtri: > 0 if L is singular).  The strict upper triangle of the
+    result is 0; the same values as dtrtri to round-off (tests/test_predict.py)."""
+    m = L.shape[0]
+    if m <= TRI_INV_LEAF or m > TRI_INV_BLOCKED_MAX_M:
+        return lapack.dtrtri(L, lower=1)
+    h = m // 2
+    A, info = _tri_inverse(np.asfortranarray(L[:h, :h]))
+    if info != 0:
+        return A, info
+    C, info = _tri_inverse(np.asfortranarray(L[h:, h:]))
+    if info != 0:
+        return C, info + h
+    X = np.zeros((m, m), order="F")
+    X[:h, :h] = A
+    X[h:, h:] = C
+    BA = blas.dtrmm(1.0, A, np.asfortranarray(L[h:, :h]), lower=1, side=1)  # B A⁻¹
+    X[h:, :h] = blas.dtrmm(-1.0, C, BA, lower=1)  # -C⁻¹ B A⁻¹
+    return X, 0
+
+
 @functools.lru_cache(maxsize=1)
 def _conformal_z() -> float:
     """z_{(1 + CONFORMAL_LEVEL) / 2} (1.96 for 95 %)."""
@@ -294,7 +325,7 @@ class ChannelPredictor:
         Linv = None
         if samples.m <= CHOL_INV_MAX_M:
             Lf = L if L.flags.f_contiguous else np.asfortranarray(L)
-            Linv, info = lapack.dtrtri(Lf, lower=1)
+            Linv, info = _tri_inverse(Lf)
             if info != 0:
                 Linv = None
         for arr in (L, w, Hw, A, H) + tuple(a for a in (Ainv, Linv) if a is not None):
@@ -320,7 +351,8 @@ class ChannelPredictor:
         Ainv = self.drift_gram_inv if self.drift_gram_inv is not None else np.linalg.inv(self.drift_gram)
         Linv = self.chol_inv
         if Linv is None:
-            Linv, info = lapack.dtrtri(self.chol, lower=1)  # L⁻¹ (m³/3 flops)
+            Lf = self.chol if self.chol.flags.f_contiguous else np.asfortranarray(self.chol)
+            Linv, info = _tri_inverse(Lf)  # L⁻¹ (m³/3 flops)
             if info != 0:
                 raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
         Fh = Linv.T @ self.h_white  # Φ⁻¹ H
