@@ -542,15 +542,20 @@ def test_bin_pairs_of_the_pairs_below_the_lag_equal_all_pairs():
 
 
 def test_full_corr_from_condensed_pairs_equals_cdist():
-    """R_beta built from the variogram's condensed distances (squareform) equals exp(-cdist/beta)."""
-    from scipy.spatial.distance import pdist, squareform
+    """R_beta built by fit_fast from the variogram's condensed distances (upper triangle, row by row)
+    equals exp(-cdist/beta) there, with a unit diagonal and a zero strict lower triangle."""
+    from scipy.spatial.distance import pdist
 
     from commaware.channel.fit import _exp_corr, _pairwise_distances
+    from commaware.channel.kernels import corr_upper_from_pairs
 
     q, _, _ = _rand_corr(130, 5.0, 6)
-    Rc = squareform(_exp_corr(pdist(q), 5.0))
-    Rc.flat[:: 131] = 1.0
-    np.testing.assert_array_equal(Rc, _exp_corr(_pairwise_distances(q), 5.0))
+    Ru = corr_upper_from_pairs(pdist(q), 130, 5.0)
+    ref = _exp_corr(_pairwise_distances(q), 5.0)
+    iu = np.triu_indices(130)
+    np.testing.assert_allclose(Ru[iu], ref[iu], rtol=3e-16 * 40, atol=0)
+    assert np.array_equal(np.diag(Ru), np.ones(130))
+    assert not np.any(np.tril(Ru, -1))
 
 
 # ----------------------------------------------------------------- exact covariance of Lemma 1's theta_PL

@@ -116,9 +116,10 @@ def test_pair_lags_and_bins_match_numpy(m):
         b = K.bin_pairs(d0, g0, lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
         for u, v in zip(a, b):
             np.testing.assert_allclose(v, u, rtol=1e-12)
-    R = K.corr_from_pairs(d0, m, 2.5)
-    np.testing.assert_allclose(R, _exp_corr(_pairwise_distances(q), 2.5), rtol=1e-14)
-    assert np.array_equal(R, R.T)
+    R = K.corr_upper_from_pairs(d0, m, 2.5)
+    iu = np.triu_indices(m)
+    np.testing.assert_allclose(R[iu], _exp_corr(_pairwise_distances(q), 2.5)[iu], rtol=1e-14)
+    assert not np.any(np.tril(R, -1))
 
 
 @pytest.mark.parametrize("weights", ["counts", "cressie"])

@@ -102,9 +102,11 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
     # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
     def full_corr():
         # R_beta on all samples; from the variogram's condensed pair distances when they cover
-        # every sample (same distances as cdist, half the exponentials, no second distance pass)
+        # every sample (same distances as cdist, half the exponentials, no second distance pass):
+        # then only its upper triangle is filled, which is all that the consumers below read
+        # (LAPACK on the Fortran view R.T with lower=1, eigh with UPLO="U", sorted sub-blocks)
         if qv.shape[0] == m:
-            return kernels.corr_from_pairs(d_pairs, m, beta)
+            return kernels.corr_upper_from_pairs(d_pairs, m, beta)
         return _exp_corr(_pairwise_distances(q), beta)
 
     if m <= exact_max_m:
@@ -149,7 +151,8 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
         Rf = R if (R is not None and R.shape[0] == m) else full_corr()
         Rf.flat[:: m + 1] += tau
-        # Rf is exactly symmetric: factor its Fortran-ordered transpose in place (no copy)
+        # only the upper triangle of the C-ordered Rf is read: the lower one of its Fortran view,
+        # factored in place (no copy)
         Lv, info = lapack.dpotrf(Rf.T if Rf.flags.c_contiguous else Rf, lower=1, clean=1, overwrite_a=1)
         if info == 0:
             Zw, _ = lapack.dtrtrs(Lv, np.asfortranarray(np.column_stack([y, H])), lower=1)

@@ -10,7 +10,7 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
   solve of the tridiagonal (or diagonal) T + tau I with the recurrences of LAPACK dpttrf /
   dptts2, the GLS drift and the profiled objective of :meth:`spectral_reml._SpectralReml._finish`;
 * :func:`pair_lags` — every pair's distance and semivariance (scipy's pdist order);
-* :func:`corr_from_pairs` — R_beta from those distances;
+* :func:`corr_upper_from_pairs` — R_beta (upper triangle) from those distances;
 * :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
   weighted least squares (:func:`variogram._variogram_wls_sse`).
@@ -28,7 +28,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["tau_search", "pair_lags", "corr_from_pairs", "bin_pairs", "variogram_grid_fit", "TAU_SEARCH_STATUS"]
+__all__ = ["tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
@@ -401,9 +401,11 @@ def exp_neg(x):
 
 
 @_jit_vec
-def corr_from_pairs(d, m, beta):
-    """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), unit
-    diagonal, by the vectorised exp (squareform(exp(-d / beta)) without its intermediate arrays)."""
+def corr_upper_from_pairs(d, m, beta):
+    """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), UPPER
+    triangle and unit diagonal only (the strict lower triangle is 0), written row by row.  Every
+    consumer in fit_fast reads the upper triangle of this C-ordered matrix only: LAPACK on its
+    Fortran view R.T with lower=1 (dsytrd, dpotrf), eigh with UPLO="U", sorted sub-blocks."""
     n = d.shape[0]
     x = np.empty(n)
     c = -1.0 / beta
@@ -411,13 +413,12 @@ def corr_from_pairs(d, m, beta):
         x[k] = d[k] * c
     e = np.empty(n)
     _exp_row(x, e, np.empty(n, np.int64))
-    R = np.empty((m, m))
+    R = np.zeros((m, m))
     k = 0
     for i in range(m):
         R[i, i] = 1.0
         for j in range(i + 1, m):
             R[i, j] = e[k]
-            R[j, i] = e[k]
             k += 1
     return R
 

@@ -55,16 +55,18 @@ class _SpectralReml:
         self.m, self.p = H.shape
         Y = np.column_stack([y, H])
         if eig:
-            lam, U = np.linalg.eigh(R)
+            lam, U = np.linalg.eigh(R, UPLO="U")  # the upper triangle only (fit_fast may fill no more)
             self.d = np.maximum(lam, 0.0)  # R is PSD; clip round-off
             self.e = None
             self.Z = U.T @ Y
             self.ZZ = (self.Z[:, :, None] * self.Z[:, None, :]).reshape(self.m, 9)
         else:
-            # R is exactly symmetric (built from symmetric distances), so its transpose is the same
-            # matrix: hand LAPACK the Fortran-ordered view instead of a transposing copy; with
-            # overwrite (the caller's scratch block) no copy at all
-            Rf = R.T if R.flags.c_contiguous else R
+            # only R's upper triangle is read (fit_fast may fill no more): the lower triangle of
+            # the Fortran-ordered view R.T of a C-ordered R, handed to LAPACK without a transposing
+            # copy; with overwrite (the caller's scratch block) no copy at all
+            if not R.flags.c_contiguous:
+                R = np.ascontiguousarray(R)
+            Rf = R.T
             c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
             if info != 0:  # pragma: no cover - LAPACK argument error
                 raise ChannelError(f"dsytrd failed (info = {info})")
@@ -180,7 +182,9 @@ class _BlockReml(_SpectralReml):
         self.parts = []
         for idx in self.blocks:
             if R_full is not None:  # slice the full correlation matrix (computed once by the caller)
-                R = R_full.take(idx, 0)[:, idx]  # = R_full[np.ix_(idx, idx)], cheaper
+                # = R_full[np.ix_(idx, idx)], cheaper; C-ordered (take(idx, 0)[:, idx] would be
+                # Fortran-ordered), and idx is sorted, so its upper triangle is R_full's
+                R = R_full.take(idx, 0).take(idx, 1)
             else:
                 R = _exp_corr(_pairwise_distances(q[idx]), beta)
             # R is a scratch copy here: the spectral step may overwrite it
