@@ -232,31 +232,36 @@ def pair_lags(q, r):
 def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
     """The lag bins of :func:`variogram._bin_pairs`: bin k = {k w <= d < (k+1) w}, w = max_lag /
     n_bins (n_bins <= 0: about ``pairs_per_bin`` pairs per bin, clipped to [min_bins, max_bins]);
-    returns (lags = mean pair distance, gamma = mean semivariance, counts) of the non-empty bins."""
+    returns (lags = mean pair distance, gamma = mean semivariance, counts) of the non-empty bins.
+    Branch-free over the pairs (their order is random, a branch per pair mispredicts half the time):
+    the pairs at or beyond max_lag go to an overflow bin that is dropped, as in numpy's version;
+    the sums run in another order than numpy's (four partial histograms), equal to round-off."""
     n = d.shape[0]
     if n_bins <= 0:
         n_in = 0
         for i in range(n):
-            if d[i] < max_lag:
-                n_in += 1
+            n_in += d[i] < max_lag
         n_bins = min(max(n_in // pairs_per_bin, min_bins), max_bins)
     w = max_lag / n_bins
     inv = 1.0 / w
-    # four interleaved histograms (pair i -> copy i % 4), summed in a fixed order at the end: neighbouring
-    # pairs often fall in the same bin, and one histogram would serialise on its accumulators
-    ct4 = np.zeros((4, n_bins))
-    sg4 = np.zeros((4, n_bins))
-    sd4 = np.zeros((4, n_bins))
+    # four interleaved histograms (pair i -> copy i % 4, summed in a fixed order at the end): far pairs
+    # all land in the overflow bin, and a single histogram would serialise on its accumulators
+    nb1 = n_bins + 1
+    ct4 = np.zeros(4 * nb1)
+    sg4 = np.zeros(4 * nb1)
+    sd4 = np.zeros(4 * nb1)
     for i in range(n):
-        k = int(d[i] * inv)
-        if k < n_bins:
-            c = i & 3
-            ct4[c, k] += 1.0
-            sg4[c, k] += g[i]
-            sd4[c, k] += d[i]
-    ct = (ct4[0] + ct4[1]) + (ct4[2] + ct4[3])
-    sg = (sg4[0] + sg4[1]) + (sg4[2] + sg4[3])
-    sd = (sd4[0] + sd4[1]) + (sd4[2] + sd4[3])
+        k = min(int(d[i] * inv), n_bins) + (i & 3) * nb1
+        ct4[k] += 1.0
+        sg4[k] += g[i]
+        sd4[k] += d[i]
+    ct = np.empty(n_bins)
+    sg = np.empty(n_bins)
+    sd = np.empty(n_bins)
+    for k in range(n_bins):
+        ct[k] = (ct4[k] + ct4[nb1 + k]) + (ct4[2 * nb1 + k] + ct4[3 * nb1 + k])
+        sg[k] = (sg4[k] + sg4[nb1 + k]) + (sg4[2 * nb1 + k] + sg4[3 * nb1 + k])
+        sd[k] = (sd4[k] + sd4[nb1 + k]) + (sd4[2 * nb1 + k] + sd4[3 * nb1 + k])
     nk = 0
     for k in range(n_bins):
         if ct[k] > 0:
