@@ -23,7 +23,7 @@ def _bins(d, g, max_lag):
     """The variogram bins of ``variogram._bin_pairs(d, g, max_lag, None)``, compiled."""
     return kernels.bin_pairs(d, g, max_lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
 
-__all__ = ['FAST_VARIO_MAX_M', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
+__all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
 
 
 #: fit_fast: at most this many samples enter the variogram step (seeded subsample above; m²/2 pairs).
@@ -46,11 +46,16 @@ FAST_LAG_BETAS = 4.0
 #: fit_fast: coarse log-tau grid of the REML step over [1e-6, 1e3], refined by bounded Brent.
 FAST_TAU_GRID = 8
 
+#: fit_fast: upper bound of the variogram's beta, as a multiple of the sample diameter (the fit_ml bound).
+FAST_BETA_MAX_DIAM = 10.0
+
 #: how fit_fast picks the REML subsample when m > exact_max_m.
 FAST_REML_SUBSAMPLES = ("blocks", "compact")
 
 
-def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_factor, reml_subsample):
+def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
+                   want_factor=False, reml_subsample="blocks"):
+    """(ChannelFit, Lemma 2's factor or None, the design matrix H_Q) of :func:`fit_fast`."""
     if reml_subsample not in FAST_REML_SUBSAMPLES:
         raise ValueError(f"reml_subsample: expected one of {FAST_REML_SUBSAMPLES}, got {reml_subsample!r}")
     if vario_weights not in FAST_VARIO_WEIGHTS:
@@ -77,7 +82,7 @@ def _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, want_
         vsub = slice(None)
     qv, rv = np.ascontiguousarray(q[vsub]), np.ascontiguousarray(resid[vsub])
     d_pairs, g_pairs = kernels.pair_lags(qv, rv)
-    lo_beta, hi_beta = 1e-3 * diam, 10.0 * diam
+    lo_beta, hi_beta = 1e-3 * diam, FAST_BETA_MAX_DIAM * diam
     diam_v = diam if qv.shape[0] == m else _diameter(qv)
     half = FAST_MAX_LAG_FRACTION * diam_v
     max_lag = half
@@ -303,14 +308,3 @@ def fit_fast_factor(
     """
     return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)[:2]
 
-
-def _fit_fast_factor_design(
-    samples: LinkSamples,
-    vario_weights: str = "counts",
-    seed: int = 0,
-    vario_max_m: int = FAST_VARIO_MAX_M,
-    exact_max_m: int = FAST_EXACT_MAX_M,
-    reml_subsample: str = "blocks",
-):
-    """:func:`fit_fast_factor` plus the design matrix H_Q (m, 2) it built (for the predictor)."""
-    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)

@@ -468,9 +468,9 @@ def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
     :func:`commaware.channel.fit.fit_fast_factor`; falls back to :meth:`ChannelPredictor.from_samples`
     when the fit did not produce the factor (m above its exact_max_m).
     """
-    from .fast_fit import _fit_fast_factor_design
+    from .fast_fit import _fit_fast_core
 
-    fit, L, H = _fit_fast_factor_design(samples, **fit_kwargs)
+    fit, L, H = _fit_fast_core(samples, want_factor=True, **fit_kwargs)  # + H_Q, reused below
     if L is None:
         return fit, ChannelPredictor.from_samples(samples, fit.params)
     return fit, ChannelPredictor._from_factor(samples, fit.params, L, H)

@@ -47,7 +47,9 @@ part is rerun only while it takes less than REPEAT_BELOW_S = 0.5 s), for gstools
 ``total_s`` (`commaware.channel.comparison`). Both methods do small dense
 linear algebra: measure with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1``) — on a
 shared machine multi-threaded OpenBLAS slows the small Cholesky/SVD calls by 10-30x
-and the speed ratio becomes noise.
+and the speed ratio becomes noise.  The workflow's jobs also keep freed memory in glibc's heap
+(``MALLOC_MMAP_THRESHOLD_``/``MALLOC_TRIM_THRESHOLD_``, workflow/Snakefile): the same process
+setting for both methods, so that neither pays a page fault per page of every large temporary.
 
 Driver: `run_real_comparison` (per dataset: every link, blocked 5-fold CV with blocks
 `cv_block_size_m` = 3 fitted decorrelation distances clipped to [max(1 m, extent/20),
