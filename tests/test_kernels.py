@@ -168,3 +168,11 @@ def test_exp_cov_matches_cdist_and_exp():
         got = K.exp_cov(a, b, 12.0, 9.0)
         assert got.flags.c_contiguous and got.shape == (300, 70)
         np.testing.assert_allclose(got, ref, rtol=1e-13, atol=1e-300)
+
+
+def test_warm_up_compiles_every_kernel():
+    """After warm_up each kernel has a compiled signature (what a timing loop relies on)."""
+    K.warm_up()
+    for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
+              K.exp_neg):
+        assert f.signatures, f.__name__

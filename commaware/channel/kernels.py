@@ -18,7 +18,7 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
 check that both give the same numbers (to round-off: sums run in a different order).  Compiled
 on first use and cached next to this file (``cache=True``); no fastmath, so results are the same
-on every run.
+on every run.  :func:`warm_up` compiles them all before a timing loop.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit", "TAU_SEARCH_STATUS"]
+__all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
@@ -454,3 +454,20 @@ def exp_cov(a, b, beta, xi2):
         for j in range(m):
             row[j] *= xi2
     return out
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel with the argument types fit_fast and the
+    predictor pass, on tiny inputs: a timing loop calls this first, so that no timed run pays the
+    compilation (seconds on a fresh checkout) or the loading of the cached code.  Cheap once done."""
+    rng = np.random.default_rng(0)
+    q = rng.uniform(0.0, 10.0, (8, 2))
+    r = rng.standard_normal(8)
+    d, g = pair_lags(q, r)
+    lags, gamma, counts = bin_pairs(d, g, 0.5 * float(d.max()), 0, 3, 3, 25)
+    variogram_grid_fit(lags, gamma, counts, math.log(0.01), math.log(100.0), 8)
+    R = corr_upper_from_pairs(d, 8, 2.0)
+    D = np.ascontiguousarray(np.diag(R) + 1.0)
+    tau_search(D, np.zeros(8), np.ascontiguousarray(rng.standard_normal((8, 3))), 6.0, math.log(1e-6), math.log(1e3), 8)
+    exp_cov(q, q[:3].copy(), 2.0, 1.0)
+    exp_neg(-d)

@@ -184,6 +184,9 @@ def _worker_fit_map(npz: str, repeats: int, exact_max_m: int) -> dict:
     m = samples.m
     kind = "exact" if m <= EXACT_MAX_M else "local"
     best = {"fit_s": math.inf, "map_s": math.inf, "total_s": math.inf}
+    from .kernels import warm_up
+
+    warm_up()  # no timed repeat pays the compilation of the kernels
     for _ in range(repeats):
         t0 = time.perf_counter()
         if kind == "exact":

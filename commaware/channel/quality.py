@@ -41,7 +41,7 @@ Timing: ``fit_s`` is the wall time of the parameter fit plus building the predic
 (the conditioning system of Lemma 2 / the kriging system); ``predict_s`` is the wall
 time of evaluating the prediction at the test points; ``total_s`` is the wall time of both,
 taken by `evaluate_methods` itself with the same clock (``time.perf_counter``) around each
-method's calls, in the same process, on the same training set (gstools is imported before the
+method's calls, in the same process, on the same training set (gstools is imported and the compiled kernels warmed up before the
 first fold, so no fold pays the import); each is the minimum of up to TIMING_REPEATS = 3 runs (a
 part is rerun only while it takes less than REPEAT_BELOW_S = 0.5 s), for gstools as for commaware. The speed claim uses the per-fold ratio of
 ``total_s`` (`commaware.channel.comparison`). Both methods do small dense
@@ -275,6 +275,9 @@ def evaluate_methods(
     parsed = _parse_methods(methods, fitters)
     if any(f == "gstools" for _, f, _ in parsed):
         import gstools  # noqa: F401 - imported before any timing: no fold pays the import
+    from .kernels import warm_up
+
+    warm_up()  # likewise the compiled kernels: no fold pays their compilation or loading
     rows: list[dict] = []
     for fold, (train_idx, test_idx) in enumerate(splits):
         train_idx = np.asarray(train_idx)

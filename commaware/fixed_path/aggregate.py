@@ -47,7 +47,10 @@ def quantiles(x) -> dict[str, float]:
     return {"q05": q[0], "q25": q[1], "q50": q[2], "q75": q[3], "q95": q[4], "n": n_ok, "n_total": n_total}
 
 
-def _div(a: float, b: float) -> float:
+def _div(a: float | None, b: float | None) -> float:
+    """a / b, NaN where either is missing (None: the draw's solve did not reach optimality) or not finite."""
+    if a is None or b is None:
+        return math.nan
     return a / b if (math.isfinite(a) and math.isfinite(b) and b != 0) else math.nan
 
 
