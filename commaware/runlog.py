@@ -1,4 +1,5 @@
-"""Logging for workflow steps: send a step's log records and warnings to its log file."""
+"""Workflow steps' process settings and logging: the environment every job runs with
+(:data:`JOB_ENV`), and :func:`logged`, which sends a step's log records and warnings to its log file."""
 
 from __future__ import annotations
 
@@ -10,7 +11,22 @@ import time
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["logged"]
+__all__ = ["logged", "JOB_ENV"]
+
+#: Environment of every workflow job (set by workflow/Snakefile; the large benchmark's worker gets it too):
+#: * one BLAS thread: Snakemake already runs jobs side by side on the cores, and oversubscribed BLAS
+#:   threads make the small dense solves of the channel fits 10-30x slower;
+#: * glibc malloc: arrays up to 32 MiB from the heap, and freed memory kept there (no trim).  By default
+#:   each large temporary (an 800 x 800 matrix is 5 MB) is a fresh mmap whose pages fault in one by one,
+#:   ~2 µs each on this kind of machine: 1,250 faults, 2.5 ms, for a 2.5 MB array, more than computing
+#:   it.  It applies to every method timed in a job alike (gstools runs in the same process).
+JOB_ENV = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "MALLOC_MMAP_THRESHOLD_": "33554432",
+    "MALLOC_TRIM_THRESHOLD_": "1073741824",
+}
 
 
 @contextlib.contextmanager

@@ -18,7 +18,6 @@ from commaware.channel.variogram import (
     FAST_PAIRS_PER_BIN,
     _bin_pairs,
     _fit_variogram,
-    _fit_variogram_compiled,
     _pair_lags,
     _variogram_wls_sse,
 )
@@ -138,7 +137,7 @@ def test_variogram_fit_matches_numpy(weights):
             continue
         lo, hi = 1e-3 * float(d.max()), 10.0 * float(d.max())
         b0, a0, x0, s0 = _fit_variogram(lags, gamma, counts, lo, hi, weights)
-        b1, a1, x1, s1 = _fit_variogram_compiled(lags, gamma, counts, lo, hi, weights)
+        b1, a1, x1, s1 = _fit_variogram(lags, gamma, counts, lo, hi, weights, compiled=True)
         assert s1 == pytest.approx(s0, rel=1e-9, abs=1e-12)
         if weights == "counts":
             s_at = float(_variogram_wls_sse(lags, gamma, counts, np.array([b1]))[0][0])

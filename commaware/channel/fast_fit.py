@@ -16,12 +16,8 @@ from .types import ChannelError, ChannelParams, LinkSamples
 from .fit_base import ChannelFit, MIN_SAMPLES, _diameter, _exp_corr, _pairwise_distances, _spatial_setup
 from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
 from . import kernels
-from .variogram import FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS, _fit_variogram_compiled
+from .variogram import FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS, _fit_variogram
 
-
-def _bins(d, g, max_lag):
-    """The variogram bins of ``variogram._bin_pairs(d, g, max_lag, None)``, compiled."""
-    return kernels.bin_pairs(d, g, max_lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
 
 __all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
 
@@ -51,6 +47,11 @@ FAST_BETA_MAX_DIAM = 10.0
 
 #: how fit_fast picks the REML subsample when m > exact_max_m.
 FAST_REML_SUBSAMPLES = ("blocks", "compact")
+
+
+def _bins(d, g, max_lag):
+    """The variogram bins of ``variogram._bin_pairs(d, g, max_lag, None)``, compiled."""
+    return kernels.bin_pairs(d, g, max_lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
 
 
 def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
@@ -92,7 +93,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         lags, gamma, counts = _bins(d_pairs, g_pairs, max_lag)
     if lags.size < 2:
         raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
-    beta, v_rho2, v_xi2, v_sse = _fit_variogram_compiled(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+    beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights, compiled=True)
     n_pass = 1
     if FAST_LAG_BETAS * beta < max_lag:
         # second pass: the exponential variogram is informative over a few beta only (it is at
@@ -102,7 +103,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         if out2[0].size >= FAST_MIN_BINS:
             max_lag = lag2
             lags, gamma, counts = out2
-            beta, v_rho2, v_xi2, v_sse = _fit_variogram_compiled(lags, gamma, counts, lo_beta, hi_beta, vario_weights)
+            beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights, compiled=True)
             n_pass = 2
     # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
     def full_corr():

@@ -244,12 +244,11 @@ def _worker_ingest(csv_path: str, meta_path: str, repeats: int) -> dict:
 
 
 def _run_worker(*args: str) -> dict:
+    from ..runlog import JOB_ENV
+
     env = dict(os.environ)
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        env[var] = "1"
-    # glibc malloc as in the workflow (workflow/Snakefile): large arrays from the heap, no trimming
-    env.setdefault("MALLOC_MMAP_THRESHOLD_", "33554432")
-    env.setdefault("MALLOC_TRIM_THRESHOLD_", "1073741824")
+    for var, val in JOB_ENV.items():  # one BLAS thread always; the malloc settings unless given
+        env[var] = val if var.endswith("_NUM_THREADS") else env.get(var, val)
     cmd = [sys.executable, "-m", "commaware.channel.large_bench", "--worker", *args]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if proc.returncode != 0:

@@ -50,7 +50,6 @@ import math
 
 import numpy as np
 from scipy.linalg import blas, lapack
-from scipy.spatial.distance import cdist
 
 from . import kernels as _kernels
 from .fit import design_matrix, link_distances

@@ -41,14 +41,14 @@ Timing: ``fit_s`` is the wall time of the parameter fit plus building the predic
 (the conditioning system of Lemma 2 / the kriging system); ``predict_s`` is the wall
 time of evaluating the prediction at the test points; ``total_s`` is the wall time of both,
 taken by `evaluate_methods` itself with the same clock (``time.perf_counter``) around each
-method's calls, in the same process, on the same training set (gstools is imported and the compiled kernels warmed up before the
-first fold, so no fold pays the import); each is the minimum of up to TIMING_REPEATS = 3 runs (a
+method's calls, in the same process, on the same training set (gstools is imported and the
+compiled kernels are warmed up before the first fold, so no fold pays either); each is the minimum of up to TIMING_REPEATS = 3 runs (a
 part is rerun only while it takes less than REPEAT_BELOW_S = 0.5 s), for gstools as for commaware. The speed claim uses the per-fold ratio of
 ``total_s`` (`commaware.channel.comparison`). Both methods do small dense
 linear algebra: measure with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1``) — on a
 shared machine multi-threaded OpenBLAS slows the small Cholesky/SVD calls by 10-30x
 and the speed ratio becomes noise.  The workflow's jobs also keep freed memory in glibc's heap
-(``MALLOC_MMAP_THRESHOLD_``/``MALLOC_TRIM_THRESHOLD_``, workflow/Snakefile): the same process
+(``MALLOC_MMAP_THRESHOLD_``/``MALLOC_TRIM_THRESHOLD_``, ``commaware.runlog.JOB_ENV``): the same process
 setting for both methods, so that neither pays a page fault per page of every large temporary.
 
 Driver: `run_real_comparison` (per dataset: every link, blocked 5-fold CV with blocks

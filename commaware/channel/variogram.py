@@ -5,7 +5,7 @@ squares to gamma(l) = rho² + xi² (1 - exp(-l/beta)) — linear in (rho², xi²
 fit is a closed-form 2x2 WLS per beta on a log grid of betas.
 
 fit_fast runs the pair, bin and grid-search steps compiled (:mod:`.kernels`, via
-:func:`_fit_variogram_compiled`); the numpy functions here are their reference implementations
+:func:`_fit_variogram` with ``compiled=True``); the numpy functions here are their reference implementations
 (tests/test_kernels.py checks that both agree).
 """
 
@@ -163,16 +163,23 @@ def _variogram_wls(lags, gamma, w, betas):
     return sse, a, b
 
 
-def _fit_variogram(lags, gamma, counts, lo, hi, weights):
+def _fit_variogram(lags, gamma, counts, lo, hi, weights, compiled: bool = False):
     """Weighted LS fit of the exponential-plus-nugget variogram: grid search over log beta.
 
     Returns (beta, rho2, xi2, sse).  ``weights``: "counts" (w_k = n_k) or "cressie"
     (Cressie 1985: w_k = n_k / gamma_model(l_k)², one reweighting pass from the counts fit).
+    ``compiled``: each grid search by :func:`kernels.variogram_grid_fit` (what fit_fast uses; the
+    numpy search is its reference).
     """
     grid = _lin(math.log(lo), math.log(hi))
     betas = np.exp(grid)
 
     def search(w):
+        if compiled:
+            from .kernels import variogram_grid_fit
+
+            b_, a_, x_, s_ = variogram_grid_fit(lags, gamma, w, float(grid[0]), float(grid[-1]), FAST_BETA_GRID)
+            return float(b_), float(a_), float(x_), float(s_)
         s, _ = _variogram_wls_sse_raw(lags, gamma, w, betas)
         j = int(np.argmin(s))
         betas2 = np.exp(_lin(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]))
@@ -188,22 +195,6 @@ def _fit_variogram(lags, gamma, counts, lo, hi, weights):
             floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
             beta, a, b, s = search(counts / np.maximum(model, floor) ** 2)
     return beta, a, b, s
-
-
-def _fit_variogram_compiled(lags, gamma, counts, lo, hi, weights):
-    """:func:`_fit_variogram` with each grid search done by the compiled
-    :func:`kernels.variogram_grid_fit` (same search, same weights; what fit_fast uses)."""
-    from .kernels import variogram_grid_fit
-
-    glo, ghi = math.log(lo), math.log(hi)
-    beta, a, b, s = variogram_grid_fit(lags, gamma, counts, glo, ghi, FAST_BETA_GRID)
-    if weights == "cressie":
-        with np.errstate(all="ignore"):
-            model = a + b * (1.0 - np.exp(-lags / beta))
-            floor = 1e-3 * max(float(np.max(gamma)), 1e-300)
-            w = counts / np.maximum(model, floor) ** 2
-        beta, a, b, s = variogram_grid_fit(lags, gamma, w, glo, ghi, FAST_BETA_GRID)
-    return float(beta), float(a), float(b), float(s)
 
 
 _UNIT_BETA_GRID = np.linspace(0.0, 1.0, FAST_BETA_GRID)
