@@ -173,5 +173,54 @@ def test_warm_up_compiles_every_kernel():
     """After warm_up each kernel has a compiled signature (what a timing loop relies on)."""
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
-              K.exp_neg):
+              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, K.lower_col_sumsq):
         assert f.signatures, f.__name__
+
+
+def test_spatial_blocks_kernel_equals_the_numpy_bisection():
+    """Same blocks, same order, on random, tied, collinear and 1-D / 3-D positions."""
+    from commaware.channel.spectral_reml import _spatial_blocks, _spatial_blocks_reference
+
+    rng = np.random.default_rng(11)
+    for trial in range(150):
+        m, d = int(rng.integers(1, 700)), int(rng.integers(1, 4))
+        q = rng.uniform(0, 50, (m, d))
+        if trial % 3 == 0:
+            q = np.round(q)  # many ties: the stable sort decides
+        if trial % 5 == 0:
+            q[:, 0] = 1.0  # no extent along x
+        mb = int(rng.integers(1, 200))
+        ref, got = _spatial_blocks_reference(q, mb), _spatial_blocks(q, mb)
+        assert len(ref) == len(got)
+        assert all(np.array_equal(a, b) for a, b in zip(ref, got))
+        assert all(b.size <= mb for b in got) and np.array_equal(np.sort(np.concatenate(got)), np.arange(m))
+
+
+def test_reflect_t_and_gather_upper_match_lapack_and_numpy():
+    """Q^T Y by the compiled reflectors = LAPACK dormqr (the reference path); the gathered block's
+    upper triangle = R[np.ix_(idx, idx)]'s, its strict lower triangle 0."""
+    from scipy.linalg import lapack
+
+    from commaware.channel.spectral_reml import _householder_apply_t
+
+    rng = np.random.default_rng(12)
+    for n in (1, 2, 3, 17, 90, 128):
+        q = rng.uniform(0, 30, (n, 2))
+        R = _exp_corr(_pairwise_distances(q), 6.0)
+        Y = rng.standard_normal((n, 3))
+        c, d, e, tq, info = lapack.dsytrd(np.asfortranarray(R), lower=1)
+        got = K.reflect_t(c, tq, Y)
+        np.testing.assert_allclose(got, _householder_apply_t(c, tq, Y), rtol=0, atol=1e-12)
+        assert got.flags.c_contiguous
+        idx = np.sort(rng.choice(n, max(1, n // 2), replace=False))
+        G = K.gather_upper(np.ascontiguousarray(np.triu(R)), idx)
+        assert np.array_equal(G, np.triu(R[np.ix_(idx, idx)]))
+
+
+def test_lower_col_sumsq_is_the_diagonal_of_the_inverse():
+    rng = np.random.default_rng(13)
+    X = rng.standard_normal((60, 60))
+    A = X @ X.T + 60 * np.eye(60)
+    Linv = np.asfortranarray(np.linalg.inv(np.linalg.cholesky(A)))
+    Linv[np.triu_indices(60, 1)] = 0.0
+    np.testing.assert_allclose(K.lower_col_sumsq(Linv.T), np.diag(np.linalg.inv(A)), rtol=1e-10)

@@ -13,7 +13,12 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 * :func:`corr_upper_from_pairs` — R_beta (upper triangle) from those distances;
 * :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
-  weighted least squares (:func:`variogram._variogram_wls_sse`).
+  weighted least squares (:func:`variogram._variogram_wls_sse`);
+* :func:`spatial_blocks` — the REML blocks of :func:`spectral_reml._spatial_blocks` (recursive
+  median bisection), :func:`gather_upper` — a block's correlation matrix, :func:`reflect_t` —
+  Q^T [y, H] for a block's tridiagonalisation (what LAPACK dormtr does);
+* :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp, and
+  :func:`lower_col_sumsq` — diag Φ^-1 from L^-1 (the predictor's leave-one-out scores).
 
 The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
 check that both give the same numbers (to round-off: sums run in a different order).  Compiled
@@ -27,8 +32,10 @@ import math
 
 import numba
 import numpy as np
+from scipy.linalg import lapack
 
-__all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit", "TAU_SEARCH_STATUS"]
+__all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
+           "spatial_blocks", "gather_upper", "reflect_t", "lower_col_sumsq", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
@@ -200,30 +207,33 @@ def tau_search(D, E, Z, dof, lb, ub, n_grid):
 @_jit
 def pair_lags(q, r):
     """Every unordered pair i < j (scipy's condensed pdist order): distance ||q_i - q_j|| and
-    semivariance (r_i - r_j)² / 2 (the coordinates are read transposed, so that the loop over j
-    vectorises)."""
+    semivariance (r_i - r_j)² / 2.  The coordinates are read transposed and each row's pairs are
+    written through slices (no offset arithmetic in the inner loops): the loops over j vectorise,
+    2.5x faster than with indices k + j (same arithmetic, same bits)."""
     m, dim = q.shape
     n = m * (m - 1) // 2
     d = np.empty(n)
     g = np.empty(n)
     qt = np.ascontiguousarray(q.T)
-    acc = np.empty(m)
     k = 0
     for i in range(m - 1):
         w = m - i - 1
+        dd = d[k:k + w]
+        gg = g[k:k + w]
         for j in range(w):
-            acc[j] = 0.0
+            dd[j] = 0.0
         for c in range(dim):
             a = qt[c, i]
-            row = qt[c]
+            row = qt[c, i + 1:]
             for j in range(w):
-                t = a - row[i + 1 + j]
-                acc[j] += t * t
+                t = a - row[j]
+                dd[j] += t * t
         ri = r[i]
+        rr = r[i + 1:]
         for j in range(w):
-            d[k + j] = math.sqrt(acc[j])
-            t = ri - r[i + 1 + j]
-            g[k + j] = 0.5 * (t * t)
+            dd[j] = math.sqrt(dd[j])
+            t = ri - rr[j]
+            gg[j] = 0.5 * (t * t)
         k += w
     return d, g
 
@@ -354,16 +364,26 @@ def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
 # numpy's float64 exp is scalar libm here (~5 ns per value, a third of a prediction's cost at m = 100,
 # n = 2,000); this one compiles to AVX2/FMA: exp(x) = 2^k exp(r), k = round(x / ln 2),
 # r = x - k ln 2 (Cody-Waite: ln 2 in two parts, |r| <= ln(2)/2), exp(r) by its Taylor polynomial
-# of degree 13 (truncation < 4e-18 on |r| <= 0.347), 2^k from the exponent bits.  Within 1.1 ulp of
+# of degree 13 (truncation < 4e-18 on |r| <= 0.347), 2^k from the exponent bits.  Within 2 ulp of
 # libm's exp on [-708, 0] (tests/test_kernels.py); 0 below -708 (e^-708 = 3e-308: a covariance
 # that small is 0 to every sum it enters).
+#
+# Two details keep every step in vector registers (AVX2 has no double -> int64 conversion, and a
+# floor + int cast per value ran scalar, at ~2.9 ns per value; this runs at ~1.2 ns):
+# * k by the shifter 1.5 * 2^52: t = x / ln 2 + shifter rounds x / ln 2 to the nearest integer in
+#   the addition, k = t - shifter exactly, and the bits of t are those of the shifter plus k, so
+#   2^k = ((bits(t) - bits(shifter) + 1023) << 52) takes integer adds and a shift only;
+# * the polynomial by Estrin's scheme (a tree of depth 4 instead of Horner's chain of 13 FMAs).
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
 _EXP_LO = -708.0
+_SHIFTER = 6755399441055744.0  # 1.5 * 2^52
+_SHIFTER_BITS = int(np.array([_SHIFTER]).view(np.int64)[0])
 
 # fastmath "contract" only: a * b + c may become one fused multiply-add (more accurate, and the
 # same on every run of one machine); no reassociation, which would break the two-part reduction
+# and the shifter's rounding
 _jit_vec = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 
 
@@ -371,27 +391,24 @@ _jit_vec = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"co
 def _exp_row(x, out, bits):
     """out[j] = exp(x[j]) for x[j] <= 0 (x[j] < -708: 0), vectorised; ``bits`` is int64 scratch."""
     m = x.shape[0]
+    tf = bits.view(np.float64)
     for j in range(m):
         xj = x[j]
         xj = xj if xj > _EXP_LO else _EXP_LO
-        k = math.floor(xj * _LOG2E + 0.5)
+        t = xj * _LOG2E + _SHIFTER
+        k = t - _SHIFTER
         r = (xj - k * _LN2_HI) - k * _LN2_LO
-        p = 1.0 / 6227020800.0
-        p = p * r + 1.0 / 479001600.0
-        p = p * r + 1.0 / 39916800.0
-        p = p * r + 1.0 / 3628800.0
-        p = p * r + 1.0 / 362880.0
-        p = p * r + 1.0 / 40320.0
-        p = p * r + 1.0 / 5040.0
-        p = p * r + 1.0 / 720.0
-        p = p * r + 1.0 / 120.0
-        p = p * r + 1.0 / 24.0
-        p = p * r + 1.0 / 6.0
-        p = p * r + 0.5
-        p = p * r + 1.0
-        p = p * r + 1.0
-        out[j] = p
-        bits[j] = (np.int64(k) + 1023) << 52
+        r2 = r * r
+        r4 = r2 * r2
+        # sum_{i <= 13} r^i / i! = e0 + r^8 e1 (Estrin)
+        d0 = (1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))
+        d1 = (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0))
+        d2 = (1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0))
+        d3 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
+        out[j] = (d0 + r4 * d1) + (r4 * r4) * (d2 + r4 * d3)
+        tf[j] = t
+    for j in range(m):
+        bits[j] = (bits[j] - _SHIFTER_BITS + 1023) << 52
     scale = bits.view(np.float64)
     for j in range(m):
         out[j] = out[j] * scale[j] if x[j] >= _EXP_LO else 0.0
@@ -408,23 +425,23 @@ def exp_neg(x):
 @_jit_vec
 def corr_upper_from_pairs(d, m, beta):
     """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), UPPER
-    triangle and unit diagonal only (the strict lower triangle is 0), written row by row.  Every
+    triangle and unit diagonal only (the strict lower triangle is 0), written row by row (each row's
+    exponentials straight into R, with scratch of one row: no temporaries the size of ``d``).  Every
     consumer in fit_fast reads the upper triangle of this C-ordered matrix only: LAPACK on its
     Fortran view R.T with lower=1 (dsytrd, dpotrf), eigh with UPLO="U", sorted sub-blocks."""
-    n = d.shape[0]
-    x = np.empty(n)
     c = -1.0 / beta
-    for k in range(n):
-        x[k] = d[k] * c
-    e = np.empty(n)
-    _exp_row(x, e, np.empty(n, np.int64))
+    x = np.empty(m)
+    bits = np.empty(m, np.int64)
     R = np.zeros((m, m))
     k = 0
     for i in range(m):
         R[i, i] = 1.0
-        for j in range(i + 1, m):
-            R[i, j] = e[k]
-            k += 1
+        w = m - i - 1
+        dd = d[k:k + w]
+        for j in range(w):
+            x[j] = dd[j] * c
+        _exp_row(x[:w], R[i, i + 1:], bits[:w])
+        k += w
     return R
 
 
@@ -471,3 +488,136 @@ def warm_up() -> None:
     tau_search(D, np.zeros(8), np.ascontiguousarray(rng.standard_normal((8, 3))), 6.0, math.log(1e-6), math.log(1e3), 8)
     exp_cov(q, q[:3].copy(), 2.0, 1.0)
     exp_neg(-d)
+    perm, off = spatial_blocks(np.ascontiguousarray(q[:, :2]), 4)
+    gather_upper(R, perm[off[0]:off[1]])
+    c, _, _, tq, _ = lapack.dsytrd(R.T, lower=1)  # dsytrd's (Fortran-ordered) output, as _SpectralReml passes it
+    reflect_t(c, tq, np.column_stack([r, q]))
+    lower_col_sumsq(R)
+
+
+@_jit
+def spatial_blocks(xy, max_block):
+    """``spectral_reml._spatial_blocks`` compiled: recursive median bisection of the points ``xy``
+    (m, d) into blocks of at most ``max_block``, splitting a block along its longer side (the first
+    axis on a tie) at the median of a stable sort; the blocks in the same order (depth first, lower
+    half first), each sorted.  Returns (perm, offsets): block b is perm[offsets[b]:offsets[b + 1]]."""
+    m, dim = xy.shape
+    perm = np.arange(m)
+    offsets = np.empty(m + 1, np.int64)
+    out = np.empty(m, np.int64)
+    stack_lo = np.empty(m + 1, np.int64)
+    stack_hi = np.empty(m + 1, np.int64)
+    stack_lo[0] = 0
+    stack_hi[0] = m
+    top = 1
+    nb = 0
+    pos = 0
+    offsets[0] = 0
+    key = np.empty(m)
+    while top > 0:
+        top -= 1
+        lo = stack_lo[top]
+        hi = stack_hi[top]
+        size = hi - lo
+        if size <= max_block:
+            blk = np.sort(perm[lo:hi])
+            out[pos:pos + size] = blk
+            pos += size
+            nb += 1
+            offsets[nb] = pos
+            continue
+        ax = 0
+        best = -1.0
+        for c in range(dim):
+            mn = xy[perm[lo], c]
+            mx = mn
+            for i in range(lo + 1, hi):
+                v = xy[perm[i], c]
+                if v < mn:
+                    mn = v
+                if v > mx:
+                    mx = v
+            if mx - mn > best:
+                best = mx - mn
+                ax = c
+        for i in range(size):
+            key[i] = xy[perm[lo + i], ax]
+        order = np.argsort(key[:size], kind="mergesort")
+        sub = perm[lo:hi].copy()
+        for i in range(size):
+            perm[lo + i] = sub[order[i]]
+        h = size // 2
+        stack_lo[top] = lo + h
+        stack_hi[top] = hi
+        stack_lo[top + 1] = lo
+        stack_hi[top + 1] = lo + h
+        top += 2
+    return out, offsets[: nb + 1].copy()
+
+
+@_jit
+def gather_upper(R, idx):
+    """The sub-matrix R[idx][:, idx] (C order) of the upper-triangle matrix R from
+    :func:`corr_upper_from_pairs`, for sorted ``idx``: its upper triangle and diagonal (the strict
+    lower triangle is 0), which is all that LAPACK reads of its Fortran view with lower=1."""
+    n = idx.shape[0]
+    out = np.zeros((n, n))
+    for a in range(n):
+        row = R[idx[a]]
+        o = out[a]
+        for b in range(a, n):
+            o[b] = row[idx[b]]
+    return out
+
+
+@_jit
+def reflect_t(c, tau, Y):
+    """Q^T Y for the Q = H_0 ... H_{n-2} of LAPACK dsytrd(lower) and Y = [y, H] (n, 3): reflector i
+    is H_i = I - tau_i v v^T with v = e_{i+1} + c[i+2:, i] (``c`` Fortran-ordered, as dsytrd
+    returns it).  Q^T = H_{n-2} ... H_0 is applied one reflector at a time (what dormtr does,
+    unblocked), to the three columns in one pass over v; returns a new (n, 3) C-ordered array."""
+    n = Y.shape[0]
+    W = np.ascontiguousarray(Y.T).copy()  # (3, n): the columns of Y contiguous
+    w0, w1, w2 = W[0], W[1], W[2]
+    for i in range(n - 1):
+        t = tau[i]
+        if t == 0.0:
+            continue
+        v = c[i + 2:, i]
+        o = i + 2
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for a in range(v.shape[0]):
+            va = v[a]
+            s0 += va * w0[o + a]
+            s1 += va * w1[o + a]
+            s2 += va * w2[o + a]
+        s0 = (w0[i + 1] + s0) * t
+        s1 = (w1[i + 1] + s1) * t
+        s2 = (w2[i + 1] + s2) * t
+        w0[i + 1] -= s0
+        w1[i + 1] -= s1
+        w2[i + 1] -= s2
+        for a in range(v.shape[0]):
+            va = v[a]
+            w0[o + a] -= s0 * va
+            w1[o + a] -= s1 * va
+            w2[o + a] -= s2 * va
+    return np.ascontiguousarray(W.T)
+
+
+@_jit
+def lower_col_sumsq(Lt):
+    """Column sums of squares of a lower-triangular L, from its transpose Lt = L.T (C-ordered
+    rows = L's columns): out[j] = sum_{i >= j} L[i, j]² (the diagonal of L^-T L^-1 = Φ^-1 when L is
+    the inverse factor; only the triangle is read)."""
+    m = Lt.shape[0]
+    out = np.empty(m)
+    for j in range(m):
+        row = Lt[j, j:]
+        s = 0.0
+        for i in range(row.shape[0]):
+            s += row[i] * row[i]
+        out[j] = s
+    return out

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
+from . import kernels as _kernels
 from .types import ChannelError
 from .fit_base import _exp_corr, _pairwise_distances
 
@@ -67,11 +68,16 @@ class _SpectralReml:
             if not R.flags.c_contiguous:
                 R = np.ascontiguousarray(R)
             Rf = R.T
-            c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
+            # lwork = DSYTRD_NB n: the blocked algorithm (scipy's default lwork = n runs the unblocked one)
+            n = Rf.shape[0]
+            c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, lwork=max(1, DSYTRD_NB * n),
+                                              overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
             if info != 0:  # pragma: no cover - LAPACK argument error
                 raise ChannelError(f"dsytrd failed (info = {info})")
             self.d, self.e = d, e
-            self.Z = _householder_apply_t(c, tq, Y)
+            # Q^T [y, H]: compiled for the drift's two columns (dormqr through scipy costs ~15 µs of
+            # call overhead per block); LAPACK otherwise
+            self.Z = _kernels.reflect_t(c, tq, Y) if Y.shape[1] == 3 else _householder_apply_t(c, tq, Y)
 
     def stacked(self):
         """(D, E, Z) for :func:`kernels.tau_search`: the diagonal of T (the eigenvalues on the eigh
@@ -182,9 +188,9 @@ class _BlockReml(_SpectralReml):
         self.parts = []
         for idx in self.blocks:
             if R_full is not None:  # slice the full correlation matrix (computed once by the caller)
-                # = R_full[np.ix_(idx, idx)], cheaper; C-ordered (take(idx, 0)[:, idx] would be
-                # Fortran-ordered), and idx is sorted, so its upper triangle is R_full's
-                R = R_full.take(idx, 0).take(idx, 1)
+                # the upper triangle of R_full[np.ix_(idx, idx)], C-ordered (idx is sorted, so it is
+                # read from R_full's upper triangle, all that fit_fast fills)
+                R = _kernels.gather_upper(R_full, idx)
             else:
                 R = _exp_corr(_pairwise_distances(q[idx]), beta)
             # R is a scratch copy here: the spectral step may overwrite it
@@ -215,7 +221,14 @@ class _BlockReml(_SpectralReml):
 
 def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
     """Index blocks of at most max_block samples: recursive median bisection of the horizontal
-    plane (split the block along its longer side at the median; deterministic)."""
+    plane (split the block along its longer side at the median; deterministic), each block sorted.
+    Compiled (:func:`kernels.spatial_blocks`); :func:`_spatial_blocks_reference` is the same in numpy."""
+    perm, off = _kernels.spatial_blocks(np.ascontiguousarray(q[:, : min(2, q.shape[1])], dtype=float), int(max_block))
+    return [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
+
+
+def _spatial_blocks_reference(q: np.ndarray, max_block: int) -> list[np.ndarray]:
+    """:func:`_spatial_blocks` in numpy (the reference the tests compare the kernel with)."""
     xy = q[:, : min(2, q.shape[1])]
     out, stack = [], [np.arange(q.shape[0])]
     while stack:
@@ -230,6 +243,11 @@ def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
         stack.extend([order[h:], order[:h]])
     return out
 
+
+#: block size of LAPACK's blocked dsytrd (lwork = DSYTRD_NB n): at the REML blocks' sizes (n = 64-128,
+#: one BLAS thread) 10-20 % faster than the unblocked dsytrd that scipy's default lwork = n selects;
+#: the same reduction to round-off.
+DSYTRD_NB = 8
 
 #: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples
 #: (measured with the four tau grids of the search, one BLAS thread: eigh + closed form is cheaper
