@@ -173,7 +173,8 @@ def test_warm_up_compiles_every_kernel():
     """After warm_up each kernel has a compiled signature (what a timing loop relies on)."""
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
-              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, K.lower_col_sumsq):
+              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, K.lower_col_sumsq, K.lower_solve,
+              K.whitened_terms):
         assert f.signatures, f.__name__
 
 
@@ -224,3 +225,21 @@ def test_lower_col_sumsq_is_the_diagonal_of_the_inverse():
     Linv = np.asfortranarray(np.linalg.inv(np.linalg.cholesky(A)))
     Linv[np.triu_indices(60, 1)] = 0.0
     np.testing.assert_allclose(K.lower_col_sumsq(Linv.T), np.diag(np.linalg.inv(A)), rtol=1e-10)
+
+
+def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
+    from scipy.linalg import blas, lapack
+
+    rng = np.random.default_rng(14)
+    for m in (1, 2, 40, 333):
+        X = rng.standard_normal((m, m))
+        L = np.asfortranarray(np.linalg.cholesky(X @ X.T + m * np.eye(m)))
+        B = rng.standard_normal((m, 3))
+        got = K.lower_solve(L, B)
+        np.testing.assert_allclose(got, lapack.dtrtrs(L, np.asfortranarray(B), lower=1)[0], rtol=1e-12, atol=1e-14)
+        Psi = rng.standard_normal((17, m))
+        V = blas.dtrmm(1.0, L, np.asfortranarray(Psi.T), lower=1)  # Fortran-ordered (m, 17), as the predictor's
+        hw = rng.standard_normal((m, 2))
+        ss, hv = K.whitened_terms(V.T, hw)
+        np.testing.assert_allclose(ss, np.einsum("ij,ij->j", V, V), rtol=1e-12)
+        np.testing.assert_allclose(hv, hw.T @ V, rtol=1e-10, atol=1e-10 * np.abs(V).max() * np.abs(hw).max() * m)

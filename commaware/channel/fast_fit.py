@@ -161,7 +161,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         # factored in place (no copy)
         Lv, info = lapack.dpotrf(Rf.T if Rf.flags.c_contiguous else Rf, lower=1, clean=1, overwrite_a=1)
         if info == 0:
-            Zw, _ = lapack.dtrtrs(Lv, np.asfortranarray(np.column_stack([y, H])), lower=1)
+            Zw = kernels.lower_solve(Lv, np.column_stack([y, H]))  # Lv⁻¹ [y, H] (dpotrf's factor is Fortran-ordered)
             G = Zw.T @ Zw
             # the 2 x 2 GLS normal equations A theta = b in closed form (Cramer; A is PD here)
             a00, a01, a11 = float(G[1, 1]), float(G[1, 2]), float(G[2, 2])

@@ -17,13 +17,16 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 * :func:`spatial_blocks` — the REML blocks of :func:`spectral_reml._spatial_blocks` (recursive
   median bisection), :func:`gather_upper` — a block's correlation matrix, :func:`reflect_t` —
   Q^T [y, H] for a block's tridiagonalisation (what LAPACK dormtr does);
-* :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp, and
-  :func:`lower_col_sumsq` — diag Φ^-1 from L^-1 (the predictor's leave-one-out scores).
+* :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp;
+  :func:`lower_solve` — L^-1 [y, H] for the GLS drift and the predictor's weights;
+  :func:`whitened_terms` — the predictor's variance and drift terms from L^-1 Ψ in one pass;
+  :func:`lower_col_sumsq` — diag Φ^-1 from L^-1 (the leave-one-out scores).
 
 The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
 check that both give the same numbers (to round-off: sums run in a different order).  Compiled
-on first use and cached next to this file (``cache=True``); no fastmath, so results are the same
-on every run.  :func:`warm_up` compiles them all before a timing loop.
+on first use and cached next to this file (``cache=True``); fastmath only as "contract" (fused
+multiply-adds) and, for the plain sums of :func:`whitened_terms`, :func:`lower_col_sumsq`,
+"reassoc" (summed in vector lanes), so results are the same on every run of one machine.  :func:`warm_up` compiles them all before a timing loop.
 """
 
 from __future__ import annotations
@@ -35,77 +38,123 @@ import numpy as np
 from scipy.linalg import lapack
 
 __all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
-           "spatial_blocks", "gather_upper", "reflect_t", "lower_col_sumsq", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
+           "spatial_blocks", "gather_upper", "reflect_t", "lower_col_sumsq", "lower_solve", "whitened_terms", "exp_cov",
+           "exp_neg", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
 
 # error_model="numpy": float division by zero gives inf / nan as in numpy (no ZeroDivisionError)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+#: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
+#: chain per sum); the same result on every run of one machine, equal to the serial sum to round-off
+_jit_sum = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "reassoc"})
+
+
+#: pivots multiplied before one log is taken (log|T + tau I| = sum of log pivots): each pivot lies in
+#: [tau, lambda_max + tau] ⊂ [1e-6, m + 1e3] here, so a product of 16 stays far inside double range
+#: (1e-96 .. 1e60 for m <= 5,000), and a scalar log per pivot cost more than the recurrences
+_LOG_CHUNK = 16
 
 
 @_jit
-def _objective(D, E, Z, tau, dof, X):
-    """REML objective at tau and its (theta0, theta1, s2): one LDL^T of T + tau I (dpttrf), the
-    solve X = (T + tau I)^-1 Z (dptts2), the 3 x 3 Gram Z^T X, then ``_SpectralReml._finish``.
-    Returns (obj, th0, th1, s2); obj = inf where T + tau I is not positive definite or the
-    profile is invalid."""
+def _objectives(D, E, Z, taus, dof, out):
+    """REML objective and (theta0, theta1, s2) at every tau of ``taus`` (K,), the K systems run
+    side by side (the loops over tau are innermost, so the recurrences of K taus vectorise instead
+    of waiting on one division chain): per tau one LDL^T of T + tau I (dpttrf), the solve
+    X = (T + tau I)^-1 Z (dptts2), the 3 x 3 Gram Z^T X, then ``_SpectralReml._finish``.
+    Writes out[k] = (obj, th0, th1, s2); obj = inf where T + tau I is not positive definite or the
+    profile is invalid (the arithmetic of each tau does not depend on the others)."""
     M = D.shape[0]
-    dl = np.empty(M)
-    el = np.empty(M)
-    # dpttrf: d_i = D_i + tau - e_{i-1}^2 / d_{i-1}, el_i = e_i / d_i (stops at d_i <= 0)
-    di = D[0] + tau
+    K = taus.shape[0]
+    dl = np.empty((M, K))
+    el = np.empty((M, K))
+    X = np.empty((M, 3, K))
+    di = np.empty(K)
+    ok = np.ones(K, np.bool_)
+    # dpttrf: d_i = D_i + tau - e_{i-1}^2 / d_{i-1}, el_i = e_i / d_i (a non-positive pivot marks the tau)
+    for k in range(K):
+        di[k] = D[0] + taus[k]
     for i in range(M - 1):
-        if not di > 0.0:
-            return math.inf, math.nan, math.nan, math.nan
-        dl[i] = di
         ei = E[i]
-        li = ei / di
-        el[i] = li
-        di = (D[i + 1] + tau) - li * ei
-    if not di > 0.0:
-        return math.inf, math.nan, math.nan, math.nan
-    dl[M - 1] = di
+        Dn = D[i + 1]
+        dli = dl[i]
+        eli = el[i]
+        for k in range(K):
+            d = di[k]
+            ok[k] = ok[k] and d > 0.0
+            dli[k] = d
+            li = ei / d
+            eli[k] = li
+            di[k] = (Dn + taus[k]) - li * ei
+    for k in range(K):
+        ok[k] = ok[k] and di[k] > 0.0
+        dl[M - 1, k] = di[k]
     # dptts2: forward L, then D^-1 and backward L^T
     for c in range(3):
-        X[0, c] = Z[0, c]
+        for k in range(K):
+            X[0, c, k] = Z[0, c]
     for i in range(1, M):
+        elp = el[i - 1]
         for c in range(3):
-            X[i, c] = Z[i, c] - X[i - 1, c] * el[i - 1]
+            z = Z[i, c]
+            xp = X[i - 1, c]
+            xi = X[i, c]
+            for k in range(K):
+                xi[k] = z - xp[k] * elp[k]
     for c in range(3):
-        X[M - 1, c] = X[M - 1, c] / dl[M - 1]
+        for k in range(K):
+            X[M - 1, c, k] = X[M - 1, c, k] / dl[M - 1, k]
     for i in range(M - 2, -1, -1):
+        dli = dl[i]
+        eli = el[i]
         for c in range(3):
-            X[i, c] = X[i, c] / dl[i] - X[i + 1, c] * el[i]
-    g00 = 0.0
-    b0 = 0.0
-    b1 = 0.0
-    a00 = 0.0
-    a01 = 0.0
-    a11 = 0.0
-    logdet = 0.0
+            xn = X[i + 1, c]
+            xi = X[i, c]
+            for k in range(K):
+                xi[k] = xi[k] / dli[k] - xn[k] * eli[k]
+    g00 = np.zeros(K)
+    b0 = np.zeros(K)
+    b1 = np.zeros(K)
+    a00 = np.zeros(K)
+    a01 = np.zeros(K)
+    a11 = np.zeros(K)
+    logdet = np.zeros(K)
+    prod = np.ones(K)
     for i in range(M):
         z0, z1, z2 = Z[i, 0], Z[i, 1], Z[i, 2]
-        x0, x1, x2 = X[i, 0], X[i, 1], X[i, 2]
-        g00 += z0 * x0
-        b0 += z1 * x0
-        b1 += z2 * x0
-        a00 += z1 * x1
-        a01 += z1 * x2
-        a11 += z2 * x2
-        logdet += math.log(dl[i])
-    det_a = a00 * a11 - a01 * a01
-    if not det_a > 0.0:
-        return math.inf, math.nan, math.nan, math.nan
-    th0 = (a11 * b0 - a01 * b1) / det_a
-    th1 = (a00 * b1 - a01 * b0) / det_a
-    S = g00 - b0 * th0 - b1 * th1
-    if not S > 0.0:
-        return math.inf, math.nan, math.nan, math.nan
-    obj = dof * math.log(S) + logdet + math.log(det_a)
-    if not math.isfinite(obj):
-        return math.inf, math.nan, math.nan, math.nan
-    return obj, th0, th1, S / dof
+        x0 = X[i, 0]
+        x1 = X[i, 1]
+        x2 = X[i, 2]
+        dli = dl[i]
+        for k in range(K):
+            g00[k] += z0 * x0[k]
+            b0[k] += z1 * x0[k]
+            b1[k] += z2 * x0[k]
+            a00[k] += z1 * x1[k]
+            a01[k] += z1 * x2[k]
+            a11[k] += z2 * x2[k]
+            prod[k] *= dli[k]
+        if (i + 1) % _LOG_CHUNK == 0 or i == M - 1:
+            for k in range(K):
+                logdet[k] += math.log(prod[k]) if ok[k] else 0.0
+                prod[k] = 1.0
+    for k in range(K):
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = math.inf, math.nan, math.nan, math.nan
+        if not ok[k]:
+            continue
+        det_a = a00[k] * a11[k] - a01[k] * a01[k]
+        if not det_a > 0.0:
+            continue
+        th0 = (a11[k] * b0[k] - a01[k] * b1[k]) / det_a
+        th1 = (a00[k] * b1[k] - a01[k] * b0[k]) / det_a
+        S = g00[k] - b0[k] * th0 - b1[k] * th1
+        if not S > 0.0:
+            continue
+        obj = dof * math.log(S) + logdet[k] + math.log(det_a)
+        if not math.isfinite(obj):
+            continue
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = obj, th0, th1, S / dof
 
 
 @_jit
@@ -147,13 +196,13 @@ def tau_search(D, E, Z, dof, lb, ub, n_grid):
     Returns (x, obj, theta0, theta1, s2, n_evaluations, status): status 2 "parabolic", 1 "bound"
     (minimum at an end of the interval), 0 "grid", -1 no finite objective on the coarse grid.
     """
-    M = D.shape[0]
-    X = np.empty((M, 3))
     grid = _linspace(lb, ub, n_grid)
+    res0 = np.empty((n_grid, 4))
+    _objectives(D, E, Z, np.exp(grid), dof, res0)
     best_j = -1
     best_v = math.inf
     for i in range(n_grid):
-        v = _objective(D, E, Z, math.exp(grid[i]), dof, X)[0]
+        v = res0[i, 0]
         if v < best_v:  # first minimum, as np.argmin
             best_v = v
             best_j = i
@@ -164,10 +213,8 @@ def tau_search(D, E, Z, dof, lb, ub, n_grid):
     # every evaluation of the fine grid and the parabolic steps: x, obj, theta0, theta1, s2
     xs = np.empty(n_grid + 4)
     res = np.empty((n_grid + 4, 4))
-    for i in range(n_grid):
-        xs[i] = grid2[i]
-        o, t0, t1, s2 = _objective(D, E, Z, math.exp(grid2[i]), dof, X)
-        res[i, 0], res[i, 1], res[i, 2], res[i, 3] = o, t0, t1, s2
+    xs[:n_grid] = grid2
+    _objectives(D, E, Z, np.exp(grid2), dof, res[:n_grid])
     n = n_grid
     k = 0
     for i in range(1, n_grid):
@@ -184,18 +231,14 @@ def tau_search(D, E, Z, dof, lb, ub, n_grid):
             x1 = grid2[k] + 0.5 * h * (f0 - f2) / den
             h2 = 0.25 * h
             for c in range(3):
-                xc = min(max(x1 + (c - 1) * h2, lb), ub)
-                xs[n] = xc
-                o, t0, t1, s2 = _objective(D, E, Z, math.exp(xc), dof, X)
-                res[n, 0], res[n, 1], res[n, 2], res[n, 3] = o, t0, t1, s2
-                n += 1
+                xs[n + c] = min(max(x1 + (c - 1) * h2, lb), ub)
+            _objectives(D, E, Z, np.exp(xs[n:n + 3]), dof, res[n:n + 3])
+            n += 3
             f0, f1, f2 = res[n - 3, 0], res[n - 2, 0], res[n - 1, 0]
             den = f0 - 2.0 * f1 + f2
             if math.isfinite(den) and den > 0:
-                x4 = min(max(x1 + 0.5 * h2 * (f0 - f2) / den, lb), ub)
-                xs[n] = x4
-                o, t0, t1, s2 = _objective(D, E, Z, math.exp(x4), dof, X)
-                res[n, 0], res[n, 1], res[n, 2], res[n, 3] = o, t0, t1, s2
+                xs[n] = min(max(x1 + 0.5 * h2 * (f0 - f2) / den, lb), ub)
+                _objectives(D, E, Z, np.exp(xs[n:n + 1]), dof, res[n:n + 1])
                 n += 1
     jj = 0
     for i in range(1, n):
@@ -493,6 +536,9 @@ def warm_up() -> None:
     c, _, _, tq, _ = lapack.dsytrd(R.T, lower=1)  # dsytrd's (Fortran-ordered) output, as _SpectralReml passes it
     reflect_t(c, tq, np.column_stack([r, q]))
     lower_col_sumsq(R)
+    Lf = np.asfortranarray(np.linalg.cholesky(R.T @ R + np.eye(8)))  # Fortran-ordered factor, as dpotrf's
+    lower_solve(Lf, np.column_stack([r, q]))
+    whitened_terms(np.asfortranarray(R).T, np.column_stack([r, r]))
 
 
 @_jit
@@ -607,7 +653,7 @@ def reflect_t(c, tau, Y):
     return np.ascontiguousarray(W.T)
 
 
-@_jit
+@_jit_sum
 def lower_col_sumsq(Lt):
     """Column sums of squares of a lower-triangular L, from its transpose Lt = L.T (C-ordered
     rows = L's columns): out[j] = sum_{i >= j} L[i, j]² (the diagonal of L^-T L^-1 = Φ^-1 when L is
@@ -621,3 +667,52 @@ def lower_col_sumsq(Lt):
             s += row[i] * row[i]
         out[j] = s
     return out
+
+
+@_jit_sum
+def whitened_terms(Vt, hw):
+    """For V = L^-1 Ψ^T (m, c), given as its transpose Vt (c, m) C-ordered (V is Fortran-ordered),
+    and hw = L^-1 H (m, 2): the column sums of squares ||V_j||² (c,) and hw^T V (2, c), in one pass
+    over V (the variance and drift terms of the predictor, (2.3) and its universal-kriging term)."""
+    c, m = Vt.shape
+    ss = np.empty(c)
+    r = np.empty((2, c))
+    h0 = np.ascontiguousarray(hw[:, 0])
+    h1 = np.ascontiguousarray(hw[:, 1])
+    for j in range(c):
+        v = Vt[j]
+        s = 0.0
+        a = 0.0
+        b = 0.0
+        for i in range(m):
+            vi = v[i]
+            s += vi * vi
+            a += h0[i] * vi
+            b += h1[i] * vi
+        ss[j] = s
+        r[0, j] = a
+        r[1, j] = b
+    return ss, r
+
+
+@_jit
+def lower_solve(L, B):
+    """X = L^-1 B (forward substitution) for lower-triangular L, Fortran-ordered (as dpotrf returns
+    it: its columns are contiguous) and B (m, k), k small: column-oriented, every right-hand side in
+    the same pass over L.  Returns X (m, k) C-ordered; no check of L's diagonal (the caller's factor
+    is positive definite)."""
+    m, k = B.shape
+    Xt = np.ascontiguousarray(B.T).copy()  # (k, m)
+    Lt = L.T  # C-ordered view: row j of Lt = column j of L
+    for j in range(m):
+        col = Lt[j, j + 1:]
+        inv = 1.0 / Lt[j, j]
+        for c in range(k):
+            x = Xt[c]
+            xj = x[j] * inv
+            x[j] = xj
+            xs = x[j + 1:]
+            for i in range(col.shape[0]):
+                xs[i] -= xj * col[i]
+    return np.ascontiguousarray(Xt.T)
+

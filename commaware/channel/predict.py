@@ -312,7 +312,9 @@ class ChannelPredictor:
             H = design_matrix(link_distances(q, samples.q_b))
         theta = np.array([params.alpha_db, params.n_pl])
         rhs = np.column_stack([samples.y_db - H @ theta, H])
-        Z = _tri_solve(L, rhs)
+        # L⁻¹ [Y - Hθ, H]: compiled forward substitution for a Fortran-ordered factor (dpotrf's; a
+        # user's chol from from_cholesky may be C-ordered: LAPACK)
+        Z = _kernels.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
         w = _tri_solve(L, Z[:, 0], trans=1)
         Hw = np.ascontiguousarray(Z[:, 1:])
         A = Hw.T @ Hw
@@ -441,10 +443,15 @@ class ChannelPredictor:
                     V = blas.dtrmm(1.0, self.chol_inv, Psi.T, lower=1, overwrite_b=1)
                 else:
                     V = _tri_solve(self.chol, Psi.T)
-                vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
+                if uk and V.flags.f_contiguous:
+                    # ||L⁻¹Ψ||² and (L⁻¹H)ᵀ(L⁻¹Ψ) in one compiled pass over V
+                    ss, hv = _kernels.whitened_terms(V.T, self.h_white)
+                else:
+                    ss, hv = np.einsum("ij,ij->j", V, V), (self.h_white.T @ V if uk else None)
+                vb = np.maximum(chi2 - ss, 0.0)
                 if uk:
                     # h - H^T Φ^-1 Ψ = h - (L^-1 H)^T (L^-1 Ψ)
-                    r = hq[a:b].T - self.h_white.T @ V  # (2, c)
+                    r = hq[a:b].T - hv  # (2, c)
                     vb += np.einsum("ic,ic->c", r, Ainv @ r)
                     vb *= scale
                 var[a:b] = vb
