@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from commaware.channel import kernels as K
+from commaware.channel import linalg_kernels as LK
 from commaware.channel.fit_base import _exp_corr, _pairwise_distances, design_matrix, link_distances
 from commaware.channel.spectral_reml import _BlockReml, _SpectralReml
 from commaware.channel.variogram import (
@@ -173,8 +174,8 @@ def test_warm_up_compiles_every_kernel():
     """After warm_up each kernel has a compiled signature (what a timing loop relies on)."""
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
-              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, K.lower_col_sumsq, K.lower_solve,
-              K.whitened_terms):
+              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, LK.lower_col_sumsq, LK.lower_solve,
+              LK.whitened_terms, LK._tri_inverse_inplace):
         assert f.signatures, f.__name__
 
 
@@ -224,7 +225,7 @@ def test_lower_col_sumsq_is_the_diagonal_of_the_inverse():
     A = X @ X.T + 60 * np.eye(60)
     Linv = np.asfortranarray(np.linalg.inv(np.linalg.cholesky(A)))
     Linv[np.triu_indices(60, 1)] = 0.0
-    np.testing.assert_allclose(K.lower_col_sumsq(Linv.T), np.diag(np.linalg.inv(A)), rtol=1e-10)
+    np.testing.assert_allclose(LK.lower_col_sumsq(Linv.T), np.diag(np.linalg.inv(A)), rtol=1e-10)
 
 
 def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
@@ -235,11 +236,11 @@ def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
         X = rng.standard_normal((m, m))
         L = np.asfortranarray(np.linalg.cholesky(X @ X.T + m * np.eye(m)))
         B = rng.standard_normal((m, 3))
-        got = K.lower_solve(L, B)
+        got = LK.lower_solve(L, B)
         np.testing.assert_allclose(got, lapack.dtrtrs(L, np.asfortranarray(B), lower=1)[0], rtol=1e-12, atol=1e-14)
         Psi = rng.standard_normal((17, m))
         V = blas.dtrmm(1.0, L, np.asfortranarray(Psi.T), lower=1)  # Fortran-ordered (m, 17), as the predictor's
         hw = rng.standard_normal((m, 2))
-        ss, hv = K.whitened_terms(V.T, hw)
+        ss, hv = LK.whitened_terms(V.T, hw)
         np.testing.assert_allclose(ss, np.einsum("ij,ij->j", V, V), rtol=1e-12)
         np.testing.assert_allclose(hv, hw.T @ V, rtol=1e-10, atol=1e-10 * np.abs(V).max() * np.abs(hw).max() * m)

@@ -517,7 +517,7 @@ def test_inverse_factor_path_equals_triangular_solves(monkeypatch, predictor):
         np.testing.assert_allclose(fast.loo_scores, slow.loo_scores, rtol=1e-9)
 
 
-@pytest.mark.parametrize("m", [5, 64, 65, 150, 241, 801])
+@pytest.mark.parametrize("m", [3, 5, 32, 33, 64, 65, 150, 241, 801])
 def test_blocked_triangular_inverse_equals_dtrtri(m):
     from scipy.linalg import lapack
 
@@ -526,7 +526,10 @@ def test_blocked_triangular_inverse_equals_dtrtri(m):
     rng = np.random.default_rng(m)
     A = rng.standard_normal((m, m))
     L = np.asfortranarray(np.linalg.cholesky(A @ A.T + m * np.eye(m)))
+    L0 = L.copy()
     X, info = _tri_inverse(L)
+    assert np.array_equal(L, L0)  # the factor is not overwritten
+    assert X.flags.f_contiguous
     ref, info0 = lapack.dtrtri(L, lower=1)
     assert info == info0 == 0
     np.testing.assert_allclose(X, ref, rtol=0, atol=1e-13 * np.abs(ref).max())

@@ -15,7 +15,7 @@ from scipy.linalg import lapack
 from .types import ChannelError, ChannelParams, LinkSamples
 from .fit_base import ChannelFit, MIN_SAMPLES, _diameter, _exp_corr, _pairwise_distances, _spatial_setup
 from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
-from . import kernels
+from . import kernels, linalg_kernels
 from .variogram import FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS, _fit_variogram
 
 
@@ -161,7 +161,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         # factored in place (no copy)
         Lv, info = lapack.dpotrf(Rf.T if Rf.flags.c_contiguous else Rf, lower=1, clean=1, overwrite_a=1)
         if info == 0:
-            Zw = kernels.lower_solve(Lv, np.column_stack([y, H]))  # Lv⁻¹ [y, H] (dpotrf's factor is Fortran-ordered)
+            Zw = linalg_kernels.lower_solve(Lv, np.column_stack([y, H]))  # Lv⁻¹ [y, H] (dpotrf's factor is Fortran-ordered)
             G = Zw.T @ Zw
             # the 2 x 2 GLS normal equations A theta = b in closed form (Cramer; A is PD here)
             a00, a01, a11 = float(G[1, 1]), float(G[1, 2]), float(G[2, 2])

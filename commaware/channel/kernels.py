@@ -17,16 +17,15 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 * :func:`spatial_blocks` — the REML blocks of :func:`spectral_reml._spatial_blocks` (recursive
   median bisection), :func:`gather_upper` — a block's correlation matrix, :func:`reflect_t` —
   Q^T [y, H] for a block's tridiagonalisation (what LAPACK dormtr does);
-* :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp;
-  :func:`lower_solve` — L^-1 [y, H] for the GLS drift and the predictor's weights;
-  :func:`whitened_terms` — the predictor's variance and drift terms from L^-1 Ψ in one pass;
-  :func:`lower_col_sumsq` — diag Φ^-1 from L^-1 (the leave-one-out scores).
+* :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp.
+
+The predictor's linear algebra (L^-1, forward substitution, the variance terms) is in
+:mod:`.linalg_kernels`; :func:`warm_up` compiles both modules.
 
 The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
 check that both give the same numbers (to round-off: sums run in a different order).  Compiled
-on first use and cached next to this file (``cache=True``); fastmath only as "contract" (fused
-multiply-adds) and, for the plain sums of :func:`whitened_terms`, :func:`lower_col_sumsq`,
-"reassoc" (summed in vector lanes), so results are the same on every run of one machine.  :func:`warm_up` compiles them all before a timing loop.
+on first use and cached next to this file (``cache=True``); fastmath at most as "contract" (fused
+multiply-adds in the exp), so results are the same on every run.  :func:`warm_up` compiles them all before a timing loop.
 """
 
 from __future__ import annotations
@@ -37,18 +36,16 @@ import numba
 import numpy as np
 from scipy.linalg import lapack
 
+from . import linalg_kernels
+
 __all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
-           "spatial_blocks", "gather_upper", "reflect_t", "lower_col_sumsq", "lower_solve", "whitened_terms", "exp_cov",
-           "exp_neg", "TAU_SEARCH_STATUS"]
+           "spatial_blocks", "gather_upper", "reflect_t", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
 
 # error_model="numpy": float division by zero gives inf / nan as in numpy (no ZeroDivisionError)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-#: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
-#: chain per sum); the same result on every run of one machine, equal to the serial sum to round-off
-_jit_sum = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "reassoc"})
 
 
 #: pivots multiplied before one log is taken (log|T + tau I| = sum of log pivots): each pivot lies in
@@ -535,10 +532,7 @@ def warm_up() -> None:
     gather_upper(R, perm[off[0]:off[1]])
     c, _, _, tq, _ = lapack.dsytrd(R.T, lower=1)  # dsytrd's (Fortran-ordered) output, as _SpectralReml passes it
     reflect_t(c, tq, np.column_stack([r, q]))
-    lower_col_sumsq(R)
-    Lf = np.asfortranarray(np.linalg.cholesky(R.T @ R + np.eye(8)))  # Fortran-ordered factor, as dpotrf's
-    lower_solve(Lf, np.column_stack([r, q]))
-    whitened_terms(np.asfortranarray(R).T, np.column_stack([r, r]))
+    linalg_kernels.warm_up()
 
 
 @_jit
@@ -651,68 +645,3 @@ def reflect_t(c, tau, Y):
             w1[o + a] -= s1 * va
             w2[o + a] -= s2 * va
     return np.ascontiguousarray(W.T)
-
-
-@_jit_sum
-def lower_col_sumsq(Lt):
-    """Column sums of squares of a lower-triangular L, from its transpose Lt = L.T (C-ordered
-    rows = L's columns): out[j] = sum_{i >= j} L[i, j]² (the diagonal of L^-T L^-1 = Φ^-1 when L is
-    the inverse factor; only the triangle is read)."""
-    m = Lt.shape[0]
-    out = np.empty(m)
-    for j in range(m):
-        row = Lt[j, j:]
-        s = 0.0
-        for i in range(row.shape[0]):
-            s += row[i] * row[i]
-        out[j] = s
-    return out
-
-
-@_jit_sum
-def whitened_terms(Vt, hw):
-    """For V = L^-1 Ψ^T (m, c), given as its transpose Vt (c, m) C-ordered (V is Fortran-ordered),
-    and hw = L^-1 H (m, 2): the column sums of squares ||V_j||² (c,) and hw^T V (2, c), in one pass
-    over V (the variance and drift terms of the predictor, (2.3) and its universal-kriging term)."""
-    c, m = Vt.shape
-    ss = np.empty(c)
-    r = np.empty((2, c))
-    h0 = np.ascontiguousarray(hw[:, 0])
-    h1 = np.ascontiguousarray(hw[:, 1])
-    for j in range(c):
-        v = Vt[j]
-        s = 0.0
-        a = 0.0
-        b = 0.0
-        for i in range(m):
-            vi = v[i]
-            s += vi * vi
-            a += h0[i] * vi
-            b += h1[i] * vi
-        ss[j] = s
-        r[0, j] = a
-        r[1, j] = b
-    return ss, r
-
-
-@_jit
-def lower_solve(L, B):
-    """X = L^-1 B (forward substitution) for lower-triangular L, Fortran-ordered (as dpotrf returns
-    it: its columns are contiguous) and B (m, k), k small: column-oriented, every right-hand side in
-    the same pass over L.  Returns X (m, k) C-ordered; no check of L's diagonal (the caller's factor
-    is positive definite)."""
-    m, k = B.shape
-    Xt = np.ascontiguousarray(B.T).copy()  # (k, m)
-    Lt = L.T  # C-ordered view: row j of Lt = column j of L
-    for j in range(m):
-        col = Lt[j, j + 1:]
-        inv = 1.0 / Lt[j, j]
-        for c in range(k):
-            x = Xt[c]
-            xj = x[j] * inv
-            x[j] = xj
-            xs = x[j + 1:]
-            for i in range(col.shape[0]):
-                xs[i] -= xj * col[i]
-    return np.ascontiguousarray(Xt.T)
-

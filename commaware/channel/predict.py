@@ -52,6 +52,7 @@ import numpy as np
 from scipy.linalg import blas, lapack
 
 from . import kernels as _kernels
+from . import linalg_kernels as _linalg
 from .fit import design_matrix, link_distances
 from .types import ChannelError, ChannelParams, LinkSamples
 
@@ -131,35 +132,12 @@ def _tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
     return X
 
 
-#: _tri_inverse: triangles up to this size are inverted by LAPACK dtrtri directly; larger ones by 2 x 2
-#: blocks, L⁻¹ = [[A⁻¹, 0], [-C⁻¹ B A⁻¹, C⁻¹]] for L = [[A, 0], [B, C]], the off-diagonal block by two
-#: BLAS-3 dtrmm (OpenBLAS' dtrtri runs at about half the speed of its dtrmm at m = 150-500: measured
-#: 328 against 532 µs at m = 240, one thread; the same within ±5 % at m = 100 and 1,000).
-TRI_INV_LEAF = 64
-#: ... and above this size dtrtri is used whole again (no gain measured there).
-TRI_INV_BLOCKED_MAX_M = 800
-
-
 def _tri_inverse(L: np.ndarray) -> tuple[np.ndarray, int]:
-    """(L⁻¹, info) for a lower-triangular L (Fortran order, strict upper triangle 0, as dpotrf's
-    clean factor; info as LAPACK dtrtri: > 0 if L is singular).  The strict upper triangle of the
-    result is 0; the same values as dtrtri to round-off (tests/test_predict.py)."""
-    m = L.shape[0]
-    if m <= TRI_INV_LEAF or m > TRI_INV_BLOCKED_MAX_M:
-        return lapack.dtrtri(L, lower=1)
-    h = m // 2
-    A, info = _tri_inverse(np.asfortranarray(L[:h, :h]))
-    if info != 0:
-        return A, info
-    C, info = _tri_inverse(np.asfortranarray(L[h:, h:]))
-    if info != 0:
-        return C, info + h
-    X = np.zeros((m, m), order="F")
-    X[:h, :h] = A
-    X[h:, h:] = C
-    BA = blas.dtrmm(1.0, A, np.asfortranarray(L[h:, :h]), lower=1, side=1)  # B A⁻¹
-    X[h:, :h] = blas.dtrmm(-1.0, C, BA, lower=1)  # -C⁻¹ B A⁻¹
-    return X, 0
+    """(L⁻¹, info) for a lower-triangular L (strict upper triangle 0, as dpotrf's clean factor; info
+    as LAPACK dtrtri: > 0 if L is singular): compiled 2 x 2 block recursion in one buffer
+    (:func:`linalg_kernels.tri_inverse`), Fortran-ordered, strict upper triangle 0; the same values
+    as dtrtri to round-off (tests/test_predict.py)."""
+    return _linalg.tri_inverse(L)
 
 
 @functools.lru_cache(maxsize=1)
@@ -314,7 +292,7 @@ class ChannelPredictor:
         rhs = np.column_stack([samples.y_db - H @ theta, H])
         # L⁻¹ [Y - Hθ, H]: compiled forward substitution for a Fortran-ordered factor (dpotrf's; a
         # user's chol from from_cholesky may be C-ordered: LAPACK)
-        Z = _kernels.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
+        Z = _linalg.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
         w = _tri_solve(L, Z[:, 0], trans=1)
         Hw = np.ascontiguousarray(Z[:, 1:])
         A = Hw.T @ Hw
@@ -363,7 +341,7 @@ class ChannelPredictor:
         H = self.design if self.design is not None else self.chol @ self.h_white
         py = self.weights - Fh @ (Ainv @ (H.T @ self.weights))
         # diag Φ⁻¹ = the column sums of squares of L⁻¹ (its lower triangle, compiled)
-        p_diag = _kernels.lower_col_sumsq(Linv.T) - np.einsum("ij,ij->i", Fh @ Ainv, Fh)
+        p_diag = _linalg.lower_col_sumsq(Linv.T) - np.einsum("ij,ij->i", Fh @ Ainv, Fh)
         if not p_diag.min() > 0:
             raise ChannelError(f"{name}: leave-one-out variances are not positive (Φ is ill-conditioned)")
         out = np.abs(py) / np.sqrt(p_diag)
@@ -445,7 +423,7 @@ class ChannelPredictor:
                     V = _tri_solve(self.chol, Psi.T)
                 if uk and V.flags.f_contiguous:
                     # ||L⁻¹Ψ||² and (L⁻¹H)ᵀ(L⁻¹Ψ) in one compiled pass over V
-                    ss, hv = _kernels.whitened_terms(V.T, self.h_white)
+                    ss, hv = _linalg.whitened_terms(V.T, self.h_white)
                 else:
                     ss, hv = np.einsum("ij,ij->j", V, V), (self.h_white.T @ V if uk else None)
                 vb = np.maximum(chi2 - ss, 0.0)
