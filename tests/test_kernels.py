@@ -174,8 +174,8 @@ def test_warm_up_compiles_every_kernel():
     """After warm_up each kernel has a compiled signature (what a timing loop relies on)."""
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
-              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, LK.lower_col_sumsq, LK.lower_solve,
-              LK.whitened_terms, LK._tri_inverse_inplace):
+              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, LK.lower_solve,
+              LK.whitened_terms, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_passes):
         assert f.signatures, f.__name__
 
 
@@ -219,13 +219,17 @@ def test_reflect_t_and_gather_upper_match_lapack_and_numpy():
         assert np.array_equal(G, np.triu(R[np.ix_(idx, idx)]))
 
 
-def test_lower_col_sumsq_is_the_diagonal_of_the_inverse():
+def test_whitened_terms_on_the_inverse_factor_give_diag_and_phi_inv_h():
+    """On V = L^-1 (lower triangular): diag Φ^-1 and (Φ^-1 H)^T, what the leave-one-out scores use."""
     rng = np.random.default_rng(13)
     X = rng.standard_normal((60, 60))
     A = X @ X.T + 60 * np.eye(60)
-    Linv = np.asfortranarray(np.linalg.inv(np.linalg.cholesky(A)))
-    Linv[np.triu_indices(60, 1)] = 0.0
-    np.testing.assert_allclose(LK.lower_col_sumsq(Linv.T), np.diag(np.linalg.inv(A)), rtol=1e-10)
+    L = np.linalg.cholesky(A)
+    Linv = np.asfortranarray(np.tril(np.linalg.inv(L)))
+    H = rng.standard_normal((60, 2))
+    d_inv, FhT = LK.whitened_terms(np.ascontiguousarray(Linv.T), np.ascontiguousarray(Linv @ H))
+    np.testing.assert_allclose(d_inv, np.diag(np.linalg.inv(A)), rtol=1e-10)
+    np.testing.assert_allclose(FhT.T, np.linalg.solve(A, H), rtol=1e-9, atol=1e-12)
 
 
 def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
@@ -244,3 +248,35 @@ def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
         ss, hv = LK.whitened_terms(V.T, hw)
         np.testing.assert_allclose(ss, np.einsum("ij,ij->j", V, V), rtol=1e-12)
         np.testing.assert_allclose(hv, hw.T @ V, rtol=1e-10, atol=1e-10 * np.abs(V).max() * np.abs(hw).max() * m)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 17, 80, 128])
+def test_tridiagonalize_equals_dsytrd_and_dormqr(n):
+    """The compiled tridiagonalisation, on a block gathered from a larger upper-triangle matrix, is
+    a similarity of the block: the same eigenvalues as LAPACK's dsytrd, and the same
+    Z^T (T + tau I)^-1 Z and log|T + tau I| as the block itself (T's entries agree with dsytrd's only
+    to the conditioning of the reduction, ~1e-10 here where subdiagonals are small); the REML path
+    built on it matches the LAPACK path's objective."""
+    rng = np.random.default_rng(n)
+    N = n + 7
+    q = rng.uniform(0, 30, (N, 2))
+    R = _exp_corr(_pairwise_distances(q), 5.0)
+    idx = np.sort(rng.choice(N, n, replace=False))
+    Y = rng.standard_normal((n, 3))
+    d, e, Z = K.tridiagonalize(np.ascontiguousarray(np.triu(R)), idx, Y)
+    assert e[-1] == 0.0 and Z.flags.c_contiguous
+    S = R[np.ix_(idx, idx)]
+    T = np.diag(d) + np.diag(e[:-1], 1) + np.diag(e[:-1], -1)
+    np.testing.assert_allclose(np.linalg.eigvalsh(T), np.linalg.eigvalsh(S), rtol=0, atol=1e-12 * n)
+    for tau in (1e-3, 0.1, 10.0):
+        G = Z.T @ np.linalg.solve(T + tau * np.eye(n), Z)
+        G0 = Y.T @ np.linalg.solve(S + tau * np.eye(n), Y)
+        np.testing.assert_allclose(G, G0, rtol=1e-9, atol=1e-9 * np.abs(G0).max())
+        assert np.linalg.slogdet(T + tau * np.eye(n))[1] == pytest.approx(np.linalg.slogdet(S + tau * np.eye(n))[1], abs=1e-9 * n)
+    if n >= 3:
+        q2, y2, H2 = _link(rng, 60)
+        R2 = _exp_corr(_pairwise_distances(q2), 6.0)
+        a = _SpectralReml(R2, y2, H2, eig=False)
+        b = _SpectralReml(R2.copy(), y2, H2, eig=False, compiled=False)
+        grid = np.linspace(LB, UB, 9)
+        np.testing.assert_allclose(a.grid(grid)[0], b.grid(grid)[0], rtol=1e-11)

@@ -13,10 +13,12 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 * :func:`corr_upper_from_pairs` — R_beta (upper triangle) from those distances;
 * :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
-  weighted least squares (:func:`variogram._variogram_wls_sse`);
+  weighted least squares (:func:`variogram._variogram_wls_sse`), and :func:`variogram_passes` —
+  both variogram passes of fit_fast (bins, fit, bins, fit) in one call;
 * :func:`spatial_blocks` — the REML blocks of :func:`spectral_reml._spatial_blocks` (recursive
-  median bisection), :func:`gather_upper` — a block's correlation matrix, :func:`reflect_t` —
-  Q^T [y, H] for a block's tridiagonalisation (what LAPACK dormtr does);
+  median bisection), :func:`tridiagonalize` — a block's Householder tridiagonalisation with
+  Q^T [y, H] (what LAPACK dsytrd + dormtr do; :func:`gather_upper` and :func:`reflect_t` serve the
+  LAPACK path that stays as its reference);
 * :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp.
 
 The predictor's linear algebra (L^-1, forward substitution, the variance terms) is in
@@ -25,7 +27,8 @@ The predictor's linear algebra (L^-1, forward substitution, the variance terms) 
 The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
 check that both give the same numbers (to round-off: sums run in a different order).  Compiled
 on first use and cached next to this file (``cache=True``); fastmath at most as "contract" (fused
-multiply-adds in the exp), so results are the same on every run.  :func:`warm_up` compiles them all before a timing loop.
+multiply-adds) and, in :func:`tridiagonalize`, "reassoc" (sums in vector lanes), so results are the
+same on every run of one machine.  :func:`warm_up` compiles them all before a timing loop.
 """
 
 from __future__ import annotations
@@ -39,13 +42,16 @@ from scipy.linalg import lapack
 from . import linalg_kernels
 
 __all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
-           "spatial_blocks", "gather_upper", "reflect_t", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
+           "variogram_passes", "spatial_blocks", "gather_upper", "tridiagonalize", "reflect_t", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
 
 # error_model="numpy": float division by zero gives inf / nan as in numpy (no ZeroDivisionError)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+#: with sums that may be reassociated (summed in vector lanes, several times faster than one serial
+#: chain per sum): the same result on every run of one machine, equal to the serial sums to round-off
+_jit_sum = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "reassoc"})
 
 
 #: pivots multiplied before one log is taken (log|T + tau I| = sum of log pivots): each pivot lies in
@@ -400,6 +406,33 @@ def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
 
 
 
+@_jit
+def variogram_passes(d, g, max_lag, diam, log_lo, log_hi, lag_betas, pairs_per_bin, min_bins, max_bins, n_grid):
+    """Step 2 of ``fit_fast`` with counts weights, in one call: the lag bins up to ``max_lag`` (over
+    the whole diameter, x (1 + 1e-9), if that leaves fewer than 2 bins), the log-beta grid fit, and
+    the second pass over lags up to ``lag_betas`` x beta when that is shorter and gives at least
+    ``min_bins`` bins (the same :func:`bin_pairs` / :func:`variogram_grid_fit` calls, in the same
+    order, as the Python steps).  Returns (beta, rho2, xi2, sse, max_lag, n_pass, lags, gamma, counts);
+    n_pass = 0 if fewer than 2 bins are non-empty (no fit)."""
+    lags, gamma, counts = bin_pairs(d, g, max_lag, 0, pairs_per_bin, min_bins, max_bins)
+    if lags.shape[0] < 2:  # tiny samples: every pair, over the whole diameter
+        max_lag = diam * (1.0 + 1e-9)
+        lags, gamma, counts = bin_pairs(d, g, max_lag, 0, pairs_per_bin, min_bins, max_bins)
+    if lags.shape[0] < 2:
+        return math.nan, math.nan, math.nan, math.nan, max_lag, 0, lags, gamma, counts
+    beta, a, b, sse = variogram_grid_fit(lags, gamma, counts, log_lo, log_hi, n_grid)
+    n_pass = 1
+    if lag_betas * beta < max_lag:
+        lag2 = lag_betas * beta
+        l2, g2, c2 = bin_pairs(d, g, lag2, 0, pairs_per_bin, min_bins, max_bins)
+        if l2.shape[0] >= min_bins:
+            max_lag = lag2
+            lags, gamma, counts = l2, g2, c2
+            beta, a, b, sse = variogram_grid_fit(lags, gamma, counts, log_lo, log_hi, n_grid)
+            n_pass = 2
+    return beta, a, b, sse, max_lag, n_pass, lags, gamma, counts
+
+
 # --------------------------------------------------------------------------- vectorised exp
 # numpy's float64 exp is scalar libm here (~5 ns per value, a third of a prediction's cost at m = 100,
 # n = 2,000); this one compiles to AVX2/FMA: exp(x) = 2^k exp(r), k = round(x / ln 2),
@@ -523,6 +556,7 @@ def warm_up() -> None:
     d, g = pair_lags(q, r)
     lags, gamma, counts = bin_pairs(d, g, 0.5 * float(d.max()), 0, 3, 3, 25)
     variogram_grid_fit(lags, gamma, counts, math.log(0.01), math.log(100.0), 8)
+    variogram_passes(d, g, 0.5 * float(d.max()), float(d.max()), math.log(0.01), math.log(100.0), 4.0, 3, 3, 25, 8)
     R = corr_upper_from_pairs(d, 8, 2.0)
     D = np.ascontiguousarray(np.diag(R) + 1.0)
     tau_search(D, np.zeros(8), np.ascontiguousarray(rng.standard_normal((8, 3))), 6.0, math.log(1e-6), math.log(1e3), 8)
@@ -532,6 +566,8 @@ def warm_up() -> None:
     gather_upper(R, perm[off[0]:off[1]])
     c, _, _, tq, _ = lapack.dsytrd(R.T, lower=1)  # dsytrd's (Fortran-ordered) output, as _SpectralReml passes it
     reflect_t(c, tq, np.column_stack([r, q]))
+    tridiagonalize(R, perm[off[0]:off[1]], np.column_stack([r, q]))
+    tridiagonalize(R, np.arange(8), np.column_stack([r, q]))
     linalg_kernels.warm_up()
 
 
@@ -608,6 +644,95 @@ def gather_upper(R, idx):
         for b in range(a, n):
             o[b] = row[idx[b]]
     return out
+
+
+@_jit_sum
+def tridiagonalize(Ru, idx, Y):
+    """Householder tridiagonalisation Q^T S Q = T of the symmetric block S = R[idx][:, idx] (for
+    sorted ``idx``, read from the upper triangle of the C-ordered ``Ru``), with Q^T Y applied on the
+    way (Y = [y, H], (n, 3)): what LAPACK dsytrd (lower) + dormtr compute, by the same reflectors
+    (dlarfg's convention: H_k = I - tau_k v v^T, v = [1, x[1:] / (alpha - beta)], beta =
+    -sign(alpha) ||x||), unblocked on S's lower triangle in C order (row i of S: its elements
+    j <= i, contiguous).  Each step: p = tau S v (one pass over the triangle: a dot product and an
+    axpy per row), w = p - (tau p^T v / 2) v, S -= v w^T + w v^T (a second pass).  At the REML block
+    sizes (n = 40-128, one thread) 10-35 % faster than dsytrd + dormqr through scipy, with no
+    gather copy; the same T to round-off (tests/test_kernels.py).  Sums are reassociated (vector
+    lanes).  Returns (d (n,), e (n,) with e[n-1] = 0, Z = Q^T Y (n, 3) C-ordered)."""
+    n = idx.shape[0]
+    A = np.empty((n, n))
+    for a in range(n):
+        row = Ru[idx[a]]
+        for b in range(a, n):
+            A[b, a] = row[idx[b]]
+    W = np.ascontiguousarray(Y.T).copy()  # (3, n): the columns of Y contiguous
+    d = np.empty(n)
+    e = np.zeros(n)
+    v = np.empty(n)
+    w = np.empty(n)
+    p = np.empty(n)
+    for k in range(n - 2):
+        s = n - k - 1
+        d[k] = A[k, k]
+        # the reflector of column k below the diagonal, x = A[k+1:, k]
+        alpha = A[k + 1, k]
+        xn2 = 0.0
+        for j in range(k + 2, n):
+            xn2 += A[j, k] * A[j, k]
+        if xn2 == 0.0:  # already reduced: H_k = I
+            e[k] = alpha
+            continue
+        beta = -math.copysign(math.sqrt(alpha * alpha + xn2), alpha)
+        tau = (beta - alpha) / beta
+        scal = 1.0 / (alpha - beta)
+        v[0] = 1.0
+        for j in range(1, s):
+            v[j] = A[k + 1 + j, k] * scal
+        e[k] = beta
+        # p = S v, S = A[k+1:, k+1:] from its lower triangle: row i adds S[i, :i] v_i to p[:i] and
+        # S[i, :i] . v[:i] + S_ii v_i to p_i
+        for i in range(s):
+            p[i] = 0.0
+        for i in range(s):
+            row = A[k + 1 + i, k + 1:k + 1 + i]
+            vi = v[i]
+            pp = p[:i]
+            vv = v[:i]
+            acc = 0.0
+            for j in range(i):
+                rj = row[j]
+                pp[j] += rj * vi
+                acc += rj * vv[j]
+            p[i] += acc + A[k + 1 + i, k + 1 + i] * vi
+        pv = 0.0
+        for j in range(s):
+            p[j] *= tau
+            pv += p[j] * v[j]
+        c = 0.5 * tau * pv
+        for j in range(s):
+            w[j] = p[j] - c * v[j]
+        # S -= v w^T + w v^T on the lower triangle (diagonal included)
+        for i in range(s):
+            row = A[k + 1 + i, k + 1:k + 2 + i]
+            vi = v[i]
+            wi = w[i]
+            ww = w[:i + 1]
+            vv = v[:i + 1]
+            for j in range(i + 1):
+                row[j] -= vi * ww[j] + wi * vv[j]
+        # Q^T Y: H_k on rows k+1.. of the three columns
+        for cc in range(3):
+            z = W[cc, k + 1:]
+            t = 0.0
+            for j in range(s):
+                t += v[j] * z[j]
+            t *= tau
+            for j in range(s):
+                z[j] -= t * v[j]
+    if n >= 2:
+        d[n - 2] = A[n - 2, n - 2]
+        e[n - 2] = A[n - 1, n - 2]
+    d[n - 1] = A[n - 1, n - 1]
+    return d, e, np.ascontiguousarray(W.T)
 
 
 @_jit

@@ -7,8 +7,8 @@
   sub-block and paid ~5 µs per call: this is 25-30 % faster than that at m = 240-640, and 1.3-2.2x
   faster than OpenBLAS' dtrtri on the whole matrix there (one BLAS thread; the same from m ~ 1,000);
 * :func:`lower_solve` — L^-1 B, B with a few columns (forward substitution, column-oriented);
-* :func:`whitened_terms` — ||L^-1 Ψ_j||² and (L^-1 H)^T (L^-1 Ψ) in one pass over L^-1 Ψ;
-* :func:`lower_col_sumsq` — diag Φ^-1 = column sums of squares of L^-1.
+* :func:`whitened_terms` — ||L^-1 Ψ_j||² and (L^-1 H)^T (L^-1 Ψ) in one pass over L^-1 Ψ (and,
+  on the columns of L^-1, diag Φ^-1 and Φ^-1 H for the leave-one-out scores).
 
 BLAS / LAPACK are scipy's (``scipy.linalg.cython_blas`` / ``cython_lapack``, the library numpy and
 scipy already use): their addresses are looked up in Python on each run and passed to the compiled
@@ -26,7 +26,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["tri_inverse", "lower_solve", "whitened_terms", "lower_col_sumsq", "warm_up", "TRI_INV_LEAF"]
+__all__ = ["tri_inverse", "lower_solve", "whitened_terms", "warm_up", "TRI_INV_LEAF"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -158,26 +158,11 @@ def lower_solve(L, B):
 
 
 @_jit_sum
-def lower_col_sumsq(Lt):
-    """Column sums of squares of a lower-triangular L, from its transpose Lt = L.T (C-ordered
-    rows = L's columns): out[j] = sum_{i >= j} L[i, j]² (the diagonal of L^-T L^-1 = Φ^-1 when L is
-    the inverse factor; only the triangle is read)."""
-    m = Lt.shape[0]
-    out = np.empty(m)
-    for j in range(m):
-        row = Lt[j, j:]
-        s = 0.0
-        for i in range(row.shape[0]):
-            s += row[i] * row[i]
-        out[j] = s
-    return out
-
-
-@_jit_sum
 def whitened_terms(Vt, hw):
-    """For V = L^-1 Ψ^T (m, c), given as its transpose Vt (c, m) C-ordered (V is Fortran-ordered),
-    and hw = L^-1 H (m, 2): the column sums of squares ||V_j||² (c,) and hw^T V (2, c), in one pass
-    over V (the variance and drift terms of the predictor, (2.3) and its universal-kriging term)."""
+    """For V (m, c) given as its transpose Vt (c, m) C-ordered (V Fortran-ordered) and hw (m, 2): the
+    column sums of squares ||V_j||² (c,) and hw^T V (2, c), in one pass over V.  With V = L^-1 Ψ^T and
+    hw = L^-1 H these are the variance and drift terms of the predictor ((2.3) and its
+    universal-kriging term); with V = L^-1 they are diag Φ^-1 and (Φ^-1 H)^T."""
     c, m = Vt.shape
     ss = np.empty(c)
     r = np.empty((2, c))
@@ -208,6 +193,6 @@ def warm_up() -> None:
     Linv, _ = tri_inverse(L, 2)
     B = np.ascontiguousarray(rng.standard_normal((8, 3)))
     lower_solve(L, B)
-    lower_col_sumsq(Linv.T)
+    whitened_terms(np.ascontiguousarray(Linv.T), np.ascontiguousarray(B[:, :2]))
     V = np.asfortranarray(Linv @ rng.standard_normal((8, 4)))
     whitened_terms(V.T, np.ascontiguousarray(B[:, :2]))

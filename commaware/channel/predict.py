@@ -334,14 +334,14 @@ class ChannelPredictor:
             Linv, info = _tri_inverse(Lf)  # L⁻¹ (m³/3 flops)
             if info != 0:
                 raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
-        # Φ⁻¹ H = L⁻ᵀ (L⁻¹ H) by BLAS dtrmm on the triangle (a general matmul of the (m, m) L⁻¹ costs
-        # twice the flops and copies its transpose)
-        Fh = blas.dtrmm(1.0, Linv, np.asfortranarray(self.h_white), lower=1, trans_a=1)
+        # diag Φ⁻¹ (the column sums of squares of L⁻¹) and Φ⁻¹ H = L⁻ᵀ (L⁻¹ H) (the columns of L⁻¹
+        # against L⁻¹H), in one compiled pass over the columns of L⁻¹
+        d_inv, FhT = _linalg.whitened_terms(np.ascontiguousarray(Linv.T), self.h_white)
+        Fh = FhT.T
         # P Y = Φ⁻¹(Y - Hθ) - Φ⁻¹H A⁻¹ Hᵀ Φ⁻¹(Y - Hθ) for any θ
         H = self.design if self.design is not None else self.chol @ self.h_white
         py = self.weights - Fh @ (Ainv @ (H.T @ self.weights))
-        # diag Φ⁻¹ = the column sums of squares of L⁻¹ (its lower triangle, compiled)
-        p_diag = _linalg.lower_col_sumsq(Linv.T) - np.einsum("ij,ij->i", Fh @ Ainv, Fh)
+        p_diag = d_inv - np.einsum("ij,ij->i", Fh @ Ainv, Fh)
         if not p_diag.min() > 0:
             raise ChannelError(f"{name}: leave-one-out variances are not positive (Φ is ill-conditioned)")
         out = np.abs(py) / np.sqrt(p_diag)

@@ -52,9 +52,22 @@ class _SpectralReml:
     dpttrf/dpttrs call (:func:`_tridiagonal_grams`), identical to one factorisation per tau.
     """
 
-    def __init__(self, R, y, H, eig: bool, overwrite: bool = False):
+    def __init__(self, R, y, H, eig: bool, overwrite: bool = False, idx=None, compiled: bool = True):
+        """``R``: R_beta (only its upper triangle is read), or with ``idx`` (sorted) the matrix whose
+        block R[idx][:, idx] is the one to factor (y, H are the block's); ``overwrite``: R is scratch
+        the LAPACK path may overwrite; ``compiled``: the tridiagonalisation by
+        :func:`kernels.tridiagonalize` (else LAPACK dsytrd + dormqr, its reference)."""
         self.m, self.p = H.shape
         Y = np.column_stack([y, H])
+        if not eig and compiled and Y.shape[1] == 3:
+            Ru = R if R.flags.c_contiguous else np.ascontiguousarray(R)
+            rows = np.arange(self.m) if idx is None else np.ascontiguousarray(idx, dtype=np.int64)
+            d, e, Z = _kernels.tridiagonalize(Ru, rows, Y)
+            self.d, self.e, self.Z = d, e[:-1], Z
+            return
+        if idx is not None:
+            R = _kernels.gather_upper(R if R.flags.c_contiguous else np.ascontiguousarray(R), np.ascontiguousarray(idx, dtype=np.int64))
+            overwrite = True
         if eig:
             lam, U = np.linalg.eigh(R, UPLO="U")  # the upper triangle only (fit_fast may fill no more)
             self.d = np.maximum(lam, 0.0)  # R is PSD; clip round-off
@@ -187,14 +200,14 @@ class _BlockReml(_SpectralReml):
         self.blocks = _spatial_blocks(q, max_block)
         self.parts = []
         for idx in self.blocks:
-            if R_full is not None:  # slice the full correlation matrix (computed once by the caller)
-                # the upper triangle of R_full[np.ix_(idx, idx)], C-ordered (idx is sorted, so it is
-                # read from R_full's upper triangle, all that fit_fast fills)
-                R = _kernels.gather_upper(R_full, idx)
-            else:
+            eig = idx.size <= FAST_EIGH_MAX_M
+            if R_full is not None:
+                # the block R_full[np.ix_(idx, idx)] of the full correlation matrix (computed once by
+                # the caller), read from its upper triangle (idx is sorted; all that fit_fast fills)
+                self.parts.append(_SpectralReml(R_full, y[idx], H[idx], eig=eig, idx=idx))
+            else:  # R is a scratch copy here: the spectral step may overwrite it
                 R = _exp_corr(_pairwise_distances(q[idx]), beta)
-            # R is a scratch copy here: the spectral step may overwrite it
-            self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=idx.size <= FAST_EIGH_MAX_M, overwrite=True))
+                self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=eig, overwrite=True))
 
     def stacked(self):
         """(D, E, Z) of every block stacked (zero coupling between blocks): the block-composite
