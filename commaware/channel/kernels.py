@@ -293,10 +293,10 @@ def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
     the pairs at or beyond max_lag go to an overflow bin that is dropped, as in numpy's version;
     the sums run in another order than numpy's (four partial histograms), equal to round-off."""
     n = d.shape[0]
+    n_in = 0
+    for i in range(n):
+        n_in += d[i] < max_lag
     if n_bins <= 0:
-        n_in = 0
-        for i in range(n):
-            n_in += d[i] < max_lag
         n_bins = min(max(n_in // pairs_per_bin, min_bins), max_bins)
     w = max_lag / n_bins
     inv = 1.0 / w
@@ -306,11 +306,23 @@ def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
     ct4 = np.zeros(4 * nb1)
     sg4 = np.zeros(4 * nb1)
     sd4 = np.zeros(4 * nb1)
-    for i in range(n):
-        k = min(int(d[i] * inv), n_bins) + (i & 3) * nb1
-        ct4[k] += 1.0
-        sg4[k] += g[i]
-        sd4[k] += d[i]
+    if 8 * n_in < n:
+        # few pairs below max_lag (a second pass over a few beta): a branch that skips the others is
+        # well predicted and 4x faster; the same sums in the same order (the overflow bin is dropped)
+        lim = float(n_bins)
+        for i in range(n):
+            x = d[i] * inv
+            if x < lim:
+                k = int(x) + (i & 3) * nb1
+                ct4[k] += 1.0
+                sg4[k] += g[i]
+                sd4[k] += d[i]
+    else:
+        for i in range(n):
+            k = min(int(d[i] * inv), n_bins) + (i & 3) * nb1
+            ct4[k] += 1.0
+            sg4[k] += g[i]
+            sd4[k] += d[i]
     ct = np.empty(n_bins)
     sg = np.empty(n_bins)
     sd = np.empty(n_bins)
