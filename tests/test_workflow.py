@@ -121,3 +121,31 @@ def test_lint_is_clean(workdir):
     proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint", "--configfile", "tiny.yaml"],  # lint takes no target
                           cwd=workdir, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
+
+
+def test_timing_job_puts_blas_back_to_one_thread_and_refuses_after_numpy():
+    """A timing job takes every core (threads: TIMING_THREADS) and Snakemake sets the BLAS thread
+    variables to that count; timing_job() resets them to one thread (and the malloc settings) in a
+    fresh interpreter, and refuses once numpy is loaded (too late for BLAS)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    import pytest
+
+    from commaware.runlog import JOB_ENV, timing_job
+
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="2", OMP_NUM_THREADS="2", MKL_NUM_THREADS="2")
+    env.pop("MALLOC_MMAP_THRESHOLD_", None)
+    code = ("import os, json, sys; from commaware.runlog import timing_job; timing_job(); "
+            "import numpy; print(json.dumps({k: os.environ.get(k) for k in "
+            "('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS', 'MALLOC_MMAP_THRESHOLD_')}))")
+    out = json.loads(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                    check=True).stdout)
+    assert out == {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                   "MALLOC_MMAP_THRESHOLD_": JOB_ENV["MALLOC_MMAP_THRESHOLD_"]}
+    import numpy  # noqa: F401 - loaded in this process: too late for BLAS
+
+    with pytest.raises(RuntimeError, match="before numpy"):
+        timing_job()

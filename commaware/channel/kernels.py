@@ -10,25 +10,21 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
   solve of the tridiagonal (or diagonal) T + tau I with the recurrences of LAPACK dpttrf /
   dptts2, the GLS drift and the profiled objective of :meth:`spectral_reml._SpectralReml._finish`;
 * :func:`pair_lags` — every pair's distance and semivariance (scipy's pdist order);
-* :func:`corr_upper_from_pairs` — R_beta (upper triangle) from those distances;
 * :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
   weighted least squares (:func:`variogram._variogram_wls_sse`), and :func:`variogram_passes` —
-  both variogram passes of fit_fast (bins, fit, bins, fit) in one call;
-* :func:`spatial_blocks` — the REML blocks of :func:`spectral_reml._spatial_blocks` (recursive
-  median bisection), :func:`tridiagonalize` — a block's Householder tridiagonalisation with
-  Q^T [y, H] (what LAPACK dsytrd + dormtr do; :func:`gather_upper` and :func:`reflect_t` serve the
-  LAPACK path that stays as its reference);
-* :func:`exp_cov` / :func:`exp_neg` — the covariance of Lemma 2 by a vectorised exp.
+  both variogram passes of fit_fast (bins, fit, bins, fit) in one call,
 
-The predictor's linear algebra (L^-1, forward substitution, the variance terms) is in
-:mod:`.linalg_kernels`; :func:`warm_up` compiles both modules.
+and re-exports those of its two companion modules: :mod:`.block_kernels` (the REML blocks:
+:func:`spatial_blocks`, :func:`tridiagonalize`, ...) and :mod:`.exp_kernels` (the vectorised exp,
+:func:`corr_upper_from_pairs`, :func:`exp_cov`).  The predictor's linear algebra (L^-1, forward
+substitution, the variance terms) is in :mod:`.linalg_kernels`; :func:`warm_up` compiles all four.
 
 The numpy / LAPACK implementations stay in :mod:`.spectral_reml` and :mod:`.variogram`; the tests
 check that both give the same numbers (to round-off: sums run in a different order).  Compiled
-on first use and cached next to this file (``cache=True``); fastmath at most as "contract" (fused
-multiply-adds) and, in :func:`tridiagonalize`, "reassoc" (sums in vector lanes), so results are the
-same on every run of one machine.  :func:`warm_up` compiles them all before a timing loop.
+on first use and cached next to the modules (``cache=True``); fastmath at most as "contract" (fused
+multiply-adds) and, in the tridiagonalisation and the predictor's sums, "reassoc" (sums in vector
+lanes), so results are the same on every run of one machine.  :func:`warm_up` compiles them all before a timing loop.
 """
 
 from __future__ import annotations
@@ -40,6 +36,8 @@ import numpy as np
 from scipy.linalg import lapack
 
 from . import linalg_kernels
+from .block_kernels import gather_upper, reflect_t, spatial_blocks, tridiagonalize
+from .exp_kernels import corr_upper_from_pairs, exp_cov, exp_neg
 
 __all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
            "variogram_passes", "spatial_blocks", "gather_upper", "tridiagonalize", "reflect_t", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
@@ -49,9 +47,6 @@ TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
 
 # error_model="numpy": float division by zero gives inf / nan as in numpy (no ZeroDivisionError)
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-#: with sums that may be reassociated (summed in vector lanes, several times faster than one serial
-#: chain per sum): the same result on every run of one machine, equal to the serial sums to round-off
-_jit_sum = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "reassoc"})
 
 
 #: pivots multiplied before one log is taken (log|T + tau I| = sum of log pivots): each pivot lies in
@@ -445,119 +440,6 @@ def variogram_passes(d, g, max_lag, diam, log_lo, log_hi, lag_betas, pairs_per_b
     return beta, a, b, sse, max_lag, n_pass, lags, gamma, counts
 
 
-# --------------------------------------------------------------------------- vectorised exp
-# numpy's float64 exp is scalar libm here (~5 ns per value, a third of a prediction's cost at m = 100,
-# n = 2,000); this one compiles to AVX2/FMA: exp(x) = 2^k exp(r), k = round(x / ln 2),
-# r = x - k ln 2 (Cody-Waite: ln 2 in two parts, |r| <= ln(2)/2), exp(r) by its Taylor polynomial
-# of degree 13 (truncation < 4e-18 on |r| <= 0.347), 2^k from the exponent bits.  Within 2 ulp of
-# libm's exp on [-708, 0] (tests/test_kernels.py); 0 below -708 (e^-708 = 3e-308: a covariance
-# that small is 0 to every sum it enters).
-#
-# Two details keep every step in vector registers (AVX2 has no double -> int64 conversion, and a
-# floor + int cast per value ran scalar, at ~2.9 ns per value; this runs at ~1.2 ns):
-# * k by the shifter 1.5 * 2^52: t = x / ln 2 + shifter rounds x / ln 2 to the nearest integer in
-#   the addition, k = t - shifter exactly, and the bits of t are those of the shifter plus k, so
-#   2^k = ((bits(t) - bits(shifter) + 1023) << 52) takes integer adds and a shift only;
-# * the polynomial by Estrin's scheme (a tree of depth 4 instead of Horner's chain of 13 FMAs).
-_LOG2E = 1.4426950408889634
-_LN2_HI = 6.93147180369123816490e-01
-_LN2_LO = 1.90821492927058770002e-10
-_EXP_LO = -708.0
-_SHIFTER = 6755399441055744.0  # 1.5 * 2^52
-_SHIFTER_BITS = int(np.array([_SHIFTER]).view(np.int64)[0])
-
-# fastmath "contract" only: a * b + c may become one fused multiply-add (more accurate, and the
-# same on every run of one machine); no reassociation, which would break the two-part reduction
-# and the shifter's rounding
-_jit_vec = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
-
-
-@_jit_vec
-def _exp_row(x, out, bits):
-    """out[j] = exp(x[j]) for x[j] <= 0 (x[j] < -708: 0), vectorised; ``bits`` is int64 scratch."""
-    m = x.shape[0]
-    tf = bits.view(np.float64)
-    for j in range(m):
-        xj = x[j]
-        xj = xj if xj > _EXP_LO else _EXP_LO
-        t = xj * _LOG2E + _SHIFTER
-        k = t - _SHIFTER
-        r = (xj - k * _LN2_HI) - k * _LN2_LO
-        r2 = r * r
-        r4 = r2 * r2
-        # sum_{i <= 13} r^i / i! = e0 + r^8 e1 (Estrin)
-        d0 = (1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))
-        d1 = (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0))
-        d2 = (1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0))
-        d3 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
-        out[j] = (d0 + r4 * d1) + (r4 * r4) * (d2 + r4 * d3)
-        tf[j] = t
-    for j in range(m):
-        bits[j] = (bits[j] - _SHIFTER_BITS + 1023) << 52
-    scale = bits.view(np.float64)
-    for j in range(m):
-        out[j] = out[j] * scale[j] if x[j] >= _EXP_LO else 0.0
-
-
-@_jit_vec
-def exp_neg(x):
-    """exp(x) of a 1-D array of x <= 0 by the vectorised exp (x < -708: 0)."""
-    out = np.empty(x.shape[0])
-    _exp_row(x, out, np.empty(x.shape[0], np.int64))
-    return out
-
-
-@_jit_vec
-def corr_upper_from_pairs(d, m, beta):
-    """R_beta = exp(-D / beta) (m, m) from the condensed pair distances ``d`` (pdist order), UPPER
-    triangle and unit diagonal only (the strict lower triangle is 0), written row by row (each row's
-    exponentials straight into R, with scratch of one row: no temporaries the size of ``d``).  Every
-    consumer in fit_fast reads the upper triangle of this C-ordered matrix only: LAPACK on its
-    Fortran view R.T with lower=1 (dsytrd, dpotrf), eigh with UPLO="U", sorted sub-blocks."""
-    c = -1.0 / beta
-    x = np.empty(m)
-    bits = np.empty(m, np.int64)
-    R = np.zeros((m, m))
-    k = 0
-    for i in range(m):
-        R[i, i] = 1.0
-        w = m - i - 1
-        dd = d[k:k + w]
-        for j in range(w):
-            x[j] = dd[j] * c
-        _exp_row(x[:w], R[i, i + 1:], bits[:w])
-        k += w
-    return R
-
-
-@_jit_vec
-def exp_cov(a, b, beta, xi2):
-    """xi2 exp(-||a_i - b_j|| / beta) (len(a), len(b)), C order: the covariance of Lemma 2 between two
-    point sets (``predict._exp_cov``), distance, scaling and the vectorised exp fused row by row."""
-    n, dim = a.shape
-    m = b.shape[0]
-    out = np.empty((n, m))
-    x = np.empty(m)
-    bits = np.empty(m, np.int64)
-    c = -1.0 / beta
-    bt = np.ascontiguousarray(b.T)
-    for i in range(n):
-        for j in range(m):
-            x[j] = 0.0
-        for k in range(dim):
-            ak = a[i, k]
-            for j in range(m):
-                t = ak - bt[k, j]
-                x[j] += t * t
-        for j in range(m):
-            x[j] = math.sqrt(x[j]) * c
-        row = out[i]
-        _exp_row(x, row, bits)
-        for j in range(m):
-            row[j] *= xi2
-    return out
-
-
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel with the argument types fit_fast and the
     predictor pass, on tiny inputs: a timing loop calls this first, so that no timed run pays the
@@ -581,204 +463,3 @@ def warm_up() -> None:
     tridiagonalize(R, perm[off[0]:off[1]], np.column_stack([r, q]))
     tridiagonalize(R, np.arange(8), np.column_stack([r, q]))
     linalg_kernels.warm_up()
-
-
-@_jit
-def spatial_blocks(xy, max_block):
-    """``spectral_reml._spatial_blocks`` compiled: recursive median bisection of the points ``xy``
-    (m, d) into blocks of at most ``max_block``, splitting a block along its longer side (the first
-    axis on a tie) at the median of a stable sort; the blocks in the same order (depth first, lower
-    half first), each sorted.  Returns (perm, offsets): block b is perm[offsets[b]:offsets[b + 1]]."""
-    m, dim = xy.shape
-    perm = np.arange(m)
-    offsets = np.empty(m + 1, np.int64)
-    out = np.empty(m, np.int64)
-    stack_lo = np.empty(m + 1, np.int64)
-    stack_hi = np.empty(m + 1, np.int64)
-    stack_lo[0] = 0
-    stack_hi[0] = m
-    top = 1
-    nb = 0
-    pos = 0
-    offsets[0] = 0
-    key = np.empty(m)
-    while top > 0:
-        top -= 1
-        lo = stack_lo[top]
-        hi = stack_hi[top]
-        size = hi - lo
-        if size <= max_block:
-            blk = np.sort(perm[lo:hi])
-            out[pos:pos + size] = blk
-            pos += size
-            nb += 1
-            offsets[nb] = pos
-            continue
-        ax = 0
-        best = -1.0
-        for c in range(dim):
-            mn = xy[perm[lo], c]
-            mx = mn
-            for i in range(lo + 1, hi):
-                v = xy[perm[i], c]
-                if v < mn:
-                    mn = v
-                if v > mx:
-                    mx = v
-            if mx - mn > best:
-                best = mx - mn
-                ax = c
-        for i in range(size):
-            key[i] = xy[perm[lo + i], ax]
-        order = np.argsort(key[:size], kind="mergesort")
-        sub = perm[lo:hi].copy()
-        for i in range(size):
-            perm[lo + i] = sub[order[i]]
-        h = size // 2
-        stack_lo[top] = lo + h
-        stack_hi[top] = hi
-        stack_lo[top + 1] = lo
-        stack_hi[top + 1] = lo + h
-        top += 2
-    return out, offsets[: nb + 1].copy()
-
-
-@_jit
-def gather_upper(R, idx):
-    """The sub-matrix R[idx][:, idx] (C order) of the upper-triangle matrix R from
-    :func:`corr_upper_from_pairs`, for sorted ``idx``: its upper triangle and diagonal (the strict
-    lower triangle is 0), which is all that LAPACK reads of its Fortran view with lower=1."""
-    n = idx.shape[0]
-    out = np.zeros((n, n))
-    for a in range(n):
-        row = R[idx[a]]
-        o = out[a]
-        for b in range(a, n):
-            o[b] = row[idx[b]]
-    return out
-
-
-@_jit_sum
-def tridiagonalize(Ru, idx, Y):
-    """Householder tridiagonalisation Q^T S Q = T of the symmetric block S = R[idx][:, idx] (for
-    sorted ``idx``, read from the upper triangle of the C-ordered ``Ru``), with Q^T Y applied on the
-    way (Y = [y, H], (n, 3)): what LAPACK dsytrd (lower) + dormtr compute, by the same reflectors
-    (dlarfg's convention: H_k = I - tau_k v v^T, v = [1, x[1:] / (alpha - beta)], beta =
-    -sign(alpha) ||x||), unblocked on S's lower triangle in C order (row i of S: its elements
-    j <= i, contiguous).  Each step: p = tau S v (one pass over the triangle: a dot product and an
-    axpy per row), w = p - (tau p^T v / 2) v, S -= v w^T + w v^T (a second pass).  At the REML block
-    sizes (n = 40-128, one thread) 10-35 % faster than dsytrd + dormqr through scipy, with no
-    gather copy; the same T to round-off (tests/test_kernels.py).  Sums are reassociated (vector
-    lanes).  Returns (d (n,), e (n,) with e[n-1] = 0, Z = Q^T Y (n, 3) C-ordered)."""
-    n = idx.shape[0]
-    A = np.empty((n, n))
-    for a in range(n):
-        row = Ru[idx[a]]
-        for b in range(a, n):
-            A[b, a] = row[idx[b]]
-    W = np.ascontiguousarray(Y.T).copy()  # (3, n): the columns of Y contiguous
-    d = np.empty(n)
-    e = np.zeros(n)
-    v = np.empty(n)
-    w = np.empty(n)
-    p = np.empty(n)
-    for k in range(n - 2):
-        s = n - k - 1
-        d[k] = A[k, k]
-        # the reflector of column k below the diagonal, x = A[k+1:, k]
-        alpha = A[k + 1, k]
-        xn2 = 0.0
-        for j in range(k + 2, n):
-            xn2 += A[j, k] * A[j, k]
-        if xn2 == 0.0:  # already reduced: H_k = I
-            e[k] = alpha
-            continue
-        beta = -math.copysign(math.sqrt(alpha * alpha + xn2), alpha)
-        tau = (beta - alpha) / beta
-        scal = 1.0 / (alpha - beta)
-        v[0] = 1.0
-        for j in range(1, s):
-            v[j] = A[k + 1 + j, k] * scal
-        e[k] = beta
-        # p = S v, S = A[k+1:, k+1:] from its lower triangle: row i adds S[i, :i] v_i to p[:i] and
-        # S[i, :i] . v[:i] + S_ii v_i to p_i
-        for i in range(s):
-            p[i] = 0.0
-        for i in range(s):
-            row = A[k + 1 + i, k + 1:k + 1 + i]
-            vi = v[i]
-            pp = p[:i]
-            vv = v[:i]
-            acc = 0.0
-            for j in range(i):
-                rj = row[j]
-                pp[j] += rj * vi
-                acc += rj * vv[j]
-            p[i] += acc + A[k + 1 + i, k + 1 + i] * vi
-        pv = 0.0
-        for j in range(s):
-            p[j] *= tau
-            pv += p[j] * v[j]
-        c = 0.5 * tau * pv
-        for j in range(s):
-            w[j] = p[j] - c * v[j]
-        # S -= v w^T + w v^T on the lower triangle (diagonal included)
-        for i in range(s):
-            row = A[k + 1 + i, k + 1:k + 2 + i]
-            vi = v[i]
-            wi = w[i]
-            ww = w[:i + 1]
-            vv = v[:i + 1]
-            for j in range(i + 1):
-                row[j] -= vi * ww[j] + wi * vv[j]
-        # Q^T Y: H_k on rows k+1.. of the three columns
-        for cc in range(3):
-            z = W[cc, k + 1:]
-            t = 0.0
-            for j in range(s):
-                t += v[j] * z[j]
-            t *= tau
-            for j in range(s):
-                z[j] -= t * v[j]
-    if n >= 2:
-        d[n - 2] = A[n - 2, n - 2]
-        e[n - 2] = A[n - 1, n - 2]
-    d[n - 1] = A[n - 1, n - 1]
-    return d, e, np.ascontiguousarray(W.T)
-
-
-@_jit
-def reflect_t(c, tau, Y):
-    """Q^T Y for the Q = H_0 ... H_{n-2} of LAPACK dsytrd(lower) and Y = [y, H] (n, 3): reflector i
-    is H_i = I - tau_i v v^T with v = e_{i+1} + c[i+2:, i] (``c`` Fortran-ordered, as dsytrd
-    returns it).  Q^T = H_{n-2} ... H_0 is applied one reflector at a time (what dormtr does,
-    unblocked), to the three columns in one pass over v; returns a new (n, 3) C-ordered array."""
-    n = Y.shape[0]
-    W = np.ascontiguousarray(Y.T).copy()  # (3, n): the columns of Y contiguous
-    w0, w1, w2 = W[0], W[1], W[2]
-    for i in range(n - 1):
-        t = tau[i]
-        if t == 0.0:
-            continue
-        v = c[i + 2:, i]
-        o = i + 2
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        for a in range(v.shape[0]):
-            va = v[a]
-            s0 += va * w0[o + a]
-            s1 += va * w1[o + a]
-            s2 += va * w2[o + a]
-        s0 = (w0[i + 1] + s0) * t
-        s1 = (w1[i + 1] + s1) * t
-        s2 = (w2[i + 1] + s2) * t
-        w0[i + 1] -= s0
-        w1[i + 1] -= s1
-        w2[i + 1] -= s2
-        for a in range(v.shape[0]):
-            va = v[a]
-            w0[o + a] -= s0 * va
-            w1[o + a] -= s1 * va
-            w2[o + a] -= s2 * va
-    return np.ascontiguousarray(W.T)

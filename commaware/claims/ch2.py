@@ -21,6 +21,12 @@ MIN_PAIRED_SPEEDUP = 10.0
 MARGIN_MEDIAN_SPEEDUP = 20.0
 MARGIN_Q05_SPEEDUP = 10.0
 RMSE_TOLERANCE_DB = 0.05
+#: The timing design of the speed claims' jobs, changed after a run was seen (disclosed in their statements).
+TIMING_DISCLOSURE = ("Timing design changed in issue 14 after a default run had been seen: the comparison jobs "
+                     "now run alone on the machine (each takes every core, its timings one BLAS thread); until "
+                     "then each could run beside another job of the workflow, which slows the two methods "
+                     "unevenly.")
+
 #: The rule shared by the two margin speed claims (real data and stress set).
 _MARGIN_RULE = "measured['min_median'] >= 20 and measured['min_q05'] >= 10"
 #: The stress-set design (issue 14, points 1-2), fixed before the stress comparison first ran.
@@ -124,7 +130,7 @@ CLAIMS = [
         "in the same process, one BLAS thread), and its median over the folds where both succeeded is ≥ 10 in "
         "every dataset × scheme. Changed after review (issue 12): until then the rule applied the same 10× bar "
         "to a ratio of unpaired means, each over that method's own successful folds; the 5 % quantile of the "
-        "paired ratio and the folds where either method failed are reported beside it.",
+        "paired ratio and the folds where either method failed are reported beside it. " + TIMING_DISCLOSURE,
         rule="measured >= 10",
         kind="property",
         unit="min over datasets/schemes of the median per-fold ratio time(gstools) / time(method)",
@@ -136,7 +142,7 @@ CLAIMS = [
         f"point 3; the 10x rule of issue 12 stays as ch2.faster_than_gstools): for the declared method {METHOD}, "
         "the per-fold paired ratio time(gstools)/time(method) (fit + prediction at the test points, same "
         "training set, same process, one BLAS thread) has median >= 20 and 5 % quantile >= 10 in every real "
-        "dataset x scheme, over the folds where both succeeded (failed folds counted).",
+        "dataset x scheme, over the folds where both succeeded (failed folds counted). " + TIMING_DISCLOSURE,
         rule=_MARGIN_RULE,
         kind="property",
         unit="× (min over datasets/schemes of the median and of the 5 % quantile of the per-fold ratio)",
@@ -158,7 +164,7 @@ CLAIMS = [
         source="2.1 (issue 14, points 1-2)",
         statement=f"On the stress set, {METHOD} keeps the speed margin of issue 14 point 2 against gstools: "
         "median per-fold paired ratio time(gstools)/time(method) >= 20 and 5 % quantile >= 10 in every "
-        "campaign x scheme. Design: " + STRESS_DESIGN + ".",
+        "campaign x scheme. Design: " + STRESS_DESIGN + ". " + TIMING_DISCLOSURE,
         rule=_MARGIN_RULE,
         kind="property",
         unit="× (min over campaigns/schemes of the median and of the 5 % quantile of the per-fold ratio)",

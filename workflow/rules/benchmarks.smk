@@ -8,7 +8,7 @@ thread (minimum of the repeats, peak memory), with RMSE / coverage on held-out s
 the accuracy of the local predictor against the exact one up to exact_max_m; then the ingestion
 of a csv_rows-row CSV campaign.  Same table from the command line:
 ``python -m commaware.channel.large_bench --sizes 500 2000 20000 200000 --csv-rows 1000000 --csv out.csv``.
-The job takes 2 threads (the cores of the reference machine) so that no other job runs beside the timings there.
+The job takes TIMING_THREADS (the 2 cores of the reference machine) so that no other job runs beside the timings there.
 """
 
 LB = config["channel"]["large_benchmark"]
@@ -27,9 +27,7 @@ rule channel_large_benchmark:
         exact_max_m=LB["exact_max_m"],
         repeats=LB["repeats"],
         seed=LB["seed"],
-    # the 2 cores of the reference machine (Snakemake caps it at --cores): no other job runs beside the
-    # timings there; a fixed number, since workflow.cores is undefined under an executor such as Slurm
-    threads: 2
+    threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/channel_large_benchmark.log",
     benchmark:

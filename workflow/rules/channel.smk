@@ -208,6 +208,7 @@ rule channel_quality_sim:
         code=lib("channel"),
     output:
         report("results/channel/quality/sim_{campaign}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
+    threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/quality_sim_{campaign}.log",
     benchmark:
@@ -218,9 +219,8 @@ rule channel_quality_sim:
         "../scripts/channel_quality_sim.py"
 
 
-# Real datasets: one quality job per link (at real size gstools' kriging takes seconds per fold, so
-# the cores share the links), then one small job per dataset concatenating the links' rows in the
-# sorted link order into the file the summary reads.
+# Real datasets: one quality job per link (each timed alone: TIMING_THREADS), then one small job per
+# dataset concatenating the links' rows in the sorted link order into the file the summary reads.
 rule channel_quality_real_link:
     input:
         unpack(lambda wc: campaign_files(wc.link)),
@@ -233,6 +233,7 @@ rule channel_quality_real_link:
     params:
         index=lambda wc: REAL[wc.dataset].index(wc.link),
         quality=CH["quality"],
+    threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/quality_real/{dataset}/{link}.log",
     benchmark:
@@ -275,6 +276,7 @@ rule channel_quality_stress:
         seed=lambda wc: int(wc.job.rsplit("_s", 1)[1]),
         stress=STRESS,
         quality=CH["quality"],
+    threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/quality_stress/{job}.log",
     benchmark:
@@ -317,6 +319,7 @@ rule channel_scaling:
         if wc.source in REAL
         else None,
         scaling=SCALING,
+    threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/scaling_{source}.log",
     benchmark:
@@ -356,6 +359,7 @@ rule channel_quality_table:
         campaign=alt_names(TABLE_QUALITY),
     params:
         quality=CH["quality"],
+    threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/quality_table_{campaign}.log",
     benchmark:

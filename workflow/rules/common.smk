@@ -7,6 +7,12 @@ import re
 
 BASE_MODULES = ["__init__.py", "io.py", "runlog.py", "comm.py", "motion.py"]
 
+# Jobs that time one method against another (the channel comparisons against gstools, the large-campaign
+# benchmark) take the 2 cores of the reference machine, so that no other job runs beside their timings
+# ("a ratio measured while other jobs share the cores means nothing"); Snakemake caps it at --cores.  A
+# fixed number: workflow.cores is undefined under an executor such as Slurm.
+TIMING_THREADS = 2
+
 
 def lib(*names):
     """Library source files of a step: the base modules plus the named packages/modules."""

@@ -1,3 +1,7 @@
+from commaware.runlog import timing_job
+
+timing_job()  # before numpy: this job takes every core, its timings one BLAS thread
+
 from commaware.channel.pipeline import table_quality_step
 from commaware.runlog import logged
 
