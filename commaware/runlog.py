@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["logged", "JOB_ENV", "timing_job"]
+__all__ = ["logged", "JOB_ENV", "job_environ", "timing_job"]
 
 #: Environment of every workflow job (set by workflow/Snakefile; the large benchmark's worker gets it too):
 #: * one BLAS thread: Snakemake already runs jobs side by side on the cores, and oversubscribed BLAS
@@ -33,17 +33,27 @@ _THREAD_VARS = ("OMP_NUM_THREADS", "GOTO_NUM_THREADS", "OPENBLAS_NUM_THREADS", "
                 "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 
 
+def job_environ(env) -> dict:
+    """``env`` (a mapping, e.g. os.environ) with :data:`JOB_ENV` applied for a timed process: every
+    BLAS / OpenMP thread variable 1, the malloc settings unless ``env`` already sets them."""
+    out = dict(env)
+    for var, val in JOB_ENV.items():
+        out.setdefault(var, val)
+    for var in _THREAD_VARS:
+        out[var] = "1"
+    return out
+
+
 def timing_job() -> None:
     """First call of a workflow script that times methods against each other.  Such a job takes all
     the cores (``threads: TIMING_THREADS``, workflow/rules/common.smk) so that no other job runs beside
     its timings; Snakemake then sets the BLAS/OpenMP thread variables to that count, and this puts
     them back to one thread (the timing protocol: one BLAS thread, both methods alike) with the rest
-    of :data:`JOB_ENV`.  Must run before numpy is imported (BLAS reads them when it loads)."""
+    of :data:`JOB_ENV` (:func:`job_environ`).  Must run before numpy is imported (BLAS reads them
+    when it loads)."""
     if "numpy" in sys.modules:
         raise RuntimeError("timing_job() must be called before numpy is imported (BLAS reads its thread count on load)")
-    for var in _THREAD_VARS:
-        os.environ[var] = "1"
-    os.environ.update(JOB_ENV)
+    os.environ.update(job_environ(os.environ))
 
 
 @contextlib.contextmanager

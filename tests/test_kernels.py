@@ -174,8 +174,8 @@ def test_warm_up_compiles_every_kernel():
     """After warm_up each kernel has a compiled signature (what a timing loop relies on)."""
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
-              K.exp_neg, K.spatial_blocks, K.gather_upper, K.reflect_t, LK.lower_solve,
-              LK.whitened_terms, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_passes):
+              K.exp_neg, K.spatial_blocks, K.gather_upper, LK.lower_solve,
+              LK.whitened_terms, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes):
         assert f.signatures, f.__name__
 
 
@@ -198,22 +198,12 @@ def test_spatial_blocks_kernel_equals_the_numpy_bisection():
         assert all(b.size <= mb for b in got) and np.array_equal(np.sort(np.concatenate(got)), np.arange(m))
 
 
-def test_reflect_t_and_gather_upper_match_lapack_and_numpy():
-    """Q^T Y by the compiled reflectors = LAPACK dormqr (the reference path); the gathered block's
-    upper triangle = R[np.ix_(idx, idx)]'s, its strict lower triangle 0."""
-    from scipy.linalg import lapack
-
-    from commaware.channel.spectral_reml import _householder_apply_t
-
+def test_gather_upper_matches_numpy():
+    """The gathered block's upper triangle = R[np.ix_(idx, idx)]'s, its strict lower triangle 0."""
     rng = np.random.default_rng(12)
     for n in (1, 2, 3, 17, 90, 128):
         q = rng.uniform(0, 30, (n, 2))
         R = _exp_corr(_pairwise_distances(q), 6.0)
-        Y = rng.standard_normal((n, 3))
-        c, d, e, tq, info = lapack.dsytrd(np.asfortranarray(R), lower=1)
-        got = K.reflect_t(c, tq, Y)
-        np.testing.assert_allclose(got, _householder_apply_t(c, tq, Y), rtol=0, atol=1e-12)
-        assert got.flags.c_contiguous
         idx = np.sort(rng.choice(n, max(1, n // 2), replace=False))
         G = K.gather_upper(np.ascontiguousarray(np.triu(R)), idx)
         assert np.array_equal(G, np.triu(R[np.ix_(idx, idx)]))

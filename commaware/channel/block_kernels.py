@@ -1,8 +1,8 @@
 """Compiled steps of the block-composite REML of the fast fit (:class:`spectral_reml._BlockReml`), by
 numba: the spatial blocks (:func:`spatial_blocks`), each block's Householder tridiagonalisation with
-Q^T [y, H] (:func:`tridiagonalize`), and the two helpers of the LAPACK path kept as its reference
-(:func:`gather_upper`, :func:`reflect_t`).  Re-exported by :mod:`.kernels`; the tests compare them
-with the numpy bisection and LAPACK dsytrd / dormqr.
+Q^T [y, H] (:func:`tridiagonalize`), and a block's correlation matrix for the other paths (the
+eigendecomposition of small blocks, the LAPACK reference: :func:`gather_upper`).  Re-exported by
+:mod:`.kernels`; the tests compare them with the numpy bisection and LAPACK dsytrd / dormqr.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["spatial_blocks", "gather_upper", "tridiagonalize", "reflect_t"]
+__all__ = ["spatial_blocks", "gather_upper", "tridiagonalize"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: with sums that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -182,40 +182,3 @@ def tridiagonalize(Ru, idx, Y):
         e[n - 2] = A[n - 1, n - 2]
     d[n - 1] = A[n - 1, n - 1]
     return d, e, np.ascontiguousarray(W.T)
-
-
-@_jit
-def reflect_t(c, tau, Y):
-    """Q^T Y for the Q = H_0 ... H_{n-2} of LAPACK dsytrd(lower) and Y = [y, H] (n, 3): reflector i
-    is H_i = I - tau_i v v^T with v = e_{i+1} + c[i+2:, i] (``c`` Fortran-ordered, as dsytrd
-    returns it).  Q^T = H_{n-2} ... H_0 is applied one reflector at a time (what dormtr does,
-    unblocked), to the three columns in one pass over v; returns a new (n, 3) C-ordered array."""
-    n = Y.shape[0]
-    W = np.ascontiguousarray(Y.T).copy()  # (3, n): the columns of Y contiguous
-    w0, w1, w2 = W[0], W[1], W[2]
-    for i in range(n - 1):
-        t = tau[i]
-        if t == 0.0:
-            continue
-        v = c[i + 2:, i]
-        o = i + 2
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        for a in range(v.shape[0]):
-            va = v[a]
-            s0 += va * w0[o + a]
-            s1 += va * w1[o + a]
-            s2 += va * w2[o + a]
-        s0 = (w0[i + 1] + s0) * t
-        s1 = (w1[i + 1] + s1) * t
-        s2 = (w2[i + 1] + s2) * t
-        w0[i + 1] -= s0
-        w1[i + 1] -= s1
-        w2[i + 1] -= s2
-        for a in range(v.shape[0]):
-            va = v[a]
-            w0[o + a] -= s0 * va
-            w1[o + a] -= s1 * va
-            w2[o + a] -= s2 * va
-    return np.ascontiguousarray(W.T)

@@ -16,7 +16,7 @@ from .types import ChannelError, ChannelParams, LinkSamples
 from .fit_base import ChannelFit, MIN_SAMPLES, _diameter, _exp_corr, _pairwise_distances, _spatial_setup
 from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
 from . import kernels, linalg_kernels
-from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS, _fit_variogram
+from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS
 
 
 __all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
@@ -47,11 +47,6 @@ FAST_BETA_MAX_DIAM = 10.0
 
 #: how fit_fast picks the REML subsample when m > exact_max_m.
 FAST_REML_SUBSAMPLES = ("blocks", "compact")
-
-
-def _bins(d, g, max_lag):
-    """The variogram bins of ``variogram._bin_pairs(d, g, max_lag, None)``, compiled."""
-    return kernels.bin_pairs(d, g, max_lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
 
 
 def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
@@ -86,35 +81,14 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
     lo_beta, hi_beta = 1e-3 * diam, FAST_BETA_MAX_DIAM * diam
     diam_v = diam if qv.shape[0] == m else _diameter(qv)
     half = FAST_MAX_LAG_FRACTION * diam_v
-    if vario_weights == "counts":
-        # both passes (below) in one compiled call
-        beta, v_rho2, v_xi2, v_sse, max_lag, n_pass, lags, gamma, counts = kernels.variogram_passes(
-            d_pairs, g_pairs, half, diam_v, math.log(lo_beta), math.log(hi_beta), FAST_LAG_BETAS,
-            FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS, FAST_BETA_GRID,
-        )
-        if n_pass == 0:
-            raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
-        beta, v_rho2, v_xi2, v_sse, max_lag, n_pass = float(beta), float(v_rho2), float(v_xi2), float(v_sse), float(max_lag), int(n_pass)
-    else:
-        max_lag = half
-        lags, gamma, counts = _bins(d_pairs, g_pairs, max_lag)
-        if lags.size < 2:  # tiny samples: every pair, over the whole diameter
-            max_lag = diam_v * (1.0 + 1e-9)
-            lags, gamma, counts = _bins(d_pairs, g_pairs, max_lag)
-        if lags.size < 2:
-            raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
-        beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights, compiled=True)
-        n_pass = 1
-        if FAST_LAG_BETAS * beta < max_lag:
-            # second pass: the exponential variogram is informative over a few beta only (it is at
-            # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
-            lag2 = FAST_LAG_BETAS * beta
-            out2 = _bins(d_pairs, g_pairs, lag2)
-            if out2[0].size >= FAST_MIN_BINS:
-                max_lag = lag2
-                lags, gamma, counts = out2
-                beta, v_rho2, v_xi2, v_sse = _fit_variogram(lags, gamma, counts, lo_beta, hi_beta, vario_weights, compiled=True)
-                n_pass = 2
+    # both passes (bins up to half the diameter, fit; bins up to FAST_LAG_BETAS beta, fit) in one compiled call
+    beta, v_rho2, v_xi2, v_sse, max_lag, n_pass, lags, gamma, counts = kernels.variogram_passes(
+        d_pairs, g_pairs, half, diam_v, math.log(lo_beta), math.log(hi_beta), FAST_LAG_BETAS,
+        FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS, FAST_BETA_GRID, vario_weights == "cressie",
+    )
+    if n_pass == 0:
+        raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
+    beta, v_rho2, v_xi2, v_sse, max_lag, n_pass = float(beta), float(v_rho2), float(v_xi2), float(v_sse), float(max_lag), int(n_pass)
     # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
     def full_corr():
         # R_beta on all samples; from the variogram's condensed pair distances when they cover

@@ -12,8 +12,9 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 * :func:`pair_lags` — every pair's distance and semivariance (scipy's pdist order);
 * :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
-  weighted least squares (:func:`variogram._variogram_wls_sse`), and :func:`variogram_passes` —
-  both variogram passes of fit_fast (bins, fit, bins, fit) in one call,
+  weighted least squares (:func:`variogram._variogram_wls_sse`), :func:`variogram_fit` — with the
+  Cressie reweighting, and :func:`variogram_passes` — both variogram passes of fit_fast (bins,
+  fit, bins, fit) in one call,
 
 and re-exports those of its two companion modules: :mod:`.block_kernels` (the REML blocks:
 :func:`spatial_blocks`, :func:`tridiagonalize`, ...) and :mod:`.exp_kernels` (the vectorised exp,
@@ -33,14 +34,13 @@ import math
 
 import numba
 import numpy as np
-from scipy.linalg import lapack
 
 from . import linalg_kernels
-from .block_kernels import gather_upper, reflect_t, spatial_blocks, tridiagonalize
+from .block_kernels import gather_upper, spatial_blocks, tridiagonalize
 from .exp_kernels import corr_upper_from_pairs, exp_cov, exp_neg
 
 __all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
-           "variogram_passes", "spatial_blocks", "gather_upper", "tridiagonalize", "reflect_t", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
+           "variogram_fit", "variogram_passes", "spatial_blocks", "gather_upper", "tridiagonalize", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
@@ -414,12 +414,31 @@ def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
 
 
 @_jit
-def variogram_passes(d, g, max_lag, diam, log_lo, log_hi, lag_betas, pairs_per_bin, min_bins, max_bins, n_grid):
-    """Step 2 of ``fit_fast`` with counts weights, in one call: the lag bins up to ``max_lag`` (over
-    the whole diameter, x (1 + 1e-9), if that leaves fewer than 2 bins), the log-beta grid fit, and
+def variogram_fit(lags, gamma, counts, log_lo, log_hi, n_grid, cressie):
+    """``variogram._fit_variogram``: the grid fit with counts weights, and with ``cressie`` one
+    reweighting pass (Cressie 1985: w_k = n_k / gamma_model(l_k)², the model floored at 1e-3 of the
+    largest gamma) and a second grid fit.  Returns (beta, rho2, xi2, sse)."""
+    beta, a, b, sse = variogram_grid_fit(lags, gamma, counts, log_lo, log_hi, n_grid)
+    if cressie:
+        gmax = -math.inf
+        for k in range(gamma.shape[0]):
+            gmax = gamma[k] if gamma[k] > gmax else gmax
+        floor = 1e-3 * (gmax if gmax > 1e-300 else 1e-300)
+        w = np.empty(lags.shape[0])
+        for k in range(lags.shape[0]):
+            model = a + b * (1.0 - math.exp(-lags[k] / beta))
+            model = model if (model != model or model > floor) else floor  # np.maximum: NaN stays NaN
+            w[k] = counts[k] / model ** 2
+        beta, a, b, sse = variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid)
+    return beta, a, b, sse
+
+
+@_jit
+def variogram_passes(d, g, max_lag, diam, log_lo, log_hi, lag_betas, pairs_per_bin, min_bins, max_bins, n_grid, cressie):
+    """Step 2 of ``fit_fast`` in one call: the lag bins up to ``max_lag`` (over the whole diameter,
+    x (1 + 1e-9), if that leaves fewer than 2 bins), the variogram fit (:func:`variogram_fit`), and
     the second pass over lags up to ``lag_betas`` x beta when that is shorter and gives at least
-    ``min_bins`` bins (the same :func:`bin_pairs` / :func:`variogram_grid_fit` calls, in the same
-    order, as the Python steps).  Returns (beta, rho2, xi2, sse, max_lag, n_pass, lags, gamma, counts);
+    ``min_bins`` bins.  Returns (beta, rho2, xi2, sse, max_lag, n_pass, lags, gamma, counts);
     n_pass = 0 if fewer than 2 bins are non-empty (no fit)."""
     lags, gamma, counts = bin_pairs(d, g, max_lag, 0, pairs_per_bin, min_bins, max_bins)
     if lags.shape[0] < 2:  # tiny samples: every pair, over the whole diameter
@@ -427,15 +446,17 @@ def variogram_passes(d, g, max_lag, diam, log_lo, log_hi, lag_betas, pairs_per_b
         lags, gamma, counts = bin_pairs(d, g, max_lag, 0, pairs_per_bin, min_bins, max_bins)
     if lags.shape[0] < 2:
         return math.nan, math.nan, math.nan, math.nan, max_lag, 0, lags, gamma, counts
-    beta, a, b, sse = variogram_grid_fit(lags, gamma, counts, log_lo, log_hi, n_grid)
+    beta, a, b, sse = variogram_fit(lags, gamma, counts, log_lo, log_hi, n_grid, cressie)
     n_pass = 1
     if lag_betas * beta < max_lag:
+        # second pass: the exponential variogram is informative over a few beta only (it is at
+        # 1 - e^-4 = 98 % of its sill at 4 beta); far lags only add noise and coarsen the bins
         lag2 = lag_betas * beta
         l2, g2, c2 = bin_pairs(d, g, lag2, 0, pairs_per_bin, min_bins, max_bins)
         if l2.shape[0] >= min_bins:
             max_lag = lag2
             lags, gamma, counts = l2, g2, c2
-            beta, a, b, sse = variogram_grid_fit(lags, gamma, counts, log_lo, log_hi, n_grid)
+            beta, a, b, sse = variogram_fit(lags, gamma, counts, log_lo, log_hi, n_grid, cressie)
             n_pass = 2
     return beta, a, b, sse, max_lag, n_pass, lags, gamma, counts
 
@@ -450,7 +471,8 @@ def warm_up() -> None:
     d, g = pair_lags(q, r)
     lags, gamma, counts = bin_pairs(d, g, 0.5 * float(d.max()), 0, 3, 3, 25)
     variogram_grid_fit(lags, gamma, counts, math.log(0.01), math.log(100.0), 8)
-    variogram_passes(d, g, 0.5 * float(d.max()), float(d.max()), math.log(0.01), math.log(100.0), 4.0, 3, 3, 25, 8)
+    for cressie in (False, True):
+        variogram_passes(d, g, 0.5 * float(d.max()), float(d.max()), math.log(0.01), math.log(100.0), 4.0, 3, 3, 25, 8, cressie)
     R = corr_upper_from_pairs(d, 8, 2.0)
     D = np.ascontiguousarray(np.diag(R) + 1.0)
     tau_search(D, np.zeros(8), np.ascontiguousarray(rng.standard_normal((8, 3))), 6.0, math.log(1e-6), math.log(1e3), 8)
@@ -458,8 +480,6 @@ def warm_up() -> None:
     exp_neg(-d)
     perm, off = spatial_blocks(np.ascontiguousarray(q[:, :2]), 4)
     gather_upper(R, perm[off[0]:off[1]])
-    c, _, _, tq, _ = lapack.dsytrd(R.T, lower=1)  # dsytrd's (Fortran-ordered) output, as _SpectralReml passes it
-    reflect_t(c, tq, np.column_stack([r, q]))
     tridiagonalize(R, perm[off[0]:off[1]], np.column_stack([r, q]))
     tridiagonalize(R, np.arange(8), np.column_stack([r, q]))
     linalg_kernels.warm_up()

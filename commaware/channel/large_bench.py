@@ -244,11 +244,9 @@ def _worker_ingest(csv_path: str, meta_path: str, repeats: int) -> dict:
 
 
 def _run_worker(*args: str) -> dict:
-    from ..runlog import JOB_ENV
+    from ..runlog import job_environ
 
-    env = dict(os.environ)
-    for var, val in JOB_ENV.items():  # one BLAS thread always; the malloc settings unless given
-        env[var] = val if var.endswith("_NUM_THREADS") else env.get(var, val)
+    env = job_environ(os.environ)  # one BLAS thread always; the malloc settings unless given
     cmd = [sys.executable, "-m", "commaware.channel.large_bench", "--worker", *args]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if proc.returncode != 0:

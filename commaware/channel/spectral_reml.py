@@ -81,16 +81,11 @@ class _SpectralReml:
             if not R.flags.c_contiguous:
                 R = np.ascontiguousarray(R)
             Rf = R.T
-            # lwork = DSYTRD_NB n: the blocked algorithm (scipy's default lwork = n runs the unblocked one)
-            n = Rf.shape[0]
-            c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, lwork=max(1, DSYTRD_NB * n),
-                                              overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
+            c, d, e, tq, info = lapack.dsytrd(Rf, lower=1, overwrite_a=int(bool(overwrite) and Rf.flags.f_contiguous))
             if info != 0:  # pragma: no cover - LAPACK argument error
                 raise ChannelError(f"dsytrd failed (info = {info})")
             self.d, self.e = d, e
-            # Q^T [y, H]: compiled for the drift's two columns (dormqr through scipy costs ~15 µs of
-            # call overhead per block); LAPACK otherwise
-            self.Z = _kernels.reflect_t(c, tq, Y) if Y.shape[1] == 3 else _householder_apply_t(c, tq, Y)
+            self.Z = _householder_apply_t(c, tq, Y)
 
     def stacked(self):
         """(D, E, Z) for :func:`kernels.tau_search`: the diagonal of T (the eigenvalues on the eigh
@@ -256,11 +251,6 @@ def _spatial_blocks_reference(q: np.ndarray, max_block: int) -> list[np.ndarray]
         stack.extend([order[h:], order[:h]])
     return out
 
-
-#: block size of LAPACK's blocked dsytrd (lwork = DSYTRD_NB n): at the REML blocks' sizes (n = 64-128,
-#: one BLAS thread) 10-20 % faster than the unblocked dsytrd that scipy's default lwork = n selects;
-#: the same reduction to round-off.
-DSYTRD_NB = 8
 
 #: fit_fast uses the eigendecomposition instead of the tridiagonalisation up to this many samples
 #: (measured with the four tau grids of the search, one BLAS thread: eigh + closed form is cheaper

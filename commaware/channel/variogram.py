@@ -4,7 +4,7 @@ semivariogram of the OLS residuals, gammâ_k = sum (r_i - r_j)² / (2 n_k), fitt
 squares to gamma(l) = rho² + xi² (1 - exp(-l/beta)) — linear in (rho², xi²) for fixed beta, so the
 fit is a closed-form 2x2 WLS per beta on a log grid of betas.
 
-fit_fast runs the pair, bin and grid-search steps compiled (:mod:`.kernels`, via
+fit_fast runs the pair, bin and fit steps compiled (:func:`kernels.variogram_passes`; one fit is
 :func:`_fit_variogram` with ``compiled=True``); the numpy functions here are their reference implementations
 (tests/test_kernels.py checks that both agree).
 """
@@ -168,18 +168,18 @@ def _fit_variogram(lags, gamma, counts, lo, hi, weights, compiled: bool = False)
 
     Returns (beta, rho2, xi2, sse).  ``weights``: "counts" (w_k = n_k) or "cressie"
     (Cressie 1985: w_k = n_k / gamma_model(l_k)², one reweighting pass from the counts fit).
-    ``compiled``: each grid search by :func:`kernels.variogram_grid_fit` (what fit_fast uses; the
-    numpy search is its reference).
+    ``compiled``: the same fit by :func:`kernels.variogram_fit` (what fit_fast runs, inside
+    :func:`kernels.variogram_passes`); the numpy search here is its reference.
     """
     grid = _lin(math.log(lo), math.log(hi))
+    if compiled:
+        from .kernels import variogram_fit
+
+        out = variogram_fit(lags, gamma, counts, float(grid[0]), float(grid[-1]), FAST_BETA_GRID, weights == "cressie")
+        return tuple(float(v) for v in out)
     betas = np.exp(grid)
 
     def search(w):
-        if compiled:
-            from .kernels import variogram_grid_fit
-
-            b_, a_, x_, s_ = variogram_grid_fit(lags, gamma, w, float(grid[0]), float(grid[-1]), FAST_BETA_GRID)
-            return float(b_), float(a_), float(x_), float(s_)
         s, _ = _variogram_wls_sse_raw(lags, gamma, w, betas)
         j = int(np.argmin(s))
         betas2 = np.exp(_lin(grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]))
