@@ -175,7 +175,8 @@ def test_warm_up_compiles_every_kernel():
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
               K.exp_neg, K.spatial_blocks, K.gather_upper, LK.lower_solve,
-              LK.whitened_terms, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes):
+              LK.whitened_terms, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
+              K.tridiagonalize_blocks, K.fit_setup, K.link_design, LK.loo_scores):
         assert f.signatures, f.__name__
 
 
@@ -220,6 +221,66 @@ def test_whitened_terms_on_the_inverse_factor_give_diag_and_phi_inv_h():
     d_inv, FhT = LK.whitened_terms(np.ascontiguousarray(Linv.T), np.ascontiguousarray(Linv @ H))
     np.testing.assert_allclose(d_inv, np.diag(np.linalg.inv(A)), rtol=1e-10)
     np.testing.assert_allclose(FhT.T, np.linalg.solve(A, H), rtol=1e-9, atol=1e-12)
+
+
+def test_loo_scores_match_the_explicit_projection():
+    """s_i = |[P Y]_i| / sqrt(P_ii) with P = Φ^-1 - Φ^-1 H (H^T Φ^-1 H)^-1 H^T Φ^-1 formed explicitly,
+    from the kernel's one pass over L^-1 (the predictor's arguments: read-only arrays)."""
+    rng = np.random.default_rng(14)
+    for m in (3, 19, 64, 257):
+        X = rng.standard_normal((m, m))
+        A = X @ X.T + m * np.eye(m)
+        H = np.column_stack([np.ones(m), rng.standard_normal(m)])
+        y = rng.standard_normal(m)
+        L = np.linalg.cholesky(A)
+        Linv = np.tril(np.linalg.inv(L))
+        Ai = np.linalg.inv(A)
+        G = np.linalg.inv(H.T @ Ai @ H)
+        P = Ai - Ai @ H @ G @ H.T @ Ai
+        ref = np.abs(P @ y) / np.sqrt(np.diag(P))
+        args = [np.ascontiguousarray(Linv.T), np.ascontiguousarray(Linv @ H), Ai @ y, H, G]
+        for a in args:
+            a.setflags(write=False)
+        got, p_min = LK.loo_scores(*args)
+        np.testing.assert_allclose(got, ref, rtol=1e-8, atol=1e-10)
+        assert p_min == pytest.approx(np.diag(P).min(), rel=1e-8)
+
+
+def test_tridiagonalize_blocks_equals_one_call_per_block():
+    """The stacked call gives, bit for bit, each block's own tridiagonalisation, with E = 0 at the
+    blocks' ends (no coupling between consecutive blocks)."""
+    rng = np.random.default_rng(15)
+    for m, mb in ((300, 128), (129, 128), (90, 40), (7, 3)):
+        q = rng.uniform(0, 30, (m, 2))
+        Ru = np.ascontiguousarray(np.triu(_exp_corr(_pairwise_distances(q), 4.0)))
+        Y = rng.standard_normal((m, 3))
+        perm, off = K.spatial_blocks(q, mb)
+        D, E, Z = K.tridiagonalize_blocks(Ru, perm, off, Y)
+        for a, b in zip(off[:-1], off[1:]):
+            d, e, z = K.tridiagonalize(Ru, perm[a:b], np.ascontiguousarray(Y[perm[a:b]]))
+            assert np.array_equal(D[a:b], d) and np.array_equal(E[a:b], e) and np.array_equal(Z[a:b], z)
+            assert E[b - 1] == 0.0
+
+
+def test_fit_setup_and_link_design_match_numpy():
+    """H_Q (design_matrix of link_distances, with the 1 m clip), the bounding-box diameter and the OLS
+    residuals of Lemma 1 (lstsq), in 2-D and 3-D and with samples closer than 1 m to q_b."""
+    from commaware.channel.fit_base import D_MIN_M, _diameter
+
+    rng = np.random.default_rng(16)
+    for m, d in ((5, 2), (200, 2), (50, 3)):
+        q = rng.uniform(0, 40, (m, d))
+        qb = np.zeros(d)
+        q[0] = 0.3  # inside the 1 m clip
+        y = rng.standard_normal(m) + 40.0
+        H0 = design_matrix(link_distances(q, qb))
+        np.testing.assert_allclose(K.link_design(q, qb, D_MIN_M), H0, rtol=1e-15, atol=0)
+        H, diam, lo, hi, r = K.fit_setup(q, qb, y, D_MIN_M)
+        np.testing.assert_allclose(H, H0, rtol=1e-15, atol=0)
+        assert diam == pytest.approx(_diameter(q), rel=1e-15)
+        assert (lo, hi) == (H0[:, 1].min(), H0[:, 1].max())
+        theta, *_ = np.linalg.lstsq(H0, y, rcond=None)
+        np.testing.assert_allclose(r, y - H0 @ theta, rtol=0, atol=1e-10)
 
 
 def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():

@@ -13,7 +13,8 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .types import ChannelError, ChannelParams, LinkSamples
-from .fit_base import ChannelFit, MIN_SAMPLES, _diameter, _exp_corr, _pairwise_distances, _spatial_setup
+from .fit_base import (D_MIN_M, ChannelFit, MIN_SAMPLES, _check_count, _diameter, _exp_corr, _pairwise_distances,
+                       _spatial_setup)
 from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
 from . import kernels, linalg_kernels
 from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS
@@ -51,7 +52,8 @@ FAST_REML_SUBSAMPLES = ("blocks", "compact")
 
 def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
                    want_factor=False, reml_subsample="blocks"):
-    """(ChannelFit, Lemma 2's factor or None, the design matrix H_Q) of :func:`fit_fast`."""
+    """(ChannelFit, Lemma 2's factor L or None, the design matrix H_Q, L⁻¹ [Y - H_Q theta_PL, H_Q] or None)
+    of :func:`fit_fast`: the last one when the full-data GLS already computed it (else None)."""
     if reml_subsample not in FAST_REML_SUBSAMPLES:
         raise ValueError(f"reml_subsample: expected one of {FAST_REML_SUBSAMPLES}, got {reml_subsample!r}")
     if vario_weights not in FAST_VARIO_WEIGHTS:
@@ -60,13 +62,12 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         if not (isinstance(v, (int, np.integer)) and v >= MIN_SAMPLES):
             raise ValueError(f"{nm}: must be an integer >= {MIN_SAMPLES}, got {v!r}")
     t0 = time.perf_counter()
-    H, y, name, m, q, diam = _spatial_setup(samples, "the fast fit")
-    # ---- 1. OLS residuals (Lemma 1's path loss), closed form on the centred regressor (H = [1, x]:
-    # the same least-squares fit as lstsq, without its SVD; _spatial_setup refused a constant x)
-    x = H[:, 1]
-    xc = x - x.mean()
-    slope = float(xc @ y) / float(xc @ xc)
-    resid = y - y.mean() - slope * xc
+    _check_count(samples, "the fast fit")
+    # ---- 1. H_Q, the diameter and the OLS residuals (Lemma 1's path loss) in one compiled pass: the
+    # closed form on the centred regressor (H = [1, x]: the same least-squares fit as lstsq, without its
+    # SVD), valid once _spatial_setup has refused a constant x
+    H, diam, h_lo, h_hi, resid = kernels.fit_setup(samples.q, samples.q_b, samples.y_db, D_MIN_M)
+    H, y, name, m, q, diam = _spatial_setup(samples, "the fast fit", H, (h_lo, h_hi), diam)
     if not float(resid @ resid) > 0:
         raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
     # ---- 2. variogram beta (seeded subsample of the pairs for large m)
@@ -134,7 +135,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
     params = ChannelParams(
         alpha_db=float(theta[0]), n_pl=float(theta[1]), xi2_db=float(s2), beta_m=float(beta), rho2_db=float(s2 * tau)
     )
-    factor = None
+    factor = white = None
     full_gls = m > exact_max_m and m <= FAST_FULL_MAX_M
     if full_gls:
         # tau from the subsample; theta_PL (GLS) and xi² = S / (m - 2) from every sample at
@@ -160,8 +161,12 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
                     rho2_db=float(s2 * tau),
                 )
                 if want_factor:  # Lemma 2's factor of Phi = s2 V, scaled in place (Lv is not used again)
-                    Lv *= math.sqrt(s2)
+                    sq = math.sqrt(s2)
+                    Lv *= sq
                     factor = Lv
+                    # and L⁻¹ [Y - H theta, H] = Lv⁻¹ [Y - H theta, H] / sqrt(s2), from Zw (no second solve)
+                    white = Zw * (1.0 / sq)
+                    white[:, 0] -= theta[0] * white[:, 1] + theta[1] * white[:, 2]
             else:
                 full_gls = False
         else:
@@ -201,7 +206,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         "converged": bool(math.isfinite(obj) and tau_search in ("parabolic", "bound")),
         "time_s": time.perf_counter() - t0,
     }
-    return ChannelFit(params=params, method="fast", diagnostics=diag), factor, H
+    return ChannelFit(params=params, method="fast", diagnostics=diag), factor, H, white
 
 
 def fit_fast(

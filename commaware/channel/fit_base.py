@@ -50,16 +50,27 @@ def design_matrix(distances_m: np.ndarray) -> np.ndarray:
     return out
 
 
-def _check_samples(samples: LinkSamples, what: str) -> tuple[np.ndarray, np.ndarray]:
+def _check_count(samples: LinkSamples, what: str) -> None:
+    """TypeError unless ``samples`` is a LinkSamples; ChannelError naming the link below MIN_SAMPLES."""
     if not isinstance(samples, LinkSamples):
         raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
     if samples.m < MIN_SAMPLES:
         raise ChannelError(
             f"{_name(samples)}: {what} needs at least {MIN_SAMPLES} samples, got {samples.m}"
         )
-    H = design_matrix(link_distances(samples.q, samples.q_b))
-    dcol = H[:, 1]
-    lo, hi = float(dcol.min()), float(dcol.max())
+
+
+def _check_samples(samples: LinkSamples, what: str, H: np.ndarray | None = None,
+                   h_range: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(H_Q, Y) of a link with enough samples at more than one distance from q_b; ``H`` (and the range
+    ``h_range`` of its second column) if the caller already computed them."""
+    _check_count(samples, what)
+    if H is None:
+        H = design_matrix(link_distances(samples.q, samples.q_b))
+    if h_range is None:
+        dcol = H[:, 1]
+        h_range = (float(dcol.min()), float(dcol.max()))
+    lo, hi = h_range
     if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # ptp <= 1e-9 max(1, max |d|)
         raise ChannelError(
             f"{_name(samples)}: all samples are at the same distance from q_b "
@@ -68,11 +79,14 @@ def _check_samples(samples: LinkSamples, what: str) -> tuple[np.ndarray, np.ndar
     return H, samples.y_db
 
 
-def _spatial_setup(samples: LinkSamples, what: str):
-    """Design matrix, CNR, name, m, positions and diameter of a link, refusing a single position."""
-    H, y = _check_samples(samples, what)
+def _spatial_setup(samples: LinkSamples, what: str, H: np.ndarray | None = None,
+                   h_range: tuple[float, float] | None = None, diam: float | None = None):
+    """Design matrix, CNR, name, m, positions and diameter of a link, refusing a single position;
+    ``H``, ``h_range``, ``diam``: as computed by the caller (``kernels.fit_setup``), else computed here."""
+    H, y = _check_samples(samples, what, H, h_range)
     name = _name(samples)
-    diam = _diameter(samples.q)
+    if diam is None:
+        diam = _diameter(samples.q)
     if not diam > 0:
         raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
     return H, y, name, samples.m, samples.q, diam

@@ -9,6 +9,7 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
   (coarse grid, fine grid, two parabolic steps), each evaluation an LDL^T factorisation and
   solve of the tridiagonal (or diagonal) T + tau I with the recurrences of LAPACK dpttrf /
   dptts2, the GLS drift and the profiled objective of :meth:`spectral_reml._SpectralReml._finish`;
+* :func:`link_design` — H_Q of Lemma 1, and :func:`fit_setup` — with the diameter and the OLS residuals;
 * :func:`pair_lags` — every pair's distance and semivariance (scipy's pdist order);
 * :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
@@ -36,11 +37,11 @@ import numba
 import numpy as np
 
 from . import linalg_kernels
-from .block_kernels import gather_upper, spatial_blocks, tridiagonalize
+from .block_kernels import gather_upper, spatial_blocks, tridiagonalize, tridiagonalize_blocks
 from .exp_kernels import corr_upper_from_pairs, exp_cov, exp_neg
 
-__all__ = ["warm_up", "tau_search", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
-           "variogram_fit", "variogram_passes", "spatial_blocks", "gather_upper", "tridiagonalize", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
+__all__ = ["warm_up", "tau_search", "link_design", "fit_setup", "pair_lags", "corr_upper_from_pairs", "bin_pairs", "variogram_grid_fit",
+           "variogram_fit", "variogram_passes", "spatial_blocks", "gather_upper", "tridiagonalize", "tridiagonalize_blocks", "exp_cov", "exp_neg", "TAU_SEARCH_STATUS"]
 
 #: status codes of :func:`tau_search` -> the ``tau_search`` diagnostic of fit_fast.
 TAU_SEARCH_STATUS = {0: "grid", 1: "bound", 2: "parabolic"}
@@ -243,6 +244,66 @@ def tau_search(D, E, Z, dof, lb, ub, n_grid):
         if res[i, 0] < res[jj, 0]:
             jj = i
     return xs[jj], res[jj, 0], res[jj, 1], res[jj, 2], res[jj, 3], n_grid + n, status
+
+
+@_jit
+def link_design(q, q_b, d_min):
+    """H = [1, -10 log10 max(||q_i - q_b||, d_min)] (m, 2): ``fit_base.design_matrix(link_distances(q,
+    q_b))`` in one pass (the same libm log10 and sqrt)."""
+    m, dim = q.shape
+    H = np.empty((m, 2))
+    for i in range(m):
+        s = 0.0
+        for c in range(dim):
+            t = q[i, c] - q_b[c]
+            s += t * t
+        H[i, 0] = 1.0
+        H[i, 1] = -10.0 * math.log10(max(math.sqrt(s), d_min))
+    return H
+
+
+@_jit
+def fit_setup(q, q_b, y, d_min):
+    """Step 1 of fit_fast in one pass: H = :func:`link_design`, the diameter of the bounding box of q
+    (``fit_base._diameter``), the range (lo, hi) of H[:, 1] and the OLS residuals of y on H (Lemma 1's
+    path loss, by the closed form on the centred regressor: slope = xc.y / xc.xc, r = y - mean(y) -
+    slope xc).  Returns (H, diam, lo, hi, r)."""
+    m, dim = q.shape
+    H = link_design(q, q_b, d_min)
+    ext = 0.0
+    for c in range(dim):
+        mn = q[0, c]
+        mx = mn
+        for i in range(1, m):
+            v = q[i, c]
+            if v < mn:
+                mn = v
+            if v > mx:
+                mx = v
+        ext += (mx - mn) * (mx - mn)
+    lo = H[0, 1]
+    hi = lo
+    sx = 0.0
+    sy = 0.0
+    for i in range(m):
+        x = H[i, 1]
+        lo = min(lo, x)
+        hi = max(hi, x)
+        sx += x
+        sy += y[i]
+    mx = sx / m
+    my = sy / m
+    sxy = 0.0
+    sxx = 0.0
+    for i in range(m):
+        xc = H[i, 1] - mx
+        sxy += xc * y[i]
+        sxx += xc * xc
+    slope = sxy / sxx
+    r = np.empty(m)
+    for i in range(m):
+        r[i] = y[i] - my - slope * (H[i, 1] - mx)
+    return H, math.sqrt(ext), lo, hi, r
 
 
 @_jit
@@ -468,6 +529,8 @@ def warm_up() -> None:
     rng = np.random.default_rng(0)
     q = rng.uniform(0.0, 10.0, (8, 2))
     r = rng.standard_normal(8)
+    fit_setup(q, np.zeros(2), r, 1.0)
+    link_design(q, np.zeros(2), 1.0)
     d, g = pair_lags(q, r)
     lags, gamma, counts = bin_pairs(d, g, 0.5 * float(d.max()), 0, 3, 3, 25)
     variogram_grid_fit(lags, gamma, counts, math.log(0.01), math.log(100.0), 8)
@@ -482,4 +545,5 @@ def warm_up() -> None:
     gather_upper(R, perm[off[0]:off[1]])
     tridiagonalize(R, perm[off[0]:off[1]], np.column_stack([r, q]))
     tridiagonalize(R, np.arange(8), np.column_stack([r, q]))
+    tridiagonalize_blocks(R, perm, off, np.column_stack([r, q]))
     linalg_kernels.warm_up()

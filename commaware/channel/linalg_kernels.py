@@ -19,6 +19,7 @@ process-specific pointer and is cached like the other kernels.
 from __future__ import annotations
 
 import functools
+import math
 
 import numba
 import numpy as np
@@ -26,7 +27,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["tri_inverse", "lower_solve", "whitened_terms", "warm_up", "TRI_INV_LEAF"]
+__all__ = ["tri_inverse", "lower_solve", "whitened_terms", "loo_scores", "warm_up", "TRI_INV_LEAF"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -184,15 +185,65 @@ def whitened_terms(Vt, hw):
     return ss, r
 
 
+@_jit_sum
+def loo_scores(LinvT, hw, w, H, Ainv):
+    """The normalised universal-kriging leave-one-out residuals s_i = |[P Y]_i| / sqrt(P_ii) of
+    ``ChannelPredictor.loo_scores`` in one pass over L^-1, from LinvT = (L^-1)^T C-ordered (row j:
+    column j of L^-1, zero above j), hw = L^-1 H (m, 2), w = Φ^-1 (Y - H theta), H (m, 2) and
+    Ainv = (H^T Φ^-1 H)^-1 (2, 2): with F = Φ^-1 H (row j: column j of L^-1 against hw) and
+    u = Ainv H^T w, [P Y]_j = w_j - F_j u and P_jj = [Φ^-1]_jj - F_j Ainv F_j^T.
+    Returns (s (m,), min_j P_jj); s is meaningless where P_jj <= 0 (the caller refuses)."""
+    m = LinvT.shape[0]
+    g0 = 0.0
+    g1 = 0.0
+    for i in range(m):
+        g0 += H[i, 0] * w[i]
+        g1 += H[i, 1] * w[i]
+    u0 = Ainv[0, 0] * g0 + Ainv[0, 1] * g1
+    u1 = Ainv[1, 0] * g0 + Ainv[1, 1] * g1
+    h0 = np.ascontiguousarray(hw[:, 0])
+    h1 = np.ascontiguousarray(hw[:, 1])
+    out = np.empty(m)
+    pmin = np.inf
+    for j in range(m):
+        # the nonzero part of column j of L^-1, rows j.. (slices: the loop then vectorises, an offset
+        # start index does not)
+        v = LinvT[j, j:]
+        g0 = h0[j:]
+        g1 = h1[j:]
+        s = 0.0
+        a = 0.0
+        b = 0.0
+        for i in range(v.shape[0]):
+            vi = v[i]
+            s += vi * vi
+            a += g0[i] * vi
+            b += g1[i] * vi
+        py = w[j] - (a * u0 + b * u1)
+        pjj = s - (a * (Ainv[0, 0] * a + Ainv[0, 1] * b) + b * (Ainv[1, 0] * a + Ainv[1, 1] * b))
+        if pjj < pmin:
+            pmin = pjj
+        out[j] = abs(py) / math.sqrt(pjj) if pjj > 0 else np.nan
+    return out, pmin
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel here with the argument types the predictor
-    passes, on tiny inputs (see :func:`kernels.warm_up`)."""
+    passes, on tiny inputs (see :func:`kernels.warm_up`); read-only arrays where the predictor's are
+    (its fields are frozen), which numba compiles separately."""
     rng = np.random.default_rng(0)
     X = rng.standard_normal((8, 8))
     L = np.asfortranarray(np.linalg.cholesky(X @ X.T + 8.0 * np.eye(8)))
     Linv, _ = tri_inverse(L, 2)
     B = np.ascontiguousarray(rng.standard_normal((8, 3)))
     lower_solve(L, B)
-    whitened_terms(np.ascontiguousarray(Linv.T), np.ascontiguousarray(B[:, :2]))
+    hw = np.ascontiguousarray(B[:, :2])
+    w = B[:, 0].copy()
+    H = np.ascontiguousarray(B[:, 1:])
+    for a in (Linv, hw, w, H):
+        a.setflags(write=False)
     V = np.asfortranarray(Linv @ rng.standard_normal((8, 4)))
-    whitened_terms(V.T, np.ascontiguousarray(B[:, :2]))
+    whitened_terms(V.T, hw)
+    Ainv = np.eye(2)
+    Ainv.setflags(write=False)
+    loo_scores(np.ascontiguousarray(Linv.T), hw, w, H, Ainv)

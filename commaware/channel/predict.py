@@ -53,7 +53,7 @@ from scipy.linalg import blas, lapack
 
 from . import kernels as _kernels
 from . import linalg_kernels as _linalg
-from .fit import design_matrix, link_distances
+from .fit import D_MIN_M, design_matrix, link_distances
 from .types import ChannelError, ChannelParams, LinkSamples
 
 __all__ = [
@@ -283,16 +283,20 @@ class ChannelPredictor:
 
     @classmethod
     def _from_factor(cls, samples: LinkSamples, params: ChannelParams, L: np.ndarray,
-                     H: np.ndarray | None = None) -> "ChannelPredictor":
-        """The predictor from the factor L of Φ; ``H``: H_Q of these samples if already built."""
+                     H: np.ndarray | None = None, white: np.ndarray | None = None) -> "ChannelPredictor":
+        """The predictor from the factor L of Φ; ``H``: H_Q of these samples if already built;
+        ``white``: L⁻¹ [Y - H_Q θ_PL, H_Q] (m, 3) at these params if already computed (fit_fast's GLS)."""
         q = samples.q
         if H is None:
             H = design_matrix(link_distances(q, samples.q_b))
-        theta = np.array([params.alpha_db, params.n_pl])
-        rhs = np.column_stack([samples.y_db - H @ theta, H])
-        # L⁻¹ [Y - Hθ, H]: compiled forward substitution for a Fortran-ordered factor (dpotrf's; a
-        # user's chol from from_cholesky may be C-ordered: LAPACK)
-        Z = _linalg.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
+        if white is not None:
+            Z = white
+        else:
+            theta = np.array([params.alpha_db, params.n_pl])
+            rhs = np.column_stack([samples.y_db - H @ theta, H])
+            # L⁻¹ [Y - Hθ, H]: compiled forward substitution for a Fortran-ordered factor (dpotrf's; a
+            # user's chol from from_cholesky may be C-ordered: LAPACK)
+            Z = _linalg.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
         w = _tri_solve(L, Z[:, 0], trans=1)
         Hw = np.ascontiguousarray(Z[:, 1:])
         A = Hw.T @ Hw
@@ -334,17 +338,13 @@ class ChannelPredictor:
             Linv, info = _tri_inverse(Lf)  # L⁻¹ (m³/3 flops)
             if info != 0:
                 raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
-        # diag Φ⁻¹ (the column sums of squares of L⁻¹) and Φ⁻¹ H = L⁻ᵀ (L⁻¹ H) (the columns of L⁻¹
-        # against L⁻¹H), in one compiled pass over the columns of L⁻¹
-        d_inv, FhT = _linalg.whitened_terms(np.ascontiguousarray(Linv.T), self.h_white)
-        Fh = FhT.T
-        # P Y = Φ⁻¹(Y - Hθ) - Φ⁻¹H A⁻¹ Hᵀ Φ⁻¹(Y - Hθ) for any θ
+        # diag Φ⁻¹ (the column sums of squares of L⁻¹), Φ⁻¹ H = L⁻ᵀ (L⁻¹ H) (the columns of L⁻¹ against
+        # L⁻¹H) and, from them, P Y = Φ⁻¹(Y - Hθ) - Φ⁻¹H A⁻¹ Hᵀ Φ⁻¹(Y - Hθ) (any θ) and diag P: one
+        # compiled pass over the columns of L⁻¹
         H = self.design if self.design is not None else self.chol @ self.h_white
-        py = self.weights - Fh @ (Ainv @ (H.T @ self.weights))
-        p_diag = d_inv - np.einsum("ij,ij->i", Fh @ Ainv, Fh)
-        if not p_diag.min() > 0:
+        out, p_min = _linalg.loo_scores(np.ascontiguousarray(Linv.T), self.h_white, self.weights, H, Ainv)
+        if not p_min > 0:
             raise ChannelError(f"{name}: leave-one-out variances are not positive (Φ is ill-conditioned)")
-        out = np.abs(py) / np.sqrt(p_diag)
         out.setflags(write=False)
         return out
 
@@ -390,7 +390,7 @@ class ChannelPredictor:
         n = pts.shape[0]
         p = self.params
         chi2 = p.xi2_db + p.rho2_db
-        hmat = design_matrix(link_distances(pts, self.q_b))
+        hmat = _kernels.link_design(pts, self.q_b, D_MIN_M)  # design_matrix(link_distances(pts, q_b)), compiled
         mean = hmat @ np.array([p.alpha_db, p.n_pl])
         if predictor == "det_pl":
             return Prediction(mean, np.zeros(n), predictor)
@@ -458,7 +458,7 @@ def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
     """
     from .fast_fit import _fit_fast_core
 
-    fit, L, H = _fit_fast_core(samples, want_factor=True, **fit_kwargs)  # + H_Q, reused below
+    fit, L, H, white = _fit_fast_core(samples, want_factor=True, **fit_kwargs)  # + H_Q and L⁻¹[Y - Hθ, H], reused
     if L is None:
         return fit, ChannelPredictor.from_samples(samples, fit.params)
-    return fit, ChannelPredictor._from_factor(samples, fit.params, L, H)
+    return fit, ChannelPredictor._from_factor(samples, fit.params, L, H, white)

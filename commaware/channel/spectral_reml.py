@@ -87,6 +87,15 @@ class _SpectralReml:
             self.d, self.e = d, e
             self.Z = _householder_apply_t(c, tq, Y)
 
+    @classmethod
+    def _from_tridiagonal(cls, d, e, Z, p):
+        """The profile of a block already tridiagonalised: T's diagonal d, off-diagonal e (n - 1,),
+        Z = Q^T [y, H] (n, 3); p drift parameters."""
+        self = cls.__new__(cls)
+        self.m, self.p = d.shape[0], p
+        self.d, self.e, self.Z = d, e, Z
+        return self
+
     def stacked(self):
         """(D, E, Z) for :func:`kernels.tau_search`: the diagonal of T (the eigenvalues on the eigh
         path), its off-diagonal padded with a final 0 (all 0 on the eigh path) and Q^T [y, H]
@@ -192,8 +201,19 @@ class _BlockReml(_SpectralReml):
 
     def __init__(self, q, y, H, beta, max_block, R_full=None):
         self.m, self.p = H.shape
-        self.blocks = _spatial_blocks(q, max_block)
+        perm, off = _block_partition(q, max_block)
+        self.blocks = [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
         self.parts = []
+        self._stacked = None
+        if R_full is not None and self.p == 2 and int(np.diff(off).min()) > FAST_EIGH_MAX_M:
+            # every block tridiagonal, its block of R_full read in place: all of them in one compiled call,
+            # already stacked for the tau search (the parts are views of the stacked arrays)
+            Ru = R_full if R_full.flags.c_contiguous else np.ascontiguousarray(R_full)
+            D, E, Z = _kernels.tridiagonalize_blocks(Ru, perm, off, np.column_stack([y, H]))
+            self._stacked = (D, E, Z)
+            self.parts = [_SpectralReml._from_tridiagonal(D[a:b], E[a:b - 1], Z[a:b], self.p)
+                          for a, b in zip(off[:-1].tolist(), off[1:].tolist())]
+            return
         for idx in self.blocks:
             eig = idx.size <= FAST_EIGH_MAX_M
             if R_full is not None:
@@ -207,6 +227,8 @@ class _BlockReml(_SpectralReml):
     def stacked(self):
         """(D, E, Z) of every block stacked (zero coupling between blocks): the block-composite
         objective is the sum over the blocks, which :func:`kernels.tau_search` evaluates in one pass."""
+        if self._stacked is not None:
+            return self._stacked
         st = [pt.stacked() for pt in self.parts]
         if len(st) == 1:
             return st[0]
@@ -231,8 +253,13 @@ def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
     """Index blocks of at most max_block samples: recursive median bisection of the horizontal
     plane (split the block along its longer side at the median; deterministic), each block sorted.
     Compiled (:func:`kernels.spatial_blocks`); :func:`_spatial_blocks_reference` is the same in numpy."""
-    perm, off = _kernels.spatial_blocks(np.ascontiguousarray(q[:, : min(2, q.shape[1])], dtype=float), int(max_block))
+    perm, off = _block_partition(q, max_block)
     return [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
+
+
+def _block_partition(q: np.ndarray, max_block: int) -> tuple[np.ndarray, np.ndarray]:
+    """The blocks of :func:`_spatial_blocks` as (perm, offsets): block b is perm[offsets[b]:offsets[b + 1]]."""
+    return _kernels.spatial_blocks(np.ascontiguousarray(q[:, : min(2, q.shape[1])], dtype=float), int(max_block))
 
 
 def _spatial_blocks_reference(q: np.ndarray, max_block: int) -> list[np.ndarray]:
