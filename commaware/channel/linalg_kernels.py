@@ -27,7 +27,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["tri_inverse", "lower_solve", "whitened_terms", "loo_scores", "warm_up", "TRI_INV_LEAF"]
+__all__ = ["tri_inverse", "lower_solve", "lower_solve_t", "whitened_terms", "loo_scores", "warm_up", "TRI_INV_LEAF"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -159,6 +159,24 @@ def lower_solve(L, B):
 
 
 @_jit_sum
+def lower_solve_t(L, z):
+    """x = L^-T z (back substitution) for lower-triangular L, Fortran-ordered (dpotrf's factor): x_j =
+    (z_j - L[j+1:, j] . x[j+1:]) / L_jj, a dot product with a contiguous column of L per step (in
+    vector lanes, reassociated).  No check of L's diagonal (the caller's factor is positive definite)."""
+    m = z.shape[0]
+    x = z.copy()
+    Lt = L.T  # C-ordered view: row j of Lt = column j of L
+    for j in range(m - 1, -1, -1):
+        col = Lt[j, j + 1:]
+        xs = x[j + 1:]
+        acc = 0.0
+        for i in range(col.shape[0]):
+            acc += col[i] * xs[i]
+        x[j] = (x[j] - acc) / Lt[j, j]
+    return x
+
+
+@_jit_sum
 def whitened_terms(Vt, hw):
     """For V (m, c) given as its transpose Vt (c, m) C-ordered (V Fortran-ordered) and hw (m, 2): the
     column sums of squares ||V_j||² (c,) and hw^T V (2, c), in one pass over V.  With V = L^-1 Ψ^T and
@@ -237,6 +255,7 @@ def warm_up() -> None:
     Linv, _ = tri_inverse(L, 2)
     B = np.ascontiguousarray(rng.standard_normal((8, 3)))
     lower_solve(L, B)
+    lower_solve_t(L, np.ascontiguousarray(B[:, 0]))
     hw = np.ascontiguousarray(B[:, :2])
     w = B[:, 0].copy()
     H = np.ascontiguousarray(B[:, 1:])
