@@ -175,7 +175,7 @@ def test_warm_up_compiles_every_kernel():
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
               K.exp_neg, K.spatial_blocks, K.gather_upper, LK.lower_solve,
-              LK.whitened_terms, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
+              LK.uk_variance, LK.lower_solve_t, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
               K.tridiagonalize_blocks, K.fit_setup, K.link_design, LK.loo_scores):
         assert f.signatures, f.__name__
 
@@ -208,19 +208,6 @@ def test_gather_upper_matches_numpy():
         idx = np.sort(rng.choice(n, max(1, n // 2), replace=False))
         G = K.gather_upper(np.ascontiguousarray(np.triu(R)), idx)
         assert np.array_equal(G, np.triu(R[np.ix_(idx, idx)]))
-
-
-def test_whitened_terms_on_the_inverse_factor_give_diag_and_phi_inv_h():
-    """On V = L^-1 (lower triangular): diag Φ^-1 and (Φ^-1 H)^T, what the leave-one-out scores use."""
-    rng = np.random.default_rng(13)
-    X = rng.standard_normal((60, 60))
-    A = X @ X.T + 60 * np.eye(60)
-    L = np.linalg.cholesky(A)
-    Linv = np.asfortranarray(np.tril(np.linalg.inv(L)))
-    H = rng.standard_normal((60, 2))
-    d_inv, FhT = LK.whitened_terms(np.ascontiguousarray(Linv.T), np.ascontiguousarray(Linv @ H))
-    np.testing.assert_allclose(d_inv, np.diag(np.linalg.inv(A)), rtol=1e-10)
-    np.testing.assert_allclose(FhT.T, np.linalg.solve(A, H), rtol=1e-9, atol=1e-12)
 
 
 def test_loo_scores_match_the_explicit_projection():
@@ -283,7 +270,9 @@ def test_fit_setup_and_link_design_match_numpy():
         np.testing.assert_allclose(r, y - H0 @ theta, rtol=0, atol=1e-10)
 
 
-def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
+def test_lower_solves_and_uk_variance_match_lapack_and_numpy():
+    """L^-1 B and L^-T z against LAPACK dtrtrs; the refined predictors' variance scale * (max(chi2 -
+    ||V_j||², 0) + r^T Ainv r), r = hq_j - (L^-1 H)^T V_j, against numpy (with points clipped at 0)."""
     from scipy.linalg import blas, lapack
 
     rng = np.random.default_rng(14)
@@ -293,12 +282,20 @@ def test_lower_solve_and_whitened_terms_match_lapack_and_numpy():
         B = rng.standard_normal((m, 3))
         got = LK.lower_solve(L, B)
         np.testing.assert_allclose(got, lapack.dtrtrs(L, np.asfortranarray(B), lower=1)[0], rtol=1e-12, atol=1e-14)
+        z = B[:, 0].copy()
+        np.testing.assert_allclose(LK.lower_solve_t(L, z), lapack.dtrtrs(L, z, lower=1, trans=1)[0], rtol=1e-12, atol=1e-14)
         Psi = rng.standard_normal((17, m))
         V = blas.dtrmm(1.0, L, np.asfortranarray(Psi.T), lower=1)  # Fortran-ordered (m, 17), as the predictor's
         hw = rng.standard_normal((m, 2))
-        ss, hv = LK.whitened_terms(V.T, hw)
-        np.testing.assert_allclose(ss, np.einsum("ij,ij->j", V, V), rtol=1e-12)
-        np.testing.assert_allclose(hv, hw.T @ V, rtol=1e-10, atol=1e-10 * np.abs(V).max() * np.abs(hw).max() * m)
+        hq = rng.standard_normal((17, 2))
+        G = rng.standard_normal((2, 2))
+        Ainv = G @ G.T + np.eye(2)
+        ss = np.einsum("ij,ij->j", V, V)
+        chi2 = float(np.median(ss))  # about half the points clipped
+        r = hq.T - hw.T @ V
+        ref = 1.7 * (np.maximum(chi2 - ss, 0.0) + np.einsum("ic,ic->c", r, Ainv @ r))
+        got = LK.uk_variance(V.T, hw, hq, Ainv, chi2, 1.7)
+        np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 17, 80, 128])

@@ -7,8 +7,11 @@
   sub-block and paid ~5 µs per call: this is 25-30 % faster than that at m = 240-640, and 1.3-2.2x
   faster than OpenBLAS' dtrtri on the whole matrix there (one BLAS thread; the same from m ~ 1,000);
 * :func:`lower_solve` — L^-1 B, B with a few columns (forward substitution, column-oriented);
-* :func:`whitened_terms` — ||L^-1 Ψ_j||² and (L^-1 H)^T (L^-1 Ψ) in one pass over L^-1 Ψ (and,
-  on the columns of L^-1, diag Φ^-1 and Φ^-1 H for the leave-one-out scores).
+* :func:`lower_solve_t` — L^-T z (back substitution);
+* :func:`uk_variance` — the refined predictors' variance from ||L^-1 Ψ_j||² and (L^-1 H)^T (L^-1 Ψ), in
+  one pass over L^-1 Ψ;
+* :func:`loo_scores` — the leave-one-out scores of "prob_plsh_cq" from diag Φ^-1 and Φ^-1 H, in one
+  pass over the nonzero half of L^-1.
 
 BLAS / LAPACK are scipy's (``scipy.linalg.cython_blas`` / ``cython_lapack``, the library numpy and
 scipy already use): their addresses are looked up in Python on each run and passed to the compiled
@@ -27,7 +30,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["tri_inverse", "lower_solve", "lower_solve_t", "whitened_terms", "loo_scores", "warm_up", "TRI_INV_LEAF"]
+__all__ = ["tri_inverse", "lower_solve", "lower_solve_t", "uk_variance", "loo_scores", "warm_up", "TRI_INV_LEAF"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -177,14 +180,15 @@ def lower_solve_t(L, z):
 
 
 @_jit_sum
-def whitened_terms(Vt, hw):
-    """For V (m, c) given as its transpose Vt (c, m) C-ordered (V Fortran-ordered) and hw (m, 2): the
-    column sums of squares ||V_j||² (c,) and hw^T V (2, c), in one pass over V.  With V = L^-1 Ψ^T and
-    hw = L^-1 H these are the variance and drift terms of the predictor ((2.3) and its
-    universal-kriging term); with V = L^-1 they are diag Φ^-1 and (Φ^-1 H)^T."""
+def uk_variance(Vt, hw, hq, Ainv, chi2, scale):
+    """The variance of the refined predictors at c points, in one pass over V = L^-1 Ψ^T (m, c), given
+    as Vt (c, m) C-ordered (V Fortran-ordered, as dtrmm leaves it): for point j,
+    scale * (max(chi2 - ||V_j||², 0) + r_j^T Ainv r_j), r_j = hq_j - hw^T V_j, with hw = L^-1 H (m, 2),
+    hq (c, 2) the points' H_q rows and Ainv = (H^T Φ^-1 H)^-1: (2.3) clipped at 0 against round-off,
+    plus the universal-kriging drift term, times the interval scaling (1, the t factor or the
+    conformal one)."""
     c, m = Vt.shape
-    ss = np.empty(c)
-    r = np.empty((2, c))
+    out = np.empty(c)
     h0 = np.ascontiguousarray(hw[:, 0])
     h1 = np.ascontiguousarray(hw[:, 1])
     for j in range(c):
@@ -197,10 +201,10 @@ def whitened_terms(Vt, hw):
             s += vi * vi
             a += h0[i] * vi
             b += h1[i] * vi
-        ss[j] = s
-        r[0, j] = a
-        r[1, j] = b
-    return ss, r
+        r0 = hq[j, 0] - a
+        r1 = hq[j, 1] - b
+        out[j] = scale * (max(chi2 - s, 0.0) + r0 * (Ainv[0, 0] * r0 + Ainv[0, 1] * r1) + r1 * (Ainv[1, 0] * r0 + Ainv[1, 1] * r1))
+    return out
 
 
 @_jit_sum
@@ -262,7 +266,7 @@ def warm_up() -> None:
     for a in (Linv, hw, w, H):
         a.setflags(write=False)
     V = np.asfortranarray(Linv @ rng.standard_normal((8, 4)))
-    whitened_terms(V.T, hw)
     Ainv = np.eye(2)
     Ainv.setflags(write=False)
+    uk_variance(V.T, hw, np.ascontiguousarray(B[:4, :2]), Ainv, 1.0, 1.0)
     loo_scores(np.ascontiguousarray(Linv.T), hw, w, H, Ainv)

@@ -424,14 +424,13 @@ class ChannelPredictor:
                 else:
                     V = _tri_solve(self.chol, Psi.T)
                 if uk and V.flags.f_contiguous:
-                    # ||L⁻¹Ψ||² and (L⁻¹H)ᵀ(L⁻¹Ψ) in one compiled pass over V
-                    ss, hv = _linalg.whitened_terms(V.T, self.h_white)
-                else:
-                    ss, hv = np.einsum("ij,ij->j", V, V), (self.h_white.T @ V if uk else None)
-                vb = np.maximum(chi2 - ss, 0.0)
+                    # ||L⁻¹Ψ||², (L⁻¹H)ᵀ(L⁻¹Ψ) and the variance from them in one compiled pass over V
+                    var[a:b] = _linalg.uk_variance(V.T, self.h_white, np.ascontiguousarray(hq[a:b]), Ainv, chi2, scale)
+                    continue
+                vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
                 if uk:
                     # h - H^T Φ^-1 Ψ = h - (L^-1 H)^T (L^-1 Ψ)
-                    r = hq[a:b].T - hv  # (2, c)
+                    r = hq[a:b].T - self.h_white.T @ V  # (2, c)
                     vb += np.einsum("ic,ic->c", r, Ainv @ r)
                     vb *= scale
                 var[a:b] = vb
