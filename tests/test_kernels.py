@@ -175,7 +175,7 @@ def test_warm_up_compiles_every_kernel():
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
               K.exp_neg, K.spatial_blocks, K.gather_upper, LK.lower_solve,
-              LK.uk_variance, LK.lower_solve_t, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
+              LK.uk_variance, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
               K.tridiagonalize_blocks, K.fit_setup, K.link_design, LK.loo_scores):
         assert f.signatures, f.__name__
 
@@ -270,8 +270,8 @@ def test_fit_setup_and_link_design_match_numpy():
         np.testing.assert_allclose(r, y - H0 @ theta, rtol=0, atol=1e-10)
 
 
-def test_lower_solves_and_uk_variance_match_lapack_and_numpy():
-    """L^-1 B and L^-T z against LAPACK dtrtrs; the refined predictors' variance scale * (max(chi2 -
+def test_lower_solve_and_uk_variance_match_lapack_and_numpy():
+    """L^-1 B against LAPACK dtrtrs; the refined predictors' variance scale * (max(chi2 -
     ||V_j||², 0) + r^T Ainv r), r = hq_j - (L^-1 H)^T V_j, against numpy (with points clipped at 0)."""
     from scipy.linalg import blas, lapack
 
@@ -282,8 +282,6 @@ def test_lower_solves_and_uk_variance_match_lapack_and_numpy():
         B = rng.standard_normal((m, 3))
         got = LK.lower_solve(L, B)
         np.testing.assert_allclose(got, lapack.dtrtrs(L, np.asfortranarray(B), lower=1)[0], rtol=1e-12, atol=1e-14)
-        z = B[:, 0].copy()
-        np.testing.assert_allclose(LK.lower_solve_t(L, z), lapack.dtrtrs(L, z, lower=1, trans=1)[0], rtol=1e-12, atol=1e-14)
         Psi = rng.standard_normal((17, m))
         V = blas.dtrmm(1.0, L, np.asfortranarray(Psi.T), lower=1)  # Fortran-ordered (m, 17), as the predictor's
         hw = rng.standard_normal((m, 2))

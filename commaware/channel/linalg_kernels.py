@@ -7,7 +7,6 @@
   sub-block and paid ~5 µs per call: this is 25-30 % faster than that at m = 240-640, and 1.3-2.2x
   faster than OpenBLAS' dtrtri on the whole matrix there (one BLAS thread; the same from m ~ 1,000);
 * :func:`lower_solve` — L^-1 B, B with a few columns (forward substitution, column-oriented);
-* :func:`lower_solve_t` — L^-T z (back substitution);
 * :func:`uk_variance` — the refined predictors' variance from ||L^-1 Ψ_j||² and (L^-1 H)^T (L^-1 Ψ), in
   one pass over L^-1 Ψ;
 * :func:`loo_scores` — the leave-one-out scores of "prob_plsh_cq" from diag Φ^-1 and Φ^-1 H, in one
@@ -30,7 +29,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["tri_inverse", "lower_solve", "lower_solve_t", "uk_variance", "loo_scores", "warm_up", "TRI_INV_LEAF"]
+__all__ = ["tri_inverse", "lower_solve", "uk_variance", "loo_scores", "warm_up", "TRI_INV_LEAF"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -162,24 +161,6 @@ def lower_solve(L, B):
 
 
 @_jit_sum
-def lower_solve_t(L, z):
-    """x = L^-T z (back substitution) for lower-triangular L, Fortran-ordered (dpotrf's factor): x_j =
-    (z_j - L[j+1:, j] . x[j+1:]) / L_jj, a dot product with a contiguous column of L per step (in
-    vector lanes, reassociated).  No check of L's diagonal (the caller's factor is positive definite)."""
-    m = z.shape[0]
-    x = z.copy()
-    Lt = L.T  # C-ordered view: row j of Lt = column j of L
-    for j in range(m - 1, -1, -1):
-        col = Lt[j, j + 1:]
-        xs = x[j + 1:]
-        acc = 0.0
-        for i in range(col.shape[0]):
-            acc += col[i] * xs[i]
-        x[j] = (x[j] - acc) / Lt[j, j]
-    return x
-
-
-@_jit_sum
 def uk_variance(Vt, hw, hq, Ainv, chi2, scale):
     """The variance of the refined predictors at c points, in one pass over V = L^-1 Ψ^T (m, c), given
     as Vt (c, m) C-ordered (V Fortran-ordered, as dtrmm leaves it): for point j,
@@ -259,7 +240,6 @@ def warm_up() -> None:
     Linv, _ = tri_inverse(L, 2)
     B = np.ascontiguousarray(rng.standard_normal((8, 3)))
     lower_solve(L, B)
-    lower_solve_t(L, np.ascontiguousarray(B[:, 0]))
     hw = np.ascontiguousarray(B[:, :2])
     w = B[:, 0].copy()
     H = np.ascontiguousarray(B[:, 1:])

@@ -297,9 +297,10 @@ class ChannelPredictor:
             # L⁻¹ [Y - Hθ, H]: compiled forward substitution for a Fortran-ordered factor (dpotrf's; a
             # user's chol from from_cholesky may be C-ordered: LAPACK)
             Z = _linalg.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
-        # Φ⁻¹ (Y - Hθ) = L⁻ᵀ [L⁻¹ (Y - Hθ)]: compiled back substitution for a Fortran-ordered factor
-        z0 = np.ascontiguousarray(Z[:, 0])
-        w = _linalg.lower_solve_t(L, z0) if L.flags.f_contiguous else _tri_solve(L, z0, trans=1)
+        # Φ⁻¹ (Y - Hθ) = L⁻ᵀ [L⁻¹ (Y - Hθ)] by LAPACK (a compiled back substitution in vector lanes
+        # is ~15 µs faster at m = 300 but sums in another order: every prediction downstream would move
+        # by round-off for < 1 % of a fold)
+        w = _tri_solve(L, Z[:, 0], trans=1)
         Hw = np.ascontiguousarray(Z[:, 1:])
         A = Hw.T @ Hw
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
