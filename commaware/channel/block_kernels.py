@@ -96,9 +96,9 @@ def gather_upper(R, idx):
 
 
 @_jit_sum
-def _tridiagonalize_into(Ru, idx, Y, d, e, Z):
+def _tridiagonalize_into(Ru, idx, Y, yrows, d, e, Z):
     """The Householder tridiagonalisation of :func:`tridiagonalize` written into d, e (n,) and Z
-    (n, 3) (views of the caller's stacked arrays); Y (n, 3) is the block's [y, H]."""
+    (n, 3) (views of the caller's stacked arrays); the block's [y, H] is Y[yrows] (n, 3)."""
     n = idx.shape[0]
     A = np.empty((n, n))
     for a in range(n):
@@ -108,7 +108,7 @@ def _tridiagonalize_into(Ru, idx, Y, d, e, Z):
     W = np.empty((3, n))  # Y^T: the columns of the block's [y, H] contiguous
     for a in range(n):
         for cc in range(3):
-            W[cc, a] = Y[a, cc]
+            W[cc, a] = Y[yrows[a], cc]
     v = np.empty(n)
     w = np.empty(n)
     p = np.empty(n)
@@ -230,7 +230,7 @@ def tridiagonalize(Ru, idx, Y):
     d = np.empty(n)
     e = np.empty(n)
     Z = np.empty((n, 3))
-    _tridiagonalize_into(Ru, idx, Y, d, e, Z)
+    _tridiagonalize_into(Ru, idx, Y, np.arange(n), d, e, Z)
     return d, e, Z
 
 
@@ -249,9 +249,5 @@ def tridiagonalize_blocks(Ru, perm, offsets, Y):
         a0 = offsets[b]
         a1 = offsets[b + 1]
         idx = perm[a0:a1]
-        Yb = np.empty((a1 - a0, 3))
-        for i in range(a1 - a0):
-            for cc in range(3):
-                Yb[i, cc] = Y[idx[i], cc]
-        _tridiagonalize_into(Ru, idx, Yb, D[a0:a1], E[a0:a1], Z[a0:a1])
+        _tridiagonalize_into(Ru, idx, Y, idx, D[a0:a1], E[a0:a1], Z[a0:a1])
     return D, E, Z
