@@ -447,12 +447,19 @@ def _pinned_case(m: int, seed: int, beta_m: float):
 )
 def test_fit_predict_fast_pinned_outputs(m, seed, beta_m):
     """Regression pin: fitted params, tau, REML objective and the prob_plsh_ukt / prob_plsh
-    predictions of fit_predict_fast are unchanged (1e-9 relative) by the speed work."""
+    predictions of fit_predict_fast are unchanged (1e-9 relative) by the speed work.  The pin is of
+    the variogram beta (beta_rule="variogram", the rule the pins were taken with); the default rule
+    "select" gives the same fit wherever it compared nothing, else a REML objective no higher."""
     from commaware.channel.predict import fit_predict_fast
 
     ref = _PINNED_FAST[f"{m}_{seed}"]
     train, test = _pinned_case(m, seed, beta_m)
-    fit, pred = fit_predict_fast(train)
+    sel, _ = fit_predict_fast(train)
+    fit, pred = fit_predict_fast(train, beta_rule="variogram")
+    if sel.diagnostics["beta_checked"]:
+        assert sel.diagnostics["objective"] <= fit.diagnostics["objective"] + 1e-9
+    else:
+        assert sel.params == fit.params
     p = fit.params
     got = [p.alpha_db, p.n_pl, p.xi2_db, p.beta_m, p.rho2_db]
     np.testing.assert_allclose(got, ref["params"], rtol=1e-9, atol=0)

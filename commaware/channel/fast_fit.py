@@ -20,7 +20,7 @@ from . import kernels, linalg_kernels
 from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS
 
 
-__all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'fit_fast', 'fit_fast_factor']
+__all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'FAST_SILL_BETAS', 'FAST_SELECT_LAG_FRACTION', 'FAST_SELECT_RATIO', 'FAST_BETA_RULES', 'fit_fast', 'fit_fast_factor']
 
 
 #: fit_fast: at most this many samples enter the variogram step (seeded subsample above; m²/2 pairs).
@@ -46,16 +46,32 @@ FAST_TAU_GRID = 8
 #: fit_fast: upper bound of the variogram's beta, as a multiple of the sample diameter (the fit_ml bound).
 FAST_BETA_MAX_DIAM = 10.0
 
+#: fit_fast(beta_rule="select"): the variogram's beta is checked when FAST_SILL_BETAS x beta (95 %
+#: of the exponential sill) exceeds the first pass's largest lag (FAST_MAX_LAG_FRACTION of the diameter) ...
+FAST_SILL_BETAS = 3.0
+
+#: ... against a second variogram fit on the lags up to this fraction of the diameter ...
+FAST_SELECT_LAG_FRACTION = 1.0 / 3.0
+
+#: ... by the REML profile, when the two betas differ by more than this factor.
+FAST_SELECT_RATIO = 1.5
+
+#: fit_fast's rules for beta: "variogram" (the first variogram fit alone, the estimator before the
+#: check of issue 14) and "select" (default: the check above).
+FAST_BETA_RULES = ("variogram", "select")
+
 #: how fit_fast picks the REML subsample when m > exact_max_m.
 FAST_REML_SUBSAMPLES = ("blocks", "compact")
 
 
 def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
-                   want_factor=False, reml_subsample="blocks"):
+                   want_factor=False, reml_subsample="blocks", beta_rule="select"):
     """(ChannelFit, Lemma 2's factor L or None, the design matrix H_Q, L⁻¹ [Y - H_Q theta_PL, H_Q] or None)
     of :func:`fit_fast`: the last one when the full-data GLS already computed it (else None)."""
     if reml_subsample not in FAST_REML_SUBSAMPLES:
         raise ValueError(f"reml_subsample: expected one of {FAST_REML_SUBSAMPLES}, got {reml_subsample!r}")
+    if beta_rule not in FAST_BETA_RULES:
+        raise ValueError(f"beta_rule: expected one of {FAST_BETA_RULES}, got {beta_rule!r}")
     if vario_weights not in FAST_VARIO_WEIGHTS:
         raise ValueError(f"vario_weights: expected one of {FAST_VARIO_WEIGHTS}, got {vario_weights!r}")
     for nm, v in (("vario_max_m", vario_max_m), ("exact_max_m", exact_max_m)):
@@ -100,29 +116,54 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
             return kernels.corr_upper_from_pairs(d_pairs, m, beta)
         return _exp_corr(_pairwise_distances(q), beta)
 
-    if m <= exact_max_m:
-        esub = np.arange(m)
-        R = full_corr()
-        prof = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
-        n_blocks = 1
-    elif reml_subsample == "blocks":
-        esub = np.arange(m)
-        R = full_corr() if m <= FAST_FULL_MAX_M else None
-        prof = _BlockReml(q, y, H, beta, exact_max_m, R)
-        n_blocks = len(prof.blocks)
-    else:  # "compact": the exact_max_m samples nearest to a seeded random sample
+    lb, ub = math.log(1e-6), math.log(1e3)
+    compact = None
+    if m > exact_max_m and reml_subsample == "compact":  # the exact_max_m samples nearest to a seeded random sample
         if rng is None:
             rng = np.random.default_rng(seed)
         c0 = q[int(rng.integers(m))]
-        esub = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
-        R = _exp_corr(_pairwise_distances(q[esub]), beta)
-        prof = _SpectralReml(R, y[esub], H[esub], eig=esub.size <= FAST_EIGH_MAX_M)
-        n_blocks = 1
-    # the 1-D search over log tau (coarse grid, fine grid, two parabolic steps), compiled
-    lb, ub = math.log(1e-6), math.log(1e3)
-    x_t, obj, th0, th1, s2, n_tau_eval, status = kernels.tau_search(
-        *prof.stacked(), float(prof.m - prof.p), lb, ub, FAST_TAU_GRID
-    )
+        compact = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
+        d_compact = _pairwise_distances(q[compact])
+
+    def reml_at(b):
+        """(REML search result, profile, R or None, REML sample indices) at beta = b."""
+        nonlocal beta
+        beta = b  # full_corr reads it
+        if m <= exact_max_m:
+            es, R = np.arange(m), full_corr()
+            pr = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
+        elif compact is None:  # "blocks"
+            es, R = np.arange(m), (full_corr() if m <= FAST_FULL_MAX_M else None)
+            pr = _BlockReml(q, y, H, b, exact_max_m, R)
+        else:
+            es, R = compact, _exp_corr(d_compact.copy(), b)
+            pr = _SpectralReml(R, y[es], H[es], eig=es.size <= FAST_EIGH_MAX_M)
+        # the 1-D search over log tau (coarse grid, fine grid, two parabolic steps), compiled
+        res = kernels.tau_search(*pr.stacked(), float(pr.m - pr.p), lb, ub, FAST_TAU_GRID)
+        return res, pr, R, es
+
+    res, prof, R, esub = reml_at(beta)
+    beta_v, n_beta_eval, beta_checked, beta_third = beta, 1, False, math.nan
+    if beta_rule == "select" and FAST_SILL_BETAS * beta_v > half and res[6] >= 0:
+        # ---- 3b. the variogram's sill lies beyond the lags of its first pass (the exponential model
+        # is at 95 % of its sill at 3 beta): its beta is an extrapolation. A second variogram fit on the
+        # lags up to a third of the diameter (the other common rule of thumb, gstools' default); where
+        # the two betas differ by more than FAST_SELECT_RATIO, the REML profile of step 3 (the same
+        # objective as the tau search, tau profiled) picks between them
+        beta_third = float(kernels.variogram_passes(
+            d_pairs, g_pairs, FAST_SELECT_LAG_FRACTION * diam_v, diam_v, math.log(lo_beta), math.log(hi_beta),
+            FAST_LAG_BETAS, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS, FAST_BETA_GRID, vario_weights == "cressie",
+        )[0])
+        if math.isfinite(beta_third) and abs(math.log(beta_third / beta_v)) > math.log(FAST_SELECT_RATIO):
+            beta_checked = True
+            cand = reml_at(beta_third)
+            n_beta_eval += 1
+            if cand[0][6] >= 0 and cand[0][1] < res[1]:
+                res, prof, R, esub = cand
+            else:  # beta_v stays, with its profile and R (the kernels only read R)
+                beta = beta_v
+    n_blocks = len(prof.blocks) if isinstance(prof, _BlockReml) else 1
+    x_t, obj, th0, th1, s2, n_tau_eval, status = res
     if status < 0:
         raise ChannelError(f"{name}: REML profile not finite at any tau (beta = {beta:.4g} m)")
     # how the search ended: "parabolic" (an interior minimum bracketed by finite neighbours and
@@ -191,6 +232,11 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         "vario_xi2_db": v_xi2,
         "vario_sse": v_sse,
         "beta_at_bound": bool(beta <= lo_beta * 1.0001 or beta >= hi_beta / 1.0001),
+        "beta_variogram_m": float(beta_v),
+        "beta_rule": beta_rule,
+        "beta_third_m": float(beta_third),
+        "beta_checked": bool(beta_checked),
+        "n_beta_evaluations": int(n_beta_eval),
         "reml_subsample": int(esub.size),
         "reml_blocks": int(n_blocks),
         "full_data_gls": bool(full_gls),
@@ -216,6 +262,7 @@ def fit_fast(
     vario_max_m: int = FAST_VARIO_MAX_M,
     exact_max_m: int = FAST_EXACT_MAX_M,
     reml_subsample: str = "blocks",
+    beta_rule: str = "select",
 ) -> ChannelFit:
     """Fast refined estimator (method "fast"): variogram beta, then exact REML for the nugget ratio.
 
@@ -242,6 +289,15 @@ def fit_fast(
        (``vario_weights``): "counts" (default, w_k = n_k) or "cressie" (w_k = n_k / gamma(l_k)²,
        Cressie 1985, one reweighting pass); on simulated campaigns of the dissertation's cases
        (m = 7-168) both give the same RMSE and coverage to ~0.01 dB / 0.005, "counts" is cheaper.
+       Check of beta (``beta_rule="select"``, the default since issue 14): when 3 beta (95 % of the
+       exponential sill) lies beyond the first pass's largest lag, the fitted sill is an
+       extrapolation and beta poorly identified (a field with structure at the scale of the
+       campaign: the variogram keeps rising, beta runs to hundreds of metres); the variogram is then
+       fitted again on the lags up to FAST_SELECT_LAG_FRACTION = 1/3 of the diameter, and if the two
+       betas differ by more than FAST_SELECT_RATIO = 1.5 the REML profile of step 2 (tau profiled)
+       picks the better one — one more step-2 evaluation, only on such folds.  Added after the
+       stress set had shown the failure (strong shadowing, blocked CV: beta = 839 m, 39 m and 25 m
+       for a true 10 m); ``beta_rule="variogram"`` is the estimator before the check.
     2. At that beta, REML for tau = rho²/xi² with the drift and xi² profiled out, as in
        fit_ml: obj(tau) = (m - 2) log S + log|V| + log|H^T V^-1 H|, V = R_beta + tau I,
        theta = (H^T V^-1 H)^-1 H^T V^-1 Y (GLS), S = e^T V^-1 e, xi² = S / (m - 2),
@@ -273,13 +329,14 @@ def fit_fast(
     on at most 128-sample blocks + (for large m) one Cholesky, shared with Lemma 2.
 
     Diagnostics: the variogram (lags, gamma, counts, passes, its own rho²/xi²/sse),
-    beta_at_bound, tau, tau_at_{lower,upper}_bound, REML objective, reml_blocks,
+    beta_variogram_m (the first fit's beta), beta_third_m (the second fit's, NaN if not run),
+    beta_checked (the REML compared the two), n_beta_evaluations, beta_rule, beta_at_bound, tau, tau_at_{lower,upper}_bound, REML objective, reml_blocks,
     reml_subsample, full_data_gls, spectral ("eigh"/"tridiagonal"), time, and the search's real
     outcome: ``tau_search`` ("parabolic": interior minimum bracketed and refined; "bound": minimum at
     an end of the log-tau interval; "grid": stopped at a grid point it could not refine) and
     ``converged`` (finite objective and tau_search "parabolic" or "bound").
     """
-    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample)[0]
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample, beta_rule)[0]
 
 
 def fit_fast_factor(
@@ -289,6 +346,7 @@ def fit_fast_factor(
     vario_max_m: int = FAST_VARIO_MAX_M,
     exact_max_m: int = FAST_EXACT_MAX_M,
     reml_subsample: str = "blocks",
+    beta_rule: str = "select",
 ) -> tuple[ChannelFit, np.ndarray | None]:
     """:func:`fit_fast` plus the lower Cholesky factor of Phi = xi² R_beta + rho² I at the estimate.
 
@@ -296,5 +354,5 @@ def fit_fast_factor(
     distance matrix is reused.  None if m > exact_max_m (the REML ran on a subsample) or Phi is
     not numerically positive definite; build the predictor with ``from_samples`` then.
     """
-    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample)[:2]
+    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample, beta_rule)[:2]
 

@@ -71,6 +71,7 @@ unchanged) and holds the evaluation of methods on measured campaigns and its sum
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -126,8 +127,11 @@ REPEAT_BELOW_S = 0.5
 
 #: the parameter fitters a method name may start with ("<fitter>/<predictor>"); "fast" is
 #: ``fit.fit_fast`` (evaluated through ``predict.fit_predict_fast``: one factorisation shared by
-#: the fit and Lemma 2).
-FITTERS = ("lemma1", "ml", "fast")
+#: the fit and Lemma 2); "fastvario" is the same with ``beta_rule="variogram"`` — the estimator
+#: before the beta check of issue 14, kept in the comparison for its claims (``*_variogram_beta``).
+FITTERS = ("lemma1", "ml", "fast", "fastvario")
+#: the keyword arguments of fit_predict_fast behind each fast fitter
+FAST_FITTER_KWARGS = {"fast": {}, "fastvario": {"beta_rule": "variogram"}}
 #: the refined estimator + predictor that the real-data claims (accuracy, coverage, speed) are
 #: checked on: the method declared in the claims registry, ``commaware.claims.ch2.METHOD`` — fit_fast
 #: (variogram beta + exact/block REML tau) with the conformal leave-one-out interval "prob_plsh_cq".
@@ -174,8 +178,8 @@ def _fitter(name: str, extra: Mapping | None = None):
         return _fit.fit_lemma1
     if name == "ml":
         return _fit.fit_ml
-    if name == "fast":
-        return _fit.fit_fast
+    if name in FAST_FITTER_KWARGS:
+        return functools.partial(_fit.fit_fast, **FAST_FITTER_KWARGS[name])
     raise ValueError(f"methods: unknown fitter {name!r}, expected one of {FITTERS}")
 
 
@@ -317,10 +321,10 @@ def evaluate_methods(
                                  timing_runs=f"{n_fit}+{n_pred}"))
                 continue
             if fitter not in fitted:
-                if fitter == "fast" and not (fitters and "fast" in fitters):
+                if fitter in FAST_FITTER_KWARGS and not (fitters and fitter in fitters):
                     # fit + Lemma 2 factorisation in one pass (one O(m³) step shared)
-                    def run_fit(train=train):
-                        return fit_predict_fast(train)
+                    def run_fit(train=train, kw=FAST_FITTER_KWARGS[fitter]):
+                        return fit_predict_fast(train, **kw)
                 else:
                     def run_fit(train=train, fitter=fitter):
                         fit = _fitter(fitter, fitters)(train)
@@ -476,6 +480,8 @@ DEFAULT_METHODS = (
     "fast/prob_plsh_uk",
     "fast/prob_plsh_ukt",
     "fast/prob_plsh_cq",
+    "fastvario/prob_plsh_ukt",
+    "fastvario/prob_plsh_cq",
     GSTOOLS_METHOD,
 )
 

@@ -33,10 +33,11 @@ import pandas as pd
 
 from ..claims import evaluate, not_computed
 from ..claims.ch2 import (MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP, RMSE_TOLERANCE_DB,
-                          T_INTERVAL_METHOD)
+                          T_INTERVAL_METHOD, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
 from .comparison import paired_summary
 
-__all__ = ["real_data_claims", "stress_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND"]
+__all__ = ["real_data_claims", "stress_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
+           "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX"]
 
 REAL_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
                   "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
@@ -93,14 +94,14 @@ def _coverage_claim(claim_id: str, df: pd.DataFrame, method: str) -> dict[str, A
                              "beyond_3p29_gaussian": TAIL_NOMINAL})
 
 
-def _paired(df: pd.DataFrame):
-    """The paired summary of METHOD (with a ``group`` label), fold counts, failure counts and sentence."""
-    ps = paired_summary(df, METHOD)
+def _paired(df: pd.DataFrame, method: str):
+    """The paired summary of ``method`` (with a ``group`` label), fold counts, failure counts and sentence."""
+    ps = paired_summary(df, method)
     ps = ps.assign(group=[_group(r) for _, r in ps.iterrows()])
     n_paired, n_folds = int(ps["n_paired"].sum()), int(ps["n_folds"].sum())
     fail_counts = {g: {"method": int(a), "gstools": int(b), "either": int(c)}
                    for g, a, b, c in zip(ps.group, ps.n_failed_method, ps.n_failed_gstools, ps.n_failed_either)}
-    failed = "; ".join(f"{g}: {METHOD} failed on {a}, gstools on {b} of {n} folds"
+    failed = "; ".join(f"{g}: {method} failed on {a}, gstools on {b} of {n} folds"
                        for g, a, b, n in zip(ps.group, ps.n_failed_method, ps.n_failed_gstools, ps.n_folds) if a or b)
     failed = f"Folds where a method failed (counted, kept out of the paired statistic): {failed}." if failed else None
     return ps, n_paired, n_folds, fail_counts, failed
@@ -112,18 +113,18 @@ def _why(*parts):
 
 
 def _accuracy_claim(claim_id: str, ps: pd.DataFrame, bar_db: float, n_paired: int, n_folds: int,
-                    fail_counts, failed) -> dict[str, Any]:
+                    fail_counts, failed, method: str) -> dict[str, Any]:
     """Max over groups of the paired mean RMSE(method) − RMSE(gstools) against ``bar_db``."""
     diff = ps.set_index("group")["paired_mean_rmse_diff_db"]
     worst = diff.idxmax() if diff.notna().any() else None
     measured = float(diff.max()) if worst is not None else None
     why = None
     if worst is None:
-        why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds."
+        why = f"{method} and gstools both succeeded on none of the {n_folds} folds."
     elif measured > bar_db:
         r = ps.set_index("group").loc[worst]
         n_above = int((diff > bar_db).sum())
-        why = (f"{worst}: {METHOD}'s RMSE exceeds gstools' by {measured:+.4f} dB on average over {int(r.n_paired)} "
+        why = (f"{worst}: {method}'s RMSE exceeds gstools' by {measured:+.4f} dB on average over {int(r.n_paired)} "
                f"paired folds (95 % bootstrap interval of the mean [{r.rmse_diff_ci_low:+.4f}, "
                f"{r.rmse_diff_ci_high:+.4f}] dB; mean RMSE {r.mean_rmse_method_db:.3f} vs {r.mean_rmse_gstools_db:.3f} "
                f"dB); {n_above} of {len(diff)} groups are above {bar_db:+g} dB.")
@@ -132,11 +133,11 @@ def _accuracy_claim(claim_id: str, ps: pd.DataFrame, bar_db: float, n_paired: in
         spread={g: {"mean_diff_db": float(v), "ci95": [float(a), float(b)]}
                 for g, v, a, b in zip(ps.group, ps.paired_mean_rmse_diff_db, ps.rmse_diff_ci_low, ps.rmse_diff_ci_high)},
         n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
-        details={"method": METHOD, "bar_db": bar_db, "failed_folds": fail_counts})
+        details={"method": method, "bar_db": bar_db, "failed_folds": fail_counts})
 
 
-def _speed_details(ps: pd.DataFrame, fail_counts) -> dict[str, Any]:
-    return {"method": METHOD, "statistic": "median over folds of time(gstools)/time(method), both successful",
+def _speed_details(ps: pd.DataFrame, fail_counts, method: str) -> dict[str, Any]:
+    return {"method": method, "statistic": "median over folds of time(gstools)/time(method), both successful",
             "q05_min_over_groups": float(ps["q05_speed_ratio"].min()) if ps["q05_speed_ratio"].notna().any()
             else None,
             "failed_folds": fail_counts,
@@ -151,14 +152,14 @@ def _speed_spread(ps: pd.DataFrame) -> dict[str, Any]:
 
 
 def _speed_margin_claim(claim_id: str, ps: pd.DataFrame, n_paired: int, n_folds: int, fail_counts,
-                        failed) -> dict[str, Any]:
+                        failed, method: str) -> dict[str, Any]:
     """In every group: median ratio ≥ MARGIN_MEDIAN_SPEEDUP and 5 % quantile ≥ MARGIN_Q05_SPEEDUP (issue 14)."""
     g = ps.set_index("group")
     med, q05 = g["median_speed_ratio"], g["q05_speed_ratio"]
     measured = None
     why = None
     if not med.notna().any():
-        why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds, no paired time ratio."
+        why = f"{method} and gstools both succeeded on none of the {n_folds} folds, no paired time ratio."
     else:
         measured = {"min_median": float(med.min()), "min_q05": float(q05.min()),
                     "group_min_median": str(med.idxmin()), "group_min_q05": str(q05.idxmin())}
@@ -168,62 +169,75 @@ def _speed_margin_claim(claim_id: str, ps: pd.DataFrame, n_paired: int, n_folds:
                    f"≥ {MARGIN_Q05_SPEEDUP:g}×): " + "; ".join(
                        f"{k}: median {r.median_speed_ratio:.2f}×, 5 % quantile {r.q05_speed_ratio:.2f}× over "
                        f"{int(r.n_paired)} paired folds (median time per fold {1e3 * r.median_time_gstools_s:.1f} ms "
-                       f"gstools, {1e3 * r.median_time_method_s:.1f} ms {METHOD})"
+                       f"gstools, {1e3 * r.median_time_method_s:.1f} ms {method})"
                        for k, r in bad.sort_values("median_speed_ratio").iterrows()) + ".")
     return evaluate(claim_id, measured, spread=_speed_spread(ps), n_draws=n_paired, why=_why(why, failed),
-                    n_solved=n_paired, n_total=n_folds, details=_speed_details(ps, fail_counts))
+                    n_solved=n_paired, n_total=n_folds, details=_speed_details(ps, fail_counts, method))
 
 
-def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method: str = METHOD,
+                     t_method: str = T_INTERVAL_METHOD, suffix: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
     """The real-data claims (``REAL_CLAIM_IDS``) from the per-fold rows ``df`` (None/empty: all ``not computed``).
 
-    Returns the claim results and the paired summary table of the declared method (None when absent).
+    ``method``/``t_method``: the methods under test (default: the declared ones); ``suffix`` is appended
+    to every claim id (``VARIOGRAM_SUFFIX``: the same claims on the estimator before the beta check).
+    Returns the claim results and the paired summary table of ``method`` (None when absent).
     """
+    ids = [cid + suffix for cid in REAL_CLAIM_IDS]
     if df is None or not len(df):
         reason = reason_absent or "no real-data cross-validation ran, nothing to compare against gstools"
-        return [not_computed(cid, reason) for cid in REAL_CLAIM_IDS], None
-    ps, n_paired, n_folds, fail_counts, failed = _paired(df)
-    claims = [_accuracy_claim("ch2.matches_gstools_on_real_data", ps, 0.0, n_paired, n_folds, fail_counts, failed)]
+        return [not_computed(cid, reason) for cid in ids], None
+    if method not in set(df["method"]):
+        return [not_computed(cid, f"the comparison has no rows of method {method!r}") for cid in ids], None
+    ps, n_paired, n_folds, fail_counts, failed = _paired(df, method)
+    claims = [_accuracy_claim("ch2.matches_gstools_on_real_data" + suffix, ps, 0.0, n_paired, n_folds, fail_counts, failed,
+                              method)]
     # ---- coverage of the declared method, and of the original t interval
-    claims.append(_coverage_claim("ch2.real_data_coverage", df, METHOD))
-    claims.append(_coverage_claim("ch2.real_data_coverage_t", df, T_INTERVAL_METHOD))
+    claims.append(_coverage_claim("ch2.real_data_coverage" + suffix, df, method))
+    claims.append(_coverage_claim("ch2.real_data_coverage_t" + suffix, df, t_method))
     # ---- speed: median of the per-fold paired ratio, worst group
     med = ps.set_index("group")["median_speed_ratio"]
     slow = med.idxmin() if med.notna().any() else None
     measured = float(med.min()) if slow is not None else None
     why = None
     if slow is None:
-        why = f"{METHOD} and gstools both succeeded on none of the {n_folds} folds, no paired time ratio."
+        why = f"{method} and gstools both succeeded on none of the {n_folds} folds, no paired time ratio."
     elif measured < MIN_PAIRED_SPEEDUP:
         r = ps.set_index("group").loc[slow]
         n_below = int((med < MIN_PAIRED_SPEEDUP).sum())
-        why = (f"{slow}: the median per-fold ratio time(gstools)/time({METHOD}) is {measured:.2f}× < "
+        why = (f"{slow}: the median per-fold ratio time(gstools)/time({method}) is {measured:.2f}× < "
                f"{MIN_PAIRED_SPEEDUP:g} over {int(r.n_paired)} paired folds (5 % quantile {r.q05_speed_ratio:.2f}×; "
                f"median time per fold {1e3 * r.median_time_gstools_s:.2f} ms for gstools, "
-               f"{1e3 * r.median_time_method_s:.2f} ms for {METHOD}); {n_below} of {len(med)} groups below the bar.")
+               f"{1e3 * r.median_time_method_s:.2f} ms for {method}); {n_below} of {len(med)} groups below the bar.")
     claims.append(evaluate(
-        "ch2.faster_than_gstools", measured, spread=_speed_spread(ps),
+        "ch2.faster_than_gstools" + suffix, measured, spread=_speed_spread(ps),
         n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
-        details=_speed_details(ps, fail_counts)))
+        details=_speed_details(ps, fail_counts, method)))
     # ---- issue 14, point 2: the margin rules
-    claims.append(_speed_margin_claim("ch2.faster_than_gstools_margin", ps, n_paired, n_folds, fail_counts, failed))
-    claims.append(_accuracy_claim("ch2.matches_gstools_within_0p05", ps, RMSE_TOLERANCE_DB, n_paired, n_folds,
-                                  fail_counts, failed))
+    claims.append(_speed_margin_claim("ch2.faster_than_gstools_margin" + suffix, ps, n_paired, n_folds, fail_counts,
+                                      failed, method))
+    claims.append(_accuracy_claim("ch2.matches_gstools_within_0p05" + suffix, ps, RMSE_TOLERANCE_DB, n_paired, n_folds,
+                                  fail_counts, failed, method))
     return claims, ps.drop(columns="group")
 
 
-def stress_claims(df: pd.DataFrame | None, reason_absent: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+def stress_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method: str = METHOD,
+                  suffix: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
     """The stress-set claims (``STRESS_CLAIM_IDS``) from the per-fold rows of the stress comparison.
 
     ``df``: rows of :func:`commaware.channel.stress_quality.stress_comparison` (dataset "stress",
     campaign, scheme, link = campaign/seed, fold). Groups are campaign × scheme, folds pooled over seeds.
-    Returns the claims and the paired summary of the declared method (None when absent).
+    ``method``/``suffix`` as in :func:`real_data_claims`.
+    Returns the claims and the paired summary of ``method`` (None when absent).
     """
+    ids = [cid + suffix for cid in STRESS_CLAIM_IDS]
     if df is None or not len(df):
         reason = reason_absent or "the stress comparison did not run (channel.stress.enabled is off)"
-        return [not_computed(cid, reason) for cid in STRESS_CLAIM_IDS], None
-    ps, n_paired, n_folds, fail_counts, failed = _paired(df)
-    claims = [_speed_margin_claim("ch2.stress_speed_margin", ps, n_paired, n_folds, fail_counts, failed),
-              _accuracy_claim("ch2.stress_accuracy", ps, RMSE_TOLERANCE_DB, n_paired, n_folds, fail_counts, failed),
-              _coverage_claim("ch2.stress_coverage", df, METHOD)]
+        return [not_computed(cid, reason) for cid in ids], None
+    if method not in set(df["method"]):
+        return [not_computed(cid, f"the comparison has no rows of method {method!r}") for cid in ids], None
+    ps, n_paired, n_folds, fail_counts, failed = _paired(df, method)
+    claims = [_speed_margin_claim(ids[0], ps, n_paired, n_folds, fail_counts, failed, method),
+              _accuracy_claim(ids[1], ps, RMSE_TOLERANCE_DB, n_paired, n_folds, fail_counts, failed, method),
+              _coverage_claim(ids[2], df, method)]
     return claims, ps.drop(columns="group")

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from ..claims.ch2 import METHOD, T_INTERVAL_METHOD
+from ..claims.ch2 import METHOD, T_INTERVAL_METHOD, VARIOGRAM_METHOD
 from .comparison import GSTOOLS_METHOD
 from .splits import BLOCK_FACTOR, MIN_BLOCK_M, blocked_kfold_splits, cv_block_size_m
 from .stress import STRESS_NAMES, stress_campaigns
@@ -33,8 +33,9 @@ from .types import LinkSamples
 __all__ = ["stress_comparison", "STRESS_METHODS"]
 
 #: the methods of the stress comparison: the declared one, gstools, the t interval it replaced, and the
-#: plain Lemma 2 predictor of the same fit and of Lemma 1 for reference
-STRESS_METHODS = (METHOD, T_INTERVAL_METHOD, "fast/prob_plsh", "lemma1/prob_plsh", GSTOOLS_METHOD)
+#: plain Lemma 2 predictor of the same fit and of Lemma 1 for reference, and the declared method before
+#: the beta check of issue 14 (VARIOGRAM_METHOD, for the claims kept on it)
+STRESS_METHODS = (METHOD, T_INTERVAL_METHOD, "fast/prob_plsh", VARIOGRAM_METHOD, "lemma1/prob_plsh", GSTOOLS_METHOD)
 
 
 def _subset(samples: LinkSamples, max_points: int | None, rng: np.random.Generator) -> LinkSamples:

@@ -286,12 +286,20 @@ def summarise_stage(
         folds, "no real-data cross-validation ran: the real datasets are absent or disabled "
                "(channel.real.enabled), so there is nothing to compare against gstools")
     claims += real_claims
-    from .real_claims import stress_claims
+    from .real_claims import VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD, stress_claims
+
+    # the same claims on the estimator before issue 14's beta check (kept beside the changed ones)
+    claims += real_data_claims(
+        folds, "no real-data cross-validation ran: the real datasets are absent or disabled (channel.real.enabled)",
+        method=VARIOGRAM_METHOD, t_method=VARIOGRAM_T_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
 
     stress_folds = pd.read_csv(stress_quality) if stress_quality else None
     s_claims, stress_paired = stress_claims(
         stress_folds, "the stress comparison did not run: channel.stress.enabled is off in this configuration")
     claims += s_claims
+    claims += stress_claims(
+        stress_folds, "the stress comparison did not run: channel.stress.enabled is off in this configuration",
+        method=VARIOGRAM_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",

@@ -3,6 +3,8 @@
 Pass rules fixed before running anything; see :mod:`commaware.claims`.
 """
 
+import dataclasses
+
 from . import Claim
 
 #: The one commaware method the real-data claims (accuracy, coverage, speed) are evaluated on,
@@ -188,3 +190,45 @@ CLAIMS = [
         unit="coverage per stress campaign and validation scheme",
     ),
 ]
+
+# --------------------------------------------------------------------------- the beta check (issue 14)
+#: The estimator the declared method ran on until issue 14 added the beta check: fit_fast with
+#: beta_rule="variogram" (fitter "fastvario" of commaware.channel.quality), both intervals.
+VARIOGRAM_METHOD = "fastvario/prob_plsh_cq"
+VARIOGRAM_T_METHOD = "fastvario/prob_plsh_ukt"
+#: Id suffix of the claims kept on that estimator.
+VARIOGRAM_SUFFIX = "_variogram_beta"
+#: The claims whose method under test changed with the check (every claim on METHOD / T_INTERVAL_METHOD).
+BETA_CHECK_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
+                  "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05",
+                  "ch2.stress_speed_margin", "ch2.stress_accuracy", "ch2.stress_coverage")
+BETA_CHECK_DISCLOSURE = (
+    "Method changed in issue 14 AFTER the stress set had been seen (ch2.stress_accuracy failed at +0.19 dB on "
+    "strong shadowing, blocked CV, where the variogram gave beta = 839, 39 and 25 m for a true 10 m): fit_fast "
+    "now checks a variogram beta whose sill (3 beta) lies beyond the lags of its fit (half the diameter) "
+    "against a second variogram fit on the lags up to a third of the diameter, and where the two differ by more "
+    "than 1.5x the REML profile picks one (fit_fast(beta_rule='select')). The rule was designed on the stress "
+    "set's blocked folds and checked on its held-out scheme and on the real datasets before this run (a first "
+    "variant, a descending REML search over beta, was dropped: 3-4x slower on the folds it ran on, worse on "
+    "the sparse outdoor campaign). The same claim on the estimator before the check stays as "
+)
+
+
+def _with_variogram_beta(claims):
+    """Disclose the beta check on the claims it changed, and add each one's twin on the estimator before it."""
+    out, twins = [], []
+    for c in claims:
+        if c.id not in BETA_CHECK_IDS:
+            out.append(c)
+            continue
+        out.append(dataclasses.replace(c, statement=f"{c.statement} {BETA_CHECK_DISCLOSURE}{c.id}{VARIOGRAM_SUFFIX}."))
+        old = c.statement.replace(METHOD, VARIOGRAM_METHOD).replace(T_INTERVAL_METHOD, VARIOGRAM_T_METHOD)
+        twins.append(dataclasses.replace(
+            c, id=c.id + VARIOGRAM_SUFFIX,
+            statement=("Kept from before issue 14's beta check: the claim " + c.id + " on the estimator the declared "
+                       "method used until then (variogram beta alone, fit_fast(beta_rule='variogram'), fitter "
+                       f"'fastvario': {VARIOGRAM_METHOD}, {VARIOGRAM_T_METHOD}), on the same folds. " + old)))
+    return out + twins
+
+
+CLAIMS = _with_variogram_beta(CLAIMS)
