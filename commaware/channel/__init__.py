@@ -10,7 +10,7 @@
   :mod:`.spectral_reml` (the two steps of the fast estimator) and :mod:`.fast_fit` (fit_fast)
 - :mod:`.predict` — Lemma 2 and the four predictors of 3.1 (ChannelPredictor, PREDICTORS)
 - :mod:`.quality` — prediction quality on measured campaigns against gstools (:mod:`.metrics`,
-  :mod:`.splits`, :mod:`.quality_sim`, :mod:`.comparison`, :mod:`.real_claims`)
+  :mod:`.splits`, :mod:`.quality_sim`, :mod:`.quality_summary`, :mod:`.comparison`, :mod:`.real_claims`)
 """
 
 from .types import ChannelError, ChannelParams, LinkSamples

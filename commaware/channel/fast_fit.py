@@ -1,5 +1,6 @@
 """The fast refined estimator of the channel parameters of (2.1) (:func:`fit_fast`): beta from the
-variogram fit (:mod:`.variogram`), then the spectral / blocked REML for the nugget ratio
+variogram fit (:mod:`.variogram`; when its sill lies beyond the lags it was fitted on, the REML
+profile picks between it and a fit on shorter lags), then the spectral / blocked REML for the nugget ratio
 rho²/xi² at that beta (:mod:`.spectral_reml`), the drift by GLS; :func:`fit_fast_factor` also
 returns Lemma 2's Cholesky factor so that the fit and the predictor share one factorisation.
 """
@@ -125,6 +126,8 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         compact = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
         d_compact = _pairwise_distances(q[compact])
 
+    partition = []  # the spatial blocks (they depend on q only), computed on first use
+
     def reml_at(b):
         """(REML search result, profile, R or None, REML sample indices) at beta = b."""
         nonlocal beta
@@ -134,7 +137,8 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
             pr = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
         elif compact is None:  # "blocks"
             es, R = np.arange(m), (full_corr() if m <= FAST_FULL_MAX_M else None)
-            pr = _BlockReml(q, y, H, b, exact_max_m, R)
+            pr = _BlockReml(q, y, H, b, exact_max_m, R, partition[0] if partition else None)
+            partition[:] = [(pr.perm, pr.offsets)]
         else:
             es, R = compact, _exp_corr(d_compact.copy(), b)
             pr = _SpectralReml(R, y[es], H[es], eig=es.size <= FAST_EIGH_MAX_M)
@@ -146,14 +150,15 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
     beta_v, n_beta_eval, beta_checked, beta_third = beta, 1, False, math.nan
     if beta_rule == "select" and FAST_SILL_BETAS * beta_v > half and res[6] >= 0:
         # ---- 3b. the variogram's sill lies beyond the lags of its first pass (the exponential model
-        # is at 95 % of its sill at 3 beta): its beta is an extrapolation. A second variogram fit on the
-        # lags up to a third of the diameter (the other common rule of thumb, gstools' default); where
-        # the two betas differ by more than FAST_SELECT_RATIO, the REML profile of step 3 (the same
-        # objective as the tau search, tau profiled) picks between them
-        beta_third = float(kernels.variogram_passes(
-            d_pairs, g_pairs, FAST_SELECT_LAG_FRACTION * diam_v, diam_v, math.log(lo_beta), math.log(hi_beta),
-            FAST_LAG_BETAS, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS, FAST_BETA_GRID, vario_weights == "cressie",
-        )[0])
+        # is at 95 % of its sill at 3 beta): its beta is an extrapolation (and no second pass ran:
+        # 4 beta > half). A second fit of the same bins, those up to a third of the diameter (the
+        # other common rule of thumb, gstools' default); where the two betas differ by more than
+        # FAST_SELECT_RATIO, the REML profile of step 3 (the same objective as the tau search, tau
+        # profiled) picks between them
+        near = lags <= FAST_SELECT_LAG_FRACTION * diam_v
+        if int(np.count_nonzero(near)) >= FAST_MIN_BINS:
+            beta_third = float(kernels.variogram_fit(lags[near], gamma[near], counts[near], math.log(lo_beta),
+                                                     math.log(hi_beta), FAST_BETA_GRID, vario_weights == "cressie")[0])
         if math.isfinite(beta_third) and abs(math.log(beta_third / beta_v)) > math.log(FAST_SELECT_RATIO):
             beta_checked = True
             cand = reml_at(beta_third)
@@ -292,10 +297,10 @@ def fit_fast(
        Check of beta (``beta_rule="select"``, the default since issue 14): when 3 beta (95 % of the
        exponential sill) lies beyond the first pass's largest lag, the fitted sill is an
        extrapolation and beta poorly identified (a field with structure at the scale of the
-       campaign: the variogram keeps rising, beta runs to hundreds of metres); the variogram is then
-       fitted again on the lags up to FAST_SELECT_LAG_FRACTION = 1/3 of the diameter, and if the two
-       betas differ by more than FAST_SELECT_RATIO = 1.5 the REML profile of step 2 (tau profiled)
-       picks the better one — one more step-2 evaluation, only on such folds.  Added after the
+       campaign: the variogram keeps rising, beta runs to hundreds of metres); the same bins up to
+       FAST_SELECT_LAG_FRACTION = 1/3 of the diameter are then fitted again (no pass over the pairs),
+       and if the two betas differ by more than FAST_SELECT_RATIO = 1.5 the REML profile of step 2
+       (tau profiled) picks the better one — one more step-2 evaluation, only on such folds.  Added after the
        stress set had shown the failure (strong shadowing, blocked CV: beta = 839 m, 39 m and 25 m
        for a true 10 m); ``beta_rule="variogram"`` is the estimator before the check.
     2. At that beta, REML for tau = rho²/xi² with the drift and xi² profiled out, as in

@@ -11,9 +11,11 @@ Two estimators, same input (:class:`LinkSamples`), same output (:class:`ChannelF
   maximum likelihood with the path-loss drift profiled out by generalised least squares,
   started from Lemma 1.
 * :func:`fit_fast` — a faster refined estimator of the same model: beta from a weighted LS fit of
-  the binned empirical variogram of the OLS residuals, then exact (or block-composite) REML for
-  the nugget ratio rho²/xi² at that beta with one spectral factorisation, the drift by GLS
-  (:func:`fit_fast_factor` also returns Lemma 2's Cholesky factor).
+  the binned empirical variogram of the OLS residuals (checked by the REML profile against a
+  second fit on shorter lags when its sill lies beyond the lags it saw, ``beta_rule="select"``),
+  then exact (or block-composite) REML for the nugget ratio rho²/xi² at that beta with one
+  spectral factorisation, the drift by GLS (:func:`fit_fast_factor` also returns Lemma 2's
+  Cholesky factor).
 
 Conventions shared by the whole channel package (see :func:`link_distances`): the
 regressor of the path loss is 10 log10 max(||q - q_b||, D_MIN_M) with D_MIN_M = 1 m, the

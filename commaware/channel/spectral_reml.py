@@ -199,9 +199,11 @@ class _BlockReml(_SpectralReml):
     xi² shared (GLS / REML on the summed Gram).  Exact when there is a single block.
     """
 
-    def __init__(self, q, y, H, beta, max_block, R_full=None):
+    def __init__(self, q, y, H, beta, max_block, R_full=None, partition=None):
         self.m, self.p = H.shape
-        perm, off = _block_partition(q, max_block)
+        # ``partition``: (perm, offsets) of _block_partition(q, max_block), when the caller has them
+        perm, off = partition if partition is not None else _block_partition(q, max_block)
+        self.perm, self.offsets = perm, off
         self.blocks = [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
         self.parts = []
         self._stacked = None

@@ -208,9 +208,13 @@ BETA_CHECK_DISCLOSURE = (
     "now checks a variogram beta whose sill (3 beta) lies beyond the lags of its fit (half the diameter) "
     "against a second variogram fit on the lags up to a third of the diameter, and where the two differ by more "
     "than 1.5x the REML profile picks one (fit_fast(beta_rule='select')). The rule was designed on the stress "
-    "set's blocked folds and checked on its held-out scheme and on the real datasets before this run (a first "
-    "variant, a descending REML search over beta, was dropped: 3-4x slower on the folds it ran on, worse on "
-    "the sparse outdoor campaign). The same claim on the estimator before the check stays as "
+    "set's blocked folds and checked on its held-out scheme and on the real datasets before it first ran in the "
+    "workflow (a first variant, a descending REML search over beta, was dropped: 3-4x slower on the folds it ran "
+    "on, worse on the sparse outdoor campaign). After that first default run (stress accuracy held, +0.010 dB; "
+    "the stress speed margin failed, clustered blocked CV at a median 19.2x against 20.6x for the estimator "
+    "before the check in the same run) the second fit was made cheaper: it refits the first fit's own bins up "
+    "to a third of the diameter instead of re-binning the pairs (rechecked on the stress set and the real "
+    "data before this run). The same claim on the estimator before the check stays as "
 )
 
 
