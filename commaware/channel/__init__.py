@@ -1,7 +1,7 @@
 """Channel framework of ch. 2.1 / 3.1: data types, RSSI tables, simulator, Lemma 1 fit, Lemma 2 prediction.
 
 - :mod:`.types` — ChannelParams, LinkSamples, ChannelError
-- :mod:`.table` — canonical RSSI table ingestion/validation (CampaignMeta, read_campaign, ...)
+- :mod:`.table` — canonical RSSI table ingestion/validation (read_campaign, ...; the metadata in :mod:`.campaign_meta`)
 - :mod:`.simulate` — the probabilistic channel simulator (path loss + exponentially correlated
   shadowing by circulant embedding + Rician / log-normal multipath)
 - :mod:`.fit` — every estimator of the channel parameters, re-exported from one module each:
