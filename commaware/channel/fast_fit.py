@@ -16,7 +16,7 @@ from scipy.linalg import lapack
 from .types import ChannelError, ChannelParams, LinkSamples
 from .fit_base import (D_MIN_M, ChannelFit, MIN_SAMPLES, _check_count, _diameter, _exp_corr, _pairwise_distances,
                        _spatial_setup)
-from .spectral_reml import FAST_EIGH_MAX_M, _BlockReml, _SpectralReml
+from .spectral_reml import FAST_EIGH_MAX_M, _block_partition, _BlockReml, _SpectralReml
 from . import kernels, linalg_kernels
 from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS
 
@@ -108,14 +108,14 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         raise ChannelError(f"{name}: fewer than 2 non-empty variogram bins, no spatial correlation to fit")
     beta, v_rho2, v_xi2, v_sse, max_lag, n_pass = float(beta), float(v_rho2), float(v_xi2), float(v_sse), float(max_lag), int(n_pass)
     # ---- 3. REML for tau at that beta: exact up to exact_max_m, block-composite (or compact) above
-    def full_corr():
+    def full_corr(b):
         # R_beta on all samples; from the variogram's condensed pair distances when they cover
         # every sample (same distances as cdist, half the exponentials, no second distance pass):
         # then only its upper triangle is filled, which is all that the consumers below read
         # (LAPACK on the Fortran view R.T with lower=1, eigh with UPLO="U", sorted sub-blocks)
         if qv.shape[0] == m:
-            return kernels.corr_upper_from_pairs(d_pairs, m, beta)
-        return _exp_corr(_pairwise_distances(q), beta)
+            return kernels.corr_upper_from_pairs(d_pairs, m, b)
+        return _exp_corr(_pairwise_distances(q), b)
 
     lb, ub = math.log(1e-6), math.log(1e3)
     compact = None
@@ -126,19 +126,17 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         compact = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
         d_compact = _pairwise_distances(q[compact])
 
-    partition = []  # the spatial blocks (they depend on q only), computed on first use
+    # the spatial blocks of the block-composite REML depend on q only: computed once for every beta tried
+    partition = _block_partition(q, exact_max_m) if m > exact_max_m and compact is None else None
 
     def reml_at(b):
         """(REML search result, profile, R or None, REML sample indices) at beta = b."""
-        nonlocal beta
-        beta = b  # full_corr reads it
         if m <= exact_max_m:
-            es, R = np.arange(m), full_corr()
+            es, R = np.arange(m), full_corr(b)
             pr = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
         elif compact is None:  # "blocks"
-            es, R = np.arange(m), (full_corr() if m <= FAST_FULL_MAX_M else None)
-            pr = _BlockReml(q, y, H, b, exact_max_m, R, partition[0] if partition else None)
-            partition[:] = [(pr.perm, pr.offsets)]
+            es, R = np.arange(m), (full_corr(b) if m <= FAST_FULL_MAX_M else None)
+            pr = _BlockReml(q, y, H, b, exact_max_m, R, partition)
         else:
             es, R = compact, _exp_corr(d_compact.copy(), b)
             pr = _SpectralReml(R, y[es], H[es], eig=es.size <= FAST_EIGH_MAX_M)
@@ -165,8 +163,8 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
             n_beta_eval += 1
             if cand[0][6] >= 0 and cand[0][1] < res[1]:
                 res, prof, R, esub = cand
-            else:  # beta_v stays, with its profile and R (the kernels only read R)
-                beta = beta_v
+                beta = beta_third
+            # else beta_v stays, with its profile and R (the kernels only read R)
     n_blocks = len(prof.blocks) if isinstance(prof, _BlockReml) else 1
     x_t, obj, th0, th1, s2, n_tau_eval, status = res
     if status < 0:
@@ -186,7 +184,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
     if full_gls:
         # tau from the subsample; theta_PL (GLS) and xi² = S / (m - 2) from every sample at
         # (beta, tau): one Cholesky of V = R + tau I, which is also Lemma 2's factor (scaled)
-        Rf = R if (R is not None and R.shape[0] == m) else full_corr()
+        Rf = R if (R is not None and R.shape[0] == m) else full_corr(beta)
         Rf.flat[:: m + 1] += tau
         # only the upper triangle of the C-ordered Rf is read: the lower one of its Fortran view,
         # factored in place (no copy)

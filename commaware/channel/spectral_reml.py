@@ -203,7 +203,6 @@ class _BlockReml(_SpectralReml):
         self.m, self.p = H.shape
         # ``partition``: (perm, offsets) of _block_partition(q, max_block), when the caller has them
         perm, off = partition if partition is not None else _block_partition(q, max_block)
-        self.perm, self.offsets = perm, off
         self.blocks = [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
         self.parts = []
         self._stacked = None

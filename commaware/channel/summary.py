@@ -275,31 +275,24 @@ def summarise_stage(
                            why=None if convexity["convex"] else f"the numeric convexity check of (2.17) failed: {convexity}"))
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
-    from .real_claims import real_data_claims
+    from .real_claims import VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD, real_data_claims, stress_claims
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
     real_table = paired_table = None
     summary = None
     folds = pd.concat(frames, ignore_index=True) if frames else None
-    real_claims, paired = real_data_claims(
-        folds, "no real-data cross-validation ran: the real datasets are absent or disabled "
+
+    no_real = ("no real-data cross-validation ran: the real datasets are absent or disabled "
                "(channel.real.enabled), so there is nothing to compare against gstools")
-    claims += real_claims
-    from .real_claims import VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD, stress_claims
-
-    # the same claims on the estimator before issue 14's beta check (kept beside the changed ones)
-    claims += real_data_claims(
-        folds, "no real-data cross-validation ran: the real datasets are absent or disabled (channel.real.enabled)",
-        method=VARIOGRAM_METHOD, t_method=VARIOGRAM_T_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
-
+    no_stress = "the stress comparison did not run: channel.stress.enabled is off in this configuration"
     stress_folds = pd.read_csv(stress_quality) if stress_quality else None
-    s_claims, stress_paired = stress_claims(
-        stress_folds, "the stress comparison did not run: channel.stress.enabled is off in this configuration")
-    claims += s_claims
-    claims += stress_claims(
-        stress_folds, "the stress comparison did not run: channel.stress.enabled is off in this configuration",
-        method=VARIOGRAM_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
+    real_claims, paired = real_data_claims(folds, no_real)
+    s_claims, stress_paired = stress_claims(stress_folds, no_stress)
+    # each beside the same claims on the estimator before issue 14's beta check
+    claims += real_claims + real_data_claims(folds, no_real, method=VARIOGRAM_METHOD, t_method=VARIOGRAM_T_METHOD,
+                                             suffix=VARIOGRAM_SUFFIX)[0]
+    claims += s_claims + stress_claims(stress_folds, no_stress, method=VARIOGRAM_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
