@@ -26,6 +26,7 @@ from pathlib import Path
 
 import pytest
 
+from commaware.channel.table import CampaignError
 from commaware.report.present import is_timing_column  # the report's own rule for a wall-time column
 from conftest import artifact_digests, copy_workflow, run_snakemake, snakemake_cmd
 
@@ -175,7 +176,8 @@ def test_failing_job_leaves_no_partial_output(tmp_path):
     assert expected in log, log[-3000:]
     assert expected in proc.stdout + proc.stderr, "the failure message is not shown on the console"
     # the error the job ends with is the validation error itself, not an internal exception
-    assert log.strip().splitlines()[-1] == f"commaware.channel.table.CampaignError: {expected}", log[-1500:]
+    error_class = f"{CampaignError.__module__}.{CampaignError.__qualname__}"
+    assert log.strip().splitlines()[-1] == f"{error_class}: {expected}", log[-1500:]
     for out in ("results/channel/campaigns/example.csv", "results/channel/campaigns/example.yaml",
                 "results/channel/fit/example.json", "results/channel/predict/example.npz",
                 "reports/index.html"):
