@@ -6,9 +6,9 @@ import pytest
 
 from commaware.channel.comparison import paired_folds, paired_summary
 from commaware.channel.quality import REFINED_METHOD
-from commaware.channel.real_claims import REAL_CLAIM_IDS, real_data_claims
+from commaware.channel.real_claims import REAL_CLAIM_IDS, real_data_claims, training_scope
 from commaware.claims import REGISTRY
-from commaware.claims.ch2 import METHOD, T_INTERVAL_METHOD
+from commaware.claims.ch2 import ALL_FOLDS_SUFFIX, METHOD, SCOPE_MIN_TRAIN, T_INTERVAL_METHOD
 
 GS = "gstools/uk"
 
@@ -26,7 +26,8 @@ def _rows(n_folds=10, rmse_m=3.0, rmse_g=3.1, t_m=0.01, t_g=0.5, cov_m=0.95, cov
                 rows.append({"dataset": "d", "scheme": sch, "link": "l", "fold": f, "method": method,
                              "rmse_db": np.nan if bad else rmse + jitter, "coverage95": np.nan if bad else cov,
                              "msse": 1.0, "beyond_3p29": 0.001, "fit_s": t * 0.8, "predict_s": t * 0.2,
-                             "total_s": np.nan if bad else t * (1 + jitter), "error": "ChannelError: x" if bad else ""})
+                             "total_s": np.nan if bad else t * (1 + jitter), "error": "ChannelError: x" if bad else "",
+                             "n_train": 50, "n_test": 200})
     return pd.DataFrame(rows)
 
 
@@ -144,7 +145,7 @@ def _ratio_rows(ratios, rmse_diff=-0.01, schemes=("blocked_k5",)):
                                     (GS, 3.0, 1.0)):
                 rows.append({"dataset": "d", "scheme": sch, "link": "l", "fold": f, "method": method, "rmse_db": rmse,
                              "coverage95": 0.95, "msse": 1.0, "beyond_3p29": 0.001, "fit_s": t, "predict_s": 0.0,
-                             "total_s": t, "error": ""})
+                             "total_s": t, "error": "", "n_train": 50, "n_test": 200})
     return pd.DataFrame(rows)
 
 
@@ -203,7 +204,8 @@ def _stress_rows(cov=0.95, ratio=40.0, rmse_diff=0.0):
                                                (GS, 2.0, 1.0, 0.95)):
                         rows.append({"dataset": "stress", "campaign": camp, "scheme": sch, "link": f"{camp}/seed{seed}",
                                      "fold": f, "method": method, "rmse_db": rmse, "coverage95": c, "msse": 1.0,
-                                     "beyond_3p29": 0.001, "fit_s": t, "predict_s": 0.0, "total_s": t, "error": ""})
+                                     "beyond_3p29": 0.001, "fit_s": t, "predict_s": 0.0, "total_s": t, "error": "",
+                                     "n_train": 50, "n_test": 20})
     return pd.DataFrame(rows)
 
 
@@ -236,3 +238,64 @@ def test_stress_claims_not_computed_without_rows():
     claims, ps = stress_claims(None, "stress set off")
     assert ps is None and [r["status"] for r in claims] == ["not computed"] * len(STRESS_CLAIM_IDS)
     assert all(r["why"] == "stress set off" for r in claims)
+
+
+def _tiny_folds(df, scheme="random_5pct", folds=(0, 1), n_train=3):
+    """The rows of ``folds`` of ``scheme`` as folds of ``n_train`` training samples that every method refused."""
+    df = df.copy()
+    sel = (df.scheme == scheme) & df.fold.isin(folds)
+    df.loc[sel, "n_train"] = n_train
+    df.loc[sel, ["rmse_db", "coverage95", "total_s"]] = np.nan
+    df.loc[sel, "error"] = "ChannelError: needs at least 5 samples"
+    return df
+
+
+def test_training_scope_is_a_rule_on_n_train_for_every_method_alike():
+    df = _tiny_folds(_rows())
+    kept, counts, note = training_scope(df, METHOD)
+    assert (kept.n_train >= SCOPE_MIN_TRAIN).all() and len(kept) == len(df) - 2 * 3  # 2 folds x 3 methods
+    assert counts == {"d/l/random_5pct": 2}
+    assert "d/l/random_5pct: 2 folds of 3 training samples" in note
+    # a fold at the bar is in scope, whatever its outcome: the rule never looks at the result
+    at_bar = _tiny_folds(_rows(), n_train=SCOPE_MIN_TRAIN)
+    assert len(training_scope(at_bar, METHOD)[0]) == len(at_bar)
+    assert training_scope(_rows(), METHOD)[1:] == ({}, None)
+
+
+def test_folds_no_method_can_fit_are_out_of_scope_named_and_kept_in_the_all_folds_twins():
+    df = _tiny_folds(_rows())
+    c = _by_id(real_data_claims(df)[0])
+    for cid in REAL_CLAIM_IDS:
+        assert c[cid]["status"] == "holds", (cid, c[cid]["why"])
+        assert "Out of the claim's scope" in c[cid]["why"] and "2 folds of 3 training samples" in c[cid]["why"]
+        assert c[cid]["details"]["out_of_scope_folds"] == {"d/l/random_5pct": 2}
+    assert c["ch2.faster_than_gstools"]["solves"] == {"solved": 18, "total": 18}
+    old = _by_id(real_data_claims(df, suffix=ALL_FOLDS_SUFFIX, all_folds=True)[0])
+    assert set(old) == {cid + ALL_FOLDS_SUFFIX for cid in REAL_CLAIM_IDS}
+    for cid in ("ch2.matches_gstools_on_real_data", "ch2.faster_than_gstools", "ch2.real_data_coverage"):
+        r = old[cid + ALL_FOLDS_SUFFIX]
+        assert r["status"] == "inconclusive" and "Out of the claim's scope" not in (r["why"] or "")
+    # the twins are registered, on the statement they had before the scope, and the scoped claims disclose it
+    for cid in REAL_CLAIM_IDS:
+        assert cid + ALL_FOLDS_SUFFIX in REGISTRY
+        assert "AFTER a default run" in REGISTRY[cid].statement and cid + ALL_FOLDS_SUFFIX in REGISTRY[cid].statement
+        assert "Kept from before" in REGISTRY[cid + ALL_FOLDS_SUFFIX].statement
+        assert REGISTRY[cid + ALL_FOLDS_SUFFIX].rule == REGISTRY[cid].rule
+
+
+def test_scope_still_counts_a_method_failure_on_an_in_scope_fold():
+    df = _tiny_folds(_rows(fail_g=(3,)))
+    c = _by_id(real_data_claims(df)[0])["ch2.faster_than_gstools"]
+    assert c["status"] == "inconclusive" and "gstools on 1 of" in c["why"]
+
+
+def test_scope_leaving_nothing_is_not_computed():
+    df = _rows()
+    df["n_train"] = 3
+    claims = real_data_claims(df)[0]
+    assert all(r["status"] == "not computed" for r in claims) and "Out of the claim's scope" in claims[0]["why"]
+
+
+def test_scope_needs_the_training_size_column():
+    with pytest.raises(ValueError, match="n_train"):
+        training_scope(_rows().drop(columns="n_train"), METHOD)

@@ -32,12 +32,13 @@ from typing import Any
 import pandas as pd
 
 from ..claims import evaluate, not_computed
-from ..claims.ch2 import (MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP, RMSE_TOLERANCE_DB,
-                          T_INTERVAL_METHOD, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
+from ..claims.ch2 import (ALL_FOLDS_SUFFIX, MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP,
+                          RMSE_TOLERANCE_DB, SCOPE_MIN_TRAIN, T_INTERVAL_METHOD, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX,
+                          VARIOGRAM_T_METHOD)
 from .comparison import paired_summary
 
-__all__ = ["real_data_claims", "stress_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
-           "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX"]
+__all__ = ["real_data_claims", "stress_claims", "training_scope", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
+           "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX", "ALL_FOLDS_SUFFIX", "SCOPE_MIN_TRAIN"]
 
 REAL_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
                   "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
@@ -175,12 +176,39 @@ def _speed_margin_claim(claim_id: str, ps: pd.DataFrame, n_paired: int, n_folds:
                     n_solved=n_paired, n_total=n_folds, details=_speed_details(ps, fail_counts, method))
 
 
+def training_scope(df: pd.DataFrame, method: str, min_train: int = SCOPE_MIN_TRAIN) -> tuple[pd.DataFrame, dict[str, int], str | None]:
+    """The folds of ``df`` in the scope of the real-data claims: training sets of at least ``min_train``
+    samples (``claims.ch2.SCOPE_MIN_TRAIN``, what every compared method needs), a rule on the design
+    (``n_train``) alone, every method's rows alike. Returns (the rows in scope, the number of ``method``'s
+    folds out of scope per dataset/scheme group, the sentence naming them or None)."""
+    if "n_train" not in df.columns:
+        raise ValueError("the per-fold rows have no 'n_train' column (the training-set size of each fold, written "
+                         "by quality.evaluate_methods): the training-size scope of the real-data claims needs it")
+    small = df["n_train"] < min_train
+    out = df[small & (df["method"] == method)]
+    counts, sizes = {}, {}
+    for key, g in out.groupby([c for c in ("dataset", "link", "scheme") if c in out.columns], sort=True):
+        key = "/".join(map(str, key if isinstance(key, tuple) else (key,)))
+        counts[key] = int(len(g))
+        sizes[key] = sorted({int(n) for n in g["n_train"]})
+    note = None
+    if counts:
+        note = (f"Out of the claim's scope by its design rule (fewer than {min_train} training samples, which no "
+                "compared method fits), counted and not evaluated: " + "; ".join(
+                    f"{k}: {n} fold{'s' if n > 1 else ''} of {', '.join(map(str, sizes[k]))} training samples"
+                    for k, n in counts.items()) + ".")
+    return df[~small], counts, note
+
+
 def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method: str = METHOD,
-                     t_method: str = T_INTERVAL_METHOD, suffix: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+                     t_method: str = T_INTERVAL_METHOD, suffix: str = "",
+                     all_folds: bool = False) -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
     """The real-data claims (``REAL_CLAIM_IDS``) from the per-fold rows ``df`` (None/empty: all ``not computed``).
 
     ``method``/``t_method``: the methods under test (default: the declared ones); ``suffix`` is appended
-    to every claim id (``VARIOGRAM_SUFFIX``: the same claims on the estimator before the beta check).
+    to every claim id (``VARIOGRAM_SUFFIX``: the same claims on the estimator before the beta check;
+    ``ALL_FOLDS_SUFFIX`` with ``all_folds=True``: the claims as before the training-size scope). Unless
+    ``all_folds``, the claims rest on the folds of :func:`training_scope`, the others named in each claim.
     Returns the claim results and the paired summary table of ``method`` (None when absent).
     """
     ids = [cid + suffix for cid in REAL_CLAIM_IDS]
@@ -189,6 +217,20 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method
         return [not_computed(cid, reason) for cid in ids], None
     if method not in set(df["method"]):
         return [not_computed(cid, f"the comparison has no rows of method {method!r}") for cid in ids], None
+    scope_counts, scope_note = {}, None
+    if not all_folds:
+        df, scope_counts, scope_note = training_scope(df, method)
+        if not len(df):
+            return [not_computed(cid, scope_note) for cid in ids], None
+    claims, ps = _real_data_claims(df, method, t_method, suffix)
+    for c in claims:
+        c["why"] = _why(c.get("why"), scope_note)
+        c["details"] = {**(c.get("details") or {}), "out_of_scope_folds": scope_counts,
+                        "scope_min_train": None if all_folds else SCOPE_MIN_TRAIN}
+    return claims, ps
+
+
+def _real_data_claims(df: pd.DataFrame, method: str, t_method: str, suffix: str):
     ps, n_paired, n_folds, fail_counts, failed = _paired(df, method)
     claims = [_accuracy_claim("ch2.matches_gstools_on_real_data" + suffix, ps, 0.0, n_paired, n_folds, fail_counts, failed,
                               method)]

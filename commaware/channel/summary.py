@@ -275,7 +275,8 @@ def summarise_stage(
                            why=None if convexity["convex"] else f"the numeric convexity check of (2.17) failed: {convexity}"))
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
-    from .real_claims import VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD, real_data_claims, stress_claims
+    from .real_claims import (ALL_FOLDS_SUFFIX, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD, real_data_claims,
+                              stress_claims)
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
@@ -292,6 +293,8 @@ def summarise_stage(
     # each beside the same claims on the estimator before issue 14's beta check
     claims += real_claims + real_data_claims(folds, no_real, method=VARIOGRAM_METHOD, t_method=VARIOGRAM_T_METHOD,
                                              suffix=VARIOGRAM_SUFFIX)[0]
+    # and the declared method's real-data claims as before the training-size scope (every fold)
+    claims += real_data_claims(folds, no_real, suffix=ALL_FOLDS_SUFFIX, all_folds=True)[0]
     claims += s_claims + stress_claims(stress_folds, no_stress, method=VARIOGRAM_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
     if folds is not None:
         summary = summarise(folds)

@@ -236,3 +236,48 @@ def _with_variogram_beta(claims):
 
 
 CLAIMS = _with_variogram_beta(CLAIMS)
+
+# --------------------------------------------------------------------------- the training-size scope (issue 14)
+#: The real-data claims are evaluated on the folds whose training set has at least this many samples: the
+#: most that any compared method needs (the fast fit needs commaware.channel.fit_base.MIN_SAMPLES = 5,
+#: gstools universal kriging 4). A fold below it is refused by every method: it is out of the scope of a
+#: comparison, counted and named in each claim, not a failure of either method.
+SCOPE_MIN_TRAIN = 5
+#: Id suffix of the real-data claims kept as they were before the scope: every fold, refused ones counted.
+ALL_FOLDS_SUFFIX = "_all_folds"
+#: The claims the scope changed (the real-data claims, declared method and their variogram-beta twins).
+REAL_DATA_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
+                 "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
+SCOPE_DISCLOSURE = (
+    f"Scope changed in issue 14 AFTER a default run had been seen: a fold enters the claim only if its training "
+    f"set has at least {SCOPE_MIN_TRAIN} samples (what the fast fit needs; gstools needs 4), a rule on the design "
+    "alone, applied to both methods alike; the folds below it are counted and named in the claim. In that run all "
+    "six real-data claims of the declared method were inconclusive only because of the 3 folds of one powder link "
+    "at 5 % random training (3 training samples, refused by both methods). The same claim on every fold stays as "
+)
+
+
+def _base_id(claim_id: str) -> str:
+    return claim_id[: -len(VARIOGRAM_SUFFIX)] if claim_id.endswith(VARIOGRAM_SUFFIX) else claim_id
+
+
+def _with_training_scope(claims):
+    """Disclose the training-size scope on the real-data claims, and keep the declared method's on every fold."""
+    out, twins = [], []
+    for c in claims:
+        if _base_id(c.id) not in REAL_DATA_IDS:
+            out.append(c)
+            continue
+        old_id = _base_id(c.id) + ALL_FOLDS_SUFFIX
+        out.append(dataclasses.replace(
+            c, statement=f"{c.statement} {SCOPE_DISCLOSURE}{old_id if c.id == _base_id(c.id) else old_id + ' (declared method)'}."))
+        if c.id == _base_id(c.id):
+            twins.append(dataclasses.replace(
+                c, id=old_id,
+                statement=("Kept from before issue 14's training-size scope: the claim " + c.id + " evaluated on every "
+                           "fold, folds that no method could fit (fewer training samples than the fits need) counted "
+                           "as failed solves. " + c.statement)))
+    return out + twins
+
+
+CLAIMS = _with_training_scope(CLAIMS)
