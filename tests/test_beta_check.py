@@ -8,18 +8,15 @@ import pytest
 from commaware.channel.fast_fit import FAST_BETA_RULES, FAST_MAX_LAG_FRACTION, FAST_SILL_BETAS, fit_fast
 from commaware.channel.fit_base import _diameter
 from commaware.channel.predict import fit_predict_fast
-from commaware.channel.splits import BLOCK_FACTOR, MIN_BLOCK_M, blocked_kfold_splits, cv_block_size_m
-from commaware.channel.stress import STRESS_NAMES, stress_campaigns
+from commaware.channel.stress import stress_campaigns
+from commaware.channel.stress_quality import stress_folds
 from commaware.channel.types import ChannelError
 
 
 def _blocked_folds(name, seed, k=5):
-    """The blocked training sets of the stress comparison of (name, seed) (stress_quality's design)."""
-    camp = stress_campaigns(seed=seed, names=(name,))[name]
-    rng = np.random.default_rng([seed, STRESS_NAMES.index(name), 14])
-    s = camp.samples
-    bm = cv_block_size_m(camp.params.beta_m, s.q, k, BLOCK_FACTOR, MIN_BLOCK_M)
-    return camp, [s.subset(np.asarray(tr)) for tr, _ in blocked_kfold_splits(s.q, bm, k, rng)]
+    """The blocked training sets of the stress comparison of (name, seed) (its own folds, every sample)."""
+    f = stress_folds(name, seed, k=k)
+    return f.campaign, [f.cv.subset(np.asarray(tr)) for tr, _ in f.blocked]
 
 
 @pytest.fixture(scope="module")
