@@ -33,16 +33,13 @@ import pandas as pd
 
 from ..claims import evaluate, not_computed
 from ..claims.ch2 import (ALL_FOLDS_SUFFIX, MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP,
-                          RMSE_TOLERANCE_DB, SCOPE_MIN_TRAIN, T_INTERVAL_METHOD, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX,
-                          VARIOGRAM_T_METHOD)
+                          REAL_CLAIM_IDS, RMSE_TOLERANCE_DB, SCOPE_MIN_TRAIN, STRESS_CLAIM_IDS, T_INTERVAL_METHOD,
+                          VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
 from .comparison import paired_summary
 
 __all__ = ["real_data_claims", "stress_claims", "training_scope", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
            "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX", "ALL_FOLDS_SUFFIX", "SCOPE_MIN_TRAIN"]
 
-REAL_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
-                  "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
-STRESS_CLAIM_IDS = ("ch2.stress_speed_margin", "ch2.stress_accuracy", "ch2.stress_coverage")
 #: the band of both coverage claims (as in their registered rules)
 COVERAGE_BAND = (0.92, 0.97)
 

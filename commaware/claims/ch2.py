@@ -191,6 +191,11 @@ CLAIMS = [
     ),
 ]
 
+#: The claims evaluated by commaware.channel.real_claims on the per-fold comparison rows.
+REAL_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
+                  "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
+STRESS_CLAIM_IDS = ("ch2.stress_speed_margin", "ch2.stress_accuracy", "ch2.stress_coverage")
+
 # --------------------------------------------------------------------------- the beta check (issue 14)
 #: The estimator the declared method ran on until issue 14 added the beta check: fit_fast with
 #: beta_rule="variogram" (fitter "fastvario" of commaware.channel.quality), both intervals.
@@ -199,9 +204,7 @@ VARIOGRAM_T_METHOD = "fastvario/prob_plsh_ukt"
 #: Id suffix of the claims kept on that estimator.
 VARIOGRAM_SUFFIX = "_variogram_beta"
 #: The claims whose method under test changed with the check (every claim on METHOD / T_INTERVAL_METHOD).
-BETA_CHECK_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
-                  "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05",
-                  "ch2.stress_speed_margin", "ch2.stress_accuracy", "ch2.stress_coverage")
+BETA_CHECK_IDS = REAL_CLAIM_IDS + STRESS_CLAIM_IDS
 BETA_CHECK_DISCLOSURE = (
     "Method changed in issue 14 AFTER the stress set had been seen (ch2.stress_accuracy failed at +0.19 dB on "
     "strong shadowing, blocked CV, where the variogram gave beta = 839, 39 and 25 m for a true 10 m): fit_fast "
@@ -245,9 +248,6 @@ CLAIMS = _with_variogram_beta(CLAIMS)
 SCOPE_MIN_TRAIN = 5
 #: Id suffix of the real-data claims kept as they were before the scope: every fold, refused ones counted.
 ALL_FOLDS_SUFFIX = "_all_folds"
-#: The claims the scope changed (the real-data claims, declared method and their variogram-beta twins).
-REAL_DATA_IDS = ("ch2.matches_gstools_on_real_data", "ch2.real_data_coverage", "ch2.real_data_coverage_t",
-                 "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.matches_gstools_within_0p05")
 SCOPE_DISCLOSURE = (
     f"Scope changed in issue 14 AFTER a default run had been seen: a fold enters the claim only if its training "
     f"set has at least {SCOPE_MIN_TRAIN} samples (what the fast fit needs; gstools needs 4), a rule on the design "
@@ -265,13 +265,15 @@ def _with_training_scope(claims):
     """Disclose the training-size scope on the real-data claims, and keep the declared method's on every fold."""
     out, twins = [], []
     for c in claims:
-        if _base_id(c.id) not in REAL_DATA_IDS:
+        base = _base_id(c.id)
+        if base not in REAL_CLAIM_IDS:  # the scope changed every real-data claim, variogram-beta twins too
             out.append(c)
             continue
-        old_id = _base_id(c.id) + ALL_FOLDS_SUFFIX
+        declared = c.id == base
+        old_id = base + ALL_FOLDS_SUFFIX
         out.append(dataclasses.replace(
-            c, statement=f"{c.statement} {SCOPE_DISCLOSURE}{old_id if c.id == _base_id(c.id) else old_id + ' (declared method)'}."))
-        if c.id == _base_id(c.id):
+            c, statement=f"{c.statement} {SCOPE_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
+        if declared:
             twins.append(dataclasses.replace(
                 c, id=old_id,
                 statement=("Kept from before issue 14's training-size scope: the claim " + c.id + " evaluated on every "
