@@ -63,6 +63,7 @@ channel:
   stress:
     enabled: true
     seeds: 2
+    min_heldout_values: 0  # a smoke run: no extra draws
     scale: 0.2
     max_cv_points: 300
     max_link_points: 1000

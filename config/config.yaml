@@ -96,6 +96,9 @@ channel:
   stress:
     enabled: true
     seeds: 3
+    # more draws of a small campaign, until each scheme pools 1,000 held-out values (the 20-sample one:
+    # 50 draws; the 150-sample one: 7): its coverage is a binomial estimate (claims ch2.stress_*)
+    min_heldout_values: 1000
     scale: 1.0
     max_cv_points: 1000
     max_link_points: 1000

@@ -413,19 +413,45 @@ def test_evaluate_methods_times_the_minimum_of_repeats():
     samples = LinkSamples(q=q, y_db=y, q_b=np.array([10.0, 10.0]), name="t")
     splits = random_holdout_splits(60, 0.5, 1, np.random.default_rng(0))
     methods = ["fast/prob_plsh_cq", "fast/prob_plsh", "gstools/uk"]
-    one = evaluate_methods(samples, splits, methods, timing_repeats=1)
-    three = evaluate_methods(samples, splits, methods, timing_repeats=3, repeat_below_s=60.0)
+    one = evaluate_methods(samples, splits, methods, timing_repeats=1, timing_window_s=0.0)
+    three = evaluate_methods(samples, splits, methods, timing_repeats=3, repeat_below_s=60.0, timing_window_s=0.0)
     never = evaluate_methods(samples, splits, methods, timing_repeats=3, repeat_below_s=0.0)
     assert list(one["timing_runs"]) == ["1+1"] * 3
     assert list(three["timing_runs"]) == ["3+3"] * 3
     assert list(never["timing_runs"]) == ["1+1"] * 3
     np.testing.assert_allclose(three["total_s"], three["fit_s"] + three["predict_s"])
+    # without a window the first runs are all the runs: the two statistics are the same numbers
+    np.testing.assert_array_equal(three["total_first_s"], three["total_s"])
     for col in ("rmse_db", "coverage95", "mean_sd_db"):
         np.testing.assert_array_equal(one[col].to_numpy(), three[col].to_numpy())
 
 
+def test_evaluate_methods_times_over_a_window():
+    """Issue 14: a part below repeat_below_s is rerun until its runs take timing_window_s (at most
+    max_timing_runs runs, gstools alike); total_first_s keeps the minimum over the first timing_repeats
+    runs, never below the minimum over all of them."""
+    from commaware.channel.quality import evaluate_methods, random_holdout_splits
+
+    rng = np.random.default_rng(4)
+    q = rng.uniform(0, 20, size=(40, 2))
+    y = -40 - 20 * np.log10(np.maximum(np.linalg.norm(q - 10, axis=1), 1)) + rng.normal(0, 2, 40)
+    samples = LinkSamples(q=q, y_db=y, q_b=np.array([10.0, 10.0]), name="t")
+    splits = random_holdout_splits(40, 0.5, 1, np.random.default_rng(0))
+    methods = ["fast/prob_plsh_cq", "gstools/uk"]
+    capped = evaluate_methods(samples, splits, methods, timing_repeats=2, timing_window_s=60.0, max_timing_runs=7)
+    assert list(capped["timing_runs"]) == ["7+7"] * 2  # the window is never reached: the cap stops the runs
+    assert (capped["total_first_s"] >= capped["total_s"]).all()
+    assert (capped["total_first_s"] > 0).all()
+    # a window already filled by the first runs adds none
+    filled = evaluate_methods(samples, splits, methods, timing_repeats=2, timing_window_s=1e-12)
+    assert list(filled["timing_runs"]) == ["2+2"] * 2
+
+
 @pytest.mark.parametrize("kw,msg", [({"timing_repeats": 0}, "timing_repeats"), ({"repeat_below_s": -1.0}, "repeat_below_s"),
-                                    ({"repeat_below_s": float("nan")}, "repeat_below_s")])
+                                    ({"repeat_below_s": float("nan")}, "repeat_below_s"),
+                                    ({"timing_window_s": -0.1}, "timing_window_s"),
+                                    ({"timing_window_s": float("inf")}, "timing_window_s"),
+                                    ({"max_timing_runs": 2}, "max_timing_runs")])
 def test_evaluate_methods_rejects_bad_timing_settings(kw, msg):
     from commaware.channel.quality import evaluate_methods
 

@@ -299,3 +299,38 @@ def test_scope_leaving_nothing_is_not_computed():
 def test_scope_needs_the_training_size_column():
     with pytest.raises(ValueError, match="n_train"):
         training_scope(_rows().drop(columns="n_train"), METHOD)
+
+
+def test_first_runs_twins_time_on_the_first_runs_only():
+    """Issue 14's timing window: the *_first_runs twins are the declared speed claims on total_first_s."""
+    from commaware.channel.real_claims import SPEED_CLAIM_IDS, first_runs_claims
+    from commaware.claims.ch2 import FIRST_RUNS_SUFFIX
+
+    real = _rows()
+    real["total_first_s"] = real["total_s"] * np.where(real["method"] == GS, 1.0, 4.0)  # method 4x slower at first
+    stress = _stress_rows(ratio=40.0)
+    stress["total_first_s"] = stress["total_s"] * np.where(stress["method"] == GS, 1.0, 4.0)
+    c = _by_id(first_runs_claims(real, stress))
+    assert set(c) == {cid + FIRST_RUNS_SUFFIX for cid in SPEED_CLAIM_IDS}
+    assert c["ch2.faster_than_gstools_first_runs"]["measured"] == pytest.approx(50.0 / 4, rel=0.01)
+    assert c["ch2.faster_than_gstools_margin_first_runs"]["status"] == "fails"  # 12.5x < 20
+    assert c["ch2.stress_speed_margin_first_runs"]["measured"]["min_median"] == pytest.approx(10.0)
+    # rows from before the window: not computed, named
+    c = _by_id(first_runs_claims(_rows(), None, no_stress="off"))
+    assert c["ch2.faster_than_gstools_first_runs"]["status"] == "not computed"
+    assert "total_first_s" in c["ch2.faster_than_gstools_first_runs"]["why"]
+    assert c["ch2.stress_speed_margin_first_runs"]["why"] == "off"
+
+
+def test_base_draws_twins_use_the_first_draws_only():
+    """Issue 14's extra stress draws: the *_base_draws twins read draws 0..seeds-1 only."""
+    from commaware.channel.real_claims import base_draws_claims
+
+    df = _stress_rows()
+    df["seed"] = df["link"].str.extract(r"seed(\d+)$")[0].astype(int)
+    bad = df["seed"] >= 2  # the extra draws cover badly
+    df.loc[bad & (df["method"] == METHOD), "coverage95"] = 0.5
+    c = _by_id(base_draws_claims(df, 2))
+    assert c["ch2.stress_coverage_base_draws"]["status"] == "holds"
+    assert c["ch2.stress_speed_margin_base_draws"]["spread"]["stress/few/blocked_k5"]["n_paired"] == 10  # 5 x 2
+    assert _by_id(base_draws_claims(df, None))["ch2.stress_coverage_base_draws"]["status"] == "fails"

@@ -129,3 +129,31 @@ def test_concat_step_keeps_the_order_and_refuses_nothing(tmp_path):
     with pytest.raises(ValueError, match="no per-fold row files"):
         concat_quality_step([], tmp_path / "none.csv")
     assert not (tmp_path / "none.csv").exists()
+
+
+def test_stress_draws_pool_enough_heldout_values():
+    """Issue 14: a campaign is drawn until each scheme pools min_heldout_values held-out values, a rule on
+    the sample counts alone (blocked CV: the CV subset; heldout: the truth points)."""
+    from commaware.channel.stress import N_TEST, STRESS_NAMES, stress_campaigns, stress_draws
+
+    assert stress_draws("few", 3, min_heldout_values=1000) == 50  # 20 samples, 20 truth points per draw
+    assert stress_draws("outdoor_sparse", 3, min_heldout_values=1000) == 7  # 150 per draw
+    assert stress_draws("many", 3, max_cv_points=1000, min_heldout_values=1000) == 3  # 400 truth points: 3 x 400
+    assert stress_draws("few", 3) == 3  # off: the configured draws
+    for name in STRESS_NAMES:
+        n = stress_draws(name, 1, scale=0.2, max_cv_points=300, min_heldout_values=500)
+        camp = stress_campaigns(seed=0, names=(name,), scale=0.2)[name]
+        per_draw = min(camp.samples.m, 300, camp.test_q.shape[0])
+        assert camp.test_q.shape[0] == min(camp.samples.m, N_TEST)
+        assert n * per_draw >= 500 > (n - 1) * per_draw or n == 1
+
+
+@pytest.mark.parametrize("kw,msg", [({"seeds": 0}, "seeds"), ({"min_heldout_values": -1}, "min_heldout_values"),
+                                    ({"scale": 0.0}, "scale")])
+def test_stress_draws_refuses_bad_settings(kw, msg):
+    from commaware.channel.stress import stress_draws
+
+    args = dict(seeds=3, min_heldout_values=10) | kw
+    seeds = args.pop("seeds")
+    with pytest.raises(ValueError, match=msg):
+        stress_draws("few", seeds, **args)

@@ -43,8 +43,13 @@ Timing: ``fit_s`` is the wall time of the parameter fit plus building the predic
 time of evaluating the prediction at the test points; ``total_s`` is the wall time of both,
 taken by `evaluate_methods` itself with the same clock (``time.perf_counter``) around each
 method's calls, in the same process, on the same training set (gstools is imported and the
-compiled kernels are warmed up before the first fold, so no fold pays either); each is the minimum of up to TIMING_REPEATS = 3 runs (a
-part is rerun only while it takes less than REPEAT_BELOW_S = 0.5 s), for gstools as for commaware. The speed claim uses the per-fold ratio of
+compiled kernels are warmed up before the first fold, so no fold pays either); each is, by the
+rule of :mod:`.timing`, the minimum over runs that together take at least TIMING_WINDOW_S = 0.03 s of
+wall time, and at least TIMING_REPEATS = 3 of them (at most MAX_TIMING_RUNS; a part is rerun only
+while it takes less than REPEAT_BELOW_S = 0.5 s), for gstools as for commaware.  The window (issue
+14) gives a short fit the protection against a disturbance of a few milliseconds that a long one
+has.  ``total_first_s`` keeps the timing before the window,
+the minimum of the first TIMING_REPEATS runs of each part.  The speed claim uses the per-fold ratio of
 ``total_s`` (`commaware.channel.comparison`). Both methods do small dense
 linear algebra: measure with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1``) — on a
 shared machine multi-threaded OpenBLAS slows the small Cholesky/SVD calls by 10-30x
@@ -98,6 +103,13 @@ from .splits import (  # noqa: F401 - re-exported
     cv_block_size_m,
     random_holdout_splits,
 )
+from .timing import (  # noqa: F401 - re-exported
+    MAX_TIMING_RUNS,
+    REPEAT_BELOW_S,
+    TIMING_REPEATS,
+    TIMING_WINDOW_S,
+    RepeatRule,
+)
 from .types import ChannelParams, LinkSamples
 
 __all__ = [
@@ -121,11 +133,6 @@ __all__ = [
     "main",
 ]
 
-#: evaluate_methods: each method's fit and prediction are run up to this many times per fold and the
-#: minimum time is kept (issue 14: the minimum of a few repeats) ...
-TIMING_REPEATS = 3
-#: ... but a part is repeated only while a run takes less than this (s): long runs are not noisy.
-REPEAT_BELOW_S = 0.5
 
 #: the parameter fitters a method name may start with ("<fitter>/<predictor>"); "fast" is
 #: ``fit.fit_fast`` (evaluated through ``predict.fit_predict_fast``: one factorisation shared by
@@ -156,6 +163,7 @@ _ROW_COLUMNS = [
     "fit_s",
     "predict_s",
     "total_s",
+    "total_first_s",
     "timing_runs",
     "n_train",
     "n_test",
@@ -226,6 +234,8 @@ def evaluate_methods(
     fitters: Mapping | None = None,
     timing_repeats: int = TIMING_REPEATS,
     repeat_below_s: float = REPEAT_BELOW_S,
+    timing_window_s: float = TIMING_WINDOW_S,
+    max_timing_runs: int = MAX_TIMING_RUNS,
 ) -> pd.DataFrame:
     """Fit on each split's training samples, predict its test samples, score.
 
@@ -251,29 +261,21 @@ def evaluate_methods(
     ``fit_s`` is the same number.
 
     Timing (issue 14: "one BLAS thread, the minimum of a few repeats, both methods timed the same
-    way in the same process"): every method's fit and its prediction are each run up to
-    ``timing_repeats`` times — a part is repeated only while its first run took less than
-    ``repeat_below_s`` (a long run is not made noisier by a scheduler tick) — and the minimum is
+    way in the same process"): every method's fit and its prediction are each run until the runs
+    number at least ``timing_repeats`` and together took at least ``timing_window_s`` of wall time
+    (at most ``max_timing_runs`` runs; a part is repeated only while its best run took less than
+    ``repeat_below_s``: a long run is not made noisier by a scheduler tick), and the minimum is
     kept; ``total_s`` = min fit time + min prediction time, the same rule for gstools (its own fit
-    and prediction clocks) as for the commaware methods.  Each repeat of a prediction runs on a
+    and prediction clocks; one gstools call runs both parts, so a part's runs take the calls' whole
+    time) as for the commaware methods.  ``total_first_s``: the same sum over the first
+    ``timing_repeats`` runs of each part only (the timing before the window).  Each repeat of a prediction runs on a
     fresh copy of the predictor (nothing it caches, such as the leave-one-out scores of
     "prob_plsh_cq", is reused).  Metrics come from the first run (the repeats are identical).
     Column ``timing_runs``: the runs behind the fit and prediction minima ("fit+predict").
     """
-    if not (isinstance(timing_repeats, (int, np.integer)) and timing_repeats >= 1):
-        raise ValueError(f"timing_repeats: must be an integer >= 1, got {timing_repeats!r}")
-    if not (np.isfinite(repeat_below_s) and repeat_below_s >= 0):
-        raise ValueError(f"repeat_below_s: must be finite and >= 0, got {repeat_below_s!r}")
-
-    def _min_time(first_s, run):
-        """min(first_s, further runs of run()) while the runs stay below repeat_below_s."""
-        best, n = first_s, 1
-        while n < timing_repeats and best < repeat_below_s:
-            t0 = time.perf_counter()
-            run()
-            best = min(best, time.perf_counter() - t0)
-            n += 1
-        return best, n
+    rule = RepeatRule(int(timing_repeats) if isinstance(timing_repeats, (int, np.integer)) else timing_repeats,
+                      repeat_below_s, timing_window_s,
+                      int(max_timing_runs) if isinstance(max_timing_runs, (int, np.integer)) else max_timing_runs)
 
     from .kriging_baseline import gstools_universal_kriging
     from .predict import ChannelPredictor, fit_predict_fast
@@ -305,22 +307,13 @@ def evaluate_methods(
                 except _FAILURES as exc:
                     rows.append(_row(**base, error=f"{type(exc).__name__}: {exc}"))
                     continue
-                # the same rule as for the commaware methods: each part (fit, prediction) is repeated
-                # while its best run is below repeat_below_s (gstools' API runs both parts per call)
-                n_fit = n_pred = 1
-                while True:
-                    more_fit = n_fit < timing_repeats and fit_s < repeat_below_s
-                    more_pred = n_pred < timing_repeats and pred_s < repeat_below_s
-                    if not (more_fit or more_pred):
-                        break
-                    _, _, f2, p2 = gstools_universal_kriging(train, test.q)
-                    if more_fit:
-                        fit_s, n_fit = min(fit_s, f2), n_fit + 1
-                    if more_pred:
-                        pred_s, n_pred = min(pred_s, p2), n_pred + 1
+                # the same rule as for the commaware methods; gstools' API runs both parts per call
+                fit_t, pred_t = rule.time_pair((fit_s, pred_s), lambda: gstools_universal_kriging(train, test.q)[2:])
+                fit_s, fit_first, n_fit = fit_t.best, fit_t.first, fit_t.runs
+                pred_s, pred_first, n_pred = pred_t.best, pred_t.first, pred_t.runs
                 met.pop("n")
                 rows.append(_row(**base, **met, fit_s=fit_s, predict_s=pred_s, total_s=fit_s + pred_s,
-                                 timing_runs=f"{n_fit}+{n_pred}"))
+                                 total_first_s=fit_first + pred_first, timing_runs=f"{n_fit}+{n_pred}"))
                 continue
             if fitter not in fitted:
                 if fitter in FAST_FITTER_KWARGS and not (fitters and fitter in fitters):
@@ -334,28 +327,29 @@ def evaluate_methods(
                 t0 = time.perf_counter()
                 try:
                     fit, pred_obj = run_fit()
-                    fit_s, n_fit = _min_time(time.perf_counter() - t0, run_fit)
-                    fitted[fitter] = (pred_obj, fit.params, fit_s, n_fit)
+                    t = rule.time(time.perf_counter() - t0, run_fit)
+                    fitted[fitter] = (pred_obj, fit.params, t.best, t.first, t.runs)
                 except _FAILURES as exc:
                     fitted[fitter] = exc
             entry = fitted[fitter]
             if isinstance(entry, Exception):
                 rows.append(_row(**base, error=f"{type(entry).__name__}: {entry}"))
                 continue
-            pred_obj, params, fit_s, n_fit = entry
+            pred_obj, params, fit_s, fit_first, n_fit = entry
             fresh = dataclasses.replace(pred_obj)  # nothing cached by another predictor's call
             t1 = time.perf_counter()
             try:
                 p = fresh.predict(test.q, predictor)
-                pred_s, n_pred = _min_time(time.perf_counter() - t1,
-                                           lambda: dataclasses.replace(pred_obj).predict(test.q, predictor))
+                t = rule.time(time.perf_counter() - t1, lambda: dataclasses.replace(pred_obj).predict(test.q, predictor))
+                pred_s, pred_first, n_pred = t.best, t.first, t.runs
                 met = interval_metrics(p.mean_db, p.var_db, test.y_db, z)
             except _FAILURES as exc:
                 rows.append(_row(**base, **_params_cols(params), fit_s=fit_s, error=f"{type(exc).__name__}: {exc}"))
                 continue
             met.pop("n")
             rows.append(_row(**base, **met, **_params_cols(params), fit_s=fit_s, predict_s=pred_s,
-                             total_s=fit_s + pred_s, timing_runs=f"{n_fit}+{n_pred}"))
+                             total_s=fit_s + pred_s, total_first_s=fit_first + pred_first,
+                             timing_runs=f"{n_fit}+{n_pred}"))
     return pd.DataFrame(rows, columns=_ROW_COLUMNS)
 
 

@@ -27,18 +27,21 @@ from these numbers.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from typing import Any
 
 import pandas as pd
 
 from ..claims import evaluate, not_computed
-from ..claims.ch2 import (ALL_FOLDS_SUFFIX, MARGIN_MEDIAN_SPEEDUP, MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP,
-                          REAL_CLAIM_IDS, RMSE_TOLERANCE_DB, SCOPE_MIN_TRAIN, STRESS_CLAIM_IDS, T_INTERVAL_METHOD,
-                          VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
+from ..claims.ch2 import (ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, FIRST_RUNS_SUFFIX, MARGIN_MEDIAN_SPEEDUP,
+                          MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP, REAL_CLAIM_IDS, RMSE_TOLERANCE_DB,
+                          SCOPE_MIN_TRAIN, SPEED_CLAIM_IDS, STRESS_CLAIM_IDS, T_INTERVAL_METHOD, VARIOGRAM_METHOD,
+                          VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
 from .comparison import paired_summary
 
-__all__ = ["real_data_claims", "stress_claims", "training_scope", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
-           "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX", "ALL_FOLDS_SUFFIX", "SCOPE_MIN_TRAIN"]
+__all__ = ["real_data_claims", "stress_claims", "training_scope", "base_draws_claims", "first_runs_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
+           "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX", "ALL_FOLDS_SUFFIX", "SCOPE_MIN_TRAIN",
+           "BASE_DRAWS_SUFFIX", "FIRST_RUNS_SUFFIX", "SPEED_CLAIM_IDS"]
 
 #: the band of both coverage claims (as in their registered rules)
 COVERAGE_BAND = (0.92, 0.97)
@@ -198,17 +201,19 @@ def training_scope(df: pd.DataFrame, method: str, min_train: int = SCOPE_MIN_TRA
 
 
 def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method: str = METHOD,
-                     t_method: str = T_INTERVAL_METHOD, suffix: str = "",
-                     all_folds: bool = False) -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+                     t_method: str = T_INTERVAL_METHOD, suffix: str = "", all_folds: bool = False,
+                     only: Collection[str] | None = None) -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
     """The real-data claims (``REAL_CLAIM_IDS``) from the per-fold rows ``df`` (None/empty: all ``not computed``).
 
     ``method``/``t_method``: the methods under test (default: the declared ones); ``suffix`` is appended
     to every claim id (``VARIOGRAM_SUFFIX``: the same claims on the estimator before the beta check;
     ``ALL_FOLDS_SUFFIX`` with ``all_folds=True``: the claims as before the training-size scope). Unless
     ``all_folds``, the claims rest on the folds of :func:`training_scope`, the others named in each claim.
+    ``only``: the claims (ids of ``REAL_CLAIM_IDS``, without the suffix) to evaluate (None: all).
     Returns the claim results and the paired summary table of ``method`` (None when absent).
     """
-    ids = [cid + suffix for cid in REAL_CLAIM_IDS]
+    only = _only(REAL_CLAIM_IDS, only)
+    ids = [cid + suffix for cid in REAL_CLAIM_IDS if cid in only]
     if df is None or not len(df):
         reason = reason_absent or "no real-data cross-validation ran, nothing to compare against gstools"
         return [not_computed(cid, reason) for cid in ids], None
@@ -219,7 +224,7 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method
         df, scope_counts, scope_note = training_scope(df, method)
         if not len(df):
             return [not_computed(cid, scope_note) for cid in ids], None
-    claims, ps = _real_data_claims(df, method, t_method, suffix)
+    claims, ps = _real_data_claims(df, method, t_method, suffix, only)
     for c in claims:
         c["why"] = _why(c.get("why"), scope_note)
         c["details"] = {**(c.get("details") or {}), "out_of_scope_folds": scope_counts,
@@ -227,13 +232,27 @@ def real_data_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method
     return claims, ps
 
 
-def _real_data_claims(df: pd.DataFrame, method: str, t_method: str, suffix: str):
+def _only(ids, only) -> set[str]:
+    """The claim ids of ``ids`` in ``only`` (None: all); an id outside ``ids`` is an error."""
+    if only is None:
+        return set(ids)
+    unknown = set(only) - set(ids)
+    if unknown:
+        raise ValueError(f"only: unknown claim ids {sorted(unknown)}, expected some of {ids}")
+    return set(only)
+
+
+def _real_data_claims(df: pd.DataFrame, method: str, t_method: str, suffix: str, only: set[str]):
     ps, n_paired, n_folds, fail_counts, failed = _paired(df, method)
-    claims = [_accuracy_claim("ch2.matches_gstools_on_real_data" + suffix, ps, 0.0, n_paired, n_folds, fail_counts, failed,
-                              method)]
+    claims = []
+    if "ch2.matches_gstools_on_real_data" in only:
+        claims.append(_accuracy_claim("ch2.matches_gstools_on_real_data" + suffix, ps, 0.0, n_paired, n_folds,
+                                      fail_counts, failed, method))
     # ---- coverage of the declared method, and of the original t interval
-    claims.append(_coverage_claim("ch2.real_data_coverage" + suffix, df, method))
-    claims.append(_coverage_claim("ch2.real_data_coverage_t" + suffix, df, t_method))
+    if "ch2.real_data_coverage" in only:
+        claims.append(_coverage_claim("ch2.real_data_coverage" + suffix, df, method))
+    if "ch2.real_data_coverage_t" in only:
+        claims.append(_coverage_claim("ch2.real_data_coverage_t" + suffix, df, t_method))
     # ---- speed: median of the per-fold paired ratio, worst group
     med = ps.set_index("group")["median_speed_ratio"]
     slow = med.idxmin() if med.notna().any() else None
@@ -248,35 +267,69 @@ def _real_data_claims(df: pd.DataFrame, method: str, t_method: str, suffix: str)
                f"{MIN_PAIRED_SPEEDUP:g} over {int(r.n_paired)} paired folds (5 % quantile {r.q05_speed_ratio:.2f}×; "
                f"median time per fold {1e3 * r.median_time_gstools_s:.2f} ms for gstools, "
                f"{1e3 * r.median_time_method_s:.2f} ms for {method}); {n_below} of {len(med)} groups below the bar.")
-    claims.append(evaluate(
-        "ch2.faster_than_gstools" + suffix, measured, spread=_speed_spread(ps),
-        n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
-        details=_speed_details(ps, fail_counts, method)))
+    if "ch2.faster_than_gstools" in only:
+        claims.append(evaluate(
+            "ch2.faster_than_gstools" + suffix, measured, spread=_speed_spread(ps),
+            n_draws=n_paired, why=_why(why, failed), n_solved=n_paired, n_total=n_folds,
+            details=_speed_details(ps, fail_counts, method)))
     # ---- issue 14, point 2: the margin rules
-    claims.append(_speed_margin_claim("ch2.faster_than_gstools_margin" + suffix, ps, n_paired, n_folds, fail_counts,
-                                      failed, method))
-    claims.append(_accuracy_claim("ch2.matches_gstools_within_0p05" + suffix, ps, RMSE_TOLERANCE_DB, n_paired, n_folds,
-                                  fail_counts, failed, method))
+    if "ch2.faster_than_gstools_margin" in only:
+        claims.append(_speed_margin_claim("ch2.faster_than_gstools_margin" + suffix, ps, n_paired, n_folds,
+                                          fail_counts, failed, method))
+    if "ch2.matches_gstools_within_0p05" in only:
+        claims.append(_accuracy_claim("ch2.matches_gstools_within_0p05" + suffix, ps, RMSE_TOLERANCE_DB, n_paired,
+                                      n_folds, fail_counts, failed, method))
     return claims, ps.drop(columns="group")
 
 
-def stress_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method: str = METHOD,
-                  suffix: str = "") -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
+def stress_claims(df: pd.DataFrame | None, reason_absent: str = "", *, method: str = METHOD, suffix: str = "",
+                  only: Collection[str] | None = None) -> tuple[list[dict[str, Any]], pd.DataFrame | None]:
     """The stress-set claims (``STRESS_CLAIM_IDS``) from the per-fold rows of the stress comparison.
 
     ``df``: rows of :func:`commaware.channel.stress_quality.stress_comparison` (dataset "stress",
     campaign, scheme, link = campaign/seed, fold). Groups are campaign × scheme, folds pooled over seeds.
-    ``method``/``suffix`` as in :func:`real_data_claims`.
+    ``method``/``suffix``/``only`` as in :func:`real_data_claims`.
     Returns the claims and the paired summary of ``method`` (None when absent).
     """
-    ids = [cid + suffix for cid in STRESS_CLAIM_IDS]
+    only = _only(STRESS_CLAIM_IDS, only)
+    ids = [cid + suffix for cid in STRESS_CLAIM_IDS if cid in only]
     if df is None or not len(df):
         reason = reason_absent or "the stress comparison did not run (channel.stress.enabled is off)"
         return [not_computed(cid, reason) for cid in ids], None
     if method not in set(df["method"]):
         return [not_computed(cid, f"the comparison has no rows of method {method!r}") for cid in ids], None
     ps, n_paired, n_folds, fail_counts, failed = _paired(df, method)
-    claims = [_speed_margin_claim(ids[0], ps, n_paired, n_folds, fail_counts, failed, method),
-              _accuracy_claim(ids[1], ps, RMSE_TOLERANCE_DB, n_paired, n_folds, fail_counts, failed, method),
-              _coverage_claim(ids[2], df, method)]
+    speed, accuracy, coverage = STRESS_CLAIM_IDS
+    claims = []
+    if speed in only:
+        claims.append(_speed_margin_claim(speed + suffix, ps, n_paired, n_folds, fail_counts, failed, method))
+    if accuracy in only:
+        claims.append(_accuracy_claim(accuracy + suffix, ps, RMSE_TOLERANCE_DB, n_paired, n_folds, fail_counts, failed,
+                                      method))
+    if coverage in only:
+        claims.append(_coverage_claim(coverage + suffix, df, method))
     return claims, ps.drop(columns="group")
+
+
+def base_draws_claims(df: pd.DataFrame | None, base_draws: int | None, reason_absent: str = "") -> list[dict[str, Any]]:
+    """The stress claims on the draws of the design before issue 14's extra draws (``*_base_draws``):
+    the rows of draws (column ``seed``) 0..``base_draws``-1 (channel.stress.seeds; None: every draw)."""
+    if df is not None and len(df) and base_draws is not None:
+        df = df[df["seed"] < int(base_draws)]
+    return stress_claims(df, reason_absent, suffix=BASE_DRAWS_SUFFIX)[0]
+
+
+def first_runs_claims(real: pd.DataFrame | None, stress: pd.DataFrame | None, no_real: str = "",
+                      no_stress: str = "") -> list[dict[str, Any]]:
+    """The declared method's speed claims (``SPEED_CLAIM_IDS``) on ``total_first_s``, the minimum of the
+    first runs of each part: the timing before issue 14's window (``*_first_runs``), on the real-data
+    (training-size scope as the declared claims) and the stress rows."""
+    missing = "the comparison rows carry no total_first_s (written before the timing window)"
+
+    def first(df):
+        return df.assign(total_s=df["total_first_s"]) if df is not None and "total_first_s" in df else None
+
+    out = real_data_claims(first(real), no_real if real is None else missing, suffix=FIRST_RUNS_SUFFIX,
+                           only=[c for c in SPEED_CLAIM_IDS if c in REAL_CLAIM_IDS])[0]
+    return out + stress_claims(first(stress), no_stress if stress is None else missing, suffix=FIRST_RUNS_SUFFIX,
+                               only=[c for c in SPEED_CLAIM_IDS if c in STRESS_CLAIM_IDS])[0]

@@ -26,7 +26,7 @@ import numpy as np
 from .simulate import simulate_at_points
 from .types import ChannelParams, LinkSamples
 
-__all__ = ["StressCampaign", "stress_campaigns", "STRESS_NAMES"]
+__all__ = ["StressCampaign", "stress_campaigns", "stress_draws", "STRESS_NAMES"]
 
 #: indoor parameters (Fig. 3.8 fit of 3.3.3)
 _INDOOR = dict(alpha_db=35.21, n_pl=2.32, xi2_db=11.68, beta_m=1.20, rho2_db=9.99)
@@ -95,19 +95,49 @@ _SIZES = {"robot_log": 800, "clustered": 400, "corridor": 600, "outdoor_sparse":
 N_TEST = 400
 
 
+def _check_scale(scale: float) -> None:
+    if not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be positive and finite, got {scale!r}")
+
+
+def _size(name: str, scale: float) -> int:
+    """The sample count of campaign ``name`` at ``scale`` (at least 10)."""
+    if name not in _SIZES:
+        raise ValueError(f"names: unknown stress campaign {name!r}, expected one of {STRESS_NAMES}")
+    return max(10, int(round(_SIZES[name] * scale)))
+
+
+def stress_draws(name: str, seeds: int, *, scale: float = 1.0, max_cv_points: int | None = None,
+                 min_heldout_values: int = 0) -> int:
+    """How many draws (``stress_campaigns(seed=0..n-1)``) of campaign ``name`` the stress comparison runs.
+
+    ``seeds`` draws, or more until each validation scheme pools at least ``min_heldout_values``
+    held-out values over the draws (issue 14): the blocked CV tests each of the min(m,
+    ``max_cv_points``) CV samples once per draw, the held-out scheme min(m, N_TEST) truth points.  A
+    group's coverage is a binomial estimate: at 60 values (the 20-sample campaign, 3 draws) its standard
+    error is 0.028 and a calibrated 95 % interval lands inside a 0.92-0.97 band only ~60 % of the time;
+    at 1,000 values the error is 0.007.  A rule on the design alone (sample counts, never results).
+    """
+    _check_scale(scale)
+    if not (isinstance(seeds, (int, np.integer)) and seeds >= 1):
+        raise ValueError(f"seeds must be an integer >= 1, got {seeds!r}")
+    if not (isinstance(min_heldout_values, (int, np.integer)) and min_heldout_values >= 0):
+        raise ValueError(f"min_heldout_values must be an integer >= 0, got {min_heldout_values!r}")
+    m = _size(name, scale)
+    per_draw = min(m if max_cv_points is None else min(m, int(max_cv_points)), min(m, N_TEST))
+    return max(int(seeds), -(-int(min_heldout_values) // per_draw))
+
+
 def stress_campaigns(seed: int = 0, names=STRESS_NAMES, scale: float = 1.0) -> dict[str, StressCampaign]:
     """The stress set: ``names`` -> :class:`StressCampaign`, seeded per campaign ([seed, index]).
 
     ``scale`` multiplies every sample count (e.g. 0.25 for a quick test run; at least 10 samples).
     """
-    if not (np.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be positive and finite, got {scale!r}")
+    _check_scale(scale)
     out = {}
     for name in names:
-        if name not in _SIZES:
-            raise ValueError(f"names: unknown stress campaign {name!r}, expected one of {STRESS_NAMES}")
+        m = _size(name, scale)
         rng = np.random.default_rng([int(seed), STRESS_NAMES.index(name)])
-        m = max(10, int(round(_SIZES[name] * scale)))
         n_test = min(m, N_TEST)
         q_all, q_b, spec, text = _layout(name, rng, m + n_test)
         params = ChannelParams(**spec)

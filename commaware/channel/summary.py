@@ -201,7 +201,7 @@ def summarise_stage(
     sim_specs: Mapping[str, Any], real_root: str, real_present: bool, out_quality_fig=None,
     table_quality: Mapping[str, str] | None = None, user_campaigns: Sequence[str] = (),
     stress_quality: str | None = None, scaling: Sequence[str] = (), scaling_times: Sequence[str] = (),
-    scaling_fig: str | None = None, gstools_max_m: int | None = 2000,
+    scaling_fig: str | None = None, gstools_max_m: int | None = 2000, stress_base_draws: int | None = None,
 ) -> None:
     """Evaluate the ch. 2 claims and write the channel section of the report.
 
@@ -211,7 +211,9 @@ def summarise_stage(
     stress comparison (`quality_steps.stress_quality_step`; None: the stress set is off, its claims are
     ``not computed``); ``scaling``/``scaling_times``/``scaling_fig``: accuracy per m, wall times per m
     and the log-log figure of time against m (`quality_steps.scaling_step`), gstools timed up to
-    ``gstools_max_m``."""
+    ``gstools_max_m``; ``stress_base_draws``: the draws per campaign of the stress design before issue 14's
+    extra draws (channel.stress.seeds; the claims ``ch2.stress_*_base_draws`` use draws 0..n-1; None: every
+    draw)."""
     user_campaigns = list(user_campaigns)
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
@@ -275,8 +277,8 @@ def summarise_stage(
                            why=None if convexity["convex"] else f"the numeric convexity check of (2.17) failed: {convexity}"))
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
-    from .real_claims import (ALL_FOLDS_SUFFIX, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD, real_data_claims,
-                              stress_claims)
+    from .real_claims import (ALL_FOLDS_SUFFIX, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD,
+                              base_draws_claims, first_runs_claims, real_data_claims, stress_claims)
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
@@ -296,6 +298,10 @@ def summarise_stage(
     # and the declared method's real-data claims as before the training-size scope (every fold)
     claims += real_data_claims(folds, no_real, suffix=ALL_FOLDS_SUFFIX, all_folds=True)[0]
     claims += s_claims + stress_claims(stress_folds, no_stress, method=VARIOGRAM_METHOD, suffix=VARIOGRAM_SUFFIX)[0]
+    # the stress claims on the draws of the design before the extra draws, and the speed claims on the
+    # timing before the window (the minimum of the first runs)
+    claims += base_draws_claims(stress_folds, stress_base_draws, no_stress)
+    claims += first_runs_claims(folds, stress_folds, no_real, no_stress)
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",

@@ -283,3 +283,89 @@ def _with_training_scope(claims):
 
 
 CLAIMS = _with_training_scope(CLAIMS)
+
+# --------------------------------------------------------------------------- the stress draws (issue 14)
+#: Id suffix of the stress claims kept on the draws of the design before the change: the first
+#: channel.stress.seeds draws of every campaign.
+BASE_DRAWS_SUFFIX = "_base_draws"
+DRAWS_DISCLOSURE = (
+    "Design changed in issue 14 AFTER a default run had been seen: a campaign is drawn more often than "
+    "channel.stress.seeds times, until each scheme pools channel.stress.min_heldout_values held-out values "
+    "(1,000 in the default run; commaware.channel.stress.stress_draws, a rule on sample counts alone, the same for "
+    "every campaign: the 20-sample campaign gets 50 draws, the 150-sample one 7, the 300-sample ones 4, the others "
+    "keep 3). In that run ch2.stress_coverage failed on the 20-sample campaign's blocked CV at 55 of 60 held-out "
+    "values (0.917), a binomial estimate whose standard error (0.028) exceeds the distance from 0.95 to either end "
+    "of the band; 1,000 was set from that standard error (0.007 at 1,000) before any run with it. The same claim "
+    "on the original draws stays as "
+)
+
+
+def _strip(claim_id: str, *suffixes: str) -> str:
+    for suffix in suffixes:
+        if claim_id.endswith(suffix):
+            claim_id = claim_id[: -len(suffix)]
+    return claim_id
+
+
+def _with_stress_draws(claims):
+    """Disclose the extra draws on the stress claims, and keep the declared method's on the original draws."""
+    out, twins = [], []
+    for c in claims:
+        base = _base_id(c.id)
+        if base not in STRESS_CLAIM_IDS:  # the draws changed every stress claim, variogram-beta twins too
+            out.append(c)
+            continue
+        declared = c.id == base
+        old_id = base + BASE_DRAWS_SUFFIX
+        out.append(dataclasses.replace(
+            c, statement=f"{c.statement} {DRAWS_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
+        if declared:
+            twins.append(dataclasses.replace(
+                c, id=old_id,
+                statement=("Kept from before issue 14's extra stress draws: the claim " + c.id + " on the first "
+                           "channel.stress.seeds draws of every campaign only, the design it was first decided on. "
+                           + c.statement)))
+    return out + twins
+
+
+CLAIMS = _with_stress_draws(CLAIMS)
+
+# --------------------------------------------------------------------------- the timing window (issue 14)
+#: The speed claims of the declared method (each also has variogram-beta / all-folds variants).
+SPEED_CLAIM_IDS = ("ch2.faster_than_gstools", "ch2.faster_than_gstools_margin", "ch2.stress_speed_margin")
+#: Id suffix of the speed claims kept on the timing before the window: the minimum of the first 3 runs
+#: of each part (column total_first_s of commaware.channel.quality.evaluate_methods).
+FIRST_RUNS_SUFFIX = "_first_runs"
+WINDOW_DISCLOSURE = (
+    "Timing changed in issue 14 AFTER a default run had been seen: each part (fit, prediction) of every method, "
+    "gstools alike, is the minimum over runs that together take at least 0.03 s of wall time (at least 3 runs, at "
+    "most 100; commaware.channel.quality.TIMING_WINDOW_S) instead of the minimum of 3 runs. In that run, on 3 of "
+    "the 15 blocked folds of the clustered stress campaign, the declared method's minimum of 3 runs was 1.6-2.1x "
+    "its quiet-machine time while gstools' stayed within 1.16x of its own: three runs of a 3 ms part fall inside "
+    "one disturbance of a few milliseconds, three of gstools' 60 ms do not. On a quiet machine the window moves the "
+    "paired ratio by under 1 % (those 15 folds, measured before the change: median 21.4x as the minimum of 3 runs, "
+    "21.5x as the minimum of 30). The same claim on the minimum of the first 3 runs stays as "
+)
+
+
+def _with_timing_window(claims):
+    """Disclose the timing window on the speed claims, and keep the declared method's on the first 3 runs."""
+    out, twins = [], []
+    for c in claims:
+        base = _strip(c.id, VARIOGRAM_SUFFIX, ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX)
+        if base not in SPEED_CLAIM_IDS:  # every speed claim is timed with the window, its twins too
+            out.append(c)
+            continue
+        declared = c.id == base
+        old_id = base + FIRST_RUNS_SUFFIX
+        out.append(dataclasses.replace(
+            c, statement=f"{c.statement} {WINDOW_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
+        if declared:
+            twins.append(dataclasses.replace(
+                c, id=old_id,
+                statement=("Kept from before issue 14's timing window: the claim " + c.id + " with each part's time "
+                           "the minimum of its first 3 runs, the timing it was first decided on. " + c.statement)))
+    return out + twins
+
+
+CLAIMS = _with_timing_window(CLAIMS)

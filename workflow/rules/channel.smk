@@ -3,7 +3,7 @@
 import re
 
 from commaware.channel import adapters as _adapters
-from commaware.channel.stress import STRESS_NAMES as _STRESS_NAMES
+from commaware.channel.stress import STRESS_NAMES as _STRESS_NAMES, stress_draws as _stress_draws
 
 CH = config["channel"]
 SIM = sorted(CH["simulated"])
@@ -23,10 +23,23 @@ REAL_LINKS = sorted(link for links in REAL.values() for link in links)
 CAMPAIGNS = SIM + TABLES + REAL_LINKS
 # user campaigns get the same blocked / random hold-out comparison as the real datasets
 TABLE_QUALITY = TABLES if CH["quality"].get("tables", True) else []
-# the stress set of simulated campaigns (commaware.channel.stress): one job per campaign x seed
+# the stress set of simulated campaigns (commaware.channel.stress): one job per campaign x seed, each
+# campaign drawn `seeds` times or more, until each scheme pools `min_heldout_values` held-out values
 STRESS = CH.get("stress", {})
 STRESS_JOBS = (
-    [f"{n}_s{s}" for n in STRESS.get("names", _STRESS_NAMES) for s in range(int(STRESS.get("seeds", 1)))]
+    [
+        f"{n}_s{s}"
+        for n in STRESS.get("names", _STRESS_NAMES)
+        for s in range(
+            _stress_draws(
+                n,
+                int(STRESS.get("seeds", 1)),
+                scale=float(STRESS.get("scale", 1.0)),
+                max_cv_points=STRESS.get("max_cv_points"),
+                min_heldout_values=int(STRESS.get("min_heldout_values", 0)),
+            )
+        )
+    ]
     if STRESS.get("enabled", False)
     else []
 )
@@ -437,6 +450,7 @@ rule channel_summary:
         real_root=CH["real"]["root"],
         real_present=REAL_PRESENT,
         scaling=SCALING,
+        stress_base_draws=int(STRESS.get("seeds", 1)),
     log:
         "logs/channel/summary.log",
     benchmark:

@@ -12,7 +12,7 @@ with logged(snakemake.log[0]):
         stress_quality=snakemake.input.stress_quality[0] if snakemake.input.stress_quality else None,
         scaling=list(snakemake.input.scaling), scaling_times=list(snakemake.input.scaling_times),
         scaling_fig=snakemake.input.scaling_fig[0] if snakemake.input.scaling_fig else None,
-        gstools_max_m=p.scaling.get("gstools_max_m", 2000),
+        gstools_max_m=p.scaling.get("gstools_max_m", 2000), stress_base_draws=p.stress_base_draws,
         recovery_csv=snakemake.input.recovery, figures=p.figures, sim_specs=p.sim_specs,
         real_root=p.real_root, real_present=p.real_present, out_quality_fig=snakemake.output.quality_fig,
     )
