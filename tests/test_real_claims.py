@@ -334,3 +334,10 @@ def test_base_draws_twins_use_the_first_draws_only():
     assert c["ch2.stress_coverage_base_draws"]["status"] == "holds"
     assert c["ch2.stress_speed_margin_base_draws"]["spread"]["stress/few/blocked_k5"]["n_paired"] == 10  # 5 x 2
     assert _by_id(base_draws_claims(df, None))["ch2.stress_coverage_base_draws"]["status"] == "fails"
+
+
+def test_scope_is_what_the_fast_fit_needs():
+    """The scope's bar restates the fast fit's minimum (fit_base.MIN_SAMPLES): the two cannot drift apart."""
+    from commaware.channel.fit_base import MIN_SAMPLES
+
+    assert SCOPE_MIN_TRAIN == MIN_SAMPLES
