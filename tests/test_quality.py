@@ -459,3 +459,41 @@ def test_evaluate_methods_rejects_bad_timing_settings(kw, msg):
     samples = LinkSamples(q=q, y_db=-50 + q[:, 0], q_b=np.zeros(2), name="t")
     with pytest.raises(ValueError, match=msg):
         evaluate_methods(samples, [(np.arange(10), np.arange(10, 20))], ["fast/prob_plsh"], **kw)
+
+
+def test_gstools_budget_error_and_the_second_fit():
+    """Issue 14: a variogram fit stopped by its evaluation budget is a VariogramBudgetError; the second fit
+    (gstools_kriging_refit) uses REFIT_MAX_EVAL; a budget above what a converging fit needs changes no bit."""
+    from commaware.channel import kriging_baseline as kb
+
+    s, _ = _synthetic_link(120, xi2=16.0, beta=10.0, rho2=1.0, seed=5)
+    train, test = s.subset(np.arange(90)), s.subset(np.arange(90, 120))
+    with pytest.raises(kb.VariogramBudgetError, match="function evaluations"):
+        kb.gstools_universal_kriging(train, test.q, max_eval=1)
+    m0, v0, *_ = kb.gstools_universal_kriging(train, test.q)
+    m1, v1, *_ = kb.gstools_universal_kriging(train, test.q, max_eval=kb.REFIT_MAX_EVAL)
+    np.testing.assert_array_equal(m0, m1)
+    np.testing.assert_array_equal(v0, v1)
+    assert kb.gstools_kriging_refit(train, test.q)[4] is None  # converged within gstools' default
+
+    calls = []
+    real = kb.gstools_universal_kriging
+
+    def stops_at_the_default(train, points, *, vario_seed=0, max_eval=None):
+        calls.append(max_eval)
+        return real(train, points, vario_seed=vario_seed, max_eval=1 if max_eval is None else max_eval)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(kb, "gstools_universal_kriging", stops_at_the_default)
+        mean, var, fit_s, pred_s, budget = kb.gstools_kriging_refit(train, test.q)
+    assert calls == [None, kb.REFIT_MAX_EVAL] and budget == kb.REFIT_MAX_EVAL
+    np.testing.assert_array_equal(mean, m1)
+
+
+def test_evaluate_methods_records_the_gstools_budget():
+    from commaware.channel.quality import evaluate_methods, random_holdout_splits
+
+    s, _ = _synthetic_link(80, xi2=16.0, beta=10.0, rho2=1.0, seed=6)
+    df = evaluate_methods(s, random_holdout_splits(80, 0.5, 1, np.random.default_rng(0)), ["fast/prob_plsh_cq", "gstools/uk"])
+    r = df.set_index("method")
+    assert r.loc["gstools/uk", "gstools_max_eval"] == 0 and np.isnan(r.loc["fast/prob_plsh_cq", "gstools_max_eval"])

@@ -341,3 +341,23 @@ def test_scope_is_what_the_fast_fit_needs():
     from commaware.channel.fit_base import MIN_SAMPLES
 
     assert SCOPE_MIN_TRAIN == MIN_SAMPLES
+
+
+def test_default_budget_twins_count_second_fits_as_gstools_failures():
+    """Issue 14's second gstools fit: the *_default_budget twins count its folds as gstools failures."""
+    from commaware.channel.real_claims import default_budget_claims
+    from commaware.claims.ch2 import COMPARATOR_CLAIM_IDS, DEFAULT_BUDGET_SUFFIX
+
+    real = _rows()
+    real["gstools_max_eval"] = np.where(real["method"] == GS, 0.0, np.nan)
+    real.loc[(real["method"] == GS) & (real["fold"] == 3), "gstools_max_eval"] = 3000.0
+    stress = _stress_rows()
+    stress["gstools_max_eval"] = np.where(stress["method"] == GS, 0.0, np.nan)
+    c = _by_id(default_budget_claims(real, stress))
+    assert set(c) == {cid + DEFAULT_BUDGET_SUFFIX for cid in COMPARATOR_CLAIM_IDS}
+    assert c["ch2.faster_than_gstools_default_budget"]["status"] == "inconclusive"  # 2 of 20 folds lost
+    assert c["ch2.faster_than_gstools_default_budget"]["solves"] == {"solved": 18, "total": 20}
+    assert c["ch2.stress_speed_margin_default_budget"]["status"] == "holds"  # no second fit there
+    # the declared claims keep those folds
+    assert _by_id(real_data_claims(real)[0])["ch2.faster_than_gstools"]["status"] == "holds"
+    assert _by_id(default_budget_claims(_rows(), None))["ch2.faster_than_gstools_default_budget"]["status"] == "not computed"

@@ -17,7 +17,10 @@ variance rho²_dB). Steps, all with gstools' public API:
    with gstools' standard bins (Sturges' rule up to a third of the bounding-box
    diameter), empty bins dropped; if fewer than MIN_BINS = 3 bins are non-empty (a
    handful of samples), MIN_BINS + 2 equal bins over the whole diameter instead;
-3. `gstools.Exponential(dim=d).fit_variogram(..., nugget=True)`;
+3. `gstools.Exponential(dim=d).fit_variogram(..., nugget=True)`; a fit that stops at gstools' own
+   evaluation budget (100 x the 3 parameters) is run again with REFIT_MAX_EVAL = 10 x that budget
+   (:func:`gstools_kriging_refit`; issue 14: 9 of 300 folds of the 20-sample stress campaign) — the
+   same iterations up to the default's cap, so a fit that converged within it is unchanged bit for bit;
 4. `gstools.krige.Universal` with the drift function log10 ||q - q_b|| (the
    constant term is the unbiasedness condition), non-exact with the nugget as
    measurement error (gstools' defaults), so that the returned kriging variance
@@ -34,13 +37,21 @@ import numpy as np
 from .fit import D_MIN_M
 from .types import ChannelError, LinkSamples
 
-__all__ = ["gstools_universal_kriging", "MAX_VARIO_PAIRS_POINTS"]
+__all__ = ["gstools_universal_kriging", "gstools_kriging_refit", "VariogramBudgetError", "MAX_VARIO_PAIRS_POINTS",
+           "REFIT_MAX_EVAL"]
 
 #: above this many training points, the empirical variogram is estimated on a seeded
 #: random subset of this size (gstools ``sampling_size``); kriging still uses every point.
 MAX_VARIO_PAIRS_POINTS = 2000
 #: fewest non-empty variogram bins accepted for the 3-parameter (var, len_scale, nugget) fit
 MIN_BINS = 3
+#: the evaluation budget of the second variogram fit when the first stopped at gstools' default
+#: (100 x the 3 fitted parameters = 300): ten times that
+REFIT_MAX_EVAL = 3000
+
+
+class VariogramBudgetError(ChannelError):
+    """gstools' variogram fit stopped at its evaluation budget (scipy: "maximum number of function evaluations")."""
 
 
 def _log10_distance(points: np.ndarray, q_b: np.ndarray) -> np.ndarray:
@@ -53,6 +64,7 @@ def gstools_universal_kriging(
     points,
     *,
     vario_seed: int = 0,
+    max_eval: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, float, float]:
     """Universal kriging of the CNR at ``points`` from the samples ``train``.
 
@@ -61,6 +73,8 @@ def gstools_universal_kriging(
     train: the a priori samples (positions (m, d), CNR in dB, q_b).
     points: (n, d) target positions, m.
     vario_seed: seed of the variogram subsampling when m > MAX_VARIO_PAIRS_POINTS.
+    max_eval: evaluation budget of the variogram fit (None: gstools' default, 100 x the parameters);
+        a fit stopped by it raises :class:`VariogramBudgetError`.
 
     Returns
     -------
@@ -106,9 +120,10 @@ def gstools_universal_kriging(
         raise ChannelError(f"train: {train.name or 'link'}: fewer than {MIN_BINS} non-empty variogram bins")
     model = gs.Exponential(dim=d)
     try:
-        model.fit_variogram(bin_center[keep], gamma[keep], nugget=True)
+        model.fit_variogram(bin_center[keep], gamma[keep], nugget=True, max_eval=max_eval)
     except (RuntimeError, ValueError) as exc:  # curve_fit failure
-        raise ChannelError(f"train: {train.name or 'link'}: gstools variogram fit failed: {exc}") from exc
+        kind = VariogramBudgetError if "maximum number of function evaluations" in str(exc) else ChannelError
+        raise kind(f"train: {train.name or 'link'}: gstools variogram fit failed: {exc}") from exc
 
     qb = q_b.copy()
 
@@ -121,3 +136,17 @@ def gstools_universal_kriging(
     mean_db, var_db = krig(tuple(pts.T), return_var=True, store=False)
     t2 = time.perf_counter()
     return np.asarray(mean_db, dtype=float), np.asarray(var_db, dtype=float), t1 - t0, t2 - t1
+
+
+def gstools_kriging_refit(train: LinkSamples, points, *, vario_seed: int = 0):
+    """:func:`gstools_universal_kriging` with gstools' default budget, and, if the variogram fit stops at it,
+    once more with ``REFIT_MAX_EVAL`` (what a user does on that error).
+
+    Returns ``(mean_db, var_db, fit_s, predict_s, max_eval)``: the times of the call that succeeded and
+    its budget (None: gstools' default).
+    """
+    try:
+        return (*gstools_universal_kriging(train, points, vario_seed=vario_seed), None)
+    except VariogramBudgetError:
+        return (*gstools_universal_kriging(train, points, vario_seed=vario_seed, max_eval=REFIT_MAX_EVAL),
+                REFIT_MAX_EVAL)

@@ -165,6 +165,7 @@ _ROW_COLUMNS = [
     "total_s",
     "total_first_s",
     "timing_runs",
+    "gstools_max_eval",
     "n_train",
     "n_test",
     "alpha_db",
@@ -271,13 +272,15 @@ def evaluate_methods(
     ``timing_repeats`` runs of each part only (the timing before the window).  Each repeat of a prediction runs on a
     fresh copy of the predictor (nothing it caches, such as the leave-one-out scores of
     "prob_plsh_cq", is reused).  Metrics come from the first run (the repeats are identical).
-    Column ``timing_runs``: the runs behind the fit and prediction minima ("fit+predict").
+    Column ``timing_runs``: the runs behind the fit and prediction minima ("fit+predict").  Column
+    ``gstools_max_eval`` (gstools rows): 0 when its variogram fit converged within gstools' default budget,
+    else the budget of the second fit (`kriging_baseline.gstools_kriging_refit`; issue 14).
     """
     rule = RepeatRule(int(timing_repeats) if isinstance(timing_repeats, (int, np.integer)) else timing_repeats,
                       repeat_below_s, timing_window_s,
                       int(max_timing_runs) if isinstance(max_timing_runs, (int, np.integer)) else max_timing_runs)
 
-    from .kriging_baseline import gstools_universal_kriging
+    from .kriging_baseline import gstools_kriging_refit, gstools_universal_kriging
     from .predict import ChannelPredictor, fit_predict_fast
 
     parsed = _parse_methods(methods, fitters)
@@ -302,18 +305,20 @@ def evaluate_methods(
             base = dict(method=method, fitter=fitter, predictor=predictor, fold=fold, n_train=n_tr, n_test=n_te)
             if fitter == "gstools":
                 try:
-                    mean, var, fit_s, pred_s = gstools_universal_kriging(train, test.q)
+                    mean, var, fit_s, pred_s, max_eval = gstools_kriging_refit(train, test.q)
                     met = interval_metrics(mean, var, test.y_db, z)
                 except _FAILURES as exc:
                     rows.append(_row(**base, error=f"{type(exc).__name__}: {exc}"))
                     continue
                 # the same rule as for the commaware methods; gstools' API runs both parts per call
-                fit_t, pred_t = rule.time_pair((fit_s, pred_s), lambda: gstools_universal_kriging(train, test.q)[2:])
+                fit_t, pred_t = rule.time_pair(
+                    (fit_s, pred_s), lambda: gstools_universal_kriging(train, test.q, max_eval=max_eval)[2:])
                 fit_s, fit_first, n_fit = fit_t.best, fit_t.first, fit_t.runs
                 pred_s, pred_first, n_pred = pred_t.best, pred_t.first, pred_t.runs
                 met.pop("n")
                 rows.append(_row(**base, **met, fit_s=fit_s, predict_s=pred_s, total_s=fit_s + pred_s,
-                                 total_first_s=fit_first + pred_first, timing_runs=f"{n_fit}+{n_pred}"))
+                                 total_first_s=fit_first + pred_first, timing_runs=f"{n_fit}+{n_pred}",
+                                 gstools_max_eval=0 if max_eval is None else max_eval))
                 continue
             if fitter not in fitted:
                 if fitter in FAST_FITTER_KWARGS and not (fitters and fitter in fitters):

@@ -33,13 +33,15 @@ from typing import Any
 import pandas as pd
 
 from ..claims import evaluate, not_computed
-from ..claims.ch2 import (ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, FIRST_RUNS_SUFFIX, MARGIN_MEDIAN_SPEEDUP,
+from ..claims.ch2 import (ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, COMPARATOR_CLAIM_IDS, DEFAULT_BUDGET_SUFFIX,
+                          FIRST_RUNS_SUFFIX, MARGIN_MEDIAN_SPEEDUP,
                           MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP, REAL_CLAIM_IDS, RMSE_TOLERANCE_DB,
                           SCOPE_MIN_TRAIN, SPEED_CLAIM_IDS, STRESS_CLAIM_IDS, T_INTERVAL_METHOD, VARIOGRAM_METHOD,
                           VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
-from .comparison import paired_summary
+from .comparison import GSTOOLS_METHOD, paired_summary
 
-__all__ = ["real_data_claims", "stress_claims", "training_scope", "base_draws_claims", "first_runs_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
+__all__ = ["real_data_claims", "stress_claims", "training_scope", "base_draws_claims", "first_runs_claims",
+           "default_budget_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
            "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX", "ALL_FOLDS_SUFFIX", "SCOPE_MIN_TRAIN",
            "BASE_DRAWS_SUFFIX", "FIRST_RUNS_SUFFIX", "SPEED_CLAIM_IDS"]
 
@@ -333,3 +335,25 @@ def first_runs_claims(real: pd.DataFrame | None, stress: pd.DataFrame | None, no
                            only=[c for c in SPEED_CLAIM_IDS if c in REAL_CLAIM_IDS])[0]
     return out + stress_claims(first(stress), no_stress if stress is None else missing, suffix=FIRST_RUNS_SUFFIX,
                                only=[c for c in SPEED_CLAIM_IDS if c in STRESS_CLAIM_IDS])[0]
+
+
+def default_budget_claims(real: pd.DataFrame | None, stress: pd.DataFrame | None, no_real: str = "",
+                          no_stress: str = "") -> list[dict[str, Any]]:
+    """The declared method's claims that compare with gstools (``COMPARATOR_CLAIM_IDS``) on the comparator
+    before issue 14's second variogram fit (``*_default_budget``): a gstools row whose fit needed more than
+    gstools' default budget (``gstools_max_eval`` > 0) counts as a gstools failure."""
+    missing = "the comparison rows carry no gstools_max_eval (written before the second gstools fit)"
+
+    def old(df):
+        if df is None or "gstools_max_eval" not in df:
+            return None
+        refit = (df["method"] == GSTOOLS_METHOD) & (df["gstools_max_eval"].fillna(0) > 0)
+        df = df.copy()
+        df.loc[refit, ["rmse_db", "coverage95", "total_s"]] = float("nan")
+        df.loc[refit, "error"] = "VariogramBudgetError: stopped at gstools' default evaluation budget"
+        return df
+
+    out = real_data_claims(old(real), no_real if real is None else missing, suffix=DEFAULT_BUDGET_SUFFIX,
+                           only=[c for c in COMPARATOR_CLAIM_IDS if c in REAL_CLAIM_IDS])[0]
+    return out + stress_claims(old(stress), no_stress if stress is None else missing, suffix=DEFAULT_BUDGET_SUFFIX,
+                               only=[c for c in COMPARATOR_CLAIM_IDS if c in STRESS_CLAIM_IDS])[0]

@@ -278,7 +278,8 @@ def summarise_stage(
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
     from .real_claims import (ALL_FOLDS_SUFFIX, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD,
-                              base_draws_claims, first_runs_claims, real_data_claims, stress_claims)
+                              base_draws_claims, default_budget_claims, first_runs_claims, real_data_claims,
+                              stress_claims)
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
@@ -302,6 +303,8 @@ def summarise_stage(
     # timing before the window (the minimum of the first runs)
     claims += base_draws_claims(stress_folds, stress_base_draws, no_stress)
     claims += first_runs_claims(folds, stress_folds, no_real, no_stress)
+    # the claims that compare with gstools, on the comparator before its second variogram fit
+    claims += default_budget_claims(folds, stress_folds, no_real, no_stress)
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",

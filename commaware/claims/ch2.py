@@ -369,3 +369,44 @@ def _with_timing_window(claims):
 
 
 CLAIMS = _with_timing_window(CLAIMS)
+
+# --------------------------------------------------------------------------- the comparator's budget (issue 14)
+#: The declared method's claims that compare with gstools (accuracy, speed); coverage claims do not.
+COMPARATOR_CLAIM_IDS = ("ch2.matches_gstools_on_real_data", "ch2.faster_than_gstools", "ch2.faster_than_gstools_margin",
+                        "ch2.matches_gstools_within_0p05", "ch2.stress_speed_margin", "ch2.stress_accuracy")
+#: Id suffix of those claims kept on the comparator before the change: a gstools fold whose variogram fit
+#: needed more than gstools' default budget counts as a gstools failure.
+DEFAULT_BUDGET_SUFFIX = "_default_budget"
+BUDGET_DISCLOSURE = (
+    "Comparator changed in issue 14 AFTER a default run had been seen: when gstools' variogram fit stops at gstools' "
+    "own evaluation budget (100 x its 3 parameters), it is run again with 10x that budget, as a user would on that "
+    "error (commaware.channel.kriging_baseline.gstools_kriging_refit; the same iterations up to the default's cap, so "
+    "every fold whose fit converged within the default is unchanged bit for bit). In that run the default budget "
+    "failed on 9 of the 300 folds of the 20-sample stress campaign, making ch2.stress_speed_margin and "
+    "ch2.stress_accuracy inconclusive while every group met their numbers; with 10x all 9 fit (checked on those "
+    "folds before the change). The same claim with those folds counted as gstools failures stays as "
+)
+
+
+def _with_comparator_budget(claims):
+    """Disclose the comparator's second fit on the claims that compare with gstools, keep the declared ones' old version."""
+    out, twins = [], []
+    for c in claims:
+        base = _strip(c.id, VARIOGRAM_SUFFIX, ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, FIRST_RUNS_SUFFIX)
+        if base not in COMPARATOR_CLAIM_IDS:
+            out.append(c)
+            continue
+        declared = c.id == base
+        old_id = base + DEFAULT_BUDGET_SUFFIX
+        out.append(dataclasses.replace(
+            c, statement=f"{c.statement} {BUDGET_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
+        if declared:
+            twins.append(dataclasses.replace(
+                c, id=old_id,
+                statement=("Kept from before issue 14's second gstools fit: the claim " + c.id + " with every fold whose "
+                           "gstools variogram fit stopped at gstools' default evaluation budget counted as a gstools "
+                           "failure, the comparator it was first decided on. " + c.statement)))
+    return out + twins
+
+
+CLAIMS = _with_comparator_budget(CLAIMS)
