@@ -257,32 +257,37 @@ SCOPE_DISCLOSURE = (
 )
 
 
-def _base_id(claim_id: str) -> str:
-    return claim_id[: -len(VARIOGRAM_SUFFIX)] if claim_id.endswith(VARIOGRAM_SUFFIX) else claim_id
+def _strip(claim_id: str, *suffixes: str) -> str:
+    for suffix in suffixes:
+        if claim_id.endswith(suffix):
+            claim_id = claim_id[: -len(suffix)]
+    return claim_id
 
 
-def _with_training_scope(claims):
-    """Disclose the training-size scope on the real-data claims, and keep the declared method's on every fold."""
+def _disclose_and_keep(claims, ids, strip, suffix: str, disclosure: str, change: str, kept_as: str):
+    """A change made after a result was seen: disclose it on every claim whose id, without the ``strip``
+    suffixes, is in ``ids`` (its variants too), and keep each declared claim's old version as ``<id><suffix>``,
+    its statement "Kept from before issue 14's <change>: the claim <id> <kept_as> <old statement>"."""
     out, twins = [], []
     for c in claims:
-        base = _base_id(c.id)
-        if base not in REAL_CLAIM_IDS:  # the scope changed every real-data claim, variogram-beta twins too
+        base = _strip(c.id, *strip)
+        if base not in ids:
             out.append(c)
             continue
         declared = c.id == base
-        old_id = base + ALL_FOLDS_SUFFIX
+        old_id = base + suffix
         out.append(dataclasses.replace(
-            c, statement=f"{c.statement} {SCOPE_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
+            c, statement=f"{c.statement} {disclosure}{old_id}{'' if declared else ' (declared method)'}."))
         if declared:
             twins.append(dataclasses.replace(
-                c, id=old_id,
-                statement=("Kept from before issue 14's training-size scope: the claim " + c.id + " evaluated on every "
-                           "fold, folds that no method could fit (fewer training samples than the fits need) counted "
-                           "as failed solves. " + c.statement)))
+                c, id=old_id, statement=f"Kept from before issue 14's {change}: the claim {c.id} {kept_as} {c.statement}"))
     return out + twins
 
 
-CLAIMS = _with_training_scope(CLAIMS)
+# the scope changed every real-data claim, variogram-beta twins too
+CLAIMS = _disclose_and_keep(CLAIMS, REAL_CLAIM_IDS, (VARIOGRAM_SUFFIX,), ALL_FOLDS_SUFFIX, SCOPE_DISCLOSURE,
+                            "training-size scope", "evaluated on every fold, folds that no method could fit (fewer "
+                            "training samples than the fits need) counted as failed solves.")
 
 # --------------------------------------------------------------------------- the stress draws (issue 14)
 #: Id suffix of the stress claims kept on the draws of the design before the change: the first
@@ -300,35 +305,10 @@ DRAWS_DISCLOSURE = (
 )
 
 
-def _strip(claim_id: str, *suffixes: str) -> str:
-    for suffix in suffixes:
-        if claim_id.endswith(suffix):
-            claim_id = claim_id[: -len(suffix)]
-    return claim_id
-
-
-def _with_stress_draws(claims):
-    """Disclose the extra draws on the stress claims, and keep the declared method's on the original draws."""
-    out, twins = [], []
-    for c in claims:
-        base = _base_id(c.id)
-        if base not in STRESS_CLAIM_IDS:  # the draws changed every stress claim, variogram-beta twins too
-            out.append(c)
-            continue
-        declared = c.id == base
-        old_id = base + BASE_DRAWS_SUFFIX
-        out.append(dataclasses.replace(
-            c, statement=f"{c.statement} {DRAWS_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
-        if declared:
-            twins.append(dataclasses.replace(
-                c, id=old_id,
-                statement=("Kept from before issue 14's extra stress draws: the claim " + c.id + " on the first "
-                           "channel.stress.seeds draws of every campaign only, the design it was first decided on. "
-                           + c.statement)))
-    return out + twins
-
-
-CLAIMS = _with_stress_draws(CLAIMS)
+# the draws changed every stress claim, variogram-beta twins too
+CLAIMS = _disclose_and_keep(CLAIMS, STRESS_CLAIM_IDS, (VARIOGRAM_SUFFIX,), BASE_DRAWS_SUFFIX, DRAWS_DISCLOSURE,
+                            "extra stress draws", "on the first channel.stress.seeds draws of every campaign only, the "
+                            "design it was first decided on.")
 
 # --------------------------------------------------------------------------- the timing window (issue 14)
 #: The speed claims of the declared method (each also has variogram-beta / all-folds variants).
@@ -348,27 +328,10 @@ WINDOW_DISCLOSURE = (
 )
 
 
-def _with_timing_window(claims):
-    """Disclose the timing window on the speed claims, and keep the declared method's on the first 3 runs."""
-    out, twins = [], []
-    for c in claims:
-        base = _strip(c.id, VARIOGRAM_SUFFIX, ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX)
-        if base not in SPEED_CLAIM_IDS:  # every speed claim is timed with the window, its twins too
-            out.append(c)
-            continue
-        declared = c.id == base
-        old_id = base + FIRST_RUNS_SUFFIX
-        out.append(dataclasses.replace(
-            c, statement=f"{c.statement} {WINDOW_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
-        if declared:
-            twins.append(dataclasses.replace(
-                c, id=old_id,
-                statement=("Kept from before issue 14's timing window: the claim " + c.id + " with each part's time "
-                           "the minimum of its first 3 runs, the timing it was first decided on. " + c.statement)))
-    return out + twins
-
-
-CLAIMS = _with_timing_window(CLAIMS)
+# every speed claim is timed with the window, its twins too
+CLAIMS = _disclose_and_keep(CLAIMS, SPEED_CLAIM_IDS, (VARIOGRAM_SUFFIX, ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX),
+                            FIRST_RUNS_SUFFIX, WINDOW_DISCLOSURE, "timing window", "with each part's time the minimum "
+                            "of its first 3 runs, the timing it was first decided on.")
 
 # --------------------------------------------------------------------------- the comparator's budget (issue 14)
 #: The declared method's claims that compare with gstools (accuracy, speed); coverage claims do not.
@@ -388,25 +351,8 @@ BUDGET_DISCLOSURE = (
 )
 
 
-def _with_comparator_budget(claims):
-    """Disclose the comparator's second fit on the claims that compare with gstools, keep the declared ones' old version."""
-    out, twins = [], []
-    for c in claims:
-        base = _strip(c.id, VARIOGRAM_SUFFIX, ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, FIRST_RUNS_SUFFIX)
-        if base not in COMPARATOR_CLAIM_IDS:
-            out.append(c)
-            continue
-        declared = c.id == base
-        old_id = base + DEFAULT_BUDGET_SUFFIX
-        out.append(dataclasses.replace(
-            c, statement=f"{c.statement} {BUDGET_DISCLOSURE}{old_id}{'' if declared else ' (declared method)'}."))
-        if declared:
-            twins.append(dataclasses.replace(
-                c, id=old_id,
-                statement=("Kept from before issue 14's second gstools fit: the claim " + c.id + " with every fold whose "
-                           "gstools variogram fit stopped at gstools' default evaluation budget counted as a gstools "
-                           "failure, the comparator it was first decided on. " + c.statement)))
-    return out + twins
-
-
-CLAIMS = _with_comparator_budget(CLAIMS)
+CLAIMS = _disclose_and_keep(CLAIMS, COMPARATOR_CLAIM_IDS,
+                            (VARIOGRAM_SUFFIX, ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, FIRST_RUNS_SUFFIX),
+                            DEFAULT_BUDGET_SUFFIX, BUDGET_DISCLOSURE, "second gstools fit", "with every fold whose "
+                            "gstools variogram fit stopped at gstools' default evaluation budget counted as a gstools "
+                            "failure, the comparator it was first decided on.")
