@@ -276,9 +276,7 @@ def evaluate_methods(
     ``gstools_max_eval`` (gstools rows): 0 when its variogram fit converged within gstools' default budget,
     else the budget of the second fit (`kriging_baseline.gstools_kriging_refit`; issue 14).
     """
-    rule = RepeatRule(int(timing_repeats) if isinstance(timing_repeats, (int, np.integer)) else timing_repeats,
-                      repeat_below_s, timing_window_s,
-                      int(max_timing_runs) if isinstance(max_timing_runs, (int, np.integer)) else max_timing_runs)
+    rule = RepeatRule(timing_repeats, repeat_below_s, timing_window_s, max_timing_runs)
 
     from .kriging_baseline import gstools_kriging_refit, gstools_universal_kriging
     from .predict import ChannelPredictor, fit_predict_fast

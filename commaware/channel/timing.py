@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import time
 from collections.abc import Callable
 
@@ -52,14 +53,14 @@ class RepeatRule:
 
     def __post_init__(self):
         r = self.timing_repeats
-        if not (isinstance(r, int) and not isinstance(r, bool) and r >= 1):
+        if not (isinstance(r, numbers.Integral) and not isinstance(r, bool) and r >= 1):
             raise ValueError(f"timing_repeats: must be an integer >= 1, got {r!r}")
         for name in ("repeat_below_s", "timing_window_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}: must be finite and >= 0, got {v!r}")
         n = self.max_timing_runs
-        if not (isinstance(n, int) and not isinstance(n, bool) and n >= r):
+        if not (isinstance(n, numbers.Integral) and not isinstance(n, bool) and n >= r):
             raise ValueError(f"max_timing_runs: must be an integer >= timing_repeats ({r}), got {n!r}")
 
     def more(self, runs: int, best: float, spent: float) -> bool:
