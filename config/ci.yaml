@@ -59,6 +59,11 @@ channel:
     csv_rows: 10000
     exact_max_m: 2000
     repeats: 2
+  # the busy-machine rerun on one link per real dataset
+  load_check:
+    enabled: true
+    links_per_dataset: 1
+    processes: 2
   # Stress set: every campaign at a fifth of its size, 2 seeds.
   stress:
     enabled: true

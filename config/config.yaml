@@ -89,6 +89,13 @@ channel:
     csv_rows: 1000000
     exact_max_m: 2000
     repeats: 3
+  # A busy machine (issue 14, acceptance): the real-data comparison rerun on the first 3 links of every real
+  # dataset (sorted order) beside 2 background load processes, one per core (commaware.channel.background_load);
+  # claims ch2.faster_than_gstools_loaded / _margin_loaded
+  load_check:
+    enabled: true
+    links_per_dataset: 3
+    processes: 2
   # Stress set (issue 14, points 1-2): every campaign of commaware.channel.stress at full size, 3 seeds,
   # blocked CV and held-out truth points, declared method against gstools (claims ch2.stress_*); at most
   # 1,000 samples per scheme (the 3,000-sample "many" campaign is subsampled: gstools takes ~30 s per fold

@@ -361,3 +361,71 @@ def test_default_budget_twins_count_second_fits_as_gstools_failures():
     # the declared claims keep those folds
     assert _by_id(real_data_claims(real)[0])["ch2.faster_than_gstools"]["status"] == "holds"
     assert _by_id(default_budget_claims(_rows(), None))["ch2.faster_than_gstools_default_budget"]["status"] == "not computed"
+
+
+def test_loaded_twins_are_the_declared_speed_claims_on_the_loaded_rows():
+    """Issue 14's busy machine: *_loaded are the real-data speed claims on the rows of the loaded rerun."""
+    from commaware.channel.real_claims import loaded_claims
+    from commaware.claims.ch2 import LOADED_CLAIM_IDS, LOADED_SUFFIX
+
+    c = _by_id(loaded_claims(_ratio_rows([25.0] * 20)))
+    assert set(c) == {cid + LOADED_SUFFIX for cid in LOADED_CLAIM_IDS}
+    assert c["ch2.faster_than_gstools_loaded"]["status"] == "holds"
+    assert c["ch2.faster_than_gstools_margin_loaded"]["status"] == "holds"
+    # a busy machine that takes the margin away: the median drops to 15x
+    c = _by_id(loaded_claims(_ratio_rows([15.0] * 20)))
+    assert c["ch2.faster_than_gstools_loaded"]["status"] == "holds"
+    assert c["ch2.faster_than_gstools_margin_loaded"]["status"] == "fails"
+    # not run: not computed, with the reason given, or the default one naming the switch
+    c = _by_id(loaded_claims(None, "no real data"))
+    assert {v["status"] for v in c.values()} == {"not computed"}
+    assert c["ch2.faster_than_gstools_loaded"]["why"] == "no real data"
+    assert "channel.load_check.enabled" in loaded_claims(None)[0]["why"]
+
+
+def test_loaded_claims_are_registered_with_the_declared_rules_and_the_design():
+    from commaware.claims.ch2 import LOADED_CLAIM_IDS, LOADED_DESIGN, LOADED_SUFFIX
+
+    for cid in LOADED_CLAIM_IDS:
+        declared, loaded = REGISTRY[cid], REGISTRY[cid + LOADED_SUFFIX]
+        assert loaded.rule == declared.rule and loaded.unit == declared.unit
+        assert loaded.statement.startswith(LOADED_DESIGN) and declared.statement in loaded.statement
+
+
+def test_load_slowdown_pairs_folds_with_the_quiet_rows():
+    from commaware.channel.real_claims import load_slowdown
+
+    quiet = _ratio_rows([25.0] * 10)
+    loaded = quiet.copy()
+    loaded["total_s"] = loaded["total_s"] * np.where(loaded["method"] == GS, 1.5, np.linspace(1.0, 3.0, len(loaded)))
+    s = load_slowdown(loaded, quiet).set_index("method")
+    assert list(s.index) == sorted([METHOD, GS])  # T_INTERVAL_METHOD is not asked for
+    assert s.loc[GS, "median_slowdown"] == pytest.approx(1.5) and s.loc[GS, "n_paired"] == 10
+    m = loaded[loaded.method == METHOD]["total_s"].to_numpy() / quiet[quiet.method == METHOD]["total_s"].to_numpy()
+    assert s.loc[METHOD, "median_slowdown"] == pytest.approx(np.median(m))
+    assert s.loc[METHOD, "max_slowdown"] == pytest.approx(m.max())
+    # a failed fold (NaN time) on either side leaves the pairing
+    loaded.loc[(loaded.method == GS) & (loaded.fold == 0), "total_s"] = np.nan
+    assert load_slowdown(loaded, quiet).set_index("method").loc[GS, "n_paired"] == 9
+    # a loaded fold the quiet run does not have: the designs differ, an error naming the fold
+    extra = loaded[loaded.fold == 9].assign(fold=99)
+    with pytest.raises(ValueError, match="no quiet twin.*fold 99"):
+        load_slowdown(pd.concat([loaded, extra]), quiet)
+    with pytest.raises(ValueError, match="missing.*total_s"):
+        load_slowdown(loaded, quiet.drop(columns="total_s"))
+
+
+def test_loaded_table_shows_the_loaded_ratio_and_both_slowdowns():
+    from commaware.channel.summary import _loaded_table
+
+    quiet = _ratio_rows([25.0] * 10)
+    loaded = quiet.copy()
+    loaded["total_s"] = loaded["total_s"] * np.where(loaded["method"] == GS, 3.0, 2.0)  # gstools hit harder
+    t = _loaded_table(loaded, quiet, {"processes": 2})
+    assert t["kind"] == "benchmark" and "ch2.faster_than_gstools_loaded" in t["claims"]
+    assert "2 background load processes" in t["caption"] and "d: 1" in t["caption"]
+    (row,) = t["rows"]
+    cols = dict(zip(t["columns"], row))
+    assert cols["median ratio (loaded)"] == pytest.approx(25.0 * 1.5)
+    assert cols["method slowdown, median"] == pytest.approx(2.0)
+    assert cols["gstools slowdown, max"] == pytest.approx(3.0)

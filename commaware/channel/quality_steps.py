@@ -48,11 +48,14 @@ def link_kwargs(quality: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def real_link_quality_step(csv_path, meta_path, out_csv, dataset: str, link: str, index: int,
-                           quality: Mapping[str, Any]) -> None:
+                           quality: Mapping[str, Any], load_processes: int = 0) -> None:
     """Blocked k-fold CV and random hold-outs of every method on one link of a real dataset.
 
     ``index``: the link's position in the dataset's sorted link list (its seed is ``[seed, index]``).
+    ``load_processes``: run the comparison beside that many background load processes
+    (:class:`.background_load.BackgroundLoad`; 0: none).  The load changes the timing columns only.
     """
+    from .background_load import BackgroundLoad
     from .pipeline import _load_links
     from .quality import run_link_comparison
 
@@ -61,11 +64,13 @@ def real_link_quality_step(csv_path, meta_path, out_csv, dataset: str, link: str
         raise ValueError(f"{csv_path}: a real link's table must hold exactly one transmitter, found {len(links)}")
     (samples,) = links.values()
     t0 = time.perf_counter()
-    df = run_link_comparison(samples, seed=[int(quality["seed"]), int(index)], **link_kwargs(quality))
+    with BackgroundLoad(int(load_processes)):
+        df = run_link_comparison(samples, seed=[int(quality["seed"]), int(index)], **link_kwargs(quality))
     df.insert(0, "link", link)
     df.insert(0, "dataset", dataset)
     io.write_csv(out_csv, df)
-    _progress(f"{dataset}/{link}: m = {samples.m}, {len(df)} fold rows, {time.perf_counter() - t0:.1f} s")
+    loaded = f", beside {int(load_processes)} load processes" if load_processes else ""
+    _progress(f"{dataset}/{link}: m = {samples.m}, {len(df)} fold rows, {time.perf_counter() - t0:.1f} s{loaded}")
 
 
 def concat_quality_step(inputs: Sequence[str], out_csv) -> None:

@@ -34,14 +34,14 @@ import pandas as pd
 
 from ..claims import evaluate, not_computed
 from ..claims.ch2 import (ALL_FOLDS_SUFFIX, BASE_DRAWS_SUFFIX, COMPARATOR_CLAIM_IDS, DEFAULT_BUDGET_SUFFIX,
-                          FIRST_RUNS_SUFFIX, MARGIN_MEDIAN_SPEEDUP,
+                          FIRST_RUNS_SUFFIX, LOADED_CLAIM_IDS, LOADED_SUFFIX, MARGIN_MEDIAN_SPEEDUP,
                           MARGIN_Q05_SPEEDUP, METHOD, MIN_PAIRED_SPEEDUP, REAL_CLAIM_IDS, RMSE_TOLERANCE_DB,
                           SCOPE_MIN_TRAIN, SPEED_CLAIM_IDS, STRESS_CLAIM_IDS, T_INTERVAL_METHOD, VARIOGRAM_METHOD,
                           VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD)
-from .comparison import GSTOOLS_METHOD, paired_summary
+from .comparison import FOLD_KEYS, GSTOOLS_METHOD, paired_summary
 
 __all__ = ["real_data_claims", "stress_claims", "training_scope", "base_draws_claims", "first_runs_claims",
-           "default_budget_claims", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
+           "default_budget_claims", "loaded_claims", "load_slowdown", "REAL_CLAIM_IDS", "STRESS_CLAIM_IDS", "COVERAGE_BAND",
            "VARIOGRAM_METHOD", "VARIOGRAM_T_METHOD", "VARIOGRAM_SUFFIX", "ALL_FOLDS_SUFFIX", "SCOPE_MIN_TRAIN",
            "BASE_DRAWS_SUFFIX", "FIRST_RUNS_SUFFIX", "SPEED_CLAIM_IDS"]
 
@@ -357,3 +357,36 @@ def default_budget_claims(real: pd.DataFrame | None, stress: pd.DataFrame | None
                            only=[c for c in COMPARATOR_CLAIM_IDS if c in REAL_CLAIM_IDS])[0]
     return out + stress_claims(old(stress), no_stress if stress is None else missing, suffix=DEFAULT_BUDGET_SUFFIX,
                                only=[c for c in COMPARATOR_CLAIM_IDS if c in STRESS_CLAIM_IDS])[0]
+
+
+def loaded_claims(loaded: pd.DataFrame | None, reason_absent: str = "") -> list[dict[str, Any]]:
+    """The declared real-data speed claims (``LOADED_CLAIM_IDS``) on the rows of the busy-machine rerun
+    (``*_loaded``; rule ``channel_quality_loaded_link``), training-size scope as the declared claims."""
+    reason = reason_absent or "the busy-machine rerun did not run (channel.load_check.enabled is off)"
+    return real_data_claims(loaded, reason, suffix=LOADED_SUFFIX, only=LOADED_CLAIM_IDS)[0]
+
+
+def load_slowdown(loaded: pd.DataFrame, quiet: pd.DataFrame, methods: Collection[str] = (METHOD, GSTOOLS_METHOD)
+                  ) -> pd.DataFrame:
+    """How much the busy machine slowed each method: per dataset x scheme and method, the folds paired
+    by their keys (``comparison.FOLD_KEYS``) between the loaded and the quiet rows (both successful), and
+    the median and maximum over them of time(loaded)/time(quiet) (``total_s``).  A loaded fold without
+    its quiet twin is an error: the two runs must share their design."""
+    key = [k for k in FOLD_KEYS if k in loaded.columns] + ["method"]
+    missing = [k for k in key + ["total_s"] if k not in quiet.columns] + [
+        k for k in ("dataset", "scheme", "total_s") if k not in loaded.columns]
+    if missing:
+        raise ValueError(f"load_slowdown: the loaded and quiet rows need the columns {key + ['total_s']}, "
+                         f"missing {sorted(set(missing))}")
+    pick = lambda df: df[df["method"].isin(list(methods))][key + ["total_s"]]  # noqa: E731
+    both = pick(loaded).merge(pick(quiet), on=key, how="left", suffixes=("_loaded", "_quiet"),
+                              validate="one_to_one", indicator=True)
+    orphans = both[both["_merge"] != "both"]
+    if len(orphans):
+        r = orphans.iloc[0]
+        raise ValueError(f"load_slowdown: {len(orphans)} loaded folds have no quiet twin, e.g. "
+                         + ", ".join(f"{k} {r[k]}" for k in key))
+    both = both[both["total_s_loaded"].notna() & both["total_s_quiet"].notna()]
+    both = both.assign(ratio=both["total_s_loaded"] / both["total_s_quiet"])
+    return (both.groupby(["dataset", "scheme", "method"], sort=True)["ratio"]
+            .agg(n_paired="size", median_slowdown="median", max_slowdown="max").reset_index())

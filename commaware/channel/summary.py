@@ -145,6 +145,35 @@ def _paired_table(paired: pd.DataFrame, title: str):
         cols, paired[cols].round(4).values.tolist())
 
 
+def _loaded_table(loaded: pd.DataFrame, quiet: pd.DataFrame, load_check: Mapping[str, Any]):
+    """The busy-machine rerun: per dataset x scheme, each method's slowdown against the quiet rows (paired
+    by fold) and the declared method's paired speed ratio on the loaded rows."""
+    from .comparison import GSTOOLS_METHOD, paired_summary
+    from .real_claims import load_slowdown
+
+    slow = load_slowdown(loaded, quiet).set_index(["dataset", "scheme", "method"])
+    ps = paired_summary(loaded, REFINED_METHOD)
+    rows = []
+    for _, r in ps.iterrows():
+        get = lambda m, c: (round(float(slow.loc[(r.dataset, r.scheme, m), c]), 3)  # noqa: E731
+                            if (r.dataset, r.scheme, m) in slow.index else "")
+        rows.append([r.dataset, r.scheme, int(r.n_folds), int(r.n_paired), round(float(r.median_speed_ratio), 2),
+                     round(float(r.q05_speed_ratio), 2), get(REFINED_METHOD, "median_slowdown"),
+                     get(REFINED_METHOD, "max_slowdown"), get(GSTOOLS_METHOD, "median_slowdown"),
+                     get(GSTOOLS_METHOD, "max_slowdown")])
+    n_links = loaded.groupby("dataset")["link"].nunique().to_dict()
+    return table(
+        f"Busy machine (claims ch2.faster_than_gstools_loaded, ch2.faster_than_gstools_margin_loaded): the real-data "
+        f"comparison rerun on the first links of every real dataset ({', '.join(f'{d}: {n}' for d, n in n_links.items())}) "
+        f"beside {int(load_check.get('processes', 2))} background load processes (commaware.channel.background_load), "
+        f"the declared method {REFINED_METHOD} paired fold by fold with gstools on those rows, and each method's "
+        "slowdown time(loaded)/time(quiet), paired by fold with the default comparison's rows (wall times)",
+        ["dataset", "scheme", "folds", "paired", "median ratio (loaded)", "5 % quantile (loaded)",
+         "method slowdown, median", "method slowdown, max", "gstools slowdown, median", "gstools slowdown, max"], rows,
+        kind="benchmark", claims=["ch2.faster_than_gstools_loaded", "ch2.faster_than_gstools_margin_loaded"],
+        config_keys=["channel.load_check"])
+
+
 def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
     """Measured sentences on the real-data calibration of ``method`` (and of the t interval
     fast/prob_plsh_ukt it replaced): coverage range, mean squared standardised error, tails."""
@@ -202,6 +231,7 @@ def summarise_stage(
     table_quality: Mapping[str, str] | None = None, user_campaigns: Sequence[str] = (),
     stress_quality: str | None = None, scaling: Sequence[str] = (), scaling_times: Sequence[str] = (),
     scaling_fig: str | None = None, gstools_max_m: int | None = 2000, stress_base_draws: int | None = None,
+    loaded_quality: str | None = None, load_check: Mapping[str, Any] | None = None,
 ) -> None:
     """Evaluate the ch. 2 claims and write the channel section of the report.
 
@@ -213,7 +243,8 @@ def summarise_stage(
     and the log-log figure of time against m (`quality_steps.scaling_step`), gstools timed up to
     ``gstools_max_m``; ``stress_base_draws``: the draws per campaign of the stress design before issue 14's
     extra draws (channel.stress.seeds; the claims ``ch2.stress_*_base_draws`` use draws 0..n-1; None: every
-    draw)."""
+    draw); ``loaded_quality``: the per-fold rows of the busy-machine rerun (rule channel_quality_loaded_link,
+    ``load_check`` its config; None: it did not run, the claims ``ch2.*_loaded`` are ``not computed``)."""
     user_campaigns = list(user_campaigns)
     claims = []
     # --- recovery of the parameters (Lemma 1) over seeds
@@ -278,8 +309,8 @@ def summarise_stage(
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
     from .real_claims import (ALL_FOLDS_SUFFIX, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD,
-                              base_draws_claims, default_budget_claims, first_runs_claims, real_data_claims,
-                              stress_claims)
+                              base_draws_claims, default_budget_claims, first_runs_claims, load_slowdown,
+                              loaded_claims, real_data_claims, stress_claims)
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
@@ -305,6 +336,11 @@ def summarise_stage(
     claims += first_runs_claims(folds, stress_folds, no_real, no_stress)
     # the claims that compare with gstools, on the comparator before its second variogram fit
     claims += default_budget_claims(folds, stress_folds, no_real, no_stress)
+    # the real-data speed claims on a busy machine
+    loaded_folds = pd.read_csv(loaded_quality) if loaded_quality else None
+    no_loaded = ("" if loaded_quality else no_real if folds is None else
+                 "the busy-machine rerun did not run: channel.load_check.enabled is off in this configuration")
+    claims += loaded_claims(loaded_folds, no_loaded)
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
@@ -372,6 +408,8 @@ def summarise_stage(
         tables.append(real_table)
     if scaling:
         tables.append(_scaling_table(scaling, scaling_times, gstools_max_m))
+    if loaded_folds is not None and len(loaded_folds) and folds is not None:
+        tables.append(_loaded_table(loaded_folds, folds, load_check or {}))
     if stress_paired is not None:
         tables.append(_paired_table(
             stress_paired.drop(columns="dataset"),

@@ -356,3 +356,30 @@ CLAIMS = _disclose_and_keep(CLAIMS, COMPARATOR_CLAIM_IDS,
                             DEFAULT_BUDGET_SUFFIX, BUDGET_DISCLOSURE, "second gstools fit", "with every fold whose "
                             "gstools variogram fit stopped at gstools' default evaluation budget counted as a gstools "
                             "failure, the comparator it was first decided on.")
+
+# --------------------------------------------------------------------------- a busy machine (issue 14)
+#: The real-data speed claims rerun on a busy machine (issue 14's acceptance: the margin survives "a machine
+#: that is running other jobs"); new claims, their design fixed before any loaded run.
+LOADED_CLAIM_IDS = ("ch2.faster_than_gstools", "ch2.faster_than_gstools_margin")
+#: Id suffix of those claims on the loaded rows.
+LOADED_SUFFIX = "_loaded"
+LOADED_DESIGN = (
+    "On a busy machine (issue 14's acceptance; a new claim, its design fixed before any loaded run): the rows of "
+    "the same comparison (channel.quality, the same seeds, so the same folds as the quiet rows) on the first "
+    "channel.load_check.links_per_dataset links of every real dataset in sorted link order (3 in the default run, "
+    "chosen without regard to size or time), run while channel.load_check.processes background load processes run "
+    "(2 in the default run: one per core of the 2-core reference machine, so the timed process shares every core), "
+    "each a separate interpreter with one BLAS thread looping over a 1000 x 1000 float64 matrix product and a "
+    "128 MB array copy (commaware.channel.background_load: compute, cache and memory bandwidth). The rule, the "
+    "method, the timing and the scope are those of "
+)
+
+
+def _loaded(claims):
+    """The declared real-data speed claims again, on the rows of the busy-machine rerun."""
+    return claims + [dataclasses.replace(c, id=c.id + LOADED_SUFFIX,
+                                         statement=f"{LOADED_DESIGN}{c.id}: {c.statement}")
+                     for c in claims if c.id in LOADED_CLAIM_IDS]
+
+
+CLAIMS = _loaded(CLAIMS)

@@ -43,6 +43,13 @@ STRESS_JOBS = (
     if STRESS.get("enabled", False)
     else []
 )
+# the busy-machine rerun of the real-data comparison: the first links of every real dataset (sorted order)
+LOAD_CHECK = CH.get("load_check", {})
+LOAD_LINKS = (
+    {ds: links[: int(LOAD_CHECK.get("links_per_dataset", 1))] for ds, links in REAL.items()}
+    if LOAD_CHECK.get("enabled", False)
+    else {}
+)
 # time against m (declared method vs gstools): the largest link of each real dataset, else a simulated one
 SCALING = CH.get("scaling", {})
 SCALING_SOURCES = (sorted(REAL) or ["sim"]) if SCALING.get("enabled", False) else []
@@ -246,6 +253,7 @@ rule channel_quality_real_link:
     params:
         index=lambda wc: REAL[wc.dataset].index(wc.link),
         quality=CH["quality"],
+        load_processes=0,
     threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
     log:
         "logs/channel/quality_real/{dataset}/{link}.log",
@@ -255,6 +263,49 @@ rule channel_quality_real_link:
         "../envs/commaware.yaml"
     script:
         "../scripts/channel_quality_real_link.py"
+
+
+# The same comparison on the first links of every real dataset, beside channel.load_check.processes
+# background load processes (the job takes every core, then loads them itself: a declared, reproducible
+# busy machine); the same seeds, so the same folds as the quiet rows.
+rule channel_quality_loaded_link:
+    input:
+        unpack(lambda wc: campaign_files(wc.link)),
+        code=lib("channel"),
+    output:
+        "results/channel/quality/loaded/{dataset}/{link}.csv",
+    wildcard_constraints:
+        dataset=alt_names(sorted(LOAD_LINKS)),
+        link=alt_names(sorted(l for ls in LOAD_LINKS.values() for l in ls)),
+    params:
+        index=lambda wc: REAL[wc.dataset].index(wc.link),
+        quality=CH["quality"],
+        load_processes=int(LOAD_CHECK.get("processes", 2)),
+    threads: TIMING_THREADS  # timed alone, then beside its own declared load
+    log:
+        "logs/channel/quality_loaded/{dataset}/{link}.log",
+    benchmark:
+        "benchmarks/channel/quality_loaded/{dataset}/{link}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_real_link.py"
+
+
+rule channel_quality_loaded:
+    input:
+        links=[f"results/channel/quality/loaded/{ds}/{l}.csv" for ds in sorted(LOAD_LINKS) for l in LOAD_LINKS[ds]],
+        code=lib("channel"),
+    output:
+        "results/channel/quality/loaded.csv",
+    log:
+        "logs/channel/quality_loaded.log",
+    benchmark:
+        "benchmarks/channel/quality_loaded.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/channel_quality_concat.py"
 
 
 rule channel_quality_real:
@@ -429,6 +480,7 @@ rule channel_summary:
         real_quality=expand("results/channel/quality/real_{d}.csv", d=sorted(REAL)),
         table_quality=expand("results/channel/quality/table_{c}.csv", c=TABLE_QUALITY),
         stress_quality=["results/channel/quality/stress.csv"] if STRESS_JOBS else [],
+        loaded_quality=["results/channel/quality/loaded.csv"] if LOAD_LINKS else [],
         scaling=expand("results/channel/scaling/{s}.csv", s=SCALING_SOURCES),
         scaling_times=expand("benchmarks/channel/scaling_{s}.csv", s=SCALING_SOURCES),
         scaling_fig=["results/channel/figures/scaling.png"] if SCALING_SOURCES else [],
@@ -451,6 +503,7 @@ rule channel_summary:
         real_present=REAL_PRESENT,
         scaling=SCALING,
         stress_base_draws=int(STRESS.get("seeds", 1)),
+        load_check=LOAD_CHECK,
     log:
         "logs/channel/summary.log",
     benchmark:

@@ -144,6 +144,15 @@ properties:
       max_cv_points: {type: [integer, "null"], minimum: 10, default: 300, description: "blocked CV on a seeded subset of at most this many samples"}
       max_link_points: {type: [integer, "null"], minimum: 10, default: 1000, description: "the heldout scheme trains on at most this many samples"}
     default: {}
+  load_check:
+    type: object
+    description: "the real-data comparison rerun on a busy machine (claims ch2.faster_than_gstools*_loaded): the rows of channel.quality on the first links of every real dataset, beside background load processes (commaware.channel.background_load)"
+    properties:
+      enabled: {type: boolean, default: false, description: "off unless the config turns it on (config/config.yaml does); its claims are 'not computed' when off"}
+      links_per_dataset: {type: integer, minimum: 1, default: 1, description: "the first this many links of every real dataset, in sorted link order"}
+      processes: {type: integer, minimum: 1, default: 2, description: "background load processes (one BLAS thread each) running beside the comparison: one per core of the 2-core reference machine"}
+    additionalProperties: false
+    default: {}
   scaling:
     type: object
     description: "time against m of the declared method and gstools on nested subsets of the largest real link of each dataset (a simulated campaign when the real data are absent); the defaults are a quick run, config/config.yaml sets the default run's sizes"

@@ -7,4 +7,5 @@ from commaware.runlog import logged
 
 with logged(snakemake.log[0]):
     real_link_quality_step(snakemake.input.csv, snakemake.input.meta, snakemake.output[0], snakemake.wildcards.dataset,
-                           snakemake.wildcards.link, snakemake.params.index, snakemake.params.quality)
+                           snakemake.wildcards.link, snakemake.params.index, snakemake.params.quality,
+                           load_processes=snakemake.params.load_processes)
