@@ -497,3 +497,24 @@ def test_evaluate_methods_records_the_gstools_budget():
     df = evaluate_methods(s, random_holdout_splits(80, 0.5, 1, np.random.default_rng(0)), ["fast/prob_plsh_cq", "gstools/uk"])
     r = df.set_index("method")
     assert r.loc["gstools/uk", "gstools_max_eval"] == 0 and np.isnan(r.loc["fast/prob_plsh_cq", "gstools_max_eval"])
+
+
+def test_simulated_quality_fits_gstools_again_at_its_budget():
+    """The simulated-campaign comparison uses the same comparator as the others (gstools_kriging_refit):
+    a variogram fit stopped at gstools' default budget is fitted again instead of stopping the job."""
+    import commaware.channel.kriging_baseline as kb
+    from commaware.channel.quality import simulated_quality
+
+    params, field, samples, idx = _sim_link(seed=1)
+    real = kb.gstools_universal_kriging
+
+    def stops_at_the_default(train, points, *, vario_seed=0, max_eval=None):
+        return real(train, points, vario_seed=vario_seed, max_eval=1 if max_eval is None else max_eval)
+
+    quiet = simulated_quality(field, samples, idx, {"true": params}, gstools=True).set_index("method")
+    assert quiet.loc["gstools/uk", "gstools_max_eval"] == 0
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(kb, "gstools_universal_kriging", stops_at_the_default)
+        df = simulated_quality(field, samples, idx, {"true": params}, gstools=True).set_index("method")
+    assert df.loc["gstools/uk", "gstools_max_eval"] == kb.REFIT_MAX_EVAL
+    assert np.isfinite(df.loc["gstools/uk", "rmse_db"])

@@ -44,7 +44,9 @@ def simulated_quality(
     -------
     One row per (fit, predictor): fitter, predictor, method ("<fitter>/<predictor>"),
     rmse_db, mae_db, bias_db, coverage95, mean_sd_db, n, the parameters used, and the
-    prediction wall time. Truth is ``total_db`` (with multipath): the interval (2.3)
+    prediction wall time; the gstools row also the budget its variogram fit needed
+    (``gstools_max_eval``, 0: gstools' default; :func:`.kriging_baseline.gstools_kriging_refit`).
+    Truth is ``total_db`` (with multipath): the interval (2.3)
     is for a new measurement.
     """
     from .predict import ALL_PREDICTORS as PREDICTORS
@@ -86,9 +88,10 @@ def simulated_quality(
                 }
             )
     if gstools:
-        from .kriging_baseline import gstools_universal_kriging
+        from .kriging_baseline import gstools_kriging_refit
 
-        mean, var, fit_s, pred_s = gstools_universal_kriging(samples, pts)
+        # the comparison's comparator: a variogram fit stopped at gstools' own budget is fitted again
+        mean, var, fit_s, pred_s, max_eval = gstools_kriging_refit(samples, pts)
         rows.append(
             {
                 "fitter": "gstools",
@@ -97,6 +100,7 @@ def simulated_quality(
                 **interval_metrics(mean, var, truth, z),
                 "fit_s": fit_s,
                 "predict_s": pred_s,
+                "gstools_max_eval": 0 if max_eval is None else max_eval,
             }
         )
     return pd.DataFrame(rows)
