@@ -138,8 +138,12 @@ def test_two_clean_runs_are_identical(reference, tmp_path):
 def test_interrupted_run_then_rerun_matches(reference, tmp_path, sig):
     wd = copy_workflow(tmp_path / "interrupted")
     log = open(tmp_path / "interrupted.log", "wb")
+    # SIGINT back to its default in the child: a test runner started in the background (`cmd &` in a
+    # non-interactive shell) ignores SIGINT, its children inherit that, and Python then installs no
+    # KeyboardInterrupt handler, so the interrupt would never reach Snakemake
     proc = subprocess.Popen(snakemake_cmd("all"), cwd=wd, stdout=log, stderr=subprocess.STDOUT,
-                            env={**os.environ, "MPLBACKEND": "Agg"})
+                            env={**os.environ, "MPLBACKEND": "Agg"},
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     # interrupt while a fit job of the first campaign runs (its log exists, its output not yet)
     started = wd / "logs" / "channel" / "fit_sim_fig38.log"
     deadline = time.monotonic() + 300
