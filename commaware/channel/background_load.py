@@ -26,6 +26,8 @@ import os
 import subprocess
 import sys
 
+from ..runlog import job_environ
+
 __all__ = ["BackgroundLoad", "LOAD_MATRIX_N", "LOAD_COPY_MB"]
 
 #: matrix size of the compute part of a load process's loop (a 1000 x 1000 product: ~0.1 s on one core)
@@ -77,7 +79,7 @@ class BackgroundLoad:
         self._procs: list[subprocess.Popen] = []
 
     def __enter__(self) -> "BackgroundLoad":
-        env = {**os.environ, **{v: "1" for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}}
+        env = job_environ(os.environ)  # one BLAS thread, as every timed workflow process
         cmd = [sys.executable, "-m", __name__, str(self.matrix_n), str(self.copy_mb)]
         try:
             for _ in range(self.processes):

@@ -309,8 +309,8 @@ def summarise_stage(
     # --- real data vs gstools: one declared method (claims.ch2.METHOD), paired fold by fold
     from .quality import summarise
     from .real_claims import (ALL_FOLDS_SUFFIX, VARIOGRAM_METHOD, VARIOGRAM_SUFFIX, VARIOGRAM_T_METHOD,
-                              base_draws_claims, default_budget_claims, first_runs_claims, load_slowdown,
-                              loaded_claims, real_data_claims, stress_claims)
+                              base_draws_claims, default_budget_claims, first_runs_claims, loaded_claims,
+                              real_data_claims, stress_claims)
 
     frames = [pd.read_csv(p) for _, p in sorted(real_quality.items())]
     frames = [f for f in frames if len(f)]
@@ -338,9 +338,7 @@ def summarise_stage(
     claims += default_budget_claims(folds, stress_folds, no_real, no_stress)
     # the real-data speed claims on a busy machine
     loaded_folds = pd.read_csv(loaded_quality) if loaded_quality else None
-    no_loaded = ("" if loaded_quality else no_real if folds is None else
-                 "the busy-machine rerun did not run: channel.load_check.enabled is off in this configuration")
-    claims += loaded_claims(loaded_folds, no_loaded)
+    claims += loaded_claims(loaded_folds, no_real if folds is None else "")
     if folds is not None:
         summary = summarise(folds)
         cols = ["dataset", "scheme", "method", "n_folds", "n_failed", "mean_rmse_db", "paired_rmse_minus_gstools_db",
