@@ -7,6 +7,9 @@
 - :mod:`.milp` — the plain (5.26) in Pyomo/HiGHS;
 - :mod:`.order_lp`, :mod:`.fast` — the exact fast path: fixed-order LPs (highspy) inside a
   branch and bound over visiting orders with Lagrangian/Held-Karp bounds;
+- :mod:`.large`, :mod:`.large_bound` — beyond the exact search (up to 30 POIs): a local search over
+  visiting orders, each valued by its fixed-order LP, and a certified lower bound on (5.26)
+  (Lagrangian with a Held-Karp 1-tree in place of the Held-Karp table, and a time-pressure bound);
 - :mod:`.causal_bound` — the causality-aware leaf bound of the fast path (stop budget priced,
   the rest an exact polymatroid greedy; equals the fixed-order LP at the optimal price);
 - :mod:`.online` — online adaptation LP (5.29)-(5.30);

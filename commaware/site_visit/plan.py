@@ -4,9 +4,12 @@ Nodes: the start p_1 and the points of interest p_2..p_m (Q_i/B bits/Hz gathered
 the remote station is the map's transmitter. As in 5.3, the set of final points S_i (the
 ``final_points`` of (5.26): where the robot may end its route to transmit what is left) is
 the single cell of best predicted channel (smallest E{1/Υ}, 2.13) at least
-``min_station_dist_m`` from the station. The site-visiting MILP (5.26) is solved by its
-exact fast path (:func:`solve_site_visit`: branch and bound over visiting orders, proven
-optimal to ``rel_gap``). With no POI the problem is "to go or not to go" (5.1), solved
+``min_station_dist_m`` from the station. The site-visiting MILP (5.26) is solved, up to
+:data:`EXACT_MAX_POIS` POIs, by its exact fast path (:func:`solve_site_visit`: branch and bound
+over visiting orders, proven optimal to ``rel_gap``); beyond, up to :data:`MAX_POIS`, by the
+local search over visiting orders of :func:`.large.solve_site_visit_large` (each order valued
+exactly by its fixed-order LP) with the certified lower bound of :mod:`.large_bound` (status
+"feasible", ``gap`` = (energy - bound) / energy). With no POI the problem is "to go or not to go" (5.1), solved
 exactly by the Theorem-4 reduction (:func:`solve_final_route`). Baseline ("not to go"): the
 optimal visiting order, ending at the last POI without taking the final route (the fixed-order
 LP of :mod:`.order_lp` at final position N_0 = the POI itself); without POIs, transmitting
@@ -36,10 +39,13 @@ from ..channel.maps import ChannelMap
 from ..comm import k_coefficient
 from .fast import SiteVisitSolution, evaluate_order, solve_site_visit
 from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, solve_final_route
+from .large import LARGE_MAX_POIS, path_local_search, solve_site_visit_large
+from .large_bound import path_one_tree_bound
 from .problem import build_problem, split_segment
 
 __all__ = ["VisitPlan", "plan_visit", "best_station_point", "least_feasible_time_s", "DEFAULT_RATES",
-           "PIONEER_LINEAR", "DEFAULT_P_B_TH", "DEFAULT_MAX_SUB_M", "DEFAULT_MIN_STATION_DIST_M", "VISIT_COLUMNS"]
+           "PIONEER_LINEAR", "DEFAULT_P_B_TH", "DEFAULT_MAX_SUB_M", "DEFAULT_MIN_STATION_DIST_M", "VISIT_COLUMNS",
+           "MAX_POIS", "EXACT_MAX_POIS", "ORDER_SEARCHES"]
 
 #: Rate set R of 5.3, bits/s/Hz.
 DEFAULT_RATES = (0.0, 2.0, 4.0, 6.0, 8.0)
@@ -51,6 +57,17 @@ DEFAULT_P_B_TH = 1e-6
 DEFAULT_MAX_SUB_M = 2.0
 #: S_i excludes cells closer than this to the station, m.
 DEFAULT_MIN_STATION_DIST_M = 1.0
+#: The most POIs :func:`plan_visit` takes.
+MAX_POIS = LARGE_MAX_POIS
+#: ``order_search="auto"`` takes the exact order search up to this many POIs and the local search
+#: beyond (by measurement on the example yard: the exact search proves optimality in seconds up
+#: to here, and its Held-Karp tables grow as 2^n n).
+EXACT_MAX_POIS = 12
+#: Values of ``order_search`` of :func:`plan_visit`: "auto" (exact up to :data:`EXACT_MAX_POIS`
+#: POIs, local search beyond), "exact" (up to 14 POIs) or "local_search".
+ORDER_SEARCHES = ("auto", "exact", "local_search")
+#: The exact order search of :func:`solve_site_visit` stops at this many POIs.
+_EXACT_LIMIT = 14
 
 #: Columns of :meth:`VisitPlan.table` (``plan.csv`` of a visit plan), in order: name -> meaning (unit).
 #: Rows are legs in execution order; consecutive legs join (each starts where the previous ended).
@@ -86,14 +103,39 @@ def best_station_point(channel_map: ChannelMap, min_station_dist_m: float) -> np
 def least_feasible_time_s(xy_m, q_norm, r_max: float, v_max: float) -> float:
     """Smallest T for which (5.26) is feasible: over visiting orders, max_k (arrival at node k +
     bits gathered at k and after / R_max) (bits of a node leave only after its visit, at R_max
-    at best). Exact over all orders for up to 8 POIs, else the bound max(Q/R_max, shortest path/v_max)."""
+    at best). Exact over all orders for up to 8 POIs; beyond, the lower bound
+    max(Q/R_max, L_lb/v_max + min_u Q_u/R_max) (every order arrives at its last POI after at least
+    L_lb metres, the 1-tree bound of :func:`.large_bound.path_one_tree_bound` on the lengths, and
+    then sends that POI's bits), so a T below it is infeasible.
+
+    Parameters
+    ----------
+    xy_m : (m, 2) array
+        Start (row 0) and POIs, m.
+    q_norm : (m,) array
+        Q_i/B gathered at each node, bits/Hz.
+    r_max : float
+        Largest spectral efficiency, bits/s/Hz.
+    v_max : float
+        Largest speed, m/s.
+
+    Returns
+    -------
+    float
+        T, s (exact up to 8 POIs, a lower bound beyond).
+    """
     xy = np.asarray(xy_m, dtype=float)
     q = np.asarray(q_norm, dtype=float)
     n = xy.shape[0] - 1
     if n == 0:
         return float(q.sum() / r_max)
     if n > 8:
-        return float(q.sum() / r_max)
+        d = np.linalg.norm(xy[:, None, :] - xy[None, :, :], axis=2)
+        d[:, 0] = np.inf
+        np.fill_diagonal(d, np.inf)
+        o = path_local_search(d, np.zeros(n + 1))
+        l_lb = path_one_tree_bound(d, np.zeros(n + 1), float(sum(d[o[r], o[r + 1]] for r in range(n))))
+        return float(max(q.sum() / r_max, l_lb / v_max + q[1:].min() / r_max))
     perms = np.array(list(itertools.permutations(range(1, n + 1))), dtype=int).reshape(-1, n)
     orders = np.hstack([np.zeros((perms.shape[0], 1), dtype=int), perms])  # all orders at once
     seg = np.linalg.norm(np.diff(xy[orders], axis=1), axis=2)
@@ -120,16 +162,18 @@ class VisitPlan:
     times_s: dict
     baseline: dict | None
     defaults: dict
-    search: dict | None = None  # counters of the exact search (LPs, nodes, leaves, bounds); not in as_dict
+    search: dict | None = None  # counters of the order search (LPs, nodes or rounds, bounds); not in as_dict
     end_m: np.ndarray | None = None  # where the robot ends: the start of the final (stop) sub-route
+    lower_bound_j: float | None = None  # certified lower bound on the optimum of (5.26), J (None: none proven)
 
     def as_dict(self) -> dict[str, Any]:
         return {"order": list(self.order), "station_point_m": self.station_point_m.tolist(),
                 "stop_points_m": self.stop_points_m.tolist(),
                 "end_m": None if self.end_m is None else self.end_m.tolist(), "energy_j": self.energy_j,
                 "comm_energy_j": self.comm_energy_j, "motion_energy_j": self.motion_energy_j,
-                "status": self.status, "gap": self.gap, "method": self.method, "solve_time_s": self.solve_time_s,
-                "times_s": self.times_s, "baseline": self.baseline, "defaults": self.defaults}
+                "status": self.status, "gap": self.gap, "lower_bound_j": self.lower_bound_j, "method": self.method,
+                "solve_time_s": self.solve_time_s, "times_s": self.times_s, "baseline": self.baseline,
+                "defaults": self.defaults}
 
     def table(self, tol_s: float = 1e-9) -> pd.DataFrame:
         """The legs the robot executes (columns :data:`VISIT_COLUMNS`), from :attr:`route`.
@@ -202,28 +246,19 @@ def _stop_points(route: dict, tol_s: float = 1e-9) -> np.ndarray:
     return np.column_stack([route["x0_m"][idx], route["y0_m"][idx]]) if idx.size else np.zeros((0, 2))
 
 
-def _solve_5_26(xy, q, t_tot_s, einv_fn, final, comm, motion, max_sub_m, rel_gap, time_limit_s, verbose):
+def _solve_5_26(xy, q, t_tot_s, einv_fn, final, comm, motion, max_sub_m, rel_gap, time_limit_s, exact, verbose):
     p = build_problem(xy, q, t_tot_s, einv_fn, final, comm, motion, max_sub_m)
-    sol: SiteVisitSolution = solve_site_visit(p, rel_gap=rel_gap, time_limit_s=time_limit_s, verbose=verbose)
+    if exact:
+        sol: SiteVisitSolution = solve_site_visit(p, rel_gap=rel_gap, time_limit_s=time_limit_s, verbose=verbose)
+    else:
+        sol = solve_site_visit_large(p, time_limit_s=time_limit_s, verbose=verbose)
     tr = sol.trajectory
     route = _route_table(tr.starts, tr.ends, tr.d_m, tr.einv, tr.tau_mo_s, sol.t_st, sol.t_tr, comm, motion)
     return p, sol, route
 
 
-def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s: float, *,
-               q_start_bits_per_hz: float = 0.0, rates=DEFAULT_RATES, p_b_th: float = DEFAULT_P_B_TH,
-               motion: LinearMotion = PIONEER_LINEAR, max_sub_m: float = DEFAULT_MAX_SUB_M,
-               min_station_dist_m: float = DEFAULT_MIN_STATION_DIST_M, rel_gap: float = 1e-6,
-               time_limit_s: float = 600.0, baseline: bool = True, what: str = "visit",
-               verbose: bool = False) -> VisitPlan:
-    """Plan a visit of ``pois_m`` (k, 2) from ``start_m``, gathering ``q_bits_per_hz`` (Q_i/B per POI,
-    a scalar or one per POI) and sending all of it to the map's station within ``t_tot_s``.
-    ``verbose``: HiGHS' log of the LPs on the console (default: silent).
-
-    Raises ValueError (naming ``what`` and the key) for points outside the map, Q <= 0 and a time
-    budget below the least feasible T (which the message gives)."""
-    start = channel_map.check_inside(start_m, f"{what}: start_m").reshape(2)
-    pois = np.zeros((0, 2)) if pois_m is None or len(pois_m) == 0 else channel_map.check_inside(pois_m, f"{what}: pois_m point")
+def _check_q(what, pois, q_bits_per_hz, q_start_bits_per_hz) -> np.ndarray:
+    """(m,) Q/B of the start and the POIs, checked (ValueError naming ``what`` and the key)."""
     q_poi = np.broadcast_to(np.asarray(q_bits_per_hz, dtype=float), (pois.shape[0],)) if pois.shape[0] else np.zeros(0)
     if pois.shape[0] and np.asarray(q_bits_per_hz).ndim and np.asarray(q_bits_per_hz).size != pois.shape[0]:
         raise ValueError(f"{what}: q_bits_per_hz needs one value per POI ({pois.shape[0]}), got "
@@ -232,39 +267,125 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
     if not np.all(np.isfinite(q)) or np.any(q < 0) or (pois.shape[0] and np.any(q_poi <= 0)) or q.sum() <= 0:
         raise ValueError(f"{what}: q_bits_per_hz must be > 0 (per POI; q_start_bits_per_hz >= 0), got "
                          f"{np.asarray(q_bits_per_hz).tolist()}")
-    if pois.shape[0] > 14:
-        raise ValueError(f"{what}: pois_m has {pois.shape[0]} POIs; the exact order search takes at most 14")
+    return q
+
+
+def _use_exact(what, k: int, order_search, time_limit_s) -> bool:
+    """Whether (5.26) with ``k`` POIs goes to the exact order search (checks ``order_search``, the
+    POI count and ``time_limit_s``; ValueError naming ``what`` and the key)."""
+    if not (isinstance(order_search, str) and order_search in ORDER_SEARCHES):
+        raise ValueError(f"{what}: order_search must be one of {list(ORDER_SEARCHES)}, got {order_search!r}")
+    if k > MAX_POIS:
+        raise ValueError(f"{what}: pois_m has {k} POIs; plan_visit takes at most {MAX_POIS} (the exact order search "
+                         f"up to {EXACT_MAX_POIS} by default, a local search with a certified lower bound beyond)")
+    if order_search == "exact" and k > _EXACT_LIMIT:
+        raise ValueError(f"{what}: pois_m has {k} POIs; order_search='exact' takes at most {_EXACT_LIMIT} "
+                         f"(use 'auto' or 'local_search')")
+    if isinstance(time_limit_s, bool) or not (isinstance(time_limit_s, (int, float, np.integer, np.floating))
+                                              and time_limit_s > 0):
+        raise ValueError(f"{what}: time_limit_s must be a number > 0 (s), got {time_limit_s!r}")
+    return order_search == "exact" or (order_search == "auto" and k <= EXACT_MAX_POIS)
+
+
+def _plan_go_or_not(start, station, q, t_tot_s, einv_fn, comm, motion, max_sub_m, baseline, defaults) -> VisitPlan:
+    """"To go or not to go" (5.1) on the segment start -> S (no POI), exact (Theorem 4)."""
+    s, e = split_segment(start, station, max_sub_m)
+    d = np.linalg.norm(e - s, axis=1)
+    einv = einv_fn(0.5 * (s + e))
+    fr = FinalRouteProblem(d, einv, float(q.sum()), float(t_tot_s), comm, motion)
+    sol = solve_final_route(fr)
+    route = _route_table(s, e, fr.d_m, fr.einv, sol.t_mo, sol.t_st, sol.t_tr, comm, motion)
+    keep = np.arange(fr.n) <= sol.final_index
+    route = {k: np.asarray(v)[keep] for k, v in route.items()}
+    base = None
+    if baseline:
+        b = solve_final_route(dataclasses.replace(fr, d_m=fr.d_m[:1], einv=fr.einv[:1]))
+        base = {"name": "not to go (transmit at the start)", "energy_j": b.energy_j,
+                "comm_energy_j": b.comm_energy_j, "motion_energy_j": b.motion_energy_j}
+    return VisitPlan((0,), station, _stop_points(route), route, sol.energy_j, sol.comm_energy_j,
+                     sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s, _times(route),
+                     base, defaults, end_m=s[sol.final_index].copy(), lower_bound_j=sol.energy_j * (1.0 - sol.gap))
+
+
+def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s: float, *,
+               q_start_bits_per_hz: float = 0.0, rates=DEFAULT_RATES, p_b_th: float = DEFAULT_P_B_TH,
+               motion: LinearMotion = PIONEER_LINEAR, max_sub_m: float = DEFAULT_MAX_SUB_M,
+               min_station_dist_m: float = DEFAULT_MIN_STATION_DIST_M, rel_gap: float = 1e-6,
+               time_limit_s: float = 600.0, order_search: str = "auto", baseline: bool = True,
+               what: str = "visit", verbose: bool = False) -> VisitPlan:
+    """Plan a visit of ``pois_m`` from ``start_m``: gather Q_i/B at each POI and send all of it to
+    the map's station within ``t_tot_s`` (5.26), at least energy.
+
+    Parameters
+    ----------
+    channel_map : ChannelMap
+        The predicted map; its transmitter is the remote station.
+    start_m : (2,) array
+        p_1, m.
+    pois_m : (k, 2) array
+        The POIs p_2..p_m, m; 0 to :data:`MAX_POIS` of them (none: "to go or not to go", (5.1)).
+    q_bits_per_hz : float or (k,) array
+        Q_i/B gathered at each POI, bits/Hz (> 0).
+    t_tot_s : float
+        Time budget T_tot, s.
+    q_start_bits_per_hz : float
+        Q_1/B on board at the start, bits/Hz (>= 0).
+    rates, p_b_th, motion, max_sub_m, min_station_dist_m
+        Rate set R (bits/s/Hz), target BER, the motion model (2.25), the longest sub-route (m)
+        and the least distance of S_i from the station (m); defaults of 5.3.
+    rel_gap : float
+        Exact search: optimal to this relative gap.
+    time_limit_s : float
+        Wall-clock limit of the order search, s (> 0). The exact search returns its incumbent with
+        status "time_limit" and no bound; the local search its best order with status
+        "time_limit" and the bound computed by then. Neither binds at the default on instances
+        of the sizes of the workflow's plans.
+    order_search : {"auto", "exact", "local_search"}
+        "auto": the exact order search for up to :data:`EXACT_MAX_POIS` POIs, the local search with
+        a certified lower bound (:func:`.large.solve_site_visit_large`) beyond; "exact" (up to 14
+        POIs) or "local_search" force one.
+    baseline : bool
+        Also value "not to go": the same order, staying at the last POI.
+    what : str
+        Prefix of error messages (the plan's name).
+    verbose : bool
+        HiGHS' log of the LPs on the console.
+
+    Returns
+    -------
+    VisitPlan
+        ``method`` names the path ("order_branch_and_bound", "order_local_search" or, without
+        POIs, (5.1)'s); ``status`` "optimal", "feasible" (local search, not proven optimal) or
+        "time_limit"; ``lower_bound_j`` and ``gap`` = (energy - bound) / energy.
+
+    Raises
+    ------
+    ValueError
+        Naming ``what`` and the key: points outside the map, Q <= 0, more than :data:`MAX_POIS`
+        POIs, a bad ``order_search`` or ``time_limit_s``, and a time budget below the least
+        feasible T (which the message gives).
+    """
+    start = channel_map.check_inside(start_m, f"{what}: start_m").reshape(2)
+    pois = np.zeros((0, 2)) if pois_m is None or len(pois_m) == 0 else channel_map.check_inside(pois_m, f"{what}: pois_m point")
+    q = _check_q(what, pois, q_bits_per_hz, q_start_bits_per_hz)
+    exact = _use_exact(what, pois.shape[0], order_search, time_limit_s)
     comm = CommSetup(tuple(float(r) for r in rates), float(k_coefficient(p_b_th)))
     xy = np.vstack([start, pois])
     t_min = least_feasible_time_s(xy, q, float(max(rates)), motion.v_max)
     if not t_tot_s >= t_min * (1 + 1e-9):
-        raise ValueError(f"{what}: t_tot_s = {t_tot_s:g} s is infeasible: the least feasible T is {t_min:.6g} s "
+        raise ValueError(f"{what}: t_tot_s = {t_tot_s:g} s is infeasible: the least feasible T is "
+                         f"{'at least ' if pois.shape[0] > 8 else ''}{t_min:.6g} s "
                          f"(visit every POI at v_max = {motion.v_max:g} m/s and send at R_max = {max(rates):g})")
     station = best_station_point(channel_map, min_station_dist_m)
     einv_fn = lambda p: channel_map.einv_w(p, f"{what}: route point")  # noqa: E731
     defaults = {"rates": [float(r) for r in rates], "p_b_th": float(p_b_th), "motion": dataclasses.asdict(motion),
                 "max_sub_m": float(max_sub_m), "min_station_dist_m": float(min_station_dist_m),
-                "rel_gap": float(rel_gap), "q_start_bits_per_hz": float(q_start_bits_per_hz)}
-    if pois.shape[0] == 0:  # "to go or not to go" (5.1) on the segment start -> S
-        s, e = split_segment(start, station, max_sub_m)
-        d = np.linalg.norm(e - s, axis=1)
-        einv = einv_fn(0.5 * (s + e))
-        fr = FinalRouteProblem(d, einv, float(q.sum()), float(t_tot_s), comm, motion)
-        sol = solve_final_route(fr)
-        starts, ends = s, e
-        route = _route_table(starts, ends, fr.d_m, fr.einv, sol.t_mo, sol.t_st, sol.t_tr, comm, motion)
-        keep = np.arange(fr.n) <= sol.final_index
-        route = {k: np.asarray(v)[keep] for k, v in route.items()}
-        base = None
-        if baseline:
-            b = solve_final_route(dataclasses.replace(fr, d_m=fr.d_m[:1], einv=fr.einv[:1]))
-            base = {"name": "not to go (transmit at the start)", "energy_j": b.energy_j,
-                    "comm_energy_j": b.comm_energy_j, "motion_energy_j": b.motion_energy_j}
-        return VisitPlan((0,), station, _stop_points(route), route, sol.energy_j, sol.comm_energy_j,
-                         sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s, _times(route),
-                         base, defaults, end_m=s[sol.final_index].copy())
+                "rel_gap": float(rel_gap), "q_start_bits_per_hz": float(q_start_bits_per_hz),
+                "order_search": order_search}
+    if pois.shape[0] == 0:
+        return _plan_go_or_not(start, station, q, t_tot_s, einv_fn, comm, motion, max_sub_m, baseline, defaults)
     p, sol, route = _solve_5_26(xy, q, t_tot_s, einv_fn, station[None, :], comm, motion, max_sub_m, rel_gap,
-                                time_limit_s, verbose)
+                                time_limit_s, exact, verbose)
     base = None
     if baseline:
         _, res = evaluate_order(p, sol.order, final_route=0, final_pos=0, verbose=verbose)
@@ -273,5 +394,5 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
                 "status": res.status, "order": list(sol.order)}
     return VisitPlan(tuple(int(o) for o in sol.order), station, _stop_points(route), route, sol.energy_j,
                      sol.comm_energy_j, sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s,
-                     _times(route), base, defaults, sol.counts,
-                     end_m=sol.trajectory.starts[-1].copy())
+                     _times(route), base, defaults, sol.counts, end_m=sol.trajectory.starts[-1].copy(),
+                     lower_bound_j=float(sol.lower_bound) if math.isfinite(sol.lower_bound) else None)
