@@ -362,6 +362,19 @@ plans:
       pois_m: [[33.0, 18.0], [26.0, 26.0], [20.0, 16.0], [14.0, 26.0], [8.0, 20.0], [24.0, 8.0], [36.0, 8.0]]
       q_bits_per_hz: 50.0
       t_tot_s: 300.0
+    example_visit_20:
+      task: visit
+      description: >-
+        a Pioneer visits 20 points of interest spread over the yard, gathers 50 bits/Hz at each and sends all
+        to ap1 within 300 s; beyond the exact order search, so a local search over visiting orders with a
+        certified lower bound on the optimum (status feasible, gap = (energy - bound) / energy)
+      tx: {campaign: example, tx_id: ap1}
+      start_m: [38.0, 28.0]
+      pois_m: [[34.0, 22.0], [30.0, 26.5], [25.0, 22.0], [21.0, 27.0], [16.0, 23.5], [10.0, 26.0], [4.5, 22.0],
+               [8.0, 16.0], [14.0, 18.5], [19.5, 14.0], [25.5, 16.5], [31.0, 14.0], [36.5, 10.0], [30.5, 6.0],
+               [24.0, 9.5], [18.0, 4.5], [12.5, 10.0], [6.0, 9.0], [27.0, 2.5], [36.0, 3.0]]
+      q_bits_per_hz: 50.0
+      t_tot_s: 300.0
     example_collect:
       task: collect
       description: "collect from 50 uniformly placed sensors of the yard; n_PL and chi^2 from the ap1 link (Lemma 1), 6.6 parameters"

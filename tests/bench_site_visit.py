@@ -7,6 +7,9 @@ Targets (2-core machine, sub-routes <= 2 m, proven optimal to a relative gap <= 
 instance < 60 s. The channel is the default-config workspace (config/config.yaml, site_visit).
 Issue 11: plan_visit with 7 POIs on a 100 x 100 cell map at Q/B = 20, 100, 300 bits/Hz per POI solves in
 <= 5 s (target <= 2 s of CPU; the CPU time and the search counters are recorded in extra_info).
+Beyond the exact order search: plan_visit with 20 and 30 POIs (the local search over visiting orders with
+its certified lower bound, default settings) on the same simulated 100 x 100 cell map solves in <= 60 s
+wall on one core of a normal 2-core laptop (status "feasible", a finite gap; both recorded in extra_info).
 """
 
 import os
@@ -101,3 +104,33 @@ def test_bench_plan_visit_7poi_100x100(benchmark, map100, qb):
     assert sorted(plan.order) == list(range(8))
     benchmark.extra_info.update(q_bits_per_hz=qb, cpu_s=cpu["s"], energy_j=plan.energy_j, order=list(plan.order),
                                 solve_time_s=plan.solve_time_s, target_s=5.0, target_cpu_s=2.0, search=plan.search)
+
+
+# ---------------------------------------------------------------- plan_visit beyond the exact search: 20 and 30 POIs
+@pytest.mark.parametrize("k, t_tot_s", [(20, 300.0), (30, 400.0)])
+def test_bench_plan_visit_large(benchmark, map100, k, t_tot_s):
+    """Target: <= 60 s wall (one core) for 30 POIs, default settings; the time limit does not bind."""
+    import math
+    import time
+
+    from commaware.site_visit import plan_visit
+    from commaware.site_visit.plan import EXACT_MAX_POIS, least_feasible_time_s
+
+    pois = np.random.default_rng([52, k]).uniform(3.0, 47.0, (k, 2))
+    assert k > EXACT_MAX_POIS
+    assert least_feasible_time_s(np.vstack([[8.9, 14.6], pois]), np.r_[0.0, np.full(k, 20.0)], 8.0, 1.0) < t_tot_s
+    cpu = {}
+
+    def run():
+        t0 = time.process_time()
+        plan = plan_visit(map100, [8.9, 14.6], pois, 20.0, t_tot_s, baseline=False)
+        cpu["s"] = time.process_time() - t0
+        return plan
+
+    plan = benchmark.pedantic(run, rounds=1, iterations=1)
+    assert plan.method == "order_local_search" and plan.status == "feasible"
+    assert 0 < plan.lower_bound_j <= plan.energy_j and math.isfinite(plan.gap)
+    benchmark.extra_info.update(n_pois=k, cpu_s=cpu["s"], energy_j=plan.energy_j, lower_bound_j=plan.lower_bound_j,
+                                gap=plan.gap, solve_time_s=plan.solve_time_s, target_s=60.0,
+                                search={kk: v for kk, v in plan.search.items() if kk != "lower_bound"},
+                                bound=plan.search["lower_bound"])

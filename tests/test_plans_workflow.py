@@ -34,7 +34,7 @@ TINY["plans"] = {"plans": {
     "example_collect": {"layout": {"kind": "uniform", "m_sensors": 10, "seed": 1}},
     "sim_downtown_drive": {"path_m": [[5.0, 30.0], [30.0, 30.0], [30.0, 5.0]], "t_tot_s": 100.0},
 }}
-EXAMPLE_PLANS = {"example_relay", "example_drive", "example_visit", "example_collect"}
+EXAMPLE_PLANS = {"example_relay", "example_drive", "example_visit", "example_visit_20", "example_collect"}
 
 
 def _jobs(proc) -> set[tuple[str, str]]:
@@ -75,7 +75,7 @@ class _Edit:
 def test_every_default_plan_runs(workdir):
     for plan in sorted(EXAMPLE_PLANS | {"sim_downtown_drive"}):
         doc = json.loads((workdir / "results" / "plans" / plan / "plan.json").read_text())
-        assert doc["plan"] == plan and doc["status"] in ("optimal", "window optimum", "converged")
+        assert doc["plan"] == plan and doc["status"] in ("optimal", "window optimum", "converged", "feasible")
         assert (workdir / "results" / "plans" / plan / "plan.csv").stat().st_size > 0
         assert (workdir / "results" / "plans" / plan / "plan.png").stat().st_size > 0
         assert (workdir / "benchmarks" / "plans" / f"run_{plan}.tsv").is_file()
@@ -83,7 +83,7 @@ def test_every_default_plan_runs(workdir):
     assert set(drive["realised_on_true_field"]) == {"plan", "no planning (4.3)", "separate optimization (4.3)"}
     assert not (workdir / "results" / "plans" / "danis_relay").exists()  # real data off: skipped, no error
     section = json.loads((workdir / "results" / "report" / "plans.json").read_text())
-    assert section["title"] == "Plans on measured maps" and len(section["figures"]) == 5
+    assert section["title"] == "Plans on measured maps" and len(section["figures"]) == 6
     assert "danis_relay" in section["intro"] and "Plans on measured maps" in (workdir / "reports" / "index.html").read_text()
 
 
@@ -131,4 +131,4 @@ def test_shared_solver_module_edit_reruns_the_plans_that_import_it(workdir):
     with _Edit(code, code.read_text() + "\n# an edit\n"):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
     assert jobs == {("plans_run", "plan=example_relay"), ("plans_run", "plan=example_visit"),
-                    ("plans_summary", ""), ("report", "")}
+                    ("plans_run", "plan=example_visit_20"), ("plans_summary", ""), ("report", "")}

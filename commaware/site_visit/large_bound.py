@@ -3,8 +3,8 @@
 The exact search of :mod:`.fast` bounds every visiting order at once by minimising an additive
 Lagrangian weight over all orders with a Held-Karp table (2^n n entries). Beyond ~14 POIs that
 table cannot be built; here the minimisation over orders is replaced by a relaxation that is
-provably <= it, so the bound stays valid. Three bounds, all valid for every visiting order,
-final route and final position; the reported bound is their maximum:
+provably <= it, so the bound stays valid. Four bounds, all valid for every visiting order,
+final route and final position; the reported bound is their maximum (:func:`lower_bound_5_26`):
 
 1. **Lagrangian bound with a 1-tree** (:func:`lagrangian_path_bound`). For any bit price
    lambda >= 0, :func:`.fast.lagrangian_tables` (no causality prices) gives leg weights W_ij,
@@ -66,8 +66,8 @@ final route and final position; the reported bound is their maximum:
        w_ij = sum_{h in E_ij} (kappa_M l_h + tau_h g_h),
        H_v = min_k [kappa_M D_k + min_{y >= Q_v/B} (G_k(y) - lambda y)]    (:func:`final_phase_value`),
 
-   additive over the legs with an end cost, bounded by the 1-tree as bound 1 (w is symmetric:
-   the same sub-routes either way). At lambda = 0 it is kappa_M L plus "to go or not to go"
+   additive over the legs with an end cost, bounded by the 1-tree as bound 1 (on the least of
+   w_ij and w_ji, which are equal up to rounding: the same sub-routes either way). At lambda = 0 it is kappa_M L plus "to go or not to go"
    (5.1) for the last POI's bits: at low demand what separates the optimum from the shortest
    path, which may end where sending those bits is dear; lambda > 0 also prices the bits the
    legs send. lambda = 0, a golden-section search on log(lambda) and the incumbent's bit price
@@ -362,7 +362,10 @@ def end_phase_bit_price(p: SiteVisitProblem, flat, length_lb_m: float, orders,
     golden-section search on log(lambda) over [w_min 1e-3, w_max a_max 4] (w over every E
     sub-route; the price of a bit sent on the legs), trials with :data:`ONE_TREE_ITER_TRIAL` steps."""
     a_max = float(np.max(np.diff(np.exp2(p.comm.r)) / np.diff(p.comm.r)))
-    trial = lambda lam: end_phase_bound(p, lam, flat, length_lb_m, orders, ONE_TREE_ITER_TRIAL, deadline)[0]  # noqa: E731
+
+    def trial(lam):
+        return end_phase_bound(p, lam, flat, length_lb_m, orders, ONE_TREE_ITER_TRIAL, deadline)[0]
+
     zero = trial(0.0)
     x, val = _golden_max(lambda x: trial(math.exp(x)), math.log(float(flat.w.min()) * 1e-3),
                          math.log(float(flat.w.max()) * a_max * 4.0), deadline)

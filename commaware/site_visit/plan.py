@@ -60,9 +60,11 @@ DEFAULT_MIN_STATION_DIST_M = 1.0
 #: The most POIs :func:`plan_visit` takes.
 MAX_POIS = LARGE_MAX_POIS
 #: ``order_search="auto"`` takes the exact order search up to this many POIs and the local search
-#: beyond (by measurement on the example yard: the exact search proves optimality in seconds up
-#: to here, and its Held-Karp tables grow as 2^n n).
-EXACT_MAX_POIS = 12
+#: beyond. By measurement (5.3 workspace, T = 300 s, Q/B up to the feasibility limit, seeded POIs):
+#: up to 11 POIs the exact search proved optimality in at most ~25 s on every instance tried (most
+#: under 1 s); at 12 POIs a high-demand instance took 4 minutes and another over 15 (on the example
+#: yard, where communication is cheap, it stays under 3 s up to 14).
+EXACT_MAX_POIS = 11
 #: Values of ``order_search`` of :func:`plan_visit`: "auto" (exact up to :data:`EXACT_MAX_POIS`
 #: POIs, local search beyond), "exact" (up to 14 POIs) or "local_search".
 ORDER_SEARCHES = ("auto", "exact", "local_search")
@@ -146,7 +148,8 @@ def least_feasible_time_s(xy_m, q_norm, r_max: float, v_max: float) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class VisitPlan:
-    """A site-visit plan on a map. ``route`` rows are the sub-routes in travel order."""
+    """A site-visit plan on a map. ``route`` rows are the sub-routes in travel order; ``gap`` and
+    ``lower_bound_j`` (J) state how far from the optimum of (5.26) the plan can be."""
 
     order: tuple
     station_point_m: np.ndarray
@@ -330,26 +333,20 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
         Time budget T_tot, s.
     q_start_bits_per_hz : float
         Q_1/B on board at the start, bits/Hz (>= 0).
-    rates, p_b_th, motion, max_sub_m, min_station_dist_m
-        Rate set R (bits/s/Hz), target BER, the motion model (2.25), the longest sub-route (m)
-        and the least distance of S_i from the station (m); defaults of 5.3.
-    rel_gap : float
-        Exact search: optimal to this relative gap.
+    rates, p_b_th, motion, max_sub_m, min_station_dist_m, rel_gap
+        Rate set R (bits/s/Hz), target BER, the motion model (2.25), the longest sub-route (m),
+        the least distance of S_i from the station (m), defaults of 5.3; the relative gap to
+        which the exact search proves optimality.
     time_limit_s : float
-        Wall-clock limit of the order search, s (> 0). The exact search returns its incumbent with
-        status "time_limit" and no bound; the local search its best order with status
-        "time_limit" and the bound computed by then. Neither binds at the default on instances
-        of the sizes of the workflow's plans.
+        Wall-clock limit of the order search, s (> 0); when it binds, status "time_limit" with the
+        incumbent (exact search: no bound; local search: the bound computed by then).
     order_search : {"auto", "exact", "local_search"}
-        "auto": the exact order search for up to :data:`EXACT_MAX_POIS` POIs, the local search with
-        a certified lower bound (:func:`.large.solve_site_visit_large`) beyond; "exact" (up to 14
+        "auto": the exact order search up to :data:`EXACT_MAX_POIS` POIs, beyond the local search
+        with a certified lower bound (:func:`.large.solve_site_visit_large`); "exact" (up to 14
         POIs) or "local_search" force one.
-    baseline : bool
-        Also value "not to go": the same order, staying at the last POI.
-    what : str
-        Prefix of error messages (the plan's name).
-    verbose : bool
-        HiGHS' log of the LPs on the console.
+    baseline, what, verbose
+        Also value "not to go" (same order, staying at the last POI); the prefix of error
+        messages (the plan's name); HiGHS' log of the LPs on the console.
 
     Returns
     -------
