@@ -92,23 +92,32 @@ def _path_cost(c: np.ndarray, end: np.ndarray, orders: np.ndarray) -> np.ndarray
     return c[orders[:, :-1], orders[:, 1:]].sum(axis=1) + end[orders[:, -1]]
 
 
-def _descend(c: np.ndarray, end: np.ndarray, o: np.ndarray, moves: np.ndarray, max_rounds: int):
-    """Best-improvement descent of :func:`path_local_search` from ``o``: (order, weight)."""
+@functools.lru_cache(maxsize=8)
+def _pair_index(n: int) -> np.ndarray:
+    """Flat (position i, position j) index of every leg of every move of :func:`neighbourhood`."""
+    mv = neighbourhood(n)
+    return mv[:, :-1] * (n + 1) + mv[:, 1:]
+
+
+def _descend(c: np.ndarray, end: np.ndarray, o: np.ndarray, max_rounds: int):
+    """Best-improvement descent of :func:`path_local_search` from ``o``: (order, weight). The legs of
+    all moves are read from c permuted to the positions of ``o`` (one gather per round)."""
+    moves = neighbourhood(c.shape[0] - 1)
+    pairs, last = _pair_index(c.shape[0] - 1), moves[:, -1]
     cur = float(_path_cost(c, end, o[None, :])[0])
     for _ in range(max_rounds):
         if not moves.shape[0]:
             break
-        cand = o[moves]
-        val = _path_cost(c, end, cand)
+        val = np.take(c[o[:, None], o[None, :]].ravel(), pairs).sum(axis=1) + end[o[last]]
         t = int(np.argmin(val))
         if not val[t] < cur - 1e-12 * max(abs(cur), 1.0):
             break
-        o, cur = cand[t], float(val[t])
+        o, cur = o[moves[t]], float(val[t])
     return o, cur
 
 
 def path_local_search(c: np.ndarray, end: np.ndarray, order=None, n_kicks: int = DEFAULT_N_KICKS, seed: int = 0,
-                      max_rounds: int = 10_000) -> tuple:
+                      max_rounds: int = 10_000, deadline: float = math.inf) -> tuple:
     """A good order for min sum_r c[o_r, o_{r+1}] + end[o_n] over orders o from node 0 through every
     node: an iterated local search. Descent: best improvement over the moves of
     :func:`neighbourhood` until none improves. Kicks: a double bridge (the order cut into four
@@ -130,6 +139,8 @@ def path_local_search(c: np.ndarray, end: np.ndarray, order=None, n_kicks: int =
         Seed of the kicks' cut points.
     max_rounds : int
         Most improvement rounds per descent.
+    deadline : float
+        ``time.perf_counter()`` value after which no further kick is made.
 
     Returns
     -------
@@ -143,12 +154,13 @@ def path_local_search(c: np.ndarray, end: np.ndarray, order=None, n_kicks: int =
             nxt = left[int(np.argmin(c[order[-1], left]))]
             order.append(nxt)
             left.remove(nxt)
-    moves = neighbourhood(m - 1)
-    best, cur = _descend(c, end, np.asarray(order, dtype=int), moves, max_rounds)
+    best, cur = _descend(c, end, np.asarray(order, dtype=int), max_rounds)
     rng = np.random.default_rng(seed)
     for _ in range(int(n_kicks) if m - 1 >= 3 else 0):
+        if time.perf_counter() > deadline:
+            break
         a, b, d = np.sort(rng.choice(np.arange(1, m), 3, replace=False))
-        o, val = _descend(c, end, np.concatenate([best[:a], best[b:d], best[a:b], best[d:]]), moves, max_rounds)
+        o, val = _descend(c, end, np.concatenate([best[:a], best[b:d], best[a:b], best[d:]]), max_rounds)
         if val < cur - 1e-12 * max(abs(cur), 1.0):
             best, cur = o, val
     return tuple(int(x) for x in best)
@@ -252,7 +264,7 @@ class _Evaluator:
         return best
 
 
-def _constructions(p: SiteVisitProblem, flat, lam: float, end_costs: np.ndarray) -> list:
+def _constructions(p: SiteVisitProblem, flat, lam: float, end_costs: np.ndarray, deadline: float) -> list:
     """The three start orders of the module docstring (step 1), duplicates removed; ``end_costs``:
     E_v of :func:`.large_bound.end_phase_bound`, J."""
     L = p.length_matrix()
@@ -262,31 +274,33 @@ def _constructions(p: SiteVisitProblem, flat, lam: float, end_costs: np.ndarray)
                  p.motion.kappa_m)
     out = []
     for c, end in ((L, np.zeros(p.m)), (p.motion.kappa_m * L, e), (np.minimum(W[0], W[0].T), f)):
-        o = path_local_search(c, end)
+        o = path_local_search(c, end, deadline=deadline)
         if o not in out:
             out.append(o)
     return out
 
 
-def _end_constructions(p: SiteVisitProblem, end_costs: np.ndarray, n_ends: int) -> list:
-    """Per last POI v, the shortest path found that ends at v (:func:`path_local_search` with every
-    other end forbidden, from the nearest-neighbour order of the others); the ``n_ends`` of least
-    kappa_M L + E_v (the end-phase weight of :func:`.large_bound.end_phase_bound`), in that order."""
+def _end_constructions(p: SiteVisitProblem, o_len: tuple, end_costs: np.ndarray, n_ends: int,
+                       deadline: float) -> list:
+    """Per last POI v, a short path that ends at v: ``o_len`` (the shortest path found) with v moved
+    to the end, improved with every other end forbidden (one descent of :func:`path_local_search`);
+    the ``n_ends`` of least kappa_M L + E_v (E_v: the end cost of :func:`.large_bound.end_phase_bound`
+    at lambda = 0), each then improved by kicks, in that order."""
     L = p.length_matrix()
     scored = []
     for v in range(1, p.m):
-        if not math.isfinite(end_costs[v]):
+        if not math.isfinite(end_costs[v]) or time.perf_counter() > deadline:
             continue
-        order, left = [0], [u for u in range(1, p.m) if u != v]
-        while left:
-            nxt = left[int(np.argmin(L[order[-1], left]))]
-            order.append(nxt)
-            left.remove(nxt)
         end = np.full(p.m, np.inf)
         end[v] = 0.0
-        o = path_local_search(L, end, order + [v], n_kicks=DEFAULT_N_KICKS // 5, seed=v)
-        scored.append((p.motion.kappa_m * float(_path_cost(L, end, np.asarray([o]))[0]) + end_costs[v], o))
-    return [o for _, o in sorted(scored)[:n_ends]]
+        o = path_local_search(L, end, [u for u in o_len if u != v] + [v], n_kicks=0)
+        scored.append((p.motion.kappa_m * float(_path_cost(L, end, np.asarray([o]))[0]) + end_costs[v], v, o))
+    out = []
+    for _, v, o in sorted(scored)[:n_ends]:
+        end = np.full(p.m, np.inf)
+        end[v] = 0.0
+        out.append(path_local_search(L, end, o, n_kicks=DEFAULT_N_KICKS // 5, seed=v, deadline=deadline))
+    return out
 
 
 def _improve(p, flat, ev: _Evaluator, inc: list, n_eval: int, deadline: float, stats: dict) -> bool:
@@ -350,24 +364,27 @@ def solve_site_visit_large(p: SiteVisitProblem, time_limit_s: float = 600.0, n_e
     n = p.m - 1
     if not 1 <= n <= LARGE_MAX_POIS:
         raise ValueError(f"xy_m: the local search takes 1 to {LARGE_MAX_POIS} POIs, got {n}")
-    if not (isinstance(time_limit_s, (int, float, np.integer, np.floating)) and time_limit_s > 0):
+    if isinstance(time_limit_s, bool) or not (isinstance(time_limit_s, (int, float, np.integer, np.floating))
+                                              and time_limit_s > 0):
         raise ValueError(f"time_limit_s: must be a number > 0 (s), got {time_limit_s!r}")
     if not (isinstance(n_eval, (int, np.integer)) and not isinstance(n_eval, bool) and n_eval >= 1):
         raise ValueError(f"n_eval: must be an integer >= 1, got {n_eval!r}")
     deadline = t0 + float(time_limit_s)
     flat = _Flat(p)
     L = p.length_matrix()
-    o_len = path_local_search(L, np.zeros(p.m))
+    o_len = path_local_search(L, np.zeros(p.m), deadline=deadline)
     upper_m = float(sum(L[o_len[r], o_len[r + 1]] for r in range(n)))
     l_lb = shortest_path_length_bound(p, upper_m)
     root = root_bit_price(p, flat, [o_len], deadline)
     end_costs = end_phase_bound(p, 0.0, flat, l_lb, [o_len], n_iter=1)[1]
     ev = _Evaluator(p, verbose)
-    starts = _constructions(p, flat, root[0], end_costs)
-    starts += [o for o in _end_constructions(p, end_costs, DEFAULT_N_ENDS) if o not in starts]
+    starts = _constructions(p, flat, root[0], end_costs, deadline)
+    starts += [o for o in _end_constructions(p, o_len, end_costs, DEFAULT_N_ENDS, deadline) if o not in starts]
     stats = {"rounds": 0, "screened": 0, "improvements": 0}
     inc = [math.inf, None, None]
     for o in starts:
+        if inc[1] is not None and time.perf_counter() > deadline:
+            break
         e, tr, res = ev(o)
         if e < inc[0]:
             inc = [e, tr, res]
