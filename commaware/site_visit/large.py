@@ -8,13 +8,15 @@ tau = l/v_max; the best final route and position), together with the certified l
 
 Search (every step is deterministic; the wall clock only stops it when ``time_limit_s`` binds):
 
-1. Constructions: three paths from node 0 through every POI, each a local optimum (2-opt and
-   or-opt moves, :func:`path_local_search`) of an additive weight: the length (the optimum
-   at low demand, Theorem 7.1), kappa_M times the length plus the end cost E_v of
-   :func:`.large_bound.end_phase_bound` at lambda = 0 (the least energy of sending the last
-   POI's bits from there, (5.1): ending near a good channel, Theorem 7.2), and the Lagrangian leg and final weights of
-   :func:`.fast.lagrangian_tables` at the bit price of the best lower bound (the channel met
-   along each leg priced). Each is valued exactly.
+1. Constructions, each valued exactly: paths from node 0 through every POI, each a good order
+   (:func:`path_local_search`: 2-opt and or-opt descents with double-bridge kicks) for an
+   additive weight: the length (the optimum at low demand, Theorem 7.1); kappa_M times the
+   length plus the end cost E_v of :func:`.large_bound.end_phase_bound` at lambda = 0 (the
+   least energy of sending the last POI's bits from there, (5.1)); the Lagrangian leg and final
+   weights of :func:`.fast.lagrangian_tables` at the bit price of the best bound 1 of
+   :mod:`.large_bound` (the channel met along each leg priced); and, for the
+   :data:`DEFAULT_N_ENDS` POIs v of least kappa_M L_v + E_v, the shortest path found that ends
+   at v (ending near a good channel, Theorem 7.2).
 2. Improvement from the best construction, by the same moves over orders. A neighbour is
    screened with the weak-duality bound of its fixed-order LP (stop budget kept:
    :func:`.order_lp.order_dual_bound`, vectorised over all neighbours by :class:`_DualProxy`) at

@@ -60,10 +60,11 @@ DEFAULT_MIN_STATION_DIST_M = 1.0
 #: The most POIs :func:`plan_visit` takes.
 MAX_POIS = LARGE_MAX_POIS
 #: ``order_search="auto"`` takes the exact order search up to this many POIs and the local search
-#: beyond. By measurement (5.3 workspace, T = 300 s, Q/B up to the feasibility limit, seeded POIs):
-#: up to 11 POIs the exact search proved optimality in at most ~25 s on every instance tried (most
-#: under 1 s); at 12 POIs a high-demand instance took 4 minutes and another over 15 (on the example
-#: yard, where communication is cheap, it stays under 3 s up to 14).
+#: beyond. By measurement (5.3 workspace, T = 300 s, Q/B = 20 to 200 bits/Hz per POI up to the
+#: feasibility limit, seeded POIs, a loaded 2-core machine): up to 11 POIs the exact search proved
+#: optimality in at most 25 s on every feasible instance tried (most under 1 s); at 12 POIs one
+#: high-demand instance took 4 minutes (the local search found the same order in about 1 s). On
+#: the example yard, where communication is cheap, it stays under 3 s up to 14 POIs.
 EXACT_MAX_POIS = 11
 #: Values of ``order_search`` of :func:`plan_visit`: "auto" (exact up to :data:`EXACT_MAX_POIS`
 #: POIs, local search beyond), "exact" (up to 14 POIs) or "local_search".
