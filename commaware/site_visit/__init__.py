@@ -18,6 +18,7 @@
 """
 
 from .fast import SiteVisitSolution, solve_site_visit
+from .large import solve_site_visit_large
 from .go_or_not import (
     CommSetup,
     FinalRouteProblem,
@@ -47,7 +48,7 @@ __all__ = [
     "build_problem", "channel_levels", "cost_stay", "fixed_average_rate", "greedy_comm", "j_ncomm",
     "lemma22_move_closer", "lemma22_threshold", "m_eq_ch", "ncomm_lp", "ncomm_times", "online_chunk_lp",
     "pathloss_einv", "rate_coefficients", "run_online", "solve_final_route", "solve_final_route_milp",
-    "solve_site_visit", "solve_site_visit_milp", "theorem5_move", "theorem5_stay", "trajectory",
+    "solve_site_visit", "solve_site_visit_large", "solve_site_visit_milp", "theorem5_move", "theorem5_stay", "trajectory",
 ]
 
 from .plan import VisitPlan, plan_visit  # noqa: E402  (ch. 5 on measured maps)

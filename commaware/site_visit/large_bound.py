@@ -226,9 +226,19 @@ def _stair_all(p: SiteVisitProblem) -> tuple[np.ndarray, np.ndarray]:
 
 
 def time_pressure_bound(p: SiteVisitProblem, length_lb_m: float) -> float:
-    """Bound 2 of the module docstring (J): the causality-free greedy over the time pools of every
-    order, given a lower bound ``length_lb_m`` on the visiting length; ``inf`` if no order can
-    send Q_tot / B in time."""
+    """Bound 2 of the module docstring: the causality-free greedy over the time pools of every order.
+
+    Parameters
+    ----------
+    p : SiteVisitProblem
+    length_lb_m : float
+        L_lb, a lower bound on the visiting length of every order, m.
+
+    Returns
+    -------
+    float
+        The bound, J; ``inf`` if no order can send Q_tot / B in time.
+    """
     r = p.comm.r
     dr = np.diff(r)
     a = np.diff(np.exp2(r)) / dr
@@ -261,13 +271,29 @@ def time_pressure_bound(p: SiteVisitProblem, length_lb_m: float) -> float:
 
 
 def final_phase_value(p: SiteVisitProblem, route, q_norm: float, t_rem_s: float, lam: float = 0.0) -> float:
-    """H(lambda) of bound 3 (J): over the acceptable indices N_k of the final route ``route`` (a
-    :class:`.problem.Route` from the last POI) reachable within ``t_rem_s`` seconds, the least of
-    kappa_M D_k + min_{y >= q_norm} (G_k(y) - lam y), G_k(y) the least energy of sending y bits/Hz
-    while moving to N_k at v_max and stopping there for the rest of the time (exact: the
-    time-sharing pieces of Lemma 20 filled cheapest first, :func:`.go_or_not.greedy_comm`).
-    At ``lam`` = 0 this is "to go or not to go" (5.1) with Q = ``q_norm`` (Theorem 4). ``inf``
-    if no index can send ``q_norm``."""
+    """H(lambda) of bound 3: the least, over the acceptable indices N_k of a final route reachable in
+    time, of kappa_M D_k + min_{y >= q_norm} (G_k(y) - lam y), G_k(y) the least energy of sending y
+    bits/Hz while moving to N_k at v_max and stopping there for the rest of the time (exact: the
+    time-sharing pieces of Lemma 20 filled cheapest first, as :func:`.go_or_not.greedy_comm`).
+    At ``lam`` = 0 this is "to go or not to go" (5.1) with Q = ``q_norm`` (Theorem 4).
+
+    Parameters
+    ----------
+    p : SiteVisitProblem
+    route : Route
+        A final route L_{v,j} of the last POI v (:class:`.problem.Route`).
+    q_norm : float
+        Bits that must leave on it, Q_v/B, bits/Hz.
+    t_rem_s : float
+        Time left for it, T' = T - L_lb/v_max, s.
+    lam : float
+        Bit price lambda >= 0, J per bit/Hz.
+
+    Returns
+    -------
+    float
+        H, J; ``inf`` if no index can send ``q_norm`` in time.
+    """
     r = p.comm.r
     dr, a = np.diff(r), np.diff(np.exp2(r)) / np.diff(r)
     v, k = p.motion.v_max, p.comm.k
@@ -293,9 +319,30 @@ def final_phase_value(p: SiteVisitProblem, route, q_norm: float, t_rem_s: float,
 
 def end_phase_bound(p: SiteVisitProblem, lam: float, flat, length_lb_m: float, orders,
                     n_iter: int = ONE_TREE_ITER_FULL, deadline: float = math.inf) -> tuple[float, np.ndarray]:
-    """Bound 3 of the module docstring at bit price ``lam`` >= 0 (J), and the end costs H_v(lam) (J;
-    inf for node 0 and where the last POI's bits cannot leave in time). ``length_lb_m``: L_lb
-    (m); ``orders``: known visiting orders (for the subgradient step lengths)."""
+    """Bound 3 of the module docstring at one bit price.
+
+    Parameters
+    ----------
+    p : SiteVisitProblem
+    lam : float
+        Bit price lambda >= 0, J per bit/Hz.
+    flat : _Flat
+        The flattened E sub-routes of :mod:`.fast`.
+    length_lb_m : float
+        L_lb, a lower bound on the visiting length of every order, m.
+    orders : sequence of tuples
+        Known visiting orders (for the subgradient step lengths only).
+    n_iter : int
+        Subgradient iterations of the 1-tree.
+    deadline : float
+        ``time.perf_counter()`` value after which the ascent stops.
+
+    Returns
+    -------
+    (float, (m,) array)
+        The bound, J (``inf`` if no POI's bits can leave in time), and the end costs H_v(lam), J
+        (inf for node 0 and for the POIs whose bits cannot leave in time).
+    """
     v, km = p.motion.v_max, p.motion.kappa_m
     t_rem = p.t_tot_s - length_lb_m / v
     end = np.full(p.m, np.inf)
