@@ -334,8 +334,9 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
     intro = ("Each plan reads the channel stage's fit and predicted map of its campaign(s) (CNR converted once "
              "from 1/mW to 1/W) and runs that chapter's planner: relay (ch. 3, (3.37): the best cell of the map "
              "for one router, a search over the whole map with a lower bound on the BER for several, or the "
-             "window search of 3.3.3), drive (ch. 4, (4.2)), visit (ch. 5, (5.26): the exact fast path for few POIs, a local "
-             "search over visiting orders with a certified lower bound for many, (5.1) without POIs), collect (ch. 6, Algorithms 1-2). Energies are predicted; for simulated campaigns the schedule "
+             "window search of 3.3.3), drive (ch. 4, (4.2)), visit (ch. 5, (5.26): the exact fast path for few "
+             "POIs, a local search over visiting orders with a certified lower bound for many, (5.1) without POIs), "
+             "collect (ch. 6, Algorithms 1-2). Energies are predicted; for simulated campaigns the schedule "
              "is also evaluated on the true field.")
     flagged = [r[0] for r in rows if str(r[3]).startswith("flagged")]
     intro += (" Each plan also carries the fit checks of its maps (map_diagnostics in plan.json; "

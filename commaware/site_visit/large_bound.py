@@ -67,11 +67,11 @@ final route and final position; the reported bound is their maximum (:func:`lowe
        H_v = min_k [kappa_M D_k + min_{y >= Q_v/B} (G_k(y) - lambda y)]    (:func:`final_phase_value`),
 
    additive over the legs with an end cost, bounded by the 1-tree as bound 1 (on the least of
-   w_ij and w_ji, which are equal up to rounding: the same sub-routes either way). At lambda = 0 it is kappa_M L plus "to go or not to go"
-   (5.1) for the last POI's bits: at low demand what separates the optimum from the shortest
-   path, which may end where sending those bits is dear; lambda > 0 also prices the bits the
-   legs send. lambda = 0, a golden-section search on log(lambda) and the incumbent's bit price
-   are tried.
+   w_ij and w_ji, which are equal up to rounding: the same sub-routes either way). At lambda = 0
+   it is kappa_M L plus "to go or not to go" (5.1) for the last POI's bits: at low demand what
+   separates the optimum from the shortest path, which may end where sending those bits is
+   dear; lambda > 0 also prices the bits the legs send. lambda = 0, a golden-section search on
+   log(lambda) and the incumbent's bit price are tried.
 
 4. The length bound L_lb itself, times kappa_M (motion energy alone).
 """

@@ -9,8 +9,8 @@ the single cell of best predicted channel (smallest E{1/Υ}, 2.13) at least
 over visiting orders, proven optimal to ``rel_gap``); beyond, up to :data:`MAX_POIS`, by the
 local search over visiting orders of :func:`.large.solve_site_visit_large` (each order valued
 exactly by its fixed-order LP) with the certified lower bound of :mod:`.large_bound` (status
-"feasible", ``gap`` = (energy - bound) / energy). With no POI the problem is "to go or not to go" (5.1), solved
-exactly by the Theorem-4 reduction (:func:`solve_final_route`). Baseline ("not to go"): the
+"feasible", ``gap`` = (energy - bound) / energy). With no POI the problem is "to go or not to
+go" (5.1), solved exactly by the Theorem-4 reduction (:func:`solve_final_route`). Baseline ("not to go"): the
 optimal visiting order, ending at the last POI without taking the final route (the fixed-order
 LP of :mod:`.order_lp` at final position N_0 = the POI itself); without POIs, transmitting
 everything at the start.
