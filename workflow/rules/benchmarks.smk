@@ -23,7 +23,7 @@ if LB["enabled"]:
         output:
             csv="benchmarks/channel/large_campaigns.csv",
         input:
-            code=lib("channel"),
+            code=code_of("channel_large_benchmark.py"),
         params:
             sizes=LB["sizes"],
             csv_rows=LB["csv_rows"],

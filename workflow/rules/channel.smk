@@ -73,7 +73,7 @@ rule channel_simulate:
     wildcard_constraints:
         campaign=alt_names(SIM),
     input:
-        code=lib("channel"),
+        code=code_of("channel_simulate.py"),
     params:
         spec=lambda wc: CH["simulated"][wc.campaign],
     log:
@@ -95,7 +95,7 @@ rule channel_ingest_table:
     input:
         csv=lambda wc: CH["tables"][wc.campaign]["csv"],
         meta=lambda wc: CH["tables"][wc.campaign]["meta"],
-        code=lib("channel"),
+        code=code_of("channel_ingest_table.py"),
     log:
         "logs/channel/ingest_{campaign}.log",
     benchmark:
@@ -116,7 +116,7 @@ for _ds, _links in REAL.items():
             meta=[campaign_files(link)["meta"] for link in _links],
         input:
             data=dataset_files(REAL_ROOT, _ds),
-            code=lib("channel"),
+            code=code_of("channel_ingest_real.py"),
         params:
             dataset=_ds,
             min_samples=CH["real"]["min_samples"],
@@ -135,7 +135,7 @@ for _ds, _links in REAL.items():
 rule channel_fit:
     input:
         unpack(lambda wc: campaign_files(wc.campaign)),
-        code=lib("channel"),
+        code=code_of("channel_fit.py"),
     output:
         fit="results/channel/fit/{campaign}.json",
         fig=report("results/channel/figures/fit_{campaign}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="fits"),
@@ -155,7 +155,7 @@ rule channel_predict:
     input:
         unpack(lambda wc: campaign_files(wc.campaign)),
         fit="results/channel/fit/{campaign}.json",
-        code=lib("channel"),
+        code=code_of("channel_predict.py"),
     output:
         npz="results/channel/predict/{campaign}.npz",
         fig=report("results/channel/figures/map_{campaign}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="maps"),
@@ -187,7 +187,7 @@ for _ds, _links in REAL.items():
         input:
             csv=[campaign_files(link)["csv"] for link in _links],
             meta=[campaign_files(link)["meta"] for link in _links],
-            code=lib("channel"),
+            code=code_of("channel_fit_many.py"),
         output:
             fit=[f"results/channel/fit/{link}.json" for link in _links],
             fig=report(f"results/channel/figures/fit_{_links[0]}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="fits"),
@@ -210,7 +210,7 @@ for _ds, _links in REAL.items():
             csv=[campaign_files(link)["csv"] for link in _links],
             meta=[campaign_files(link)["meta"] for link in _links],
             fit=[f"results/channel/fit/{link}.json" for link in _links],
-            code=lib("channel"),
+            code=code_of("channel_predict_many.py"),
         output:
             npz=[f"results/channel/predict/{link}.npz" for link in _links],
             fig=report(f"results/channel/figures/map_{_links[0]}.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="maps"),
@@ -235,7 +235,7 @@ rule channel_quality_sim:
         unpack(lambda wc: campaign_files(wc.campaign)),
         truth="results/channel/truth/{campaign}.npz",
         fit="results/channel/fit/{campaign}.json",
-        code=lib("channel"),
+        code=code_of("channel_quality_sim.py"),
     output:
         report("results/channel/quality/sim_{campaign}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     threads: TIMING_THREADS  # timed alone (workflow/rules/common.smk)
@@ -254,7 +254,7 @@ rule channel_quality_sim:
 rule channel_quality_real_link:
     input:
         unpack(lambda wc: campaign_files(wc.link)),
-        code=lib("channel"),
+        code=code_of("channel_quality_real_link.py"),
     output:
         "results/channel/quality/real/{dataset}/{link}.csv",
     wildcard_constraints:
@@ -281,7 +281,7 @@ rule channel_quality_real_link:
 rule channel_quality_loaded_link:
     input:
         unpack(lambda wc: campaign_files(wc.link)),
-        code=lib("channel"),
+        code=code_of("channel_quality_real_link.py"),
     output:
         "results/channel/quality/loaded/{dataset}/{link}.csv",
     wildcard_constraints:
@@ -305,7 +305,7 @@ rule channel_quality_loaded_link:
 rule channel_quality_loaded:
     input:
         links=[f"results/channel/quality/loaded/{ds}/{l}.csv" for ds in sorted(LOAD_LINKS) for l in LOAD_LINKS[ds]],
-        code=lib("channel"),
+        code=code_of("channel_quality_concat.py"),
     output:
         "results/channel/quality/loaded.csv",
     log:
@@ -321,7 +321,7 @@ rule channel_quality_loaded:
 rule channel_quality_real:
     input:
         links=lambda wc: [f"results/channel/quality/real/{wc.dataset}/{l}.csv" for l in QUALITY_LINKS[wc.dataset]],
-        code=lib("channel"),
+        code=code_of("channel_quality_concat.py"),
     output:
         report("results/channel/quality/real_{dataset}.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     wildcard_constraints:
@@ -340,7 +340,7 @@ rule channel_quality_real:
 # and the held-out truth points), concatenated into results/channel/quality/stress.csv.
 rule channel_quality_stress:
     input:
-        code=lib("channel"),
+        code=code_of("channel_quality_stress.py"),
     output:
         "results/channel/quality/stress/{job}.csv",
     wildcard_constraints:
@@ -364,7 +364,7 @@ rule channel_quality_stress:
 rule channel_quality_stress_all:
     input:
         links=expand("results/channel/quality/stress/{job}.csv", job=STRESS_JOBS),
-        code=lib("channel"),
+        code=code_of("channel_quality_concat.py"),
     output:
         "results/channel/quality/stress.csv",
     log:
@@ -382,7 +382,7 @@ rule channel_scaling:
     input:
         csv=lambda wc: [campaign_files(l)["csv"] for l in REAL.get(wc.source, [])],
         meta=lambda wc: [campaign_files(l)["meta"] for l in REAL.get(wc.source, [])],
-        code=lib("channel"),
+        code=code_of("channel_scaling.py"),
     output:
         accuracy="results/channel/scaling/{source}.csv",
         times="benchmarks/channel/scaling_{source}.csv",
@@ -408,7 +408,7 @@ rule channel_scaling_figure:
     input:
         accuracy=expand("results/channel/scaling/{s}.csv", s=SCALING_SOURCES),
         times=expand("benchmarks/channel/scaling_{s}.csv", s=SCALING_SOURCES),
-        code=lib("channel"),
+        code=code_of("channel_scaling_figure.py"),
     output:
         report("results/channel/figures/scaling.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
     params:
@@ -430,7 +430,7 @@ rule channel_speed_curve:
     input:
         real=expand("results/channel/quality/real_{d}.csv", d=sorted(QUALITY_LINKS)),
         stress=["results/channel/quality/stress.csv"] if STRESS_JOBS else [],
-        code=lib("channel", "claims"),
+        code=code_of("channel_speed_curve.py"),
     output:
         fig=report("results/channel/figures/speed_curve.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
         table="benchmarks/channel/speed_by_size.csv",
@@ -451,7 +451,7 @@ rule channel_speed_curve:
 rule channel_quality_table:
     input:
         unpack(lambda wc: campaign_files(wc.campaign)),
-        code=lib("channel"),
+        code=code_of("channel_quality_table.py"),
     output:
         "results/channel/quality/table_{campaign}.csv",
     wildcard_constraints:
@@ -471,7 +471,7 @@ rule channel_quality_table:
 
 rule channel_recovery:
     input:
-        code=lib("channel"),
+        code=code_of("channel_recovery.py"),
     output:
         report("results/channel/recovery.csv", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="tables"),
     params:
@@ -489,7 +489,7 @@ rule channel_recovery:
 
 rule channel_decomposition:
     input:
-        code=lib("channel"),
+        code=code_of("channel_decomposition.py"),
     output:
         report("results/channel/figures/decomposition.png", caption="../report/channel.rst", category="Ch. 2 channel", subcategory="figures"),
     params:
@@ -521,7 +521,7 @@ rule channel_summary:
         scaling_fig=["results/channel/figures/scaling.png"] if SCALING_SOURCES else [],
         recovery="results/channel/recovery.csv",
         figures=[f["path"] for f in CHANNEL_FIGURES],
-        code=lib("channel", "claims", "report"),
+        code=code_of("channel_summary.py"),
     output:
         claims="results/claims/channel.json",
         section="results/report/channel.json",

@@ -4,7 +4,6 @@ CL = config["clustering"]
 CL_CASES = ["uniform", "nonuniform"]
 CL_KINDS = ["rate", "chi2"]
 CL_DRAWS = list(range(int(CL["n_draws"])))
-CL_CODE = lib("clustering", "claims/__init__.py", "claims/ch6.py", "report/__init__.py")
 CL_SWEEP_VALUES = {
     (case, kind): CL["sweep"][case]["rates_bps" if kind == "rate" else "chi2_db"]
     for case in CL_CASES
@@ -32,7 +31,7 @@ rule clustering_curve:
         json="results/clustering/curve.json",
         fig=report(CL_FIG["fig62"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
     input:
-        code=CL_CODE,
+        code=code_of("clustering_curve.py"),
     params:
         seed=CL["seed"],
         depth=CL["curve"]["depth"],
@@ -56,7 +55,7 @@ rule clustering_tours:
         json="results/clustering/tours.json",
         fig=report(CL_FIG["tours"], caption="../report/clustering.rst", category="Ch. 6 clustering", subcategory="figures"),
     input:
-        code=CL_CODE,
+        code=code_of("clustering_tours.py"),
     params:
         seed=CL["seed"],
         exact_sizes=CL["tours"]["exact_sizes"],
@@ -80,7 +79,7 @@ rule clustering_plan:
     wildcard_constraints:
         case=alt_names(CL_CASES),
     input:
-        code=CL_CODE,
+        code=code_of("clustering_plan.py"),
     params:
         case=lambda wc: wc.case,
         setup=CL["setup"],
@@ -104,7 +103,7 @@ rule clustering_same_formulation:
     wildcard_constraints:
         case=alt_names(CL_CASES),
     input:
-        code=CL_CODE,
+        code=code_of("clustering_same_formulation.py"),
     params:
         case=lambda wc: wc.case,
         setup=CL["setup"],
@@ -136,7 +135,7 @@ for _job in draw_jobs("clustering_draw", "results/clustering/draws/{case}_{draw}
         input:
             plan_json="results/clustering/plan_{case}.json",
             plan_npz="results/clustering/plan_{case}.npz",
-            code=CL_CODE,
+            code=code_of("clustering_draw.py"),
         params:
             case=lambda wc: wc.case,
             draws=_job.draws_param(),
@@ -163,7 +162,7 @@ rule clustering_sweep:
         kind=alt_names(CL_KINDS),
         idx=r"\d+",
     input:
-        code=CL_CODE,
+        code=code_of("clustering_sweep.py"),
     params:
         case=lambda wc: wc.case,
         kind=lambda wc: wc.kind,
@@ -195,7 +194,7 @@ rule clustering_aggregate:
         same=expand("results/clustering/same_formulation_{case}.json", case=CL_CASES),
         draws=CL_DRAW_JSON,
         sweeps=CL_SWEEP_JSON,
-        code=CL_CODE,
+        code=code_of("clustering_aggregate.py"),
     output:
         claims="results/claims/clustering.json",
         section="results/report/clustering.json",

@@ -1,14 +1,10 @@
 """Helper functions of the workflow (kept apart from the rules, as Snakemake's linter asks)."""
 
-import glob
 import os
 import re
 
+from commaware.codegraph import script_closure
 
-BASE_MODULES = ["__init__.py", "io.py", "runlog.py", "comm.py", "motion.py"]
-# Shared library modules that some packages import besides the base ones (part of their import closure):
-# commaware/highs.py builds the HiGHS instances of router (formation LP) and site_visit (fixed-order LPs).
-PACKAGE_IMPORTS = {"router": ["highs.py"], "site_visit": ["highs.py"]}
 
 # Jobs that time one method against another (the channel comparisons against gstools, the large-campaign
 # benchmark) take the 2 cores of the reference machine, so that no other job runs beside their timings
@@ -17,21 +13,12 @@ PACKAGE_IMPORTS = {"router": ["highs.py"], "site_visit": ["highs.py"]}
 TIMING_THREADS = 2
 
 
-def lib(*names):
-    """Library source files of a step: the base modules plus the named packages/modules."""
-    files = [os.path.join("commaware", m) for m in BASE_MODULES]
-    for name in names:
-        files += [os.path.join("commaware", m) for m in PACKAGE_IMPORTS.get(name, [])]
-        path = os.path.join("commaware", name)
-        if os.path.isdir(os.path.join(ROOT, path)):
-            files += sorted(
-                os.path.relpath(p, ROOT)
-                for ext in ("py", "yaml", "html", "css")
-                for p in glob.glob(os.path.join(ROOT, path, "**", f"*.{ext}"), recursive=True)
-            )
-        else:
-            files.append(path if path.endswith(".py") else f"{path}.py")
-    return [f for f in dict.fromkeys(files) if os.path.exists(os.path.join(ROOT, f))]
+def code_of(script):
+    """The code input of a rule that runs ``workflow/scripts/<script>``: the import closure of the commaware
+    modules the script imports (imports inside functions and the packages' ``__init__`` included) and the data
+    files in their directories, read from the sources with ``ast`` (``commaware.codegraph``). An edited module
+    reruns exactly the rules whose closure holds it."""
+    return script_closure(ROOT, os.path.join("workflow", "scripts", script))
 
 
 def alt_names(names):

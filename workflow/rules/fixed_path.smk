@@ -6,15 +6,6 @@ FP_DRAW_JSON = expand("results/fixed_path/draws/{draw}.json", draw=FP_DRAWS)
 FP_CAL = FP["calibration"]
 FP_CAL_JSON = "results/fixed_path/calibration.json"
 FP_CAL_DRAW_JSON = expand("results/fixed_path/calibration/{cdraw}.json", cdraw=list(range(int(FP_CAL["n_draws"]))))
-FP_CODE = lib(
-    "fixed_path",
-    "channel/types.py",
-    "channel/simulate.py",
-    "channel/fit.py",
-    "channel/predict.py",
-    "claims/__init__.py",
-    "claims/ch4.py",
-)
 FP_FIGURES = {
     "fig42": "results/fixed_path/figures/fig4_2.png",
     "fig43": "results/fixed_path/figures/fig4_3.png",
@@ -41,7 +32,7 @@ for _job in draw_jobs("fixed_path_calibration_draw", "results/fixed_path/calibra
         wildcard_constraints:
             draw=r"\d+",
         input:
-            code=FP_CODE,
+            code=code_of("fixed_path_calibration_draw.py"),
         params:
             draws=_job.draws_param(),
             calibration=FP_CAL,
@@ -60,7 +51,7 @@ rule fixed_path_calibration:
     """Calibrate the path-loss intercept and station distance on 154 s / 1.83 m/s."""
     input:
         draws=FP_CAL_DRAW_JSON,
-        code=FP_CODE,
+        code=code_of("fixed_path_calibration.py"),
     output:
         FP_CAL_JSON,
     params:
@@ -88,7 +79,7 @@ for _job in draw_jobs("fixed_path_draw", "results/fixed_path/draws/{draw}.json",
             draw=r"\d+",
         input:
             calibration=FP_CAL_JSON,
-            code=FP_CODE,
+            code=code_of("fixed_path_draw.py"),
         params:
             draws=_job.draws_param(),
             seed=FP["seed"],
@@ -107,7 +98,7 @@ rule fixed_path_claims:
     input:
         draws=FP_DRAW_JSON,
         calibration=FP_CAL_JSON,
-        code=FP_CODE,
+        code=code_of("fixed_path_claims.py"),
     output:
         claims="results/claims/fixed_path.json",
         summary=report("results/fixed_path/summary.csv", caption="../report/fixed_path.rst", category="Ch. 4 fixed path", subcategory="tables"),
@@ -129,7 +120,7 @@ rule fixed_path_figures:
     input:
         draws=FP_DRAW_JSON,
         calibration=FP_CAL_JSON,
-        code=FP_CODE,
+        code=code_of("fixed_path_figures.py"),
     output:
         **{k: report(v, caption="../report/fixed_path.rst", category="Ch. 4 fixed path", subcategory="figures") for k, v in FP_FIGURES.items()},
     params:
@@ -153,7 +144,7 @@ rule fixed_path_report:
         sensitivity="results/fixed_path/alpha_sensitivity.json",
         calibration=FP_CAL_JSON,
         figures=list(FP_FIGURES.values()),
-        code=FP_CODE,
+        code=code_of("fixed_path_report.py"),
     output:
         "results/report/fixed_path.json",
     params:

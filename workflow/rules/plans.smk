@@ -13,8 +13,7 @@ rule plans_run:
         npz=lambda wc: [f"results/channel/predict/{c}.npz" for c in plan_campaigns(PLANS[wc.plan])],
         meta=lambda wc: [campaign_files(c)["meta"] for c in plan_campaigns(PLANS[wc.plan])],
         truth=lambda wc: [f"results/channel/truth/{c}.npz" for c in plan_campaigns(PLANS[wc.plan]) if c in SIM],
-        code=lambda wc: lib(CHAPTER_OF_TASK[PLANS[wc.plan]["task"]], "plans", "channel/maps", "channel/types",
-                            "channel/table", "channel/predict", "channel/diagnostics", "channel/fit_base"),
+        code=code_of("plans_run.py"),
     output:
         json="results/plans/{plan}/plan.json",
         csv="results/plans/{plan}/plan.csv",
@@ -42,7 +41,7 @@ rule plans_summary:
     input:
         plans=expand("results/plans/{p}/plan.json", p=sorted(PLANS)),
         figures=expand("results/plans/{p}/plan.png", p=sorted(PLANS)),
-        code=lib("plans", "report", "channel/diagnostics"),
+        code=code_of("plans_summary.py"),
     output:
         section="results/report/plans.json",
     params:

@@ -20,7 +20,7 @@ rule report:
             p for paths in REPORT_INPUTS.values() for p in paths if not p.startswith(("results/claims/", "results/report/"))
         ),
         metas=expand("results/channel/campaigns/{c}.yaml", c=CAMPAIGNS),
-        code=lib("report", "claims"),
+        code=code_of("report_build.py"),
         assets=sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(ROOT, "commaware", "report", "templates", "*.js"))),
     output:
         html="reports/index.html",

@@ -58,7 +58,7 @@ rule router_obstacles:
         traj=report("results/router/figures/fig3_2_3_3.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
         ber=report("results/router/figures/fig3_4.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
-        code=lib("router"),
+        code=code_of("router_obstacles.py"),
     params:
         M=RT["M"],
         spec=RT["obstacles"],
@@ -79,7 +79,7 @@ rule router_fading_obstacles:
         ber=report("results/router/figures/fig3_10.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
         three=report("results/router/figures/footnote3_three_routers.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
-        code=lib("router"),
+        code=code_of("router_fading_obstacles.py"),
     params:
         M=RT["M"],
         spec=RT["fading_obstacles"],
@@ -100,7 +100,7 @@ rule router_closed_forms:
         fig312=report("results/router/figures/fig3_12.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
         fig313=report("results/router/figures/fig3_13.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
-        code=lib("router"),
+        code=code_of("router_closed_forms.py"),
     params:
         M=RT["M"],
         seed=RT["seed"],
@@ -128,7 +128,7 @@ for _job in draw_jobs("router_mc_draw", "results/router/mc/{experiment}/draw_{dr
             experiment=alt_names(RT_EXPS),
             draw=r"\d+",
         input:
-            code=lib("router", "channel"),
+            code=code_of("router_mc_draw.py"),
         params:
             experiment=lambda wc: wc.experiment,
             draws=_job.draws_param(),
@@ -153,7 +153,7 @@ rule router_mc_aggregate:
         figure=alt_names(RT_MC_FIGS),
     input:
         draws=lambda wc: expand("results/router/mc/{experiment}/draw_{draw}.json", experiment=RT_FIG_EXPS[wc.figure], draw=RT_DRAWS),
-        code=lib("router"),
+        code=code_of("router_mc_aggregate.py"),
     params:
         figure=lambda wc: wc.figure,
         experiments=lambda wc: {e: RT_WIN["experiments"][e] for e in RT_FIG_EXPS[wc.figure]},
@@ -173,7 +173,7 @@ rule router_profile:
         fig=report("results/router/figures/fig3_5_profile.png", caption="../report/router.rst", category="Ch. 3 robotic routers", subcategory="figures"),
     input:
         fig35="results/router/fig3_5.json",
-        code=lib("router"),
+        code=code_of("router_profile.py"),
     params:
         experiment=RT_PROFILE_EXP,
         common=RT_WIN["common"],
@@ -198,7 +198,7 @@ rule router_claims:
         mc=expand("results/router/{figure}.json", figure=RT_MC_FIGS),
         profile=["results/router/profile.json"] if RT_PROFILE_EXP is not None else [],
         figures=[f["path"] for f in RT_FIGURES],
-        code=lib("router", "claims", "report"),
+        code=code_of("router_claims.py"),
     params:
         mc_figures=RT_MC_FIGS,
         figures=RT_FIGURES,

@@ -5,17 +5,6 @@ speed -> Fig. 5.4 (one job per draw + aggregation) -> figures -> claims -> repor
 SV = config["site_visit"]
 SV_DRAWS = list(range(int(SV["go"]["n_draws"])))
 SV_DRAW_JSON = expand("results/site_visit/go/draws/{draw}.json", draw=SV_DRAWS)
-SV_CODE = lib(
-    "site_visit",
-    "channel/__init__.py",
-    "channel/types.py",
-    "channel/simulate.py",
-    "channel/fit.py",
-    "channel/predict.py",
-    "claims/__init__.py",
-    "claims/ch5.py",
-    "report/__init__.py",
-)
 SV_FIGURES = {
     "fig52": "results/site_visit/figures/fig5_2.png",
     "fig53": "results/site_visit/figures/fig5_3.png",
@@ -29,7 +18,7 @@ rule site_visit_workspace:
         npz="results/site_visit/workspace.npz",
         json="results/site_visit/workspace.json",
     input:
-        code=SV_CODE,
+        code=code_of("site_visit_workspace.py"),
     params:
         seed=SV["seed"],
         channel=SV["channel"],
@@ -49,7 +38,7 @@ rule site_visit_calibrate:
         "results/site_visit/calibration.json",
     input:
         ws="results/site_visit/workspace.npz",
-        code=SV_CODE,
+        code=code_of("site_visit_calibrate.py"),
     params:
         pois_m=SV["pois_m"],
         q1_bits_per_hz=SV["q1_bits_per_hz"],
@@ -76,7 +65,7 @@ rule site_visit_solve:
     input:
         calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
-        code=SV_CODE,
+        code=code_of("site_visit_solve.py"),
     params:
         case=lambda wc: wc.case,
         pois_m=SV["pois_m"],
@@ -101,7 +90,7 @@ rule site_visit_online:
         calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
         solution="results/site_visit/solution_high.json",
-        code=SV_CODE,
+        code=code_of("site_visit_online.py"),
     params:
         online=SV["online"],
         seed=SV["seed"],
@@ -123,7 +112,7 @@ rule site_visit_equivalence:
     input:
         calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
-        code=SV_CODE,
+        code=code_of("site_visit_equivalence.py"),
     params:
         seed=SV["seed"],
         equivalence=SV["equivalence"],
@@ -149,7 +138,7 @@ rule site_visit_speed:
     input:
         calib="results/site_visit/calibration.json",
         ws="results/site_visit/workspace.npz",
-        code=SV_CODE,
+        code=code_of("site_visit_speed.py"),
     params:
         seed=SV["seed"],
         speed=SV["speed"],
@@ -177,7 +166,7 @@ for _job in draw_jobs("site_visit_go_draw", "results/site_visit/go/draws/{draw}.
         wildcard_constraints:
             draw=r"\d+",
         input:
-            code=SV_CODE,
+            code=code_of("site_visit_go_draw.py"),
         params:
             draws=_job.draws_param(),
             seed=SV["seed"],
@@ -202,7 +191,7 @@ rule site_visit_go_aggregate:
         png=report(SV_FIGURES["fig54"], caption="../report/site_visit.rst", category="Ch. 5 site visits", subcategory="figures"),
     input:
         draws=SV_DRAW_JSON,
-        code=SV_CODE,
+        code=code_of("site_visit_go_aggregate.py"),
     params:
         go=SV["go"],
         motion_sets=SV["motion_sets"],
@@ -225,7 +214,7 @@ rule site_visit_figures:
         ws="results/site_visit/workspace.npz",
         low="results/site_visit/solution_low.json",
         high="results/site_visit/solution_high.json",
-        code=SV_CODE,
+        code=code_of("site_visit_figures.py"),
     log:
         "logs/site_visit/figures.log",
     benchmark:
@@ -246,7 +235,7 @@ rule site_visit_claims:
         online="results/site_visit/online_high.json",
         equivalence="results/site_visit/equivalence.json",
         go="results/site_visit/go/aggregate.json",
-        code=SV_CODE,
+        code=code_of("site_visit_claims.py"),
     params:
         go=SV["go"],
         channel=SV["channel"],
@@ -277,7 +266,7 @@ rule site_visit_report:
         go="results/site_visit/go/aggregate.json",
         workspace="results/site_visit/workspace.json",
         figures=list(SV_FIGURES.values()),
-        code=SV_CODE,
+        code=code_of("site_visit_report.py"),
     params:
         figures=SV_FIGURES,
         go=SV["go"],
