@@ -1,7 +1,8 @@
 """Speed targets of ch. 6 (run explicitly: python -m pytest tests/bench_clustering.py --benchmark-enable -q).
 
 Targets: each 6.6 example under 5 s (dissertation's MATLAB: 83.9 s uniform, 73.2 s non-uniform);
-Algorithm 1 + 2 for 100,000 sensors under 60 s.
+Algorithm 1 + 2 for 100,000 sensors under 60 s; ``plan_collect`` (Algorithms 1-2 and both baselines, as the
+plans stage runs it) for 10,000 sensors under 60 s on one core with its default settings.
 """
 
 import numpy as np
@@ -20,6 +21,9 @@ from commaware.clustering import (
     sf_inverse,
     uniform_density,
 )
+from commaware.channel.maps import ChannelMap
+from commaware.channel.types import ChannelParams
+from commaware.clustering.plan import plan_collect, sensor_layout
 from commaware.motion import MotionParams
 
 MP = MotionParams(kappa1=0.77, kappa2=10.1, kappa3=5.47, kappa4=4.24)
@@ -55,6 +59,26 @@ def test_bench_100k_sensors_alg1_alg2(benchmark):
     dem = sensor_demand(sensors)
     plan = _once(benchmark, lambda: algorithm2(p, dem, algorithm1(p, dem)))
     assert plan.n_stops > 1
+
+
+def _map_66(side_m=1000.0):
+    """A map whose fitted channel is 6.6's (alpha_PL,dB = 117 in 1/W, n_PL = 4.57, chi^2 = 64 dB^2) over the 1 km square."""
+    x = np.linspace(0.0, side_m, 21)
+    mean = np.zeros((x.size, x.size))
+    prm = ChannelParams(alpha_db=117.0, n_pl=4.57, xi2_db=60.0, beta_m=10.0, rho2_db=4.0)
+    return ChannelMap.from_db(x, x, mean, np.zeros_like(mean), (0.0, 0.0), prm, unit="1/W")
+
+
+@pytest.mark.parametrize("layout", ["uniform", "nonuniform"])
+def test_bench_plan_collect_10k_sensors(benchmark, layout):
+    """Target: under 60 s for m = 10,000 on one core (default settings except rho, which keeps m rho = 4e8 bit/s
+    of 6.6: the default rho = 8e5 bit/s admits at most 1,249 sensors, B R = 1e9 bit/s)."""
+    m = 10_000
+    ext = (0.0, 1000.0, 0.0, 1000.0)
+    sensors = sensor_layout(ext, m, seed=0, layout=layout, means_m=[[250, 250], [750, 250], [250, 750]], sigma_m=125.0)
+    plan = _once(benchmark, lambda: plan_collect(_map_66(), sensors, extent_m=ext, sensing_rate_bps=4e8 / m))
+    assert plan.plan.n_stops > 1 and plan.visit_all.n_stops == m
+    assert plan.plan.total_j <= plan.initial.total_j
 
 
 @pytest.mark.parametrize("n", [10**6])

@@ -271,6 +271,37 @@ def test_sensor_layout_without_sensors_is_refused(example_maps):
         sensor_layout((0.0, 40.0, 0.0, 30.0), 0, seed=1, what=PLAN)
 
 
+COLLECT_BAD = [  # (plan_collect keywords, sensors, message): each names the plan, the value and what to do
+    ({}, [[10.0, 10.0], [45.0, 10.0]],
+     r"plan 'p1': sensors_m point 1 at \[45.0, 10.0\] m is outside the extent \[0.0, 40.0, 0.0, 30.0\]"),
+    ({}, [[10.0, 10.0], [np.nan, 10.0]], r"plan 'p1': sensors_m point 1 at \[nan, 10.0\] m is outside the extent"),
+    ({"extent_m": (0.0, 0.0, 0.0, 30.0)}, [[0.0, 10.0]], r"plan 'p1': extent_m must have x1 > x0 and y1 > y0"),
+    ({}, "grid10k", r"plan 'p1': 10000 sensors at sensing_rate_bps = 800000 bit/s send m rho = 8e\+09 bit/s, not "
+                    r"below the channel's B R = 1e\+09 bit/s \(6.2\): set sensing_rate_bps below 100000, or raise "
+                    r"bandwidth_hz or rate_bits"),
+    ({"sensing_rate_bps": 0.0}, [[10.0, 10.0]], r"plan 'p1': sensing_rate_bps must be finite and > 0, got 0.0"),
+    ({"t_tot_s": -1.0}, [[10.0, 10.0]], r"plan 'p1': t_tot_s must be finite and > 0, got -1.0"),
+]
+
+
+@pytest.mark.parametrize("kw, sensors, words", COLLECT_BAD, ids=[w[:40] for _, _, w in COLLECT_BAD])
+def test_bad_collect_input_is_refused_with_the_plan_and_the_remedy(example_maps, kw, sensors, words):
+    maps, _ = example_maps
+    if sensors == "grid10k":  # 10,000 sensors at the default rho: m rho = 8e9 > B R = 1e9 (at most 1,249)
+        sensors = sensor_layout((0.0, 40.0, 0.0, 30.0), 10_000, seed=1)
+    with pytest.raises(ValueError, match=words):
+        plan_collect(maps["ap1"], sensors, **{"extent_m": (0.0, 40.0, 0.0, 30.0), **kw}, what=PLAN)
+
+
+def test_10k_sensors_at_a_feasible_rate_are_planned(example_maps):
+    """m = 10,000 (m rho = 4e8 bit/s as in 6.6) is planned on the yard; tests/bench_clustering.py times it."""
+    maps, _ = example_maps
+    sensors = sensor_layout((0.0, 40.0, 0.0, 30.0), 10_000, seed=1)
+    plan = plan_collect(maps["ap1"], sensors, extent_m=(0.0, 40.0, 0.0, 30.0), sensing_rate_bps=4e4, what=PLAN)
+    assert plan.plan.total_j <= plan.initial.total_j + 1e-12 and plan.visit_all.n_stops == 10_000
+    assert int(plan.table()["n_sensors"].sum()) == 10_000
+
+
 def test_bad_plan_leaves_no_artifact(tmp_path):
     """run_plan refuses before any write: no plan.json, CSV or figure appears."""
     from commaware.channel.pipeline import fit_campaign, predict_campaign

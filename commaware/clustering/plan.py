@@ -155,8 +155,39 @@ def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits
                  varpi: float = DEFAULTS_6_6["varpi"], kappa=DEFAULTS_6_6["kappa"],
                  tour_method: str = DEFAULTS_6_6["tour_method"], max_iter: int = DEFAULTS_6_6["max_iter"],
                  depth: int = DEFAULTS_6_6["depth"], what: str = "collect") -> CollectPlan:
-    """Plan the collection from ``sensors_m`` (m, 2) with the channel fitted to ``channel_map``'s
-    campaign; ``extent_m`` (default: the map's) is the operating area. Defaults: 6.6."""
+    """Plan the collection from ``sensors_m`` with the channel fitted to ``channel_map``'s campaign (defaults: 6.6).
+
+    Parameters
+    ----------
+    channel_map : ChannelMap
+        The campaign's map; only its fitted n_PL, chi^2_dB = xi^2 + rho^2 and alpha_PL,dB (1/W) are used.
+    sensors_m : array_like, shape (m, 2)
+        Sensor positions, m; every one inside ``extent_m``.
+    extent_m : sequence of 4 floats, optional
+        The operating area (x0, x1, y0, y1), m; default the map's extent.
+    rate_bits, p_b_th, bandwidth_hz, sensing_rate_bps, t_tot_s, varpi : float
+        R (bits/s/Hz), target BER, B (Hz), rho (bit/s per sensor), T_tot (s) and the motion weight of (6.3);
+        m rho must stay below B R (6.2).
+    kappa : sequence of 4 floats
+        kappa1..kappa4 of the motion model (2.17).
+    tour_method, max_iter, depth :
+        Algorithm 2's tour update, its iteration limit and the curve depth (:func:`algorithm2`).
+    what : str
+        Prefix of every error message (the workflow passes "plan '<name>'").
+
+    Returns
+    -------
+    CollectPlan
+        The refined plan, Algorithm 1's, and the no-clustering and visit-every-sensor baselines.
+
+    Notes
+    -----
+    The time grows about linearly in m: per Algorithm 2 iteration O(m log N) (nearest-stop cells by a k-d
+    tree, O(m) sums) plus O(N) for the stops and times, and the visit-every-sensor baseline sorts the m sensors
+    along the curve once; N depends on the channel, the motion and the extent, not on m at fixed m rho.
+    Measured on one core (tests/bench_clustering.py, 6.6's channel on its 1 km square, m rho = 4e8 bit/s):
+    0.2-0.4 s for m = 10,000 (13-18 stops), 2-5 s for m = 100,000.
+    """
     s = np.asarray(sensors_m, dtype=float)
     if s.ndim != 2 or s.shape[0] == 0 or s.shape[1] != 2:
         raise ValueError(f"{what}: the sensor layout has no sensors (need an (m >= 1, 2) array, got shape {s.shape})")
@@ -172,9 +203,18 @@ def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits
     k1, k2, k3, k4 = (float(v) for v in kappa)
     motion = MotionParams(kappa1=k1, kappa2=k2, kappa3=k3, kappa4=k4)
     p = channel_map.params
-    params = ClusteringParams(ws, int(s.shape[0]), float(p.n_pl), float(p.chi2_db), float(p.alpha_db), float(rate_bits),
-                              float(p_b_th), float(bandwidth_hz), float(sensing_rate_bps), float(t_tot_s), float(varpi),
-                              motion)
+    m = int(s.shape[0])
+    capacity = float(bandwidth_hz) * float(rate_bits)
+    if m * float(sensing_rate_bps) >= capacity:  # B R > m rho (6.2): the uploads must fit in the period
+        raise ValueError(f"{what}: {m} sensors at sensing_rate_bps = {float(sensing_rate_bps):g} bit/s send "
+                         f"m rho = {m * float(sensing_rate_bps):g} bit/s, not below the channel's B R = {capacity:g} "
+                         f"bit/s (6.2): set sensing_rate_bps below {capacity / m:g}, or raise bandwidth_hz or rate_bits")
+    try:
+        params = ClusteringParams(ws, m, float(p.n_pl), float(p.chi2_db), float(p.alpha_db), float(rate_bits),
+                                  float(p_b_th), float(bandwidth_hz), float(sensing_rate_bps), float(t_tot_s),
+                                  float(varpi), motion)
+    except ValueError as exc:
+        raise ValueError(f"{what}: {exc}") from exc
     demand = sensor_demand(s)
     init = algorithm1(params, demand, depth=depth)
     plan = algorithm2(params, demand, init, tour_method=tour_method, max_iter=max_iter, depth=depth)
