@@ -85,8 +85,10 @@ channel:
     max_link_points: 400
     max_cv_points: 400
     timing_runs: 5
-    # user campaigns (channel.tables) get the same comparison, shown per campaign in the report
+    # user campaigns (channel.tables) get the same comparison, shown per campaign in the report, each link on
+    # at most table_max_points samples (and at most max_link_points / max_cv_points), however large the campaign
     tables: true
+    table_max_points: 1000
   # Large campaigns (fit + 100 x 100 map up to 200,000 samples, 1M-row CSV): a benchmark of the library, not of
   # the dissertation; config/paper.yaml runs it (python -m commaware.channel.large_bench does the same).
   large_benchmark:

@@ -98,3 +98,98 @@ def test_a_real_link_table_must_hold_one_transmitter(tmp_path):
         real_link_quality_step(REPO / "data/example/example.csv", REPO / "data/example/example.yaml",
                                tmp_path / "x.csv", "ds", "example", 0, QUALITY)
     assert not (tmp_path / "x.csv").exists()
+
+
+# ----------------------------------------------------------------------------- the bound of a user campaign's check
+BOUNDED = {**QUALITY, "holdout_fractions": [0.5], "timing_runs": 3, "table_max_points": 60}
+
+
+@pytest.fixture(scope="module")
+def bounded_quality(tmp_path_factory):
+    import contextlib
+    import io as _io
+
+    out = tmp_path_factory.mktemp("tqb") / "table_example.csv"
+    err = _io.StringIO()
+    with contextlib.redirect_stderr(err):
+        table_quality_step(REPO / "data/example/example.csv", REPO / "data/example/example.yaml", out, "example",
+                           BOUNDED)
+    return pd.read_csv(out), err.getvalue()
+
+
+def test_a_campaign_larger_than_the_bound_is_checked_on_subsets_of_at_most_the_bound(bounded_quality):
+    df, _ = bounded_quality
+    assert (df["n_samples_link"] > BOUNDED["table_max_points"]).all()  # ~140 samples per link of the example
+    assert (df["table_max_points"] == BOUNDED["table_max_points"]).all()
+    assert set(df["n_link"]) == {BOUNDED["table_max_points"]}  # every scheme's subset is the bound itself
+    assert (df["n_train"] <= BOUNDED["table_max_points"]).all() and (df["n_train"] + df["n_test"] <= 60).all()
+    assert set(df["link"]) == {"ap1", "ap2"} and set(df["scheme"]) == {"blocked_k3", "random_50pct"}
+
+
+def test_the_bounded_check_prints_a_line_per_link_and_per_fold_group(bounded_quality):
+    df, err = bounded_quality
+    lines = err.strip().splitlines()
+    for link in ("ap1", "ap2"):
+        ours = [x for x in lines if x.startswith(f"example/{link}")]
+        assert any("checked on at most 60 (hold-outs) and 60 (blocked CV)" in x for x in ours), ours
+        assert any(x.startswith(f"example/{link} blocked_k3: 3 folds on 60 samples") for x in ours), ours
+        assert any(x.startswith(f"example/{link} random_50pct: 1 fold on 60 samples, 30 training and 30 test")
+                   for x in ours), ours
+        assert any(x.startswith(f"example/{link}: {int((df.link == link).sum())} fold rows") for x in ours), ours
+
+
+def test_the_report_says_at_which_size_a_user_campaign_was_checked(bounded_quality, tmp_path):
+    df, _ = bounded_quality
+    path = tmp_path / "rows.csv"
+    df.to_csv(path, index=False)
+    _, note = _user_campaign_quality({"example": str(path)}, ["example"])
+    n = {link: int(g.n_samples_link.iloc[0]) for link, g in df.groupby("link")}
+    assert "Its check ran on at most 60 samples per link (channel.quality.table_max_points)" in note, note
+    assert f"ap1: blocked_k3 on 60, random_50pct on 60 of {n['ap1']} samples, at most " in note, note
+
+
+def test_the_bound_caps_the_real_datasets_sizes_and_never_raises_them():
+    from commaware.channel.quality_steps import TABLE_MAX_POINTS, link_kwargs, table_link_kwargs
+
+    assert table_link_kwargs({**QUALITY, "table_max_points": 60})["max_link_points"] == 60
+    kw = table_link_kwargs({**QUALITY, "table_max_points": 150})
+    assert (kw["max_link_points"], kw["max_cv_points"]) == (150, 120)  # 200 capped; 120 already below
+    assert table_link_kwargs({**QUALITY, "table_max_points": None}) == link_kwargs(QUALITY)
+    big = {**QUALITY, "max_link_points": None, "max_cv_points": None}
+    kw = table_link_kwargs(big)  # no key: the default bound
+    assert (kw["max_link_points"], kw["max_cv_points"]) == (TABLE_MAX_POINTS, TABLE_MAX_POINTS)
+
+
+@pytest.mark.parametrize("bad", [0, 49, 100.0, "1000", True])
+def test_a_bad_bound_is_refused_by_the_step(bad, tmp_path):
+    from commaware.channel.quality_steps import table_link_kwargs
+
+    with pytest.raises(ValueError, match=r"channel.quality.table_max_points must be an integer >= 50 \(samples\) "
+                                         rf"or null, got {bad!r}"):
+        table_link_kwargs({**QUALITY, "table_max_points": bad})
+
+
+CHANNEL_SCHEMA = str(REPO / "workflow" / "schemas" / "stage_channel.schema.yaml")
+
+
+@pytest.mark.parametrize("bad, words", [(49, "49 is less than the minimum of 50"),
+                                        ("1000", "'1000' is not of type 'integer', 'null'"),
+                                        (2.5, "2.5 is not of type 'integer', 'null'")])
+def test_the_config_key_is_validated_by_the_stage_schema(bad, words):
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    with pytest.raises(WorkflowError) as info:
+        validate({"quality": {"table_max_points": bad}}, CHANNEL_SCHEMA)
+    assert words in str(info.value) and "['quality']['table_max_points']" in str(info.value), str(info.value)
+
+
+def test_the_config_key_defaults_to_the_library_bound_and_null_is_allowed():
+    from snakemake.utils import validate
+
+    from commaware.channel.quality_steps import TABLE_MAX_POINTS
+
+    cfg = {"quality": {}}
+    validate(cfg, CHANNEL_SCHEMA)
+    assert cfg["quality"]["table_max_points"] == TABLE_MAX_POINTS
+    validate({"quality": {"table_max_points": None}}, CHANNEL_SCHEMA)

@@ -12,7 +12,8 @@ Artifacts (per campaign ``<c>``):
 - ``results/channel/predict/<c>.npz`` — predicted mean/variance maps per predictor;
 - figures under ``results/channel/figures/``.
 
-The claims and the report section (``summarise_stage``) live in :mod:`.summary`.
+The claims and the report section (``summarise_stage``) live in :mod:`.summary`; the quality checks at
+real size, the user campaigns' among them (``table_quality_step``), in :mod:`.quality_steps`.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from .. import io
+from .quality_steps import table_quality_step  # noqa: F401 - re-exported: the user-campaign check is a quality step
 from .types import ChannelParams, LinkSamples
 
 log = logging.getLogger(__name__)
@@ -404,16 +406,6 @@ def _comparison(links: Mapping[str, LinkSamples], name: str, quality: Mapping[st
     from .quality_steps import link_kwargs
 
     return run_real_comparison(links, name, seed=int(quality["seed"]), progress=log.info, **link_kwargs(quality))
-
-
-def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Mapping[str, Any]) -> None:
-    """The real datasets' quality check on a user campaign (``channel.tables``): blocked k-fold CV and
-    random hold-outs of every method, gstools on the same samples and folds, on every link (transmitter)
-    of the campaign; the rows carry ``dataset`` = the campaign name and ``link`` = the transmitter id."""
-    links = _load_links(csv_path, meta_path)
-    if not links:
-        raise ValueError(f"{csv_path}: campaign {campaign!r} has no link to validate")
-    io.write_csv(out_csv, _comparison(links, campaign, quality))
 
 
 def recovery_study(out_csv, designs: Sequence[Mapping[str, Any]], seeds: int) -> None:

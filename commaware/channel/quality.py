@@ -427,6 +427,7 @@ def run_link_comparison(
     seed=0,
     fitters: Mapping | None = None,
     timing_runs: int = TIMING_RUNS,
+    on_scheme=None,
 ) -> pd.DataFrame:
     """Blocked k-fold CV and random hold-outs of one link, every method on the same samples.
 
@@ -440,7 +441,8 @@ def run_link_comparison(
 
     Adds columns scheme ("blocked_k<k>", "random_<f>pct"), block_m, beta_full_m,
     beta_source and n_link (samples the scheme drew from). ``fitters``, ``timing_runs``: see
-    `evaluate_methods`.
+    `evaluate_methods`. ``on_scheme``: optional callable(scheme, n_link, splits, elapsed_s), called as each
+    scheme's folds are done (progress; the rows do not depend on it).
     """
     timing_runs = check_timing_runs(timing_runs)
     g = np.random.default_rng(seed)
@@ -454,17 +456,18 @@ def run_link_comparison(
         beta = float(_fitter("lemma1")(cv_link).params.beta_m)
     block_m = cv_block_size_m(beta, cv_link.q, k, block_factor, min_block_m)
     frames = []
-    splits = blocked_kfold_splits(cv_link.q, block_m, k, g)
-    df = evaluate_methods(cv_link, splits, methods, fitters=fitters, timing_runs=timing_runs)
-    df.insert(0, "scheme", f"blocked_k{k}")
-    df["n_link"] = cv_link.m
-    frames.append(df)
-    for f in train_fractions:
-        splits = random_holdout_splits(link.m, f, n_repeats, g)
-        df = evaluate_methods(link, splits, methods, fitters=fitters, timing_runs=timing_runs)
-        df.insert(0, "scheme", f"random_{round(100 * f):d}pct")
-        df["n_link"] = link.m
+    schemes = [(f"blocked_k{k}", cv_link, lambda: blocked_kfold_splits(cv_link.q, block_m, k, g))] + [
+        (f"random_{round(100 * f):d}pct", link, functools.partial(random_holdout_splits, link.m, f, n_repeats, g))
+        for f in train_fractions]
+    for scheme, data, draw in schemes:  # the splits drawn in this order from g: blocked, then each fraction
+        t0 = time.perf_counter()
+        splits = draw()
+        df = evaluate_methods(data, splits, methods, fitters=fitters, timing_runs=timing_runs)
+        df.insert(0, "scheme", scheme)
+        df["n_link"] = data.m
         frames.append(df)
+        if on_scheme is not None:
+            on_scheme(scheme, data.m, splits, time.perf_counter() - t0)
     out = pd.concat(frames, ignore_index=True)
     out["block_m"] = block_m
     out["beta_full_m"] = beta

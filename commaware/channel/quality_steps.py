@@ -4,6 +4,9 @@
   seed ``[channel.quality.seed, i]`` that `quality.run_real_comparison` gives the i-th link of the
   sorted dataset, so the rows are those of the per-dataset run), written to
   ``results/channel/quality/real/<dataset>/<link>.csv``;
+* :func:`table_quality_step` — every link of a user campaign (``channel.tables``), with the seeds of
+  `quality.run_real_comparison`, each link bounded by ``channel.quality.table_max_points``
+  (:func:`table_link_kwargs`), one progress line per link and per scheme (fold group);
 * :func:`concat_quality_step` — the per-link (or per stress campaign × seed) rows concatenated in
   the given order into one CSV (``results/channel/quality/real_<dataset>.csv``, ``stress.csv``);
 * :func:`stress_quality_step` — one stress campaign × seed (`stress_quality.stress_comparison`);
@@ -17,6 +20,7 @@ Each writes atomically (:mod:`commaware.io`) and logs one progress line.
 from __future__ import annotations
 
 import logging
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -28,14 +32,18 @@ from .types import LinkSamples
 
 log = logging.getLogger(__name__)
 
-__all__ = ["real_link_quality_step", "concat_quality_step", "stress_quality_step", "link_kwargs", "scaling_step",
-           "scaling_figure_step"]
+__all__ = ["real_link_quality_step", "table_quality_step", "concat_quality_step", "stress_quality_step", "link_kwargs",
+           "table_link_kwargs", "TABLE_MAX_POINTS", "scaling_step", "scaling_figure_step"]
+
+#: default of ``channel.quality.table_max_points``: a user campaign's link is checked on at most this many
+#: samples, for the random hold-outs and for the blocked CV (so every fold trains on fewer)
+TABLE_MAX_POINTS = 1000
 
 
-def _progress(msg: str) -> None:
-    """One progress line: to the step's log and to stdout (shown by Snakemake as the job ends)."""
+def _progress(msg: str, stream=None) -> None:
+    """One progress line: to the step's log and to ``stream`` (default stdout, shown by Snakemake as the job ends)."""
     log.info(msg)
-    print(msg, flush=True)
+    print(msg, file=sys.stdout if stream is None else stream, flush=True)
 
 
 def link_kwargs(quality: Mapping[str, Any]) -> dict[str, Any]:
@@ -46,6 +54,32 @@ def link_kwargs(quality: Mapping[str, Any]) -> dict[str, Any]:
                 n_repeats=int(quality["holdout_repeats"]),
                 max_cv_points=quality.get("max_cv_points"), max_link_points=quality.get("max_link_points"),
                 timing_runs=_timing_runs(quality))
+
+
+def table_link_kwargs(quality: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`link_kwargs` for a user campaign: ``max_link_points`` and ``max_cv_points`` each bounded by
+    ``channel.quality.table_max_points``.
+
+    Parameters
+    ----------
+    quality : mapping
+        The ``channel.quality`` config; ``table_max_points`` (samples, an integer >= 50, or None: no bound
+        beyond the real datasets' caps) defaults to :data:`TABLE_MAX_POINTS`.
+
+    Returns
+    -------
+    dict
+        The keyword arguments of `quality.run_link_comparison`.
+    """
+    kw = link_kwargs(quality)
+    bound = quality.get("table_max_points", TABLE_MAX_POINTS)
+    if bound is None:
+        return kw
+    if isinstance(bound, bool) or not isinstance(bound, int) or bound < 50:
+        raise ValueError(f"channel.quality.table_max_points must be an integer >= 50 (samples) or null, got {bound!r}")
+    for key in ("max_link_points", "max_cv_points"):
+        kw[key] = bound if kw[key] is None else min(int(kw[key]), bound)
+    return kw
 
 
 def _timing_runs(settings: Mapping[str, Any]):
@@ -79,6 +113,63 @@ def real_link_quality_step(csv_path, meta_path, out_csv, dataset: str, link: str
     io.write_csv(out_csv, df)
     loaded = f", beside {int(load_processes)} load processes" if load_processes else ""
     _progress(f"{dataset}/{link}: m = {samples.m}, {len(df)} fold rows, {time.perf_counter() - t0:.1f} s{loaded}")
+
+
+def _scheme_line(where: str, scheme: str, n_link: int, splits, elapsed_s: float) -> str:
+    """The progress line of one fold group: folds, the samples they drew from, training / test sizes, time (s)."""
+    n_tr = [len(a) for a, _ in splits]
+    n_te = [len(b) for _, b in splits]
+    span = lambda v: f"{min(v)}" if min(v) == max(v) else f"{min(v)}-{max(v)}"  # noqa: E731
+    folds = f"{len(splits)} fold{'s' if len(splits) != 1 else ''}"
+    return (f"{where} {scheme}: {folds} on {n_link} samples, {span(n_tr)} training and {span(n_te)} test samples "
+            f"per fold, {elapsed_s:.1f} s")
+
+
+def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Mapping[str, Any]) -> None:
+    """The real datasets' quality check on a user campaign (``channel.tables``), at a bounded size.
+
+    Blocked k-fold CV and random hold-outs of every method, gstools on the same samples and folds, on every
+    link (transmitter) of the campaign, link i of the sorted links with the seed ``[channel.quality.seed, i]``
+    of `quality.run_real_comparison`; each link reduced to at most :func:`table_link_kwargs`' sizes. One
+    progress line per link and per scheme goes to the log and to stderr.
+
+    Parameters
+    ----------
+    csv_path, meta_path : path
+        The campaign's canonical table and metadata.
+    out_csv : path
+        The per-fold rows (written atomically): ``dataset`` = the campaign name, ``link`` = the transmitter id,
+        the columns of `quality.run_link_comparison`, ``n_samples_link`` (the link's samples before the
+        reduction) and ``table_max_points`` (the bound in force, samples; empty when none).
+    campaign : str
+        The campaign's name (``channel.tables`` key).
+    quality : mapping
+        The ``channel.quality`` config.
+    """
+    from .pipeline import _load_links
+    from .quality import run_link_comparison
+
+    links = _load_links(csv_path, meta_path)
+    if not links:
+        raise ValueError(f"{csv_path}: campaign {campaign!r} has no link to validate")
+    kw = table_link_kwargs(quality)
+    bound = quality.get("table_max_points", TABLE_MAX_POINTS)
+    frames = []
+    for i, (name, samples) in enumerate(sorted(links.items())):
+        where, t0 = f"{campaign}/{name}", time.perf_counter()
+        cap = {k: "all" if kw[k] is None else kw[k] for k in ("max_link_points", "max_cv_points")}
+        _progress(f"{where}: link {i + 1} of {len(links)}, {samples.m} samples, checked on at most "
+                  f"{cap['max_link_points']} (hold-outs) and {cap['max_cv_points']} (blocked CV) of them "
+                  f"(channel.quality.table_max_points = {bound})", sys.stderr)
+        df = run_link_comparison(samples, seed=[int(quality["seed"]), i], **kw, on_scheme=lambda *a, w=where: (
+            _progress(_scheme_line(w, *a), sys.stderr)))
+        df.insert(0, "link", name)
+        df.insert(0, "dataset", campaign)
+        df["n_samples_link"] = samples.m
+        df["table_max_points"] = bound
+        frames.append(df)
+        _progress(f"{where}: {len(df)} fold rows, {time.perf_counter() - t0:.1f} s", sys.stderr)
+    io.write_csv(out_csv, pd.concat(frames, ignore_index=True))
 
 
 def concat_quality_step(inputs: Sequence[str], out_csv) -> None:

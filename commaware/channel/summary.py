@@ -97,17 +97,33 @@ def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence
         note += (f" User campaigns without a quality check (channel.quality.tables is off): {', '.join(unchecked)}.")
     if not frames:
         return None, note
-    paired = paired_summary(pd.concat(frames, ignore_index=True), REFINED_METHOD)
+    rows = pd.concat(frames, ignore_index=True)
+    paired = paired_summary(rows, REFINED_METHOD)
     for name, g in paired.groupby("dataset", sort=True):
         parts = [f"{s}: RMSE {r.mean_rmse_method_db:.2f} dB (gstools {r.mean_rmse_gstools_db:.2f} dB), 95 % coverage "
                  f"{r.coverage_method:.3f} (gstools {r.coverage_gstools:.3f}) over {int(r.n_paired)} of "
                  f"{int(r.n_folds)} folds" for s, r in zip(g.scheme, g.itertuples())]
-        note += f" User campaign {name}, how far to trust its map ({REFINED_METHOD}): " + "; ".join(parts) + "."
+        note += (f" User campaign {name}, how far to trust its map ({REFINED_METHOD}): " + "; ".join(parts) + ". "
+                 + _checked_size(rows[rows["dataset"] == name]))
     tab = _paired_table(paired.rename(columns={"dataset": "campaign"}),
                         "User campaigns (channel.tables), quality check before planning on their maps: the "
                         f"declared method {REFINED_METHOD} and gstools on the same blocked-CV and random hold-out "
                         "folds as the real datasets")
     return tab, note
+
+
+def _checked_size(rows: pd.DataFrame) -> str:
+    """The size one user campaign was checked at, from its rows (`quality_steps.table_quality_step`): the bound
+    in force and, per link, the samples of each scheme's subset out of the link's and the largest training set."""
+    bound = rows["table_max_points"].dropna() if "table_max_points" in rows else pd.Series(dtype=float)
+    head = ("Its check ran " + (f"on at most {int(bound.iloc[0]):,} samples per link (channel.quality.table_max_points)"
+                                if len(bound) else "at the real datasets' sizes (channel.quality.table_max_points null)"))
+    parts = []
+    for link, g in rows.groupby("link", sort=True):
+        total = f" of {int(g['n_samples_link'].iloc[0]):,}" if "n_samples_link" in g else ""
+        used = ", ".join(f"{s} on {int(h['n_link'].max()):,}" for s, h in g.groupby("scheme", sort=True))
+        parts.append(f"{link}: {used}{total} samples, at most {int(g['n_train'].max()):,} training samples per fold")
+    return head + ": " + "; ".join(parts) + "."
 
 
 def _scaling_table(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], gstools_max_m: int | None):
