@@ -62,7 +62,8 @@ def test_bench_100k_sensors_alg1_alg2(benchmark):
 
 
 def _map_66(side_m=1000.0):
-    """A map whose fitted channel is 6.6's (alpha_PL,dB = 117 in 1/W, n_PL = 4.57, chi^2 = 64 dB^2) over the 1 km square."""
+    """A map whose fitted channel is 6.6's (alpha_PL,dB = 117 in 1/W, n_PL = 4.57, chi^2 = 64 dB^2) over the
+    1 km square."""
     x = np.linspace(0.0, side_m, 21)
     mean = np.zeros((x.size, x.size))
     prm = ChannelParams(alpha_db=117.0, n_pl=4.57, xi2_db=60.0, beta_m=10.0, rho2_db=4.0)

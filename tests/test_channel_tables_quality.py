@@ -121,6 +121,7 @@ def test_a_campaign_larger_than_the_bound_is_checked_on_subsets_of_at_most_the_b
     df, _ = bounded_quality
     assert (df["n_samples_link"] > BOUNDED["table_max_points"]).all()  # ~140 samples per link of the example
     assert (df["table_max_points"] == BOUNDED["table_max_points"]).all()
+    assert (df["max_link_points"] == 60).all() and (df["max_cv_points"] == 60).all()
     assert set(df["n_link"]) == {BOUNDED["table_max_points"]}  # every scheme's subset is the bound itself
     assert (df["n_train"] <= BOUNDED["table_max_points"]).all() and (df["n_train"] + df["n_test"] <= 60).all()
     assert set(df["link"]) == {"ap1", "ap2"} and set(df["scheme"]) == {"blocked_k3", "random_50pct"}
@@ -144,7 +145,9 @@ def test_the_report_says_at_which_size_a_user_campaign_was_checked(bounded_quali
     df.to_csv(path, index=False)
     _, note = _user_campaign_quality({"example": str(path)}, ["example"])
     n = {link: int(g.n_samples_link.iloc[0]) for link, g in df.groupby("link")}
-    assert "Its check ran on at most 60 samples per link (channel.quality.table_max_points)" in note, note
+    assert ("Its check ran on at most 60 samples per link for the hold-outs and 60 for the blocked CV "
+            "(max_link_points / max_cv_points, bounded for user campaigns by channel.quality.table_max_points = 60)"
+            ) in note, note
     assert f"ap1: blocked_k3 on 60, random_50pct on 60 of {n['ap1']} samples, at most " in note, note
 
 
@@ -193,3 +196,16 @@ def test_the_config_key_defaults_to_the_library_bound_and_null_is_allowed():
     validate(cfg, CHANNEL_SCHEMA)
     assert cfg["quality"]["table_max_points"] == TABLE_MAX_POINTS
     validate({"quality": {"table_max_points": None}}, CHANNEL_SCHEMA)
+
+
+def test_the_report_states_the_sizes_in_force_when_the_real_datasets_caps_are_lower():
+    from commaware.channel.summary import _checked_size
+
+    rows = pd.DataFrame({"link": ["ap1"] * 2, "scheme": ["blocked_k5", "random_5pct"], "n_link": [400, 400],
+                         "n_train": [320, 20], "n_samples_link": [9998] * 2, "table_max_points": [1000] * 2,
+                         "max_link_points": [400] * 2, "max_cv_points": [400] * 2})
+    text = _checked_size(rows)
+    assert text.startswith("Its check ran on at most 400 samples per link for the hold-outs and 400 for the blocked "
+                           "CV (max_link_points / max_cv_points, bounded for user campaigns by "
+                           "channel.quality.table_max_points = 1,000): ap1: blocked_k5 on 400, random_5pct on 400 "
+                           "of 9,998 samples, at most 320 training samples per fold."), text

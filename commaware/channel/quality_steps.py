@@ -140,7 +140,8 @@ def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Map
     out_csv : path
         The per-fold rows (written atomically): ``dataset`` = the campaign name, ``link`` = the transmitter id,
         the columns of `quality.run_link_comparison`, ``n_samples_link`` (the link's samples before the
-        reduction) and ``table_max_points`` (the bound in force, samples; empty when none).
+        reduction), ``table_max_points`` (the declared bound, samples; empty when none) and ``max_link_points``
+        / ``max_cv_points`` (the sizes in force for the hold-outs and the blocked CV, samples; empty: all).
     campaign : str
         The campaign's name (``channel.tables`` key).
     quality : mapping
@@ -167,6 +168,8 @@ def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Map
         df.insert(0, "dataset", campaign)
         df["n_samples_link"] = samples.m
         df["table_max_points"] = bound
+        df["max_link_points"] = kw["max_link_points"]
+        df["max_cv_points"] = kw["max_cv_points"]
         frames.append(df)
         _progress(f"{where}: {len(df)} fold rows, {time.perf_counter() - t0:.1f} s", sys.stderr)
     io.write_csv(out_csv, pd.concat(frames, ignore_index=True))

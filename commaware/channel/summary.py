@@ -113,11 +113,16 @@ def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence
 
 
 def _checked_size(rows: pd.DataFrame) -> str:
-    """The size one user campaign was checked at, from its rows (`quality_steps.table_quality_step`): the bound
-    in force and, per link, the samples of each scheme's subset out of the link's and the largest training set."""
-    bound = rows["table_max_points"].dropna() if "table_max_points" in rows else pd.Series(dtype=float)
-    head = ("Its check ran " + (f"on at most {int(bound.iloc[0]):,} samples per link (channel.quality.table_max_points)"
-                                if len(bound) else "at the real datasets' sizes (channel.quality.table_max_points null)"))
+    """The size one user campaign was checked at, from its rows (`quality_steps.table_quality_step`): the sizes
+    in force and the bound, then per link each scheme's subset out of the link's samples and the largest
+    training set."""
+    def cap(col):
+        v = rows[col].dropna() if col in rows else pd.Series(dtype=float)
+        return f"{int(v.iloc[0]):,}" if len(v) else "all"
+
+    head = (f"Its check ran on at most {cap('max_link_points')} samples per link for the hold-outs and "
+            f"{cap('max_cv_points')} for the blocked CV (max_link_points / max_cv_points, bounded for user "
+            f"campaigns by channel.quality.table_max_points = {cap('table_max_points')})")
     parts = []
     for link, g in rows.groupby("link", sort=True):
         total = f" of {int(g['n_samples_link'].iloc[0]):,}" if "n_samples_link" in g else ""

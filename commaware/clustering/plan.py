@@ -208,7 +208,8 @@ def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits
     if m * float(sensing_rate_bps) >= capacity:  # B R > m rho (6.2): the uploads must fit in the period
         raise ValueError(f"{what}: {m} sensors at sensing_rate_bps = {float(sensing_rate_bps):g} bit/s send "
                          f"m rho = {m * float(sensing_rate_bps):g} bit/s, not below the channel's B R = {capacity:g} "
-                         f"bit/s (6.2): set sensing_rate_bps below {capacity / m:g}, or raise bandwidth_hz or rate_bits")
+                         f"bit/s (6.2): set sensing_rate_bps below {capacity / m:g}, "
+                         "or raise bandwidth_hz or rate_bits")
     try:
         params = ClusteringParams(ws, m, float(p.n_pl), float(p.chi2_db), float(p.alpha_db), float(rate_bits),
                                   float(p_b_th), float(bandwidth_hz), float(sensing_rate_bps), float(t_tot_s),
