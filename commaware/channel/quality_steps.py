@@ -161,7 +161,7 @@ def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Map
         cap = {k: "all" if kw[k] is None else kw[k] for k in ("max_link_points", "max_cv_points")}
         _progress(f"{where}: link {i + 1} of {len(links)}, {samples.m} samples, checked on at most "
                   f"{cap['max_link_points']} (hold-outs) and {cap['max_cv_points']} (blocked CV) of them "
-                  f"(channel.quality.table_max_points = {bound})", sys.stderr)
+                  f"(channel.quality.table_max_points = {'null' if bound is None else bound})", sys.stderr)
         df = run_link_comparison(samples, seed=[int(quality["seed"]), i], **kw, on_scheme=lambda *a, w=where: (
             _progress(_scheme_line(w, *a), sys.stderr)))
         df.insert(0, "link", name)
