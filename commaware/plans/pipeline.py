@@ -25,6 +25,7 @@ import numpy as np
 from .. import io
 from ..channel.maps import ChannelMap, load_map
 from .config import CHAPTER_OF_TASK, plan_campaigns, plan_ends
+from .realise import drive_realised, visit_realised
 
 log = logging.getLogger(__name__)
 
@@ -96,7 +97,6 @@ def _motion(spec, default):
 
 
 def _drive(name, spec, maps, truth):
-    from ..fixed_path.coopt import FixedPathProblem, solution_from_times
     from ..fixed_path.plan import DEFAULT_P_B_TH, DEFAULT_SEGMENT_M, PIONEER_MOTION, plan_drive
 
     plan = plan_drive(maps["tx"], spec["path_m"], float(spec["q_bits_per_hz"]), float(spec["t_tot_s"]),
@@ -112,14 +112,7 @@ def _drive(name, spec, maps, truth):
         tm = truth["tx"]
         e_true = np.array([float(np.mean(1.0 / np.exp(_A * tm.sample(a + ((np.arange(8) + 0.5) / 8)[:, None] * (b - a))[0])))
                            for a, b in zip(plan.starts_m, plan.ends_m)])
-        tp = FixedPathProblem(plan.problem.d_m, e_true, plan.problem.q_bits_per_hz, plan.problem.t_tot_s,
-                              plan.problem.motion, plan.problem.p_b_th)
-        realised = {}
-        for label, s in (("plan", plan.solution), ("no planning (4.3)", plan.no_planning),
-                         ("separate optimization (4.3)", plan.separate)):
-            r = solution_from_times(tp, s.rate, s.t_mo_s, s.t_st_s, method="realised on the true field")
-            realised[label] = {"comm_j": float(r.e_comm_j.sum()), "motion_j": float(r.e_motion_j.sum()),
-                               "total_j": r.total_energy_j}
+        realised = drive_realised(plan, e_true, "realised on the true field")
     return res, plan.table(), plan.status, plan.gap, plan.energies(), baselines, plan.defaults, realised, plan
 
 
@@ -146,12 +139,7 @@ def _visit(name, spec, maps, truth):
     if truth.get("tx") is not None:
         r = plan.route
         mid = np.column_stack([0.5 * (r["x0_m"] + r["x1_m"]), 0.5 * (r["y0_m"] + r["y1_m"])])
-        e_true = 1.0 / np.exp(_A * truth["tx"].sample(mid)[0])
-        scale = np.where(r["einv_w"] > 0, e_true / r["einv_w"], 0.0)
-        # the comm energy of each sub-route scales with its E{1/Υ} (2.9): same times, same rates
-        comm_true = float(np.sum(np.asarray(r["e_comm_j"]) * scale))
-        realised = {"plan": {"comm_j": comm_true, "motion_j": plan.motion_energy_j,
-                             "total_j": comm_true + plan.motion_energy_j}}
+        realised = visit_realised(plan, 1.0 / np.exp(_A * truth["tx"].sample(mid)[0]))
     return res, plan.table(), plan.status, plan.gap, energies, baselines, plan.defaults, realised, plan
 
 
