@@ -340,6 +340,15 @@ plans:
   # its campaign(s) and runs one chapter's planner. Every parameter not given takes the library's
   # named default (the dissertation's value, see commaware/<chapter>/plan.py), listed in plan.json.
   predictor: prob_plsh
+  # A plan on a measured campaign (no true field) is also re-made on a map built from a spatially blocked
+  # training share of each end's readings and checked against the held-out ones near the positions it uses
+  # (validated_on_measurements in plan.json; commaware/plans/validate.py). A plan may override these keys
+  # under its own `validation:`.
+  validation:
+    enabled: true
+    train_share: 0.8    # the smaller set is one blocked fold: k = round(1 / min(share, 1 - share)) = 5
+    radius_m: null      # readings within this distance of a position, m; null: the larger of 2 m and the map cell
+    seed: 0
   plans:
     example_relay:
       task: relay

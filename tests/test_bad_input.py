@@ -914,3 +914,65 @@ def test_relay_plan_keys_are_refused_by_the_run_before_any_write(example_artifac
     check("plans:relay keys", run_plan, *outs, "p1", {**RELAY_PLAN, key: value}, inputs,
           expect=(ValueError, RELAY_RUN_BAD[key, value]))
     assert not any(p.exists() for p in outs)
+
+
+# ====================================================================== plans: the check against held-out readings
+# plans.validation (or a plan's own validation): the stage schema refuses a bad value when the DAG is built, the
+# message naming the key; run_plan refuses it before any solve or write, naming the plan and the key.
+
+VALIDATION_SCHEMA_BAD = {  # key, value -> fragment of the schema's message
+    ("train_share", 0.0): "0.0 is less than or equal to the minimum of 0",
+    ("train_share", 1.0): "1.0 is greater than or equal to the maximum of 1",
+    ("train_share", 1.5): "1.5 is greater than or equal to the maximum of 1",
+    ("train_share", "half"): "'half' is not of type 'number'",
+    ("radius_m", 0.0): "0.0 is less than or equal to the minimum of 0",
+    ("radius_m", -2.0): "-2.0 is less than or equal to the minimum of 0",
+    ("seed", -1): "-1 is less than the minimum of 0",
+    ("seed", 1.5): "1.5 is not of type 'integer'",
+    ("enabled", "yes"): "'yes' is not of type 'boolean'",
+}
+
+
+@pytest.mark.parametrize("where", ["stage", "plan"])
+@pytest.mark.parametrize("key, value", sorted(VALIDATION_SCHEMA_BAD, key=repr))
+def test_validation_keys_are_refused_by_the_stage_schema(where, key, value):
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    COUNTS["plans:validation schema"] += 1
+    cfg = ({"validation": {key: value}, "plans": {"p1": RELAY_PLAN}} if where == "stage"
+           else {"plans": {"p1": {**RELAY_PLAN, "validation": {key: value}}}})
+    with pytest.raises(WorkflowError) as info:
+        validate(cfg, PLANS_SCHEMA)
+    text = str(info.value)
+    at = "['validation']" if where == "stage" else "['plans']['p1']['validation']"
+    assert VALIDATION_SCHEMA_BAD[key, value] in text and f"{at}['{key}']" in text, text
+
+
+VALIDATION_RUN_BAD = {  # key, value -> what run_plan says
+    ("train_share", 0.0): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got 0.0",
+    ("train_share", 1.0): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got 1.0",
+    ("train_share", float("nan")): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got nan",
+    ("train_share", "half"): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got 'half'",
+    ("radius_m", 0.0): "plan 'p1': key 'validation.radius_m': the radius must be a finite distance > 0 (m) or null, got 0.0",
+    ("radius_m", -2.0): "plan 'p1': key 'validation.radius_m': the radius must be a finite distance > 0 (m) or null, got -2.0",
+    ("radius_m", float("inf")): "plan 'p1': key 'validation.radius_m': the radius must be a finite distance > 0 (m) or null, got inf",
+    ("seed", -1): "plan 'p1': key 'validation.seed': must be an integer >= 0, got -1",
+    ("seed", 1.5): "plan 'p1': key 'validation.seed': must be an integer >= 0, got 1.5",
+    ("enabled", "yes"): "plan 'p1': key 'validation.enabled': must be true or false, got 'yes'",
+    ("radius", 2.0): "plan 'p1': key 'validation.radius': unknown key (known: enabled, train_share, radius_m, seed)",
+}
+
+
+@pytest.mark.parametrize("where", ["stage", "plan"])
+@pytest.mark.parametrize("key, value", sorted(VALIDATION_RUN_BAD, key=repr))
+def test_validation_keys_are_refused_by_the_run_before_any_write(example_artifacts, where, key, value):
+    from commaware.plans.pipeline import run_plan
+
+    tmp, inputs = example_artifacts
+    outs = (tmp / "val" / "plan.json", tmp / "val" / "plan.csv", tmp / "val" / "plan.png")
+    spec = RELAY_PLAN if where == "stage" else {**RELAY_PLAN, "validation": {key: value}}
+    stage = {key: value} if where == "stage" else None
+    check("plans:validation keys", run_plan, *outs, "p1", spec, inputs, validation=stage,
+          expect=(ValueError, VALIDATION_RUN_BAD[key, value]))
+    assert not any(p.exists() for p in outs)

@@ -182,7 +182,7 @@ def test_plan_on_a_flagged_map_carries_its_diagnostics_and_says_so(tmp_path):
     assert diag["trust"] == doc["trust"] and doc["maps"]["tx"]["fit_method"] == diag["fit_method"]
     summarise(tmp_path / "plans.json", [outs[0]], [outs[2]])
     section = json.loads((tmp_path / "plans.json").read_text())
-    plans_tab, flags_tab = section["tables"]
+    plans_tab, flags_tab = section["tables"][:2]  # then the check against held-out readings
     assert plans_tab["rows"][0][plans_tab["columns"].index("map fit")] == doc["trust"]
     assert "n_pl_unidentified" in [r[flags_tab["columns"].index("flag")] for r in flags_tab["rows"]]
     assert "built on a flagged map: ring_drive" in section["intro"]

@@ -26,6 +26,7 @@ from .. import io
 from ..channel.maps import ChannelMap, load_map
 from .config import CHAPTER_OF_TASK, plan_campaigns, plan_ends
 from .realise import drive_realised, visit_realised
+from .validate import validate_plan, validation_settings
 
 log = logging.getLogger(__name__)
 
@@ -243,12 +244,24 @@ def _figure(path, name, spec, maps, res, table) -> None:
 
 # ----------------------------------------------------------------------------- steps
 def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
-             inputs: Mapping[str, Mapping[str, str]], predictor: str = "prob_plsh") -> None:
-    """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none)."""
+             inputs: Mapping[str, Mapping[str, str]], predictor: str = "prob_plsh",
+             validation: Mapping[str, Any] | None = None, max_samples: int | None = None) -> None:
+    """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none).
+
+    ``inputs``: campaign -> {"fit", "npz", "meta", "truth" (simulated), "csv" (the readings)}. On a measured
+    campaign the plan is also re-made on a training share of its readings and checked against the others
+    (``validated_on_measurements``, :mod:`.validate`; ``validation``: the stage's ``plans.validation``,
+    ``max_samples``: the channel stage's ``channel.predict.max_samples``)."""
     task = spec["task"]
+    settings = validation_settings(plan, validation, spec)
     maps = build_maps(plan, spec, inputs, predictor)
     truth = {k: _truth_map(inputs[c], maps[k]) for k, c, _ in plan_ends(spec)}
     res, csv, status, gap, energies, baselines, defaults, realised, _ = _TASK_FN[task](plan, spec, maps, truth)
+    validated = None
+    if all(t is None for t in truth.values()):  # measured: check the plan against held-out readings
+        validated = validate_plan(plan, spec, maps, inputs, settings, predictor, max_samples,
+                                  build=lambda inp: build_maps(plan, spec, inp, predictor),
+                                  plan_on=lambda m: _TASK_FN[task](plan, spec, m, {})[-1])
     log.info("plan %s (%s): status %s, gap %s, %s", plan, task, status, gap, energies)
     trust = plan_trust(maps)
     if trust != "ok":
@@ -258,7 +271,7 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
            "trust": trust, "map_diagnostics": {k: m.fit_checks() for k, m in sorted(maps.items())},
            "defaults_used": defaults, "status": status, "gap": gap, "energies": energies, "baselines": baselines,
            "realised_on_true_field": realised, "realised_note": _realised_note(task, truth, realised),
-           "plan_result": res}
+           "validated_on_measurements": validated, "plan_result": res}
     # everything is computed before the first write; the three writes are atomic each
     import tempfile
 
@@ -277,7 +290,8 @@ def _realised_note(task, truth, realised) -> str:
     if realised is not None:
         return "the plan's schedule re-evaluated with the true CNR (results/channel/truth/) in place of the prediction"
     if not any(t is not None for t in truth.values()):
-        return "measured campaign: no true field to evaluate on"
+        return ("measured campaign: no true field to evaluate on (see validated_on_measurements: the plan re-made "
+                "on a training share of the readings and checked against the held-out ones)")
     if task == "relay":
         return "not evaluated: a relay needs both ends' true fields, and a simulated campaign has one transmitter"
     return "not evaluated: the sensors' links of ch. 6 are not mapped by the campaign (only its fitted parameters are used)"
@@ -296,14 +310,28 @@ def _metric(doc) -> tuple[str, str]:
     return (f"{tot:.4g} J (comm {doc['energies']['comm_j']:.4g} J, motion {doc['energies']['motion_j']:.4g} J)", base)
 
 
-def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], skipped: Sequence[str] = ()) -> None:
-    """The report section "Plans on measured maps": one figure and one table row per plan."""
+def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], skipped: Sequence[str] = (),
+              validation_figures: Sequence[str] = ()) -> None:
+    """The report section "Plans on measured maps": one figure and one table row per plan, the table of the
+    plans checked against held-out readings and their figures (``validation_figures``: ``validation.png`` beside
+    a drive or visit plan's ``plan.json``)."""
+    from pathlib import Path
+
     from ..channel.diagnostics import N_PL_MAX, N_PL_MIN
     from ..report import assumption, figure, table, write_section
+    from .validate_report import VALIDATION_COLUMNS, VALIDATION_TABLE_CAPTION, validation_row
 
-    rows, figs, assumptions, flag_table = [], [], [], []
+    rows, figs, assumptions, flag_table, val_rows, val_figs = [], [], [], [], [], []
+    val_fig_of = {Path(f).parent: f for f in validation_figures}
     for path, fig in zip(plan_jsons, figures, strict=True):
         doc = io.read_json(path)
+        val_rows += [r for r in [validation_row(doc)] if r is not None]
+        if Path(path).parent in val_fig_of:
+            v = doc["validated_on_measurements"]
+            val_figs.append(figure(val_fig_of[Path(path).parent], f"Plan {doc['plan']} ({doc['task']}) re-made on a "
+                                   f"training share of {', '.join(doc['campaigns'])}: predicted CNR along the route "
+                                   f"(95 % interval) and the held-out readings within {v['radius_m']:g} m "
+                                   f"({v['status']}).", 0))
         trust = doc.get("trust", "not checked")
         flag_table += _map_flag_rows(doc)
         plan_metric, base_metric = _metric(doc)
@@ -329,9 +357,13 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
     intro += (" Each plan also carries the fit checks of its maps (map_diagnostics in plan.json; "
               "commaware.channel.diagnostics): "
               + (f"built on a flagged map: {', '.join(flagged)}." if flagged else "no plan is built on a flagged map."))
+    if val_rows:
+        intro += (" A plan on a measured campaign is also re-made on a map built from a spatially blocked training "
+                  "share of the campaign's readings and its predicted CNR compared with the held-out readings near "
+                  "the positions it uses (table of plans checked against held-out readings).")
     if skipped:
         intro += f" Skipped (real datasets absent): {', '.join(skipped)}."
-    write_section(out_section, "plans", "Plans on measured maps", 7, intro, figs,
+    write_section(out_section, "plans", "Plans on measured maps", 7, intro, figs + val_figs,
                   [table("Plans: whether the fit of their map(s) is trusted (map fit: ok, or flagged with the flag "
                          "codes), solver status, gap and energy against the chapter's baselines",
                          ["plan", "task", "campaigns", "map fit", "status", "gap", "plan", "baselines",
@@ -341,7 +373,8 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
                          "sample spacing and extent, ξ² and ρ² plausible), copied from "
                          "results/channel/fit/<campaign>.json",
                          ["plan", "end", "campaign", "link", "fit", "severity", "flag", "value", "plausible range",
-                          "meaning"], flag_table)], assumptions)
+                          "meaning"], flag_table)]
+                  + ([table(VALIDATION_TABLE_CAPTION, VALIDATION_COLUMNS, val_rows)] if val_rows else []), assumptions)
 
 
 def _map_flag_rows(doc: Mapping[str, Any]) -> list[list[Any]]:

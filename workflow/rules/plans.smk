@@ -5,6 +5,13 @@ from commaware.plans import CHAPTER_OF_TASK, active_plans, plan_campaigns
 PL = config.get("plans", {})
 PLANS = active_plans(PL.get("plans", {}), CAMPAIGNS, REAL_PRESENT)
 PLANS_SKIPPED = sorted(set(PL.get("plans", {})) - set(PLANS))
+# drive and visit plans on measured campaigns, checked against held-out readings (commaware.plans.validate):
+# each gets a figure of the predicted and measured CNR along its route
+PLANS_ROUTE_CHECKED = sorted(
+    p for p, s in PLANS.items()
+    if s["task"] in ("drive", "visit") and not any(c in SIM for c in plan_campaigns(s))
+    and {**PL.get("validation", {}), **s.get("validation", {})}.get("enabled", True)
+)
 
 
 rule plans_run:
@@ -13,8 +20,14 @@ rule plans_run:
         npz=lambda wc: [f"results/channel/predict/{c}.npz" for c in plan_campaigns(PLANS[wc.plan])],
         meta=lambda wc: [campaign_files(c)["meta"] for c in plan_campaigns(PLANS[wc.plan])],
         truth=lambda wc: [f"results/channel/truth/{c}.npz" for c in plan_campaigns(PLANS[wc.plan]) if c in SIM],
+        # the readings: a plan on a measured campaign is checked against a held-out share of them
+        csv=lambda wc: [campaign_files(c)["csv"] for c in plan_campaigns(PLANS[wc.plan]) if c not in SIM],
         code=lambda wc: lib(CHAPTER_OF_TASK[PLANS[wc.plan]["task"]], "plans", "channel/maps", "channel/types",
-                            "channel/table", "channel/predict", "channel/diagnostics", "channel/fit_base"),
+                            "channel/table", "channel/predict", "channel/diagnostics", "channel/fit_base",
+                            "channel/fit", "channel/lemma1", "channel/likelihood", "channel/variogram",
+                            "channel/spectral_reml", "channel/fast_fit", "channel/kernels", "channel/block_kernels",
+                            "channel/exp_kernels", "channel/linalg_kernels", "channel/local_predict",
+                            "channel/splits"),
     output:
         json="results/plans/{plan}/plan.json",
         csv="results/plans/{plan}/plan.csv",
@@ -26,8 +39,11 @@ rule plans_run:
         predictor=PL.get("predictor", "prob_plsh"),
         inputs=lambda wc: {c: {"fit": f"results/channel/fit/{c}.json", "npz": f"results/channel/predict/{c}.npz",
                                "meta": campaign_files(c)["meta"],
-                               "truth": f"results/channel/truth/{c}.npz" if c in SIM else None}
+                               "truth": f"results/channel/truth/{c}.npz" if c in SIM else None,
+                               "csv": None if c in SIM else campaign_files(c)["csv"]}
                            for c in plan_campaigns(PLANS[wc.plan])},
+        validation=PL.get("validation", {}),
+        max_samples=config["channel"]["predict"].get("max_samples"),
     log:
         "logs/plans/run_{plan}.log",
     benchmark:
@@ -38,10 +54,29 @@ rule plans_run:
         "../scripts/plans_run.py"
 
 
+rule plans_validation_figure:
+    input:
+        plan="results/plans/{plan}/plan.json",
+        code=lib("plans"),
+    output:
+        fig=report("results/plans/{plan}/validation.png", caption="../report/plans_validation.rst", category="Plans on measured maps", subcategory="checked against held-out readings"),
+    wildcard_constraints:
+        plan=alt_names(PLANS_ROUTE_CHECKED),
+    log:
+        "logs/plans/validation_figure_{plan}.log",
+    benchmark:
+        "benchmarks/plans/validation_figure_{plan}.tsv"
+    conda:
+        "../envs/commaware.yaml"
+    script:
+        "../scripts/plans_validation_figure.py"
+
+
 rule plans_summary:
     input:
         plans=expand("results/plans/{p}/plan.json", p=sorted(PLANS)),
         figures=expand("results/plans/{p}/plan.png", p=sorted(PLANS)),
+        validation=expand("results/plans/{p}/validation.png", p=PLANS_ROUTE_CHECKED),
         code=lib("plans", "report", "channel/diagnostics"),
     output:
         section="results/report/plans.json",
@@ -60,4 +95,5 @@ rule plans_summary:
 REPORT_INPUTS["plans"] = [
     "results/report/plans.json",
     *expand("results/plans/{p}/plan.png", p=sorted(PLANS)),
+    *expand("results/plans/{p}/validation.png", p=PLANS_ROUTE_CHECKED),
 ]

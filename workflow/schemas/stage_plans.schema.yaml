@@ -12,6 +12,27 @@ $defs:
       tx_id: {type: string, minLength: 1}
     required: [campaign, tx_id]
     additionalProperties: false
+  validation:
+    type: object
+    description: >-
+      how a plan on a measured campaign is checked against the campaign's own readings (commaware.plans.validate):
+      re-made on a map built from a spatially blocked training share of each end's readings (same fit method,
+      predictor and planner), its predicted CNR at the positions it uses compared with the held-out readings near
+      them; validated_on_measurements in plan.json. Defaults (set at the stage level, plans.validation): enabled
+      true, train_share 0.8, radius_m null, seed 0
+    properties:
+      enabled: {type: boolean, description: "run the check (plans on simulated campaigns are checked on their true field instead)"}
+      train_share:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        description: "declared share of each link's readings the map is built from; the smaller set is one blocked fold, k = round(1 / min(share, 1 - share)), so the realised share (in plan.json) is close to it"
+      radius_m:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        description: "held-out readings within this horizontal distance (m) of a position are its measured values; null: the larger of 2 m and the map cell"
+      seed: {type: integer, minimum: 0, description: "seed of the blocked split (numpy default_rng([seed, end]), end 0 = tx, 1 = rx)"}
+    additionalProperties: false
   plan:
     type: object
     properties:
@@ -77,10 +98,20 @@ $defs:
       varpi: {type: number, exclusiveMinimum: 0}
       kappa: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
       max_iter: {type: integer, minimum: 1}
+      validation: {$ref: "#/$defs/validation", description: "this plan's own check settings, key by key over plans.validation"}
     required: [task, tx]
     additionalProperties: false
 properties:
   predictor: {enum: [det_pl, prob_pl, det_plsh, prob_plsh], default: prob_plsh}
+  validation:
+    description: "the stage's check of plans on measured campaigns against held-out readings (a plan's own validation overrides it key by key)"
+    default: {}
+    allOf: [{$ref: "#/$defs/validation"}]
+    properties:
+      enabled: {default: true}
+      train_share: {default: 0.8}
+      radius_m: {default: null}
+      seed: {default: 0}
   plans:
     type: object
     default: {}
