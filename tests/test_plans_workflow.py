@@ -35,6 +35,8 @@ TINY["plans"] = {"plans": {
     "sim_downtown_drive": {"path_m": [[5.0, 30.0], [30.0, 30.0], [30.0, 5.0]], "t_tot_s": 100.0},
 }}
 EXAMPLE_PLANS = {"example_relay", "example_drive", "example_visit", "example_collect"}
+# the drive and visit plans on the measured example campaign get a figure of their check against held-out readings
+ROUTE_CHECKED = {("plans_validation_figure", f"plan={p}") for p in ("example_drive", "example_visit")}
 
 
 def _jobs(proc) -> set[tuple[str, str]]:
@@ -81,9 +83,17 @@ def test_every_default_plan_runs(workdir):
         assert (workdir / "benchmarks" / "plans" / f"run_{plan}.tsv").is_file()
     drive = json.loads((workdir / "results" / "plans" / "sim_downtown_drive" / "plan.json").read_text())
     assert set(drive["realised_on_true_field"]) == {"plan", "no planning (4.3)", "separate optimization (4.3)"}
+    assert drive["validated_on_measurements"] is None  # simulated: checked on its true field
+    for plan in sorted(EXAMPLE_PLANS):  # measured: checked against held-out readings
+        doc = json.loads((workdir / "results" / "plans" / plan / "plan.json").read_text())
+        v = doc["validated_on_measurements"]
+        assert v["train_share"] == 0.8 and v["positions"] == v["heldout_count"] + v["left_out"] >= 1, plan
+        assert (workdir / "results" / "plans" / plan / "validation.png").is_file() == (plan in ("example_drive",
+                                                                                                  "example_visit"))
     assert not (workdir / "results" / "plans" / "danis_relay").exists()  # real data off: skipped, no error
     section = json.loads((workdir / "results" / "report" / "plans.json").read_text())
-    assert section["title"] == "Plans on measured maps" and len(section["figures"]) == 5
+    assert section["title"] == "Plans on measured maps" and len(section["figures"]) == 5 + 2
+    assert [r[0] for r in section["tables"][-1]["rows"]] == sorted(EXAMPLE_PLANS)
     assert "danis_relay" in section["intro"] and "Plans on measured maps" in (workdir / "reports" / "index.html").read_text()
 
 
@@ -103,7 +113,7 @@ def test_campaign_csv_edit_reruns_its_chain_and_its_plans_only(workdir):
     expected = {("channel_ingest_table", "campaign=example"), ("channel_fit", "campaign=example"),
                 ("channel_predict", "campaign=example"), ("channel_quality_table", "campaign=example"),
                 ("channel_summary", ""), ("plans_summary", ""),
-                ("report", "")} | {("plans_run", f"plan={p}") for p in EXAMPLE_PLANS}
+                ("report", "")} | {("plans_run", f"plan={p}") for p in EXAMPLE_PLANS} | ROUTE_CHECKED
     assert jobs == expected
 
 
@@ -113,7 +123,8 @@ def test_one_plan_config_edit_reruns_that_plan_and_the_report(workdir):
     cfg["plans"]["plans"]["example_drive"] = {"t_tot_s": 110.0}
     with _Edit(cfg_path, yaml.safe_dump(cfg)):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
-    assert jobs == {("plans_run", "plan=example_drive"), ("plans_summary", ""), ("report", "")}
+    assert jobs == {("plans_run", "plan=example_drive"), ("plans_validation_figure", "plan=example_drive"),
+                    ("plans_summary", ""), ("report", "")}
 
 
 def test_chapter_code_edit_reruns_that_chapters_plans(workdir):
@@ -121,7 +132,7 @@ def test_chapter_code_edit_reruns_that_chapters_plans(workdir):
     with _Edit(code, code.read_text() + "\n# an edit\n"):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
     assert jobs == {("plans_run", "plan=example_drive"), ("plans_run", "plan=sim_downtown_drive"),
-                    ("plans_summary", ""), ("report", "")}
+                    ("plans_validation_figure", "plan=example_drive"), ("plans_summary", ""), ("report", "")}
 
 
 def test_shared_solver_module_edit_reruns_the_plans_that_import_it(workdir):
@@ -131,4 +142,4 @@ def test_shared_solver_module_edit_reruns_the_plans_that_import_it(workdir):
     with _Edit(code, code.read_text() + "\n# an edit\n"):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
     assert jobs == {("plans_run", "plan=example_relay"), ("plans_run", "plan=example_visit"),
-                    ("plans_summary", ""), ("report", "")}
+                    ("plans_validation_figure", "plan=example_visit"), ("plans_summary", ""), ("report", "")}
