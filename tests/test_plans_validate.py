@@ -215,3 +215,40 @@ def test_report_table_and_route_figure(example_inputs):
     assert tab["columns"] == VALIDATION_COLUMNS and [r[0] for r in tab["rows"]] == [d["plan"] for d in docs]
     assert len(section["figures"]) == 5 and section["figures"][-1]["path"] == str(vfigs[-1])
     assert "held-out readings" in section["intro"]
+
+
+# ----------------------------------------------------------------------------- the real datasets' plans
+REAL_PLANS = {"danis_relay": ("danis_ble_tetam", ["danis_sensor12", "danis_sensor32"]),
+              "powder_drive": ("powder_frs_outdoor", ["powder_cbrssdr1-honors-comp"])}
+
+
+@pytest.mark.parametrize("plan", sorted(REAL_PLANS))
+def test_real_dataset_plan_is_checked_against_its_held_out_readings(real_data, tmp_path, plan):
+    """The default real-data plans of config/config.yaml (skipped when ../shared/data/real is absent): the channel
+    stage's steps on their links, then the plan; its block is complete and JSON-clean whatever the count near."""
+    import yaml
+
+    from commaware.channel.pipeline import fit_campaign, ingest_real, predict_campaign
+    from commaware.plans.pipeline import run_plan
+
+    dataset, links = REAL_PLANS[plan]
+    if not (real_data / dataset).is_dir():
+        pytest.skip(f"real dataset {dataset} not present under {real_data}")
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    spec = cfg["plans"]["plans"][plan]
+    files = {c: (tmp_path / f"{c}.csv", tmp_path / f"{c}.yaml") for c in links}
+    ingest_real(dataset, real_data / dataset, {c: (str(a), str(b)) for c, (a, b) in files.items()},
+                min_samples=int(cfg["channel"]["real"].get("min_samples", 30)))
+    inputs = {}
+    for c, (csv, meta) in files.items():
+        fit, npz = tmp_path / f"{c}.json", tmp_path / f"{c}.npz"
+        fit_campaign(csv, meta, fit, None, c)
+        predict_campaign(csv, meta, fit, npz, None, c, ["prob_plsh"], None,
+                         int(cfg["channel"]["predict"]["real_grid_cells"]))
+        inputs[c] = {"fit": str(fit), "npz": str(npz), "meta": str(meta), "truth": None, "csv": str(csv)}
+    out = tmp_path / plan
+    run_plan(out / "plan.json", out / "plan.csv", out / "plan.png", plan, spec, inputs,
+             validation=cfg["plans"]["validation"])
+    v = io.read_json(out / "plan.json")["validated_on_measurements"]
+    assert BLOCK_KEYS <= set(v) and v["positions"] == v["heldout_count"] + v["left_out"] >= 1
+    json.dumps(v, allow_nan=False)

@@ -13,7 +13,7 @@ __all__ = ["VALIDATION_COLUMNS", "validation_row", "validation_figure", "VALIDAT
 
 #: Columns of the report's table of plans checked against held-out readings.
 VALIDATION_COLUMNS = ["plan", "task", "campaigns", "training share (realised)", "radius (m)",
-                      "positions with a held-out reading", "RMSE (dB)", "bias (dB)", "95 % coverage",
+                      "positions with a held-out reading", "RMSE (dB)", "bias, predicted - measured (dB)", "95 % coverage",
                       "predicted", "realised on held-out readings"]
 VALIDATION_TABLE_CAPTION = (
     "Plans on measured campaigns checked against held-out readings: each plan re-made on a map built from a "
@@ -31,10 +31,13 @@ def _num(v, fmt: str = ".3g") -> str:
 
 
 def _outcome(task: str, d: Mapping[str, Any] | None) -> str:
+    """The plan's BER (relay) or total energy with its communication part (J), of a predicted/realised entry."""
     if not d or not d.get("plan"):
         return "n/a"
     p = d["plan"]
-    return f"BER {_num(p['ber'])}" if task == "relay" else f"{_num(p['total_j'], '.4g')} J"
+    if task == "relay":
+        return f"BER {_num(p['ber'])}"
+    return f"{_num(p['total_j'], '.4g')} J (comm {_num(p['comm_j'], '.3g')} J)"
 
 
 def validation_row(doc: Mapping[str, Any]) -> list[Any] | None:
@@ -53,6 +56,8 @@ def validation_row(doc: Mapping[str, Any]) -> list[Any] | None:
     real = _outcome(doc["task"], v.get("realised"))
     if v.get("realised") is None and not status.startswith("not run"):
         real = v.get("realised_note", "n/a")
+    elif v.get("realised") is not None and doc["task"] == "collect":
+        real += ", path loss and fading fitted on the held-out readings"
     return [doc["plan"], doc["task"], ", ".join(doc["campaigns"]),
             f"{v['train_share']:g} ({shares})" if shares else f"{v['train_share']:g}", _num(v["radius_m"], "g"), used,
             _num(v["rmse_db"]), _num(v["bias_db"]), _num(v["coverage_95"], ".2f"),
