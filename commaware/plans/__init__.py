@@ -3,7 +3,12 @@
 - :mod:`.config` — the ``plans`` section of the config: validation of each plan against the
   campaigns the channel stage knows (at DAG-build time), the inputs a plan needs;
 - :mod:`.pipeline` — one function per workflow step: run one plan (``plan.json``, a CSV a
-  robot could execute, a figure on the predicted map) and write the report section.
+  robot could execute, a figure on the predicted map) and write the report section;
+- :mod:`.realise` — a plan re-evaluated with other channel values at the positions it uses (the
+  true field of a simulated campaign, the held-out readings of a measured one);
+- :mod:`.validate` — a plan on a measured campaign re-made on a blocked training share of its
+  readings and checked against the held-out ones (``validated_on_measurements``);
+  :mod:`.validate_report` — that check's report table row and route figure.
 
 Dependencies point one way: this package uses the chapter packages' ``plan`` modules
 (:func:`commaware.router.plan_relay`, :func:`commaware.fixed_path.plan_drive`,

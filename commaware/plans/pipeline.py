@@ -9,6 +9,10 @@ calls the chapter's planner and writes ``plan.json``, a CSV a robot could execut
 ``VISIT_COLUMNS``, ``COLLECT_COLUMNS``) and a figure of the plan on the predicted map.
 ``summarise`` writes the report section.
 
+A plan on a simulated campaign is re-evaluated on the true field (``realised_on_true_field``); a plan on a
+measured one is re-made on a training share of the campaign's readings and checked against the held-out
+ones (``validated_on_measurements``, :mod:`.validate`); both re-evaluations go through :mod:`.realise`.
+
 Every ``plan.json`` copies the fit checks of each map it uses (``map_diagnostics``: per end, the
 campaign, link, fit method, trust and flags of :mod:`commaware.channel.diagnostics`) and says in
 ``trust`` whether any of them is flagged (:func:`plan_trust`).
