@@ -2,7 +2,10 @@
 
 - :mod:`.coopt` — (4.2) as an exponential-cone program (and (4.1), Lemma 12), a KKT solver,
   the baselines of 4.3, Lemma 16's closed form, checks of Theorem 2 and Corollaries 1–2;
-- :mod:`.online` — stop-time online adaptation (4.8)–(4.11), Lemma 18, brute-force DP;
+- :mod:`.online` — stop-time online adaptation (4.8)–(4.11), Lemma 18 (also with one law per chunk),
+  brute-force DP;
+- :mod:`.replan` — a drive plan executed on a revealed channel: as planned, re-planned online ((4.2) per
+  sub-trajectory on the conditioned map, Lemma 18's stop), and in hindsight;
 - :mod:`.sensing` — online sensing (4.12), Theorem 3;
 - :mod:`.scenario` — the 4.3 set-up: channel along the path, prediction, true-channel energies;
 - :mod:`.pipeline` — the workflow edge (files in, files out).

@@ -7,6 +7,9 @@ whole remaining stop time there or none (Lemma 18): it stops at chunk j < N_MP i
     1/γ_i,j <= c_{N_MP - j},   c_1 = E{1/Υ_i},   c_{k+1} = E{min{1/Υ_i, c_k}}     (4.8), (4.11)
 
 and at the last chunk otherwise. The expected stop energy is then c_{N_MP} t_st (4.9).
+The same backward recursion with one lognormal law per chunk (:func:`chunk_stop_thresholds`: the
+proof of Lemma 18 never uses that the chunks share a law) is what a robot uses once its map has
+been conditioned on what it measured, so that the chunks of T_i are predicted one by one.
 Also here: the nested expectations for a discrete distribution and the brute-force dynamic
 programme (all splits of the stop time, not only all-or-nothing) used to verify Lemma 18.
 """
@@ -27,6 +30,7 @@ __all__ = [
     "nested_expectations",
     "stop_thresholds",
     "stop_chunk",
+    "chunk_stop_thresholds",
     "expected_online_energy",
     "discrete_nested_expectations",
     "DPResult",
@@ -84,6 +88,39 @@ def stop_thresholds(nested: np.ndarray) -> np.ndarray:
     """
     c = np.asarray(nested, dtype=float).reshape(-1)
     return np.append(c[::-1], np.inf)
+
+
+def chunk_stop_thresholds(mean_db, var_db) -> np.ndarray:
+    """Thresholds of Lemma 18 on 1/γ_i,j when chunk j has its own lognormal law, W.
+
+    Parameters
+    ----------
+    mean_db, var_db : (N,) array_like
+        Predicted mean Ῡ_dB,i,j (dB re 1/W) and variance σ²_dB,i,j (dB²) of the CNR of each chunk
+        T_i,j of the sub-trajectory, in visiting order (independent chunks).
+
+    Returns
+    -------
+    (N,) ndarray
+        The expected cost (per second of stop time) of passing chunk j by: V_N-1 = E{1/Υ_N} (the last
+        chunk takes what is left) and V_j = E{min{1/Υ_j+1, V_j+1}} by (4.11), so that the robot stops at
+        chunk j iff 1/γ_i,j <= threshold_j; +inf at the last chunk. With one law for all chunks this is
+        :func:`stop_thresholds` of :func:`nested_expectations` (the (4.8) of the dissertation).
+    """
+    m = np.asarray(mean_db, dtype=float).reshape(-1)
+    v = np.asarray(var_db, dtype=float).reshape(-1)
+    if m.shape != v.shape or m.size == 0:
+        raise ValueError(f"mean_db and var_db must be non-empty and of one length, got {m.size} and {v.size}")
+    out = np.full(m.size, np.inf)
+    if m.size == 1:
+        return out
+    _check_lognormal(m[-1], v[-1])
+    cont = math.exp(0.5 * A_DB**2 * v[-1] - A_DB * m[-1])  # (2.13): E{1/Υ} of the last chunk
+    out[-2] = cont
+    for j in range(m.size - 3, -1, -1):
+        cont = float(expected_min_inverse(m[j + 1], v[j + 1], cont))
+        out[j] = cont
+    return out
 
 
 def stop_chunk(inv_gamma, thresholds) -> int:

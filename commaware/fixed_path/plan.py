@@ -26,7 +26,7 @@ from ..channel.maps import ChannelMap
 from ..motion import MotionParams
 from .coopt import FixedPathProblem, FixedPathSolution, no_planning, separate_optimization, solve_coopt, solve_coopt_kkt
 
-__all__ = ["DrivePlan", "plan_drive", "split_polyline", "PIONEER_MOTION", "DEFAULT_P_B_TH", "DEFAULT_SEGMENT_M",
+__all__ = ["DrivePlan", "plan_drive", "split_polyline", "chunk_points", "solve_coopt_checked", "PIONEER_MOTION", "DEFAULT_P_B_TH", "DEFAULT_SEGMENT_M",
            "DRIVE_COLUMNS"]
 
 #: Pioneer 3DX, linear motion model (2.25): κ2 = 7.4 W s/m, κ4 = 0.29 W, v_max = 1 m/s
@@ -149,14 +149,38 @@ class DrivePlan:
         return pd.DataFrame(rows, columns=list(DRIVE_COLUMNS))
 
 
-def _einv_along(channel_map: ChannelMap, starts, ends, what) -> np.ndarray:
-    out = np.empty(starts.shape[0])
-    step = channel_map.step_m
-    for i, (a, b) in enumerate(zip(starts, ends)):
-        k = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
+def chunk_points(starts_m, ends_m, step_m: float) -> list[np.ndarray]:
+    """The points at which the channel of each sub-trajectory is read, m: per T_i, k_i = max(2,
+    ceil(d_i / step_m) + 1) points at the centres of k_i equal chunks (the chunks T_i,j of 4.2, over
+    which the channel is taken as constant). Returns one (k_i, 2) array per sub-trajectory."""
+    out = []
+    for a, b in zip(np.asarray(starts_m, dtype=float), np.asarray(ends_m, dtype=float)):
+        k = max(2, int(np.ceil(np.linalg.norm(b - a) / step_m)) + 1)
         f = (np.arange(k) + 0.5)[:, None] / k
-        out[i] = float(np.mean(channel_map.einv_w(a + f * (b - a), what)))
+        out.append(a + f * (b - a))
     return out
+
+
+def _einv_along(channel_map: ChannelMap, starts, ends, what) -> np.ndarray:
+    return np.array([float(np.mean(channel_map.einv_w(p, what)))
+                     for p in chunk_points(starts, ends, channel_map.step_m)])
+
+
+def solve_coopt_checked(problem: FixedPathProblem, verbose: bool = False) -> tuple[FixedPathSolution, float | None]:
+    """(4.2) by the exponential-cone program (:func:`solve_coopt`), cross-checked by its KKT conditions
+    (4.3) (:func:`solve_coopt_kkt`). Returns (the better of the two solutions, the relative difference of
+    their optimal values, None if the KKT solver fails); the conic status is kept when the KKT solution
+    replaces an optimal conic one."""
+    sol = solve_coopt(problem, verbose=verbose)
+    gap = None
+    try:
+        kkt = solve_coopt_kkt(problem)
+        gap = abs(sol.total_energy_j - kkt.total_energy_j) / max(kkt.total_energy_j, 1e-300)
+        if kkt.total_energy_j < sol.total_energy_j:
+            sol = dataclasses.replace(kkt, status=sol.status if sol.optimal else kkt.status)
+    except ValueError:
+        pass
+    return sol, gap
 
 
 def plan_drive(channel_map: ChannelMap, path_m, q_bits_per_hz: float, t_tot_s: float, *,
@@ -177,15 +201,7 @@ def plan_drive(channel_map: ChannelMap, path_m, q_bits_per_hz: float, t_tot_s: f
                          f"D/v_max = {t_min:.6g} s (path {d.sum():.6g} m at {motion.v_max:g} m/s)")
     einv = _einv_along(channel_map, starts, ends, f"{what}: path_m point")
     prob = FixedPathProblem(d, einv, float(q_bits_per_hz), float(t_tot_s), motion, float(p_b_th))
-    sol = solve_coopt(prob, verbose=verbose)
-    gap = None
-    try:
-        kkt = solve_coopt_kkt(prob)
-        gap = abs(sol.total_energy_j - kkt.total_energy_j) / max(kkt.total_energy_j, 1e-300)
-        if kkt.total_energy_j < sol.total_energy_j:
-            sol = dataclasses.replace(kkt, status=sol.status if sol.optimal else kkt.status)
-    except ValueError:
-        pass
+    sol, gap = solve_coopt_checked(prob, verbose=verbose)
     defaults = {"motion": dataclasses.asdict(motion), "p_b_th": float(p_b_th), "segment_m": float(segment_m)}
     return DrivePlan(starts, ends, einv, prob, sol, no_planning(prob), separate_optimization(prob), sol.status,
                      gap, defaults)
