@@ -9,7 +9,9 @@
   branch and bound over visiting orders with Lagrangian/Held-Karp bounds;
 - :mod:`.causal_bound` — the causality-aware leaf bound of the fast path (stop budget priced,
   the rest an exact polymatroid greedy; equals the fixed-order LP at the optimal price);
-- :mod:`.online` — online adaptation LP (5.29)-(5.30);
+- :mod:`.online` — online adaptation LP (5.29)-(5.30) (and its one-step lookahead guard);
+- :mod:`.replan` — a visit plan executed on a revealed channel: as planned, re-planned online (the
+  fixed-order LP after each POI on the conditioned map, (5.29) per chunk), and in hindsight;
 - :mod:`.properties` — checks of Theorems 4, 6, 7;
 - :mod:`.pipeline` — the workflow steps.
 """

@@ -11,6 +11,16 @@ allocation of the observed level.
 Reading of (5.30) constraint 5: as printed, ``R^{n_r}(T_rem - T_j) <= Q_j``; the evident
 intent (the bits left after this chunk must fit in the time left) is
 ``Q_rem - R^{n_r}(T_rem - T_j) <= Q_j <= Q_rem``, which is what is implemented.
+
+(5.29) prices only the chunk at hand: its constraints 2-3 hold the *expected* share of this chunk at
+Q_rem/(n - i + 1), T_rem/(n - i + 1), and nothing charges what an allocation leaves to the chunks after
+it (a mid level may take most of the time and leave the last chunk a costly high rate). ``guard=True``
+in :func:`run_online` adds a one-step lookahead: the LP's allocation for the observed level is kept only
+if it costs no more than the even share Q_rem/(n - i + 1), T_rem/(n - i + 1) once the rest is priced as
+the even split would send it, E{1/Υ_h} J_nComm(Q_rem - Q, T_rem - T)/K ((2.13), Lemma 20). The even
+split of what is left is a policy whose expected cost-to-go is exactly that term, so choosing between it
+and the LP's proposal by this value is a policy-improvement (rollout) step: in expectation under the
+sub-route's law it is never worse than sending the even share at every chunk.
 """
 
 from __future__ import annotations
@@ -24,7 +34,7 @@ from scipy.stats import norm
 
 from .ncomm import j_ncomm, rate_coefficients, validate_rates
 
-__all__ = ["channel_levels", "online_chunk_lp", "OnlineResult", "run_online"]
+__all__ = ["channel_levels", "online_chunk_lp", "OnlineResult", "run_online", "online_chunks"]
 
 
 def channel_levels(mean_db: float, var_db: float, n_ch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -91,6 +101,7 @@ class OnlineResult:
     n_lp_failed: int = 0
     offline_h_j: tuple = ()
     online_h_j: tuple = ()
+    n_guarded: int = 0  # guard=True: chunks where the lookahead kept the even share over the LP's allocation
 
     @property
     def saving(self) -> float:
@@ -98,18 +109,19 @@ class OnlineResult:
 
 
 def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: float, dt_min_s,
-               n_ch: int = 8) -> OnlineResult:
+               n_ch: int = 8, guard: bool = False) -> OnlineResult:
     """Run the online adaptation over the sub-trajectories h.
 
     ``q_h``, ``t_h_s``: offline bits (Q_h/B) and time per sub-trajectory; ``n_chunks[h]``;
     ``mean_db``/``var_db``: predicted CNR per sub-trajectory; ``true_db_chunks[h]``: the true
     CNR (dB) of its chunks; ``dt_min_s[h]``: motion time of one chunk (dl / v_max). A
     sub-trajectory of one chunk (e.g. a stop at one point) observes its channel once and
-    sends its Q_h in T_h: online and offline coincide there.
+    sends its Q_h in T_h: online and offline coincide there. ``guard``: the one-step lookahead of
+    the module docstring (default: (5.29) as printed).
     """
     r = validate_rates(rates)
     off = on = dropped = 0.0
-    n_lp = n_tot = n_fail = 0
+    n_lp = n_tot = n_fail = n_guard = 0
     off_h, on_h = [], []
     for h in range(len(q_h)):
         q, t, n = float(q_h[h]), float(t_h_s[h]), int(n_chunks[h])
@@ -141,6 +153,10 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
                 except RuntimeError:
                     n_fail += 1
                     qi, ti = q_rem / n_left, t_rem / n_left
+                if guard and _lookahead(qi, ti, q_rem, t_rem, n_left, g_true[i], float(mean_db[h]), float(var_db[h]),
+                                        r, k):
+                    n_guard += 1
+                    qi, ti = q_rem / n_left, t_rem / n_left
             # LP round-off can leave qi a hair above R^n_r ti: send at most that, carry the rest
             qs = min(qi, r[-1] * ti)
             e_on += float(j_ncomm(qs, ti, r)) / (k * g_true[i])
@@ -153,4 +169,36 @@ def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: 
         on_h.append(e_on)
     if dropped > 1e-6 * (1.0 + float(np.sum(q_h))):
         raise RuntimeError(f"online adaptation left {dropped} bits/Hz unsent (beyond round-off)")
-    return OnlineResult(off, on, n_tot, n_lp, n_fail, tuple(off_h), tuple(on_h))
+    return OnlineResult(off, on, n_tot, n_lp, n_fail, tuple(off_h), tuple(on_h), n_guard)
+
+
+def _lookahead(qi: float, ti: float, q_rem: float, t_rem: float, n_left: int, gamma: float, mean_db: float,
+               var_db: float, r: np.ndarray, k: float) -> bool:
+    """Whether the even share beats (qi, ti) at a chunk of observed CNR ``gamma`` (1/W) once the rest is
+    priced by the even split's exact expected cost E{1/Υ} J_nComm(Q_rem - Q, T_rem - T)/K (module docstring)."""
+    e_inv = math.exp(0.5 * (math.log(10.0) / 10.0) ** 2 * var_db - math.log(10.0) / 10.0 * mean_db)  # (2.13)
+
+    def value(q, t):
+        now = float(j_ncomm(min(q, r[-1] * t), t, r)) / (k * gamma)
+        return now + e_inv * float(j_ncomm(max(q_rem - q, 0.0), max(t_rem - t, 0.0), r)) / k
+
+    qe, te = q_rem / n_left, t_rem / n_left
+    return value(qe, te) < value(qi, ti)
+
+
+def online_chunks(starts, ends, geo_m, cell_m: float):
+    """Chunking of the sub-trajectories for (5.29): a moving sub-trajectory of length l is cut
+    into round(l / cell_m) (>= 1) equal chunks, cell_m being the grid step of the simulated
+    field, whose multipath is uncorrelated from cell to cell and constant within one (5.3): the
+    length over which the channel is constant, the definition of Delta l in 5.2.2. A sub-
+    trajectory of zero length (the final stop, held at the first point of the final sub-route
+    by the footnote of 5.1) is one chunk at that point. Returns (n_chunks, chunk midpoints)."""
+    if not cell_m > 0:
+        raise ValueError(f"cell_m: the chunk length must be > 0, got {cell_m!r}")
+    n_chunks, pts = [], []
+    for h in range(len(geo_m)):
+        n = max(1, int(round(float(geo_m[h]) / cell_m))) if geo_m[h] > 0 else 1
+        f = (np.arange(n) + 0.5) / n if geo_m[h] > 0 else np.zeros(1)
+        pts.append(np.asarray(starts[h])[None, :] + f[:, None] * (np.asarray(ends[h]) - np.asarray(starts[h]))[None, :])
+        n_chunks.append(n)
+    return n_chunks, pts

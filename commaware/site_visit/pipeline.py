@@ -16,7 +16,7 @@ from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, ber_k, solve_
     pathloss_einv
 from .milp import solve_site_visit_milp
 from .ncomm import fixed_average_rate, j_ncomm, ncomm_lp
-from .online import run_online
+from .online import online_chunks, run_online
 from .problem import build_problem
 from .claims_eval import evaluate_ch5
 from .calibration import calibration_objective_m, choose_calibration, grid_points, shift_workspace
@@ -178,24 +178,6 @@ def solve_case_step(out_json, ws_npz, case, pois_m, q1_bits_per_hz, cases, t_tot
              "theorem7_low_condition": theorem7_low_condition(p, e_last, l_min, l_other),
              "max_sub_m": float(max_sub_m)}
     write_json(out_json, _solution_record(p, sol, extra))
-
-
-def online_chunks(starts, ends, geo_m, cell_m: float):
-    """Chunking of the sub-trajectories for (5.29): a moving sub-trajectory of length l is cut
-    into round(l / cell_m) (>= 1) equal chunks, cell_m being the grid step of the simulated
-    field, whose multipath is uncorrelated from cell to cell and constant within one (5.3): the
-    length over which the channel is constant, the definition of Delta l in 5.2.2. A sub-
-    trajectory of zero length (the final stop, held at the first point of the final sub-route
-    by the footnote of 5.1) is one chunk at that point. Returns (n_chunks, chunk midpoints)."""
-    if not cell_m > 0:
-        raise ValueError(f"cell_m: the chunk length must be > 0, got {cell_m!r}")
-    n_chunks, pts = [], []
-    for h in range(len(geo_m)):
-        n = max(1, int(round(float(geo_m[h]) / cell_m))) if geo_m[h] > 0 else 1
-        f = (np.arange(n) + 0.5) / n if geo_m[h] > 0 else np.zeros(1)
-        pts.append(np.asarray(starts[h])[None, :] + f[:, None] * (np.asarray(ends[h]) - np.asarray(starts[h]))[None, :])
-        n_chunks.append(n)
-    return n_chunks, pts
 
 
 def _quartiles(x) -> dict:

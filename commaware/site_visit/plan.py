@@ -36,7 +36,7 @@ from ..channel.maps import ChannelMap
 from ..comm import k_coefficient
 from .fast import SiteVisitSolution, evaluate_order, solve_site_visit
 from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, solve_final_route
-from .problem import build_problem, split_segment
+from .problem import SiteVisitProblem, Trajectory, build_problem, split_segment
 
 __all__ = ["VisitPlan", "plan_visit", "best_station_point", "least_feasible_time_s", "DEFAULT_RATES",
            "PIONEER_LINEAR", "DEFAULT_P_B_TH", "DEFAULT_MAX_SUB_M", "DEFAULT_MIN_STATION_DIST_M", "VISIT_COLUMNS"]
@@ -122,6 +122,10 @@ class VisitPlan:
     defaults: dict
     search: dict | None = None  # counters of the exact search (LPs, nodes, leaves, bounds); not in as_dict
     end_m: np.ndarray | None = None  # where the robot ends: the start of the final (stop) sub-route
+    # the solver's own view of the route, for executing it (.replan); not in as_dict:
+    problem: SiteVisitProblem | None = None  # the (5.26) data (node bits, budget, rates, motion)
+    trajectory: Trajectory | None = None  # the sub-routes of ``route`` with their legs and where a stop is allowed
+    t_tr: np.ndarray | None = None  # (H, n_r + 1) transmit time per sub-route and rate, s (column 0 unused)
 
     def as_dict(self) -> dict[str, Any]:
         return {"order": list(self.order), "station_point_m": self.station_point_m.tolist(),
@@ -260,9 +264,16 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
             b = solve_final_route(dataclasses.replace(fr, d_m=fr.d_m[:1], einv=fr.einv[:1]))
             base = {"name": "not to go (transmit at the start)", "energy_j": b.energy_j,
                     "comm_energy_j": b.comm_energy_j, "motion_energy_j": b.motion_energy_j}
+        n = sol.final_index + 1
+        d_tr = np.append(fr.d_m[: n - 1], 0.0)  # the final stop sub-route is reached, not traversed
+        traj = Trajectory((0,), 0, 0, d_tr, fr.einv[:n], sol.t_mo[:n], starts[:n], ends[:n], np.full(n, -1),
+                          np.zeros(0, dtype=int), np.arange(n) == n - 1, 0.0, float(d_tr.sum()))  # Thm 4.3: stop at i* only
+        prob = SiteVisitProblem(start[None, :], np.array([q.sum()]), float(t_tot_s), comm, motion, {}, (),
+                                float(max_sub_m))
         return VisitPlan((0,), station, _stop_points(route), route, sol.energy_j, sol.comm_energy_j,
                          sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s, _times(route),
-                         base, defaults, end_m=s[sol.final_index].copy())
+                         base, defaults, end_m=s[sol.final_index].copy(), problem=prob, trajectory=traj,
+                         t_tr=sol.t_tr[:n])
     p, sol, route = _solve_5_26(xy, q, t_tot_s, einv_fn, station[None, :], comm, motion, max_sub_m, rel_gap,
                                 time_limit_s, verbose)
     base = None
@@ -274,4 +285,4 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
     return VisitPlan(tuple(int(o) for o in sol.order), station, _stop_points(route), route, sol.energy_j,
                      sol.comm_energy_j, sol.motion_energy_j, sol.status, sol.gap, sol.method, sol.solve_time_s,
                      _times(route), base, defaults, sol.counts,
-                     end_m=sol.trajectory.starts[-1].copy())
+                     end_m=sol.trajectory.starts[-1].copy(), problem=p, trajectory=sol.trajectory, t_tr=sol.t_tr)
