@@ -3,7 +3,9 @@
 - :mod:`.config` — the ``plans`` section of the config: validation of each plan against the
   campaigns the channel stage knows (at DAG-build time), the inputs a plan needs;
 - :mod:`.pipeline` — one function per workflow step: run one plan (``plan.json``, a CSV a
-  robot could execute, a figure on the predicted map) and write the report section.
+  robot could execute, a figure on the predicted map) and write the report section;
+- :mod:`.online` — ``online: true``: a drive or visit plan also executed on the channel revealed along
+  its way, re-planned as the map is conditioned on what the robot measured, and in hindsight.
 
 Dependencies point one way: this package uses the chapter packages' ``plan`` modules
 (:func:`commaware.router.plan_relay`, :func:`commaware.fixed_path.plan_drive`,

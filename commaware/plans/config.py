@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping
 
-__all__ = ["TASKS", "CHAPTER_OF_TASK", "active_plans", "plan_campaigns", "plan_ends"]
+__all__ = ["TASKS", "CHAPTER_OF_TASK", "ONLINE_TASKS", "active_plans", "check_online", "plan_campaigns", "plan_ends"]
 
 #: task -> chapter package whose ``plan`` module solves it.
 CHAPTER_OF_TASK = {"relay": "router", "drive": "fixed_path", "visit": "site_visit", "collect": "clustering"}
@@ -12,6 +12,31 @@ TASKS = tuple(CHAPTER_OF_TASK)
 #: keys a plan of each task must give (collect: ``sensors_m`` or ``layout``).
 REQUIRED = {"relay": ("rx",), "drive": ("path_m", "q_bits_per_hz", "t_tot_s"),
             "visit": ("start_m", "q_bits_per_hz", "t_tot_s"), "collect": ()}
+#: tasks whose chapter has an online method (``online: true``): drive (4.2, Lemma 18) and visit (5.2.2, (5.29)).
+ONLINE_TASKS = ("drive", "visit")
+
+
+def check_online(name: str, spec: Mapping[str, Any], inputs: Mapping[str, Mapping[str, Any]] | None = None) -> None:
+    """Refuse a plan's ``online`` keys (ValueError naming the plan and the key): ``online`` not a boolean,
+    ``online: true`` on a task without an online method (relay, collect), ``online_radius_m`` not a positive
+    finite distance, or (when ``inputs`` is given) an online plan whose campaign's canonical table is missing."""
+    on = spec.get("online", False)
+    if not isinstance(on, bool):
+        raise ValueError(f"plan {name!r}: key 'online': must be true or false, got {on!r}")
+    if "online_radius_m" in spec:
+        r = spec["online_radius_m"]
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not (0 < float(r) < float("inf")):
+            raise ValueError(f"plan {name!r}: key 'online_radius_m': must be a positive finite distance (m), got {r!r}")
+    if not on:
+        return
+    if spec["task"] not in ONLINE_TASKS:
+        raise ValueError(f"plan {name!r}: key 'online': online re-planning exists for drive (4.2) and visit (5.2.2) "
+                         f"plans only, not for a {spec['task']} plan")
+    if inputs is not None:
+        c = spec["tx"]["campaign"]
+        if not (inputs.get(c) or {}).get("csv"):
+            raise ValueError(f"plan {name!r}: key 'online': needs the canonical table of campaign {c!r} "
+                             f"(inputs[{c!r}]['csv'], results/channel/campaigns/{c}.csv)")
 
 
 def plan_ends(spec: Mapping[str, Any]) -> list[tuple[str, str, str]]:
@@ -45,6 +70,7 @@ def active_plans(plans: Mapping[str, Mapping[str, Any]], campaigns: Iterable[str
                 raise ValueError(f"plan {name!r}: key '{key}': a {spec['task']} plan needs {what}")
         if spec["task"] == "collect" and not ("sensors_m" in spec or "layout" in spec):
             raise ValueError(f"plan {name!r}: key 'layout': a collect plan needs sensors_m or a layout")
+        check_online(name, spec)
         if spec.get("real", False) and not real_present:
             continue
         for key, campaign, _ in plan_ends(spec):

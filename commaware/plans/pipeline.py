@@ -257,10 +257,14 @@ def _figure(path, name, spec, maps, res, table) -> None:
 def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
              inputs: Mapping[str, Mapping[str, str]], predictor: str = "prob_plsh") -> None:
     """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none)."""
+    from .online import check_online, online_block
+
     task = spec["task"]
+    check_online(plan, spec, inputs)
     maps = build_maps(plan, spec, inputs, predictor)
     truth = {k: _truth_map(inputs[c], maps[k]) for k, c, _ in plan_ends(spec)}
-    res, csv, status, gap, energies, baselines, defaults, realised, _ = _TASK_FN[task](plan, spec, maps, truth)
+    res, csv, status, gap, energies, baselines, defaults, realised, obj = _TASK_FN[task](plan, spec, maps, truth)
+    online = online_block(plan, spec, maps, truth, inputs, obj)  # None unless the plan is online (drive, visit)
     log.info("plan %s (%s): status %s, gap %s, %s", plan, task, status, gap, energies)
     trust = plan_trust(maps)
     if trust != "ok":
@@ -270,7 +274,7 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
            "trust": trust, "map_diagnostics": {k: m.fit_checks() for k, m in sorted(maps.items())},
            "defaults_used": defaults, "status": status, "gap": gap, "energies": energies, "baselines": baselines,
            "realised_on_true_field": realised, "realised_note": _realised_note(task, truth, realised),
-           "plan_result": res}
+           "online": online, "plan_result": res}
     # everything is computed before the first write; the three writes are atomic each
     import tempfile
 
@@ -312,6 +316,7 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
     """The report section "Plans on measured maps": one figure and one table row per plan."""
     from ..channel.diagnostics import N_PL_MAX, N_PL_MIN
     from ..report import assumption, figure, table, write_section
+    from .online import online_cell
 
     rows, figs, assumptions, flag_table = [], [], [], []
     for path, fig in zip(plan_jsons, figures, strict=True):
@@ -323,7 +328,8 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
         real_txt = "" if not real else "; ".join(f"{k}: {v['total_j']:.4g} J" for k, v in real.items())
         gap = doc["gap"]
         rows.append([doc["plan"], doc["task"], ", ".join(doc["campaigns"]), trust, doc["status"],
-                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a"])
+                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a",
+                     online_cell(doc)])
         warn = "" if trust == "ok" else f" Map fit {trust} (see the table of map fit flags)."
         figs.append(figure(fig, f"Plan {doc['plan']} ({doc['task']}, ch. "
                                 f"{ {'relay': 3, 'drive': 4, 'visit': 5, 'collect': 6}[doc['task']] }) on "
@@ -336,7 +342,11 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
              "for one router, a search over the whole map with a lower bound on the BER for several, or the "
              "window search of 3.3.3), drive (ch. 4, (4.2)), visit (ch. 5, (5.26) exact fast path, (5.1) without "
              "POIs), collect (ch. 6, Algorithms 1-2). Energies are predicted; for simulated campaigns the schedule "
-             "is also evaluated on the true field.")
+             "is also evaluated on the true field. A plan marked online is also executed on the channel revealed "
+             "along its way (the true field, or the campaign's readings near the robot, else the prediction): as "
+             "planned (offline), re-planned as the map is conditioned on what the robot measured (online: (4.2) "
+             "re-solved per sub-trajectory with Lemma 18's stop, or the fixed-order LP of (5.26) per POI with "
+             "(5.29) per chunk), and planned knowing that channel in advance (hindsight, a lower bound).")
     flagged = [r[0] for r in rows if str(r[3]).startswith("flagged")]
     intro += (" Each plan also carries the fit checks of its maps (map_diagnostics in plan.json; "
               "commaware.channel.diagnostics): "
@@ -347,7 +357,7 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
                   [table("Plans: whether the fit of their map(s) is trusted (map fit: ok, or flagged with the flag "
                          "codes), solver status, gap and energy against the chapter's baselines",
                          ["plan", "task", "campaigns", "map fit", "status", "gap", "plan", "baselines",
-                          "realised (true field)"], rows),
+                          "realised (true field)", "online: offline / online / hindsight (revealed channel)"], rows),
                    table("Map fit flags per plan: the checks of the fit each map's parameters come from (n_PL in "
                          f"[{N_PL_MIN:g}, {N_PL_MAX:g}], n_PL identified by the samples' distances, β between the "
                          "sample spacing and extent, ξ² and ρ² plausible), copied from "
