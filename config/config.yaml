@@ -354,6 +354,7 @@ plans:
       path_m: [[2.0, 28.0], [38.0, 28.0], [38.0, 2.0]]
       q_bits_per_hz: 500.0
       t_tot_s: 120.0
+      online: true  # also executed on the campaign's readings along the fences, re-planned as it measures (4.2)
     example_visit:
       task: visit
       description: "a Pioneer visits 7 points of interest of the yard, gathers 50 bits/Hz at each and sends all to ap1 within 300 s"
@@ -362,6 +363,7 @@ plans:
       pois_m: [[33.0, 18.0], [26.0, 26.0], [20.0, 16.0], [14.0, 26.0], [8.0, 20.0], [24.0, 8.0], [36.0, 8.0]]
       q_bits_per_hz: 50.0
       t_tot_s: 300.0
+      online: true  # re-planned after each POI, (5.29) along each sub-route (5.2.2)
     example_collect:
       task: collect
       description: "collect from 50 uniformly placed sensors of the yard; n_PL and chi^2 from the ap1 link (Lemma 1), 6.6 parameters"
@@ -374,6 +376,7 @@ plans:
       path_m: [[10.0, 50.0], [50.0, 50.0], [50.0, 10.0]]
       q_bits_per_hz: 200.0
       t_tot_s: 150.0
+      online: true  # executed on the true field: offline vs re-planned vs hindsight
     danis_relay:
       task: relay
       real: true

@@ -58,6 +58,19 @@ $defs:
           kappa4: {type: number, minimum: 0}
           v_max: {type: number, exclusiveMinimum: 0}
         additionalProperties: false
+      online:
+        type: boolean
+        default: false
+        description: >-
+          drive and visit only: also execute the plan on the channel revealed along the way (a simulated
+          campaign's true field; a measured campaign's readings near the robot, else the prediction), re-planning
+          as the map is conditioned on what was measured (4.2: (4.2) per sub-trajectory with Lemma 18's stop;
+          5.2.2: the fixed-order LP of (5.26) per POI with (5.29) per chunk); plan.json's online block gives the
+          offline, online and hindsight energies on that channel
+      online_radius_m:
+        type: number
+        exclusiveMinimum: 0
+        description: "online on a measured campaign: a reading within this distance of a chunk is what the robot measures there, m (default: one map cell)"
       # collect (ch. 6)
       sensors_m: {$ref: "#/$defs/points"}
       layout:
