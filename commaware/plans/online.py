@@ -122,9 +122,10 @@ class MapConditioner:
 
     Calling it, ``(points (n, 2), measured_points (M, 2), measured_db (M,))``, returns the predicted mean
     (dB re 1/W) and variance (dB²) at ``points``. A measurement within :data:`DUPLICATE_M` of a sample (or of
-    an earlier measurement) is not added again. Up to
-    :data:`commaware.channel.local_predict.EXACT_MAX_M` samples the exact predictor, else local kriging
-    (:func:`commaware.channel.local_predict.make_predictor`), as the channel stage maps a campaign.
+    an earlier measurement) is not added again. A campaign of up to
+    :data:`commaware.channel.local_predict.EXACT_MAX_M` samples is conditioned exactly (whatever the number of
+    measurements added), a larger one by local kriging (:func:`commaware.channel.local_predict.make_predictor`),
+    as the channel stage mapped it.
     """
 
     samples: LinkSamples
@@ -134,7 +135,7 @@ class MapConditioner:
     def __call__(self, points, measured_points, measured_db) -> tuple[np.ndarray, np.ndarray]:
         from scipy.spatial import cKDTree
 
-        from ..channel.local_predict import make_predictor
+        from ..channel.local_predict import EXACT_MAX_M, make_predictor
 
         q, y = self.samples.q, self.samples.y_db
         d3 = q.shape[1] == 3
@@ -150,7 +151,8 @@ class MapConditioner:
             if d3:
                 mq = np.column_stack([mq, np.full(mq.shape[0], z)])
             q, y = np.vstack([q, mq]), np.r_[y, my]
-        pred, _ = make_predictor(LinkSamples(q, y, self.samples.q_b, self.samples.name), self.params)
+        exact = q.shape[0] if self.samples.m <= EXACT_MAX_M else EXACT_MAX_M  # decided on the campaign alone
+        pred, _ = make_predictor(LinkSamples(q, y, self.samples.q_b, self.samples.name), self.params, exact)
         out = pred.predict(np.asarray(points, dtype=float).reshape(-1, 2), self.predictor,
                            **({"z_m": z} if d3 else {}))
         return np.asarray(out.mean_db, dtype=float), np.asarray(out.var_db, dtype=float)
@@ -241,9 +243,9 @@ def simulate_execution(plan, channel_map: ChannelMap, revealed: RevealedChannel,
     """The ``online`` block of an offline drive or visit ``plan`` made on ``channel_map``: the plan executed on
     the ``revealed`` channel as planned, re-planned with the map conditioned by ``conditioner``, and in
     hindsight (module docstring). ``what`` names the plan in errors."""
-    from ..fixed_path.plan import DrivePlan
-
-    fn = _drive if isinstance(plan, DrivePlan) else _visit
+    fn = {"DrivePlan": _drive, "VisitPlan": _visit}.get(type(plan).__name__)  # no import of the other chapter
+    if fn is None:
+        raise TypeError(f"{what}: online execution needs a DrivePlan or a VisitPlan, got {type(plan).__name__}")
     return fn(what, plan, channel_map, revealed, conditioner)
 
 
