@@ -97,6 +97,8 @@ class RevealedChannel:
                         self.prior.sample(p)[0]), hit
 
     def describe(self, n_chunks: int, n_measured: int) -> dict[str, Any]:
+        """JSON-ready: where the values come from, the radius (m; None for a true field) and how many of the
+        ``n_chunks`` chunks were measured (a reading or the true field) and how many predicted."""
         if self.truth is not None:
             src = "the true field (results/channel/truth/): the CNR of the cell each chunk centre falls in"
         else:
@@ -179,7 +181,9 @@ def _reveal(revealed: RevealedChannel, pts: Sequence[np.ndarray]) -> tuple[list[
 
 
 def _block(off: dict, on: dict, hind: dict, ex, rule: str, period: str, revealed: dict, **extra) -> dict[str, Any]:
-    return {"status": "ok", "replan_rule": rule, "replan_period": period, "revealed": revealed,
+    return {"status": "ok", "offline_rule": "the plan as written in plan.csv (rates and times as planned, each stop "
+                                            "at the start of its sub-trajectory or sub-route) on the revealed channel",
+            "replan_rule": rule, "replan_period": period, "revealed": revealed,
             "offline_j": off["total_j"], "online_j": on["total_j"], "hindsight_j": hind["total_j"],
             "offline": off, "online": on, "hindsight": hind,
             "online_saving_vs_offline": 1.0 - on["total_j"] / off["total_j"] if off["total_j"] > 0 else 0.0,
