@@ -9,6 +9,8 @@
 - :mod:`.validate` — a plan on a measured campaign re-made on a blocked training share of its
   readings and checked against the held-out ones (``validated_on_measurements``);
   :mod:`.validate_report` — that check's report table row and route figure.
+- :mod:`.online` — ``online: true``: a drive or visit plan also executed on the channel revealed along
+  its way, re-planned as the map is conditioned on what the robot measured, and in hindsight.
 
 Dependencies point one way: this package uses the chapter packages' ``plan`` modules
 (:func:`commaware.router.plan_relay`, :func:`commaware.fixed_path.plan_drive`,

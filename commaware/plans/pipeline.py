@@ -254,13 +254,17 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
 
     ``inputs``: campaign -> {"fit", "npz", "meta", "truth" (simulated), "csv" (the readings)}. On a measured
     campaign the plan is also re-made on a training share of its readings and checked against the others
-    (``validated_on_measurements``, :mod:`.validate`; ``validation``: the stage's ``plans.validation``,
+    (``validated_on_measurements``, :mod:`.validate`; ``online: true``: also executed on the revealed channel and re-planned, :mod:`.online`; ``validation``: the stage's ``plans.validation``,
     ``max_samples``: the channel stage's ``channel.predict.max_samples``)."""
+    from .online import check_online, online_block
+
     task = spec["task"]
     settings = validation_settings(plan, validation, spec)
+    check_online(plan, spec, inputs)
     maps = build_maps(plan, spec, inputs, predictor)
     truth = {k: _truth_map(inputs[c], maps[k]) for k, c, _ in plan_ends(spec)}
-    res, csv, status, gap, energies, baselines, defaults, realised, _ = _TASK_FN[task](plan, spec, maps, truth)
+    res, csv, status, gap, energies, baselines, defaults, realised, obj = _TASK_FN[task](plan, spec, maps, truth)
+    online = online_block(plan, spec, maps, truth, inputs, obj)  # None unless the plan is online (drive, visit)
     validated = None
     if all(t is None for t in truth.values()):  # measured: check the plan against held-out readings
         validated = validate_plan(plan, spec, maps, inputs, settings, predictor, max_samples,
@@ -275,7 +279,7 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
            "trust": trust, "map_diagnostics": {k: m.fit_checks() for k, m in sorted(maps.items())},
            "defaults_used": defaults, "status": status, "gap": gap, "energies": energies, "baselines": baselines,
            "realised_on_true_field": realised, "realised_note": _realised_note(task, truth, realised),
-           "validated_on_measurements": validated, "plan_result": res}
+           "validated_on_measurements": validated, "online": online, "plan_result": res}
     # everything is computed before the first write; the three writes are atomic each
     import tempfile
 
@@ -324,6 +328,7 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
     from ..channel.diagnostics import N_PL_MAX, N_PL_MIN
     from ..report import assumption, figure, table, write_section
     from .validate_report import VALIDATION_COLUMNS, VALIDATION_TABLE_CAPTION, validation_row
+    from .online import online_cell
 
     rows, figs, assumptions, flag_table, val_rows, val_figs = [], [], [], [], [], []
     val_fig_of = {Path(f).parent: f for f in validation_figures}
@@ -343,7 +348,8 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
         real_txt = "" if not real else "; ".join(f"{k}: {v['total_j']:.4g} J" for k, v in real.items())
         gap = doc["gap"]
         rows.append([doc["plan"], doc["task"], ", ".join(doc["campaigns"]), trust, doc["status"],
-                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a"])
+                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a",
+                     online_cell(doc)])
         warn = "" if trust == "ok" else f" Map fit {trust} (see the table of map fit flags)."
         figs.append(figure(fig, f"Plan {doc['plan']} ({doc['task']}, ch. "
                                 f"{ {'relay': 3, 'drive': 4, 'visit': 5, 'collect': 6}[doc['task']] }) on "
@@ -356,7 +362,11 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
              "for one router, a search over the whole map with a lower bound on the BER for several, or the "
              "window search of 3.3.3), drive (ch. 4, (4.2)), visit (ch. 5, (5.26) exact fast path, (5.1) without "
              "POIs), collect (ch. 6, Algorithms 1-2). Energies are predicted; for simulated campaigns the schedule "
-             "is also evaluated on the true field.")
+             "is also evaluated on the true field. A plan marked online is also executed on the channel revealed "
+             "along its way (the true field, or the campaign's readings near the robot, else the prediction): as "
+             "planned (offline), re-planned as the map is conditioned on what the robot measured (online: (4.2) "
+             "re-solved per sub-trajectory with Lemma 18's stop, or the fixed-order LP of (5.26) per POI with "
+             "(5.29) per chunk), and planned knowing that channel in advance (hindsight, a lower bound).")
     flagged = [r[0] for r in rows if str(r[3]).startswith("flagged")]
     intro += (" Each plan also carries the fit checks of its maps (map_diagnostics in plan.json; "
               "commaware.channel.diagnostics): "
@@ -371,7 +381,7 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
                   [table("Plans: whether the fit of their map(s) is trusted (map fit: ok, or flagged with the flag "
                          "codes), solver status, gap and energy against the chapter's baselines",
                          ["plan", "task", "campaigns", "map fit", "status", "gap", "plan", "baselines",
-                          "realised (true field)"], rows),
+                          "realised (true field)", "online: offline / online / hindsight (revealed channel)"], rows),
                    table("Map fit flags per plan: the checks of the fit each map's parameters come from (n_PL in "
                          f"[{N_PL_MIN:g}, {N_PL_MAX:g}], n_PL identified by the samples' distances, β between the "
                          "sample spacing and extent, ξ² and ρ² plausible), copied from "

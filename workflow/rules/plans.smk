@@ -12,6 +12,8 @@ PLANS_ROUTE_CHECKED = sorted(
     if s["task"] in ("drive", "visit") and not any(c in SIM for c in plan_campaigns(s))
     and {**PL.get("validation", {}), **s.get("validation", {})}.get("enabled", True)
 )
+# online plans (online: true) re-condition the map on the campaign's readings as the robot measures
+ONLINE_PLANS = {p for p, spec in PLANS.items() if spec.get("online", False)}
 
 
 rule plans_run:
@@ -20,8 +22,10 @@ rule plans_run:
         npz=lambda wc: [f"results/channel/predict/{c}.npz" for c in plan_campaigns(PLANS[wc.plan])],
         meta=lambda wc: [campaign_files(c)["meta"] for c in plan_campaigns(PLANS[wc.plan])],
         truth=lambda wc: [f"results/channel/truth/{c}.npz" for c in plan_campaigns(PLANS[wc.plan]) if c in SIM],
-        # the readings: a plan on a measured campaign is checked against a held-out share of them
-        csv=lambda wc: [campaign_files(c)["csv"] for c in plan_campaigns(PLANS[wc.plan]) if c not in SIM],
+        # the readings: a plan on a measured campaign is checked against a held-out share of them, and an
+        # online plan re-conditions the map on them as the robot measures
+        csv=lambda wc: [campaign_files(c)["csv"] for c in plan_campaigns(PLANS[wc.plan])
+                        if c not in SIM or wc.plan in ONLINE_PLANS],
         code=code_of("plans_run.py"),
     output:
         json="results/plans/{plan}/plan.json",
@@ -35,7 +39,7 @@ rule plans_run:
         inputs=lambda wc: {c: {"fit": f"results/channel/fit/{c}.json", "npz": f"results/channel/predict/{c}.npz",
                                "meta": campaign_files(c)["meta"],
                                "truth": f"results/channel/truth/{c}.npz" if c in SIM else None,
-                               "csv": None if c in SIM else campaign_files(c)["csv"]}
+                               "csv": campaign_files(c)["csv"] if c not in SIM or wc.plan in ONLINE_PLANS else None}
                            for c in plan_campaigns(PLANS[wc.plan])},
         validation=PL.get("validation", {}),
         max_samples=config["channel"]["predict"].get("max_samples"),
