@@ -3,7 +3,8 @@
 One full run (channel + plans), then dry-run job lists after each edit (the edit is undone after):
 a campaign's CSV reruns exactly its ingest -> fit -> predict -> the plans that use it -> summary/report,
 and no plan of another campaign; one plan's config reruns exactly that plan and the report; a
-chapter's library code reruns that chapter's plans.
+chapter's library code reruns the plans (the plans step's import closure holds every chapter's planner)
+and nothing upstream.
 """
 
 from __future__ import annotations
@@ -127,19 +128,24 @@ def test_one_plan_config_edit_reruns_that_plan_and_the_report(workdir):
                     ("plans_summary", ""), ("report", "")}
 
 
-def test_chapter_code_edit_reruns_that_chapters_plans(workdir):
+def _all_plans() -> set[tuple[str, str]]:
+    """Every plan's job and what follows it (the validation figures, the summary, the report)."""
+    return {("plans_run", f"plan={p}") for p in EXAMPLE_PLANS | {"sim_downtown_drive"}} | ROUTE_CHECKED | {("plans_summary", ""), ("report", "")}
+
+
+def test_chapter_code_edit_reruns_the_plans_not_the_channel(workdir):
+    """A chapter's plan module is in the import closure of the plans step (commaware.plans.pipeline dispatches
+    to every task), not of the channel rules: an edit reruns the plans and nothing upstream."""
     code = workdir / "commaware" / "fixed_path" / "plan.py"
     with _Edit(code, code.read_text() + "\n# an edit\n"):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
-    assert jobs == {("plans_run", "plan=example_drive"), ("plans_run", "plan=sim_downtown_drive"),
-                    ("plans_validation_figure", "plan=example_drive"), ("plans_summary", ""), ("report", "")}
+    assert jobs == _all_plans()
 
 
 def test_shared_solver_module_edit_reruns_the_plans_that_import_it(workdir):
-    """commaware/highs.py is in the import closure of router and site_visit only (PACKAGE_IMPORTS of
-    workflow/rules/common.smk): an edit reruns the relay and visit plans, not the channel or the others."""
+    """commaware/highs.py is imported by router and site_visit (their LPs), so it is in the plans step's
+    closure and in no channel rule's: an edit reruns the plans, not the channel."""
     code = workdir / "commaware" / "highs.py"
     with _Edit(code, code.read_text() + "\n# an edit\n"):
         jobs = _jobs(run_snakemake(workdir, "-n", "all"))
-    assert jobs == {("plans_run", "plan=example_relay"), ("plans_run", "plan=example_visit"),
-                    ("plans_validation_figure", "plan=example_visit"), ("plans_summary", ""), ("report", "")}
+    assert jobs == _all_plans()
