@@ -342,14 +342,15 @@ plans:
   # its campaign(s) and runs one chapter's planner. Every parameter not given takes the library's
   # named default (the dissertation's value, see commaware/<chapter>/plan.py), listed in plan.json.
   predictor: prob_plsh
-  # A plan on a measured campaign (no true field) is also re-made on a map built from a spatially blocked
-  # training share of each end's readings and checked against the held-out ones near the positions it uses
-  # (validated_on_measurements in plan.json; commaware/plans/validate.py). A plan may override these keys
-  # under its own `validation:`.
+  # A plan on a measured campaign (no true field) is also checked against the campaign's own readings: cut into
+  # spatially blocked folds, each held out in turn, the plan re-made on a map of the other folds and compared with
+  # the held-out readings near what it uses, pooled over the folds (validated_on_measurements in plan.json;
+  # commaware/plans/validate.py). A plan may override these keys under its own `validation:`.
   validation:
     enabled: true
-    train_share: 0.8    # the smaller set is one blocked fold: k = round(1 / min(share, 1 - share)) = 5
-    radius_m: null      # readings within this distance of a position, m; null: the larger of 2 m and the map cell
+    folds: 5            # k blocked folds: each map is built from about 4/5 of the readings
+    folds_checked: null # how many folds are held out in turn; null: all k (1: a single split, k times cheaper)
+    radius_m: null      # held-out readings within this distance of the plan, m; null: the larger of 2 m and the map cell
     seed: 0
   plans:
     example_relay:

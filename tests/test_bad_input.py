@@ -921,10 +921,11 @@ def test_relay_plan_keys_are_refused_by_the_run_before_any_write(example_artifac
 # message naming the key; run_plan refuses it before any solve or write, naming the plan and the key.
 
 VALIDATION_SCHEMA_BAD = {  # key, value -> fragment of the schema's message
-    ("train_share", 0.0): "0.0 is less than or equal to the minimum of 0",
-    ("train_share", 1.0): "1.0 is greater than or equal to the maximum of 1",
-    ("train_share", 1.5): "1.5 is greater than or equal to the maximum of 1",
-    ("train_share", "half"): "'half' is not of type 'number'",
+    ("folds", 1): "1 is less than the minimum of 2",
+    ("folds", 2.5): "2.5 is not of type 'integer'",
+    ("folds", "five"): "'five' is not of type 'integer'",
+    ("folds_checked", 0): "0 is less than the minimum of 1",
+    ("folds_checked", 1.5): "1.5 is not of type 'integer', 'null'",
     ("radius_m", 0.0): "0.0 is less than or equal to the minimum of 0",
     ("radius_m", -2.0): "-2.0 is less than or equal to the minimum of 0",
     ("seed", -1): "-1 is less than the minimum of 0",
@@ -949,18 +950,24 @@ def test_validation_keys_are_refused_by_the_stage_schema(where, key, value):
     assert VALIDATION_SCHEMA_BAD[key, value] in text and f"{at}['{key}']" in text, text
 
 
+KNOWN = "(known: enabled, folds, folds_checked, radius_m, seed)"
 VALIDATION_RUN_BAD = {  # key, value -> what run_plan says
-    ("train_share", 0.0): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got 0.0",
-    ("train_share", 1.0): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got 1.0",
-    ("train_share", float("nan")): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got nan",
-    ("train_share", "half"): "plan 'p1': key 'validation.train_share': the training share must be a number in (0, 1), got 'half'",
+    ("folds", 1): "plan 'p1': key 'validation.folds': the number of blocked folds must be an integer >= 2, got 1",
+    ("folds", 2.5): "plan 'p1': key 'validation.folds': the number of blocked folds must be an integer >= 2, got 2.5",
+    ("folds", False): "plan 'p1': key 'validation.folds': the number of blocked folds must be an integer >= 2, got False",
+    ("folds", float("nan")): "plan 'p1': key 'validation.folds': the number of blocked folds must be an integer >= 2, got nan",
+    ("folds", "five"): "plan 'p1': key 'validation.folds': the number of blocked folds must be an integer >= 2, got 'five'",
+    ("folds_checked", 0): "plan 'p1': key 'validation.folds_checked': must be null (all folds) or an integer in [1, folds = 5], got 0",
+    ("folds_checked", 6): "plan 'p1': key 'validation.folds_checked': must be null (all folds) or an integer in [1, folds = 5], got 6",
+    ("folds_checked", 1.5): "plan 'p1': key 'validation.folds_checked': must be null (all folds) or an integer in [1, folds = 5], got 1.5",
+    ("train_share", 0.8): f"plan 'p1': key 'validation.train_share': unknown key {KNOWN}; the training share is set by 'folds' now",
     ("radius_m", 0.0): "plan 'p1': key 'validation.radius_m': the radius must be a finite distance > 0 (m) or null, got 0.0",
     ("radius_m", -2.0): "plan 'p1': key 'validation.radius_m': the radius must be a finite distance > 0 (m) or null, got -2.0",
     ("radius_m", float("inf")): "plan 'p1': key 'validation.radius_m': the radius must be a finite distance > 0 (m) or null, got inf",
     ("seed", -1): "plan 'p1': key 'validation.seed': must be an integer >= 0, got -1",
     ("seed", 1.5): "plan 'p1': key 'validation.seed': must be an integer >= 0, got 1.5",
     ("enabled", "yes"): "plan 'p1': key 'validation.enabled': must be true or false, got 'yes'",
-    ("radius", 2.0): "plan 'p1': key 'validation.radius': unknown key (known: enabled, train_share, radius_m, seed)",
+    ("radius", 2.0): f"plan 'p1': key 'validation.radius': unknown key {KNOWN}",
 }
 
 

@@ -87,7 +87,8 @@ def test_every_default_plan_runs(workdir):
     for plan in sorted(EXAMPLE_PLANS):  # measured: checked against held-out readings
         doc = json.loads((workdir / "results" / "plans" / plan / "plan.json").read_text())
         v = doc["validated_on_measurements"]
-        assert v["train_share"] == 0.8 and v["positions"] == v["heldout_count"] + v["left_out"] >= 1, plan
+        assert v["folds"] == v["folds_checked"] == 5 and v["positions"] == v["positions_near"] + v["left_out"] >= 1, plan
+        assert v["heldout_count"] == len(v["points"]) and len(v["per_fold"]) == 5, plan
         assert (workdir / "results" / "plans" / plan / "validation.png").is_file() == (plan in ("example_drive",
                                                                                                   "example_visit"))
     assert not (workdir / "results" / "plans" / "danis_relay").exists()  # real data off: skipped, no error

@@ -6,8 +6,9 @@
   robot could execute, a figure on the predicted map) and write the report section;
 - :mod:`.realise` — a plan re-evaluated with other channel values at the positions it uses (the
   true field of a simulated campaign, the held-out readings of a measured one);
-- :mod:`.validate` — a plan on a measured campaign re-made on a blocked training share of its
-  readings and checked against the held-out ones (``validated_on_measurements``);
+- :mod:`.validate` — a plan on a measured campaign re-made without each spatially blocked fold of
+  its readings and checked against that fold's readings, pooled over the folds
+  (``validated_on_measurements``); :mod:`.validate_compare` — one fold's comparison and the pooling;
   :mod:`.validate_report` — that check's report table row and route figure.
 - :mod:`.online` — ``online: true``: a drive or visit plan also executed on the channel revealed along
   its way, re-planned as the map is conditioned on what the robot measured, and in hindsight.

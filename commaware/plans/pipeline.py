@@ -10,8 +10,9 @@ calls the chapter's planner and writes ``plan.json``, a CSV a robot could execut
 ``summarise`` writes the report section.
 
 A plan on a simulated campaign is re-evaluated on the true field (``realised_on_true_field``); a plan on a
-measured one is re-made on a training share of the campaign's readings and checked against the held-out
-ones (``validated_on_measurements``, :mod:`.validate`); both re-evaluations go through :mod:`.realise`.
+measured one is re-made on the campaign's readings without one blocked fold, fold after fold, and checked
+against each fold's held-out readings (``validated_on_measurements``, :mod:`.validate`); both re-evaluations go
+through :mod:`.realise`.
 
 Every ``plan.json`` copies the fit checks of each map it uses (``map_diagnostics``: per end, the
 campaign, link, fit method, trust and flags of :mod:`commaware.channel.diagnostics`) and says in
@@ -253,7 +254,7 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
     """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none).
 
     ``inputs``: campaign -> {"fit", "npz", "meta", "truth" (simulated), "csv" (the readings)}. On a measured
-    campaign the plan is also re-made on a training share of its readings and checked against the others
+    campaign the plan is also re-made without each blocked fold of its readings and checked against that fold
     (``validated_on_measurements``, :mod:`.validate`; ``online: true``: also executed on the revealed channel and re-planned, :mod:`.online`; ``validation``: the stage's ``plans.validation``,
     ``max_samples``: the channel stage's ``channel.predict.max_samples``)."""
     from .online import check_online, online_block
@@ -299,7 +300,7 @@ def _realised_note(task, truth, realised) -> str:
         return "the plan's schedule re-evaluated with the true CNR (results/channel/truth/) in place of the prediction"
     if not any(t is not None for t in truth.values()):
         return ("measured campaign: no true field to evaluate on (see validated_on_measurements: the plan re-made "
-                "on a training share of the readings and checked against the held-out ones)")
+                "without each blocked fold of the readings and checked against that fold's readings)")
     if task == "relay":
         return "not evaluated: a relay needs both ends' true fields, and a simulated campaign has one transmitter"
     return "not evaluated: the sensors' links of ch. 6 are not mapped by the campaign (only its fitted parameters are used)"
@@ -337,10 +338,11 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
         val_rows += [r for r in [validation_row(doc)] if r is not None]
         if Path(path).parent in val_fig_of:
             v = doc["validated_on_measurements"]
-            val_figs.append(figure(val_fig_of[Path(path).parent], f"Plan {doc['plan']} ({doc['task']}) re-made on a "
-                                   f"training share of {', '.join(doc['campaigns'])}: predicted CNR along the route "
-                                   f"(95 % interval) and the held-out readings within {v['radius_m']:g} m "
-                                   f"({v['status']}).", 0))
+            val_figs.append(figure(val_fig_of[Path(path).parent], f"Plan {doc['plan']} ({doc['task']}) re-made on "
+                                   f"the readings of {', '.join(doc['campaigns'])} without one blocked fold, for each "
+                                   f"of {v['folds_checked']} folds: the predicted CNR (95 % interval) at every "
+                                   f"held-out reading within {v['radius_m']:g} m of the route, and the reading "
+                                   f"({v['status']}; {v['heldout_count']} readings).", 0))
         trust = doc.get("trust", "not checked")
         flag_table += _map_flag_rows(doc)
         plan_metric, base_metric = _metric(doc)
@@ -372,9 +374,10 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
               "commaware.channel.diagnostics): "
               + (f"built on a flagged map: {', '.join(flagged)}." if flagged else "no plan is built on a flagged map."))
     if val_rows:
-        intro += (" A plan on a measured campaign is also re-made on a map built from a spatially blocked training "
-                  "share of the campaign's readings and its predicted CNR compared with the held-out readings near "
-                  "the positions it uses (table of plans checked against held-out readings).")
+        intro += (" A plan on a measured campaign is also checked against the campaign's own readings: cut into "
+                  "spatially blocked folds, each held out in turn, the plan re-made on a map built from the other "
+                  "folds and that map's predicted CNR compared with the held-out readings near what the plan uses, "
+                  "pooled over the folds (table of plans checked against held-out readings).")
     if skipped:
         intro += f" Skipped (real datasets absent): {', '.join(skipped)}."
     write_section(out_section, "plans", "Plans on measured maps", 7, intro, figs + val_figs,

@@ -16,22 +16,26 @@ $defs:
     type: object
     description: >-
       how a plan on a measured campaign is checked against the campaign's own readings (commaware.plans.validate):
-      re-made on a map built from a spatially blocked training share of each end's readings (same fit method,
-      predictor and planner), its predicted CNR at the positions it uses compared with the held-out readings near
-      them; validated_on_measurements in plan.json. Defaults (set at the stage level, plans.validation): enabled
-      true, train_share 0.8, radius_m null, seed 0
+      each end's readings cut into spatially blocked folds, each fold held out in turn, the plan re-made on a map
+      built from the other folds (same fit method, predictor and planner) and that map's predicted CNR compared
+      with the fold's readings near what the plan uses, pooled over the folds; validated_on_measurements in
+      plan.json. Defaults (set at the stage level, plans.validation): enabled true, folds 5, folds_checked null,
+      radius_m null, seed 0
     properties:
       enabled: {type: boolean, description: "run the check (plans on simulated campaigns are checked on their true field instead)"}
-      train_share:
-        type: number
-        exclusiveMinimum: 0
-        exclusiveMaximum: 1
-        description: "declared share of each link's readings the map is built from; the smaller set is one blocked fold, k = round(1 / min(share, 1 - share)), so the realised share (in plan.json) is close to it"
+      folds:
+        type: integer
+        minimum: 2
+        description: "number k of spatially blocked folds of each link's readings (blocks of three fitted decorrelation distances); each map is built from about 1 - 1/k of them"
+      folds_checked:
+        type: [integer, "null"]
+        minimum: 1
+        description: "how many of the folds are held out in turn (the first ones; at most folds, checked at run time); null: all k; 1: a single split, k times cheaper"
       radius_m:
         type: [number, "null"]
         exclusiveMinimum: 0
-        description: "held-out readings within this horizontal distance (m) of a position are its measured values; null: the larger of 2 m and the map cell"
-      seed: {type: integer, minimum: 0, description: "seed of the blocked split (numpy default_rng([seed, end]), end 0 = tx, 1 = rx)"}
+        description: "held-out readings within this horizontal distance (m) of the plan's path, route or measured hops are compared with it; null: the larger of 2 m and the map cell"
+      seed: {type: integer, minimum: 0, description: "seed of the blocked folds (numpy default_rng([seed, end]), end 0 = tx, 1 = rx)"}
     additionalProperties: false
   plan:
     type: object
@@ -122,7 +126,8 @@ properties:
     allOf: [{$ref: "#/$defs/validation"}]
     properties:
       enabled: {default: true}
-      train_share: {default: 0.8}
+      folds: {default: 5}
+      folds_checked: {default: null}
       radius_m: {default: null}
       seed: {default: 0}
   plans:
