@@ -69,7 +69,8 @@ def validation_row(doc: Mapping[str, Any]) -> list[Any] | None:
         real += f" over {v['realised_folds']} folds"
         if doc["task"] == "collect":
             real += ", path loss and fading fitted on the held-out readings"
-    return [doc["plan"], doc["task"], ", ".join(doc["campaigns"]), _shares(v), _num(v["radius_m"], "g"), used,
+    radius = "n/a (sensor-link distances)" if doc["task"] == "collect" else _num(v["radius_m"], "g")
+    return [doc["plan"], doc["task"], ", ".join(doc["campaigns"]), _shares(v), radius, used,
             f"{v['positions_near']} of {v['positions']}", _num(v["rmse_db"]), _num(v["bias_db"]),
             _num(v["coverage_95"], ".2f"), _outcome(doc["task"], v.get("predicted")), real]
 
