@@ -85,8 +85,10 @@ channel:
     max_link_points: 400
     max_cv_points: 400
     timing_runs: 5
-    # user campaigns (channel.tables) get the same comparison, shown per campaign in the report
+    # user campaigns (channel.tables) get the same comparison, shown per campaign in the report, each link on
+    # at most table_max_points samples (and at most max_link_points / max_cv_points), however large the campaign
     tables: true
+    table_max_points: 1000
   # Large campaigns (fit + 100 x 100 map up to 200,000 samples, 1M-row CSV): a benchmark of the library, not of
   # the dissertation; config/paper.yaml runs it (python -m commaware.channel.large_bench does the same).
   large_benchmark:
@@ -340,6 +342,16 @@ plans:
   # its campaign(s) and runs one chapter's planner. Every parameter not given takes the library's
   # named default (the dissertation's value, see commaware/<chapter>/plan.py), listed in plan.json.
   predictor: prob_plsh
+  # A plan on a measured campaign (no true field) is also checked against the campaign's own readings: cut into
+  # spatially blocked folds, each held out in turn, the plan re-made on a map of the other folds and compared with
+  # the held-out readings near what it uses, pooled over the folds (validated_on_measurements in plan.json;
+  # commaware/plans/validate.py). A plan may override these keys under its own `validation:`.
+  validation:
+    enabled: true
+    folds: 5            # k blocked folds: each map is built from about 4/5 of the readings
+    folds_checked: null # how many folds are held out in turn; null: all k (1: a single split, k times cheaper)
+    radius_m: null      # held-out readings within this distance of the plan, m; null: the larger of 2 m and the map cell
+    seed: 0
   plans:
     example_relay:
       task: relay
@@ -354,6 +366,7 @@ plans:
       path_m: [[2.0, 28.0], [38.0, 28.0], [38.0, 2.0]]
       q_bits_per_hz: 500.0
       t_tot_s: 120.0
+      online: true  # also executed on the campaign's readings along the fences, re-planned as it measures (4.2)
     example_visit:
       task: visit
       description: "a Pioneer visits 7 points of interest of the yard, gathers 50 bits/Hz at each and sends all to ap1 within 300 s"
@@ -362,6 +375,7 @@ plans:
       pois_m: [[33.0, 18.0], [26.0, 26.0], [20.0, 16.0], [14.0, 26.0], [8.0, 20.0], [24.0, 8.0], [36.0, 8.0]]
       q_bits_per_hz: 50.0
       t_tot_s: 300.0
+      online: true  # re-planned after each POI, (5.29) along each sub-route (5.2.2)
     example_visit_20:
       task: visit
       description: >-
@@ -387,6 +401,7 @@ plans:
       path_m: [[10.0, 50.0], [50.0, 50.0], [50.0, 10.0]]
       q_bits_per_hz: 200.0
       t_tot_s: 150.0
+      online: true  # executed on the true field: offline vs re-planned vs hindsight
     danis_relay:
       task: relay
       real: true

@@ -9,6 +9,11 @@ calls the chapter's planner and writes ``plan.json``, a CSV a robot could execut
 ``VISIT_COLUMNS``, ``COLLECT_COLUMNS``) and a figure of the plan on the predicted map.
 ``summarise`` writes the report section.
 
+A plan on a simulated campaign is re-evaluated on the true field (``realised_on_true_field``); a plan on a
+measured one is re-made on the campaign's readings without one blocked fold, fold after fold, and checked
+against each fold's held-out readings (``validated_on_measurements``, :mod:`.validate`); both re-evaluations go
+through :mod:`.realise`.
+
 Every ``plan.json`` copies the fit checks of each map it uses (``map_diagnostics``: per end, the
 campaign, link, fit method, trust and flags of :mod:`commaware.channel.diagnostics`) and says in
 ``trust`` whether any of them is flagged (:func:`plan_trust`).
@@ -25,6 +30,8 @@ import numpy as np
 from .. import io
 from ..channel.maps import ChannelMap, load_map
 from .config import CHAPTER_OF_TASK, plan_campaigns, plan_ends
+from .realise import drive_realised, visit_realised
+from .validate import validate_plan, validation_settings
 
 log = logging.getLogger(__name__)
 
@@ -96,7 +103,6 @@ def _motion(spec, default):
 
 
 def _drive(name, spec, maps, truth):
-    from ..fixed_path.coopt import FixedPathProblem, solution_from_times
     from ..fixed_path.plan import DEFAULT_P_B_TH, DEFAULT_SEGMENT_M, PIONEER_MOTION, plan_drive
 
     plan = plan_drive(maps["tx"], spec["path_m"], float(spec["q_bits_per_hz"]), float(spec["t_tot_s"]),
@@ -112,14 +118,7 @@ def _drive(name, spec, maps, truth):
         tm = truth["tx"]
         e_true = np.array([float(np.mean(1.0 / np.exp(_A * tm.sample(a + ((np.arange(8) + 0.5) / 8)[:, None] * (b - a))[0])))
                            for a, b in zip(plan.starts_m, plan.ends_m)])
-        tp = FixedPathProblem(plan.problem.d_m, e_true, plan.problem.q_bits_per_hz, plan.problem.t_tot_s,
-                              plan.problem.motion, plan.problem.p_b_th)
-        realised = {}
-        for label, s in (("plan", plan.solution), ("no planning (4.3)", plan.no_planning),
-                         ("separate optimization (4.3)", plan.separate)):
-            r = solution_from_times(tp, s.rate, s.t_mo_s, s.t_st_s, method="realised on the true field")
-            realised[label] = {"comm_j": float(r.e_comm_j.sum()), "motion_j": float(r.e_motion_j.sum()),
-                               "total_j": r.total_energy_j}
+        realised = drive_realised(plan, e_true, "realised on the true field")
     return res, plan.table(), plan.status, plan.gap, plan.energies(), baselines, plan.defaults, realised, plan
 
 
@@ -146,12 +145,7 @@ def _visit(name, spec, maps, truth):
     if truth.get("tx") is not None:
         r = plan.route
         mid = np.column_stack([0.5 * (r["x0_m"] + r["x1_m"]), 0.5 * (r["y0_m"] + r["y1_m"])])
-        e_true = 1.0 / np.exp(_A * truth["tx"].sample(mid)[0])
-        scale = np.where(r["einv_w"] > 0, e_true / r["einv_w"], 0.0)
-        # the comm energy of each sub-route scales with its E{1/Υ} (2.9): same times, same rates
-        comm_true = float(np.sum(np.asarray(r["e_comm_j"]) * scale))
-        realised = {"plan": {"comm_j": comm_true, "motion_j": plan.motion_energy_j,
-                             "total_j": comm_true + plan.motion_energy_j}}
+        realised = visit_realised(plan, 1.0 / np.exp(_A * truth["tx"].sample(mid)[0]))
     return res, plan.table(), plan.status, plan.gap, energies, baselines, plan.defaults, realised, plan
 
 
@@ -255,12 +249,28 @@ def _figure(path, name, spec, maps, res, table) -> None:
 
 # ----------------------------------------------------------------------------- steps
 def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
-             inputs: Mapping[str, Mapping[str, str]], predictor: str = "prob_plsh") -> None:
-    """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none)."""
+             inputs: Mapping[str, Mapping[str, str]], predictor: str = "prob_plsh",
+             validation: Mapping[str, Any] | None = None, max_samples: int | None = None) -> None:
+    """Run one plan and write ``plan.json``, the CSV and the figure (all atomically, all or none).
+
+    ``inputs``: campaign -> {"fit", "npz", "meta", "truth" (simulated), "csv" (the readings)}. On a measured
+    campaign the plan is also re-made without each blocked fold of its readings and checked against that fold
+    (``validated_on_measurements``, :mod:`.validate`; ``online: true``: also executed on the revealed channel and re-planned, :mod:`.online`; ``validation``: the stage's ``plans.validation``,
+    ``max_samples``: the channel stage's ``channel.predict.max_samples``)."""
+    from .online import check_online, online_block
+
     task = spec["task"]
+    settings = validation_settings(plan, validation, spec)
+    check_online(plan, spec, inputs)
     maps = build_maps(plan, spec, inputs, predictor)
     truth = {k: _truth_map(inputs[c], maps[k]) for k, c, _ in plan_ends(spec)}
-    res, csv, status, gap, energies, baselines, defaults, realised, _ = _TASK_FN[task](plan, spec, maps, truth)
+    res, csv, status, gap, energies, baselines, defaults, realised, obj = _TASK_FN[task](plan, spec, maps, truth)
+    online = online_block(plan, spec, maps, truth, inputs, obj)  # None unless the plan is online (drive, visit)
+    validated = None
+    if all(t is None for t in truth.values()):  # measured: check the plan against held-out readings
+        validated = validate_plan(plan, spec, maps, inputs, settings, predictor, max_samples,
+                                  build=lambda inp: build_maps(plan, spec, inp, predictor),
+                                  plan_on=lambda m: _TASK_FN[task](plan, spec, m, {})[-1])
     log.info("plan %s (%s): status %s, gap %s, %s", plan, task, status, gap, energies)
     trust = plan_trust(maps)
     if trust != "ok":
@@ -270,7 +280,7 @@ def run_plan(out_json, out_csv, out_fig, plan: str, spec: Mapping[str, Any],
            "trust": trust, "map_diagnostics": {k: m.fit_checks() for k, m in sorted(maps.items())},
            "defaults_used": defaults, "status": status, "gap": gap, "energies": energies, "baselines": baselines,
            "realised_on_true_field": realised, "realised_note": _realised_note(task, truth, realised),
-           "plan_result": res}
+           "validated_on_measurements": validated, "online": online, "plan_result": res}
     # everything is computed before the first write; the three writes are atomic each
     import tempfile
 
@@ -289,7 +299,8 @@ def _realised_note(task, truth, realised) -> str:
     if realised is not None:
         return "the plan's schedule re-evaluated with the true CNR (results/channel/truth/) in place of the prediction"
     if not any(t is not None for t in truth.values()):
-        return "measured campaign: no true field to evaluate on"
+        return ("measured campaign: no true field to evaluate on (see validated_on_measurements: the plan re-made "
+                "without each blocked fold of the readings and checked against that fold's readings)")
     if task == "relay":
         return "not evaluated: a relay needs both ends' true fields, and a simulated campaign has one transmitter"
     return "not evaluated: the sensors' links of ch. 6 are not mapped by the campaign (only its fitted parameters are used)"
@@ -308,14 +319,30 @@ def _metric(doc) -> tuple[str, str]:
     return (f"{tot:.4g} J (comm {doc['energies']['comm_j']:.4g} J, motion {doc['energies']['motion_j']:.4g} J)", base)
 
 
-def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], skipped: Sequence[str] = ()) -> None:
-    """The report section "Plans on measured maps": one figure and one table row per plan."""
+def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], skipped: Sequence[str] = (),
+              validation_figures: Sequence[str] = ()) -> None:
+    """The report section "Plans on measured maps": one figure and one table row per plan, the table of the
+    plans checked against held-out readings and their figures (``validation_figures``: ``validation.png`` beside
+    a drive or visit plan's ``plan.json``)."""
+    from pathlib import Path
+
     from ..channel.diagnostics import N_PL_MAX, N_PL_MIN
     from ..report import assumption, figure, table, write_section
+    from .validate_report import VALIDATION_COLUMNS, VALIDATION_TABLE_CAPTION, validation_row
+    from .online import online_cell
 
-    rows, figs, assumptions, flag_table = [], [], [], []
+    rows, figs, assumptions, flag_table, val_rows, val_figs = [], [], [], [], [], []
+    val_fig_of = {Path(f).parent: f for f in validation_figures}
     for path, fig in zip(plan_jsons, figures, strict=True):
         doc = io.read_json(path)
+        val_rows += [r for r in [validation_row(doc)] if r is not None]
+        if Path(path).parent in val_fig_of:
+            v = doc["validated_on_measurements"]
+            val_figs.append(figure(val_fig_of[Path(path).parent], f"Plan {doc['plan']} ({doc['task']}) re-made on "
+                                   f"the readings of {', '.join(doc['campaigns'])} without one blocked fold, for each "
+                                   f"of {v['folds_checked']} folds: the predicted CNR (95 % interval) at every "
+                                   f"held-out reading within {v['radius_m']:g} m of the route, and the reading "
+                                   f"({v['status']}; {v['heldout_count']} readings).", 0))
         trust = doc.get("trust", "not checked")
         flag_table += _map_flag_rows(doc)
         plan_metric, base_metric = _metric(doc)
@@ -323,7 +350,8 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
         real_txt = "" if not real else "; ".join(f"{k}: {v['total_j']:.4g} J" for k, v in real.items())
         gap = doc["gap"]
         rows.append([doc["plan"], doc["task"], ", ".join(doc["campaigns"]), trust, doc["status"],
-                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a"])
+                     "n/a" if gap is None else f"{gap:.2g}", plan_metric, base_metric, real_txt or "n/a",
+                     online_cell(doc)])
         warn = "" if trust == "ok" else f" Map fit {trust} (see the table of map fit flags)."
         figs.append(figure(fig, f"Plan {doc['plan']} ({doc['task']}, ch. "
                                 f"{ {'relay': 3, 'drive': 4, 'visit': 5, 'collect': 6}[doc['task']] }) on "
@@ -337,24 +365,34 @@ def summarise(out_section, plan_jsons: Sequence[str], figures: Sequence[str], sk
              "window search of 3.3.3), drive (ch. 4, (4.2)), visit (ch. 5, (5.26): the exact fast path for few "
              "POIs, a local search over visiting orders with a certified lower bound for many, (5.1) without POIs), "
              "collect (ch. 6, Algorithms 1-2). Energies are predicted; for simulated campaigns the schedule "
-             "is also evaluated on the true field.")
+             "is also evaluated on the true field. A plan marked online is also executed on the channel revealed "
+             "along its way (the true field, or the campaign's readings near the robot, else the prediction): as "
+             "planned (offline), re-planned as the map is conditioned on what the robot measured (online: (4.2) "
+             "re-solved per sub-trajectory with Lemma 18's stop, or the fixed-order LP of (5.26) per POI with "
+             "(5.29) per chunk), and planned knowing that channel in advance (hindsight, a lower bound).")
     flagged = [r[0] for r in rows if str(r[3]).startswith("flagged")]
     intro += (" Each plan also carries the fit checks of its maps (map_diagnostics in plan.json; "
               "commaware.channel.diagnostics): "
               + (f"built on a flagged map: {', '.join(flagged)}." if flagged else "no plan is built on a flagged map."))
+    if val_rows:
+        intro += (" A plan on a measured campaign is also checked against the campaign's own readings: cut into "
+                  "spatially blocked folds, each held out in turn, the plan re-made on a map built from the other "
+                  "folds and that map's predicted CNR compared with the held-out readings near what the plan uses, "
+                  "pooled over the folds (table of plans checked against held-out readings).")
     if skipped:
         intro += f" Skipped (real datasets absent): {', '.join(skipped)}."
-    write_section(out_section, "plans", "Plans on measured maps", 7, intro, figs,
+    write_section(out_section, "plans", "Plans on measured maps", 7, intro, figs + val_figs,
                   [table("Plans: whether the fit of their map(s) is trusted (map fit: ok, or flagged with the flag "
                          "codes), solver status, gap and energy against the chapter's baselines",
                          ["plan", "task", "campaigns", "map fit", "status", "gap", "plan", "baselines",
-                          "realised (true field)"], rows),
+                          "realised (true field)", "online: offline / online / hindsight (revealed channel)"], rows),
                    table("Map fit flags per plan: the checks of the fit each map's parameters come from (n_PL in "
                          f"[{N_PL_MIN:g}, {N_PL_MAX:g}], n_PL identified by the samples' distances, β between the "
                          "sample spacing and extent, ξ² and ρ² plausible), copied from "
                          "results/channel/fit/<campaign>.json",
                          ["plan", "end", "campaign", "link", "fit", "severity", "flag", "value", "plausible range",
-                          "meaning"], flag_table)], assumptions)
+                          "meaning"], flag_table)]
+                  + ([table(VALIDATION_TABLE_CAPTION, VALIDATION_COLUMNS, val_rows)] if val_rows else []), assumptions)
 
 
 def _map_flag_rows(doc: Mapping[str, Any]) -> list[list[Any]]:
