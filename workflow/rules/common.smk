@@ -14,7 +14,7 @@ TIMING_THREADS = 2
 
 
 def code_of(script):
-    """The code input of a rule that runs ``workflow/scripts/<script>``: the import closure of the commaware
+    """The code input of a step that runs ``workflow/scripts/<script>``: the import closure of the commaware
     modules the script imports (imports inside functions and the packages' ``__init__`` included) and the data
     files in their directories, read from the sources with ``ast`` (``commaware.codegraph``). An edited module
     reruns exactly the rules whose closure holds it."""
