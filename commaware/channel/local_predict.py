@@ -49,7 +49,8 @@ import functools
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .fit_base import design_matrix, link_distances
+from .fit_base import D_MIN_M, design_matrix, link_distances
+from .kernels import link_design
 from .predict import (PREDICTORS, Prediction, _check_params, _exp_cov, _lift_points, _phi_cholesky,
                       _small_sample_factor_cached, _tri_solve)
 from .spectral_reml import _spatial_blocks
@@ -204,7 +205,8 @@ class LocalPredictor:
         n = pts.shape[0]
         p = self.params
         chi2 = p.xi2_db + p.rho2_db
-        hmat = design_matrix(link_distances(pts, self.q_b))
+        # the exact predictor's compiled design (predict.py), so that the path-loss predictors agree to the bit
+        hmat = link_design(pts, self.q_b, D_MIN_M)
         mean = hmat @ np.array([p.alpha_db, p.n_pl])
         if predictor == "det_pl":
             return Prediction(mean, np.zeros(n), predictor)
