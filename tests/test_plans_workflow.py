@@ -90,8 +90,8 @@ def test_every_default_plan_runs(workdir):
         v = doc["validated_on_measurements"]
         assert v["folds"] == v["folds_checked"] == 5 and v["positions"] == v["positions_near"] + v["left_out"] >= 1, plan
         assert v["heldout_count"] == len(v["points"]) and len(v["per_fold"]) == 5, plan
-        assert (workdir / "results" / "plans" / plan / "validation.png").is_file() == (plan in ("example_drive",
-                                                                                                  "example_visit"))
+        assert (workdir / "results" / "plans" / plan / "validation.png").is_file() == (
+            ("plans_validation_figure", f"plan={plan}") in ROUTE_CHECKED)
     assert not (workdir / "results" / "plans" / "danis_relay").exists()  # real data off: skipped, no error
     section = json.loads((workdir / "results" / "report" / "plans.json").read_text())
     assert section["title"] == "Plans on measured maps" and len(section["figures"]) == 6 + 3
