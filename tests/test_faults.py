@@ -36,7 +36,7 @@ pytestmark = pytest.mark.workflow
 WALL_TIME_FILES = {
     "reports/index.html": "names the run's folder (the absent real-data folder <workdir>/../shared)",
     "reports/pages/channel.html": "the section tables repeat predict_s / fit_s, and the provenance panels show "
-                                  "the content hashes of inputs that carry wall times (the fits, the section)",
+                                  "the content hashes of inputs that carry wall times (the section)",
     "reports/pages/performance.html": "tabulates each job's benchmark wall time and memory and says when the "
                                       "report was generated",
     "reports/pages/provenance.json": "content hashes of inputs that carry wall times",
@@ -44,13 +44,9 @@ WALL_TIME_FILES = {
     "reports/pages/tables/channel/table-4.csv": "per user campaign: median times and speed ratios of the "
                                                 "declared method against gstools",
     "results/channel/quality/table_example.csv": "columns fit_s / predict_s / total_s of each hold-out fold",
-    "results/channel/fit/example.json": "fit_s and diagnostics.time_s: wall time of each fit",
-    "results/channel/fit/sim_downtown.json": "fit_s and diagnostics.time_s: wall time of each fit",
-    "results/channel/fit/sim_fig38.json": "fit_s and diagnostics.time_s: wall time of each fit",
     "results/channel/quality/sim_sim_downtown.csv": "column predict_s: wall time of each prediction",
     "results/channel/quality/sim_sim_fig38.csv": "column predict_s: wall time of each prediction",
-    "results/channel/recovery.csv": "column fit_s: wall time of each recovery fit",
-    "results/report/channel.json": "the quality and recovery tables carry predict_s / fit_s",
+    "results/report/channel.json": "the quality tables carry predict_s / fit_s",
 }
 
 

@@ -183,11 +183,12 @@ def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
                 log.warning("%s/%s: %s fit failed: %s", campaign, link_id, method, exc)
                 entry[method] = {"ok": False, "error": str(exc)}
                 continue
+            # wall times go to the log and the rule's benchmark, not into the artifact (determinism)
+            log.info("%s/%s: %s fit in %.3f s", campaign, link_id, method, time.perf_counter() - t0)
             entry[method] = {
                 "ok": True,
                 "params": fit.params.as_dict(),
-                "diagnostics": fit.diagnostics,
-                "fit_s": time.perf_counter() - t0,
+                "diagnostics": {k: v for k, v in fit.diagnostics.items() if k != "time_s"},
                 "n_pl_se": design.n_pl_se(math.sqrt(max(fit.params.chi2_db, 0.0))),
                 "fit_flags": [f.as_dict() for f in fit_diagnostics(samples, fit.params, design)],
             }
@@ -439,11 +440,9 @@ def recovery_study(out_csv, designs: Sequence[Mapping[str, Any]], seeds: int) ->
             log.info("recovery: design %s, seed %d/%d: %d samples, SE(n_PL) %.3f", names[k], seed + 1, seeds,
                      samples.m, se)
             for method, fitter in (("lemma1", fit_lemma1), ("ml", fit_ml)):
-                t0 = time.perf_counter()
                 est = fitter(samples).params
                 rows.append({"design": names[k], "claim": k == 0, "seed": seed, "method": method,
                              "n_samples": samples.m, "se_n_pl": se,
-                             "fit_s": time.perf_counter() - t0,
                              **{f"true_{key}": v for key, v in true.as_dict().items()},
                              **{f"est_{key}": v for key, v in est.as_dict().items()}})
     io.write_csv(out_csv, pd.DataFrame(rows))
