@@ -374,10 +374,11 @@ def go_draw_step(out_json, draw, seed, go, rates=(0, 2, 4, 6, 8), p_b_th=1e-6, c
             red = solve_final_route_milp(p, reduced=True)
             checks.append({"q_norm": q, "exact_j": ex.energy_j, "full_j": full.energy_j, "reduced_j": red.energy_j,
                            "full_status": full.status, "reduced_status": red.status, "full_gap": full.gap,
-                           "full_time_s": full.solve_time_s, "reduced_time_s": red.solve_time_s,
-                           "exact_time_s": ex.solve_time_s, "final_index": [ex.final_index, full.final_index,
-                                                                            red.final_index],
+                           "final_index": [ex.final_index, full.final_index, red.final_index],
                            "t4_full": theorem4_violations(p, full, tol=1e-5), "t4_exact": theorem4_violations(p, ex)})
+            # solve times go to the log (the job's benchmark times the whole draw), not into the artifact
+            log.info("MILP check at Q %g: exact %.4f s, full MILP %.3f s, reduced MILP %.3f s", q, ex.solve_time_s,
+                     full.solve_time_s, red.solve_time_s)
         out["milp_checks"] = checks
     write_json(out_json, out)
 
