@@ -186,10 +186,55 @@ def solve_coopt_checked(problem: FixedPathProblem, verbose: bool = False) -> tup
 def plan_drive(channel_map: ChannelMap, path_m, q_bits_per_hz: float, t_tot_s: float, *,
                motion: MotionParams = PIONEER_MOTION, p_b_th: float = DEFAULT_P_B_TH,
                segment_m: float = DEFAULT_SEGMENT_M, what: str = "drive", verbose: bool = False) -> DrivePlan:
-    """Solve (4.2) along ``path_m`` (k >= 2 vertices, m, inside the map) to send ``q_bits_per_hz``
-    (Q_tot/B, bits/Hz) within ``t_tot_s``. Raises ValueError (naming ``what`` and the key) for a
-    polyline of fewer than two points, a point outside the map, Q <= 0, or T below D/v_max.
-    ``verbose``: the solver's (Clarabel's) log on the console (default: silent)."""
+    """Solve the fixed-path co-optimisation (4.2) along ``path_m`` on a predicted channel map.
+
+    The path is cut into sub-trajectories of ``segment_m``; each gets the predicted E{1/Υ} (2.13)
+    of ``channel_map`` averaged along it, and (4.2) is solved by :func:`solve_coopt_checked`
+    (exponential-cone program cross-checked by the KKT conditions (4.3)). The two baselines of
+    4.3 (no planning, separate optimisation) are computed on the same instance.
+
+    Parameters
+    ----------
+    channel_map : ChannelMap
+        Predicted CNR map (dB re 1/W, Lemma 2) of the base station the robot sends to.
+    path_m : array_like, shape (k, 2)
+        Polyline of k >= 2 vertices (x, y), m, every vertex inside ``channel_map``'s extent.
+    q_bits_per_hz : float
+        Data to send, Q_tot/B, bits/Hz (> 0), constraint of (4.1).
+    t_tot_s : float
+        Deadline T, s; must be >= D/v_max (footnote 2 of ch. 4), D the path length.
+    motion : MotionParams, default PIONEER_MOTION
+        Motion model (2.25): PIONEER_MOTION = κ1 = 0, κ2 = 7.4 W s/m, κ4 = 0.29 W,
+        v_max = 1 m/s, the Pioneer 3DX parameters of 5.3 (after [86]).
+    p_b_th : float, default DEFAULT_P_B_TH = 1e-6
+        Target BER p_b,th of (2.7); not given in 4.3, 1e-6 is this project's
+        chapter-4 configuration (see the constant).
+    segment_m : float, default DEFAULT_SEGMENT_M = 10 m
+        Sub-trajectory length, m (> 0); 4.3 cuts its 240 m path into 10 m pieces.
+    what : str, default "drive"
+        Name used in error messages.
+    verbose : bool, default False
+        Print the solver's (Clarabel's) log on the console.
+
+    Returns
+    -------
+    DrivePlan
+        Sub-trajectories ``starts_m``/``ends_m`` (N, 2), m; ``einv_w`` (N,), W; the (4.2)
+        ``problem`` and optimal ``solution`` (times s, rates bits/s/Hz, energies J); the
+        ``no_planning`` and ``separate`` baselines; solver ``status``; ``gap`` the relative
+        difference of the conic and KKT optimal values (None if the KKT solver failed);
+        ``defaults`` the motion, p_b_th and segment_m used.
+
+    Raises
+    ------
+    ValueError
+        Naming ``what`` and the key: ``q_bits_per_hz`` not finite or <= 0; ``path_m`` with fewer
+        than two points, non-finite positions or zero length; ``segment_m`` not a positive length;
+        ``t_tot_s`` below D/v_max; ``p_b_th`` outside (0, 0.2) (checked by
+        :func:`commaware.comm.k_coefficient`); ``motion`` not a MotionParams.
+    ChannelError
+        (a ValueError) a ``path_m`` vertex or sample point outside ``channel_map``'s extent.
+    """
     if not (np.isfinite(q_bits_per_hz) and q_bits_per_hz > 0):
         raise ValueError(f"{what}: q_bits_per_hz must be > 0, got {q_bits_per_hz!r}")
     starts, ends = split_polyline(path_m, segment_m, f"{what}: path_m")
