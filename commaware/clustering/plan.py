@@ -165,20 +165,47 @@ def plan_collect(channel_map: ChannelMap, sensors_m, *, extent_m=None, rate_bits
         Sensor positions, m; every one inside ``extent_m``.
     extent_m : sequence of 4 floats, optional
         The operating area (x0, x1, y0, y1), m; default the map's extent.
-    rate_bits, p_b_th, bandwidth_hz, sensing_rate_bps, t_tot_s, varpi : float
-        R (bits/s/Hz), target BER, B (Hz), rho (bit/s per sensor), T_tot (s) and the motion weight of (6.3);
-        m rho must stay below B R (6.2).
-    kappa : sequence of 4 floats
-        kappa1..kappa4 of the motion model (2.17).
-    tour_method, max_iter, depth :
-        Algorithm 2's tour update, its iteration limit and the curve depth (:func:`algorithm2`).
-    what : str
+    rate_bits : float, default DEFAULTS_6_6["rate_bits"] = 2 bits/s/Hz
+        Spectral efficiency R of every upload, bits/s/Hz (> 0); 6.6.
+    p_b_th : float, default DEFAULTS_6_6["p_b_th"] = 1e-6
+        Target BER p_b,th of (2.7), in (0, 0.2); 6.6.
+    bandwidth_hz : float, default DEFAULTS_6_6["bandwidth_hz"] = 5e8 Hz
+        Channel bandwidth B, Hz (> 0); 6.6.
+    sensing_rate_bps : float, default DEFAULTS_6_6["sensing_rate_bps"] = 8e5 bit/s
+        Sensing rate rho of each sensor, bit/s (> 0); 6.6. m rho must stay below B R (6.2).
+    t_tot_s : float, default DEFAULTS_6_6["t_tot_s"] = 3600 s
+        Period T_tot, s (> 0); 6.6.
+    varpi : float, default DEFAULTS_6_6["varpi"] = 0.1
+        Weight ϖ of the motion energy in the cost (6.3) (> 0); 6.6.
+    kappa : sequence of 4 floats, default DEFAULTS_6_6["kappa"] = (0.77, 10.1, 5.47, 4.24)
+        κ1..κ4 of the motion model (2.17) (units of :class:`commaware.motion.MotionParams`;
+        each finite and >= 0), the values of 6.6 after [85].
+    tour_method : str, default DEFAULTS_6_6["tour_method"] = "sfc_2opt"
+        Algorithm 2's tour update, one of "sfc", "sfc_2opt", "keep" (:func:`algorithm2`; ours).
+    max_iter : int, default DEFAULTS_6_6["max_iter"] = 30
+        Iteration limit of Algorithm 2 (ours).
+    depth : int, default DEFAULTS_6_6["depth"] = 40
+        Depth of the space-filling curve of Algorithm 1/2 (ours).
+    what : str, default "collect"
         Prefix of every error message (the workflow passes "plan '<name>'").
 
     Returns
     -------
     CollectPlan
-        The refined plan, Algorithm 1's, and the no-clustering and visit-every-sensor baselines.
+        The refined plan (Algorithm 2, or the single stop (6.21) when cheaper), Algorithm 1's plan,
+        and the no-clustering and visit-every-sensor baselines; energies in J, positions in m,
+        with ``status`` ("converged" or "iteration limit"), the number of stops outside the
+        extent, and the ``defaults`` used.
+
+    Raises
+    ------
+    ValueError
+        Prefixed by ``what``: ``sensors_m`` not an (m >= 1, 2) array; ``extent_m`` without
+        x1 > x0 and y1 > y0; a sensor outside the extent; m rho >= B R (6.2); a parameter
+        rejected by :class:`ClusteringParams` (n_PL, R, B, rho, T_tot or ϖ not finite and > 0,
+        chi^2_dB negative, alpha_PL,dB not finite, p_b_th outside (0, 0.2)); a κ negative or not
+        finite (:class:`commaware.motion.MotionParams`); ``tour_method`` unknown
+        (:func:`algorithm2`, not prefixed).
 
     Notes
     -----
