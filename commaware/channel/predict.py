@@ -252,8 +252,27 @@ class ChannelPredictor:
     def from_samples(cls, samples: LinkSamples, params: ChannelParams) -> "ChannelPredictor":
         """Factorise Φ = ξ² exp(-D_Q/β) + ρ² I (one Cholesky, O(m³)) and solve Φ w = Y - H_Q θ_PL.
 
-        Raises ChannelError naming the link if Φ is not positive definite (e.g. duplicate sample
-        positions with ρ² = 0) or the parameters are invalid.
+        Parameters
+        ----------
+        samples : LinkSamples
+            The m >= 1 measurements of the link (positions m, CNR dB) to condition on.
+        params : ChannelParams
+            Channel parameters θ_PL = (α_PL,dB, n_PL), ξ² (dB²), β (m), ρ² (dB²) of (2.1), in
+            the unit of ``samples``.
+
+        Returns
+        -------
+        ChannelPredictor
+            The factorised Lemma 2 predictor of the link.
+
+        Raises
+        ------
+        TypeError
+            ``samples`` not a LinkSamples or ``params`` not a ChannelParams.
+        ChannelError
+            (a ValueError) naming the link: a parameter not finite, ξ² or ρ² negative, β <= 0;
+            no samples; ξ² = ρ² = 0; Φ not positive definite (e.g. duplicate sample positions
+            with ρ² = 0).
         """
         if not isinstance(samples, LinkSamples):
             raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
@@ -379,11 +398,40 @@ class ChannelPredictor:
     ) -> Prediction:
         """Predicted mean and variance of the CNR at ``points`` (n, d) by ``predictor``.
 
-        Lemma 2 (2.2)-(2.3) for "prob_plsh"; see the module table for the others and the
-        module docstring for REFINED_PREDICTORS.  Vectorised over blocks of ``chunk_size``
-        points (memory O(chunk_size x m)); the variance χ² - ||L⁻¹Ψ||² is clipped at 0 against
-        round-off (before the drift term and the t scaling are added).  2-D points with 3-D
-        samples need ``z_m``.
+        Lemma 2 (2.2)-(2.3) for "prob_plsh"; see the module table for the others ((3.1)-(3.8))
+        and the module docstring for REFINED_PREDICTORS.  Vectorised over blocks of
+        ``chunk_size`` points (memory O(chunk_size x m)); the variance χ² - ||L⁻¹Ψ||² is clipped
+        at 0 against round-off (before the drift term and the t scaling are added).
+
+        Parameters
+        ----------
+        points : array_like, shape (n, d)
+            Prediction positions, m, of the samples' dimension d (2-D points with 3-D samples
+            are lifted to the plane z = ``z_m``).
+        predictor : str, default "prob_plsh"
+            One of ``ALL_PREDICTORS``: "det_pl" (3.1)-(3.2), "prob_pl" (3.3)-(3.4), "det_plsh"
+            (3.5)-(3.6), "prob_plsh" (3.7)-(3.8) = Lemma 2, or a refined predictor
+            ("prob_plsh_uk", "prob_plsh_ukt", "prob_plsh_cq"; not in the dissertation).
+        z_m : float, optional
+            Height of 2-D ``points``, m; required when the samples are 3-D, refused otherwise.
+        chunk_size : int, default DEFAULT_CHUNK = 2048
+            Points handled per block (memory O(chunk_size x m); ours).
+
+        Returns
+        -------
+        Prediction
+            ``mean_db`` (n,) predicted mean CNR Ῡ_dB, dB (in the unit of the samples, e.g. dB
+            re 1/mW for a campaign); ``var_db`` (n,) variance σ²_dB, dB² (>= 0); ``predictor``.
+
+        Raises
+        ------
+        ValueError
+            ``predictor`` not in ``ALL_PREDICTORS``; ``chunk_size`` not a positive integer.
+        ChannelError
+            (a ValueError) ``points`` not an (n, d) array of finite positions of the samples'
+            dimension, ``z_m`` missing, misplaced or not finite; for a refined predictor,
+            H_Qᵀ Φ⁻¹ H_Q singular (e.g. all samples at one distance), too few samples for the
+            t factor (m <= 2), or non-positive leave-one-out variances ("prob_plsh_cq").
         """
         if predictor not in ALL_PREDICTORS:
             raise ValueError(f"predictor: expected one of {ALL_PREDICTORS}, got {predictor!r}")
