@@ -41,7 +41,23 @@ _A = math.log(10.0) / 10.0
 
 
 def cnr_offset_db(unit: str) -> float:
-    """dB to add to a CNR given in ``unit`` ("1/mW" or "1/W") to express it in 1/W."""
+    """dB to add to a CNR given in ``unit`` ("1/mW" or "1/W") to express it in 1/W.
+
+    Parameters
+    ----------
+    unit : str
+        "1/mW" or "1/W" (the keys of ``UNITS``).
+
+    Returns
+    -------
+    float
+        The offset, dB: ``MW_TO_W_DB`` = 30 dB for "1/mW" (Υ_W = 1000 Υ_mW), 0 for "1/W".
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) ``unit`` not a key of ``UNITS``.
+    """
     if unit not in UNITS:
         raise ChannelError(f"unit: the CNR unit must be one of {sorted(UNITS)}, got {unit!r}")
     return UNITS[unit]
@@ -65,6 +81,14 @@ class ChannelMap:
         a tuple of :class:`FitFlag` (empty: none found); None: not checked (a map built from bare arrays,
         or a fit artifact written before the checks existed).
     fit_method: the estimator ``params`` come from ("lemma1", "ml", "fast"; "" if unknown).
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) at construction, naming the map: an axis with fewer than 2 finite, strictly
+        increasing coordinates; ``mean_db``/``var_db`` not both (ny, nx); non-finite values; a
+        variance below -1e-9 dB² (smaller negatives are clipped to 0); ``tx_m`` not a finite 2-D
+        position; ``source_unit`` not in ``UNITS``; ``fit_flags`` holding a non-FitFlag.
     """
 
     x_m: np.ndarray
@@ -116,14 +140,63 @@ class ChannelMap:
     @classmethod
     def from_db(cls, x_m, y_m, mean_db, var_db, tx_m, params: ChannelParams, *, unit: str,
                 **meta: Any) -> "ChannelMap":
-        """A map from a CNR mean (dB) in ``unit`` ("1/mW": a campaign's rssi − tx_power − noise;
-        "1/W") and its variance; the mean and ``params.alpha_db`` are converted to 1/W here, once."""
+        """A map from a CNR mean (dB) in ``unit`` and its variance, converted to 1/W here, once.
+
+        Parameters
+        ----------
+        x_m, y_m : array_like, shapes (nx,), (ny,)
+            Grid axes, m (>= 2 finite, strictly increasing coordinates each).
+        mean_db : array_like, shape (ny, nx)
+            Predicted mean CNR Ῡ_dB (Lemma 2, (2.2)), dB re ``unit``.
+        var_db : array_like, shape (ny, nx)
+            Prediction variance σ²_dB ((2.3)), dB² (>= 0).
+        tx_m : array_like, shape (2,) or (3,)
+            Transmitter position q_b, m (the first two coordinates are kept).
+        params : ChannelParams
+            Fitted parameters of the link, ``alpha_db`` in dB re ``unit``.
+        unit : {"1/mW", "1/W"}
+            Unit of ``mean_db`` and ``params.alpha_db`` ("1/mW": a campaign's
+            rssi − tx_power − noise); "1/mW" adds ``MW_TO_W_DB`` = 30 dB.
+        **meta
+            Other :class:`ChannelMap` fields (campaign, tx_id, predictor, tx_power_dbm,
+            fit_flags, fit_method).
+
+        Returns
+        -------
+        ChannelMap
+            The map in dB re 1/W, ``source_unit`` = ``unit``.
+
+        Raises
+        ------
+        ChannelError
+            (a ValueError) ``unit`` not in ``UNITS``, or any check of :class:`ChannelMap`.
+        """
         off = cnr_offset_db(unit)
         p = dataclasses.replace(params, alpha_db=float(params.alpha_db) + off)
         return cls(x_m, y_m, np.asarray(mean_db, dtype=float) + off, var_db, tx_m, p, source_unit=unit, **meta)
 
     def shifted(self, offset_db: float, note: str = "") -> "ChannelMap":
-        """The same map with every CNR raised by ``offset_db`` (e.g. a corrected noise floor)."""
+        """The same map with every CNR raised by ``offset_db`` (e.g. a corrected noise floor).
+
+        Parameters
+        ----------
+        offset_db : float
+            Added to ``mean_db`` and ``params.alpha_db``, dB.
+        note : str, optional
+            Unused (kept for callers that describe the shift).
+
+        Returns
+        -------
+        ChannelMap
+            A new map; the variance, grid and metadata are unchanged.
+
+        Raises
+        ------
+        ChannelError
+            (a ValueError) the shifted mean is not finite (the :class:`ChannelMap` checks).
+        TypeError, ValueError
+            ``offset_db`` not convertible to float.
+        """
         p = dataclasses.replace(self.params, alpha_db=self.params.alpha_db + float(offset_db))
         return dataclasses.replace(self, mean_db=self.mean_db + float(offset_db), params=p)
 
@@ -154,14 +227,51 @@ class ChannelMap:
         return np.column_stack([X.ravel(), Y.ravel()])
 
     def contains(self, points, tol_m: float = 1e-9) -> np.ndarray:
-        """Whether each point (n, 2) lies inside the map's extent."""
+        """Whether each point lies inside the map's extent.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2) or (2,)
+            Positions (x, y), m.
+        tol_m : float, default 1e-9
+            Tolerance on the extent's edges, m.
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (n,)
+            True where x_min - tol <= x <= x_max + tol and likewise for y (NaN: False).
+
+        Raises
+        ------
+        ValueError
+            ``points`` not convertible to a float array; IndexError if it has fewer than two columns.
+        """
         p = np.atleast_2d(np.asarray(points, dtype=float))
         x0, x1, y0, y1 = self.extent_m
         return ((p[:, 0] >= x0 - tol_m) & (p[:, 0] <= x1 + tol_m) & (p[:, 1] >= y0 - tol_m)
                 & (p[:, 1] <= y1 + tol_m))
 
     def check_inside(self, points, what: str = "point") -> np.ndarray:
-        """``points`` as an (n, 2) array; ValueError naming the first one outside the extent."""
+        """``points`` as an (n, 2) array, checked to lie inside the map's extent.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2) or (2,)
+            Positions (x, y), m.
+        what : str, default "point"
+            Name used in error messages.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 2)
+            The points as floats, m.
+
+        Raises
+        ------
+        ChannelError
+            (a ValueError) naming ``what``: not finite (x, y) positions, or the first point
+            outside the extent (tolerance 1e-9 m), with the extent in the message.
+        """
         p = np.atleast_2d(np.asarray(points, dtype=float))
         if p.ndim != 2 or p.shape[1] != 2 or not np.all(np.isfinite(p)):
             raise ChannelError(f"{what}: expected finite (x, y) positions in m, got {np.asarray(points).tolist()}")
@@ -183,12 +293,50 @@ class ChannelMap:
                 + (1 - tx) * ty * arr[iy + 1, ix] + tx * ty * arr[iy + 1, ix + 1])
 
     def sample(self, points, what: str = "point") -> tuple[np.ndarray, np.ndarray]:
-        """(mean_db (n,), var_db (n,)) at ``points`` (n, 2), bilinear in the grid cells (dB re 1/W)."""
+        """Predicted mean and variance at ``points``, bilinear in the grid cells.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2) or (2,)
+            Positions (x, y), m, inside the extent.
+        what : str, default "point"
+            Name used in error messages.
+
+        Returns
+        -------
+        mean_db : numpy.ndarray, shape (n,)
+            Ῡ_dB (2.2), dB re 1/W.
+        var_db : numpy.ndarray, shape (n,)
+            σ²_dB (2.3), dB².
+
+        Raises
+        ------
+        ChannelError
+            (a ValueError) as :meth:`check_inside`: non-finite positions or a point outside the extent.
+        """
         p = self.check_inside(points, what)
         return self._bilinear(self.mean_db, p), self._bilinear(self.var_db, p)
 
     def einv_w(self, points, what: str = "point") -> np.ndarray:
-        """E{1/Υ} (2.13) at ``points``, W: exp(a²σ²_dB/2 − a Ῡ_dB), a = ln10/10, Υ in 1/W."""
+        """E{1/Υ} (2.13) at ``points``: exp(a²σ²_dB/2 − a Ῡ_dB), a = ln10/10, Υ in 1/W.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2) or (2,)
+            Positions (x, y), m, inside the extent.
+        what : str, default "point"
+            Name used in error messages.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            Expected inverse CNR, W (from the bilinear :meth:`sample`).
+
+        Raises
+        ------
+        ChannelError
+            (a ValueError) as :meth:`check_inside`: non-finite positions or a point outside the extent.
+        """
         mean, var = self.sample(points, what)
         return np.exp(0.5 * _A**2 * var - _A * mean)
 
@@ -198,7 +346,24 @@ class ChannelMap:
         return np.exp(0.5 * _A**2 * self.var_db - _A * self.mean_db)
 
     def pathloss_db(self, points) -> np.ndarray:
-        """Path-loss-only CNR α_dB − 10 n_PL log10‖q − q_b‖ (2.1) at ``points``, dB re 1/W."""
+        """Path-loss-only CNR α_dB − 10 n_PL log10‖q − q_b‖ (2.1) at ``points``.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2) or (2,)
+            Positions (x, y), m (not checked against the extent); distances below 1 mm are
+            taken as 1 mm.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            CNR, dB re 1/W.
+
+        Raises
+        ------
+        ValueError
+            ``points`` not convertible to a float array of (x, y) rows (numpy's broadcasting error).
+        """
         p = np.atleast_2d(np.asarray(points, dtype=float))
         d = np.maximum(np.linalg.norm(p - self.tx_m, axis=1), 1e-3)
         return self.params.alpha_db - 10.0 * self.params.n_pl * np.log10(d)
@@ -209,12 +374,38 @@ class ChannelMap:
         return trust_label(self.fit_flags)
 
     def fit_checks(self) -> dict[str, Any]:
-        """A JSON-ready account of the map's fit checks: campaign, link, fit method, trust and the flags."""
+        """A JSON-ready account of the map's fit checks.
+
+        Returns
+        -------
+        dict
+            ``campaign``, ``tx_id``, ``fit_method``, ``trust`` (:attr:`trust`) and ``fit_flags``
+            (a list of :meth:`FitFlag.as_dict`, or None if not checked).
+
+        Raises
+        ------
+        None
+            Reads fields validated at construction.
+        """
         return {"campaign": self.campaign, "tx_id": self.tx_id, "fit_method": self.fit_method, "trust": self.trust,
                 "fit_flags": None if self.fit_flags is None else [f.as_dict() for f in self.fit_flags]}
 
     def describe(self) -> dict[str, Any]:
-        """A JSON-ready summary (grid, unit, parameters and the fit they come from, transmitter)."""
+        """A JSON-ready summary of the map.
+
+        Returns
+        -------
+        dict
+            ``campaign``, ``tx_id``, ``predictor``, ``unit`` ("1/W"), ``source_unit``,
+            ``extent_m`` (m), ``shape`` (ny, nx), ``step_m`` (m), ``tx_m`` (m), ``params_per_w``
+            (:meth:`ChannelParams.as_dict`, α in dB re 1/W), ``tx_power_dbm`` (dBm or None),
+            ``fit_method``.
+
+        Raises
+        ------
+        None
+            Reads fields validated at construction.
+        """
         return {"campaign": self.campaign, "tx_id": self.tx_id, "predictor": self.predictor,
                 "unit": self.unit, "source_unit": self.source_unit, "extent_m": list(self.extent_m),
                 "shape": list(self.shape), "step_m": self.step_m, "tx_m": self.tx_m.tolist(),
@@ -244,13 +435,41 @@ def load_map(fit_json, predict_npz, meta_yaml, tx_id: str, predictor: str = "pro
              fit_method: str = "auto") -> ChannelMap:
     """The map of link ``tx_id`` from the channel stage's artifacts, in 1/W.
 
-    ``fit_json``: ``results/channel/fit/<c>.json`` (the likelihood fit, Lemma 1 if it failed);
-    ``predict_npz``: ``results/channel/predict/<c>.npz`` (keys ``<tx>__x_m``, ``<tx>__y_m``,
-    ``<tx>__<predictor>__mean_db``/``__var_db``, CNR in 1/mW); ``meta_yaml``: the campaign
-    metadata (transmitter position, tx power, noise). ``tx_power_dbm``/``noise_dbm`` replace the
-    metadata's values when the campaign's were unknown (the CNR moves by the differences).
-    ``fit_method``: which fit gives ``params`` ("auto": likelihood, else Lemma 1; "ml"; "lemma1"); the map
-    carries that fit's ``fit_flags`` (None if the artifact has none: not checked).
+    Parameters
+    ----------
+    fit_json : path-like
+        ``results/channel/fit/<c>.json`` (the likelihood fit, Lemma 1 if it failed).
+    predict_npz : path-like
+        ``results/channel/predict/<c>.npz`` (keys ``<tx>__x_m``, ``<tx>__y_m``,
+        ``<tx>__<predictor>__mean_db``/``__var_db``, CNR in dB re 1/mW).
+    meta_yaml : path-like
+        The campaign metadata (transmitter position m, tx power dBm, noise dBm).
+    tx_id : str
+        The link (transmitter id of the metadata).
+    predictor : str, default "prob_plsh"
+        Which predicted map of the npz to read (Lemma 2, (3.7)-(3.8), by default).
+    tx_power_dbm, noise_dbm : float, optional
+        Replace the metadata's transmit power / noise floor, dBm, when the campaign's were
+        unknown; the CNR moves by the differences (metadata − given), dB.
+    fit_method : {"auto", "ml", "lemma1"}, default "auto"
+        Which fit gives ``params``: "auto" the likelihood fit if it succeeded, else Lemma 1.
+        The map carries that fit's ``fit_flags`` (None if the artifact has none: not checked).
+
+    Returns
+    -------
+    ChannelMap
+        In dB re 1/W (``source_unit`` "1/mW"), ``tx_power_dbm`` from the metadata unless given.
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) naming the campaign: ``tx_id`` not in the metadata or not a link of the
+        fit; ``fit_method`` unknown; no successful fit of that method; no ``predictor`` map of
+        ``tx_id`` in the npz (the message lists those present); the :class:`ChannelMap` checks.
+    CampaignError
+        (a ChannelError) the metadata YAML missing, unreadable or invalid (:func:`read_meta`).
+    OSError, json.JSONDecodeError
+        ``fit_json`` or ``predict_npz`` missing or unreadable (not wrapped).
     """
     from .. import io
     from .table import read_meta
@@ -283,9 +502,44 @@ def load_map(fit_json, predict_npz, meta_yaml, tx_id: str, predictor: str = "pro
 def predict_map(samples: LinkSamples, params: ChannelParams, extent_m, step_m: float, *, unit: str = "1/mW",
                 predictor: str = "prob_plsh", campaign: str = "", tx_id: str = "",
                 tx_power_dbm: float | None = None) -> ChannelMap:
-    """Predict a link's map with Lemma 2 (:class:`ChannelPredictor`) on the grid of ``extent_m``
-    (x_min, x_max, y_min, y_max) and ``step_m``; ``samples``/``params`` are in ``unit``.  The map's
-    ``fit_flags`` are :func:`.diagnostics.fit_diagnostics` of ``samples`` and ``params``."""
+    """Predict a link's map with Lemma 2 (:class:`ChannelPredictor`, (2.2)-(2.3)) on a regular grid.
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        The link's measurements (positions m, CNR dB re ``unit``), m >= 1.
+    params : ChannelParams
+        Fitted channel parameters of (2.1) in ``unit`` (e.g. from :func:`fit_ml`).
+    extent_m : sequence of 4 floats
+        (x_min, x_max, y_min, y_max) of the grid, m.
+    step_m : float
+        Grid step, m (> 0); see :func:`make_grid`.
+    unit : {"1/mW", "1/W"}, default "1/mW"
+        Unit of ``samples`` and ``params`` (a campaign's CNR is in 1/mW); converted to 1/W.
+    predictor : str, default "prob_plsh"
+        One of ``ALL_PREDICTORS`` (:meth:`ChannelPredictor.predict`).
+    campaign, tx_id : str, optional
+        Labels of the map (``tx_id`` defaults to ``samples.name``).
+    tx_power_dbm : float, optional
+        Transmit power of the measured transmitter, dBm (None: unknown).
+
+    Returns
+    -------
+    ChannelMap
+        In dB re 1/W; ``fit_flags`` are :func:`.diagnostics.fit_diagnostics` of ``samples``
+        and ``params``.
+
+    Raises
+    ------
+    ValueError
+        ``step_m`` not positive or an extent with max < min (:func:`make_grid`); ``predictor``
+        unknown; ``extent_m`` without 4 numbers (unpacking).
+    TypeError
+        ``samples`` not a LinkSamples or ``params`` not a ChannelParams.
+    ChannelError
+        (a ValueError) invalid ``params``, Φ not positive definite, ``unit`` unknown, or a
+        :class:`ChannelMap` check (e.g. a one-cell axis: the grid needs >= 2 points per axis).
+    """
     from .predict import ChannelPredictor
     from .simulate import make_grid
 

@@ -105,7 +105,26 @@ class Grid:
 
 
 def make_grid(x_min: float, x_max: float, y_min: float, y_max: float, step_m: float) -> Grid:
-    """Grid from x_min to x_max and y_min to y_max (inclusive when the range is a multiple of step_m)."""
+    """Regular grid from x_min to x_max and y_min to y_max with spacing ``step_m``.
+
+    Parameters
+    ----------
+    x_min, x_max, y_min, y_max : float
+        Bounds of the grid, m (finite, max >= min).
+    step_m : float
+        Spacing of both axes, m (finite, > 0).
+
+    Returns
+    -------
+    Grid
+        Axes x_min + step_m·k, k = 0..floor((x_max − x_min)/step_m) (and likewise for y): the
+        upper bound is included when the range is a multiple of ``step_m`` (to 1e-9 steps).
+
+    Raises
+    ------
+    ValueError
+        ``step_m`` not finite and > 0; a bound not finite or max < min.
+    """
     if not (np.isfinite(step_m) and step_m > 0):
         raise ValueError(f"step_m: must be positive, got {step_m}")
     for lo, hi, nm in ((x_min, x_max, "x"), (y_min, y_max, "y")):
