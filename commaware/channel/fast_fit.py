@@ -338,6 +338,42 @@ def fit_fast(
     outcome: ``tau_search`` ("parabolic": interior minimum bracketed and refined; "bound": minimum at
     an end of the log-tau interval; "grid": stopped at a grid point it could not refine) and
     ``converged`` (finite objective and tau_search "parabolic" or "bound").
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link (positions m, CNR Y dB), not all at one
+        distance from q_b nor at one position.
+    vario_weights : {"counts", "cressie"}, default "counts"
+        Weights of the variogram fit (step 1; ours).
+    seed : int, default 0
+        Seed of the subsamples (variogram pairs for m > ``vario_max_m``; ``"compact"`` REML).
+    vario_max_m : int, default FAST_VARIO_MAX_M = 3000
+        Largest number of samples used by the variogram step (integer >= MIN_SAMPLES; ours).
+    exact_max_m : int, default FAST_EXACT_MAX_M = 128
+        Largest REML block (integer >= MIN_SAMPLES; chosen on simulated campaigns, above).
+    reml_subsample : {"blocks", "compact"}, default "blocks"
+        REML for m > exact_max_m: composite over spatial blocks, or one compact window.
+    beta_rule : {"select", "variogram"}, default "select"
+        The check of β of issue 14 ("select") or the first variogram fit alone.
+
+    Returns
+    -------
+    ChannelFit
+        ``params`` (α_PL,dB dB, n_PL, ξ² dB², β m, ρ² dB²; in the unit of the samples),
+        ``method`` "fast" and ``diagnostics`` (above).
+
+    Raises
+    ------
+    ValueError
+        ``reml_subsample``, ``beta_rule`` or ``vario_weights`` unknown; ``vario_max_m`` or
+        ``exact_max_m`` not an integer >= MIN_SAMPLES.
+    TypeError
+        ``samples`` not a LinkSamples.
+    ChannelError
+        (a ValueError) naming the link: fewer than MIN_SAMPLES samples, all at one distance
+        from q_b or one position; χ² = 0; fewer than 2 non-empty variogram bins; the REML
+        profile not finite at any τ.
     """
     return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample, beta_rule)[0]
 

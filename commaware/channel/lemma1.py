@@ -217,6 +217,32 @@ def fit_lemma1(
     is biased low by roughly the average shadowing covariance over the sampled area; beta and
     xi² come out somewhat small when beta is not small compared with the area.  fit_ml does
     not have this bias.
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link: positions m, CNR Y dB, q_b m.
+    bin_width_m : float, optional
+        Width of the lag bins of r̂(l), m (> 0, finite); default max_lag / n_bins (above).
+    max_lag_m : float, optional
+        Largest lag used, m (> 0, finite); default the two-pass choice above (ours).
+    weights : {"inverse_variance", "counts", "uniform"}, default "inverse_variance"
+        The weight matrix W of step 3 (Lemma 1 leaves it open; the default is ours, above).
+
+    Returns
+    -------
+    ChannelFit
+        ``params`` (α_PL,dB dB, n_PL, ξ² dB², β m, ρ² dB²; in the unit of the samples),
+        ``method`` "lemma1" and ``diagnostics`` (bins, r̂ per bin, passes, ``rho2_clipped``).
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) naming the link: fewer than MIN_SAMPLES samples or all at one distance
+        from q_b (:func:`fit_path_loss`); χ² = 0; all samples at one position; fewer than two
+        acceptable lags (0 < r̂(l) < χ², >= MIN_PAIRS_PER_BIN pairs); a fitted 1/β <= 0.
+    ValueError
+        ``weights`` unknown; ``bin_width_m`` or ``max_lag_m`` not a positive finite distance.
     """
     t0 = time.perf_counter()
     alpha, n_pl, resid = fit_path_loss(samples)

@@ -342,6 +342,40 @@ def fit_ml(
     Diagnostics: start point, optimiser status/iterations/evaluations, objective (-2 log
     profile likelihood up to a constant), whether a bound is active (tau at 1e-6 means
     rho² ~ 0), n samples, time.
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link (positions m, CNR Y dB), not all at one
+        distance from q_b nor at one position.
+    method : {"reml", "ml"}, default "reml"
+        Restricted (default, ours) or plain maximum likelihood.
+    init : ChannelParams, optional
+        An extra start candidate (its β, m, and ρ²/ξ²).
+    exact_max_m : int, default EXACT_MAX_M = 800
+        Largest m fitted by the exact likelihood; above, the Vecchia approximation (ours).
+    vecchia_neighbors : int, default VECCHIA_NEIGHBORS = 16
+        Conditioning neighbours k of the Vecchia likelihood (>= 1; ours).
+    maxiter : int, default 200
+        Iteration limit of L-BFGS-B.
+
+    Returns
+    -------
+    ChannelFit
+        ``params`` (α_PL,dB dB, n_PL, ξ² dB², β m, ρ² dB²; in the unit of the samples),
+        ``method`` ("reml", "ml", "reml-vecchia" or "ml-vecchia") and ``diagnostics`` (above).
+
+    Raises
+    ------
+    ValueError
+        ``method`` not "reml"/"ml"; ``exact_max_m`` not an integer >= 0; ``vecchia_neighbors``
+        not an integer >= 1.
+    TypeError
+        ``init`` not a ChannelParams or None; ``samples`` not a LinkSamples.
+    ChannelError
+        (a ValueError) naming the link: fewer than MIN_SAMPLES samples, all at one distance from
+        q_b or all at one position; the likelihood not finite at any start point; the covariance
+        not positive definite at the optimum.
     """
     if method not in ("reml", "ml"):
         raise ValueError(f"method: expected 'reml' or 'ml', got {method!r}")
