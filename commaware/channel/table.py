@@ -498,8 +498,32 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
 def read_campaign(csv_path: str | os.PathLike, meta_path: str | os.PathLike | CampaignMeta) -> Campaign:
     """Read, validate and canonicalise a campaign CSV with its metadata YAML.
 
-    ``meta_path`` may also be an already built :class:`CampaignMeta`. Every problem raises
-    :class:`CampaignError` naming the file, row (header = row 1) and column.
+    Parameters
+    ----------
+    csv_path : path-like
+        The campaign table (data/README.md section 2: columns ``x_m, y_m[, z_m]`` in m,
+        ``rssi_dbm`` in dBm, ``tx_id``, optional ``t_s`` in s).
+    meta_path : path-like or CampaignMeta
+        The metadata YAML (transmitter positions m, tx power and noise dBm, ...), or an
+        already built :class:`CampaignMeta`.
+
+    Returns
+    -------
+    Campaign
+        ``meta``, the canonical ``frame`` (with ``cnr_db`` = rssi − tx_power − noise, dB re
+        1/mW; censored rows excluded, duplicates handled per ``meta.duplicates``) and the
+        validation ``report``.
+
+    Raises
+    ------
+    CampaignError
+        (a ChannelError, a ValueError) for every problem, naming the file, row (header = row 1)
+        and column: a missing, unreadable or invalid metadata file (:func:`read_meta`); a table
+        file missing, a directory, unreadable, empty, malformed, without data rows; empty or
+        duplicate header names; a required column missing (including z_m for 3-D
+        transmitters, tx_id for several); non-numeric or disallowed values; a tx_id not in the
+        metadata; a position too far from its transmitter; a non-finite CNR; every row
+        censored; conflicting duplicates (per ``meta.duplicates``).
     """
     meta = meta_path if isinstance(meta_path, CampaignMeta) else read_meta(meta_path)
     frame, lines = _read_csv_strings(csv_path)
