@@ -53,9 +53,25 @@ __all__ = [
 class MotionParams:
     """Coefficients of the motion power model (2.14)/(2.21)/(2.25).
 
-    kappa1: W·s²/m² (v² term); kappa2: W·s/m (v term); kappa3: W·s⁴/m² (u² term, 0 = no
-    acceleration cost); kappa4: W (constant power while moving); v_max: m/s (speed bound of
-    the constant-speed models; inf = none). All must be >= 0 (v_max > 0), not NaN.
+    All must be >= 0 (v_max > 0), not NaN; κ1..κ4 finite. Values are stored as floats.
+
+    Parameters
+    ----------
+    kappa1 : float
+        κ1, W·s²/m² (v² term).
+    kappa2 : float
+        κ2, W·s/m (v term).
+    kappa3 : float, default 0
+        κ3, W·s⁴/m² (u² term; 0 = no acceleration cost).
+    kappa4 : float, default 0
+        κ4, W (constant power while moving).
+    v_max : float, default inf
+        Speed bound of the constant-speed models, m/s (> 0; inf = none).
+
+    Raises
+    ------
+    ValueError
+        A field not convertible to float, NaN or negative; κ1..κ4 infinite; v_max <= 0.
     """
 
     kappa1: float
@@ -213,7 +229,7 @@ def _accel_terms(d, t, p: MotionParams, order: int):
 
 # ----------------------------------------------------------------------------- (2.17)
 def energy_accel(d_m, t_s, p: MotionParams):
-    """Optimal rest-to-rest motion energy with acceleration cost (2.17), in J.
+    """Optimal rest-to-rest motion energy with acceleration cost (2.17).
 
     E_M(d, t) = κ1 d² / (t - 2√(κ3/κ1) (e^{ωt} - 1)/(e^{ωt} + 1)) + κ2 d + κ4 t,
     ω = √(κ1/κ3); (e^x - 1)/(e^x + 1) = tanh(x/2) is used, and for ωt/2 < 0.1 the
@@ -221,6 +237,26 @@ def energy_accel(d_m, t_s, p: MotionParams):
     result is accurate from t ~ 1e-9 s to t ~ 1e9 s. Limits: t -> 0 with d > 0 gives +inf
     (returned at t = 0, definition below (2.17)); κ3 = 0 gives (2.22) κ1 d²/t + κ2 d + κ4 t;
     κ1 = 0 gives 12 κ3 d²/t³ + κ2 d + κ4 t. d = 0 gives κ4 t. ``v_max`` is ignored.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    t_s : array_like
+        Motion time, s (finite, >= 0), broadcast against ``d_m``.
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Energy, J (+inf at t = 0, d > 0).
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` or ``t_s`` not numeric, NaN, infinite or negative;
+        shapes that do not broadcast.
     """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
@@ -230,7 +266,28 @@ def energy_accel(d_m, t_s, p: MotionParams):
 
 
 def energy_accel_dt(d_m, t_s, p: MotionParams):
-    """∂E_M/∂t of (2.17), in W: -κ1 d² g1'/g1² + κ4 (g1' = tanh²(ωt/2))."""
+    """∂E_M/∂t of (2.17): -κ1 d² g1'/g1² + κ4 (g1' = tanh²(ωt/2)).
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    t_s : array_like
+        Motion time, s (finite, >= 0), broadcast against ``d_m``.
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Derivative, W (-inf at t = 0, d > 0).
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` or ``t_s`` not numeric, NaN, infinite or negative;
+        shapes that do not broadcast.
+    """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
     t = _arr(t_s, "t_s", allow_inf=False)
@@ -239,10 +296,30 @@ def energy_accel_dt(d_m, t_s, p: MotionParams):
 
 
 def energy_accel_d2t(d_m, t_s, p: MotionParams):
-    """∂²E_M/∂t² of (2.17), (2.18): κ1 d² (2 g1'² - g1'' g1)/g1³, in W/s.
+    """∂²E_M/∂t² of (2.17), (2.18): κ1 d² (2 g1'² - g1'' g1)/g1³.
 
     With y = ωt/2: 2g1'² - g1''g1 = 2 tanh y (tanh y - y sech² y) (equal to the text's
     2 g2 (e^x - 1)/(e^x + 1)³, x = ωt); positive for t > 0, d > 0 (Lemma 3).
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    t_s : array_like
+        Motion time, s (finite, >= 0), broadcast against ``d_m``.
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Second derivative, W/s (+inf at t = 0, d > 0).
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` or ``t_s`` not numeric, NaN, infinite or negative;
+        shapes that do not broadcast.
     """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
@@ -267,6 +344,22 @@ class AccelControl:
     ωt ≳ 700); :meth:`u`, :meth:`v`, :meth:`q` are evaluated in a rescaled form that is
     stable for all ωt, including κ1 = 0 (ω = 0: the cubic minimum-acceleration profile
     u = 6d/t² (1 - 2τ/t)). Units: u in m/s², v in m/s, q in m, τ in s.
+
+    Parameters
+    ----------
+    d_m : float
+        Distance d, m.
+    t_s : float
+        Motion time t, s.
+    omega : float
+        ω = √(κ1/κ3), 1/s.
+    theta1, theta2 : float
+        θ1, θ2 of (2.16), m/s² (NaN when ω = 0).
+
+    Raises
+    ------
+    None
+        The constructor does not validate; build it with :func:`optimal_control_accel`, which does.
     """
 
     d_m: float
@@ -354,6 +447,28 @@ def optimal_control_accel(d_m: float, t_s: float, p: MotionParams) -> AccelContr
     Requires κ3 > 0 (with κ3 = 0 there is no acceleration cost and the optimum (2.22) is the
     constant-speed, impulsive-acceleration profile). See :class:`AccelControl` for the
     corrected θ2 (the text's exp((κ1/κ3)t) is a typo for exp(√(κ1/κ3) t)).
+
+    Parameters
+    ----------
+    d_m : float
+        Distance d, m (finite, >= 0).
+    t_s : float
+        Motion time t, s (finite, > 0).
+    p : MotionParams
+        Motion coefficients; κ3 > 0.
+
+    Returns
+    -------
+    AccelControl
+        θ1, θ2 (m/s²; NaN when κ1 = 0) and the profiles u (m/s²), v (m/s), q (m).
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` or ``t_s`` not numeric, NaN, infinite or negative;
+        ``t_s`` = 0; ``p.kappa3`` = 0.
+    TypeError
+        ``d_m`` or ``t_s`` not a scalar (more than one element).
     """
     p = _check_p(p)
     d = float(_arr(d_m, "d_m"))
@@ -379,14 +494,33 @@ def optimal_control_accel(d_m: float, t_s: float, p: MotionParams) -> AccelContr
 
 
 def optimal_time_accel(d_m, p: MotionParams, t_max=None):
-    """Motion time minimising (2.17) for each d (convex in t by Lemma 3), in s.
+    """Motion time minimising (2.17) for each d (convex in t by Lemma 3).
 
     Solves ∂E_M/∂t = 0 (the derivative is increasing) by a vectorised bracket expansion and
-    bisection in log t (to ~1e-15 relative), then clips to ``t_max`` (scalar or
-    broadcastable; None = unbounded). κ4 = 0 makes
-    E_M decreasing in t: the result is ``t_max`` (inf if None). d = 0 gives 0. Requires
-    κ1 > 0 or κ3 > 0 (otherwise E_M = κ2 d + κ4 t has no minimiser for d > 0).
-    ``v_max`` is ignored (see module docstring).
+    bisection in log t (to ~1e-15 relative), then clips to ``t_max``. κ4 = 0 makes E_M
+    decreasing in t: the result is ``t_max`` (inf if None). d = 0 gives 0. ``v_max`` is
+    ignored (see module docstring).
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max); needs κ1 > 0 or κ3 > 0 (otherwise
+        E_M = κ2 d + κ4 t has no minimiser for d > 0).
+    t_max : array_like, optional
+        Upper bound on the time, s (>= 0, inf allowed; broadcast against ``d_m``; None = unbounded).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Optimal time, s.
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; κ1 = κ3 = 0; ``d_m`` not numeric, NaN, infinite or negative;
+        ``t_max`` not numeric, NaN or negative; shapes that do not broadcast.
     """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
@@ -441,12 +575,32 @@ _RTOL_VMAX = 1e-12  # t >= d/v_max is checked with this relative slack (rounding
 
 
 def energy_quadratic(d_m, t_s, p: MotionParams):
-    """Constant-speed motion energy (2.22): κ1 d²/t + κ4 t + κ2 d, in J.
+    """Constant-speed motion energy (2.22): κ1 d²/t + κ4 t + κ2 d.
 
     Defined for t >= d/v_max; for t < d/v_max (speed above v_max, infeasible) the result is
     +inf rather than an error, so the function can be used directly as a cost with the
     bound as an implicit constraint (a relative slack of 1e-12 absorbs rounding of d/v_max).
     d > 0, t = 0 gives +inf; d = 0 gives κ4 t. ``kappa3`` is ignored.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    t_s : array_like
+        Motion time, s (finite, >= 0), broadcast against ``d_m``.
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Energy, J (+inf where infeasible).
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` or ``t_s`` not numeric, NaN, infinite or negative;
+        shapes that do not broadcast.
     """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
@@ -461,10 +615,25 @@ def energy_quadratic(d_m, t_s, p: MotionParams):
 
 
 def optimal_speed_quadratic(p: MotionParams) -> float:
-    """Speed minimising (2.22) (2.24), m/s: √(κ4/κ1) if v_max > √(κ4/κ1), else v_max.
+    """Speed minimising (2.22) (2.24): √(κ4/κ1) if v_max > √(κ4/κ1), else v_max.
 
     κ1 = 0 gives v_max (inf if unbounded); κ4 = 0 (and κ1 > 0) gives 0 (move as slowly as
     possible, t -> inf); κ1 = κ4 = 0 (E independent of speed) returns v_max by convention.
+
+    Parameters
+    ----------
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float
+        Speed, m/s.
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams.
     """
     p = _check_p(p)
     if p.kappa1 == 0.0:
@@ -474,9 +643,26 @@ def optimal_speed_quadratic(p: MotionParams) -> float:
 
 
 def optimal_time_quadratic(d_m, p: MotionParams):
-    """Motion time minimising (2.22) (2.23), s: √(κ1/κ4) d if v_max > √(κ4/κ1), else d/v_max.
+    """Motion time minimising (2.22) (2.23): √(κ1/κ4) d if v_max > √(κ4/κ1), else d/v_max.
 
     Equals d / optimal_speed_quadratic(p) (κ4 = 0: inf for d > 0; d = 0: 0).
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Time, s.
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` not numeric, NaN, infinite or negative.
     """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
@@ -487,10 +673,30 @@ def optimal_time_quadratic(d_m, p: MotionParams):
 
 
 def energy_linear(d_m, t_s, p: MotionParams):
-    """Linear-model motion energy (2.25): κ2 d + κ4 t for t >= d/v_max, in J.
+    """Linear-model motion energy (2.25): κ2 d + κ4 t for t >= d/v_max.
 
     +inf for t < d/v_max (speed above v_max), with the same rounding slack as
     :func:`energy_quadratic`. ``kappa1``/``kappa3`` are ignored.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    t_s : array_like
+        Motion time, s (finite, >= 0), broadcast against ``d_m``.
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Energy, J (+inf where infeasible).
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` or ``t_s`` not numeric, NaN, infinite or negative;
+        shapes that do not broadcast.
     """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
@@ -502,13 +708,47 @@ def energy_linear(d_m, t_s, p: MotionParams):
 
 
 def kappa_m(p: MotionParams) -> float:
-    """κ_M = κ2 + κ4/v_max of (2.26), J/m (κ2 when v_max = inf)."""
+    """κ_M = κ2 + κ4/v_max of (2.26) (κ2 when v_max = inf).
+
+    Parameters
+    ----------
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float
+        κ_M, J/m.
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams.
+    """
     p = _check_p(p)
     return p.kappa2 + p.kappa4 / p.v_max
 
 
 def energy_linear_min(d_m, p: MotionParams):
-    """Minimum over t of (2.25), reached at t = d/v_max (2.26): κ_M d, in J."""
+    """Minimum over t of (2.25), reached at t = d/v_max (2.26): κ_M d.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distance, m (finite, >= 0).
+    p : MotionParams
+        Motion coefficients (κ1..κ4, v_max).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Energy, J.
+
+    Raises
+    ------
+    ValueError
+        ``p`` not a MotionParams; ``d_m`` not numeric, NaN, infinite or negative.
+    """
     p = _check_p(p)
     d = _arr(d_m, "d_m")
     return _out(kappa_m(p) * d)
