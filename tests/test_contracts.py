@@ -16,6 +16,7 @@ import pytest
 COMPLETE = [
     "commaware.comm",
     "commaware.motion",
+    "commaware.plans",
 ]
 
 REQUIRED = [

@@ -17,9 +17,32 @@ ONLINE_TASKS = ("drive", "visit")
 
 
 def check_online(name: str, spec: Mapping[str, Any], inputs: Mapping[str, Mapping[str, Any]] | None = None) -> None:
-    """Refuse a plan's ``online`` keys (ValueError naming the plan and the key): ``online`` not a boolean,
-    ``online: true`` on a task without an online method (relay, collect), ``online_radius_m`` not a positive
-    finite distance, or (when ``inputs`` is given) an online plan whose campaign's canonical table is missing."""
+    """Refuse a plan's bad ``online`` keys (ValueError naming the plan and the key).
+
+    Parameters
+    ----------
+    name : str
+        The plan's name (used in messages).
+    spec : mapping
+        One plan of the config's ``plans`` section (keys ``task``, ``tx`` = {campaign, tx_id},
+        ``rx`` for a relay, ...).
+    inputs : mapping, optional
+        campaign -> its channel-stage inputs; when given, an online plan needs ``inputs[c]['csv']``.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    ValueError
+        ``online`` not a boolean; ``online_radius_m`` not a positive finite distance (m);
+        ``online: true`` on a task without an online method (relay, collect: only drive (4.2)
+        and visit (5.2.2) have one); with ``inputs``, an online plan whose campaign's canonical
+        table is missing.
+    KeyError
+        ``online: true`` on a spec without ``task`` or ``tx.campaign``.
+    """
     on = spec.get("online", False)
     if not isinstance(on, bool):
         raise ValueError(f"plan {name!r}: key 'online': must be true or false, got {on!r}")
@@ -40,7 +63,24 @@ def check_online(name: str, spec: Mapping[str, Any], inputs: Mapping[str, Mappin
 
 
 def plan_ends(spec: Mapping[str, Any]) -> list[tuple[str, str, str]]:
-    """The (key, campaign, tx_id) maps a plan reads: ``tx`` (and ``rx`` for a relay)."""
+    """The (key, campaign, tx_id) maps a plan reads: ``tx`` (and ``rx`` for a relay).
+
+    Parameters
+    ----------
+    spec : mapping
+        One plan of the config's ``plans`` section (keys ``task``, ``tx`` = {campaign, tx_id},
+        ``rx`` for a relay, ...).
+
+    Returns
+    -------
+    list of (str, str, str)
+        ("tx", campaign, tx_id), then ("rx", campaign, tx_id) for a relay plan.
+
+    Raises
+    ------
+    KeyError
+        ``spec`` without ``task``, ``tx.campaign``/``tx.tx_id`` (or ``rx``'s for a relay).
+    """
     ends = [("tx", spec["tx"]["campaign"], spec["tx"]["tx_id"])]
     if spec["task"] == "relay":
         ends.append(("rx", spec["rx"]["campaign"], spec["rx"]["tx_id"]))
@@ -48,7 +88,24 @@ def plan_ends(spec: Mapping[str, Any]) -> list[tuple[str, str, str]]:
 
 
 def plan_campaigns(spec: Mapping[str, Any]) -> list[str]:
-    """The campaigns a plan reads (sorted, unique)."""
+    """The campaigns a plan reads (sorted, unique).
+
+    Parameters
+    ----------
+    spec : mapping
+        One plan of the config's ``plans`` section (keys ``task``, ``tx`` = {campaign, tx_id},
+        ``rx`` for a relay, ...).
+
+    Returns
+    -------
+    list of str
+        Campaign names of the plan's ends (:func:`plan_ends`), sorted, without repeats.
+
+    Raises
+    ------
+    KeyError
+        ``spec`` without ``task``, ``tx.campaign``/``tx.tx_id`` (or ``rx``'s for a relay).
+    """
     return sorted({c for _, c, _ in plan_ends(spec)})
 
 
@@ -58,6 +115,30 @@ def active_plans(plans: Mapping[str, Mapping[str, Any]], campaigns: Iterable[str
 
     A plan marked ``real: true`` is skipped when the real datasets are absent; any other plan
     naming an unknown campaign is an error naming the plan and the key.
+
+    Parameters
+    ----------
+    plans : mapping
+        name -> plan spec (the config's ``plans`` section).
+    campaigns : iterable of str
+        The campaigns the channel stage knows.
+    real_present : bool
+        Whether the real datasets are present (else ``real: true`` plans are skipped).
+
+    Returns
+    -------
+    dict
+        name -> a copy of its spec, for the plans to run, in name order.
+
+    Raises
+    ------
+    ValueError
+        Naming the plan and the key: an unknown ``task``; a key the task requires missing
+        (relay: ``rx``; drive: ``path_m``, ``q_bits_per_hz``, ``t_tot_s``; visit: ``start_m``,
+        ``q_bits_per_hz``, ``t_tot_s``; collect: ``sensors_m`` or ``layout``); a bad ``online``
+        key (:func:`check_online`); an end on an unknown campaign.
+    KeyError
+        A spec without ``task`` or ``tx`` (campaign, tx_id).
     """
     known = set(campaigns)
     out = {}
