@@ -73,14 +73,34 @@ def _vec(x, name: str, *, positive: bool = False) -> np.ndarray:
 class FixedPathProblem:
     """An instance of (4.1)/(4.2).
 
+    Parameters
+    ----------
+    d_m : array_like, shape (N,)
+        Sub-trajectory lengths d_i, m (finite, > 0).
+    einv_w : array_like, shape (N,)
+        Predicted E{1/Υ_i}, W (finite, > 0), see (2.13).
+    q_bits_per_hz : float
+        Q_tot/B, bits/Hz (finite, > 0).
+    t_tot_s : float
+        Time budget T_tot, s (finite, > 0); must be >= D/v_max (otherwise (4.1) is infeasible).
+    motion : MotionParams
+        Motion model (2.22): kappa1 (W s²/m²), kappa2 (W s/m), kappa4 (W), v_max (m/s);
+        v_max finite when kappa1 = 0.
+    p_b_th : float, default 1e-6
+        Target BER (K = -1.5/ln(5 p_b,th), (2.7)), in (0, 0.2).
+
     Attributes
     ----------
-    d_m: (N,) sub-trajectory lengths d_i, m (> 0).
-    einv_w: (N,) predicted E{1/Υ_i}, W (> 0), see (2.13).
-    q_bits_per_hz: Q_tot/B, bits/Hz (> 0).
-    t_tot_s: time budget T_tot, s; must be >= D/v_max (otherwise (4.1) is infeasible).
-    motion: motion model (2.22): kappa1 (W s²/m²), kappa2 (W s/m), kappa4 (W), v_max (m/s).
-    p_b_th: target BER (K = -1.5/ln(5 p_b,th), (2.7)).
+    The parameters (arrays as float (N,) arrays); ``n``, ``length_m`` (D, m), ``k`` (K of
+    (2.7)), ``t_mo_min_s`` (d_i/v_max, s), ``v_motion_opt`` (√(κ4/κ1), m/s).
+
+    Raises
+    ------
+    ValueError
+        ``d_m``/``einv_w`` not numbers, empty, non-finite or <= 0, or of different lengths;
+        ``q_bits_per_hz`` or ``t_tot_s`` not finite and > 0; ``motion`` not a MotionParams;
+        κ1 = 0 with v_max = inf; T_tot < D/v_max (footnote 2 of ch. 4); ``p_b_th`` outside
+        (0, 0.2).
     """
 
     d_m: np.ndarray
@@ -150,15 +170,39 @@ class FixedPathProblem:
 class FixedPathSolution:
     """A strategy along the trajectory and its (predicted) energies.
 
-    rate: R_i, bits/s/Hz; t_mo_s, t_st_s: motion and stop times, s; t_tr_s: transmit time
-    (= t_mo + t_st for (4.2) and the baselines); speed_mps = d_i/t_mo,i; bits_per_hz = R_i t_tr,i.
-    e_comm_j: (2^{R_i}-1)/K E{1/Υ_i} t_tr,i (average communication energy (2.9)), J;
-    e_motion_j: κ1 d_i²/t_mo,i + κ4 t_mo,i + κ2 d_i ((2.22)), J.
-    objective_j: J_SH of (4.2) (without the constant κ2 D). status: solver status
-    ("optimal", or the solver's word; "closed form" for the baselines; for the KKT solver
-    "optimal" only when its certificate ``kkt_residual`` is below :data:`KKT_TOL`).
-    kkt_residual: KKT solver only: max of the relative duality gap and the relative primal
-    infeasibilities (bits, time budget, t_mo >= d/v_max); None for the other methods.
+    Parameters
+    ----------
+    rate : numpy.ndarray, shape (N,)
+        R_i, bits/s/Hz.
+    t_mo_s, t_st_s : numpy.ndarray, shape (N,)
+        Motion and stop times, s.
+    t_tr_s : numpy.ndarray, shape (N,)
+        Transmit time, s (= t_mo + t_st for (4.2) and the baselines).
+    speed_mps : numpy.ndarray, shape (N,)
+        d_i/t_mo,i, m/s.
+    bits_per_hz : numpy.ndarray, shape (N,)
+        R_i t_tr,i, bits/Hz.
+    e_comm_j : numpy.ndarray, shape (N,)
+        (2^{R_i}-1)/K E{1/Υ_i} t_tr,i (average communication energy (2.9)), J.
+    e_motion_j : numpy.ndarray, shape (N,)
+        κ1 d_i²/t_mo,i + κ4 t_mo,i + κ2 d_i ((2.22)), J.
+    objective_j : float
+        J_SH of (4.2) (without the constant κ2 D), J.
+    status : str
+        "optimal", or the solver's word; "closed form" for the baselines; for the KKT solver
+        "optimal" only when its certificate ``kkt_residual`` is below :data:`KKT_TOL`.
+    method : str
+        The method that produced it.
+    solve_time_s : float, default 0
+        Solver wall time, s.
+    kkt_residual : float, optional
+        KKT solver only: max of the relative duality gap and the relative primal
+        infeasibilities (bits, time budget, t_mo >= d/v_max); None for the other methods.
+
+    Raises
+    ------
+    None
+        No validation (a plain record); build it with :func:`solution_from_times`, which checks shapes.
     """
 
     rate: np.ndarray
@@ -214,7 +258,37 @@ def solution_from_times(
     t_tr_s=None,
     solve_time_s: float = 0.0,
 ) -> FixedPathSolution:
-    """Wrap a strategy (R_i, t_mo,i, t_st,i[, t_tr,i]) with its energies under ``problem``'s E{1/Υ_i}."""
+    """Wrap a strategy (R_i, t_mo,i, t_st,i[, t_tr,i]) with its energies under ``problem``'s E{1/Υ_i}.
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+    rate : array_like, shape (N,)
+        R_i, bits/s/Hz.
+    t_mo_s : array_like, shape (N,)
+        Motion times, s (> 0).
+    t_st_s : array_like, shape (N,)
+        Stop times, s.
+    status : str, default "closed form"
+        Recorded status.
+    method : str, default "given"
+        Recorded method name.
+    t_tr_s : array_like, shape (N,), optional
+        Transmit times, s (default t_mo + t_st).
+    solve_time_s : float, default 0
+        Recorded solver time, s.
+
+    Returns
+    -------
+    FixedPathSolution
+        With speeds (m/s), bits (bits/Hz), energies (2.9) and (2.22) (J) and J_SH (J).
+
+    Raises
+    ------
+    ValueError
+        An array not of N entries (or not convertible to float); a t_mo,i <= 0.
+    """
     rate = np.asarray(rate, dtype=float).reshape(-1)
     t_mo = np.asarray(t_mo_s, dtype=float).reshape(-1)
     t_st = np.asarray(t_st_s, dtype=float).reshape(-1)
@@ -339,11 +413,30 @@ def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: flo
                 verbose: bool = False) -> FixedPathSolution:
     """Solve (4.2) exactly (exponential-cone program; Lemma 12: same optimum as (4.1)).
 
-    Returns rates, motion/stop times, speeds, energies and the solver status. A solver
-    that does not reach optimality is reported in ``status`` (the values are whatever
-    the solver returned, or NaN). ``tol``: Clarabel tolerance (default 1e-10, see
-    :data:`CLARABEL_OPTS`; very large heavy-load instances may need 1e-8, or use
-    :func:`solve_coopt_kkt`). ``verbose``: the solver's log on the console (default: silent).
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+    solver : str, default "CLARABEL"
+        cvxpy solver name.
+    tol : float, optional
+        Clarabel gap/feasibility tolerance (default 1e-10, see :data:`CLARABEL_OPTS`; very
+        large heavy-load instances may need 1e-8, or use :func:`solve_coopt_kkt`).
+    verbose : bool, default False
+        The solver's log on the console.
+
+    Returns
+    -------
+    FixedPathSolution
+        Rates (bits/s/Hz), motion/stop times (s), speeds (m/s), energies (J) and the solver
+        ``status`` (values are whatever the solver returned, or NaN, when not optimal).
+
+    Raises
+    ------
+    AttributeError
+        ``problem`` not a FixedPathProblem (not checked). A solver failure (including an
+        unknown or uninstalled ``solver``) does not raise: it is reported in ``status`` and
+        the values are NaN.
     """
     prob, handles = _build_42(problem)
     elapsed, error = _solve(prob, solver, tol, verbose)
@@ -352,12 +445,34 @@ def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: flo
 
 def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: float | None = None,
                         verbose: bool = False) -> FixedPathSolution:
-    """Solve (4.1) — separate transmit times t_tr,i <= t_mo,i + t_st,i — exactly (``verbose``: the
-    solver's log on the console).
+    """Solve (4.1) — separate transmit times t_tr,i <= t_mo,i + t_st,i — exactly.
 
     With b_i = R̃_i t̃_tr,i the communication term t̃_tr (2^{b/t̃_tr} - 1) is again an
     exponential-cone perspective, so (4.1) is convex in (b, t_tr, t_mo, t_st). Lemma 12
     says its optimum equals that of (4.2).
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+    solver : str, default "CLARABEL"
+        cvxpy solver name.
+    tol : float, optional
+        Clarabel tolerance (default 1e-10, :data:`CLARABEL_OPTS`).
+    verbose : bool, default False
+        The solver's log on the console.
+
+    Returns
+    -------
+    FixedPathSolution
+        Method "(4.1)", with its own ``t_tr_s`` (s).
+
+    Raises
+    ------
+    AttributeError
+        ``problem`` not a FixedPathProblem (not checked). A solver failure (including an
+        unknown or uninstalled ``solver``) does not raise: it is reported in ``status`` and
+        the values are NaN.
     """
     n = problem.n
     s = _scale(problem)
@@ -399,6 +514,26 @@ def water_filling_rates(einv_w, times_s, q_bits_per_hz) -> np.ndarray:
 
     KKT (first line of (4.3)): R_i = max(0, log2(μ/E_i)) with the water level μ fixed by
     Σ R_i T_i = Q; solved exactly over the active sets (sorted E_i).
+
+    Parameters
+    ----------
+    einv_w : array_like, shape (N,)
+        E{1/Υ_i}, W (finite, > 0).
+    times_s : array_like, shape (N,)
+        Times T_i, s (finite, > 0).
+    q_bits_per_hz : float
+        Q = Q_tot/B, bits/Hz (finite, >= 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        Rates R_i, bits/s/Hz (all 0 when Q = 0).
+
+    Raises
+    ------
+    ValueError
+        ``einv_w`` or ``times_s`` not numbers, empty, non-finite or <= 0, or of different
+        lengths; ``q_bits_per_hz`` not finite or negative.
     """
     e = _vec(einv_w, "einv_w", positive=True)
     t = _vec(times_s, "times_s", positive=True)
@@ -427,7 +562,23 @@ def water_filling_rates(einv_w, times_s, q_bits_per_hz) -> np.ndarray:
 
 
 def no_planning(problem: FixedPathProblem) -> FixedPathSolution:
-    """Baseline 1 of 4.3: constant speed D/T_tot and constant rate Q_tot/(B T_tot)."""
+    """Baseline 1 of 4.3: constant speed D/T_tot and constant rate Q_tot/(B T_tot).
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+
+    Returns
+    -------
+    FixedPathSolution
+        Method "no planning", status "closed form".
+
+    Raises
+    ------
+    None
+        Not for a valid ``problem`` (the shapes and times are consistent by construction).
+    """
     v = problem.length_m / problem.t_tot_s
     t_mo = problem.d_m / v
     rate = np.full(problem.n, problem.q_bits_per_hz / problem.t_tot_s)
@@ -435,7 +586,24 @@ def no_planning(problem: FixedPathProblem) -> FixedPathSolution:
 
 
 def separate_optimization(problem: FixedPathProblem) -> FixedPathSolution:
-    """Baseline 2 of 4.3: constant speed D/T_tot, rates optimised for the predicted channel."""
+    """Baseline 2 of 4.3: constant speed D/T_tot, rates water-filled for the predicted channel.
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+
+    Returns
+    -------
+    FixedPathSolution
+        Method "separate optimization", status "closed form" (rates by
+        :func:`water_filling_rates`).
+
+    Raises
+    ------
+    None
+        Not for a valid ``problem`` (the checks of :func:`water_filling_rates` hold by construction).
+    """
     v = problem.length_m / problem.t_tot_s
     t_mo = problem.d_m / v
     rate = water_filling_rates(problem.einv_w, t_mo, problem.q_bits_per_hz)
@@ -444,10 +612,25 @@ def separate_optimization(problem: FixedPathProblem) -> FixedPathSolution:
 
 # ------------------------------------------------------------------ Lemma 16 (heavy load)
 def heavy_load_threshold(problem: FixedPathProblem) -> float:
-    """The bound of Lemma 16 on Q_tot/(B T_tot), bits/s/Hz: max{log2(E_worst/E_best), η/B} (4.4).
+    """The bound of Lemma 16 on Q_tot/(B T_tot): max{log2(E_worst/E_best), η/B} (4.4).
 
     Terms of η whose argument is not positive impose no condition (they are -inf).
-    Requires v_max > √(κ4/κ1).
+    Meaningful when v_max > √(κ4/κ1) (the lemma's condition; not checked here).
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+
+    Returns
+    -------
+    float
+        The threshold, bits/s/Hz.
+
+    Raises
+    ------
+    None
+        Computed for any valid ``problem``.
     """
     e = problem.einv_w
     kb = int(np.argmin(e))
@@ -467,8 +650,22 @@ def heavy_load_threshold(problem: FixedPathProblem) -> float:
 def heavy_load_solution(problem: FixedPathProblem) -> dict[str, Any]:
     """Closed form of Lemma 16: v_i = v_max (i != k_best), v_best and t_st,best.
 
-    Returns {"k_best", "speed_mps", "t_st_s", "t_best_s" (= t_mo + t_st at k_best), "applies"}
-    where ``applies`` says whether the lemma's conditions hold for ``problem``.
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.1)/(4.2) instance (validated at construction).
+
+    Returns
+    -------
+    dict
+        ``k_best`` (int, index of the best E{1/Υ_i}), ``speed_mps`` (N,) m/s, ``t_st_s`` (N,) s,
+        ``t_best_s`` (= t_mo + t_st at k_best, s) and ``applies`` (bool: v_max > √(κ4/κ1) and
+        Q_tot/(B T_tot) above :func:`heavy_load_threshold`).
+
+    Raises
+    ------
+    None
+        Computed for any valid ``problem`` (check ``applies`` before using the result).
     """
     e = problem.einv_w
     kb = int(np.argmin(e))
