@@ -124,6 +124,23 @@ def solve_coopt_kkt(problem: FixedPathProblem) -> FixedPathSolution:
 
     The result is labelled "optimal" only if its certificate (:func:`kkt_residual`: duality
     gap and primal feasibility) is below :data:`KKT_TOL`, else "inaccurate (KKT residual …)".
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.2) instance.
+
+    Returns
+    -------
+    FixedPathSolution
+        Method "co-optimization (4.2), KKT", with rates (bits/s/Hz), times (s), energies (J),
+        ``status`` and ``kkt_residual``.
+
+    Raises
+    ------
+    ValueError
+        The rate multiplier λ could not be bracketed (the cross-check of
+        :func:`solve_coopt_checked` catches it and keeps the conic solution).
     """
     t0 = time.perf_counter()
     e = problem.einv_w
