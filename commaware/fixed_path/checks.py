@@ -32,7 +32,32 @@ def check_theorem2(
     - threshold: the transmitting set {R_i > 0} is {E_i < c} for some c (no R_i = 0 below
       a transmitting E_j);
     - single_stop: t_st,i > 0 only where E_i = min_j E_j.
-    Returns booleans, the number of pairs and the worst violations.
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.2) instance.
+    sol : FixedPathSolution
+        A solution of it (arrays of N entries).
+    rtol : float, default 1e-4
+        Relative tolerance on speeds (m/s) and rates (bits/s/Hz).
+    rel_gap : float, default 1e-6
+        E_i < E_j only when smaller by more than this (relative).
+    stop_tol_s : float, optional
+        A stop counts when t_st,i exceeds this, s (default 1e-6 T_tot).
+
+    Returns
+    -------
+    dict
+        ``monotone_speed``, ``monotone_rate``, ``monotone``, ``threshold``, ``single_stop``
+        (bools), ``n_pairs``, ``n_stops`` and the worst violations
+        ``worst_speed_violation_mps`` (m/s) and ``worst_rate_violation`` (bits/s/Hz).
+
+    Raises
+    ------
+    ValueError, IndexError
+        ``sol``'s arrays not of ``problem.n`` entries (numpy broadcasting or indexing errors);
+        nothing is raised for a solution that violates the property (see the returned flags).
     """
     e = problem.einv_w
     v = sol.speed_mps
@@ -64,8 +89,32 @@ def check_theorem2(
 
 
 def check_corollary1(problem: FixedPathProblem, sol: FixedPathSolution, *, rtol: float = 1e-4) -> dict[str, Any]:
-    """Corollary 1: v_i >= √(κ4/κ1) when v_max > √(κ4/κ1); if t_st,best > 0 then v_best = √(κ4/κ1);
-    if v_max <= √(κ4/κ1): v_i = v_max and t_st,best = T_tot - D/v_max."""
+    """Check Corollary 1 on a solution of (4.2).
+
+    v_i >= √(κ4/κ1) when v_max > √(κ4/κ1); if t_st,best > 0 then v_best = √(κ4/κ1);
+    if v_max <= √(κ4/κ1): v_i = v_max and t_st,best = T_tot - D/v_max.
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.2) instance.
+    sol : FixedPathSolution
+        A solution of it (arrays of N entries).
+    rtol : float, default 1e-4
+        Relative tolerance on speeds and on the stop time (relative to T_tot).
+
+    Returns
+    -------
+    dict
+        ``case``, the case's flags (``lower_bound``/``stop_speed`` or ``all_vmax``/``stop_best``),
+        ``holds``, ``min_speed_mps`` and ``v_opt_mps`` (m/s).
+
+    Raises
+    ------
+    ValueError, IndexError
+        ``sol``'s arrays not of ``problem.n`` entries (numpy broadcasting or indexing errors);
+        nothing is raised for a solution that violates the property (see the returned flags).
+    """
     m = problem.motion
     v_opt = problem.v_motion_opt
     kb = int(np.argmin(problem.einv_w))
@@ -86,7 +135,32 @@ def check_corollary1(problem: FixedPathProblem, sol: FixedPathSolution, *, rtol:
 def check_corollary2(
     problem: FixedPathProblem, sol: FixedPathSolution, *, rtol: float = 1e-4, rel_gap: float = 1e-6
 ) -> dict[str, Any]:
-    """Corollary 2: E_i < E_j => E_M,norm,i <= E_M,norm,j and E_C,norm,i >= E_C,norm,j (per metre)."""
+    """Check Corollary 2: E_i < E_j => E_M,norm,i <= E_M,norm,j and E_C,norm,i >= E_C,norm,j.
+
+    The normalised energies are per metre of sub-trajectory (J/m).
+
+    Parameters
+    ----------
+    problem : FixedPathProblem
+        The (4.2) instance.
+    sol : FixedPathSolution
+        A solution of it (arrays of N entries).
+    rtol : float, default 1e-4
+        Tolerance relative to the largest normalised energy (at least 1 J/m).
+    rel_gap : float, default 1e-6
+        E_i < E_j only when smaller by more than this (relative).
+
+    Returns
+    -------
+    dict
+        ``motion_norm``, ``comm_norm``, ``holds`` (bools) and ``n_pairs``.
+
+    Raises
+    ------
+    ValueError, IndexError
+        ``sol``'s arrays not of ``problem.n`` entries (numpy broadcasting or indexing errors);
+        nothing is raised for a solution that violates the property (see the returned flags).
+    """
     e = problem.einv_w
     m = problem.motion
     em = (m.kappa1 * problem.d_m / sol.t_mo_s + m.kappa4 * sol.t_mo_s / problem.d_m)
