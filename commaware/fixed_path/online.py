@@ -54,7 +54,27 @@ def _check_lognormal(mean_db, var_db):
 def expected_min_inverse(mean_db: float, var_db: float, c) -> np.ndarray:
     """E{min{1/Υ, c}} for a lognormal Υ (Υ_dB ~ N(mean_db, var_db)) by (4.11), Θ = Q function.
 
-    c: threshold(s) in W (> 0), broadcast. var_db = 0 (a deterministic predictor) gives min{1/Ῡ, c}.
+    var_db = 0 (a deterministic predictor) gives min{1/Ῡ, c}.
+
+    Parameters
+    ----------
+    mean_db : float
+        Predicted mean Ῡ_dB of the CNR, dB re 1/W (finite).
+    var_db : float
+        Its variance σ²_dB, dB² (finite, >= 0).
+    c : array_like
+        Threshold(s), W (> 0), broadcast.
+
+    Returns
+    -------
+    numpy.ndarray
+        E{min{1/Υ, c}}, W, shape of ``c``.
+
+    Raises
+    ------
+    ValueError
+        ``mean_db`` not finite; ``var_db`` not finite or negative (TypeError/ValueError if
+        not convertible to float); a ``c`` not > 0 (or NaN).
     """
     m, v = _check_lognormal(mean_db, var_db)
     c = np.asarray(c, dtype=float)
@@ -70,7 +90,30 @@ def expected_min_inverse(mean_db: float, var_db: float, c) -> np.ndarray:
 
 
 def nested_expectations(mean_db: float, var_db: float, n_steps: int) -> np.ndarray:
-    """[c_1, ..., c_n]: the 1..n-step nested expectations of Lemma 18, by iterating (4.11)."""
+    """[c_1, ..., c_n]: the 1..n-step nested expectations of Lemma 18, by iterating (4.11).
+
+    c_1 = E{1/Υ} (2.13), c_{k+1} = E{min{1/Υ, c_k}} (4.8).
+
+    Parameters
+    ----------
+    mean_db : float
+        Predicted mean Ῡ_dB of the CNR, dB re 1/W (finite).
+    var_db : float
+        Its variance σ²_dB, dB² (finite, >= 0).
+    n_steps : int
+        n >= 1.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        c_1..c_n, W (non-increasing).
+
+    Raises
+    ------
+    ValueError
+        ``mean_db`` not finite; ``var_db`` not finite or negative (TypeError/ValueError if
+        not convertible to float); ``n_steps`` not a positive integer.
+    """
     m, v = _check_lognormal(mean_db, var_db)
     if int(n_steps) != n_steps or n_steps < 1:
         raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
@@ -84,7 +127,20 @@ def nested_expectations(mean_db: float, var_db: float, n_steps: int) -> np.ndarr
 def stop_thresholds(nested: np.ndarray) -> np.ndarray:
     """Thresholds on 1/γ_j for chunks j = 1..N of Lemma 18: c_{N-j} for j < N, +inf at j = N.
 
-    ``nested`` = [c_1..c_{N-1}] (or longer; only the first N-1 are used where N = len+1).
+    Parameters
+    ----------
+    nested : array_like
+        [c_1..c_{N-1}], W (e.g. from :func:`nested_expectations`); N = len + 1.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        c_{N-1}, ..., c_1, +inf, W.
+
+    Raises
+    ------
+    ValueError
+        ``nested`` not convertible to a float array.
     """
     c = np.asarray(nested, dtype=float).reshape(-1)
     return np.append(c[::-1], np.inf)
@@ -126,7 +182,24 @@ def chunk_stop_thresholds(mean_db, var_db) -> np.ndarray:
 def stop_chunk(inv_gamma, thresholds) -> int:
     """Index (0-based) of the chunk where the policy of Lemma 18 spends the stop time.
 
-    inv_gamma: (N,) measured 1/γ_i,j in visiting order; thresholds: (N,) from :func:`stop_thresholds`.
+    The first chunk j with 1/γ_j <= threshold_j, else the last one.
+
+    Parameters
+    ----------
+    inv_gamma : array_like, shape (N,)
+        Measured 1/γ_i,j in visiting order, W.
+    thresholds : array_like, shape (N,)
+        From :func:`stop_thresholds` or :func:`chunk_stop_thresholds`, W.
+
+    Returns
+    -------
+    int
+        The chunk index, 0..N-1.
+
+    Raises
+    ------
+    ValueError
+        ``inv_gamma`` and ``thresholds`` of different lengths (or not convertible to floats).
     """
     x = np.asarray(inv_gamma, dtype=float).reshape(-1)
     t = np.asarray(thresholds, dtype=float).reshape(-1)
@@ -140,10 +213,46 @@ def expected_online_energy(
     rate: float, t_mo_s: float, t_st_s: float, d_m: float, mean_db: float, var_db: float,
     n_chunks: int, kappa1: float, kappa4: float, p_b_th: float,
 ) -> float:
-    """Expected total energy along the stop sub-trajectory with Lemma 18's policy (4.9), J.
+    """Expected total energy along the stop sub-trajectory with Lemma 18's policy (4.9).
 
     (2^R-1)/K (E{1/Υ} t_mo + c_{N_MP} t_st) + κ1 d²/t_mo + κ4 t_mo (with t_mo = √(κ1/κ4) d
     this is (4.9): the motion part is 2√(κ1κ4) d).
+
+    Parameters
+    ----------
+    rate : float
+        R, bits/s/Hz.
+    t_mo_s : float
+        Motion time, s (> 0).
+    t_st_s : float
+        Stop time t_st, s.
+    d_m : float
+        Sub-trajectory length, m.
+    mean_db : float
+        Predicted mean Ῡ_dB of the CNR, dB re 1/W (finite).
+    var_db : float
+        Its variance σ²_dB, dB² (finite, >= 0).
+    n_chunks : int
+        N_MP >= 1, chunks of constant CNR.
+    kappa1 : float
+        κ1, W s²/m².
+    kappa4 : float
+        κ4, W.
+    p_b_th : float
+        Target BER, in (0, 0.2).
+
+    Returns
+    -------
+    float
+        Expected energy, J.
+
+    Raises
+    ------
+    ValueError
+        ``p_b_th`` outside (0, 0.2); ``mean_db`` not finite; ``var_db`` not finite or negative (TypeError/ValueError if
+        not convertible to float); ``n_chunks`` not a positive integer.
+    ZeroDivisionError
+        ``t_mo_s`` = 0.
     """
     k = float(k_coefficient(p_b_th))
     c = nested_expectations(mean_db, var_db, n_chunks)
@@ -152,7 +261,29 @@ def expected_online_energy(
 
 
 def discrete_nested_expectations(values, probs, n_steps: int) -> np.ndarray:
-    """Nested expectations c_1..c_n for a discrete 1/Υ (values in W, probabilities summing to 1)."""
+    """Nested expectations c_1..c_n (4.8) for a discrete 1/Υ.
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+        The values of the discrete 1/Υ, W (finite, > 0).
+    probs : array_like, shape (n,)
+        Their probabilities (>= 0, summing to 1 within 1e-9).
+    n_steps : int
+        n (>= 1).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        c_1..c_n, W.
+
+    Raises
+    ------
+    ValueError
+        ``values``/``probs`` empty or of different lengths; a value not finite and > 0; a probability negative or the sum not 1; ``n_steps`` negative.
+    IndexError
+        ``n_steps`` = 0.
+    """
     x, p = _discrete(values, probs)
     c = np.empty(int(n_steps))
     c[0] = float(p @ x)
@@ -195,7 +326,30 @@ def brute_force_dp(values, probs, n_chunks: int, n_units: int, tol: float = 1e-1
     with ``probs``); it spends a ∈ {0..τ} units (cost values[k]·a) and the rest must be spent
     by the last chunk. V_N-1(τ) = E{1/γ} τ (the last chunk takes what is left); V_j(τ) =
     Σ_k p_k min_a [x_k a + V_{j+1}(τ - a)]. Every split is enumerated: nothing about the
-    all-or-nothing structure of Lemma 18 is assumed.
+    all-or-nothing structure of Lemma 18 is assumed (it verifies (4.8)).
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+        The values of the discrete 1/Υ, W (finite, > 0).
+    probs : array_like, shape (n,)
+        Their probabilities (>= 0, summing to 1 within 1e-9).
+    n_chunks : int
+        N >= 1.
+    n_units : int
+        U >= 0 stop-time units.
+    tol : float, default 1e-12
+        Relative tolerance for a tie between allocations.
+
+    Returns
+    -------
+    DPResult
+        ``value`` (N+1, U+1), ``decision`` and ``tie`` (N, U+1, n).
+
+    Raises
+    ------
+    ValueError
+        ``values``/``probs`` empty or of different lengths; a value not finite and > 0; a probability negative or the sum not 1; ``n_chunks`` < 1 or ``n_units`` < 0.
     """
     x, p = _discrete(values, probs)
     n = int(n_chunks)
@@ -222,8 +376,32 @@ def brute_force_dp(values, probs, n_chunks: int, n_units: int, tol: float = 1e-1
 
 
 def threshold_decisions(values, probs, n_chunks: int, n_units: int) -> np.ndarray:
-    """Lemma 18's decisions on the same discretised channel: spend all τ at chunk j iff
-    x_k <= c_{N-1-j} (0-based j; the nested expectations of the discrete law), none otherwise."""
+    """Lemma 18's decisions on the same discretised channel as :func:`brute_force_dp`.
+
+    Spend all τ at chunk j iff x_k <= c_{N-1-j} (0-based j; the nested expectations of the
+    discrete law), none otherwise.
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+        The values of the discrete 1/Υ, W (finite, > 0).
+    probs : array_like, shape (n,)
+        Their probabilities (>= 0, summing to 1 within 1e-9).
+    n_chunks : int
+        N >= 1.
+    n_units : int
+        U >= 0 stop-time units.
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (N, U+1, n)
+        Units spent at chunk j with τ units left and value index k observed.
+
+    Raises
+    ------
+    ValueError
+        ``values``/``probs`` empty or of different lengths; a value not finite and > 0; a probability negative or the sum not 1.
+    """
     x, p = _discrete(values, probs)
     n = int(n_chunks)
     thr = stop_thresholds(discrete_nested_expectations(x, p, max(n - 1, 1))[: n - 1]) if n > 1 else np.array([np.inf])
