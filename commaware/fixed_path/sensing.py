@@ -30,10 +30,26 @@ __all__ = ["SensingProblem", "solve_online_sensing", "local_areas", "check_theor
 class SensingProblem:
     """An instance of (4.12).
 
-    base: the trajectory/channel/motion data; its ``q_bits_per_hz`` must equal
-    q0_bits_per_hz + Σ poi_bits_per_hz (the total to deliver).
-    poi_index: (N_I,) 0-based index of the sub-trajectory each point of interest starts
-    (strictly increasing). poi_bits_per_hz: (N_I,) Q_j/B (> 0). q0_bits_per_hz: Q_0/B (>= 0).
+    Parameters
+    ----------
+    base : FixedPathProblem
+        The trajectory/channel/motion data; its ``q_bits_per_hz`` must equal
+        q0_bits_per_hz + Σ poi_bits_per_hz (the total to deliver, bits/Hz).
+    poi_index : array_like of int, shape (N_I,)
+        0-based index of the sub-trajectory each point of interest starts (strictly
+        increasing, in [0, N-1]).
+    poi_bits_per_hz : array_like, shape (N_I,)
+        Q_j/B gathered at z_j, bits/Hz (finite, > 0).
+    q0_bits_per_hz : float, default 0
+        Q_0/B held at the start, bits/Hz (finite, >= 0).
+
+    Raises
+    ------
+    ValueError
+        ``poi_index`` not integers, out of range or not strictly increasing; ``poi_index`` and
+        ``poi_bits_per_hz`` of different lengths; a Q_j not finite and > 0; Q_0 not finite and
+        >= 0; base.q_bits_per_hz != Q_0 + Σ Q_j (relative 1e-9). :meth:`build` also raises the
+        ValueErrors of :class:`FixedPathProblem`.
     """
 
     base: FixedPathProblem
@@ -93,7 +109,32 @@ class SensingProblem:
 
 def solve_online_sensing(problem: SensingProblem, *, solver: str = "CLARABEL", tol: float | None = None,
                          verbose: bool = False) -> FixedPathSolution:
-    """Solve (4.12) (exponential-cone program); status, ``tol`` and ``verbose`` as for :func:`solve_coopt`."""
+    """Solve (4.12): (4.2) with the causality constraints of the points of interest.
+
+    Exponential-cone program, as :func:`solve_coopt`.
+
+    Parameters
+    ----------
+    problem : SensingProblem
+        The (4.12) instance.
+    solver : str, default "CLARABEL"
+        cvxpy solver name.
+    tol : float, optional
+        Clarabel tolerance (default 1e-10, :data:`CLARABEL_OPTS`).
+    verbose : bool, default False
+        The solver's log on the console.
+
+    Returns
+    -------
+    FixedPathSolution
+        Method "online sensing (4.12)"; rates (bits/s/Hz), times (s), energies (J), status.
+
+    Raises
+    ------
+    AttributeError
+        ``problem`` not a SensingProblem (not checked). A solver failure does not raise: it is
+        reported in ``status`` with NaN values.
+    """
     A, c = problem.prefix_constraints()
     prob, handles = _build_42(problem.base, A if A.size else None, c)
     elapsed, error = _solve(prob, solver, tol, verbose)
@@ -101,7 +142,25 @@ def solve_online_sensing(problem: SensingProblem, *, solver: str = "CLARABEL", t
 
 
 def local_areas(n: int, poi_index) -> list[np.ndarray]:
-    """The intervals of Theorem 3: T_1..T_Ind(z1)-1, T_Ind(zj)..T_Ind(zj+1)-1, T_Ind(zNI)..T_N."""
+    """The intervals of Theorem 3: T_1..T_Ind(z1)-1, T_Ind(zj)..T_Ind(zj+1)-1, T_Ind(zNI)..T_N.
+
+    Parameters
+    ----------
+    n : int
+        Number N of sub-trajectories.
+    poi_index : iterable of int
+        0-based start index of each point of interest.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        The 0-based sub-trajectory indices of each non-empty local area, in order.
+
+    Raises
+    ------
+    TypeError, ValueError
+        An index not convertible to int.
+    """
     cuts = [0, *[int(i) for i in poi_index if int(i) > 0], n]
     cuts = sorted(set(cuts))
     return [np.arange(a, b) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
@@ -110,8 +169,35 @@ def local_areas(n: int, poi_index) -> list[np.ndarray]:
 def check_theorem3(
     problem: SensingProblem, sol: FixedPathSolution, *, rtol: float = 1e-4, rel_gap: float = 1e-6
 ) -> dict[str, Any]:
-    """Theorem 3: within each local area (no point of interest in between), E_i < E_j implies
-    v_i <= v_j and R_i >= R_j; a stop (t_st,i > 0) only at a local-area minimum of E{1/Υ}."""
+    """Check Theorem 3 on a solution of (4.12).
+
+    Within each local area (no point of interest in between), E_i < E_j implies
+    v_i <= v_j and R_i >= R_j; a stop (t_st,i > 0) only at a local-area minimum of E{1/Υ}.
+
+    Parameters
+    ----------
+    problem : SensingProblem
+        The (4.12) instance.
+    sol : FixedPathSolution
+        A solution of it.
+    rtol : float, default 1e-4
+        Relative tolerance on speeds (m/s) and rates (bits/s/Hz).
+    rel_gap : float, default 1e-6
+        E_i < E_j only when smaller by more than this (relative).
+
+    Returns
+    -------
+    dict
+        ``monotone``, ``stops_in_k_best``, ``holds`` (bools), ``n_pairs``, ``n_stops``,
+        ``stop_index``, ``k_best`` (lists of indices) and the worst violations
+        ``worst_speed_violation_mps`` (m/s) and ``worst_rate_violation`` (bits/s/Hz).
+
+    Raises
+    ------
+    ValueError, IndexError
+        ``sol``'s arrays not of N entries; nothing is raised for a solution that violates the
+        theorem (see the returned flags).
+    """
     base = problem.base
     e = base.einv_w
     v_tol = rtol * max(float(np.max(sol.speed_mps)), 1.0)
