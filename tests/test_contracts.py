@@ -17,6 +17,7 @@ COMPLETE = [
     "commaware.comm",
     "commaware.motion",
     "commaware.plans",
+    "commaware.fixed_path",
 ]
 
 REQUIRED = [

@@ -88,12 +88,31 @@ def split_polyline(path_m, segment_m: float, what: str = "path_m") -> tuple[np.n
 
 @dataclasses.dataclass(frozen=True)
 class DrivePlan:
-    """The schedule of (4.2) on a map, with the two baselines of 4.3.
+    """The schedule of (4.2) on a map, with the two baselines of 4.3 (built by :func:`plan_drive`).
 
-    starts_m, ends_m: (N, 2) sub-trajectories; einv_w: (N,) predicted E{1/Υ_i}, W;
-    solution: optimal (4.2) solution; no_planning, separate: the 4.3 baselines;
-    status, gap: solver status and relative gap to the KKT solution; defaults: the named
-    defaults used; problem: the (4.2) instance.
+    Parameters
+    ----------
+    starts_m, ends_m : numpy.ndarray, shape (N, 2)
+        Sub-trajectory end points, m.
+    einv_w : numpy.ndarray, shape (N,)
+        Predicted E{1/Υ_i} (2.13), W.
+    problem : FixedPathProblem
+        The (4.2) instance.
+    solution : FixedPathSolution
+        Its optimal solution (:func:`solve_coopt_checked`).
+    no_planning, separate : FixedPathSolution
+        The 4.3 baselines (:func:`no_planning`, :func:`separate_optimization`).
+    status : str
+        Solver status.
+    gap : float or None
+        Relative gap to the KKT solution (None if the KKT solver failed).
+    defaults : dict
+        The named defaults used (motion, p_b_th, segment_m).
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
     """
 
     starts_m: np.ndarray
