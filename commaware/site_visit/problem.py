@@ -24,8 +24,22 @@ __all__ = ["Route", "SiteVisitProblem", "Trajectory", "build_problem", "split_se
 def split_segment(a, b, max_sub_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Split segment a->b into equal sub-routes no longer than ``max_sub_m``.
 
-    Returns (starts (n, 2), ends (n, 2)); a zero-length segment gives one zero-length
-    sub-route at ``a``.
+    Parameters
+    ----------
+    a, b : array_like, shape (2,)
+        End points, m.
+    max_sub_m : float
+        Largest sub-route length, m (finite, > 0).
+
+    Returns
+    -------
+    starts, ends : numpy.ndarray, shape (n, 2)
+        Sub-route end points, m; a zero-length segment gives one zero-length sub-route at ``a``.
+
+    Raises
+    ------
+    ValueError
+        ``max_sub_m`` not finite and > 0.
     """
     if not (max_sub_m > 0 and math.isfinite(max_sub_m)):
         raise ValueError("max_sub_m: maximum sub-route length must be positive")
@@ -40,8 +54,24 @@ def split_segment(a, b, max_sub_m: float) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclasses.dataclass(frozen=True)
 class Route:
-    """A discretised route: sub-route ``starts``/``ends`` (n, 2), lengths ``d_m`` (n,), ``einv`` (n,)
-    and, for final routes, the acceptable indices ``n_acpt`` (0-based)."""
+    """A discretised route (an E_{i,j} or a final route L_{i,j} of 5.1.4).
+
+    Parameters
+    ----------
+    starts, ends : numpy.ndarray, shape (n, 2)
+        Sub-route end points, m.
+    d_m : numpy.ndarray, shape (n,)
+        Sub-route lengths, m.
+    einv : numpy.ndarray, shape (n,)
+        Predicted E{1/Υ} (2.13) at each sub-route's midpoint, W.
+    n_acpt : numpy.ndarray of int
+        Acceptable indices N_acpt (0-based; :func:`acceptable_indices`).
+
+    Raises
+    ------
+    None
+        No validation (built by :func:`build_problem`, which checks ``einv``).
+    """
 
     starts: np.ndarray
     ends: np.ndarray
@@ -69,11 +99,31 @@ def _route(a, b, max_sub_m, einv_fn) -> Route:
 
 @dataclasses.dataclass(frozen=True)
 class SiteVisitProblem:
-    """Data of (5.26).
+    """Data of (5.26) (built by :func:`build_problem`).
 
-    xy_m: (m, 2) node positions (row 0 = p_1); q_norm: (m,) Q_i/B in bits/Hz (Q_1 on board at
-    the start); t_tot_s: time budget; edges[(i, j)]: Route E_{i,j} for i != j, j != 0;
-    finals[i]: tuple of final routes L_{i,1..n_s}; comm, motion: rate set/K and (2.25).
+    Parameters
+    ----------
+    xy_m : numpy.ndarray, shape (m, 2)
+        Node positions, m (row 0 = p_1, the start).
+    q_norm : numpy.ndarray, shape (m,)
+        Q_i/B, bits/Hz (Q_1 on board at the start).
+    t_tot_s : float
+        Time budget T_tot, s.
+    comm : CommSetup
+        Rate set and K of (2.7).
+    motion : LinearMotion
+        The linear motion model (2.25).
+    edges : dict
+        (i, j) -> Route E_{i,j} for i != j, j != 0.
+    finals : tuple
+        finals[i]: tuple of final routes L_{i,1..n_s}.
+    max_sub_m : float
+        Largest sub-route length, m.
+
+    Raises
+    ------
+    None
+        No validation here (:func:`build_problem` validates its inputs).
     """
 
     xy_m: np.ndarray
@@ -109,8 +159,38 @@ def build_problem(xy_m, q_norm, t_tot_s: float, einv_fn: Callable[[np.ndarray], 
                   ) -> SiteVisitProblem:
     """Discretise every route of (5.26) and evaluate the predicted channel on it.
 
-    ``einv_fn(points (n, 2)) -> (n,)`` gives E{1/Upsilon} (2.13) at points; ``final_points`` is
-    either an (n_s, 2) array (the same S_i for every node) or a sequence of m such arrays.
+    Parameters
+    ----------
+    xy_m : array_like, shape (m, 2)
+        Node positions, m (m >= 2; row 0 = the start p_1), finite.
+    q_norm : array_like, shape (m,)
+        Q_i/B, bits/Hz (finite, >= 0, positive total).
+    t_tot_s : float
+        Time budget, s (> 0).
+    einv_fn : callable
+        ``einv_fn(points (n, 2)) -> (n,)``: E{1/Υ} (2.13) at points, W (positive, finite).
+    final_points : array_like
+        The points S_i of the final routes (5.1.4): an (n_s, 2) array (the same for every node),
+        an (m, n_s, 2) array, or a sequence of m (n_s_i, 2) arrays, m.
+    comm : CommSetup
+        Rate set and K.
+    motion : LinearMotion
+        Motion model (2.25).
+    max_sub_m : float, default 2
+        Largest sub-route length, m (ours).
+
+    Returns
+    -------
+    SiteVisitProblem
+        With every E_{i,j} and L_{i,j} discretised.
+
+    Raises
+    ------
+    ValueError
+        ``xy_m`` not an (m >= 2, 2) finite array; ``q_norm`` not one finite value >= 0 per node
+        with a positive total; ``t_tot_s`` <= 0; ``final_points`` of another shape or a node
+        without points; ``max_sub_m`` not finite and > 0; ``einv_fn`` not returning one positive
+        finite value per point.
     """
     xy = np.asarray(xy_m, dtype=float)
     if xy.ndim != 2 or xy.shape[1] != 2 or xy.shape[0] < 2:
@@ -150,10 +230,29 @@ def build_problem(xy_m, q_norm, t_tot_s: float, einv_fn: Callable[[np.ndarray], 
 class Trajectory:
     """The sub-routes of one visiting order plus its final route, in travel order.
 
-    d_m, einv, tau_mo_s (l/v_max, 0 on the final stop sub-route), starts/ends (H, 2);
-    ``edge_of[h]``: index r of the leg (node order[r] -> order[r+1]) or -1 on the final
-    route; ``leg_end[r]``: last sub-route index of leg r; ``stop_ok``: sub-routes where
-    (5.26) allows a stop (all E sub-routes, acceptable final indices up to N_k).
+    Parameters
+    ----------
+    order : tuple of int
+        Visiting order (starts with 0).
+    final_route, final_pos : int
+        Final route of the last node and the acceptable position on it.
+    d_m, einv, tau_mo_s : numpy.ndarray, shape (H,)
+        Sub-route lengths (m), E{1/Υ} (W), motion times l/v_max (s; 0 on the final stop sub-route).
+    starts, ends : numpy.ndarray, shape (H, 2)
+        Sub-route end points, m.
+    edge_of : numpy.ndarray of int, shape (H,)
+        Leg index r (node order[r] -> order[r+1]) of each sub-route, -1 on the final route.
+    leg_end : numpy.ndarray of int
+        Last sub-route index of each leg.
+    stop_ok : numpy.ndarray of bool, shape (H,)
+        Sub-routes where (5.26) allows a stop (all E sub-routes, acceptable final indices up to N_k).
+    poi_length_m, final_length_m : float
+        Lengths of the POI legs and of the final route, m.
+
+    Raises
+    ------
+    None
+        No validation (built by :func:`trajectory`).
     """
 
     order: tuple
@@ -177,9 +276,32 @@ class Trajectory:
 
 def trajectory(p: SiteVisitProblem, order: Sequence[int], final_route: int = 0, final_pos: int = 0
                ) -> Trajectory:
-    """Assemble the trajectory of ``order`` (starting with 0, visiting every POI once), ending
-    on final route ``final_route`` of the last node, stopping at acceptable position
-    ``final_pos`` (sub-route N_{final_pos}) of that route."""
+    """Assemble the trajectory of ``order``, ending on a final route of its last node.
+
+    Parameters
+    ----------
+    p : SiteVisitProblem
+        The (5.26) data.
+    order : sequence of int
+        Visiting order: starts with 0 and visits every node once.
+    final_route : int, default 0
+        Index of the final route L of the last node.
+    final_pos : int, default 0
+        Acceptable position on it (stop at sub-route N_{final_pos}).
+
+    Returns
+    -------
+    Trajectory
+        The sub-routes in travel order.
+
+    Raises
+    ------
+    ValueError
+        ``order`` not starting at 0 or not a permutation of the nodes; ``final_pos`` outside
+        [0, len(N_acpt) - 1].
+    IndexError
+        ``final_route`` out of range.
+    """
     order = tuple(int(o) for o in order)
     if order[0] != 0 or sorted(order) != list(range(p.m)):
         raise ValueError(f"order: must start at node 0 and visit all {p.m} nodes once, got {order}")
