@@ -43,7 +43,23 @@ varpi = (math.log(10.0) / 10.0) ** 2 / 2.0
 
 
 def ber_k(p_b_th: float) -> float:
-    """K = -1.5 / ln(5 p_b,th) of (2.7)."""
+    """K = -1.5 / ln(5 p_b,th) of (2.7).
+
+    Parameters
+    ----------
+    p_b_th : float
+        Target BER, in (0, 0.2).
+
+    Returns
+    -------
+    float
+        K, dimensionless, > 0.
+
+    Raises
+    ------
+    ValueError
+        ``p_b_th`` outside (0, 0.2).
+    """
     if not 0 < p_b_th < 0.2:
         raise ValueError(f"p_b_th: target BER must be in (0, 0.2), got {p_b_th}")
     return -1.5 / math.log(5.0 * p_b_th)
@@ -54,6 +70,25 @@ class LinearMotion:
     """Linear motion power (2.25) P_M = kappa2 v + kappa4 for v <= v_max.
 
     (5.1) and (5.26) write these coefficients as kappa1, kappa2.
+
+    Parameters
+    ----------
+    kappa2 : float
+        κ2, W s/m (finite, >= 0).
+    kappa4 : float
+        κ4, W (finite, >= 0).
+    v_max : float
+        Speed, m/s (finite, > 0).
+
+    Attributes
+    ----------
+    kappa_m : float
+        κ_M = κ2 + κ4/v_max (2.26), J/m.
+
+    Raises
+    ------
+    ValueError
+        κ2 or κ4 negative, NaN or infinite; v_max not finite and > 0.
     """
 
     kappa2: float
@@ -75,7 +110,27 @@ class LinearMotion:
 
 @dataclasses.dataclass(frozen=True)
 class CommSetup:
-    """Rate set R (bits/s/Hz, R^0 = 0) and the BER constant K of (2.7)."""
+    """Rate set R (bits/s/Hz, R^0 = 0) and the BER constant K of (2.7).
+
+    Parameters
+    ----------
+    rates : sequence of float
+        R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz (stored as a tuple of floats).
+    k : float
+        K of (2.7) (finite, > 0; e.g. :func:`ber_k`).
+
+    Attributes
+    ----------
+    r : numpy.ndarray
+        The rates as an array, bits/s/Hz.
+    c : numpy.ndarray
+        2^{R^l} - 1 for l = 0..n_r.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` with fewer than two entries, R^0 != 0, not finite or not strictly increasing; ``k`` not finite and > 0.
+    """
 
     rates: tuple
     k: float
@@ -97,8 +152,29 @@ class CommSetup:
 
 @dataclasses.dataclass(frozen=True)
 class FinalRouteProblem:
-    """Data of (5.1): sub-route lengths ``d_m``, predicted ``einv`` = E{1/Upsilon_i},
-    demand ``q_tot_norm`` = Q_tot/B (bits/Hz) and budget ``t_tot_s``."""
+    """Data of (5.1).
+
+    Parameters
+    ----------
+    d_m : array_like, shape (n,)
+        Sub-route lengths d_i, m (finite, > 0).
+    einv : array_like, shape (n,)
+        Predicted E{1/Υ_i} (2.13), W (finite, > 0).
+    q_tot_norm : float
+        Demand Q_tot/B, bits/Hz (> 0).
+    t_tot_s : float
+        Time budget, s (> 0).
+    comm : CommSetup
+        Rate set and K.
+    motion : LinearMotion
+        Motion model (2.25).
+
+    Raises
+    ------
+    ValueError
+        ``d_m``/``einv`` empty or of different lengths, or not finite and > 0; ``q_tot_norm``
+        or ``t_tot_s`` not > 0.
+    """
 
     d_m: np.ndarray
     einv: np.ndarray
@@ -130,8 +206,32 @@ class FinalRouteProblem:
 
 @dataclasses.dataclass(frozen=True)
 class FinalRouteSolution:
-    """Solution of (5.1). ``final_index`` is i* (0-based); ``t_tr`` (n, n_r + 1) with column 0
-    unused (idle); energies in J; ``status``/``gap`` from the solver, ``method`` names it."""
+    """Solution of (5.1).
+
+    Parameters
+    ----------
+    final_index : int
+        i*, the final sub-route (0-based).
+    energy_j, comm_energy_j, motion_energy_j : float
+        Total, communication and motion energies, J.
+    t_tr : numpy.ndarray, shape (n, n_r + 1)
+        Transmission time per sub-route and rate, s (column 0 unused: idle).
+    t_mo, t_st : numpy.ndarray, shape (n,)
+        Motion and stop times, s.
+    status : str
+        Solver status.
+    gap : float
+        Relative MIP gap (0 for the exact enumeration).
+    solve_time_s : float
+        Wall time, s.
+    method : str
+        The method that produced it.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     final_index: int
     energy_j: float
@@ -158,8 +258,26 @@ class FinalRouteSolution:
 
 
 def acceptable_indices(einv) -> np.ndarray:
-    """N_acpt(T) of 5.1.1 (0-based): index 0 and every index whose E{1/Upsilon} is strictly
-    smaller than that of all sub-routes before it (the prefix minima)."""
+    """N_acpt(T) of 5.1.1 (0-based): the prefix minima of E{1/Υ}.
+
+    Index 0 and every index whose E{1/Υ} is strictly smaller than that of all sub-routes
+    before it.
+
+    Parameters
+    ----------
+    einv : array_like, shape (n,)
+        E{1/Υ_i} along the route, W.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The acceptable indices, increasing, starting with 0.
+
+    Raises
+    ------
+    ValueError
+        ``einv`` empty (or not convertible to floats).
+    """
     e = np.asarray(einv, dtype=float).reshape(-1)
     if e.size == 0:
         raise ValueError("einv: empty route")
@@ -175,8 +293,33 @@ def greedy_comm(einv_over_k, durations_s, q_norm: float, rates, cost_only: bool 
 
     The objective is separable, convex and piecewise linear (Lemma 20: J = max_l a_l q - b_l T),
     so filling the pieces (i, l) of capacity tau_i (R^{l+1} - R^l) in order of increasing
-    marginal cost einv_i a_l / K is optimal. Returns (cost, t_tr (n, n_r + 1)) (``t_tr`` is
-    None with ``cost_only``); cost is ``inf`` if the demand does not fit in the durations.
+    marginal cost einv_i a_l / K is optimal.
+
+    Parameters
+    ----------
+    einv_over_k : array_like, shape (n,)
+        E{1/Υ_i}/K per stretch, W.
+    durations_s : array_like, shape (n,)
+        Duration τ_i of each stretch, s.
+    q_norm : float
+        Demand Q/B, bits/Hz (<= 0: nothing to send).
+    rates : array_like
+        The rate set R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz.
+    cost_only : bool, default False
+        Skip the time split.
+
+    Returns
+    -------
+    cost : float
+        Minimum energy, J; ``inf`` if the demand does not fit in the durations.
+    t_tr : numpy.ndarray, shape (n, n_r + 1), or None
+        Transmission times per stretch and rate, s (None with ``cost_only``).
+
+    Raises
+    ------
+    ValueError
+        ``einv_over_k`` and ``durations_s`` of different lengths (numpy broadcasting). The
+        rate set is not validated here.
     """
     r = np.asarray(rates, dtype=float)
     w = np.asarray(einv_over_k, dtype=float).reshape(-1)
@@ -225,9 +368,28 @@ def _assemble(p: FinalRouteProblem, final: int, t_tr, t_st, status, gap, elapsed
 
 
 def solve_final_route(p: FinalRouteProblem) -> FinalRouteSolution:
-    """Exact solution of (5.1) by the Theorem-4 reduction: enumerate the final sub-route
-    over N_acpt (Thm 4.1), move at v_max (Thm 4.2), stop only there (Thm 4.3), and solve the
-    remaining convex piecewise-linear allocation exactly with :func:`greedy_comm`."""
+    """Exact solution of (5.1) by the Theorem-4 reduction.
+
+    Enumerate the final sub-route over N_acpt (Thm 4.1), move at v_max (Thm 4.2), stop only
+    there (Thm 4.3), and solve the remaining convex piecewise-linear allocation exactly with
+    :func:`greedy_comm`.
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+
+    Returns
+    -------
+    FinalRouteSolution
+        Status "optimal", method "theorem4_enumeration".
+
+    Raises
+    ------
+    ValueError
+        The demand cannot be sent within ``t_tot_s`` at the highest rate from any acceptable
+        sub-route.
+    """
     t0 = time.perf_counter()
     v = p.motion.v_max
     best = None
@@ -253,12 +415,39 @@ def solve_final_route(p: FinalRouteProblem) -> FinalRouteSolution:
 def solve_final_route_milp(p: FinalRouteProblem, reduced: bool = False, solver: str = "appsi_highs",
                            mip_rel_gap: float = 1e-6, time_limit_s: float = 120.0,
                            verbose: bool = False) -> FinalRouteSolution:
-    """(5.1) as a Pyomo MILP solved by HiGHS (``verbose``: HiGHS' log on the console).
+    """(5.1) as a Pyomo MILP solved by HiGHS.
 
     ``reduced=False``: the full (5.1), constraints 1-9, with variables t_tr,i,l, t_mo,i,
     t_st,i, y_i for every sub-route. ``reduced=True``: the form Theorem 4 allows — binaries
     and stop times only on N_acpt, t_mo fixed at d_i/v_max, transmission only up to the
     last acceptable index (n_r N_last + 2|N_acpt| variables).
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+    reduced : bool, default False
+        Solve the Theorem-4 reduced form.
+    solver : {"appsi_highs", "highs"}, default "appsi_highs"
+        Pyomo interface to HiGHS.
+    mip_rel_gap : float, default 1e-6
+        Relative MIP gap at which HiGHS stops.
+    time_limit_s : float, default 120
+        HiGHS time limit, s.
+    verbose : bool, default False
+        HiGHS' log on the console.
+
+    Returns
+    -------
+    FinalRouteSolution
+        Method "milp_5.1_full" or "milp_5.1_reduced"; ``status`` and ``gap`` from HiGHS.
+
+    Raises
+    ------
+    ValueError
+        ``solver`` not "appsi_highs"/"highs".
+    RuntimeError
+        ("appsi_highs") HiGHS found no feasible solution.
     """
     import pyomo.environ as pe
 
@@ -370,12 +559,44 @@ def _solve_pyomo(model, solver: str, mip_rel_gap: float, time_limit_s: float,
 
 
 def cost_stay(p: FinalRouteProblem) -> float:
-    """Energy of sending everything at the initial position: E{1/Upsilon_1} J*(Q, T) / K."""
+    """Energy of sending everything at the initial position: E{1/Υ_1} J*(Q, T) / K.
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+
+    Returns
+    -------
+    float
+        Energy, J (inf if Q/B > R^{n_r} T).
+
+    Raises
+    ------
+    None
+        Inputs are validated by :class:`FinalRouteProblem`.
+    """
     return float(p.einv[0] * j_ncomm(p.q_tot_norm, p.t_tot_s, p.comm.rates) / p.comm.k)
 
 
 def theorem5_stay(p: FinalRouteProblem) -> bool:
-    """Sufficient condition (5.21) of Theorem 5.1 for staying at the initial position."""
+    """Sufficient condition (5.21) of Theorem 5.1 for staying at the initial position.
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+
+    Returns
+    -------
+    bool
+        True if (5.21) holds (or no sub-route is better than the first, Theorem 4.1).
+
+    Raises
+    ------
+    None
+        Inputs are validated by :class:`FinalRouteProblem`.
+    """
     n_acpt = acceptable_indices(p.einv)
     if n_acpt.size < 2:
         return True  # no better sub-route anywhere (Theorem 4.1): staying is optimal
@@ -383,7 +604,25 @@ def theorem5_stay(p: FinalRouteProblem) -> bool:
 
 
 def m_eq_ch(p: FinalRouteProblem, j: int, k: int) -> float:
-    """M_eq,ch(T_{N_j}, T_{N_k}) of (5.23); j, k are 0-based positions in N_acpt."""
+    """M_eq,ch(T_{N_j}, T_{N_k}) of (5.23).
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+    j, k : int
+        0-based positions in N_acpt.
+
+    Returns
+    -------
+    float
+        M_eq,ch, W (a difference of E{1/Υ} values).
+
+    Raises
+    ------
+    IndexError
+        ``j`` or ``k`` not a position in N_acpt.
+    """
     n_acpt = acceptable_indices(p.einv)
     nj, nk = int(n_acpt[j]), int(n_acpt[k])
     e = p.einv
@@ -392,8 +631,25 @@ def m_eq_ch(p: FinalRouteProblem, j: int, k: int) -> float:
 
 
 def theorem5_move(p: FinalRouteProblem) -> np.ndarray:
-    """Theorem 5.2: the 0-based positions j (>= 1) in N_acpt for which (5.22) holds for every
-    k < j, i.e. the robot should move at least to T_{N_j}."""
+    """Theorem 5.2: the positions j (>= 1) in N_acpt for which (5.22) holds for every k < j.
+
+    I.e. the robot should move at least to T_{N_j}.
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The 0-based positions j in N_acpt (possibly empty).
+
+    Raises
+    ------
+    None
+        Inputs are validated by :class:`FinalRouteProblem`.
+    """
     n_acpt = acceptable_indices(p.einv)
     jn = float(j_ncomm(p.q_tot_norm, p.t_tot_s, p.comm.rates))
     out = []
@@ -410,8 +666,27 @@ def theorem5_move(p: FinalRouteProblem) -> np.ndarray:
 
 
 def lemma22_threshold(p: FinalRouteProblem, j: int) -> float:
-    """Right-hand side of (5.24) written with the predicted channel: (e_j - e_{j+1}) eta_1 / d_j,
-    with eta_1 = (1/K)(1 - sum_{i<=j} d_i/(T v)) J*(Q, T); j is a 0-based sub-route index."""
+    """Right-hand side of (5.24) written with the predicted channel.
+
+    (e_j - e_{j+1}) η_1 / d_j with η_1 = (1/K)(1 - sum_{i<=j} d_i/(T v)) J*(Q, T).
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+    j : int
+        0-based sub-route index, in [0, n - 2].
+
+    Returns
+    -------
+    float
+        The threshold on κ_M, J/m.
+
+    Raises
+    ------
+    ValueError
+        ``j`` outside [0, n - 2].
+    """
     if not 0 <= j < p.n - 1:
         raise ValueError(f"j: must be in [0, {p.n - 2}]")
     eta1 = (1.0 - p.d_m[: j + 1].sum() / (p.t_tot_s * p.motion.v_max)) \
@@ -420,16 +695,56 @@ def lemma22_threshold(p: FinalRouteProblem, j: int) -> float:
 
 
 def lemma22_move_closer(p: FinalRouteProblem, j: int) -> bool:
-    """Lemma 22: with the fixed average-rate strategy, moving from T_j to T_{j+1} pays iff
-    kappa_M < (5.24). On the path-loss-only channel of 5.1.3 (beta -> 0, route towards the
-    station), e_j - e_{j+1} = ((sum_{i>=j} d_i)^n_PL - (sum_{i>j} d_i)^n_PL) exp(varpi chi^2)/alpha_PL,
-    which is exactly (5.24); see :func:`pathloss_einv`."""
+    """Lemma 22: with the fixed average-rate strategy, moving from T_j to T_{j+1} pays iff κ_M < (5.24).
+
+    On the path-loss-only channel of 5.1.3 (β -> 0, route towards the station),
+    e_j - e_{j+1} = ((sum_{i>=j} d_i)^n_PL - (sum_{i>j} d_i)^n_PL) exp(ϖ χ²)/α_PL, which is
+    exactly (5.24); see :func:`pathloss_einv`.
+
+    Parameters
+    ----------
+    p : FinalRouteProblem
+        The (5.1) instance.
+    j : int
+        0-based sub-route index, in [0, n - 2].
+
+    Returns
+    -------
+    bool
+        Whether κ_M < :func:`lemma22_threshold`.
+
+    Raises
+    ------
+    ValueError
+        ``j`` outside [0, n - 2].
+    """
     return bool(p.motion.kappa_m < lemma22_threshold(p, j))
 
 
 def pathloss_einv(dist_m, alpha_pl_db: float, n_pl: float, chi2_db: float) -> np.ndarray:
-    """E{1/Upsilon} = exp(varpi chi^2) ||q - q_b||^n_PL / alpha_PL for the uncorrelated channel
-    (2.4)-(2.5), (2.13)."""
+    """E{1/Υ} = exp(ϖ χ²) ||q - q_b||^n_PL / α_PL for the uncorrelated channel (2.4)-(2.5), (2.13).
+
+    Parameters
+    ----------
+    dist_m : array_like
+        Distances to the station, m (> 0).
+    alpha_pl_db : float
+        α_PL,dB, dB re 1/W.
+    n_pl : float
+        Path-loss exponent n_PL.
+    chi2_db : float
+        χ² = ξ² + ρ², dB².
+
+    Returns
+    -------
+    numpy.ndarray
+        E{1/Υ}, W, shape of ``dist_m``.
+
+    Raises
+    ------
+    ValueError
+        A distance <= 0.
+    """
     d = np.asarray(dist_m, dtype=float)
     if np.any(d <= 0):
         raise ValueError("dist_m: distances to the station must be > 0")

@@ -56,6 +56,23 @@ def rate_coefficients(rates) -> tuple[np.ndarray, np.ndarray]:
     ``J_nComm*(Q, T) = a_{l*} Q/B - b_{l*} T`` with ``l* = floor(Q/(BT))_R``; because the
     points (R^l, 2^{R^l} - 1) lie on a convex curve, also
     ``J_nComm*(Q, T) = max_l (a_l Q/B - b_l T)`` for ``0 <= Q/B <= R^{n_r} T``.
+
+    Parameters
+    ----------
+    rates : array_like
+        The rate set R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz.
+
+    Returns
+    -------
+    a : numpy.ndarray, shape (n_r,)
+        Slopes per bit/Hz (dimensionless energy per bits/Hz).
+    b : numpy.ndarray, shape (n_r,)
+        Intercepts per second.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` with fewer than two entries, R^0 != 0, not finite or not strictly increasing.
     """
     r = validate_rates(rates)
     lo, hi = r[:-1], r[1:]
@@ -78,9 +95,28 @@ def rate_index(q_norm, t_s, rates) -> np.ndarray:
 def j_ncomm(q_norm, t_s, rates) -> np.ndarray:
     """J_nComm*(Q, T) of Lemma 20 (5.3)-(5.6): minimum of (5.2), vectorised.
 
-    ``q_norm``: Q/B, bits/Hz (>= 0); ``t_s``: transmission-time budget T, s (>= 0).
-    Returns ``inf`` where the demand is infeasible (Q/B > R^{n_r} T) and 0 for Q = 0; with
-    T = inf it returns the limit (the cheapest energy per bit, no time pressure).
+    With T = inf it returns the limit (the cheapest energy per bit, no time pressure).
+
+    Parameters
+    ----------
+    q_norm : array_like
+        Q/B, bits/Hz (finite, >= 0).
+    t_s : array_like
+        Transmission-time budget T, s (>= 0, inf allowed).
+    rates : array_like
+        The rate set R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        J_nComm*, s (normalised energy: multiply by E{1/Υ}/K for J); ``inf`` where the demand
+        is infeasible (Q/B > R^{n_r} T), 0 for Q = 0.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` with fewer than two entries, R^0 != 0, not finite or not strictly increasing; ``q_norm`` not finite or negative; ``t_s`` NaN or negative; shapes
+        that do not broadcast.
     """
     r = validate_rates(rates)
     q = np.asarray(q_norm, dtype=float)
@@ -102,7 +138,27 @@ def j_ncomm(q_norm, t_s, rates) -> np.ndarray:
 
 
 def ncomm_times(q_norm: float, t_s: float, rates) -> np.ndarray:
-    """Optimal transmission times t_tr,l (l = 0..n_r, l = 0 idle) of Lemma 20, (5.3)-(5.4)."""
+    """Optimal transmission times t_tr,l (l = 0..n_r, l = 0 idle) of Lemma 20, (5.3)-(5.4).
+
+    Parameters
+    ----------
+    q_norm : float
+        Q/B, bits/Hz (>= 0).
+    t_s : float
+        Time budget T, s (> 0).
+    rates : array_like
+        The rate set R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_r + 1,)
+        Times at each rate, s (two adjacent rates are used).
+
+    Raises
+    ------
+    ValueError
+        ``rates`` with fewer than two entries, R^0 != 0, not finite or not strictly increasing; ``q_norm`` < 0; ``t_s`` <= 0; Q/B > R^{n_r} T ((5.2) infeasible).
+    """
     r = validate_rates(rates)
     q, t = float(q_norm), float(t_s)
     if q < 0:
@@ -119,9 +175,28 @@ def ncomm_times(q_norm: float, t_s: float, rates) -> np.ndarray:
 
 
 def ncomm_lp(q_norm: float, t_s: float, rates) -> tuple[float, np.ndarray]:
-    """Solve the LP (5.2) numerically (HiGHS via scipy); returns (J*, t_tr[0..n_r]).
+    """Solve the LP (5.2) numerically (HiGHS via scipy), to check the closed form of Lemma 20.
 
-    Used to check the closed form of Lemma 20.
+    Parameters
+    ----------
+    q_norm : float
+        Q/B, bits/Hz.
+    t_s : float
+        Time budget T, s.
+    rates : array_like
+        The rate set R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz.
+
+    Returns
+    -------
+    j_star : float
+        The optimal J_nComm, s.
+    t_tr : numpy.ndarray, shape (n_r + 1,)
+        Times at each rate, s.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` with fewer than two entries, R^0 != 0, not finite or not strictly increasing; the LP not solved (e.g. infeasible), with scipy's message.
     """
     r = validate_rates(rates)
     c = np.exp2(r) - 1.0
@@ -136,10 +211,34 @@ def fixed_average_rate(d_m, v_max: float, final_index: int, q_tot_norm: float, t
                        rates) -> tuple[np.ndarray, np.ndarray]:
     """The fixed average-rate strategy of Lemma 21, (5.16)-(5.19).
 
-    ``d_m``: sub-route lengths d_i; ``final_index``: 0-based index of the final sub-route
-    N_j. Returns ``(t_tr, ncost)`` with ``t_tr`` of shape (final_index + 1, n_r + 1) (column
-    0 is idle time) and ``ncost[i] = sum_l (2^{R^l} - 1) t_tr,i,l``, which equals
-    (d_i/(v T)) J* for i < N_j and (1 - sum_{i<N_j} d_i/(v T)) J* at N_j.
+    Parameters
+    ----------
+    d_m : array_like, shape (n,)
+        Sub-route lengths d_i, m.
+    v_max : float
+        Speed, m/s (finite, > 0).
+    final_index : int
+        0-based index of the final sub-route N_j, in [0, n - 1].
+    q_tot_norm : float
+        Q_tot/B, bits/Hz (>= 0).
+    t_tot_s : float
+        Time budget T, s (> 0).
+    rates : array_like
+        The rate set R = {0 = R^0 < R^1 < ... < R^{n_r}}, bits/s/Hz.
+
+    Returns
+    -------
+    t_tr : numpy.ndarray, shape (final_index + 1, n_r + 1)
+        Transmission times, s (column 0 is idle time).
+    ncost : numpy.ndarray, shape (final_index + 1,)
+        sum_l (2^{R^l} - 1) t_tr,i,l, s; equals (d_i/(v T)) J* for i < N_j and
+        (1 - sum_{i<N_j} d_i/(v T)) J* at N_j.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` with fewer than two entries, R^0 != 0, not finite or not strictly increasing; ``final_index`` out of range; ``v_max`` not finite and > 0; the budget
+        not covering the motion to N_j; the checks of :func:`ncomm_times`.
     """
     r = validate_rates(rates)
     d = np.asarray(d_m, dtype=float).reshape(-1)
