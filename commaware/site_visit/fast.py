@@ -56,10 +56,41 @@ __all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "stop_g
 class SiteVisitSolution:
     """A solution of (5.26) on one trajectory.
 
-    ``order``: visited nodes (0 first); ``final_route``/``final_pos``: chosen L_{i,j} and
-    acceptable position N_k; ``trajectory``; per-sub-route ``t_tr`` (H, n_r + 1), ``t_st``;
-    energies in J; ``status``, ``gap`` (proven relative gap), ``lower_bound`` (J),
-    ``solve_time_s``, ``method`` and counters (``n_lp``, ``n_nodes``).
+    Parameters
+    ----------
+    order : tuple of int
+        Visited nodes (0 first).
+    final_route, final_pos : int
+        The chosen final route L_{i,j} and acceptable position N_k on it.
+    trajectory : Trajectory
+        The sub-routes in travel order.
+    t_tr : numpy.ndarray, shape (H, n_r + 1)
+        Transmission time per sub-route and rate, s.
+    t_st : numpy.ndarray, shape (H,)
+        Stop times, s.
+    energy_j, comm_energy_j, motion_energy_j : float
+        Total, communication and motion energies, J.
+    status : str
+        "optimal", "time_limit" or the solver's status.
+    gap : float
+        Proven relative gap to the optimum.
+    lower_bound : float
+        Proven lower bound on the optimum, J.
+    solve_time_s : float
+        Wall time, s.
+    method : str
+        The method that produced it.
+    n_lp, n_nodes : int, default 0
+        Search counters.
+    t_mo : numpy.ndarray, optional
+        The solver's motion times, s (plain MILP); None = l/v_max.
+    counts : dict, optional
+        Search counters of the fast path (LPs, nodes, leaves, tables, pruning by bound).
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
     """
 
     order: tuple
@@ -279,19 +310,45 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
                      prefix_bound: bool = True, verbose: bool = False) -> SiteVisitSolution:
     """Solve (5.26) exactly by branch and bound over visiting orders (module docstring).
 
-    ``rel_gap``: a node is pruned when its bound >= incumbent (1 - rel_gap), so the result is
-    proven optimal to that relative gap (``status`` "optimal", ``gap`` <= rel_gap).
-    ``max_tables``: at most this many Lagrangian tables (prices from the root and from the
-    incumbents' LP duals; each costs one Held-Karp table). ``time_limit_s``: wall-clock limit,
-    after which the incumbent is returned with ``status`` "time_limit" and an infinite gap.
-    ``stop_price_tables``: also a table at each incumbent's stop-budget dual.
-    ``causal_bound``: the causality-aware leaf bounds of :mod:`.causal_bound`.
-    ``stop_levels``: number of groups of final positions with their own stop price and bit
-    price in the additive bound (:func:`stop_level_tables`; 1 = one instance-wide stop price).
-    ``prefix_bound``: also prune partial orders with the causality-aware bound of
-    :mod:`.prefix_bound` (exact time and causality of the fixed legs).
-    ``verbose``: HiGHS' log of every fixed-order LP on the console (default: silent).
-    Counters of the search are in ``counts`` of the solution."""
+    Parameters
+    ----------
+    p : SiteVisitProblem
+        The (5.26) data (:func:`build_problem`). At most 14 POIs.
+    rel_gap : float, default 1e-6
+        A node is pruned when its bound >= incumbent (1 - rel_gap), so the result is proven
+        optimal to that relative gap (``status`` "optimal", ``gap`` <= rel_gap).
+    max_tables : int, default 24
+        At most this many Lagrangian tables (prices from the root and from the incumbents' LP
+        duals; each costs one Held-Karp table; ours).
+    time_limit_s : float, default 600
+        Wall-clock limit, s, after which the incumbent is returned with ``status``
+        "time_limit" and an infinite gap.
+    stop_price_tables : bool, default True
+        Also a table at each incumbent's stop-budget dual.
+    causal_bound : bool, default True
+        The causality-aware leaf bounds of :mod:`.causal_bound`.
+    stop_levels : int, default 1
+        Number of groups of final positions with their own stop price and bit price in the
+        additive bound (:func:`stop_level_tables`; 1 = one instance-wide stop price).
+    prefix_bound : bool, default True
+        Also prune partial orders with the causality-aware bound of :mod:`.prefix_bound`.
+    verbose : bool, default False
+        HiGHS' log of every fixed-order LP on the console.
+
+    Returns
+    -------
+    SiteVisitSolution
+        The best order found, its energies (J), ``status``, ``gap``, ``lower_bound`` (J) and
+        the search counters in ``counts``.
+
+    Raises
+    ------
+    ValueError
+        More than 14 POIs; ``stop_levels`` not an integer >= 1; no visiting order fits in the
+        time budget (or the demand is too high).
+    RuntimeError
+        A fixed-order LP ended with a status other than optimal or infeasible.
+    """
     t0 = time.perf_counter()
     m = p.m
     n = m - 1

@@ -27,7 +27,23 @@ __all__ = ["build_milp", "solve_site_visit_milp"]
 
 
 def build_milp(p: SiteVisitProblem):
-    """Build the Pyomo model of (5.26) (plain form)."""
+    """Build the Pyomo model of (5.26) (plain form).
+
+    Parameters
+    ----------
+    p : SiteVisitProblem
+        The (5.26) data (:func:`build_problem`).
+
+    Returns
+    -------
+    pyomo.environ.ConcreteModel
+        The MILP (variables x, y, z, u, t_tr, t_st, t_mo, ...; objective ``obj``, J).
+
+    Raises
+    ------
+    ImportError
+        Pyomo not installed.
+    """
     import pyomo.environ as pe
 
     mdl = pe.ConcreteModel(name="site_visit_5_26")
@@ -111,8 +127,36 @@ def build_milp(p: SiteVisitProblem):
 
 def solve_site_visit_milp(p: SiteVisitProblem, solver: str = "appsi_highs", mip_rel_gap: float = 1e-6,
                           time_limit_s: float = 600.0, verbose: bool = False) -> SiteVisitSolution:
-    """Solve the plain (5.26) with HiGHS; the trajectory and the per-sub-route values are read
-    back from the MILP solution (energy = MILP objective). ``verbose``: HiGHS' log on the console."""
+    """Solve the plain (5.26) with HiGHS.
+
+    The trajectory and the per-sub-route values are read back from the MILP solution
+    (energy = MILP objective).
+
+    Parameters
+    ----------
+    p : SiteVisitProblem
+        The (5.26) data (:func:`build_problem`).
+    solver : {"appsi_highs", "highs"}, default "appsi_highs"
+        Pyomo interface to HiGHS.
+    mip_rel_gap : float, default 1e-6
+        Relative MIP gap at which HiGHS stops.
+    time_limit_s : float, default 600
+        HiGHS time limit, s.
+    verbose : bool, default False
+        HiGHS' log on the console.
+
+    Returns
+    -------
+    SiteVisitSolution
+        Method "milp_5.26_plain", energies in J, ``gap`` and ``lower_bound`` from HiGHS.
+
+    Raises
+    ------
+    ValueError
+        ``solver`` not "appsi_highs"/"highs".
+    RuntimeError
+        ("appsi_highs") HiGHS found no feasible solution.
+    """
     import pyomo.environ as pe
 
     t0 = time.perf_counter()

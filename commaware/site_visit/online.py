@@ -38,8 +38,33 @@ __all__ = ["channel_levels", "online_chunk_lp", "OnlineResult", "run_online", "o
 
 
 def channel_levels(mean_db: float, var_db: float, n_ch: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """n_ch equiprobable levels of a N(mean_db, var_db) CNR (dB): (gamma_lin (n_ch,), p (n_ch,),
-    inner bin edges in dB (n_ch - 1,)). Level j is the median of its probability bin."""
+    """n_ch equiprobable levels of a N(mean_db, var_db) CNR (dB), for (5.29).
+
+    Level j is the median of its probability bin.
+
+    Parameters
+    ----------
+    mean_db : float
+        Predicted mean CNR, dB re 1/W.
+    var_db : float
+        Its variance, dB² (>= 0).
+    n_ch : int
+        Number of levels (>= 1).
+
+    Returns
+    -------
+    gamma_lin : numpy.ndarray, shape (n_ch,)
+        Levels, linear, 1/W.
+    p : numpy.ndarray, shape (n_ch,)
+        Their probabilities (1/n_ch each).
+    edges : numpy.ndarray, shape (n_ch - 1,)
+        Inner bin edges, dB.
+
+    Raises
+    ------
+    ValueError
+        ``n_ch`` < 1; ``var_db`` < 0.
+    """
     if n_ch < 1:
         raise ValueError("n_ch: need at least one channel level")
     if var_db < 0:
@@ -53,8 +78,43 @@ def channel_levels(mean_db: float, var_db: float, n_ch: int) -> tuple[np.ndarray
 
 def online_chunk_lp(q_rem: float, t_rem_s: float, n_left: int, dt_min_s: float, gamma_lin, p, rates,
                     k: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """Solve (5.29)-(5.30) at a chunk with ``n_left`` = n_MP,h - i + 1 chunks left (this one
-    included). Returns (Q_j, T_j, objective)."""
+    """Solve (5.29)-(5.30) at a chunk with ``n_left`` = n_MP,h - i + 1 chunks left (this one included).
+
+    Parameters
+    ----------
+    q_rem : float
+        Bits left, Q/B, bits/Hz.
+    t_rem_s : float
+        Time left on the sub-trajectory, s.
+    n_left : int
+        Chunks left, this one included.
+    dt_min_s : float
+        Motion time of one chunk (dl/v_max), s.
+    gamma_lin : array_like, shape (n,)
+        Channel levels, linear, 1/W (:func:`channel_levels`).
+    p : array_like, shape (n,)
+        Their probabilities.
+    rates : array_like
+        The rate set R (bits/s/Hz, R^0 = 0).
+    k : float
+        K of (2.7).
+
+    Returns
+    -------
+    Q : numpy.ndarray, shape (n,)
+        Bits/Hz to send at this chunk for each channel level.
+    T : numpy.ndarray, shape (n,)
+        Time to spend, s, for each level.
+    objective : float
+        The LP's optimal value, J.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` not a valid rate set (:func:`validate_rates`).
+    RuntimeError
+        The LP not solved (HiGHS status != 0).
+    """
     r = validate_rates(rates)
     a, b = rate_coefficients(r)
     g = np.asarray(gamma_lin, dtype=float)
@@ -88,11 +148,36 @@ def online_chunk_lp(q_rem: float, t_rem_s: float, n_left: int, dt_min_s: float, 
 
 @dataclasses.dataclass(frozen=True)
 class OnlineResult:
-    """Communication energy (J) along the trajectory on the true channel: ``offline_j`` (the
-    offline plan, each chunk gets Q_h/n and T_h/n) and ``online_j`` (5.29 per chunk), and the
-    same per sub-trajectory (``offline_h_j``, ``online_h_j``). ``n_lp`` LPs (5.29) were solved,
-    ``n_lp_failed`` of them did not end optimal: such a chunk keeps the offline share
-    Q_rem/n_left, T_rem/n_left (counted, never hidden)."""
+    """Communication energy along the trajectory on the true channel, offline and online (5.29).
+
+    Parameters
+    ----------
+    offline_j : float
+        Energy of the offline plan (each chunk gets Q_h/n and T_h/n), J.
+    online_j : float
+        Energy with (5.29) per chunk, J.
+    n_chunks : int
+        Chunks visited.
+    n_lp : int
+        LPs (5.29) solved.
+    n_lp_failed : int, default 0
+        LPs that did not end optimal: such a chunk keeps the offline share Q_rem/n_left,
+        T_rem/n_left (counted, never hidden).
+    offline_h_j, online_h_j : tuple of float
+        The same per sub-trajectory, J.
+    n_guarded : int, default 0
+        guard=True: chunks where the lookahead kept the even share over the LP's allocation.
+
+    Attributes
+    ----------
+    saving : float
+        1 - online_j/offline_j (0 when offline_j = 0).
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     offline_j: float
     online_j: float
@@ -110,14 +195,46 @@ class OnlineResult:
 
 def run_online(q_h, t_h_s, n_chunks, mean_db, var_db, true_db_chunks, rates, k: float, dt_min_s,
                n_ch: int = 8, guard: bool = False) -> OnlineResult:
-    """Run the online adaptation over the sub-trajectories h.
+    """Run the online adaptation (5.29) over the sub-trajectories h.
 
-    ``q_h``, ``t_h_s``: offline bits (Q_h/B) and time per sub-trajectory; ``n_chunks[h]``;
-    ``mean_db``/``var_db``: predicted CNR per sub-trajectory; ``true_db_chunks[h]``: the true
-    CNR (dB) of its chunks; ``dt_min_s[h]``: motion time of one chunk (dl / v_max). A
-    sub-trajectory of one chunk (e.g. a stop at one point) observes its channel once and
-    sends its Q_h in T_h: online and offline coincide there. ``guard``: the one-step lookahead of
-    the module docstring (default: (5.29) as printed).
+    A sub-trajectory of one chunk (e.g. a stop at one point) observes its channel once and
+    sends its Q_h in T_h: online and offline coincide there.
+
+    Parameters
+    ----------
+    q_h : sequence of float
+        Offline bits Q_h/B per sub-trajectory, bits/Hz.
+    t_h_s : sequence of float
+        Offline time per sub-trajectory, s.
+    n_chunks : sequence of int
+        Chunks per sub-trajectory.
+    mean_db, var_db : sequence of float
+        Predicted CNR per sub-trajectory, dB re 1/W and dB².
+    true_db_chunks : sequence of array_like
+        ``true_db_chunks[h]``: the true CNR (dB re 1/W) of its n_chunks[h] chunks.
+    rates : array_like
+        The rate set R (bits/s/Hz, R^0 = 0).
+    k : float
+        K of (2.7).
+    dt_min_s : sequence of float
+        ``dt_min_s[h]``: motion time of one chunk (dl/v_max), s.
+    n_ch : int, default 8
+        Channel levels of (5.29) (:func:`channel_levels`; ours).
+    guard : bool, default False
+        The one-step lookahead of the module docstring (default: (5.29) as printed).
+
+    Returns
+    -------
+    OnlineResult
+        Offline and online energies (J) and the LP counters.
+
+    Raises
+    ------
+    ValueError
+        ``rates`` not a valid rate set; ``true_db_chunks[h]`` not of ``n_chunks[h]`` values;
+        a negative ``var_db`` or ``n_ch`` < 1 (:func:`channel_levels`).
+    RuntimeError
+        More than round-off (1e-6 (1 + Σ Q_h)) of the bits left unsent.
     """
     r = validate_rates(rates)
     off = on = dropped = 0.0
