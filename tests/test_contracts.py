@@ -18,6 +18,7 @@ COMPLETE = [
     "commaware.motion",
     "commaware.plans",
     "commaware.fixed_path",
+    "commaware.site_visit",
 ]
 
 REQUIRED = [

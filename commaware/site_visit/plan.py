@@ -149,8 +149,57 @@ def least_feasible_time_s(xy_m, q_norm, r_max: float, v_max: float) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class VisitPlan:
-    """A site-visit plan on a map. ``route`` rows are the sub-routes in travel order; ``gap`` and
-    ``lower_bound_j`` (J) state how far from the optimum of (5.26) the plan can be."""
+    """A site-visit plan on a map (built by :func:`plan_visit`).
+
+    ``route`` rows are the sub-routes in travel order; ``gap`` and ``lower_bound_j`` (J) state
+    how far from the optimum of (5.26) the plan can be.
+
+    Parameters
+    ----------
+    order : tuple of int
+        Visiting order of the nodes (0 = the start).
+    station_point_m : numpy.ndarray, shape (2,)
+        The station point (5.3): the cell of smallest predicted E{1/Υ} at least
+        ``min_station_dist_m`` from the station (:func:`best_station_point`), m.
+    stop_points_m : numpy.ndarray, shape (k, 2)
+        Starts of the sub-routes where the robot stops (t_stop > 1e-9 s), m.
+    route : dict
+        Per-sub-route columns (positions m, times s, rates bits/s/Hz, energies J).
+    energy_j, comm_energy_j, motion_energy_j : float
+        Total, communication and motion energies, J.
+    status : str
+        Solver status.
+    gap : float
+        Proven relative gap to the optimum of (5.26).
+    method : str
+        The solver used.
+    solve_time_s : float
+        Wall time, s.
+    times_s : dict
+        Totals of ``route``: moving_s, stopped_s, transmitting_s, transmitting_while_stopped_s,
+        waiting_s, s.
+    baseline : dict or None
+        The baseline plan's energies, if computed.
+    defaults : dict
+        The named defaults used.
+    search : dict, optional
+        Counters of the order search (LPs, nodes or rounds, bounds); not in ``as_dict``.
+    end_m : numpy.ndarray, optional
+        Where the robot ends: the start of the final (stop) sub-route, m.
+    lower_bound_j : float, optional
+        Certified lower bound on the optimum of (5.26), J (None: none proven).
+    problem : SiteVisitProblem, optional
+        The (5.26) data (node bits, budget, rates, motion), for executing the plan (.replan).
+    trajectory : Trajectory, optional
+        The sub-routes of ``route`` with their legs and where a stop is allowed.
+    t_tr : numpy.ndarray, shape (H, n_r + 1), optional
+        Transmit time per sub-route and rate, s (column 0 unused).
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     order: tuple
     station_point_m: np.ndarray
