@@ -67,6 +67,19 @@ class Grid:
 
     Arrays on the grid have shape (ny, nx) (row = y index); ``points`` lists the cells in the
     same C order: points[k] = (x_m[k % nx], y_m[k // nx]).
+
+    Parameters
+    ----------
+    x_m : array_like, shape (nx,)
+        x axis, m: at least one finite coordinate, strictly increasing with regular spacing.
+    y_m : array_like, shape (ny,)
+        y axis, m: the same.
+
+    Raises
+    ------
+    ValueError
+        An axis empty or non-finite, or not strictly increasing with regular spacing
+        (relative 1e-6).
     """
 
     x_m: np.ndarray
@@ -139,8 +152,27 @@ def make_grid(x_min: float, x_max: float, y_min: float, y_max: float, step_m: fl
 class SimulatedField:
     """One draw of the channel (2.1) on a grid; every map has shape grid.shape = (ny, nx), dB.
 
-    total_db = path_loss_db + shadowing_db + multipath_db (the CNR in dB).  k_ric is the Rician
-    factor used (None unless multipath == "rician"; inf means no multipath).
+    Parameters
+    ----------
+    grid : Grid
+        The grid.
+    q_b : numpy.ndarray, shape (2,)
+        Transmitter position, m.
+    params : ChannelParams
+        The parameters drawn from.
+    multipath : str
+        The multipath model used.
+    k_ric : float or None
+        The Rician factor used (None unless multipath == "rician"; inf means no multipath).
+    path_loss_db, shadowing_db, multipath_db : numpy.ndarray, shape (ny, nx)
+        The three terms of (2.1), dB.
+    total_db : numpy.ndarray, shape (ny, nx)
+        path_loss_db + shadowing_db + multipath_db, the CNR, dB.
+
+    Raises
+    ------
+    None
+        No validation (built by :func:`simulate_channel`).
     """
 
     grid: Grid
@@ -180,11 +212,28 @@ def path_loss_db(params: ChannelParams, points, q_b) -> np.ndarray:
 
 @functools.lru_cache(maxsize=256)
 def rician_db_moments(k_ric: float) -> tuple[float, float]:
-    """Mean and variance (dB, dB²) of 10 log10 |h|² for Rician h with factor K, E|h|² = 1.
+    """Mean and variance of 10 log10 |h|² for Rician h with factor K, E|h|² = 1.
 
     |h|² (K+1) = |sqrt(K) + n|², n ~ CN(0,1): a scaled non-central chi-square with 2 degrees of
     freedom.  Exact for K = 0 (Rayleigh: mean -10 gamma_E/ln10, variance (10/ln10)² pi²/6);
     otherwise by adaptive quadrature of its density.
+
+    Parameters
+    ----------
+    k_ric : float
+        Rician factor K (>= 0; inf: no fading).
+
+    Returns
+    -------
+    mean_db : float
+        Mean, dB (<= 0).
+    var_db : float
+        Variance, dB².
+
+    Raises
+    ------
+    ValueError
+        ``k_ric`` negative or NaN.
     """
     k = float(k_ric)
     if not (k >= 0):
@@ -223,8 +272,22 @@ def rician_db_moments(k_ric: float) -> tuple[float, float]:
 def rician_k_for_variance(rho2_db: float) -> float:
     """The Rician factor K whose dB fading variance Var[10 log10 |h|²] equals rho2_db.
 
-    The variance decreases from RAYLEIGH_DB_VAR (K = 0) to 0 (K -> inf); returns inf for
-    rho2_db == 0 and raises ChannelError for rho2_db >= RAYLEIGH_DB_VAR.
+    The variance decreases from RAYLEIGH_DB_VAR (K = 0) to 0 (K -> inf).
+
+    Parameters
+    ----------
+    rho2_db : float
+        Target variance, dB² (finite, 0 <= rho2_db < RAYLEIGH_DB_VAR ≈ 31.0 dB²).
+
+    Returns
+    -------
+    float
+        K (inf for rho2_db = 0; 0 when numerically indistinguishable from Rayleigh).
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) ``rho2_db`` negative or not finite, or >= RAYLEIGH_DB_VAR.
     """
     v = float(rho2_db)
     if v < 0 or not np.isfinite(v):
@@ -325,6 +388,27 @@ def shadowing_on_grid(grid: Grid, xi2_db: float, beta_m: float, rng: np.random.G
     MAX_DENSE_POINTS cells are drawn exactly with a Cholesky factor of the grid covariance
     (they are small); larger grids keep the embedding with the negative eigenvalues set to 0
     and a RuntimeWarning saying so (the covariance is then approximate).
+
+    Parameters
+    ----------
+    grid : Grid
+        The grid (m).
+    xi2_db : float
+        Shadowing variance ξ², dB² (finite, >= 0; 0 gives zeros).
+    beta_m : float
+        Decorrelation distance β, m (finite, > 0).
+    rng : numpy.random.Generator
+        Random source.
+
+    Returns
+    -------
+    numpy.ndarray, shape (ny, nx)
+        Shadowing, dB.
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) ``xi2_db`` not finite and >= 0; ``beta_m`` not finite and > 0.
     """
     if not (np.isfinite(xi2_db) and xi2_db >= 0):
         raise ChannelError(f"xi2_db: must be finite and >= 0, got {xi2_db}")
@@ -364,8 +448,40 @@ def simulate_channel(
     """One draw of the CNR (2.1) on ``grid`` for a transmitter at ``q_b`` (2-D), dB.
 
     Path loss clipped at D_MIN_M (see module doc), shadowing by :func:`shadowing_on_grid`,
-    multipath per ``multipath`` ("rician" with ``k_ric`` or, if None, the K matching
-    params.rho2_db; "lognormal"; "none").
+    multipath per ``multipath``.
+
+    Parameters
+    ----------
+    params : ChannelParams
+        Parameters of (2.1) (α dB, n_PL, ξ² dB², β m, ρ² dB²).
+    grid : Grid
+        The grid, m.
+    q_b : array_like, shape (2,)
+        Transmitter position, m (finite).
+    rng : numpy.random.Generator
+        Random source.
+    multipath : {"rician", "lognormal", "none"}, default "rician"
+        Multipath model (module docstring; "rician" as in Figs 3.5-3.7).
+    k_ric : float, optional
+        Rician factor K (>= 0); None: the K whose dB variance is ``params.rho2_db``
+        (:func:`rician_k_for_variance`).
+
+    Returns
+    -------
+    SimulatedField
+        The three terms of (2.1) and their sum, dB, shape (ny, nx).
+
+    Raises
+    ------
+    TypeError
+        ``params`` not a ChannelParams.
+    ChannelError
+        (a ValueError) a parameter not finite, ξ² or ρ² negative, β <= 0; ``q_b`` not a finite 2-D position;
+        ``rho2_db`` >= RAYLEIGH_DB_VAR with "rician" and no ``k_ric``.
+    TypeError
+        ``grid`` not a Grid.
+    ValueError
+        ``multipath`` unknown; ``k_ric`` negative.
     """
     _check_params(params)
     if not isinstance(grid, Grid):
@@ -397,8 +513,38 @@ def simulate_at_points(
     covariance (with a 1e-10 xi² jitter on the diagonal so coincident points are allowed), so
     up to MAX_DENSE_POINTS points; points may be 2-D or 3-D (matching q_b).
 
-    Returns a dict of arrays: "points" (n, d), "distance_m" (n,) (unclipped), "path_loss_db",
-    "shadowing_db", "multipath_db", "total_db" (n,), and "k_ric" (0-d array; nan unless rician).
+    Parameters
+    ----------
+    params : ChannelParams
+        Parameters of (2.1) (α dB, n_PL, ξ² dB², β m, ρ² dB²).
+    points : array_like, shape (n, d)
+        Positions, m (finite; n <= MAX_DENSE_POINTS = 6000).
+    q_b : array_like, shape (d,)
+        Transmitter position, m.
+    rng : numpy.random.Generator
+        Random source.
+    multipath : {"rician", "lognormal", "none"}, default "rician"
+        Multipath model (module docstring; "rician" as in Figs 3.5-3.7).
+    k_ric : float, optional
+        Rician factor K (>= 0); None: the K whose dB variance is ``params.rho2_db``
+        (:func:`rician_k_for_variance`).
+
+    Returns
+    -------
+    dict
+        "points" (n, d) m, "distance_m" (n,) (unclipped) m, "path_loss_db", "shadowing_db",
+        "multipath_db", "total_db" (n,) dB, and "k_ric" (0-d array; nan unless rician).
+
+    Raises
+    ------
+    TypeError
+        ``params`` not a ChannelParams.
+    ChannelError
+        (a ValueError) a parameter not finite, ξ² or ρ² negative, β <= 0; ``points`` and ``q_b`` of different
+        dimensions; a non-finite position; more than MAX_DENSE_POINTS points; ``rho2_db`` >=
+        RAYLEIGH_DB_VAR with "rician" and no ``k_ric``.
+    ValueError
+        ``multipath`` unknown; ``k_ric`` negative.
     """
     _check_params(params)
     pts = np.atleast_2d(np.asarray(points, dtype=float))
@@ -446,8 +592,35 @@ def sample_field(
 
     round(fraction * nx * ny) distinct cells are drawn uniformly without replacement among the
     cells at distance >= exclude_radius_m from q_b (so the clipped path loss near the
-    transmitter is never sampled).  Returns (LinkSamples, flat indices into the (ny, nx) maps,
-    sorted ascending, i.e. rows of grid.points).
+    transmitter is never sampled).
+
+    Parameters
+    ----------
+    field : SimulatedField
+        The draw to sample.
+    fraction : float
+        Fraction of the cells, in (0, 1].
+    rng : numpy.random.Generator
+        Random source.
+    exclude_radius_m : float, default D_MIN_M = 1 m
+        Cells nearer q_b than this are never sampled, m (>= 0).
+    name : str, default "simulated"
+        Name of the samples (messages).
+
+    Returns
+    -------
+    samples : LinkSamples
+        Positions (m) and CNR (dB) of the drawn cells.
+    index : numpy.ndarray of int
+        Flat indices into the (ny, nx) maps, sorted ascending (rows of grid.points).
+
+    Raises
+    ------
+    TypeError
+        ``field`` not a SimulatedField.
+    ValueError
+        ``fraction`` not in (0, 1] or giving less than one sample; ``exclude_radius_m`` not
+        finite and >= 0; more samples requested than eligible cells.
     """
     if not isinstance(field, SimulatedField):
         raise TypeError(f"field: expected SimulatedField, got {type(field).__name__}")

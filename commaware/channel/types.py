@@ -13,7 +13,20 @@ __all__ = ["ChannelParams", "LinkSamples", "ChannelError"]
 
 
 class ChannelError(ValueError):
-    """Bad channel input (data, metadata or parameters), with a message naming its origin."""
+    """Bad channel input (data, metadata or parameters), with a message naming its origin.
+
+    A ValueError, so ``except ValueError`` catches it.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the link, campaign, file or parameter.
+
+    Raises
+    ------
+    None
+        It is the exception raised by the channel package.
+    """
 
 
 @dataclasses.dataclass(frozen=True)
@@ -31,6 +44,12 @@ class ChannelParams:
     xi2_db: shadowing variance xi²_dB, dB².
     beta_m: shadowing decorrelation distance beta, m.
     rho2_db: multipath variance rho²_dB, dB².
+
+    Raises
+    ------
+    None
+        No validation here; consumers check (e.g. :meth:`ChannelPredictor.from_samples`
+        raises ChannelError for non-finite values, negative variances or beta_m <= 0).
     """
 
     alpha_db: float
@@ -58,6 +77,14 @@ class LinkSamples:
     y_db: (m,) measured CNR at those positions, dB (Y_Q).
     q_b: (d,) position of the other end of the link (remote station / transmitter), m.
     name: campaign/link identifier, used in messages.
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) at construction, naming the link: numbers of positions and CNR values
+        differ; q_b's dimension differs from the positions'; a non-finite position or CNR.
+    ValueError
+        An input not convertible to floats.
     """
 
     q: np.ndarray
