@@ -390,8 +390,34 @@ def fit_fast_factor(
     """:func:`fit_fast` plus the lower Cholesky factor of Phi = xi² R_beta + rho² I at the estimate.
 
     The factor (m, m) is what Lemma 2 needs (``ChannelPredictor.from_cholesky``); the fit's
-    distance matrix is reused.  None if m > exact_max_m (the REML ran on a subsample) or Phi is
-    not numerically positive definite; build the predictor with ``from_samples`` then.
+    distance matrix is reused.
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link (positions m, CNR dB).
+    vario_weights, seed, vario_max_m, exact_max_m, reml_subsample, beta_rule
+        As for :func:`fit_fast` (same defaults).
+
+    Returns
+    -------
+    fit : ChannelFit
+        As :func:`fit_fast`.
+    factor : numpy.ndarray, shape (m, m), or None
+        Lower Cholesky factor of Φ (dB²). Computed for m <= exact_max_m and, through the
+        full-data GLS, for exact_max_m < m <= FAST_FULL_MAX_M (1000); None above, or when Φ is
+        not numerically positive definite (build the predictor with ``from_samples`` then).
+
+    Raises
+    ------
+    ValueError
+        ``reml_subsample``, ``beta_rule`` or ``vario_weights`` unknown; ``vario_max_m`` or
+        ``exact_max_m`` not an integer >= MIN_SAMPLES.
+    TypeError
+        ``samples`` not a LinkSamples.
+    ChannelError
+        (a ValueError) as :func:`fit_fast`: too few samples, all at one distance or position,
+        χ² = 0, fewer than 2 variogram bins, REML profile not finite.
     """
     return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample, beta_rule)[:2]
 

@@ -34,14 +34,48 @@ def _name(samples: LinkSamples) -> str:
 
 
 def link_distances(q: np.ndarray, q_b: np.ndarray) -> np.ndarray:
-    """||q - q_b|| clipped below at D_MIN_M (m), the distance used in H_Q and H_q of (2.1)-(2.2)."""
+    """||q - q_b|| clipped below at D_MIN_M (1 m), the distance used in H_Q and H_q of (2.1)-(2.2).
+
+    Parameters
+    ----------
+    q : array_like, shape (m, d)
+        Positions, m.
+    q_b : array_like, shape (d,)
+        The other end of the link, m.
+
+    Returns
+    -------
+    numpy.ndarray, shape (m,)
+        Distances, m (>= 1).
+
+    Raises
+    ------
+    ValueError
+        Inputs not convertible to floats or of dimensions that do not broadcast.
+    """
     x = np.atleast_2d(np.asarray(q, dtype=float)) - np.asarray(q_b, dtype=float)
     x *= x  # sqrt(sum x²) along rows: what np.linalg.norm(axis=1) computes, without its overhead
     return np.maximum(np.sqrt(np.add.reduce(x, axis=1)), D_MIN_M)
 
 
 def design_matrix(distances_m: np.ndarray) -> np.ndarray:
-    """H = [1, -10 log10 d] of Lemma 1 / Lemma 2 for the given (already clipped) distances, shape (m, 2)."""
+    """H = [1, -10 log10 d] of Lemma 1 / Lemma 2 for the given (already clipped) distances.
+
+    Parameters
+    ----------
+    distances_m : array_like, shape (m,)
+        Distances, m (> 0; see :func:`link_distances`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m, 2)
+        The design matrix (H θ_PL in dB with θ_PL = (α_PL,dB, n_PL)).
+
+    Raises
+    ------
+    ValueError
+        ``distances_m`` not convertible to floats (a non-positive distance gives -inf/NaN, not an error).
+    """
     d = np.asarray(distances_m, dtype=float).reshape(-1)
     out = np.empty((d.size, 2))
     out[:, 0] = 1.0
@@ -102,10 +136,20 @@ def _diameter(q: np.ndarray) -> float:
 class ChannelFit:
     """Result of a channel-parameter estimator.
 
-    params: the estimated :class:`ChannelParams`.
-    method: "lemma1", "reml", "ml", "reml-vecchia" or "ml-vecchia".
-    diagnostics: JSON-serialisable details (numbers, lists, bools, strings): n samples,
-        bins used, r̂ per bin, residual statistics, convergence, flags.
+    Parameters
+    ----------
+    params : ChannelParams
+        The estimated parameters (α dB, n_PL, ξ² dB², β m, ρ² dB²).
+    method : str
+        "lemma1", "fast", "reml", "ml", "reml-vecchia" or "ml-vecchia".
+    diagnostics : dict
+        JSON-serialisable details (numbers, lists, bools, strings): n samples, bins used, r̂ per
+        bin, residual statistics, convergence, flags.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
     """
 
     params: ChannelParams
@@ -116,9 +160,27 @@ class ChannelFit:
 def fit_path_loss(samples: LinkSamples) -> tuple[float, float, np.ndarray]:
     """Least-squares path loss of Lemma 1: theta_PL = (H^T H)^-1 H^T Y.
 
-    Returns (alpha_db, n_pl, residuals) with residuals Y_H = (I - H (H^T H)^-1 H^T) Y (dB).
-    Raises ChannelError (naming the link) for fewer than MIN_SAMPLES samples or when every
-    sample is at the same distance from q_b (H_Q singular).
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link (positions m, CNR Y dB).
+
+    Returns
+    -------
+    alpha_db : float
+        α_PL,dB, dB (in the unit of the samples).
+    n_pl : float
+        Path-loss exponent n_PL.
+    residuals : numpy.ndarray, shape (m,)
+        Y_H = (I - H (H^T H)^-1 H^T) Y, dB.
+
+    Raises
+    ------
+    TypeError
+        ``samples`` not a LinkSamples.
+    ChannelError
+        (a ValueError) naming the link: fewer than MIN_SAMPLES samples, or every sample at the
+        same distance from q_b (H_Q singular).
     """
     H, y = _check_samples(samples, "the path-loss fit")
     theta, *_ = np.linalg.lstsq(H, y, rcond=None)

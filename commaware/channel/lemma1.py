@@ -97,10 +97,31 @@ def empirical_correlation(
     and ||q_i - q_j|| <= max_lag_m, and its lag is the mean pair distance in the bin (exact
     distances, not the bin centre).  Empty bins are dropped.
 
-    Defaults: max_lag_m = half the diameter of the sample bounding box; bin_width_m =
-    max_lag_m / DEFAULT_N_BINS.
+    Parameters
+    ----------
+    q : array_like, shape (m, d)
+        Positions, m.
+    residuals : array_like, shape (m,)
+        Residuals Y_H, dB.
+    bin_width_m : float, optional
+        Bin width w, m (> 0, finite); default max_lag_m / DEFAULT_N_BINS (30).
+    max_lag_m : float, optional
+        Largest lag, m (> 0, finite); default half the diameter of the sample bounding box.
 
-    Returns (lags_m, r_hat, counts), each (n_bins,).
+    Returns
+    -------
+    lags_m : numpy.ndarray, shape (n_bins,)
+        Mean pair distance per non-empty bin, m.
+    r_hat : numpy.ndarray, shape (n_bins,)
+        r̂(l), dB².
+    counts : numpy.ndarray, shape (n_bins,)
+        |A(l)|, pairs per bin.
+
+    Raises
+    ------
+    ValueError
+        ``residuals`` not of one value per position; ``max_lag_m`` or ``bin_width_m`` not a
+        positive finite distance (e.g. all positions equal with the default max_lag_m).
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     r = np.asarray(residuals, dtype=float).reshape(-1)

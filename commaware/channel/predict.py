@@ -97,6 +97,23 @@ def expected_inverse_cnr_from_db(mean_db, var_db) -> np.ndarray:
 
     Computed in the log domain (exp((ln10/10)² σ²/2 - (ln10/10) Ῡ_dB)) so it neither
     overflows nor underflows for realistic CNRs.
+
+    Parameters
+    ----------
+    mean_db : array_like
+        Ῡ_dB, dB (re 1/W for a result in W).
+    var_db : array_like
+        σ²_dB, dB² (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        E{1/Υ}, in the reciprocal unit of Υ (W for Υ in 1/W).
+
+    Raises
+    ------
+    ValueError
+        A negative ``var_db``; shapes that do not broadcast.
     """
     mu = np.asarray(mean_db, dtype=float)
     v = np.asarray(var_db, dtype=float)
@@ -199,7 +216,27 @@ def _phi_cholesky(q: np.ndarray, params: ChannelParams, name: str, what: str = "
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Prediction:
-    """Predicted CNR at a set of points: mean Ῡ_dB (dB), variance σ²_dB (dB², >= 0), predictor name."""
+    """Predicted CNR at a set of points.
+
+    Parameters
+    ----------
+    mean_db : numpy.ndarray, shape (n,)
+        Mean Ῡ_dB, dB.
+    var_db : numpy.ndarray, shape (n,)
+        Variance σ²_dB, dB² (>= 0).
+    predictor : str
+        Name of the predictor (``ALL_PREDICTORS``).
+
+    Attributes
+    ----------
+    std_db : numpy.ndarray
+        √var_db, dB.
+
+    Raises
+    ------
+    None
+        No validation (built by :meth:`ChannelPredictor.predict`).
+    """
 
     mean_db: np.ndarray
     var_db: np.ndarray
@@ -502,9 +539,29 @@ class ChannelPredictor:
 def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
     """``fit_fast`` and the Lemma 2 predictor at its estimate, sharing one factorisation.
 
-    Returns (ChannelFit, ChannelPredictor).  ``fit_kwargs`` go to
-    :func:`commaware.channel.fit.fit_fast_factor`; falls back to :meth:`ChannelPredictor.from_samples`
-    when the fit did not produce the factor (m above its exact_max_m).
+    Falls back to :meth:`ChannelPredictor.from_samples` when the fit did not produce the
+    factor (see :func:`fit_fast_factor`).
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link.
+    **fit_kwargs
+        Keywords of :func:`fit_fast` (vario_weights, seed, vario_max_m, exact_max_m,
+        reml_subsample, beta_rule).
+
+    Returns
+    -------
+    fit : ChannelFit
+        As :func:`fit_fast`.
+    predictor : ChannelPredictor
+        Lemma 2 at ``fit.params``.
+
+    Raises
+    ------
+    ValueError, TypeError, ChannelError
+        As :func:`fit_fast`; TypeError also for an unknown keyword; ChannelError if Φ is not
+        positive definite in the fallback (:meth:`ChannelPredictor.from_samples`).
     """
     from .fast_fit import _fit_fast_core
 
