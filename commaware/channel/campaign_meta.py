@@ -29,6 +29,19 @@ class CampaignError(ChannelError):
     ``"<file>: row 7: ..."``, ``"<file>: key 'tx.a': ..."`` for metadata, ``"<file>: ..."``).
     ``row`` is the CSV line number (header = row 1, first data row = row 2). The parts are
     also available as attributes ``source``, ``row``, ``column``, ``key`` and ``what``.
+
+    Parameters
+    ----------
+    message : str
+        The full message.
+    source, row, column, key, what : optional
+        Its parts (file, CSV row, column, metadata key, the problem; ``what`` defaults to
+        ``message``).
+
+    Raises
+    ------
+    None
+        It is the exception raised for bad campaign input (a ChannelError, a ValueError).
     """
 
     def __init__(self, message: str, *, source: str | None = None, row: int | None = None,
@@ -132,6 +145,14 @@ class CampaignMeta:
     description, citation, license: free text carried into reports.
     duplicates: "average" (default: same tx_id and position merged, rssi averaged in dB),
         "refuse" (an error) or "keep" (raw time series).
+
+    Raises
+    ------
+    CampaignError
+        (a ChannelError, a ValueError) at construction, naming the key: ``tx`` not a mapping
+        or a position not 2 or 3 numbers; a numeric field not a number or not finite;
+        transmitters of different dimensions; a value the JSON Schema
+        ``campaign_meta.schema.yaml`` refuses (e.g. a bad name or ``duplicates``).
     """
 
     name: str
@@ -232,6 +253,22 @@ def read_meta(path: str | os.PathLike) -> CampaignMeta:
 
     Errors name the file and the offending key (``"<file>: key 'tx.a': ..."``). Numbers in
     exponent notation without a dot (``2.4e9``, ``1e-3``) are read as numbers (YAML 1.2).
+
+    Parameters
+    ----------
+    path : path-like
+        The YAML file.
+
+    Returns
+    -------
+    CampaignMeta
+        The validated metadata (positions m, powers dBm, frequency Hz).
+
+    Raises
+    ------
+    CampaignError
+        (a ChannelError, a ValueError) the file missing or unreadable, not UTF-8, not valid
+        YAML, empty, not a mapping, refused by the schema, or any :class:`CampaignMeta` check.
     """
     import yaml
 

@@ -271,6 +271,31 @@ class ChannelPredictor:
     constructors; None if H_Qᵀ Φ⁻¹ H_Q is singular, e.g. all samples at one distance), and, for
     m <= CHOL_INV_MAX_M, ``chol_inv`` = L⁻¹ (m, m, lower triangular; Fortran order) and ``design`` = H_Q (m, 2).
     Immutable; predict() is thread-safe.
+
+    Attributes
+    ----------
+    q : numpy.ndarray, shape (m, d)
+        Sample positions, m.
+    q_b : numpy.ndarray, shape (d,)
+        The other end of the link, m.
+    params : ChannelParams
+        Parameters of (2.1).
+    chol : numpy.ndarray, shape (m, m)
+        Lower Cholesky factor of Φ, dB.
+    weights : numpy.ndarray, shape (m,)
+        Φ⁻¹ (Y - H θ_PL), 1/dB.
+    name : str
+        The link.
+    h_white, drift_gram, drift_gram_inv, chol_inv, design : numpy.ndarray or None
+        The refined predictors' pieces above.
+
+    Raises
+    ------
+    TypeError, ChannelError
+        From the constructors (:meth:`from_samples`, :meth:`from_cholesky`): not a
+        LinkSamples/ChannelParams, invalid parameters, no samples, Φ singular or not positive
+        definite, a factor of the wrong shape or with a non-positive diagonal. The bare
+        dataclass constructor does not validate.
     """
 
     q: np.ndarray

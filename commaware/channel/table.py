@@ -131,6 +131,11 @@ class Campaign:
         (tx_id -> the same counts); adapters add dataset-specific entries.
 
     Compared by identity (a DataFrame has no truth value); compare ``meta`` and ``frame``.
+
+    Raises
+    ------
+    None
+        No validation here: build it with :func:`read_campaign` or :func:`validate_frame`.
     """
 
     meta: CampaignMeta
@@ -337,6 +342,29 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
     The same checks as :func:`read_campaign` (module docstring). ``row_numbers`` gives the
     row number to report for each frame row (default: position i -> row i + 2, the row
     ``frame.to_csv(index=False)`` would put it on, header = row 1).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table (columns ``x_m, y_m[, z_m]`` m, ``rssi_dbm`` dBm, ``tx_id``, optional ``t_s`` s).
+    meta : CampaignMeta
+        Its metadata.
+    source : str, default "<frame>"
+        Name used in messages.
+    row_numbers : sequence of int, optional
+        Row number to report per frame row.
+
+    Returns
+    -------
+    Campaign
+        As :func:`read_campaign`.
+
+    Raises
+    ------
+    TypeError
+        ``meta`` not a CampaignMeta or ``frame`` not a DataFrame.
+    CampaignError
+        (a ChannelError, a ValueError) every table check of :func:`read_campaign`.
     """
     if not isinstance(meta, CampaignMeta):
         raise TypeError(f"meta must be a CampaignMeta, got {type(meta).__name__}")
@@ -565,6 +593,24 @@ def write_campaign(campaign: Campaign, csv_path: str | os.PathLike, meta_path: s
     The CSV holds the canonical columns (``cnr_db`` is derived and not written; floats are
     written with shortest round-trip repr), the YAML the metadata with sorted keys, so that
     ``read_campaign(csv_path, meta_path)`` gives back the same metadata and frame.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        A validated campaign.
+    csv_path, meta_path : path-like
+        Where to write the table and the metadata.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    TypeError
+        ``campaign`` not a Campaign.
+    OSError
+        A file cannot be written.
     """
     import yaml
 
