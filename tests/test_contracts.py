@@ -19,6 +19,7 @@ COMPLETE = [
     "commaware.plans",
     "commaware.fixed_path",
     "commaware.site_visit",
+    "commaware.channel",
 ]
 
 REQUIRED = [

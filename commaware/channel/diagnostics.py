@@ -130,6 +130,11 @@ class FitFlag:
     lower, upper: the plausible range it falls outside of, same unit (None: unbounded on that side).
     meaning: one line for a user: what is wrong, what it does to the map, what to do.
     severity: ``"severe"`` (the map's path-loss part is not meaningful) or ``"warning"``.
+
+    Raises
+    ------
+    ValueError
+        ``severity`` not in ``SEVERITIES``.
     """
 
     code: str
@@ -181,6 +186,12 @@ class SamplingDesign:
         neighbour, m (repeated measurements at one position do not count as spacing; 0 with fewer
         than two distinct positions).
     diameter_m: diagonal of the samples' bounding box, m (the extent of Lemma 1's lags).
+
+    Raises
+    ------
+    TypeError
+        :meth:`from_samples` given something other than a LinkSamples (the bare constructor
+        does not validate).
     """
 
     m: int
@@ -245,6 +256,11 @@ def fit_diagnostics(samples: LinkSamples, params: ChannelParams,
     list of FitFlag
         In the order of the module's table (n_PL, its standard error, beta, xi², rho²).  The standard error
         uses sigma² = xi² + rho² (the fit's total fading variance chi²).
+
+    Raises
+    ------
+    TypeError
+        ``params`` not a ChannelParams, or (without ``design``) ``samples`` not a LinkSamples.
     """
     if not isinstance(params, ChannelParams):
         raise TypeError(f"params: expected ChannelParams, got {type(params).__name__}")
