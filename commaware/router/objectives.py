@@ -49,7 +49,23 @@ A_DB = comm.A_DB
 
 
 def c_of_m(M) -> float:
-    """c = 1.5/(M − 1) of (3.11) (M-QAM constellation size M >= 2)."""
+    """c = 1.5/(M − 1) of (3.11).
+
+    Parameters
+    ----------
+    M : int
+        M-QAM constellation size (finite, > 1).
+
+    Returns
+    -------
+    float
+        c, dimensionless.
+
+    Raises
+    ------
+    ValueError
+        ``M`` not numeric, NaN, infinite or <= 1 (:func:`commaware.comm.c_coefficient`).
+    """
     return float(comm.c_coefficient(M))
 
 
@@ -86,13 +102,49 @@ def _check_scalar(value, name: str, *, positive: bool = True) -> float:
 
 
 def link_distances(q) -> np.ndarray:
-    """Hop lengths d_k = ‖q_{k+1} − q_k‖ (m) of the chain ``q`` (m, 2)."""
+    """Hop lengths d_k = ‖q_{k+1} − q_k‖ of the chain ``q``.
+
+    Parameters
+    ----------
+    q : array_like, shape (m, 2)
+        Chain positions, m (m >= 2, finite).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m − 1,)
+        Hop lengths, m.
+
+    Raises
+    ------
+    ValueError
+        ``q`` not an (m >= 2, 2) array of finite positions.
+    """
     p = _positions(q)
     return np.linalg.norm(np.diff(p, axis=0), axis=1)
 
 
 def mean_snr_det_pl(d_m, alpha_snr, n_pl):
-    """Deterministic path-loss SNR (3.9): α_SNR,PL / d^n_PL (linear; +inf at d = 0)."""
+    """Deterministic path-loss SNR (3.9): α_SNR,PL / d^n_PL.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Hop lengths, m (finite, >= 0).
+    alpha_snr : array_like
+        α_SNR,PL, linear (> 0), broadcast against ``d_m``.
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        Mean SNR, linear (+inf at d = 0).
+
+    Raises
+    ------
+    ValueError
+        ``d_m`` negative or not finite; ``alpha_snr`` not > 0; ``n_pl`` not finite and > 0.
+    """
     d = np.asarray(d_m, dtype=float)
     if d.size and not (d.min() >= 0 and np.isfinite(d.max())):
         raise ValueError("d_m must be finite and >= 0")
@@ -128,8 +180,24 @@ def _neg_log_mgf(snr, sigma_db, c):
 def log_link_success(snr, sigma_db, c):
     """ln E{1 − 0.2 exp(−cΥ)} of one link (3.14 term; 3.37 term when σ_dB > 0).
 
-    snr: mean received SNR Ῡ (linear; +inf allowed, giving 0 per Remark 3);
-    sigma_db: σ_dB of the SNR (0 = deterministic predictor); c = 1.5/(M−1).
+    Parameters
+    ----------
+    snr : array_like
+        Mean received SNR Ῡ, linear (>= 0; +inf allowed, giving 0 per Remark 3).
+    sigma_db : array_like
+        σ_dB of the SNR, dB (finite, >= 0; 0 = deterministic predictor).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        The log success probability (<= 0), broadcast shape.
+
+    Raises
+    ------
+    ValueError
+        ``snr`` negative or NaN; ``sigma_db`` negative or not finite; ``c`` not a finite positive number.
     """
     cc = _check_scalar(c, "c")
     snr = np.asarray(snr, dtype=float)
@@ -143,6 +211,25 @@ def dlog_link_success_dsnr(snr, sigma_db, c):
 
     σ = 0: 0.2c e^{−cῩ}/(1 − 0.2e^{−cῩ}); σ > 0: 0.2φcϑ(1+cϑῩ)^{−φ−1}/(1 − 0.2(1+cϑῩ)^{−φ}).
     Zero at Ῡ = inf (Remark 3).
+
+    Parameters
+    ----------
+    snr : array_like
+        Mean received SNR Ῡ, linear.
+    sigma_db : array_like
+        σ_dB of the SNR, dB (finite, >= 0; 0 = deterministic predictor).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        The derivative, per unit of linear SNR.
+
+    Raises
+    ------
+    ValueError
+        ``sigma_db`` negative or not finite; ``c`` not a finite positive number.
     """
     cc = _check_scalar(c, "c")
     snr = np.asarray(snr, dtype=float)
@@ -168,10 +255,33 @@ def _check_law(law: str) -> str:
 def chain_objective(q, alpha_snr, n_pl, c, sigma_db=0.0, law: str = "gamma") -> float:
     """J(q_r) of (3.14) (σ_dB = 0) or J̄(q_r) of (3.37)/(3.38) (σ_dB > 0, per link or scalar).
 
-    q: (m, 2) chain positions; alpha_snr: α_SNR,PL per link (scalar or (m−1,)), linear;
-    n_pl: path-loss exponent; c = 1.5/(M−1); law: ``"gamma"`` — the gamma approximation
-    (3.36)–(3.37), or ``"lognormal"`` — the exact log-normal average of (3.31) with
-    independent links (Gauss–Hermite quadrature). Returns ln E{p_c(RX)}.
+    Parameters
+    ----------
+    q : array_like, shape (m, 2)
+        Chain positions, m (m >= 2, finite; node 0 TX, node m−1 RX).
+    alpha_snr : float or array_like, shape (m − 1,)
+        α_SNR,PL per link (3.9), linear (> 0).
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    sigma_db : float or array_like, shape (m − 1,), default 0
+        σ_dB per link, dB (finite, >= 0).
+    law : {"gamma", "lognormal"}, default "gamma"
+        The gamma approximation (3.36)–(3.37), or the exact log-normal average of (3.31) with
+        independent links (Gauss–Hermite quadrature).
+
+    Returns
+    -------
+    float
+        ln E{p_c(RX)} (<= 0).
+
+    Raises
+    ------
+    ValueError
+        ``law`` unknown; ``q`` not an (m >= 2, 2) finite array; ``alpha_snr``/``sigma_db`` not
+        a scalar or one finite value per link, ``alpha_snr`` <= 0, ``sigma_db`` < 0; ``n_pl``
+        or ``c`` not finite and > 0.
     """
     _check_law(law)
     d = link_distances(q)
@@ -191,8 +301,35 @@ def chain_gradient(q, alpha_snr, n_pl, c, sigma_db=0.0, law: str = "gamma") -> n
 
     ∇_{q_i} J = ∂J_i/∂d_{i−1,i} (q_i − q_{i−1})/d_{i−1,i} + ∂J_{i+1}/∂d_{i,i+1} (q_i − q_{i+1})/d_{i,i+1},
     where ∂J_k/∂d_k = (∂J_k/∂Ῡ_k)(−n_PL Ῡ_k/d_k); each router needs only its two neighbours.
-    A zero-length link contributes zero (Remark 3). ``law`` as in :func:`chain_objective`.
-    Returns an (m−2, 2) array.
+    A zero-length link contributes zero (Remark 3).
+
+    Parameters
+    ----------
+    q : array_like, shape (m, 2)
+        Chain positions, m (m >= 2, finite; node 0 TX, node m−1 RX).
+    alpha_snr : float or array_like, shape (m − 1,)
+        α_SNR,PL per link (3.9), linear (> 0).
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    sigma_db : float or array_like, shape (m − 1,), default 0
+        σ_dB per link, dB (finite, >= 0).
+    law : {"gamma", "lognormal"}, default "gamma"
+        The gamma approximation (3.36)–(3.37), or the exact log-normal average of (3.31) with
+        independent links (Gauss–Hermite quadrature).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m − 2, 2)
+        The gradient, 1/m.
+
+    Raises
+    ------
+    ValueError
+        ``law`` unknown; ``q`` not an (m >= 2, 2) finite array; ``alpha_snr``/``sigma_db`` not
+        a scalar or one finite value per link, ``alpha_snr`` <= 0, ``sigma_db`` < 0; ``n_pl``
+        or ``c`` not finite and > 0.
     """
     _check_law(law)
     p = _positions(q)
@@ -217,7 +354,27 @@ def chain_gradient(q, alpha_snr, n_pl, c, sigma_db=0.0, law: str = "gamma") -> n
 
 
 def end_to_end_ber(snr, c, axis: int = -1):
-    """1 − p_c(RX) of (3.10)–(3.11) for instantaneous linear link SNRs along ``axis``."""
+    """1 − p_c(RX) of (3.10)–(3.11) for instantaneous link SNRs along ``axis``.
+
+    Parameters
+    ----------
+    snr : array_like
+        Link SNRs, linear (>= 0).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    axis : int, default -1
+        The axis of the links.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        End-to-end error probability.
+
+    Raises
+    ------
+    ValueError
+        ``snr`` negative or NaN; ``c`` not a finite positive number; numpy's AxisError (a ValueError) for a bad ``axis``.
+    """
     cc = _check_scalar(c, "c")
     s = np.asarray(snr, dtype=float)
     if np.any(s < 0) or np.any(np.isnan(s)):
@@ -226,26 +383,99 @@ def end_to_end_ber(snr, c, axis: int = -1):
 
 
 def expected_end_to_end_ber(mean_snr, sigma_db, c, axis: int = -1):
-    """1 − E{p_c(RX)} with the gamma approximation (3.36); links along ``axis``."""
+    """1 − E{p_c(RX)} with the gamma approximation (3.36); links along ``axis``.
+
+    Parameters
+    ----------
+    mean_snr : array_like
+        Mean link SNRs Ῡ, linear (>= 0).
+    sigma_db : array_like
+        σ_dB of the SNR, dB (finite, >= 0; 0 = deterministic predictor).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    axis : int, default -1
+        The axis of the links.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Expected end-to-end error probability.
+
+    Raises
+    ------
+    ValueError
+        As :func:`log_link_success`; numpy's AxisError for a bad ``axis``.
+    """
     return -np.expm1(np.sum(log_link_success(mean_snr, sigma_db, c), axis=axis))
 
 
 def remark4_threshold_db(n_pl, M) -> float:
-    """Sufficient SNR of Remark 4 (3.20): (n_PL + 1)/(n_PL c) = (M−1)(n_PL+1)/(1.5 n_PL), in dB."""
+    """Sufficient SNR of Remark 4 (3.20): (n_PL + 1)/(n_PL c) = (M−1)(n_PL+1)/(1.5 n_PL).
+
+    Parameters
+    ----------
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+    M : int
+        Constellation size (> 1).
+
+    Returns
+    -------
+    float
+        The threshold, dB.
+
+    Raises
+    ------
+    ValueError
+        ``n_pl`` not finite and > 0; ``M`` <= 1 or not finite.
+    """
     n = _check_scalar(n_pl, "n_pl")
     return float(10.0 * np.log10((n + 1.0) / (n * c_of_m(M))))
 
 
 def lemma7_sigma_bound_db(n_pl) -> float:
-    """First condition of Lemma 7: σ_dB < sqrt(ln(n_PL + 1))/a."""
+    """First condition of Lemma 7: σ_dB < sqrt(ln(n_PL + 1))/a.
+
+    Parameters
+    ----------
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+
+    Returns
+    -------
+    float
+        The bound on σ_dB, dB.
+
+    Raises
+    ------
+    ValueError
+        ``n_pl`` not finite and > 0.
+    """
     n = _check_scalar(n_pl, "n_pl")
     return float(np.sqrt(np.log(n + 1.0)) / A_DB)
 
 
 def lemma7_threshold(n_pl, sigma_db, c):
-    """Second condition of Lemma 7 (3.39)/(3.41): Ῡ >= (n+1)/(n c) (φϑ − ϑ/n)^{−1} (linear).
+    """Second condition of Lemma 7 (3.39)/(3.41): Ῡ >= (n+1)/(n c) (φϑ − ϑ/n)^{−1}.
 
-    Valid for 0 < σ_dB < :func:`lemma7_sigma_bound_db`; raises ValueError otherwise.
+    Parameters
+    ----------
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+    sigma_db : array_like
+        σ_dB, dB, in (0, :func:`lemma7_sigma_bound_db`).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The SNR threshold, linear.
+
+    Raises
+    ------
+    ValueError
+        ``n_pl`` or ``c`` not finite and > 0; a ``sigma_db`` outside (0, lemma7_sigma_bound_db(n_pl)).
     """
     n = _check_scalar(n_pl, "n_pl")
     cc = _check_scalar(c, "c")
@@ -257,7 +487,25 @@ def lemma7_threshold(n_pl, sigma_db, c):
 
 
 def lemma8_threshold(sigma_db, c):
-    """Condition (3.43)/(3.48) of Lemma 8 part 2: Ῡ >= (exp(1.5 exp((aσ)²) − 0.5) − 1)/(c ϑ) (linear)."""
+    """Condition (3.43)/(3.48) of Lemma 8 part 2: Ῡ >= (exp(1.5 exp((aσ)²) − 0.5) − 1)/(c ϑ).
+
+    Parameters
+    ----------
+    sigma_db : array_like
+        σ_dB, dB (> 0).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The SNR threshold, linear.
+
+    Raises
+    ------
+    ValueError
+        A ``sigma_db`` <= 0; ``c`` not a finite positive number.
+    """
     cc = _check_scalar(c, "c")
     s = np.asarray(sigma_db, dtype=float)
     if np.any(s <= 0):
@@ -268,7 +516,27 @@ def lemma8_threshold(sigma_db, c):
 
 
 def lemma8_f(sigma_db, snr, c):
-    """f of (3.46): exp(−0.5(aσ)²)((1 + cϑῩ)^{φ+1} − 0.2(1 + cϑῩ)), with ∂J̄_i/∂Ῡ = 0.2c/f (Lemma 8 proof)."""
+    """f of (3.46): exp(−0.5(aσ)²)((1 + cϑῩ)^{φ+1} − 0.2(1 + cϑῩ)), with ∂J̄_i/∂Ῡ = 0.2c/f.
+
+    Parameters
+    ----------
+    sigma_db : array_like
+        σ_dB, dB (> 0).
+    snr : array_like
+        Mean SNR Ῡ, linear.
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        f (dimensionless), broadcast shape.
+
+    Raises
+    ------
+    ValueError
+        A ``sigma_db`` <= 0; ``c`` not a finite positive number.
+    """
     cc = _check_scalar(c, "c")
     s = np.asarray(sigma_db, dtype=float)
     if np.any(s <= 0):
@@ -280,12 +548,30 @@ def lemma8_f(sigma_db, snr, c):
 
 
 def lemma8_exact_threshold_db(sigma_db: float, c: float, lo_db: float = -20.0, hi_db: float = 60.0) -> float:
-    """The exact mean SNR (dB) above which ∂f/∂σ < 0 holds, f of (3.46), at ``sigma_db``.
+    """The exact mean SNR above which ∂f/∂σ < 0 holds, f of (3.46), at ``sigma_db``.
 
     (3.43)/(3.48) is a sufficient condition derived from the bound (3.47); this is the condition
     itself, solved numerically: ∂f/∂σ by a central difference (relative step 1e-5), the largest
     sign change from + to − on a 0.25 dB scan of [lo_db, hi_db], refined by Brent's method.
-    Raises ValueError if ∂f/∂σ does not become negative in the range.
+
+    Parameters
+    ----------
+    sigma_db : float
+        σ_dB, dB (> 0).
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    lo_db, hi_db : float, default -20, 60
+        The scanned range of mean SNR, dB (ours).
+
+    Returns
+    -------
+    float
+        The threshold, dB (``lo_db`` if ∂f/∂σ < 0 on the whole range).
+
+    Raises
+    ------
+    ValueError
+        ``sigma_db`` <= 0; ``c`` not a finite positive number; ∂f/∂σ not negative at ``hi_db``.
     """
     from scipy.optimize import brentq
 
@@ -311,8 +597,29 @@ def lemma8_exact_threshold_db(sigma_db: float, c: float, lo_db: float = -20.0, h
 
 
 def remark6_thresholds_db(n_pl, sigma_db, M) -> dict:
-    """The SNR thresholds discussed in Remark 6 (dB): Lemma 7 (3.41), Lemma 8 (3.43) as printed, the
-    binding max of the two, and the exact threshold of ∂f/∂σ < 0 that (3.43) bounds (informative)."""
+    """The SNR thresholds discussed in Remark 6.
+
+    Parameters
+    ----------
+    n_pl : float
+        Path-loss exponent (finite, > 0).
+    sigma_db : float
+        σ_dB, dB, in (0, :func:`lemma7_sigma_bound_db`).
+    M : int
+        Constellation size (> 1).
+
+    Returns
+    -------
+    dict
+        ``lemma7_db`` (3.41), ``lemma8_db`` (3.43) as printed, ``binding_db`` (their max),
+        ``lemma8_exact_db`` (the exact threshold (3.43) bounds; informative), ``sigma_db``,
+        ``sigma_bound_db``; all dB.
+
+    Raises
+    ------
+    ValueError
+        As :func:`lemma7_threshold`, :func:`lemma8_threshold` and :func:`lemma8_exact_threshold_db`.
+    """
     c = c_of_m(M)
     t7 = float(10 * np.log10(lemma7_threshold(n_pl, sigma_db, c)))
     t8 = float(10 * np.log10(lemma8_threshold(sigma_db, c)))
@@ -324,8 +631,28 @@ def remark6_thresholds_db(n_pl, sigma_db, M) -> dict:
 def lognormal_link_success(snr, sigma_db, c, n_nodes: int = 64):
     """E{1 − 0.2 exp(−cΥ)} under the exact log-normal law (3.32) (Gauss–Hermite quadrature).
 
-    The reference against which the gamma approximation (3.36) is checked; ``snr`` is the
-    median Ῡ = 10^(Ῡ_dB/10) (linear), ``sigma_db`` the dB standard deviation.
+    The reference against which the gamma approximation (3.36) is checked.
+
+    Parameters
+    ----------
+    snr : array_like
+        Median Ῡ = 10^(Ῡ_dB/10), linear.
+    sigma_db : array_like
+        σ_dB, dB (>= 0), broadcast against ``snr``.
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    n_nodes : int, default 64
+        Gauss–Hermite nodes (ours).
+
+    Returns
+    -------
+    numpy.ndarray
+        Expected link success probability.
+
+    Raises
+    ------
+    ValueError
+        A ``sigma_db`` < 0; ``c`` not a finite positive number.
     """
     cc = _check_scalar(c, "c")
     snr = np.asarray(snr, dtype=float)
@@ -339,7 +666,29 @@ def lognormal_link_success(snr, sigma_db, c, n_nodes: int = 64):
 
 
 def dlognormal_link_success_dsnr(snr, sigma_db, c, n_nodes: int = 64):
-    """∂/∂Ῡ of :func:`lognormal_link_success`: 0.2 c E{e^{aσz} exp(−cῩe^{aσz})} (Gauss–Hermite)."""
+    """∂/∂Ῡ of :func:`lognormal_link_success`: 0.2 c E{e^{aσz} exp(−cῩe^{aσz})} (Gauss–Hermite).
+
+    Parameters
+    ----------
+    snr : array_like
+        Median Ῡ, linear.
+    sigma_db : array_like
+        σ_dB, dB.
+    c : float
+        c = 1.5/(M − 1) of (3.11) (finite, > 0).
+    n_nodes : int, default 64
+        Gauss–Hermite nodes.
+
+    Returns
+    -------
+    numpy.ndarray
+        The derivative, per unit of linear SNR.
+
+    Raises
+    ------
+    ValueError
+        ``c`` not a finite positive number.
+    """
     cc = _check_scalar(c, "c")
     snr = np.asarray(snr, dtype=float)
     s = np.asarray(sigma_db, dtype=float)
