@@ -41,7 +41,25 @@ def _vec(x, name, positive=True):
 
 
 def snr_threshold(p_b_th, M):
-    """Ῡ_SNR,th = −(M−1) ln(5 p_b,th)/1.5 (3.4.1), the SNR giving BER p_b,th with (2.6)."""
+    """Ῡ_SNR,th = −(M−1) ln(5 p_b,th)/1.5 (3.4.1), the SNR giving BER p_b,th with (2.6).
+
+    Parameters
+    ----------
+    p_b_th : array_like
+        Target BER, in (0, 0.2).
+    M : float
+        Constellation size.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        SNR threshold, linear.
+
+    Raises
+    ------
+    ValueError
+        A ``p_b_th`` outside (0, 0.2).
+    """
     p = np.asarray(p_b_th, dtype=float)
     if np.any(p <= 0) or np.any(p >= 0.2):
         raise ValueError(f"p_b_th must be in (0, 0.2), got {p_b_th}")
@@ -49,7 +67,27 @@ def snr_threshold(p_b_th, M):
 
 
 def fading_snr_threshold(p_b_th, sigma_db, c):
-    """Ῡ'_SNR,th of (3.55)/(3.57): ((5 p̄_b,th)^(−1/φ) − 1)/(c ϑ); σ = 0 gives −ln(5p)/c."""
+    """Ῡ'_SNR,th of (3.55)/(3.57): ((5 p̄_b,th)^(−1/φ) − 1)/(c ϑ); σ = 0 gives −ln(5p)/c.
+
+    Parameters
+    ----------
+    p_b_th : array_like
+        Target average BER p̄_b,th, in (0, 0.2).
+    sigma_db : array_like
+        σ_dB, dB (>= 0).
+    c : float
+        c = 1.5/(M − 1) (> 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        Mean-SNR threshold, linear.
+
+    Raises
+    ------
+    ValueError
+        A ``p_b_th`` outside (0, 0.2); a ``sigma_db`` < 0; ``c`` <= 0.
+    """
     p = np.asarray(p_b_th, dtype=float)
     if np.any(p <= 0) or np.any(p >= 0.2):
         raise ValueError(f"p_b_th must be in (0, 0.2), got {p_b_th}")
@@ -67,7 +105,29 @@ def fading_snr_threshold(p_b_th, sigma_db, c):
 
 
 def lemma9_spacing(alpha_pl, snr_th, n_pl, D_m):
-    """Optimal hop lengths (3.50): d_k ∝ (α_PL,k/Ῡ_th,k)^(1/(n_PL−1)), Σ d_k = D (n_PL > 1)."""
+    """Optimal hop lengths (3.50): d_k ∝ (α_PL,k/Ῡ_th,k)^(1/(n_PL−1)), Σ d_k = D.
+
+    Parameters
+    ----------
+    alpha_pl : array_like, shape (k,)
+        α_PL per link, linear (finite, > 0).
+    snr_th : array_like, shape (k,) or scalar
+        SNR threshold per link, linear (finite, > 0).
+    n_pl : float
+        Path-loss exponent.
+    D_m : float
+        TX–RX distance D, m (> 0). (> 1)
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        Hop lengths, m.
+
+    Raises
+    ------
+    ValueError
+        ``alpha_pl`` or ``snr_th`` empty, not finite or <= 0 (or not broadcastable); ``n_pl`` <= 1; ``D_m`` <= 0.
+    """
     a = _vec(alpha_pl, "alpha_pl")
     t = np.broadcast_to(_vec(snr_th, "snr_th"), a.shape)
     if not n_pl > 1:
@@ -79,7 +139,29 @@ def lemma9_spacing(alpha_pl, snr_th, n_pl, D_m):
 
 
 def lemma9_power(alpha_pl, snr_th, n_pl, D_m):
-    """P*_C,k = Ῡ_th,k d*_k^n / α_PL,k of Lemma 9."""
+    """P*_C,k = Ῡ_th,k d*_k^n / α_PL,k of Lemma 9.
+
+    Parameters
+    ----------
+    alpha_pl : array_like, shape (k,)
+        α_PL per link, linear (finite, > 0).
+    snr_th : array_like, shape (k,) or scalar
+        SNR threshold per link, linear (finite, > 0).
+    n_pl : float
+        Path-loss exponent.
+    D_m : float
+        TX–RX distance D, m (> 0). (> 1)
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        Transmit powers, in the reciprocal unit of α_PL (W for α_PL in 1/W at 1 m).
+
+    Raises
+    ------
+    ValueError
+        ``alpha_pl`` or ``snr_th`` empty, not finite or <= 0 (or not broadcastable); ``n_pl`` <= 1; ``D_m`` <= 0.
+    """
     a = _vec(alpha_pl, "alpha_pl")
     t = np.broadcast_to(_vec(snr_th, "snr_th"), a.shape)
     d = lemma9_spacing(a, t, n_pl, D_m)
@@ -87,7 +169,29 @@ def lemma9_power(alpha_pl, snr_th, n_pl, D_m):
 
 
 def total_power_closed_form(alpha_pl, snr_th, n_pl, D_m) -> float:
-    """J*_RR of (3.53): D^n / (Σ (α/Ῡ_th)^(1/(n−1)))^(n−1)."""
+    """J*_RR of (3.53): D^n / (Σ (α/Ῡ_th)^(1/(n−1)))^(n−1).
+
+    Parameters
+    ----------
+    alpha_pl : array_like, shape (k,)
+        α_PL per link, linear (finite, > 0).
+    snr_th : array_like, shape (k,) or scalar
+        SNR threshold per link, linear (finite, > 0).
+    n_pl : float
+        Path-loss exponent.
+    D_m : float
+        TX–RX distance D, m (> 0). (> 1)
+
+    Returns
+    -------
+    float
+        Total power, in the unit of :func:`lemma9_power`.
+
+    Raises
+    ------
+    ValueError
+        ``alpha_pl`` or ``snr_th`` empty, not finite or <= 0 (or not broadcastable). ``n_pl`` and ``D_m`` are not checked (n_pl = 1 divides by zero).
+    """
     a = _vec(alpha_pl, "alpha_pl")
     t = np.broadcast_to(_vec(snr_th, "snr_th"), a.shape)
     s = np.sum((a / t) ** (1.0 / (n_pl - 1.0)))
@@ -96,7 +200,26 @@ def total_power_closed_form(alpha_pl, snr_th, n_pl, D_m) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class PowerSolution:
-    """Numeric solution of (3.49): hop lengths, powers, total, solver status."""
+    """Numeric solution of (3.49).
+
+    Parameters
+    ----------
+    d_m : numpy.ndarray
+        Hop lengths, m.
+    power : numpy.ndarray
+        Transmit powers per link.
+    total : float
+        Their sum.
+    status : str
+        Solver status.
+    solver : str
+        Solver name.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     d_m: np.ndarray
     power: np.ndarray
@@ -108,8 +231,33 @@ class PowerSolution:
 def solve_power_problem(alpha_pl, snr_th, n_pl, D_m, verbose: bool = False) -> PowerSolution:
     """Solve (3.49) numerically with cvxpy (Clarabel): min 1ᵀP s.t. Ῡ_th d^n <= α P, d >= 0, 1ᵀd = D.
 
-    Scaled internally (d by D, P by the direct-link power scale) for conditioning; the
-    status is reported as returned by the solver. ``verbose``: the solver's log on the console.
+    Scaled internally (d by D, P by the direct-link power scale) for conditioning.
+
+    Parameters
+    ----------
+    alpha_pl : array_like, shape (k,)
+        α_PL per link, linear (finite, > 0).
+    snr_th : array_like, shape (k,) or scalar
+        SNR threshold per link, linear (finite, > 0).
+    n_pl : float
+        Path-loss exponent.
+    D_m : float
+        TX–RX distance D, m (> 0). (>= 1)
+    verbose : bool, default False
+        The solver's log on the console.
+
+    Returns
+    -------
+    PowerSolution
+        Hop lengths (m), powers, total and the solver status as returned (NaN values when
+        the solver returned none).
+
+    Raises
+    ------
+    ValueError
+        ``alpha_pl`` or ``snr_th`` empty, not finite or <= 0 (or not broadcastable); ``n_pl`` < 1.
+    cvxpy.error.SolverError
+        Clarabel failed (not caught).
     """
     import cvxpy as cp
 
@@ -133,7 +281,29 @@ def solve_power_problem(alpha_pl, snr_th, n_pl, D_m, verbose: bool = False) -> P
 
 
 def power_ratio(p_b_end_th, M, n_pl, m):
-    """J*_RR / P_C,DT of (3.54) (equal α and per-link BER 1 − (1 − p_b,1,m,th)^(1/(m−1)))."""
+    """J*_RR / P_C,DT of (3.54) (equal α and per-link BER 1 − (1 − p_b,1,m,th)^(1/(m−1))).
+
+    Parameters
+    ----------
+    p_b_end_th : array_like
+        End-to-end target BER, in (0, 0.2).
+    M : float
+        Constellation size (cancels; kept for the signature of (3.54)).
+    n_pl : array_like
+        Path-loss exponent.
+    m : array_like
+        Number of nodes (>= 2).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The power ratio (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        An ``m`` < 2; a ``p_b_end_th`` outside (0, 0.2).
+    """
     p = np.asarray(p_b_end_th, dtype=float)
     mm = np.asarray(m, dtype=float)
     if np.any(mm < 2):
@@ -145,7 +315,29 @@ def power_ratio(p_b_end_th, M, n_pl, m):
 
 
 def deterministic_design_threshold(alpha_pl, snr_th_fading, n_pl, D_m) -> float:
-    """Ῡ*_SNR,th of (3.61): the common SNR the path-loss-only design reaches with the power J*_RR,FD."""
+    """Ῡ*_SNR,th of (3.61): the common SNR the path-loss-only design reaches with the power J*_RR,FD.
+
+    Parameters
+    ----------
+    alpha_pl : array_like, shape (k,)
+        α_PL per link, linear (> 0).
+    snr_th_fading : array_like
+        Fading-aware thresholds Ῡ'_SNR,th (3.57), linear (> 0).
+    n_pl : float
+        Path-loss exponent (> 1).
+    D_m : float
+        TX–RX distance, m.
+
+    Returns
+    -------
+    float
+        The SNR, linear.
+
+    Raises
+    ------
+    ValueError
+        ``alpha_pl`` or ``snr_th_fading`` empty, not finite or <= 0.
+    """
     a = _vec(alpha_pl, "alpha_pl")
     j_fd = total_power_closed_form(a, snr_th_fading, n_pl, D_m)
     return float(j_fd / D_m**n_pl * np.sum(a ** (-1.0 / (n_pl - 1.0))) ** (n_pl - 1.0))
@@ -154,9 +346,33 @@ def deterministic_design_threshold(alpha_pl, snr_th_fading, n_pl, D_m) -> float:
 def fading_loss_ber(p_b_th, sigma_db, c, alpha_pl=1.0, n_pl=2.0, D_m=1.0) -> dict:
     """Fig. 3.12 quantities (3.55)–(3.62) for links with fading σ_dB,k.
 
-    Returns the fading-aware end-to-end average BER (each link at p̄_b,th, gamma approx.),
-    Ῡ*_th of (3.61) and p̄_b,FD(RX) of (3.62), the average BER of the path-loss-only design
-    given the same total power.
+    Parameters
+    ----------
+    p_b_th : array_like
+        Per-link target average BER, in (0, 0.2).
+    sigma_db : array_like, shape (k,)
+        σ_dB per link, dB (finite).
+    c : float
+        c = 1.5/(M − 1) (> 0).
+    alpha_pl : array_like, default 1
+        α_PL per link, linear (> 0).
+    n_pl : float, default 2
+        Path-loss exponent (> 1).
+    D_m : float, default 1
+        TX–RX distance, m.
+
+    Returns
+    -------
+    dict
+        ``snr_th_fading`` (3.57) and ``snr_star`` (3.61), linear; ``ber_fd`` p̄_b,FD(RX) of
+        (3.62), the average BER of the path-loss-only design given the same total power;
+        ``ber_aware``, the fading-aware end-to-end average BER.
+
+    Raises
+    ------
+    ValueError
+        ``sigma_db`` empty, not finite or negative; ``alpha_pl`` not > 0; ``p_b_th`` outside
+        (0, 0.2); ``c`` <= 0.
     """
     s = _vec(sigma_db, "sigma_db", positive=False)
     a = np.broadcast_to(_vec(alpha_pl, "alpha_pl"), s.shape)
@@ -169,14 +385,49 @@ def fading_loss_ber(p_b_th, sigma_db, c, alpha_pl=1.0, n_pl=2.0, D_m=1.0) -> dic
 
 
 def comm_cost_coefficient(p_b_th, M, alpha_pl):
-    """C_{i−1,i} of (3.63): −(M−1) ln(5 p_b,th)/(1.5 α_PL)."""
+    """C_{i−1,i} of (3.63): −(M−1) ln(5 p_b,th)/(1.5 α_PL).
+
+    Parameters
+    ----------
+    p_b_th : array_like
+        Target BER, in (0, 0.2).
+    M : float
+        Constellation size.
+    alpha_pl : array_like
+        α_PL per link, linear.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        C per link, in the reciprocal unit of α_PL.
+
+    Raises
+    ------
+    ValueError
+        A ``p_b_th`` outside (0, 0.2).
+    """
     return snr_threshold(p_b_th, M) / np.asarray(alpha_pl, dtype=float)
 
 
 def z_matrix(C, varpi) -> np.ndarray:
-    """The tridiagonal Z of (3.67)–(3.68) for one coordinate (without ⊗ I₂): (m−2) × (m−2).
+    """The tridiagonal Z of (3.67)–(3.68) for one coordinate (without ⊗ I₂).
 
-    C: the m−1 link coefficients C_{1,2} … C_{m−1,m}; varpi: motion weight ϖ.
+    Parameters
+    ----------
+    C : array_like, shape (m − 1,)
+        Link coefficients C_{1,2} … C_{m−1,m} (finite, > 0; at least two).
+    varpi : float
+        Motion weight ϖ (> 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m − 2, m − 2)
+        Z.
+
+    Raises
+    ------
+    ValueError
+        ``C`` empty, not finite, <= 0 or with fewer than two links; ``varpi`` <= 0.
     """
     c = _vec(C, "C")
     if c.size < 2:
@@ -192,8 +443,27 @@ def z_matrix(C, varpi) -> np.ndarray:
 
 
 def lemma10_inverse(C, varpi) -> np.ndarray:
-    """Closed-form Z⁻¹ of Lemma 10 (one coordinate):
-    [Z⁻¹]_{jk} = ϖ S_{≤min} S_{>max} / S with S_{≤i} = Σ_{l≤i} 1/C_l (links up to router i), S the total.
+    """Closed-form Z⁻¹ of Lemma 10 (one coordinate).
+
+    [Z⁻¹]_{jk} = ϖ S_{≤min} S_{>max} / S with S_{≤i} = Σ_{l≤i} 1/C_l (links up to router i),
+    S the total.
+
+    Parameters
+    ----------
+    C : array_like, shape (m − 1,)
+        Link coefficients (finite, > 0).
+    varpi : float
+        Motion weight ϖ (> 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m − 2, m − 2)
+        Z⁻¹.
+
+    Raises
+    ------
+    ValueError
+        ``C`` empty, not finite or <= 0; ``varpi`` <= 0.
     """
     c = _vec(C, "C")
     if not varpi > 0:
@@ -236,7 +506,33 @@ def _setup(q_tx, q_rx, q0, C, varpi):
 
 
 def optimal_control_trajectory(t_s, T_s, q_tx, q_rx, q0, C, varpi) -> np.ndarray:
-    """q*_r(t) of (3.68) (n_PL = 2) at the times ``t_s``; returns (len(t), m−2, 2)."""
+    """q*_r(t) of (3.68) (n_PL = 2) at the times ``t_s``.
+
+    Parameters
+    ----------
+    t_s : array_like
+        Times, s.
+    T_s : float
+        Horizon T, s.
+    q_tx, q_rx : array_like, shape (2,)
+        End-node positions, m.
+    q0 : array_like, shape (m − 2, 2)
+        Initial router positions, m.
+    C : array_like, shape (m − 1,)
+        Link coefficients C_{i−1,i} of (3.63) (finite, > 0).
+    varpi : float
+        Motion weight ϖ (> 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(t), m − 2, 2)
+        Router positions, m.
+
+    Raises
+    ------
+    ValueError
+        ``C`` empty, not finite or <= 0, or fewer than two links; ``varpi`` <= 0; ``q0`` not (m − 2, dim); a time outside [0, T_s].
+    """
     q0, eps, P, target = _setup(q_tx, q_rx, q0, C, varpi)
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     if np.any(t < 0) or np.any(t > T_s):
@@ -249,7 +545,33 @@ def optimal_control_trajectory(t_s, T_s, q_tx, q_rx, q0, C, varpi) -> np.ndarray
 
 
 def optimal_control_velocity(t_s, T_s, q_tx, q_rx, q0, C, varpi) -> np.ndarray:
-    """u*(t) of (3.67); returns (len(t), m−2, 2)."""
+    """u*(t) of (3.67) at the times ``t_s``.
+
+    Parameters
+    ----------
+    t_s : array_like
+        Times, s.
+    T_s : float
+        Horizon T, s.
+    q_tx, q_rx : array_like, shape (2,)
+        End-node positions, m.
+    q0 : array_like, shape (m − 2, 2)
+        Initial router positions, m.
+    C : array_like, shape (m − 1,)
+        Link coefficients C_{i−1,i} of (3.63) (finite, > 0).
+    varpi : float
+        Motion weight ϖ (> 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(t), m − 2, 2)
+        Router velocities, m/s.
+
+    Raises
+    ------
+    ValueError
+        ``C`` empty, not finite or <= 0, or fewer than two links; ``varpi`` <= 0; ``q0`` not (m − 2, dim).
+    """
     q0, eps, P, target = _setup(q_tx, q_rx, q0, C, varpi)
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     base = P.T @ (q0 - target)
@@ -260,7 +582,25 @@ def optimal_control_velocity(t_s, T_s, q_tx, q_rx, q0, C, varpi) -> np.ndarray:
 
 
 def limit_positions(q_tx, q_rx, C) -> np.ndarray:
-    """(3.69): the C/ϖ → ∞ limit Z⁻¹V, routers on the segment with hop ∝ 1/C."""
+    """(3.69): the C/ϖ → ∞ limit Z⁻¹V, routers on the segment with hop ∝ 1/C.
+
+    Parameters
+    ----------
+    q_tx, q_rx : array_like, shape (2,)
+        End-node positions, m.
+    C : array_like, shape (m − 1,)
+        Link coefficients (finite, > 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m − 2, 2)
+        Router positions, m.
+
+    Raises
+    ------
+    ValueError
+        ``C`` empty, not finite or <= 0.
+    """
     c = _vec(C, "C")
     inv = 1.0 / c
     frac = np.cumsum(inv)[:-1] / inv.sum()
