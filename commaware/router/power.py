@@ -116,7 +116,7 @@ def lemma9_spacing(alpha_pl, snr_th, n_pl, D_m):
     n_pl : float
         Path-loss exponent.
     D_m : float
-        TX–RX distance D, m (> 0). (> 1)
+        TX–RX distance D, m (> 0). Needs n_pl > 1.
 
     Returns
     -------
@@ -150,7 +150,7 @@ def lemma9_power(alpha_pl, snr_th, n_pl, D_m):
     n_pl : float
         Path-loss exponent.
     D_m : float
-        TX–RX distance D, m (> 0). (> 1)
+        TX–RX distance D, m (> 0). Needs n_pl > 1.
 
     Returns
     -------
@@ -180,7 +180,7 @@ def total_power_closed_form(alpha_pl, snr_th, n_pl, D_m) -> float:
     n_pl : float
         Path-loss exponent.
     D_m : float
-        TX–RX distance D, m (> 0). (> 1)
+        TX–RX distance D, m (> 0). Needs n_pl > 1.
 
     Returns
     -------
@@ -242,7 +242,7 @@ def solve_power_problem(alpha_pl, snr_th, n_pl, D_m, verbose: bool = False) -> P
     n_pl : float
         Path-loss exponent.
     D_m : float
-        TX–RX distance D, m (> 0). (>= 1)
+        TX–RX distance D, m (> 0). Needs n_pl >= 1.
     verbose : bool, default False
         The solver's log on the console.
 
