@@ -18,7 +18,24 @@ __all__ = ["FiedlerParams", "link_weights", "cutoff_snr", "laplacian", "fiedler"
 
 @dataclasses.dataclass(frozen=True)
 class FiedlerParams:
-    """r̲ (saturation, m), r̄ (cut-off, m), path-loss exponent n_PL and α_SNR,PL of (3.28)."""
+    """Parameters of the cut-off SNR model (3.28) and the weights (3.29).
+
+    Parameters
+    ----------
+    r_sat_m : float, default 1
+        Saturation distance r̲, m (the dissertation's 1 m).
+    r_cut_m : float, default 35.4
+        Cut-off distance r̄, m (the dissertation's 35.4 m); > r_sat_m.
+    n_pl : float, default 2
+        Path-loss exponent (> 0).
+    alpha_snr : float, default 2500
+        α_SNR,PL, linear (> 0; the dissertation's 2500).
+
+    Raises
+    ------
+    ValueError
+        Not 0 < r_sat_m < r_cut_m; n_pl <= 0; alpha_snr <= 0.
+    """
 
     r_sat_m: float = 1.0
     r_cut_m: float = 35.4
@@ -43,7 +60,25 @@ def _pairwise(q):
 
 
 def link_weights(d_m, params: FiedlerParams) -> np.ndarray:
-    """w(d) of (3.29) (elementwise)."""
+    """w(d) of (3.29) (elementwise): 1 for d < r̲, 0 for d > r̄, (r̲/d)^n_PL otherwise.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distances, m.
+    params : FiedlerParams
+        r̲, r̄ (m), n_PL and α_SNR,PL of (3.28).
+
+    Returns
+    -------
+    numpy.ndarray
+        Weights in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        ``d_m`` not convertible to floats.
+    """
     d = np.asarray(d_m, dtype=float)
     with np.errstate(divide="ignore"):
         mid = (params.r_sat_m / np.where(d > 0, d, 1.0)) ** params.n_pl
@@ -58,12 +93,48 @@ def _dweight(d, params: FiedlerParams):
 
 
 def cutoff_snr(d_m, params: FiedlerParams) -> np.ndarray:
-    """Cut-off SNR model (3.28): α/r̲^n for d < r̲, 0 for d > r̄, α/d^n otherwise."""
+    """Cut-off SNR model (3.28): α/r̲^n for d < r̲, 0 for d > r̄, α/d^n otherwise.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Distances, m.
+    params : FiedlerParams
+        r̲, r̄ (m), n_PL and α_SNR,PL of (3.28).
+
+    Returns
+    -------
+    numpy.ndarray
+        SNR, linear.
+
+    Raises
+    ------
+    ValueError
+        ``d_m`` not convertible to floats.
+    """
     return params.alpha_snr / params.r_sat_m**params.n_pl * link_weights(d_m, params)
 
 
 def laplacian(q, params: FiedlerParams) -> np.ndarray:
-    """Weighted Laplacian of the complete graph with weights (3.29)."""
+    """Weighted Laplacian L = diag(W1) − W of the complete graph with weights (3.29).
+
+    Parameters
+    ----------
+    q : array_like, shape (m, 2)
+        Node positions, m (m >= 2).
+    params : FiedlerParams
+        r̲, r̄ (m), n_PL and α_SNR,PL of (3.28).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m, m)
+        L.
+
+    Raises
+    ------
+    ValueError
+        ``q`` not an (m >= 2, 2) array.
+    """
     _, d = _pairwise(q)
     w = link_weights(d, params)
     np.fill_diagonal(w, 0.0)
@@ -71,13 +142,57 @@ def laplacian(q, params: FiedlerParams) -> np.ndarray:
 
 
 def fiedler(q, params: FiedlerParams) -> tuple[float, np.ndarray]:
-    """(λ₂, unit Fiedler vector) of :func:`laplacian`."""
+    """(λ₂, unit Fiedler vector) of :func:`laplacian`.
+
+    Parameters
+    ----------
+    q : array_like, shape (m, 2)
+        Node positions, m (m >= 2).
+    params : FiedlerParams
+        r̲, r̄ (m), n_PL and α_SNR,PL of (3.28).
+
+    Returns
+    -------
+    lambda2 : float
+        The second-smallest eigenvalue of L.
+    u : numpy.ndarray, shape (m,)
+        A unit eigenvector of λ₂.
+
+    Raises
+    ------
+    ValueError
+        ``q`` not an (m >= 2, 2) array.
+    """
     vals, vecs = np.linalg.eigh(laplacian(q, params))
     return float(vals[1]), vecs[:, 1]
 
 
 def fiedler_gradient(q, params: FiedlerParams, movable=None) -> np.ndarray:
-    """∂λ₂/∂q_i for the nodes ``movable`` (default: all but the first and last), rows (·, 2)."""
+    """∂λ₂/∂q_i = Σ_j w'(d_ij) (u_i − u_j)² (q_i − q_j)/d_ij for the nodes ``movable``.
+
+    Valid for a simple λ₂.
+
+    Parameters
+    ----------
+    q : array_like, shape (m, 2)
+        Node positions, m (m >= 2).
+    params : FiedlerParams
+        r̲, r̄ (m), n_PL and α_SNR,PL of (3.28).
+    movable : array_like of int, optional
+        Node indices (default: all but the first and last).
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(movable), 2)
+        The gradient, 1/m.
+
+    Raises
+    ------
+    ValueError
+        ``q`` not an (m >= 2, 2) array.
+    IndexError
+        A ``movable`` index out of range.
+    """
     diff, d = _pairwise(q)
     _, u = fiedler(q, params)
     dw = _dweight(d, params)
