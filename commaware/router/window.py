@@ -40,13 +40,31 @@ def _check_maps(*maps):
 
 
 def objective_map(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db, c, p_tx_db=0.0, law: str = "gamma") -> np.ndarray:
-    """ln E{p_c(RX)} for one router at every cell: TX→cell and cell→RX links.
+    """ln E{p_c(RX)} for one router at every cell: TX→cell and cell→RX links, (3.14)/(3.37).
 
-    mean_*_db, var_*_db: predicted CNR mean (dB) and variance (dB²) maps (ny, nx) of the
-    two links (variance 0 for the deterministic predictors); p_tx_db: transmit power in dB
-    (SNR = P_C · CNR, both links); law: ``"gamma"`` — (3.37) with the gamma approximation,
-    ``"lognormal"`` — the exact log-normal average of (3.31) (Gauss–Hermite). Returns the
-    map of (3.14)/(3.37).
+    Parameters
+    ----------
+    mean_tx_db, var_tx_db, mean_rx_db, var_rx_db : array_like, shape (ny, nx)
+        Predicted CNR mean (dB re 1/W) and variance (dB², >= 0; 0 for the deterministic
+        predictors) maps of the two links.
+    c : float
+        c = 1.5/(M − 1) (finite, > 0).
+    p_tx_db : float, default 0
+        Transmit power, dB re 1 W (SNR = P_C · CNR, both links).
+    law : {"gamma", "lognormal"}, default "gamma"
+        (3.37) with the gamma approximation, or the exact log-normal average of (3.31)
+        (Gauss–Hermite).
+
+    Returns
+    -------
+    numpy.ndarray, shape (ny, nx)
+        The objective (<= 0).
+
+    Raises
+    ------
+    ValueError
+        ``law`` unknown; maps not 2-D or of different shapes; a variance below -1e-9 dB²;
+        ``c`` not finite and > 0.
     """
     if law not in ("gamma", "lognormal"):
         raise ValueError(f"law must be 'gamma' or 'lognormal', got {law!r}")
@@ -66,7 +84,27 @@ def objective_map(mean_tx_db, var_tx_db, mean_rx_db, var_rx_db, c, p_tx_db=0.0, 
 
 
 def true_ber_map(total_tx_db, total_rx_db, c, p_tx_db=0.0) -> np.ndarray:
-    """End-to-end BER (3.10)–(3.11) at every cell from the true CNR maps (dB) of both links."""
+    """End-to-end BER (3.10)–(3.11) at every cell from the true CNR maps of both links.
+
+    Parameters
+    ----------
+    total_tx_db, total_rx_db : array_like, shape (ny, nx)
+        True CNR of TX→cell and cell→RX, dB re 1/W.
+    c : float
+        c = 1.5/(M − 1).
+    p_tx_db : float, default 0
+        Transmit power, dB re 1 W.
+
+    Returns
+    -------
+    numpy.ndarray, shape (ny, nx)
+        BER.
+
+    Raises
+    ------
+    ValueError
+        Maps not 2-D or of different shapes.
+    """
     _check_maps(total_tx_db, total_rx_db)
     s1 = 10.0 ** ((np.asarray(total_tx_db, dtype=float) + p_tx_db) / 10.0)
     s2 = 10.0 ** ((np.asarray(total_rx_db, dtype=float) + p_tx_db) / 10.0)
@@ -74,7 +112,25 @@ def true_ber_map(total_tx_db, total_rx_db, c, p_tx_db=0.0) -> np.ndarray:
 
 
 def window_cells(window_m: float, step_m: float) -> int:
-    """Half-width (in cells) of a square window of side ``window_m`` on a grid of ``step_m``."""
+    """Half-width (in cells) of a square window of side ``window_m`` on a grid of ``step_m``.
+
+    Parameters
+    ----------
+    window_m : float
+        Window side, m (> 0).
+    step_m : float
+        Grid step, m (> 0).
+
+    Returns
+    -------
+    int
+        max(1, round(window_m / (2 step_m))).
+
+    Raises
+    ------
+    ValueError
+        ``window_m`` or ``step_m`` not > 0.
+    """
     if not window_m > 0 or not step_m > 0:
         raise ValueError(f"window_m and step_m must be > 0, got {window_m}, {step_m}")
     return max(1, int(round(0.5 * window_m / step_m)))
@@ -82,7 +138,25 @@ def window_cells(window_m: float, step_m: float) -> int:
 
 @dataclasses.dataclass(frozen=True)
 class WindowPath:
-    """Cells visited (n, 2) as (row, col), and whether the search stopped at a window optimum."""
+    """The cells visited by :func:`window_search`.
+
+    Parameters
+    ----------
+    cells : numpy.ndarray of int, shape (n, 2)
+        (row, col) of each visited cell, in order.
+    converged : bool
+        Whether the search stopped at a window optimum.
+
+    Attributes
+    ----------
+    final : tuple of int
+        The last cell.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     cells: np.ndarray
     converged: bool
@@ -95,10 +169,32 @@ class WindowPath:
 def window_search(obj, start, half_cells: int, max_steps: int, valid=None) -> WindowPath:
     """Localized window search (3.3.3) on an objective map ``obj`` (ny, nx).
 
-    start: (row, col); half_cells: window half-width in cells (window side 2h+1 cells);
-    valid: optional boolean map of admissible cells (e.g. outside obstacles). Each step
-    moves one cell (8-neighbourhood) in the direction of the best admissible cell of the
-    window; ties break towards the first cell in row-major order (deterministic).
+    Each step moves one cell (8-neighbourhood) in the direction of the best admissible cell of
+    the window; ties break towards the first cell in row-major order (deterministic).
+
+    Parameters
+    ----------
+    obj : array_like, shape (ny, nx)
+        Objective map (e.g. :func:`objective_map`).
+    start : (int, int)
+        Start cell (row, col).
+    half_cells : int
+        Window half-width in cells (>= 1; window side 2h+1 cells).
+    max_steps : int
+        Step limit (>= 0).
+    valid : array_like of bool, shape (ny, nx), optional
+        Admissible cells (e.g. outside obstacles).
+
+    Returns
+    -------
+    WindowPath
+        The cells visited and whether it converged.
+
+    Raises
+    ------
+    ValueError
+        ``obj`` not 2-D; ``start`` outside the map or not admissible; ``half_cells`` < 1;
+        ``max_steps`` < 0.
     """
     o = np.asarray(obj, dtype=float)
     if o.ndim != 2:
@@ -141,9 +237,29 @@ def window_search(obj, start, half_cells: int, max_steps: int, valid=None) -> Wi
 
 
 def jitter_select(measured_obj, cell, half_cells: int, valid=None) -> tuple[int, int]:
-    """Jitter strategy (3.1): measure the channel in the small square around ``cell`` and move
-    to the cell of best *measured* objective (``measured_obj`` is the objective computed from
-    the measured CNRs, multipath included)."""
+    """Jitter strategy (3.1): move to the cell of best *measured* objective around ``cell``.
+
+    Parameters
+    ----------
+    measured_obj : array_like, shape (ny, nx)
+        The objective computed from the measured CNRs, multipath included.
+    cell : (int, int)
+        Current cell (row, col).
+    half_cells : int
+        Half-width of the jitter square (>= 0).
+    valid : array_like of bool, optional
+        Admissible cells.
+
+    Returns
+    -------
+    (int, int)
+        The chosen cell.
+
+    Raises
+    ------
+    ValueError
+        ``half_cells`` < 0; ``measured_obj`` not 2-D (unpacking).
+    """
     o = np.asarray(measured_obj, dtype=float)
     ny, nx = o.shape
     r, c = int(cell[0]), int(cell[1])
@@ -158,8 +274,29 @@ def jitter_select(measured_obj, cell, half_cells: int, valid=None) -> tuple[int,
 
 
 def rician_db_draw(k_ric: float, size, rng: np.random.Generator) -> np.ndarray:
-    """Independent Rician multipath readings 10 log10 |h|² (dB), E|h|² = 1, the model of (2.1)
-    used in Figs 3.5–3.7: h = sqrt(K/(K+1)) + sqrt(1/(K+1)) CN(0, 1) (K = inf: 0 dB)."""
+    """Independent Rician multipath readings 10 log10 |h|², E|h|² = 1, the model of (2.1) of Figs 3.5–3.7.
+
+    h = sqrt(K/(K+1)) + sqrt(1/(K+1)) CN(0, 1) (K = inf: 0 dB).
+
+    Parameters
+    ----------
+    k_ric : float
+        Rician factor K (>= 0).
+    size : int or tuple of int
+        Output shape.
+    rng : numpy.random.Generator
+        Random source.
+
+    Returns
+    -------
+    numpy.ndarray
+        Readings, dB.
+
+    Raises
+    ------
+    ValueError
+        ``k_ric`` negative or NaN.
+    """
     k = float(k_ric)
     if not k >= 0:
         raise ValueError(f"k_ric must be >= 0, got {k_ric}")
@@ -172,10 +309,37 @@ def rician_db_draw(k_ric: float, size, rng: np.random.Generator) -> np.ndarray:
 
 
 def jitter_reading_db(predictable_db, cell, half_cells: int, k_ric: float, rng: np.random.Generator):
-    """What a robot measures when it jitters (3.1) around ``cell``: at every cell of the square of
-    half-width ``half_cells`` one CNR reading = the persistent part (path loss + shadowing,
-    ``predictable_db``) plus a *fresh* multipath draw, independent of the multipath of the map the
-    final position is scored on. Returns the (row0, col0) corner and the readings (dB) of the square."""
+    """What a robot measures when it jitters (3.1) around ``cell``.
+
+    At every cell of the square of half-width ``half_cells`` one CNR reading = the persistent
+    part (path loss + shadowing, ``predictable_db``) plus a *fresh* multipath draw, independent
+    of the multipath of the map the final position is scored on.
+
+    Parameters
+    ----------
+    predictable_db : array_like, shape (ny, nx)
+        Path loss + shadowing, dB re 1/W.
+    cell : (int, int)
+        Centre cell.
+    half_cells : int
+        Half-width (>= 0).
+    k_ric : float
+        Rician factor (>= 0).
+    rng : numpy.random.Generator
+        Random source.
+
+    Returns
+    -------
+    corner : (int, int)
+        (row0, col0) of the square.
+    readings : numpy.ndarray
+        The readings of the square, dB.
+
+    Raises
+    ------
+    ValueError
+        ``half_cells`` < 0; ``k_ric`` negative.
+    """
     if half_cells < 0:
         raise ValueError(f"half_cells must be >= 0, got {half_cells}")
     p = np.asarray(predictable_db, dtype=float)
@@ -188,8 +352,33 @@ def jitter_reading_db(predictable_db, cell, half_cells: int, k_ric: float, rng: 
 
 
 def localization_perturb(cell, sigma_m: float, step_m: float, shape, rng: np.random.Generator) -> tuple[int, int]:
-    """True cell reached when the router aims at ``cell`` with an additive zero-mean Gaussian
-    localization error of standard deviation ``sigma_m`` per axis (3.5.1), snapped to the grid."""
+    """True cell reached when the router aims at ``cell`` with a Gaussian localization error (3.5.1).
+
+    Zero-mean, standard deviation ``sigma_m`` per axis, snapped to the grid and clipped to it.
+
+    Parameters
+    ----------
+    cell : (int, int)
+        Aimed cell.
+    sigma_m : float
+        Error standard deviation, m (>= 0).
+    step_m : float
+        Grid step, m.
+    shape : (int, int)
+        (ny, nx).
+    rng : numpy.random.Generator
+        Random source.
+
+    Returns
+    -------
+    (int, int)
+        The cell reached.
+
+    Raises
+    ------
+    ValueError
+        ``sigma_m`` < 0.
+    """
     if sigma_m < 0:
         raise ValueError(f"sigma_m must be >= 0, got {sigma_m}")
     err = rng.normal(0.0, sigma_m, size=2) / step_m if sigma_m > 0 else np.zeros(2)
