@@ -57,8 +57,22 @@ def _polygon(poly, k: int) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class Environment:
-    """Walled rectangular workspace ``bounds_m = (x_min, x_max, y_min, y_max)`` with convex
-    polygonal ``obstacles`` (each an (k, 2) vertex array, any orientation; stored CCW)."""
+    """Walled rectangular workspace with convex polygonal obstacles (3.2.2).
+
+    Parameters
+    ----------
+    bounds_m : sequence of 4 floats
+        (x_min, x_max, y_min, y_max), m (finite, x_min < x_max, y_min < y_max).
+    obstacles : sequence of array_like, default ()
+        Convex polygons, each a (k >= 3, 2) vertex array in m, any orientation (stored CCW).
+
+    Raises
+    ------
+    ValueError
+        ``bounds_m`` not 4 finite numbers with x_min < x_max, y_min < y_max; an obstacle not a
+        (>= 3, 2) finite array, of zero area, or not convex. :meth:`from_rectangles` also raises
+        for a rectangle not (x0, x1, y0, y1) with x0 < x1, y0 < y1.
+    """
 
     bounds_m: tuple
     obstacles: tuple = ()
@@ -92,7 +106,27 @@ class Environment:
 
 
 def inside_obstacle(env: Environment, points, margin_m: float = 0.0) -> np.ndarray:
-    """Boolean per point: inside an obstacle (inflated by ``margin_m``) or outside the walls."""
+    """Boolean per point: inside an obstacle (inflated by ``margin_m``) or outside the walls.
+
+    Parameters
+    ----------
+    env : Environment
+        The workspace.
+    points : array_like, shape (n, 2)
+        Positions, m.
+    margin_m : float, default 0
+        Inflation of the obstacles, m.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (n,)
+        True where the point is not admissible.
+
+    Raises
+    ------
+    ValueError
+        ``points`` not convertible to floats; IndexError for fewer than two columns.
+    """
     p = np.atleast_2d(np.asarray(points, dtype=float))
     x0, x1, y0, y1 = env.bounds_m
     out = (p[:, 0] < x0) | (p[:, 0] > x1) | (p[:, 1] < y0) | (p[:, 1] > y1)
@@ -111,6 +145,25 @@ def wall_normals(env: Environment, point, activation_m: float) -> np.ndarray:
     Workspace walls give the inward normal of the boundary; an obstacle side whose nearest
     point to ``point`` is interior to the side gives its outward normal; an obstacle corner
     that is the nearest point gives the unit vector from the corner to ``point``.
+
+    Parameters
+    ----------
+    env : Environment
+        The workspace.
+    point : array_like, shape (2,)
+        Router position, m.
+    activation_m : float
+        Distance at which a wall becomes active, m (> 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (k, 2)
+        Unit normals (deduplicated; (0, 2) when none is active).
+
+    Raises
+    ------
+    ValueError
+        ``activation_m`` <= 0.
     """
     if activation_m <= 0:
         raise ValueError(f"activation_m must be > 0, got {activation_m}")
@@ -147,7 +200,26 @@ def wall_normals(env: Environment, point, activation_m: float) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class LPStep:
-    """Result of one LP (3.26)–(3.27): velocities (r, 2), HiGHS status and message, objective ⟨∇J, v⟩."""
+    """Result of one LP (3.26)–(3.27).
+
+    Parameters
+    ----------
+    velocity : numpy.ndarray, shape (r, 2)
+        Router velocities, m per unit step (zero when not optimal).
+    status : int
+        HiGHS status (0 = optimal).
+    message : str
+        HiGHS message.
+    objective : float
+        ⟨∇J, v⟩.
+    n_constraints : int
+        Number of wall constraints.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     velocity: np.ndarray
     status: int
@@ -163,6 +235,28 @@ def lp_velocity(gradient, normals: Sequence[np.ndarray], kappa: float = 1.0, ver
     (:func:`wall_normals`); kappa: gain of (3.21), bounding |v_ik| <= κ|∂J/∂q_ik|;
     verbose: HiGHS' log on the console (default: silent).
     A non-optimal HiGHS status is returned as is (velocity zero), never replaced.
+
+    Parameters
+    ----------
+    gradient : array_like, shape (r, 2)
+        ∇_{q_i} J of the routers, 1/m (finite).
+    normals : sequence of array_like
+        Per router an (n_i, 2) array of wall normals (:func:`wall_normals`).
+    kappa : float, default 1
+        Gain κ of (3.21) (> 0).
+    verbose : bool, default False
+        HiGHS' log on the console.
+
+    Returns
+    -------
+    LPStep
+        Velocities, HiGHS status and message, objective, constraint count.
+
+    Raises
+    ------
+    ValueError
+        ``gradient`` not an (r, 2) finite array; ``normals`` not one entry per router;
+        ``kappa`` <= 0.
     """
     g = np.asarray(gradient, dtype=float)
     if g.ndim != 2 or g.shape[1] != 2:
@@ -231,7 +325,31 @@ def gradient_law_velocity(q, grad_fn: Callable[[np.ndarray], np.ndarray], kappa:
 
 @dataclasses.dataclass(frozen=True)
 class Trajectory:
-    """Positions (n_steps+1, m, 2), objective per step, LP statuses, constraint counts."""
+    """The steps of :func:`simulate_formation`.
+
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (n_steps + 1, m, 2)
+        Node positions per step, m.
+    objective : numpy.ndarray
+        J per step.
+    lp_status : numpy.ndarray
+        HiGHS status per LP.
+    n_constraints : numpy.ndarray
+        Wall constraints per LP.
+    converged : bool
+        Whether the step fell below ``tol_m``.
+
+    Attributes
+    ----------
+    final : numpy.ndarray, shape (m, 2)
+        The last positions, m.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     positions: np.ndarray
     objective: np.ndarray
@@ -259,11 +377,47 @@ def simulate_formation(
 ) -> Trajectory:
     """Drive the routers (nodes 1..m−2 of ``q0``) with the LP step (3.26)–(3.27).
 
-    objective_fn(q) -> J, gradient_fn(q) -> (m−2, 2) ∇J of the routers (TX, RX fixed).
-    Each step solves the LP with the walls within ``activation_m`` (default 2·max_step_m),
-    scales the velocity so the fastest router moves at most ``max_step_m``, and halves the
-    step until J does not decrease and no router is in an obstacle. Stops when the step is
-    shorter than ``tol_m`` (converged) or after ``n_steps``. ``verbose``: HiGHS' log of each LP.
+    Each step solves the LP with the walls within ``activation_m``, scales the velocity so the
+    fastest router moves at most ``max_step_m``, and halves the step until J does not decrease
+    and no router is in an obstacle. Stops when the step is shorter than ``tol_m`` (converged)
+    or after ``n_steps``.
+
+    Parameters
+    ----------
+    q0 : array_like, shape (m, 2)
+        Initial positions, m (m >= 3: TX, routers, RX; routers admissible).
+    env : Environment
+        The workspace.
+    objective_fn : callable
+        objective_fn(q) -> J.
+    gradient_fn : callable
+        gradient_fn(q) -> (m−2, 2) ∇J of the routers (TX, RX fixed).
+    n_steps : int
+        Step limit (>= 0).
+    max_step_m : float, default 0.5
+        Largest move of a router per step, m (> 0; ours).
+    kappa : float, default 1
+        Gain κ of (3.21) (> 0).
+    activation_m : float, optional
+        Wall activation distance, m (default 2 max_step_m).
+    tol_m : float, default 1e-4
+        Convergence step length, m.
+    max_halvings : int, default 30
+        Step halvings per step.
+    verbose : bool, default False
+        HiGHS' log of each LP.
+
+    Returns
+    -------
+    Trajectory
+        Positions, objective values and LP statuses per step.
+
+    Raises
+    ------
+    ValueError
+        ``q0`` not an (m >= 3, 2) array or a router not admissible; ``n_steps`` < 0;
+        ``max_step_m`` <= 0; the checks of :func:`lp_velocity` (gradient shape or finiteness,
+        ``kappa`` <= 0) and :func:`wall_normals` (``activation_m`` <= 0).
     """
     q = np.array(q0, dtype=float)
     if q.ndim != 2 or q.shape[1] != 2 or q.shape[0] < 3:

@@ -35,9 +35,26 @@ __all__ = ["Strategy", "WindowExperiment", "run_window_draw"]
 
 @dataclasses.dataclass(frozen=True)
 class Strategy:
-    """A predictor of 3.1 ("det_pl", "prob_pl", "det_plsh", "prob_plsh"), a window side (m), an
-    optional jitter square side (m) applied after convergence, and the fading law of the
-    objective: "gamma" ((3.37), the dissertation's) or "lognormal" (exact (3.31))."""
+    """A window-search strategy of 3.3.3 (Figs 3.5–3.7).
+
+    Parameters
+    ----------
+    name : str
+        Its name (unique in an experiment).
+    predictor : {"det_pl", "prob_pl", "det_plsh", "prob_plsh"}
+        The predictor of 3.1.
+    window_m : float
+        Window side, m (> 0).
+    jitter_m : float, optional
+        Side of the jitter square applied after convergence, m (> 0).
+    law : {"gamma", "lognormal"}, default "gamma"
+        Fading law of the objective: (3.37), the dissertation's, or the exact (3.31).
+
+    Raises
+    ------
+    ValueError
+        ``predictor`` unknown; ``window_m`` <= 0; ``law`` unknown; ``jitter_m`` given and <= 0.
+    """
 
     name: str
     predictor: str
@@ -60,11 +77,46 @@ class Strategy:
 class WindowExperiment:
     """Channel and workspace of one experiment (one figure).
 
-    alpha_snr_db: α_SNR,PL in dB (the CNR intercept with the transmit power included, so the
-    simulated total is the SNR); xi2_db, beta_m, n_pl: shadowing and path loss; k_ric: Rician
-    factor of the multipath; extent_m: (x_min, x_max, y_min, y_max); tx_m, rx_m: positions;
-    fraction: a priori sampling fraction; M: constellation size; localization_m: standard
-    deviations of the localization error (Fig. 3.16; empty = none).
+    Parameters
+    ----------
+    alpha_snr_db : float
+        α_SNR,PL, dB (the CNR intercept with the transmit power included, so the simulated
+        total is the SNR).
+    n_pl : float
+        Path-loss exponent.
+    xi2_db : float
+        Shadowing variance, dB².
+    beta_m : float
+        Shadowing decorrelation distance, m.
+    k_ric : float
+        Rician factor of the multipath (>= 0).
+    extent_m : tuple
+        (x_min, x_max, y_min, y_max), m.
+    step_m : float
+        Grid step, m.
+    tx_m, rx_m : tuple
+        End positions, m.
+    fraction : float
+        A priori sampling fraction, in (0, 1].
+    M : int
+        Constellation size.
+    strategies : tuple of Strategy
+        Non-empty, distinct names.
+    n_starts : int
+        Random starts (>= 1).
+    max_steps : int
+        Step limit of each search (>= 1).
+    localization_m : tuple, default ()
+        Standard deviations of the localization error, m (Fig. 3.16; empty = none).
+    localization_strategy : str, optional
+        The strategy scored under localization error (required with ``localization_m``).
+
+    Raises
+    ------
+    ValueError
+        ``n_starts`` or ``max_steps`` < 1; ``fraction`` outside (0, 1]; ``k_ric`` < 0;
+        strategies empty or with repeated names; ``localization_strategy`` not a strategy name
+        when ``localization_m`` is given.
     """
 
     alpha_snr_db: float
@@ -114,16 +166,32 @@ def _predict_maps(samples, fit_params, points, predictors: Sequence[str]):
 def run_window_draw(exp: WindowExperiment, rng: np.random.Generator) -> dict:
     """Run every strategy of ``exp`` on one channel draw; returns plain arrays and scalars.
 
-    Keys: ``ber_path[name]`` (n_starts, max_steps+1) true BER along the search (the final
-    value repeated after the stop), ``ber_final[name]`` (n_starts,), ``steps[name]``,
-    ``ber_localization`` (len(localization_m), n_starts), ``fit_tx``/``fit_rx`` (estimated
-    parameters), ``fit_fallbacks`` (links where Lemma 1 failed and the REML fit of
-    :func:`commaware.channel.fit.fit_ml` was used instead), ``ber_best`` (the best cell of
-    the map, a bound no strategy beats), ``converged[name]`` (n_starts,) whether each search
-    stopped at a window optimum (False: it used its ``max_steps``), ``jitter_moved[name]`` (jitter
-    strategies only) whether the jitter left the cell the search converged to.
     The jitter readings come from a child stream of ``rng`` (``rng.spawn``), so adding or
     removing a jitter strategy does not change the other strategies' draws.
+
+    Parameters
+    ----------
+    exp : WindowExperiment
+        The experiment.
+    rng : numpy.random.Generator
+        Random source.
+
+    Returns
+    -------
+    dict
+        ``ber_path[name]`` (n_starts, max_steps+1) true BER along the search (the final value
+        repeated after the stop), ``ber_final[name]`` (n_starts,), ``steps[name]``,
+        ``ber_localization`` (len(localization_m), n_starts), ``fit_tx``/``fit_rx`` (estimated
+        parameters), ``fit_fallbacks`` (links where Lemma 1 failed and the REML fit of
+        :func:`commaware.channel.fit.fit_ml` was used instead), ``ber_best`` (the best cell of
+        the map, a bound no strategy beats), ``converged[name]`` (n_starts,), and
+        ``jitter_moved[name]`` (jitter strategies only).
+
+    Raises
+    ------
+    ValueError, ChannelError
+        From the channel simulator and fits (e.g. a bad grid, both fits failing), and from
+        :func:`window_search` (a start outside the map).
     """
     from ..channel.fit import fit_lemma1, fit_ml
     from ..channel.types import ChannelError
