@@ -20,6 +20,7 @@ COMPLETE = [
     "commaware.fixed_path",
     "commaware.site_visit",
     "commaware.channel",
+    "commaware.router",
 ]
 
 REQUIRED = [

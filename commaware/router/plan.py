@@ -140,6 +140,11 @@ class RelayPlan:
         "window optimum", "random k").
     tx_m, rx_m: (2,) end positions, m.
     defaults: the named defaults and settings used.
+
+    Raises
+    ------
+    None
+        No validation (a plain record built by :func:`plan_relay`).
     """
 
     routers_m: np.ndarray
