@@ -62,6 +62,14 @@ class ClusteringParams:
     t_tot_s: period T_tot, s.
     varpi: weight of the motion cost in (6.3).
     motion: motion parameters kappa1..kappa4 of (2.17).
+
+    Raises
+    ------
+    ValueError
+        ``workspace`` not a Workspace or ``motion`` not a MotionParams; ``m_sensors`` not a
+        positive integer; n_pl, rate_bits, bandwidth_hz, sensing_rate_bps, t_tot_s or varpi not
+        finite and > 0; chi2_db not finite and >= 0; alpha_pl_db not finite; p_b_th outside
+        (0, 0.2); m rho >= B R (6.2).
     """
 
     workspace: Workspace
@@ -128,7 +136,20 @@ class ClusteringParams:
 class Demand:
     """Weighted points (x_j, w_j), sum w_j = 1, representing p(x) (quadrature) or realised sensors.
 
-    points_m: (n, 2), m; weights: (n,), >= 0, summing to 1; kind: "density" or "sensors".
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Points, m (finite).
+    weights : array_like, shape (n,)
+        Weights (finite, >= 0, summing to 1 within 1e-9).
+    kind : {"density", "sensors"}, default "density"
+        What the points represent.
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not (n, 2); lengths differ or are 0; non-finite values or a negative
+        weight; weights not summing to 1; ``kind`` unknown.
     """
 
     points_m: np.ndarray
@@ -153,13 +174,49 @@ class Demand:
 
 
 def uniform_density(workspace: Workspace) -> Callable[[np.ndarray], np.ndarray]:
-    """p(x) = 1/S^2 on W (6.3)."""
+    """p(x) = 1/S^2 on W (6.3) (1/area on a rectangle).
+
+    Parameters
+    ----------
+    workspace : Workspace
+        W.
+
+    Returns
+    -------
+    callable
+        pdf(x (n, 2)) -> (n,), 1/m².
+
+    Raises
+    ------
+    None
+        (The returned function does not check its input.)
+    """
     area = workspace.area_m2
     return lambda x: np.full(np.asarray(x).shape[0], 1.0 / area)
 
 
 def gaussian_mixture_density(means_m, sigma_m: float, weights=None) -> Callable[[np.ndarray], np.ndarray]:
-    """Unnormalised p~(x) = sum_i w_i N(x; eta_i, sigma^2 I) of 6.6 (normalised over W by the quadrature)."""
+    """Unnormalised p~(x) = sum_i w_i N(x; eta_i, sigma^2 I) of 6.6 (normalised over W by the quadrature).
+
+    Parameters
+    ----------
+    means_m : array_like, shape (k, 2)
+        Means eta_i, m.
+    sigma_m : float
+        Standard deviation, m (finite, > 0).
+    weights : array_like, shape (k,), optional
+        Mixture weights (default equal).
+
+    Returns
+    -------
+    callable
+        pdf(x (n, 2)) -> (n,), 1/m².
+
+    Raises
+    ------
+    ValueError
+        ``means_m`` not (k, 2); ``sigma_m`` not finite and > 0.
+    """
     mu = np.atleast_2d(np.asarray(means_m, dtype=float))
     if mu.shape[1] != 2:
         raise ValueError(f"means_m must have shape (k, 2), got {mu.shape}")
@@ -180,6 +237,25 @@ def density_demand(pdf: Callable[[np.ndarray], np.ndarray], workspace: Workspace
 
     n_grid cells along the longer side of W and round(n_grid H/S) (>= 2) along the shorter, so the
     cells stay nearly square on a rectangle (n_grid x n_grid on the square of the text).
+
+    Parameters
+    ----------
+    pdf : callable
+        pdf(x (n, 2)) -> (n,), any positive scale.
+    workspace : Workspace
+        W.
+    n_grid : int
+        Cells along the longer side (integer >= 2).
+
+    Returns
+    -------
+    Demand
+        kind "density".
+
+    Raises
+    ------
+    ValueError
+        ``n_grid`` not an integer >= 2; ``pdf`` values not finite and >= 0 with a positive sum.
     """
     if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 2:
         raise ValueError(f"n_grid must be an integer >= 2, got {n_grid!r}")
@@ -198,7 +274,23 @@ def density_demand(pdf: Callable[[np.ndarray], np.ndarray], workspace: Workspace
 
 
 def sensor_demand(sensors_m) -> Demand:
-    """The m realised sensor positions with weight 1/m each."""
+    """The m realised sensor positions with weight 1/m each.
+
+    Parameters
+    ----------
+    sensors_m : array_like, shape (m, 2)
+        Sensor positions, m (m >= 1).
+
+    Returns
+    -------
+    Demand
+        kind "sensors".
+
+    Raises
+    ------
+    ValueError
+        ``sensors_m`` not (m >= 1, 2) or not finite.
+    """
     s = np.asarray(sensors_m, dtype=float)
     if s.ndim != 2 or s.shape[0] == 0:
         raise ValueError(f"sensors_m must have shape (m, 2) with m >= 1, got {s.shape}")
@@ -212,7 +304,33 @@ def sample_sensors(
     means_m=None,
     sigma_m: float | None = None,
 ) -> np.ndarray:
-    """Draw m i.i.d. sensors: uniform on W, or from the equal-weight Gaussian mixture truncated to W (6.6)."""
+    """Draw m i.i.d. sensors: uniform on W, or from the equal-weight Gaussian mixture truncated to W (6.6).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Random source.
+    m : int
+        Number of sensors (positive integer).
+    workspace : Workspace
+        W.
+    means_m : array_like, shape (k, 2), optional
+        Mixture means, m (None: uniform).
+    sigma_m : float, optional
+        Mixture standard deviation, m (required with ``means_m``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m, 2)
+        Positions, m.
+
+    Raises
+    ------
+    ValueError
+        ``rng`` not a Generator; ``m`` not a positive integer.
+    TypeError
+        ``means_m`` given without ``sigma_m``.
+    """
     if not isinstance(rng, np.random.Generator):
         raise ValueError("rng must be a numpy.random.Generator")
     if int(m) != m or m < 1:
@@ -230,7 +348,27 @@ def sample_sensors(
 
 
 def assign_cells(demand: Demand, stops_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Voronoi assignment (Lemma 23): (nearest stop index, distance to it, m) for every demand point."""
+    """Voronoi assignment (Lemma 23): the nearest stop of every demand point.
+
+    Parameters
+    ----------
+    demand : Demand
+        Weighted points representing p(x) or the sensors.
+    stops_m : array_like, shape (N, 2)
+        Stops, m.
+
+    Returns
+    -------
+    index : numpy.ndarray of int, shape (n,)
+        Nearest stop.
+    distance : numpy.ndarray, shape (n,)
+        Distance to it, m.
+
+    Raises
+    ------
+    ValueError
+        ``stops_m`` not convertible to a finite (N, 2) array (scipy's k-d tree errors).
+    """
     stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
     if stops.shape[0] == 1:
         return np.zeros(demand.points_m.shape[0], dtype=int), np.linalg.norm(demand.points_m - stops[0], axis=1)
@@ -239,9 +377,30 @@ def assign_cells(demand: Demand, stops_m: np.ndarray) -> tuple[np.ndarray, np.nd
 
 
 def comm_cost_j(params: ClusteringParams, demand: Demand, stops_m: np.ndarray, cells=None) -> float:
-    """E_C,tot of (6.3): m (alpha (2^R-1)/K) (rho T/(B R)) sum_i int_{W_i} p(x) ||x - q_i||^n dx, J.
+    """E_C,tot of (6.3): m (alpha (2^R-1)/K) (rho T/(B R)) sum_i int_{W_i} p(x) ||x - q_i||^n dx.
 
-    cells: optional fixed assignment of the demand points to stops (default: the Voronoi cells of the stops).
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem.
+    demand : Demand
+        Weighted points representing p(x) or the sensors.
+    stops_m : array_like, shape (N, 2)
+        Stops q_i, m.
+    cells : array_like of int, optional
+        Fixed assignment of the demand points to stops (default: the Voronoi cells).
+
+    Returns
+    -------
+    float
+        Energy per period, J.
+
+    Raises
+    ------
+    IndexError
+        A ``cells`` entry not a stop index.
+    ValueError
+        ``stops_m`` not a valid (N, 2) array.
     """
     stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
     if cells is None:
@@ -252,7 +411,25 @@ def comm_cost_j(params: ClusteringParams, demand: Demand, stops_m: np.ndarray, c
 
 
 def c1_constant(n_pl: float, n_gauss: int = 200) -> float:
-    """C_1 = int_{[-1/2, 1/2]^2} ||x||^n_PL dx of (6.4) (Gauss-Legendre on the four quadrant squares)."""
+    """C_1 = int_{[-1/2, 1/2]^2} ||x||^n_PL dx of (6.4) (Gauss-Legendre on the four quadrant squares).
+
+    Parameters
+    ----------
+    n_pl : float
+        Path-loss exponent.
+    n_gauss : int, default 200
+        Gauss-Legendre nodes per axis (ours).
+
+    Returns
+    -------
+    float
+        C_1 (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        ``n_gauss`` < 1 (numpy's leggauss).
+    """
     g, wg = np.polynomial.legendre.leggauss(n_gauss)
     u = 0.25 * (g + 1.0)  # nodes on [0, 1/2]
     wu = 0.25 * wg
@@ -261,10 +438,27 @@ def c1_constant(n_pl: float, n_gauss: int = 200) -> float:
 
 
 def no_clustering_cost_uniform_j(params: ClusteringParams, n_gauss: int = 200) -> float:
-    """E_tot,noCl,unif of (6.4): m alpha S^n (2^R - 1) rho T C_1/(K B R), J (stop at the centre of W).
+    """E_tot,noCl,unif of (6.4): m alpha S^n (2^R - 1) rho T C_1/(K B R) (stop at the centre of W).
 
     On a rectangle S x H the factor S^n C_1 becomes the mean of ||x - centre||^n over W (the same
     Gauss-Legendre rule, on [0, S/2] x [0, H/2]); it equals S^n C_1 when H = S.
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem.
+    n_gauss : int, default 200
+        Gauss-Legendre nodes per axis.
+
+    Returns
+    -------
+    float
+        Energy per period, J.
+
+    Raises
+    ------
+    ValueError
+        ``n_gauss`` < 1.
     """
     ws = params.workspace
     if ws.is_square:
