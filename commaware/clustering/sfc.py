@@ -65,6 +65,12 @@ class Workspace:
     side_m: side length S along x, m (> 0) (the square's side).
     x0_m, y0_m: lower-left corner, m.
     height_m: side length H along y, m (> 0); ``None`` (default) gives the square H = S.
+
+    Raises
+    ------
+    ValueError
+        ``side_m`` or ``height_m`` not a finite positive length; ``x0_m``/``y0_m`` not finite;
+        :meth:`from_bounds` with non-finite bounds or x_max <= x_min or y_max <= y_min.
     """
 
     side_m: float
@@ -161,11 +167,27 @@ def _top_level(bit: np.ndarray):
 def sf(phi, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
     """SF(phi): points on the Sierpinski curve for parameters ``phi`` on the unit circle C (6.1).
 
-    phi: array of parameters; taken modulo 1 (C = [0, 1) is a circle).
-    depth: recursion depth L (1..52): SF is evaluated on the depth-L polygonal curve, exact at
-        every parameter with at most L binary digits.
-    workspace: the workspace W (default the unit square; a rectangle carries the affinely mapped curve).
-    Returns an array of shape ``phi.shape + (2,)`` of points in W, m.
+    SF is evaluated on the depth-L polygonal curve, exact at every parameter with at most L
+    binary digits.
+
+    Parameters
+    ----------
+    phi : array_like
+        Parameters, taken modulo 1 (C = [0, 1) is a circle); finite.
+    depth : int, default 40
+        Recursion depth L (integer, 1..MAX_DEPTH = 52; ours).
+    workspace : Workspace, default the unit square
+        W (a rectangle carries the affinely mapped curve).
+
+    Returns
+    -------
+    numpy.ndarray, shape phi.shape + (2,)
+        Points in W, m.
+
+    Raises
+    ------
+    ValueError
+        ``depth`` not an integer in 1..52; a ``phi`` not finite.
     """
     depth = _check_depth(depth)
     phi_arr = np.asarray(phi, dtype=float)
@@ -197,12 +219,31 @@ def sf(phi, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
 
 
 def sf_inverse(points, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarray:
-    """SF^-1(x): curve parameters in [0, 1) of points of the square W (6.1).
+    """SF^-1(x): curve parameters in [0, 1) of points of W (6.1).
 
-    points: array (..., 2) of points in W (m); points outside W raise ValueError.
-    depth: recursion depth L (1..52); the result has L binary digits plus the projection of the
-        point on the hypotenuse of its depth-L triangle, so SF(SF^-1(x)) is within 2^(1-L/2) S of x.
-    Where SF is not one-to-one (triangle edges), one of the pre-images is returned.
+    The result has L binary digits plus the projection of the point on the hypotenuse of its
+    depth-L triangle, so SF(SF^-1(x)) is within 2^(1-L/2) S of x. Where SF is not one-to-one
+    (triangle edges), one of the pre-images is returned.
+
+    Parameters
+    ----------
+    points : array_like, shape (..., 2)
+        Points in W, m.
+    depth : int, default 40
+        Recursion depth L (integer, 1..MAX_DEPTH = 52; ours).
+    workspace : Workspace, default the unit square
+        W (a rectangle carries the affinely mapped curve).
+
+    Returns
+    -------
+    numpy.ndarray, shape points.shape[:-1]
+        Parameters in [0, 1).
+
+    Raises
+    ------
+    ValueError
+        ``depth`` not an integer in 1..52; ``points`` not numbers of shape (..., 2), not finite,
+        or outside W.
     """
     depth = _check_depth(depth)
     try:
@@ -251,7 +292,23 @@ def sf_inverse(points, depth: int = 40, workspace: Workspace = UNIT) -> np.ndarr
 
 
 def curve_mu(phi1, phi2) -> np.ndarray:
-    """mu(phi1, phi2) = min(|phi1 - phi2|, 1 - |phi1 - phi2|)^(1/2) of (6.1) (circle distance, square-rooted)."""
+    """mu(phi1, phi2) = min(|phi1 - phi2|, 1 - |phi1 - phi2|)^(1/2) of (6.1) (circle distance, square-rooted).
+
+    Parameters
+    ----------
+    phi1, phi2 : array_like
+        Curve parameters (modulo 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        mu, broadcast shape.
+
+    Raises
+    ------
+    ValueError
+        Inputs not convertible to floats or not broadcastable.
+    """
     d = np.abs(np.mod(np.asarray(phi1, float), 1.0) - np.mod(np.asarray(phi2, float), 1.0))
     return np.sqrt(np.minimum(d, 1.0 - d))
 
@@ -260,6 +317,25 @@ def locality_ratio(phi1, phi2, depth: int = 40, workspace: Workspace = UNIT) -> 
     """||SF(phi1) - SF(phi2)|| / (S mu(phi1, phi2)): (6.1) says this is <= C_SF (= 2 for Sierpinski).
 
     S is :attr:`Workspace.extent_m` (the side of the square; max(S, H) for a rectangle).
+
+    Parameters
+    ----------
+    phi1, phi2 : array_like
+        Curve parameters (finite).
+    depth : int, default 40
+        Recursion depth L (integer, 1..MAX_DEPTH = 52; ours).
+    workspace : Workspace, default the unit square
+        W (a rectangle carries the affinely mapped curve).
+
+    Returns
+    -------
+    numpy.ndarray
+        The ratio (0 where mu = 0).
+
+    Raises
+    ------
+    ValueError
+        As :func:`sf`.
     """
     x1 = sf(phi1, depth, workspace)
     x2 = sf(phi2, depth, workspace)
@@ -272,7 +348,22 @@ def locality_ratio(phi1, phi2, depth: int = 40, workspace: Workspace = UNIT) -> 
 def curve_polyline(level: int, workspace: Workspace = UNIT) -> np.ndarray:
     """The level-``level`` construction curve of Fig. 6.2: centroids of the 2^level triangles in curve order.
 
-    Returns a closed polyline (2^level + 1, 2) (first point repeated at the end).
+    Parameters
+    ----------
+    level : int
+        Construction level (integer, 1..52).
+    workspace : Workspace, default the unit square
+        W (a rectangle carries the affinely mapped curve).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2^level + 1, 2)
+        Closed polyline (first point repeated at the end), m.
+
+    Raises
+    ------
+    ValueError
+        ``level`` not an integer in 1..52.
     """
     level = _check_depth(level)
     n = 2**level
