@@ -30,7 +30,25 @@ def _order(order, n: int) -> np.ndarray:
 
 
 def tour_legs_m(points_m, order=None) -> np.ndarray:
-    """Leg lengths of the closed tour visiting ``points_m[order]`` (leg i: stop i -> stop i+1, last leg closes)."""
+    """Leg lengths of the closed tour visiting ``points_m[order]`` (leg i: stop i -> stop i+1, last leg closes).
+
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite).
+    order : array_like of int, optional
+        A permutation of 0..n-1 (default the given order).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Leg lengths, m (one 0 for a single stop).
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array; ``order`` not a permutation of 0..n-1.
+    """
     p = _pts(points_m)
     if order is not None:
         p = p[_order(order, p.shape[0])]
@@ -40,18 +58,76 @@ def tour_legs_m(points_m, order=None) -> np.ndarray:
 
 
 def tour_length_m(points_m, order=None) -> float:
-    """Length of the closed tour, m."""
+    """Length of the closed tour.
+
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite).
+    order : array_like of int, optional
+        A permutation of 0..n-1.
+
+    Returns
+    -------
+    float
+        Length, m.
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array; ``order`` not a permutation.
+    """
     return float(tour_legs_m(points_m, order).sum())
 
 
 def curve_tour(points_m, workspace: Workspace, depth: int = 40) -> np.ndarray:
-    """The space-filling-curve tour of 6.1: visit the points in the order of SF^-1 (stable sort)."""
+    """The space-filling-curve tour of 6.1: visit the points in the order of SF^-1 (stable sort).
+
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite). inside ``workspace``.
+    workspace : Workspace
+        W.
+    depth : int, default 40
+        Curve depth (1..52).
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (n,)
+        The visiting order.
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array; a point outside W; ``depth`` not an integer in 1..52.
+    """
     p = _pts(points_m)
     return np.argsort(sf_inverse(p, depth, workspace), kind="stable")
 
 
 def two_opt(points_m, order, max_passes: int = 100) -> np.ndarray:
-    """2-opt improvement of a closed tour (first-improvement per position, vectorised over the partner edge)."""
+    """2-opt improvement of a closed tour (first-improvement per position, vectorised over the partner edge).
+
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite).
+    order : array_like of int
+        A permutation of 0..n-1.
+    max_passes : int, default 100
+        Pass limit (ours).
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (n,)
+        The improved order (unchanged for n < 4).
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array; ``order`` not a permutation.
+    """
     p = _pts(points_m)
     n = p.shape[0]
     o = _order(order, n).copy()
@@ -84,7 +160,25 @@ def two_opt(points_m, order, max_passes: int = 100) -> np.ndarray:
 
 
 def exact_tour(points_m) -> tuple[np.ndarray, float]:
-    """Optimal closed tour by dynamic programming (python-tsp; practical for n <= ~13). Returns (order, length)."""
+    """Optimal closed tour by dynamic programming (python-tsp; practical for n <= ~13).
+
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite). (n <= 16).
+
+    Returns
+    -------
+    order : numpy.ndarray of int
+        The tour.
+    length : float
+        Its length, m.
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array; n > 16.
+    """
     from python_tsp.exact import solve_tsp_dynamic_programming
 
     p = _pts(points_m)
@@ -96,14 +190,42 @@ def exact_tour(points_m) -> tuple[np.ndarray, float]:
 
 
 def ortools_tour(points_m, time_limit_s: float = 2.0, solution_limit: int | None = None, scale: float = 1000.0):
-    """A strong heuristic tour (OR-Tools routing, guided local search). Returns (order, length, status name).
+    """A strong heuristic tour (OR-Tools routing, guided local search).
 
     Not used by the workflow (its search is slow here and, with a wall-clock limit, not deterministic);
     kept for comparisons. ``status`` is OR-Tools' own (e.g. "ROUTING_SUCCESS"; a time-limit stop is
     "ROUTING_PARTIAL_SUCCESS_LOCAL_OPTIMUM_NOT_REACHED" or similar), so a caller can count it.
 
     Distances are rounded to 1/scale m for the solver; the reported length is recomputed exactly.
-    ``solution_limit`` bounds the search deterministically; ``time_limit_s`` is a safety stop.
+
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite).
+    time_limit_s : float, default 2
+        Safety stop, s.
+    solution_limit : int, optional
+        Bounds the search deterministically.
+    scale : float, default 1000
+        Distances are rounded to 1/scale m.
+
+    Returns
+    -------
+    order : numpy.ndarray of int
+        The tour.
+    length : float
+        Its exact length, m.
+    status : str
+        OR-Tools' status name.
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array.
+    RuntimeError
+        OR-Tools found no tour.
+    ImportError
+        OR-Tools not installed.
     """
     from ortools.constraint_solver import pywrapcp, routing_enums_pb2
 
@@ -155,10 +277,35 @@ def optimal_tour(points_m, max_rounds: int = 200, time_limit_s: float | None = N
     every subtour of its solution until the solution is one tour. The last integer solve is
     optimal (HiGHS status "Optimal", relative gap <= ``mip_rel_gap``) for a relaxation of the TSP
     whose optimum is a tour, hence optimal for the TSP: no Concorde, no heuristic.
+    Deterministic (HiGHS is run single-threaded on a fixed model).
 
-    Returns ``(order, length_m, info)``; ``info['status']`` is "optimal" or "not proven" (round or
-    time limit hit, or a solve that HiGHS did not report optimal), with the rounds, cuts, the LP
-    bound and the solver messages. Deterministic (HiGHS is run single-threaded on a fixed model).
+    Parameters
+    ----------
+    points_m : array_like, shape (n, 2)
+        Stops, m (finite). (n <= 400).
+    max_rounds : int, default 200
+        Cut rounds (ours).
+    time_limit_s : float, optional
+        HiGHS time limit per solve, s.
+    mip_rel_gap : float, default 1e-9
+        HiGHS relative MIP gap.
+
+    Returns
+    -------
+    order : numpy.ndarray of int
+        The tour.
+    length_m : float
+        Its length, m.
+    info : dict
+        ``status`` ("optimal" or "not proven": round or time limit hit, or a solve HiGHS did not
+        report optimal), ``rounds``, ``cuts``, ``lp_bound_m``, ``message``, ``objective_m``.
+
+    Raises
+    ------
+    ValueError
+        ``points_m`` not a finite (n, 2) array; n > 400.
+    RuntimeError
+        HiGHS found no solution.
     """
     from scipy.optimize import Bounds, LinearConstraint, milp
     from scipy.sparse import coo_matrix, csr_matrix, vstack
