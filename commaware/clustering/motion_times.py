@@ -83,9 +83,29 @@ def _g1(t: np.ndarray, c: float) -> np.ndarray:
 
 
 def energy_accel_j(d_m, t_s, motion) -> np.ndarray:
-    """E_M(d, t) of (2.17), J, vectorised (delegates to :func:`commaware.motion.energy_accel`).
+    """E_M(d, t) of (2.17), vectorised (delegates to :func:`commaware.motion.energy_accel`).
 
     E_M(0, 0) = 0 (the robot does not move) and E_M(d, 0) = +inf for d > 0.
+
+    Parameters
+    ----------
+    d_m : array_like
+        Leg lengths, m (>= 0).
+    t_s : array_like
+        Motion times, s (>= 0).
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Energy, J.
+
+    Raises
+    ------
+    ValueError
+        ``motion`` not a MotionParams, a κ not finite and >= 0, κ1 or κ4 = 0; a negative ``d_m`` or ``t_s`` (or non-finite, via
+        :func:`commaware.motion.energy_accel`).
     """
     _kappas(motion)
     d = np.asarray(d_m, dtype=float)
@@ -96,7 +116,29 @@ def energy_accel_j(d_m, t_s, motion) -> np.ndarray:
 
 
 def energy_accel_upper_j(d_m, t_s, motion) -> np.ndarray:
-    """E_M,upper(d, t) of (6.7): kappa1 d^2/(t - 2 sqrt(kappa3/kappa1)) + kappa2 d + kappa4 t; +inf for t <= 2c."""
+    """E_M,upper(d, t) of (6.7): kappa1 d^2/(t - 2 sqrt(kappa3/kappa1)) + kappa2 d + kappa4 t.
+
+    +inf for d > 0 and t <= 2 sqrt(kappa3/kappa1).
+
+    Parameters
+    ----------
+    d_m : array_like
+        Leg lengths, m.
+    t_s : array_like
+        Motion times, s.
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Bound, J.
+
+    Raises
+    ------
+    ValueError
+        ``motion`` not a MotionParams, a κ not finite and >= 0, κ1 or κ4 = 0.
+    """
     k1, k2, k3, k4 = _kappas(motion)
     d = np.asarray(d_m, dtype=float)
     t = np.asarray(t_s, dtype=float)
@@ -111,10 +153,29 @@ def energy_accel_upper_j(d_m, t_s, motion) -> np.ndarray:
 class MotionTimes:
     """Solution of the motion-time problem of (6.11)/(6.22) for fixed legs.
 
-    times_s: optimal t_e per leg, s; energy_j: E_M(d_e, t_e) per leg, J; total_j: their sum;
-    multiplier: lambda* of the time constraint (0 when it is inactive); active: whether the
-    budget binds; budget_s: T_mo; status: "optimal" (KKT residual below tolerance) or
-    "not converged"; kkt_residual: max relative violation of the stationarity / budget conditions.
+    Parameters
+    ----------
+    times_s : numpy.ndarray
+        Optimal t_e per leg, s.
+    energy_j : numpy.ndarray
+        E_M(d_e, t_e) per leg, J.
+    total_j : float
+        Their sum, J.
+    multiplier : float
+        λ* of the time constraint (0 when it is inactive), W.
+    active : bool
+        Whether the budget binds.
+    budget_s : float
+        T_mo, s.
+    status : str
+        "optimal" (KKT residual below tolerance) or "not converged".
+    kkt_residual : float
+        Max relative violation of the stationarity / budget conditions.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
     """
 
     times_s: np.ndarray
@@ -162,9 +223,29 @@ def _times_for_nu(d: np.ndarray, nu: float, c: float, s0=None):
 def optimal_motion_times(d_m, budget_s: float, motion, rtol: float = 1e-12) -> MotionTimes:
     """Exact optimal motion times of sum_e E_M(d_e, t_e) s.t. sum_e t_e <= budget_s (6.11), (6.22).
 
-    d_m: leg lengths, m (>= 0); budget_s: T_mo = T_tot (1 - m rho/(B R)), s;
-    motion: an object with kappa1..kappa4 (commaware.motion.MotionParams). kappa3 = 0 reduces
-    (2.17) to kappa1 d^2/t + kappa2 d + kappa4 t.
+    kappa3 = 0 reduces (2.17) to kappa1 d^2/t + kappa2 d + kappa4 t.
+
+    Parameters
+    ----------
+    d_m : array_like, shape (N,)
+        Leg lengths, m (finite, >= 0).
+    budget_s : float
+        T_mo = T_tot (1 - m rho/(B R)), s (finite; > 0 when a leg has d > 0).
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+    rtol : float, default 1e-12
+        Relative tolerance of the multiplier search.
+
+    Returns
+    -------
+    MotionTimes
+        Times (s), energies (J), λ*, status.
+
+    Raises
+    ------
+    ValueError
+        ``motion`` not a MotionParams, a κ not finite and >= 0, κ1 or κ4 = 0; ``d_m`` not finite or negative; ``budget_s`` not finite, or <= 0 with
+        a moving leg.
     """
     k1, k2, k3, k4 = _kappas(motion)
     d = np.asarray(d_m, dtype=float).reshape(-1)
@@ -231,7 +312,26 @@ def optimal_motion_times(d_m, budget_s: float, motion, rtol: float = 1e-12) -> M
 def upper_bound_times(d_m, budget_s: float, motion) -> tuple[np.ndarray, float]:
     """Optimal times and value of (6.8) (the bound E_M,upper of (6.7)) in closed form (proof of Lemma 25).
 
-    Requires budget_s > 2 sqrt(kappa3/kappa1) N. Returns (times, optimal value (6.9) or (6.10)).
+    Parameters
+    ----------
+    d_m : array_like, shape (N,)
+        Leg lengths, m.
+    budget_s : float
+        T_mo, s (> 2 sqrt(kappa3/kappa1) N).
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+
+    Returns
+    -------
+    times : numpy.ndarray, shape (N,)
+        Times, s.
+    value : numpy.ndarray
+        Optimal value (6.9) or (6.10), J.
+
+    Raises
+    ------
+    ValueError
+        ``motion`` not a MotionParams, a κ not finite and >= 0, κ1 or κ4 = 0; ``budget_s`` <= 2 sqrt(kappa3/kappa1) N.
     """
     k1, k2, k3, k4 = _kappas(motion)
     d = np.asarray(d_m, dtype=float).reshape(-1)
@@ -249,7 +349,29 @@ def upper_bound_times(d_m, budget_s: float, motion) -> tuple[np.ndarray, float]:
 
 
 def lemma25_optimal_value_j(d_tot_m, n_stops: int, budget_s: float, motion) -> np.ndarray:
-    """Optimal value of (6.8) as a function of the tour length d_tot: (6.9) or (6.10) (Lemma 25)."""
+    """Optimal value of (6.8) as a function of the tour length d_tot: (6.9) or (6.10) (Lemma 25).
+
+    Parameters
+    ----------
+    d_tot_m : array_like
+        Tour length, m.
+    n_stops : int
+        N.
+    budget_s : float
+        T_mo, s (> 2 sqrt(kappa3/kappa1) N).
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Value, J.
+
+    Raises
+    ------
+    ValueError
+        ``motion`` not a MotionParams, a κ not finite and >= 0, κ1 or κ4 = 0; ``budget_s`` <= 2 sqrt(kappa3/kappa1) N.
+    """
     k1, k2, k3, k4 = _kappas(motion)
     d_tot = np.asarray(d_tot_m, dtype=float)
     c2 = 2.0 * math.sqrt(k3 / k1)
@@ -267,9 +389,30 @@ def generic_motion_times(d_m, budget_s: float, motion, max_iter: int = 500) -> M
     The same convex problem as :func:`optimal_motion_times` (sum_e E_M(d_e, t_e) of (2.17) s.t.
     sum_e t_e <= budget_s), solved the straightforward way a MATLAB ``fmincon`` run would solve it:
     sequential quadratic programming with finite-difference gradients from equal-share times. It
-    serves as the "same formulation" reference of the run-time claim; ``status`` is the solver's
-    own verdict ("optimal" only when SLSQP reports success) and ``kkt_residual`` is measured as in
-    :func:`optimal_motion_times`.
+    serves as the "same formulation" reference of the run-time claim.
+
+    Parameters
+    ----------
+    d_m : array_like, shape (N,)
+        Leg lengths, m (finite, >= 0).
+    budget_s : float
+        T_mo = T_tot (1 - m rho/(B R)), s (finite; > 0 when a leg has d > 0).
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+    max_iter : int, default 500
+        SLSQP iteration limit.
+
+    Returns
+    -------
+    MotionTimes
+        ``status`` is the solver's own verdict ("optimal" only when SLSQP reports success);
+        ``kkt_residual`` is measured as in :func:`optimal_motion_times`.
+
+    Raises
+    ------
+    ValueError
+        ``motion`` not a MotionParams, a κ not finite and >= 0, κ1 or κ4 = 0; ``d_m`` not finite or negative; ``budget_s`` not finite and > 0 with a
+        moving leg.
     """
     from scipy.optimize import minimize
 
@@ -311,7 +454,29 @@ def generic_motion_times(d_m, budget_s: float, motion, max_iter: int = 500) -> M
 
 
 def solve_motion_times(d_m, budget_s: float, motion, solver: str = "exact") -> MotionTimes:
-    """Dispatch the motion-time problem of (6.11)/(6.22) to one of :data:`MOTION_SOLVERS`."""
+    """Dispatch the motion-time problem of (6.11)/(6.22) to one of :data:`MOTION_SOLVERS`.
+
+    Parameters
+    ----------
+    d_m : array_like, shape (N,)
+        Leg lengths, m (finite, >= 0).
+    budget_s : float
+        T_mo = T_tot (1 - m rho/(B R)), s (finite; > 0 when a leg has d > 0).
+    motion : MotionParams
+        κ1 (> 0), κ2, κ3, κ4 (> 0) of (2.17), each finite and >= 0.
+    solver : {"exact", "generic"}, default "exact"
+        :func:`optimal_motion_times` or :func:`generic_motion_times`.
+
+    Returns
+    -------
+    MotionTimes
+        The solver's result.
+
+    Raises
+    ------
+    ValueError
+        ``solver`` unknown, or the checks of the chosen solver.
+    """
     if solver == "exact":
         return optimal_motion_times(d_m, budget_s, motion)
     if solver == "generic":
