@@ -45,10 +45,36 @@ TOUR_METHODS = ("sfc", "sfc_2opt", "keep")
 class Plan:
     """A data-collection plan: stops in visiting order, leg times, and its cost (6.3).
 
-    stops_m: (N, 2) stops in tour order (leg i goes from stop i to stop i+1, the last leg closes);
-    times_s: (N,) optimal motion time per leg; comm_j: E_C,tot; motion_j: E_M,tot (unweighted);
-    total_j: comm_j + varpi motion_j; motion: the MotionTimes solution; history: total cost per
-    iteration (Algorithm 2) or per tested N (Algorithm 1: dict N -> total); info: extra diagnostics.
+    Parameters
+    ----------
+    stops_m : numpy.ndarray, shape (N, 2)
+        Stops in tour order (leg i goes from stop i to stop i+1, the last leg closes), m.
+    times_s : numpy.ndarray, shape (N,)
+        Optimal motion time per leg, s.
+    comm_j : float
+        E_C,tot, J.
+    motion_j : float
+        E_M,tot (unweighted), J.
+    total_j : float
+        comm_j + varpi motion_j, J.
+    motion : MotionTimes
+        The motion-time solution.
+    history : tuple, default ()
+        Total cost per iteration (Algorithm 2) or per tested N (Algorithm 1).
+    info : dict
+        Extra diagnostics.
+
+    Attributes
+    ----------
+    n_stops : int
+        N.
+    tour_length_m : float
+        Length of the closed tour, m.
+
+    Raises
+    ------
+    None
+        No validation (a plain record; build it with :func:`evaluate_plan`).
     """
 
     stops_m: np.ndarray
@@ -73,8 +99,30 @@ def evaluate_plan(params: ClusteringParams, demand: Demand, stops_m, history=(),
                   motion_solver: str = "exact") -> Plan:
     """Optimal motion times for the tour through ``stops_m`` (in the given order) and the total cost (6.3).
 
-    ``motion_solver``: "exact" (the KKT solution of (6.11)) or "generic" (SLSQP on the same problem,
-    :func:`.motion_times.generic_motion_times`); the solver's status is ``plan.motion.status``.
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    stops_m : array_like, shape (N, 2)
+        Stops in tour order, m.
+    history : sequence, default ()
+        Recorded in the plan.
+    info : dict, optional
+        Recorded in the plan.
+    motion_solver : {"exact", "generic"}, default "exact"
+        The motion-time solver of (6.11) (:func:`solve_motion_times`).
+
+    Returns
+    -------
+    Plan
+        The solver's status is ``plan.motion.status``.
+
+    Raises
+    ------
+    ValueError
+        ``params.motion`` with κ1 = 0 or κ4 = 0 (:func:`optimal_motion_times`); ``motion_solver`` unknown; ``stops_m`` not a finite (N, 2) array.
     """
     stops = np.atleast_2d(np.asarray(stops_m, dtype=float))
     legs = tour_legs_m(stops)
@@ -89,6 +137,25 @@ def no_clustering_plan(params: ClusteringParams, demand: Demand, stop_m=None) ->
 
     For sensors that are not uniform on W (realised sensors, non-uniform p(x)) the centre is not
     optimal: :func:`single_stop` gives q_1* of (6.21), and :func:`algorithm2` refines a single stop too.
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    stop_m : array_like, shape (2,), optional
+        The stop, m (default the centre of W).
+
+    Returns
+    -------
+    Plan
+        info {"algorithm": "no clustering"}.
+
+    Raises
+    ------
+    ValueError
+        ``params.motion`` with κ1 = 0 or κ4 = 0; ``stop_m`` not finite.
     """
     q = params.workspace.center_m if stop_m is None else np.asarray(stop_m, dtype=float)
     return evaluate_plan(params, demand, q[None, :], info={"algorithm": "no clustering"})
@@ -103,10 +170,32 @@ def algorithm1(
 ) -> Plan:
     """Algorithm 1 (initial phase): N* equally spaced curve stops phi_i = (2i-1)/(2N), N in 1..N_max.
 
-    N_max defaults to ceil(N_c*) of (6.15). For each N the tour is the curve order and the
-    motion times solve (6.11) (exactly, or with the generic solver: ``motion_solver``); N = 1 is
-    the centre of W (6.4). Returns the best plan; ``history`` holds (N, total_j, comm_j, motion_j)
-    for every N tried; ``info['motion_status']`` counts the motion solves by status.
+    For each N the tour is the curve order and the motion times solve (6.11); N = 1 is the
+    centre of W (6.4).
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    n_max : int, optional
+        N_max (positive integer); default ceil(N_c*) of (6.15).
+    depth : int, default 40
+        Curve depth (1..52).
+    motion_solver : {"exact", "generic"}, default "exact"
+        The motion-time solver of (6.11) (:func:`solve_motion_times`).
+
+    Returns
+    -------
+    Plan
+        The best plan; ``history`` holds (N, total_j, comm_j, motion_j) for every N tried;
+        ``info['motion_status']`` counts the motion solves by status.
+
+    Raises
+    ------
+    ValueError
+        ``n_max`` not a positive integer; ``depth`` not in 1..52; ``params.motion`` with κ1 = 0 or κ4 = 0 (:func:`optimal_motion_times`); ``motion_solver`` unknown.
     """
     if n_max is None:
         n_max = int(math.ceil(n_c_star(params)))
@@ -144,6 +233,37 @@ def optimize_stops(
     convex problem; kappa2 d smoothed by eps = 1e-6 S at d = 0; stops when the relative decrease is
     below 1e-13); ``method="lbfgsb"``: scipy's L-BFGS-B (generic check).
     The result is never worse than the start.
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    stops_m : array_like, shape (N, 2)
+        Current stops in tour order, m.
+    cells : array_like of int, shape (n,)
+        Stop index of each demand point.
+    times_s : array_like, shape (N,)
+        Motion time per leg, s.
+    maxiter : int, default 60
+        Iteration limit.
+    method : {"newton", "lbfgsb"}, default "newton"
+        The solver.
+
+    Returns
+    -------
+    stops : numpy.ndarray, shape (N, 2)
+        The optimised stops, m.
+    info : dict
+        Solver report (status, iterations).
+
+    Raises
+    ------
+    ValueError
+        ``method`` unknown.
+    ZeroDivisionError
+        κ1 = 0.
     """
     if method not in ("newton", "lbfgsb"):
         raise ValueError(f"method must be 'newton' or 'lbfgsb', got {method!r}")
@@ -310,6 +430,38 @@ def algorithm2(
     ``motion_solver``/``stop_method``: the solvers of steps 6 and 3 ("exact"/"newton" by default;
     "generic"/"lbfgsb" for the straightforward general-purpose re-implementation).
     ``info['stop_step_status']`` and ``info['motion_status']`` keep every solver status.
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    initial : Plan
+        The start (e.g. :func:`algorithm1`); its N is kept.
+    tour_method : {"sfc", "sfc_2opt", "keep"}, default "sfc_2opt"
+        The tour update (ours).
+    max_iter : int, default 30
+        Iteration limit (ours).
+    rtol : float, default 1e-4
+        Relative decrease below which it stops.
+    depth : int, default 40
+        Curve depth (1..52).
+    motion_solver : {"exact", "generic"}, default "exact"
+        Solver of step 6.
+    stop_method : {"newton", "lbfgsb"}, default "newton"
+        Solver of step 3 (:func:`optimize_stops`).
+
+    Returns
+    -------
+    Plan
+        The refined plan (never costlier than ``initial``'s iterations).
+
+    Raises
+    ------
+    ValueError
+        ``tour_method``, ``stop_method`` or ``motion_solver`` unknown; ``depth`` not in 1..52;
+        ``params.motion`` with κ1 = 0 or κ4 = 0.
     """
     if tour_method not in TOUR_METHODS:
         raise ValueError(f"tour_method must be one of {TOUR_METHODS}, got {tour_method!r}")
@@ -353,10 +505,28 @@ def algorithm2(
 class SingleStop:
     """q_1* of (6.21) and how the solve went.
 
-    stop_m: (2,) the stop, m; status: "optimal" when the projected gradient (the KKT condition
-    on the box W) is below ``tol`` relative to the gradient scale, else "not converged";
-    kkt_residual: that relative projected-gradient norm; solver_success/message/nit: L-BFGS-B's own report;
-    objective: int p(x) ||x - q||^n dx at the stop (m^n).
+    Parameters
+    ----------
+    stop_m : numpy.ndarray, shape (2,)
+        The stop, m.
+    status : str
+        "optimal" when the projected gradient (the KKT condition on the box W) is below ``tol``
+        relative to the gradient scale, else "not converged".
+    kkt_residual : float
+        That relative projected-gradient norm.
+    solver_success : bool
+        L-BFGS-B's own flag.
+    message : str
+        L-BFGS-B's message.
+    nit : int
+        L-BFGS-B's iterations.
+    objective : float
+        int p(x) ||x - q||^n dx at the stop, m^n.
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
     """
 
     stop_m: np.ndarray
@@ -375,6 +545,25 @@ def single_stop(params: ClusteringParams, demand: Demand, tol: float = 1e-6) -> 
     projected gradient on the box W, relative to sum_j w_j n ||x_j - q||^(n-1) (the gradient's scale),
     must be below ``tol`` (a line-search stop at the optimum is then still "optimal"; a stop far
     from it is "not converged").
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    tol : float, default 1e-6
+        Relative projected-gradient tolerance.
+
+    Returns
+    -------
+    SingleStop
+        The stop (m) and the solver's report.
+
+    Raises
+    ------
+    None
+        A non-converged solve is reported in ``status``, not raised.
     """
     x = demand.points_m
     w = demand.weights
@@ -408,7 +597,25 @@ def single_stop(params: ClusteringParams, demand: Demand, tol: float = 1e-6) -> 
 
 
 def optimal_single_stop(params: ClusteringParams, demand: Demand) -> np.ndarray:
-    """q_1* of (6.21) as an array (2,) (see :func:`single_stop` for the solver status, which this drops)."""
+    """q_1* of (6.21) as an array (see :func:`single_stop` for the solver status, which this drops).
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2,)
+        The stop, m.
+
+    Raises
+    ------
+    None
+        As :func:`single_stop`.
+    """
     return single_stop(params, demand).stop_m
 
 
@@ -420,9 +627,31 @@ def algorithm3(params: ClusteringParams, demand: Demand, depth: int = 40, max_ro
     tries the centre of every arc between adjacent stops (in curve order), keeping it if the
     optimal value of (6.22) (Voronoi communication cost + varpi * optimal motion cost along the
     curve-ordered tour) does not increase, and splitting the arc. Stops when a round adds nothing.
-    ``info['rounds']``, ``info['tested']`` count the work; ``history`` the accepted totals;
-    ``info['q1_status']`` is the status of the (6.21) solve and ``info['motion_status']`` counts
-    the motion solves by status.
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem (6.3).
+    demand : Demand
+        p(x) (quadrature) or the realised sensors.
+    depth : int, default 40
+        Curve depth (1..52).
+    max_rounds : int, default 60
+        Round limit (ours).
+    motion_solver : {"exact", "generic"}, default "exact"
+        The motion-time solver of (6.11) (:func:`solve_motion_times`).
+
+    Returns
+    -------
+    Plan
+        ``info['rounds']``, ``info['tested']`` count the work; ``history`` the accepted totals;
+        ``info['q1_status']`` is the status of the (6.21) solve and ``info['motion_status']``
+        counts the motion solves by status.
+
+    Raises
+    ------
+    ValueError
+        ``depth`` not in 1..52; ``params.motion`` with κ1 = 0 or κ4 = 0 (:func:`optimal_motion_times`); ``motion_solver`` unknown.
     """
     q1s = single_stop(params, demand)
     q1 = q1s.stop_m
@@ -485,6 +714,25 @@ def visit_all_plan(params: ClusteringParams, sensors_m, depth: int = 40) -> Plan
 
     Every sensor then transmits over distance 0, so its communication cost (6.2) is zero; the total
     is varpi times the motion cost.
+
+    Parameters
+    ----------
+    params : ClusteringParams
+        The problem.
+    sensors_m : array_like, shape (m, 2)
+        Sensor positions in W, m.
+    depth : int, default 40
+        Curve depth (1..52).
+
+    Returns
+    -------
+    Plan
+        The visit-every-sensor plan.
+
+    Raises
+    ------
+    ValueError
+        ``sensors_m`` not a finite (m, 2) array inside W; ``depth`` not in 1..52; κ1 or κ4 = 0.
     """
     s = np.asarray(sensors_m, dtype=float)
     order = curve_tour(s, params.workspace, depth)
