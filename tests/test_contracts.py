@@ -21,6 +21,7 @@ COMPLETE = [
     "commaware.site_visit",
     "commaware.channel",
     "commaware.router",
+    "commaware.clustering",
 ]
 
 REQUIRED = [

@@ -256,7 +256,7 @@ def optimize_stops(
     stops : numpy.ndarray, shape (N, 2)
         The optimised stops, m.
     info : dict
-        Solver report (status, iterations).
+        Solver report (status, ``objective_j`` (J) and the start's, ...).
 
     Raises
     ------

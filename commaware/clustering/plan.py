@@ -72,8 +72,39 @@ COLLECT_COLUMNS = {
 
 def sensor_layout(extent_m, m_sensors: int, seed: int, layout: str = "uniform", means_m=None,
                   sigma_m: float | None = None, what: str = "collect") -> np.ndarray:
-    """``m_sensors`` positions drawn over the rectangle ``extent_m`` (x0, x1, y0, y1): ``uniform``,
-    or ``nonuniform`` — the equal-weight Gaussian mixture (means, σ) of 6.6 truncated to it."""
+    """``m_sensors`` positions drawn over the rectangle ``extent_m``: uniform, or the mixture of 6.6.
+
+    ``nonuniform`` is the equal-weight Gaussian mixture (means, σ) of 6.6 truncated to the extent.
+
+    Parameters
+    ----------
+    extent_m : sequence of 4 floats
+        (x0, x1, y0, y1), m.
+    m_sensors : int
+        Number of sensors (integer >= 1).
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+    layout : {"uniform", "nonuniform"}, default "uniform"
+        The layout.
+    means_m : array_like, shape (k, 2), optional
+        Mixture means, m (nonuniform).
+    sigma_m : float, optional
+        Mixture standard deviation, m (> 0; nonuniform).
+    what : str, default "collect"
+        Prefix of error messages.
+
+    Returns
+    -------
+    numpy.ndarray, shape (m_sensors, 2)
+        Positions, m.
+
+    Raises
+    ------
+    ValueError
+        Prefixed by ``what``: ``m_sensors`` not an integer >= 1; ``layout`` unknown; a
+        nonuniform layout without (k, 2) means and sigma_m > 0; the mixture putting almost no
+        mass inside the extent (1000 rounds).
+    """
     if isinstance(m_sensors, bool) or int(m_sensors) != m_sensors or m_sensors < 1:
         raise ValueError(f"{what}: a sensor layout needs m_sensors >= 1, got {m_sensors!r}")
     x0, x1, y0, y1 = (float(v) for v in extent_m)
@@ -100,7 +131,34 @@ def sensor_layout(extent_m, m_sensors: int, seed: int, layout: str = "uniform", 
 
 @dataclasses.dataclass(frozen=True)
 class CollectPlan:
-    """Collection plan: ``plan`` (stops in tour order, leg times, energies) and the baselines."""
+    """Collection plan (built by :func:`plan_collect`): ``plan`` and the baselines.
+
+    Parameters
+    ----------
+    sensors_m : numpy.ndarray, shape (m, 2)
+        Sensor positions, m.
+    plan : Plan
+        The refined plan (stops in tour order, leg times s, energies J).
+    initial : Plan
+        Algorithm 1's plan.
+    no_clustering, visit_all : Plan
+        The baselines (one stop; a stop at every sensor).
+    params : ClusteringParams
+        The problem solved.
+    status : str
+        "converged" or "iteration limit".
+    stops_outside_extent : int
+        Stops outside the extent.
+    refined_single_stop : bool
+        Whether the single stop (6.21) replaced Algorithm 2's plan.
+    defaults : dict
+        The named defaults used (DEFAULTS_6_6 and the channel).
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     sensors_m: np.ndarray
     plan: Plan
