@@ -391,22 +391,34 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
         Q_i/B gathered at each POI, bits/Hz (> 0).
     t_tot_s : float
         Time budget T_tot, s.
-    q_start_bits_per_hz : float
+    q_start_bits_per_hz : float, default 0
         Q_1/B on board at the start, bits/Hz (>= 0).
-    rates, p_b_th, motion, max_sub_m, min_station_dist_m, rel_gap
-        Rate set R (bits/s/Hz), target BER, the motion model (2.25), the longest sub-route (m),
-        the least distance of S_i from the station (m), defaults of 5.3; the relative gap to
-        which the exact search proves optimality.
-    time_limit_s : float
+    rates : sequence of float, default DEFAULT_RATES = (0, 2, 4, 6, 8)
+        Rate set R, bits/s/Hz: the rate set of 5.3.
+    p_b_th : float, default DEFAULT_P_B_TH = 1e-6
+        Target BER; not given in 5.3, 1e-6 is this project's chapter-5 configuration.
+    motion : LinearMotion, default PIONEER_LINEAR
+        The linear motion model (2.25) of the Pioneer 3DX in 5.3 [86]: κ2 = 7.4 W s/m,
+        κ4 = 0.29 W, v_max = 1 m/s.
+    max_sub_m : float, default DEFAULT_MAX_SUB_M = 2 m
+        The longest sub-route of the discretisation of E_{i,j}, L_{i,j}, m (ours).
+    min_station_dist_m : float, default DEFAULT_MIN_STATION_DIST_M = 1 m
+        S_i excludes cells closer than this to the station, m (ours).
+    rel_gap : float, default 1e-6
+        The relative gap to which the exact search proves optimality (:func:`solve_site_visit`).
+    time_limit_s : float, default 600 s
         Wall-clock limit of the order search, s (> 0); when it binds, status "time_limit" with the
         incumbent (exact search: no bound; local search: the bound computed by then).
-    order_search : {"auto", "exact", "local_search"}
-        "auto": the exact order search up to :data:`EXACT_MAX_POIS` POIs, beyond the local search
-        with a certified lower bound (:func:`.large.solve_site_visit_large`); "exact" (up to 14
-        POIs) or "local_search" force one.
-    baseline, what, verbose
-        Also value "not to go" (same order, staying at the last POI); the prefix of error
-        messages (the plan's name); HiGHS' log of the LPs on the console.
+    order_search : {"auto", "exact", "local_search"}, default "auto"
+        "auto": the exact order search up to :data:`EXACT_MAX_POIS` = 11 POIs (chosen by
+        measurement, see the constant), beyond the local search with a certified lower bound
+        (:func:`.large.solve_site_visit_large`); "exact" (up to 14 POIs) or "local_search" force one.
+    baseline : bool, default True
+        Also value "not to go" (same order, staying at the last POI).
+    what : str, default "visit"
+        The prefix of error messages (the plan's name).
+    verbose : bool, default False
+        HiGHS' log of the LPs on the console.
 
     Returns
     -------
