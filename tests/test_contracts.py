@@ -108,10 +108,18 @@ def test_planner_and_map_contract(spec):
 @pytest.mark.parametrize("spec", ["commaware.router:plan_relay", "commaware.fixed_path:plan_drive",
                                   "commaware.site_visit:plan_visit", "commaware.clustering:plan_collect"])
 def test_planner_defaults_are_cited(spec):
-    """Every keyword default of a planner is named in its Parameters section."""
+    """Every defaulted parameter of a planner has its own entry saying its default (or "optional")."""
     obj = _resolve(spec)
     doc = inspect.getdoc(obj)
     params = doc.split("Parameters\n----------", 1)[1].split("Returns\n-------", 1)[0]
+    heads = {}
+    for line in params.splitlines():
+        if line and not line.startswith(" ") and " : " in line:
+            names, typ = line.split(" : ", 1)
+            for n in names.split(","):
+                heads[n.strip()] = typ
     for name, par in inspect.signature(obj).parameters.items():
         if par.default is not inspect.Parameter.empty:
-            assert name in params, f"{spec}: default of {name!r} not documented"
+            assert name in heads, f"{spec}: {name!r} has no Parameters entry"
+            assert "default" in heads[name] or "optional" in heads[name], \
+                f"{spec}: the entry of {name!r} does not state its default"

@@ -455,7 +455,7 @@ def plan_relay(tx_map: ChannelMap, rx_map: ChannelMap, n_routers: int = 1, *, tx
         the relaxation's optimum is not admissible.
     seed : int, default DEFAULT_SEED = 0
         Seed of the random starts (``numpy.random.default_rng``); the plan is deterministic.
-    what : str
+    what : str, default "relay"
         Name used in error messages (the workflow passes ``"plan '<name>'"``).
 
     Returns
