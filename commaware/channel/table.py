@@ -550,8 +550,8 @@ def read_campaign(csv_path: str | os.PathLike, meta_path: str | os.PathLike | Ca
         file missing, a directory, unreadable, empty, malformed, without data rows; empty or
         duplicate header names; a required column missing (including z_m for 3-D
         transmitters, tx_id for several); non-numeric or disallowed values; a tx_id not in the
-        metadata; a position too far from its transmitter or closer than MIN_DISTANCE_M (1 mm) to
-        it; a non-finite CNR; every row censored; a repeated tx_id and position when
+        metadata; a position whose distance to its transmitter overflows float64 or is below
+        MIN_DISTANCE_M (1 mm); a non-finite CNR; every row censored; a repeated tx_id and position when
         ``meta.duplicates`` is "refuse".
     """
     meta = meta_path if isinstance(meta_path, CampaignMeta) else read_meta(meta_path)
