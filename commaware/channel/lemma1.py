@@ -264,6 +264,8 @@ def fit_lemma1(
         acceptable lags (0 < r̂(l) < χ², >= MIN_PAIRS_PER_BIN pairs); a fitted 1/β <= 0.
     ValueError
         ``weights`` unknown; ``bin_width_m`` or ``max_lag_m`` not a positive finite distance.
+    TypeError
+        ``samples`` not a LinkSamples.
     """
     t0 = time.perf_counter()
     alpha, n_pl, resid = fit_path_loss(samples)
