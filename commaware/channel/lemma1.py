@@ -97,10 +97,31 @@ def empirical_correlation(
     and ||q_i - q_j|| <= max_lag_m, and its lag is the mean pair distance in the bin (exact
     distances, not the bin centre).  Empty bins are dropped.
 
-    Defaults: max_lag_m = half the diameter of the sample bounding box; bin_width_m =
-    max_lag_m / DEFAULT_N_BINS.
+    Parameters
+    ----------
+    q : array_like, shape (m, d)
+        Positions, m.
+    residuals : array_like, shape (m,)
+        Residuals Y_H, dB.
+    bin_width_m : float, optional
+        Bin width w, m (> 0, finite); default max_lag_m / DEFAULT_N_BINS (30).
+    max_lag_m : float, optional
+        Largest lag, m (> 0, finite); default half the diameter of the sample bounding box.
 
-    Returns (lags_m, r_hat, counts), each (n_bins,).
+    Returns
+    -------
+    lags_m : numpy.ndarray, shape (n_bins,)
+        Mean pair distance per non-empty bin, m.
+    r_hat : numpy.ndarray, shape (n_bins,)
+        r̂(l), dB².
+    counts : numpy.ndarray, shape (n_bins,)
+        |A(l)|, pairs per bin.
+
+    Raises
+    ------
+    ValueError
+        ``residuals`` not of one value per position; ``max_lag_m`` or ``bin_width_m`` not a
+        positive finite distance (e.g. all positions equal with the default max_lag_m).
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     r = np.asarray(residuals, dtype=float).reshape(-1)
@@ -217,6 +238,34 @@ def fit_lemma1(
     is biased low by roughly the average shadowing covariance over the sampled area; beta and
     xi² come out somewhat small when beta is not small compared with the area.  fit_ml does
     not have this bias.
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link: positions m, CNR Y dB, q_b m.
+    bin_width_m : float, optional
+        Width of the lag bins of r̂(l), m (> 0, finite); default max_lag / n_bins (above).
+    max_lag_m : float, optional
+        Largest lag used, m (> 0, finite); default the two-pass choice above (ours).
+    weights : {"inverse_variance", "counts", "uniform"}, default "inverse_variance"
+        The weight matrix W of step 3 (Lemma 1 leaves it open; the default is ours, above).
+
+    Returns
+    -------
+    ChannelFit
+        ``params`` (α_PL,dB dB, n_PL, ξ² dB², β m, ρ² dB²; in the unit of the samples),
+        ``method`` "lemma1" and ``diagnostics`` (bins, r̂ per bin, passes, ``rho2_clipped``).
+
+    Raises
+    ------
+    ChannelError
+        (a ValueError) naming the link: fewer than MIN_SAMPLES samples or all at one distance
+        from q_b (:func:`fit_path_loss`); χ² = 0; all samples at one position; fewer than two
+        acceptable lags (0 < r̂(l) < χ², >= MIN_PAIRS_PER_BIN pairs); a fitted 1/β <= 0.
+    ValueError
+        ``weights`` unknown; ``bin_width_m`` or ``max_lag_m`` not a positive finite distance.
+    TypeError
+        ``samples`` not a LinkSamples.
     """
     t0 = time.perf_counter()
     alpha, n_pl, resid = fit_path_loss(samples)

@@ -97,6 +97,23 @@ def expected_inverse_cnr_from_db(mean_db, var_db) -> np.ndarray:
 
     Computed in the log domain (exp((ln10/10)² σ²/2 - (ln10/10) Ῡ_dB)) so it neither
     overflows nor underflows for realistic CNRs.
+
+    Parameters
+    ----------
+    mean_db : array_like
+        Ῡ_dB, dB (re 1/W for a result in W).
+    var_db : array_like
+        σ²_dB, dB² (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        E{1/Υ}, in the reciprocal unit of Υ (W for Υ in 1/W).
+
+    Raises
+    ------
+    ValueError
+        A negative ``var_db``; shapes that do not broadcast.
     """
     mu = np.asarray(mean_db, dtype=float)
     v = np.asarray(var_db, dtype=float)
@@ -199,7 +216,27 @@ def _phi_cholesky(q: np.ndarray, params: ChannelParams, name: str, what: str = "
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Prediction:
-    """Predicted CNR at a set of points: mean Ῡ_dB (dB), variance σ²_dB (dB², >= 0), predictor name."""
+    """Predicted CNR at a set of points.
+
+    Parameters
+    ----------
+    mean_db : numpy.ndarray, shape (n,)
+        Mean Ῡ_dB, dB.
+    var_db : numpy.ndarray, shape (n,)
+        Variance σ²_dB, dB² (>= 0).
+    predictor : str
+        Name of the predictor (``ALL_PREDICTORS``).
+
+    Attributes
+    ----------
+    std_db : numpy.ndarray
+        √var_db, dB.
+
+    Raises
+    ------
+    None
+        No validation (built by :meth:`ChannelPredictor.predict`).
+    """
 
     mean_db: np.ndarray
     var_db: np.ndarray
@@ -234,6 +271,31 @@ class ChannelPredictor:
     constructors; None if H_Qᵀ Φ⁻¹ H_Q is singular, e.g. all samples at one distance), and, for
     m <= CHOL_INV_MAX_M, ``chol_inv`` = L⁻¹ (m, m, lower triangular; Fortran order) and ``design`` = H_Q (m, 2).
     Immutable; predict() is thread-safe.
+
+    Attributes
+    ----------
+    q : numpy.ndarray, shape (m, d)
+        Sample positions, m.
+    q_b : numpy.ndarray, shape (d,)
+        The other end of the link, m.
+    params : ChannelParams
+        Parameters of (2.1).
+    chol : numpy.ndarray, shape (m, m)
+        Lower Cholesky factor of Φ, dB.
+    weights : numpy.ndarray, shape (m,)
+        Φ⁻¹ (Y - H θ_PL), 1/dB.
+    name : str
+        The link.
+    h_white, drift_gram, drift_gram_inv, chol_inv, design : numpy.ndarray or None
+        The refined predictors' pieces above.
+
+    Raises
+    ------
+    TypeError, ChannelError
+        From the constructors (:meth:`from_samples`, :meth:`from_cholesky`): not a
+        LinkSamples/ChannelParams, invalid parameters, no samples, Φ singular or not positive
+        definite, a factor of the wrong shape or with a non-positive diagonal. The bare
+        dataclass constructor does not validate.
     """
 
     q: np.ndarray
@@ -252,8 +314,27 @@ class ChannelPredictor:
     def from_samples(cls, samples: LinkSamples, params: ChannelParams) -> "ChannelPredictor":
         """Factorise Φ = ξ² exp(-D_Q/β) + ρ² I (one Cholesky, O(m³)) and solve Φ w = Y - H_Q θ_PL.
 
-        Raises ChannelError naming the link if Φ is not positive definite (e.g. duplicate sample
-        positions with ρ² = 0) or the parameters are invalid.
+        Parameters
+        ----------
+        samples : LinkSamples
+            The m >= 1 measurements of the link (positions m, CNR dB) to condition on.
+        params : ChannelParams
+            Channel parameters θ_PL = (α_PL,dB, n_PL), ξ² (dB²), β (m), ρ² (dB²) of (2.1), in
+            the unit of ``samples``.
+
+        Returns
+        -------
+        ChannelPredictor
+            The factorised Lemma 2 predictor of the link.
+
+        Raises
+        ------
+        TypeError
+            ``samples`` not a LinkSamples or ``params`` not a ChannelParams.
+        ChannelError
+            (a ValueError) naming the link: a parameter not finite, ξ² or ρ² negative, β <= 0;
+            no samples; ξ² = ρ² = 0; Φ not positive definite (e.g. duplicate sample positions
+            with ρ² = 0).
         """
         if not isinstance(samples, LinkSamples):
             raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
@@ -379,11 +460,40 @@ class ChannelPredictor:
     ) -> Prediction:
         """Predicted mean and variance of the CNR at ``points`` (n, d) by ``predictor``.
 
-        Lemma 2 (2.2)-(2.3) for "prob_plsh"; see the module table for the others and the
-        module docstring for REFINED_PREDICTORS.  Vectorised over blocks of ``chunk_size``
-        points (memory O(chunk_size x m)); the variance χ² - ||L⁻¹Ψ||² is clipped at 0 against
-        round-off (before the drift term and the t scaling are added).  2-D points with 3-D
-        samples need ``z_m``.
+        Lemma 2 (2.2)-(2.3) for "prob_plsh"; see the module table for the others ((3.1)-(3.8))
+        and the module docstring for REFINED_PREDICTORS.  Vectorised over blocks of
+        ``chunk_size`` points (memory O(chunk_size x m)); the variance χ² - ||L⁻¹Ψ||² is clipped
+        at 0 against round-off (before the drift term and the t scaling are added).
+
+        Parameters
+        ----------
+        points : array_like, shape (n, d)
+            Prediction positions, m, of the samples' dimension d (2-D points with 3-D samples
+            are lifted to the plane z = ``z_m``).
+        predictor : str, default "prob_plsh"
+            One of ``ALL_PREDICTORS``: "det_pl" (3.1)-(3.2), "prob_pl" (3.3)-(3.4), "det_plsh"
+            (3.5)-(3.6), "prob_plsh" (3.7)-(3.8) = Lemma 2, or a refined predictor
+            ("prob_plsh_uk", "prob_plsh_ukt", "prob_plsh_cq"; not in the dissertation).
+        z_m : float, optional
+            Height of 2-D ``points``, m; required when the samples are 3-D, refused otherwise.
+        chunk_size : int, default DEFAULT_CHUNK = 2048
+            Points handled per block (memory O(chunk_size x m); ours).
+
+        Returns
+        -------
+        Prediction
+            ``mean_db`` (n,) predicted mean CNR Ῡ_dB, dB (in the unit of the samples, e.g. dB
+            re 1/mW for a campaign); ``var_db`` (n,) variance σ²_dB, dB² (>= 0); ``predictor``.
+
+        Raises
+        ------
+        ValueError
+            ``predictor`` not in ``ALL_PREDICTORS``; ``chunk_size`` not a positive integer.
+        ChannelError
+            (a ValueError) ``points`` not an (n, d) array of finite positions of the samples'
+            dimension, ``z_m`` missing, misplaced or not finite; for a refined predictor,
+            H_Qᵀ Φ⁻¹ H_Q singular (e.g. all samples at one distance), too few samples for the
+            t factor (m <= 2), or non-positive leave-one-out variances ("prob_plsh_cq").
         """
         if predictor not in ALL_PREDICTORS:
             raise ValueError(f"predictor: expected one of {ALL_PREDICTORS}, got {predictor!r}")
@@ -454,9 +564,29 @@ class ChannelPredictor:
 def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
     """``fit_fast`` and the Lemma 2 predictor at its estimate, sharing one factorisation.
 
-    Returns (ChannelFit, ChannelPredictor).  ``fit_kwargs`` go to
-    :func:`commaware.channel.fit.fit_fast_factor`; falls back to :meth:`ChannelPredictor.from_samples`
-    when the fit did not produce the factor (m above its exact_max_m).
+    Falls back to :meth:`ChannelPredictor.from_samples` when the fit did not produce the
+    factor (see :func:`fit_fast_factor`).
+
+    Parameters
+    ----------
+    samples : LinkSamples
+        m >= MIN_SAMPLES (5) measurements of one link.
+    **fit_kwargs
+        Keywords of :func:`fit_fast` (vario_weights, seed, vario_max_m, exact_max_m,
+        reml_subsample, beta_rule).
+
+    Returns
+    -------
+    fit : ChannelFit
+        As :func:`fit_fast`.
+    predictor : ChannelPredictor
+        Lemma 2 at ``fit.params``.
+
+    Raises
+    ------
+    ValueError, TypeError, ChannelError
+        As :func:`fit_fast`; TypeError also for an unknown keyword; ChannelError if Φ is not
+        positive definite in the fallback (:meth:`ChannelPredictor.from_samples`).
     """
     from .fast_fit import _fit_fast_core
 

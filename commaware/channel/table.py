@@ -131,6 +131,11 @@ class Campaign:
         (tx_id -> the same counts); adapters add dataset-specific entries.
 
     Compared by identity (a DataFrame has no truth value); compare ``meta`` and ``frame``.
+
+    Raises
+    ------
+    None
+        No validation here: build it with :func:`read_campaign` or :func:`validate_frame`.
     """
 
     meta: CampaignMeta
@@ -337,6 +342,29 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
     The same checks as :func:`read_campaign` (module docstring). ``row_numbers`` gives the
     row number to report for each frame row (default: position i -> row i + 2, the row
     ``frame.to_csv(index=False)`` would put it on, header = row 1).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table (columns ``x_m, y_m[, z_m]`` m, ``rssi_dbm`` dBm, ``tx_id``, optional ``t_s`` s).
+    meta : CampaignMeta
+        Its metadata.
+    source : str, default "<frame>"
+        Name used in messages.
+    row_numbers : sequence of int, optional
+        Row number to report per frame row.
+
+    Returns
+    -------
+    Campaign
+        As :func:`read_campaign`.
+
+    Raises
+    ------
+    TypeError
+        ``meta`` not a CampaignMeta or ``frame`` not a DataFrame.
+    CampaignError
+        (a ChannelError, a ValueError) every table check of :func:`read_campaign`.
     """
     if not isinstance(meta, CampaignMeta):
         raise TypeError(f"meta must be a CampaignMeta, got {type(meta).__name__}")
@@ -498,8 +526,33 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
 def read_campaign(csv_path: str | os.PathLike, meta_path: str | os.PathLike | CampaignMeta) -> Campaign:
     """Read, validate and canonicalise a campaign CSV with its metadata YAML.
 
-    ``meta_path`` may also be an already built :class:`CampaignMeta`. Every problem raises
-    :class:`CampaignError` naming the file, row (header = row 1) and column.
+    Parameters
+    ----------
+    csv_path : path-like
+        The campaign table (data/README.md section 2: columns ``x_m, y_m[, z_m]`` in m,
+        ``rssi_dbm`` in dBm, ``tx_id``, optional ``t_s`` in s).
+    meta_path : path-like or CampaignMeta
+        The metadata YAML (transmitter positions m, tx power and noise dBm, ...), or an
+        already built :class:`CampaignMeta`.
+
+    Returns
+    -------
+    Campaign
+        ``meta``, the canonical ``frame`` (with ``cnr_db`` = rssi − tx_power − noise, dB re
+        1/mW; censored rows excluded, duplicates handled per ``meta.duplicates``) and the
+        validation ``report``.
+
+    Raises
+    ------
+    CampaignError
+        (a ChannelError, a ValueError) for every problem, naming the file, row (header = row 1)
+        and column: a missing, unreadable or invalid metadata file (:func:`read_meta`); a table
+        file missing, a directory, unreadable, empty, malformed, without data rows; empty or
+        duplicate header names; a required column missing (including z_m for 3-D
+        transmitters, tx_id for several); non-numeric or disallowed values; a tx_id not in the
+        metadata; a position whose distance to its transmitter overflows float64 or is below
+        MIN_DISTANCE_M (1 mm); a non-finite CNR; every row censored; a repeated tx_id and position when
+        ``meta.duplicates`` is "refuse".
     """
     meta = meta_path if isinstance(meta_path, CampaignMeta) else read_meta(meta_path)
     frame, lines = _read_csv_strings(csv_path)
@@ -541,6 +594,24 @@ def write_campaign(campaign: Campaign, csv_path: str | os.PathLike, meta_path: s
     The CSV holds the canonical columns (``cnr_db`` is derived and not written; floats are
     written with shortest round-trip repr), the YAML the metadata with sorted keys, so that
     ``read_campaign(csv_path, meta_path)`` gives back the same metadata and frame.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        A validated campaign.
+    csv_path, meta_path : path-like
+        Where to write the table and the metadata.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    TypeError
+        ``campaign`` not a Campaign.
+    OSError
+        A file cannot be written.
     """
     import yaml
 

@@ -140,6 +140,11 @@ class RelayPlan:
         "window optimum", "random k").
     tx_m, rx_m: (2,) end positions, m.
     defaults: the named defaults and settings used.
+
+    Raises
+    ------
+    None
+        No validation (a plain record built by :func:`plan_relay`).
     """
 
     routers_m: np.ndarray
@@ -450,7 +455,7 @@ def plan_relay(tx_map: ChannelMap, rx_map: ChannelMap, n_routers: int = 1, *, tx
         the relaxation's optimum is not admissible.
     seed : int, default DEFAULT_SEED = 0
         Seed of the random starts (``numpy.random.default_rng``); the plan is deterministic.
-    what : str
+    what : str, default "relay"
         Name used in error messages (the workflow passes ``"plan '<name>'"``).
 
     Returns

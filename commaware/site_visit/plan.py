@@ -149,8 +149,57 @@ def least_feasible_time_s(xy_m, q_norm, r_max: float, v_max: float) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class VisitPlan:
-    """A site-visit plan on a map. ``route`` rows are the sub-routes in travel order; ``gap`` and
-    ``lower_bound_j`` (J) state how far from the optimum of (5.26) the plan can be."""
+    """A site-visit plan on a map (built by :func:`plan_visit`).
+
+    ``route`` rows are the sub-routes in travel order; ``gap`` and ``lower_bound_j`` (J) state
+    how far from the optimum of (5.26) the plan can be.
+
+    Parameters
+    ----------
+    order : tuple of int
+        Visiting order of the nodes (0 = the start).
+    station_point_m : numpy.ndarray, shape (2,)
+        The station point (5.3): the cell of smallest predicted E{1/Υ} at least
+        ``min_station_dist_m`` from the station (:func:`best_station_point`), m.
+    stop_points_m : numpy.ndarray, shape (k, 2)
+        Starts of the sub-routes where the robot stops (t_stop > 1e-9 s), m.
+    route : dict
+        Per-sub-route columns (positions m, times s, rates bits/s/Hz, energies J).
+    energy_j, comm_energy_j, motion_energy_j : float
+        Total, communication and motion energies, J.
+    status : str
+        Solver status.
+    gap : float
+        Proven relative gap to the optimum of (5.26).
+    method : str
+        The solver used.
+    solve_time_s : float
+        Wall time, s.
+    times_s : dict
+        Totals of ``route``: moving_s, stopped_s, transmitting_s, transmitting_while_stopped_s,
+        waiting_s, s.
+    baseline : dict or None
+        The baseline plan's energies, if computed.
+    defaults : dict
+        The named defaults used.
+    search : dict, optional
+        Counters of the order search (LPs, nodes or rounds, bounds); not in ``as_dict``.
+    end_m : numpy.ndarray, optional
+        Where the robot ends: the start of the final (stop) sub-route, m.
+    lower_bound_j : float, optional
+        Certified lower bound on the optimum of (5.26), J (None: none proven).
+    problem : SiteVisitProblem, optional
+        The (5.26) data (node bits, budget, rates, motion), for executing the plan (.replan).
+    trajectory : Trajectory, optional
+        The sub-routes of ``route`` with their legs and where a stop is allowed.
+    t_tr : numpy.ndarray, shape (H, n_r + 1), optional
+        Transmit time per sub-route and rate, s (column 0 unused).
+
+    Raises
+    ------
+    None
+        No validation (a plain record).
+    """
 
     order: tuple
     station_point_m: np.ndarray
@@ -342,22 +391,34 @@ def plan_visit(channel_map: ChannelMap, start_m, pois_m, q_bits_per_hz, t_tot_s:
         Q_i/B gathered at each POI, bits/Hz (> 0).
     t_tot_s : float
         Time budget T_tot, s.
-    q_start_bits_per_hz : float
+    q_start_bits_per_hz : float, default 0
         Q_1/B on board at the start, bits/Hz (>= 0).
-    rates, p_b_th, motion, max_sub_m, min_station_dist_m, rel_gap
-        Rate set R (bits/s/Hz), target BER, the motion model (2.25), the longest sub-route (m),
-        the least distance of S_i from the station (m), defaults of 5.3; the relative gap to
-        which the exact search proves optimality.
-    time_limit_s : float
+    rates : sequence of float, default DEFAULT_RATES = (0, 2, 4, 6, 8)
+        Rate set R, bits/s/Hz: the rate set of 5.3.
+    p_b_th : float, default DEFAULT_P_B_TH = 1e-6
+        Target BER; not given in 5.3, 1e-6 is this project's chapter-5 configuration.
+    motion : LinearMotion, default PIONEER_LINEAR
+        The linear motion model (2.25) of the Pioneer 3DX in 5.3 [86]: κ2 = 7.4 W s/m,
+        κ4 = 0.29 W, v_max = 1 m/s.
+    max_sub_m : float, default DEFAULT_MAX_SUB_M = 2 m
+        The longest sub-route of the discretisation of E_{i,j}, L_{i,j}, m (ours).
+    min_station_dist_m : float, default DEFAULT_MIN_STATION_DIST_M = 1 m
+        S_i excludes cells closer than this to the station, m (ours).
+    rel_gap : float, default 1e-6
+        The relative gap to which the exact search proves optimality (:func:`solve_site_visit`).
+    time_limit_s : float, default 600 s
         Wall-clock limit of the order search, s (> 0); when it binds, status "time_limit" with the
         incumbent (exact search: no bound; local search: the bound computed by then).
-    order_search : {"auto", "exact", "local_search"}
-        "auto": the exact order search up to :data:`EXACT_MAX_POIS` POIs, beyond the local search
-        with a certified lower bound (:func:`.large.solve_site_visit_large`); "exact" (up to 14
-        POIs) or "local_search" force one.
-    baseline, what, verbose
-        Also value "not to go" (same order, staying at the last POI); the prefix of error
-        messages (the plan's name); HiGHS' log of the LPs on the console.
+    order_search : {"auto", "exact", "local_search"}, default "auto"
+        "auto": the exact order search up to :data:`EXACT_MAX_POIS` = 11 POIs (chosen by
+        measurement, see the constant), beyond the local search with a certified lower bound
+        (:func:`.large.solve_site_visit_large`); "exact" (up to 14 POIs) or "local_search" force one.
+    baseline : bool, default True
+        Also value "not to go" (same order, staying at the last POI).
+    what : str, default "visit"
+        The prefix of error messages (the plan's name).
+    verbose : bool, default False
+        HiGHS' log of the LPs on the console.
 
     Returns
     -------
