@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from commaware.channel.fast_fit import FAST_BETA_RULES, FAST_MAX_LAG_FRACTION, FAST_SILL_BETAS, fit_fast
-from commaware.channel.fit_base import _diameter
+from commaware.channel.fit_base import bbox_diameter
 from commaware.channel.predict import fit_predict_fast
 from commaware.channel.stress import stress_campaigns
 from commaware.channel.stress_quality import stress_folds
@@ -47,7 +47,7 @@ def test_select_takes_the_better_reml_objective_and_only_when_triggered(strong_s
         v, s = fit_fast(tr, beta_rule="variogram"), fit_fast(tr, beta_rule="select")
         dv, ds = v.diagnostics, s.diagnostics
         assert ds["beta_variogram_m"] == dv["beta_variogram_m"]
-        half = FAST_MAX_LAG_FRACTION * _diameter(tr.q)
+        half = FAST_MAX_LAG_FRACTION * bbox_diameter(tr.q)
         triggered = FAST_SILL_BETAS * dv["beta_variogram_m"] > half
         assert math.isnan(ds["beta_third_m"]) is (not triggered)
         if not ds["beta_checked"]:  # nothing compared: the same estimate, bit for bit

@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 
 from commaware.channel.pipeline import table_quality_step
-from commaware.channel.summary import _user_campaign_quality
+from commaware.channel.summary import user_campaign_quality
 from commaware.claims.ch2 import METHOD
 from conftest import REPO
 
@@ -34,7 +34,7 @@ def test_every_link_of_the_campaign_is_validated_like_the_real_data(example_qual
 
 
 def test_report_shows_rmse_and_coverage_per_campaign(example_quality):
-    tab, note = _user_campaign_quality({"example": str(example_quality)}, ["example", "other"])
+    tab, note = user_campaign_quality({"example": str(example_quality)}, ["example", "other"])
     cols = tab["columns"] if isinstance(tab, dict) else tab.columns
     rows = tab["rows"] if isinstance(tab, dict) else tab.rows
     for c in ("campaign", "scheme", "mean_rmse_method_db", "mean_rmse_gstools_db", "coverage_method",
@@ -50,7 +50,7 @@ def test_report_shows_rmse_and_coverage_per_campaign(example_quality):
 
 
 def test_no_comparison_no_table():
-    tab, note = _user_campaign_quality({}, ["example"])
+    tab, note = user_campaign_quality({}, ["example"])
     assert tab is None and "example" in note
 
 
@@ -70,12 +70,12 @@ def _one_link_campaign(tmp_path, tx):
 def test_one_job_per_real_link_gives_the_rows_of_the_per_dataset_run(tmp_path):
     """The real datasets' quality check runs one job per link (issue 14, point 3): link i of the sorted
     dataset gets the seed [seed, i] of `run_real_comparison`, so its rows are those of the per-dataset run."""
-    from commaware.channel.pipeline import _load_links
+    from commaware.channel.pipeline import load_links
     from commaware.channel.quality import run_real_comparison
     from commaware.channel.quality_steps import concat_quality_step, link_kwargs, real_link_quality_step
 
     files = {tx: _one_link_campaign(tmp_path, tx) for tx in ("ap1", "ap2")}
-    links = {tx: next(iter(_load_links(*f).values())) for tx, f in files.items()}
+    links = {tx: next(iter(load_links(*f).values())) for tx, f in files.items()}
     whole = run_real_comparison(links, "ds", seed=QUALITY["seed"], **link_kwargs(QUALITY))
     outs = []
     for i, tx in enumerate(sorted(files)):
@@ -143,7 +143,7 @@ def test_the_report_says_at_which_size_a_user_campaign_was_checked(bounded_quali
     df, _ = bounded_quality
     path = tmp_path / "rows.csv"
     df.to_csv(path, index=False)
-    _, note = _user_campaign_quality({"example": str(path)}, ["example"])
+    _, note = user_campaign_quality({"example": str(path)}, ["example"])
     n = {link: int(g.n_samples_link.iloc[0]) for link, g in df.groupby("link")}
     assert ("Its check ran on at most 60 samples per link for the hold-outs and 60 for the blocked CV "
             "(max_link_points / max_cv_points, bounded for user campaigns by channel.quality.table_max_points = 60)"
@@ -199,12 +199,12 @@ def test_the_config_key_defaults_to_the_library_bound_and_null_is_allowed():
 
 
 def test_the_report_states_the_sizes_in_force_when_the_real_datasets_caps_are_lower():
-    from commaware.channel.summary import _checked_size
+    from commaware.channel.summary import checked_size
 
     rows = pd.DataFrame({"link": ["ap1"] * 2, "scheme": ["blocked_k5", "random_5pct"], "n_link": [400, 400],
                          "n_train": [320, 20], "n_samples_link": [9998] * 2, "table_max_points": [1000] * 2,
                          "max_link_points": [400] * 2, "max_cv_points": [400] * 2})
-    text = _checked_size(rows)
+    text = checked_size(rows)
     assert text.startswith("Its check ran on at most 400 samples per link for the hold-outs and 400 for the blocked "
                            "CV (max_link_points / max_cv_points, bounded for user campaigns by "
                            "channel.quality.table_max_points = 1,000): ap1: blocked_k5 on 400, random_5pct on 400 "

@@ -12,8 +12,6 @@ import scipy.optimize
 
 from commaware.channel.fit import (
     ChannelFit,
-    _ExactProfile,
-    _VecchiaProfile,
     design_matrix,
     empirical_correlation,
     fit_fast,
@@ -22,6 +20,7 @@ from commaware.channel.fit import (
     fit_path_loss,
     link_distances,
 )
+from commaware.channel.likelihood import ExactProfile, VecchiaProfile
 from commaware.channel.simulate import make_grid, sample_field, simulate_channel
 from commaware.channel.types import ChannelError, ChannelParams, LinkSamples
 
@@ -208,7 +207,7 @@ def test_fit_ml_exact_is_the_full_three_parameter_reml_optimum(campaigns):
 def test_exact_profile_gradient_matches_finite_differences(campaigns, reml):
     s = campaigns[5].subset(np.arange(0, 2550, 12))
     H = design_matrix(link_distances(s.q, s.q_b))
-    prof = _ExactProfile(s.q, s.y_db, H, reml)
+    prof = ExactProfile(s.q, s.y_db, H, reml)
     for x in ([math.log(6.0), math.log(0.4)], [math.log(2.5), math.log(3.0)]):
         f, g = prof.value_and_grad(*x)
         assert f == pytest.approx(prof.terms(*x)[0], rel=1e-12)
@@ -233,16 +232,16 @@ def test_fit_ml_plain_ml_option(campaigns):
 def test_vecchia_matches_exact_likelihood(campaigns):
     s = campaigns[3].subset(np.arange(0, 2550, 6))  # 425 samples
     H = design_matrix(link_distances(s.q, s.q_b))
-    ex = _ExactProfile(s.q, s.y_db, H, True)
+    ex = ExactProfile(s.q, s.y_db, H, True)
     # with k = m - 1 neighbours the Vecchia likelihood is exact
     sm = s.subset(np.arange(0, 425, 5))
     Hs = design_matrix(link_distances(sm.q, sm.q_b))
-    full = _VecchiaProfile(sm.q, sm.y_db, Hs, True, sm.m - 1)
-    exs = _ExactProfile(sm.q, sm.y_db, Hs, True)
+    full = VecchiaProfile(sm.q, sm.y_db, Hs, True, sm.m - 1)
+    exs = ExactProfile(sm.q, sm.y_db, Hs, True)
     for lb, lt in [(math.log(6.0), math.log(0.4)), (math.log(2.0), math.log(2.0))]:
         assert full.terms(lb, lt)[0] == pytest.approx(exs.terms(lb, lt)[0], rel=1e-9)
     # with 16 neighbours, likelihood differences between parameter points are close to exact
-    v = _VecchiaProfile(s.q, s.y_db, H, True, 16)
+    v = VecchiaProfile(s.q, s.y_db, H, True, 16)
     a = (math.log(6.0), math.log(0.45))
     for b in [(math.log(30.0), math.log(0.1)), (math.log(1.0), math.log(3.0))]:
         d_ex = ex.terms(*b)[0] - ex.terms(*a)[0]
@@ -319,12 +318,13 @@ def _reml_profile_brute(log_tau, q, y, H, beta):
 
 @pytest.mark.parametrize("eig", [True, False])
 def test_spectral_reml_profile_matches_brute_force(campaigns, eig):
-    from commaware.channel.fit import _pairwise_distances, _SpectralReml
+    from commaware.channel.fit_base import pairwise_distances
+    from commaware.channel.spectral_reml import SpectralReml
 
     s = campaigns[0].subset(np.arange(0, 2550, 30))  # 85 samples
     H = design_matrix(link_distances(s.q, s.q_b))
     beta = 5.0
-    prof = _SpectralReml(np.exp(-_pairwise_distances(s.q) / beta), s.y_db, H, eig=eig)
+    prof = SpectralReml(np.exp(-pairwise_distances(s.q) / beta), s.y_db, H, eig=eig)
     grid = np.array([-6.0, -1.0, 0.3, 2.0])
     obj, theta, s2 = prof.grid(grid)
     for k, x in enumerate(grid):
@@ -361,7 +361,7 @@ def test_fit_fast_tau_is_the_reml_optimum_at_its_beta(campaigns):
 
 
 def test_variogram_wls_closed_form_against_nnls():
-    from commaware.channel.fit import _variogram_wls
+    from commaware.channel.variogram import variogram_wls
 
     rng = np.random.default_rng(5)
     lags = np.linspace(0.5, 20, 12)
@@ -372,7 +372,7 @@ def test_variogram_wls_closed_form_against_nnls():
         5.0 - 0.05 * lags + rng.normal(0, 0.05, 12),  # decreasing: b = 0 edge (pure nugget)
     ):
         betas = np.array([1.0, 4.0, 15.0])
-        sse, a, b = _variogram_wls(lags, gamma, w, betas)
+        sse, a, b = variogram_wls(lags, gamma, w, betas)
         for k, beta in enumerate(betas):
             X = np.column_stack([np.ones_like(lags), 1 - np.exp(-lags / beta)]) * np.sqrt(w)[:, None]
             sol, rnorm = scipy.optimize.nnls(X, gamma * np.sqrt(w))
@@ -381,12 +381,12 @@ def test_variogram_wls_closed_form_against_nnls():
 
 
 def test_semivariogram_matches_brute_force():
-    from commaware.channel.fit import _semivariogram
+    from commaware.channel.variogram import binned_semivariogram
 
     rng = np.random.default_rng(6)
     q = rng.uniform(0, 10, size=(40, 2))
     r = rng.standard_normal(40)
-    lags, gamma, counts = _semivariogram(q, r, 6.0, 5)
+    lags, gamma, counts = binned_semivariogram(q, r, 6.0, 5)
     i, j = np.triu_indices(40, 1)
     d = np.linalg.norm(q[i] - q[j], axis=1)
     g = 0.5 * (r[i] - r[j]) ** 2
@@ -438,15 +438,15 @@ def test_fit_fast_errors_and_determinism(campaigns):
 
 
 def test_block_reml_is_the_block_diagonal_likelihood(campaigns):
-    from commaware.channel.fit import _BlockReml, _spatial_blocks
+    from commaware.channel.spectral_reml import BlockReml, spatial_block_indices
 
     s = campaigns[4].subset(np.arange(0, 2550, 17))  # 150 samples
     H = design_matrix(link_distances(s.q, s.q_b))
-    blocks = _spatial_blocks(s.q, 40)
+    blocks = spatial_block_indices(s.q, 40)
     assert all(b.size <= 40 for b in blocks) and len(blocks) == 4
     assert np.array_equal(np.sort(np.concatenate(blocks)), np.arange(s.m))
     beta, grid = 5.0, np.array([-2.0, 0.5])
-    prof = _BlockReml(s.q, s.y_db, H, beta, 40)
+    prof = BlockReml(s.q, s.y_db, H, beta, 40)
     obj, theta, s2 = prof.grid(grid)
     D = np.linalg.norm(s.q[:, None] - s.q[None], axis=-1)
     same = np.zeros((s.m, s.m), dtype=bool)
@@ -461,7 +461,7 @@ def test_block_reml_is_the_block_diagonal_likelihood(campaigns):
         o = (s.m - 2) * math.log(e @ Vi @ e) + np.linalg.slogdet(V)[1] + np.linalg.slogdet(A)[1]
         assert obj[k] == pytest.approx(o, abs=1e-7) and np.allclose(theta[k], th, atol=1e-8)
     # one block: the exact profile
-    one = _BlockReml(s.q, s.y_db, H, beta, s.m).grid(grid)[0]
+    one = BlockReml(s.q, s.y_db, H, beta, s.m).grid(grid)[0]
     for k, x in enumerate(grid):
         assert one[k] == pytest.approx(_reml_profile_brute(x, s.q, s.y_db, H, beta)[0], abs=1e-7)
 
@@ -479,17 +479,17 @@ def _rand_corr(m: int, beta: float, seed: int):
 
 def test_tridiagonal_grams_equal_per_tau_loop():
     """The stacked single-dpttrf evaluation equals one LDL^T per tau (and per block), exactly."""
-    from commaware.channel.fit import _SpectralReml, _tridiagonal_grams
+    from commaware.channel.spectral_reml import SpectralReml, tridiagonal_grams
 
     parts = []
     for m, seed in ((90, 1), (117, 2)):
         q, R, rng = _rand_corr(m, 7.0, seed)
         H = design_matrix(link_distances(q, np.array([30.0, 30.0])))
-        parts.append(_SpectralReml(R, rng.standard_normal(m), H, eig=False))
+        parts.append(SpectralReml(R, rng.standard_normal(m), H, eig=False))
     taus = np.exp(np.linspace(math.log(1e-6), math.log(1e3), 8))
     cache: dict = {}
     for _ in range(2):  # second round from the cache
-        got = _tridiagonal_grams(parts, taus, cache)
+        got = tridiagonal_grams(parts, taus, cache)
         for pt, (G, ld) in zip(parts, got):
             G0, ld0 = pt._gram_loop(taus)
             np.testing.assert_allclose(G, G0, rtol=1e-13, atol=0)
@@ -499,13 +499,13 @@ def test_tridiagonal_grams_equal_per_tau_loop():
 
 def test_tridiagonal_grams_not_pd_falls_back_to_loop():
     """A tau making T + tau I indefinite is marked (NaN Gram, inf log-det), the others are exact."""
-    from commaware.channel.fit import _SpectralReml, _tridiagonal_grams
+    from commaware.channel.spectral_reml import SpectralReml, tridiagonal_grams
 
     q, R, rng = _rand_corr(100, 5.0, 3)
     H = design_matrix(link_distances(q, np.array([30.0, 30.0])))
-    pt = _SpectralReml(R, rng.standard_normal(100), H, eig=False)
+    pt = SpectralReml(R, rng.standard_normal(100), H, eig=False)
     taus = np.array([0.5, -1e3, 2.0])  # -1e3: far below the smallest eigenvalue of R
-    (G, ld), = _tridiagonal_grams([pt], taus)
+    (G, ld), = tridiagonal_grams([pt], taus)
     assert np.all(np.isnan(G[1])) and ld[1] == np.inf
     G0, ld0 = pt._gram_loop(taus[[0, 2]])
     np.testing.assert_array_equal(G[[0, 2]], G0)
@@ -529,14 +529,14 @@ def test_link_distances_and_design_matrix_reference_formulas():
 
 def test_bin_pairs_of_the_pairs_below_the_lag_equal_all_pairs():
     """Binning only the pairs with d < max_lag (same order) gives the same bins exactly."""
-    from commaware.channel.fit import _bin_pairs, _pair_lags
+    from commaware.channel.variogram import bin_pairs_numpy, pair_lags_numpy
 
     q, _, rng = _rand_corr(150, 5.0, 5)
-    d, g = _pair_lags(q, rng.standard_normal(150))
+    d, g = pair_lags_numpy(q, rng.standard_normal(150))
     for lag, nb in ((12.0, None), (30.0, 10), (5.0, 3)):
         near = np.flatnonzero(d < lag)
-        a = _bin_pairs(d, g, lag, nb)
-        b = _bin_pairs(d.take(near), g.take(near), lag, nb)
+        a = bin_pairs_numpy(d, g, lag, nb)
+        b = bin_pairs_numpy(d.take(near), g.take(near), lag, nb)
         for x, y in zip(a, b):
             np.testing.assert_array_equal(x, y)
 
@@ -546,12 +546,12 @@ def test_full_corr_from_condensed_pairs_equals_cdist():
     equals exp(-cdist/beta) there, with a unit diagonal and a zero strict lower triangle."""
     from scipy.spatial.distance import pdist
 
-    from commaware.channel.fit import _exp_corr, _pairwise_distances
+    from commaware.channel.fit_base import exp_corr, pairwise_distances
     from commaware.channel.kernels import corr_upper_from_pairs
 
     q, _, _ = _rand_corr(130, 5.0, 6)
     Ru = corr_upper_from_pairs(pdist(q), 130, 5.0)
-    ref = _exp_corr(_pairwise_distances(q), 5.0)
+    ref = exp_corr(pairwise_distances(q), 5.0)
     iu = np.triu_indices(130)
     np.testing.assert_allclose(Ru[iu], ref[iu], rtol=3e-16 * 40, atol=0)
     assert np.array_equal(np.diag(Ru), np.ones(130))

@@ -145,9 +145,9 @@ def test_fit_step_writes_the_flags_of_a_ring_campaign(tmp_path):
         codes = [f["code"] for f in entry[m]["fit_flags"]]
         assert "n_pl_unidentified" in codes and entry[m]["n_pl_se"] > 5.0, m
     # the channel page's table: one row per flag, "no flags" for a clean fit
-    from commaware.channel.summary import _fit_flag_table
+    from commaware.channel.summary import fit_flag_table
 
-    tab = _fit_flag_table({"ring": str(tmp_path / "fit.json")})
+    tab = fit_flag_table({"ring": str(tmp_path / "fit.json")})
     flag_col = tab["columns"].index("flag")
     assert {r[flag_col] for r in tab["rows"]} >= {"n_pl_unidentified"}
     assert "no flags" not in {r[flag_col] for r in tab["rows"]}

@@ -10,17 +10,17 @@ import pytest
 
 from commaware.channel import kernels as K
 from commaware.channel import linalg_kernels as LK
-from commaware.channel.fit_base import _exp_corr, _pairwise_distances, design_matrix, link_distances
-from commaware.channel.spectral_reml import _BlockReml, _SpectralReml
+from commaware.channel.fit_base import exp_corr, pairwise_distances, design_matrix, link_distances
+from commaware.channel.spectral_reml import BlockReml, SpectralReml
 from commaware.channel.variogram import (
     FAST_BETA_GRID,
     FAST_MAX_BINS,
     FAST_MIN_BINS,
     FAST_PAIRS_PER_BIN,
-    _bin_pairs,
-    _fit_variogram,
-    _pair_lags,
-    _variogram_wls_sse,
+    bin_pairs_numpy,
+    fit_variogram,
+    pair_lags_numpy,
+    variogram_wls_sse,
 )
 
 LB, UB = math.log(1e-6), math.log(1e3)
@@ -72,8 +72,8 @@ def test_tau_search_matches_the_numpy_search(seed):
     for m in (12, 40, 100, 300):
         q, y, H = _link(rng, m)
         beta = float(rng.uniform(0.5, 20.0))
-        R = _exp_corr(_pairwise_distances(q), beta)
-        prof = _SpectralReml(R.copy(), y, H, eig=m <= 32) if m <= 128 else _BlockReml(q, y, H, beta, 128, R.copy())
+        R = exp_corr(pairwise_distances(q), beta)
+        prof = SpectralReml(R.copy(), y, H, eig=m <= 32) if m <= 128 else BlockReml(q, y, H, beta, 128, R.copy())
         x0, obj0, th0, s20, n0 = _reference_search(prof)
         x, obj, t0, t1, s2, n, status = K.tau_search(*prof.stacked(), float(m - 2), LB, UB, 8)
         assert status in K.TAU_SEARCH_STATUS
@@ -84,10 +84,10 @@ def test_tau_search_matches_the_numpy_search(seed):
 
 
 def test_tau_search_objective_equals_the_lapack_gram():
-    """At the returned tau the kernel's objective is _SpectralReml.grid's (dpttrf/dpttrs) value."""
+    """At the returned tau the kernel's objective is SpectralReml.grid's (dpttrf/dpttrs) value."""
     rng = np.random.default_rng(3)
     q, y, H = _link(rng, 90)
-    prof = _SpectralReml(_exp_corr(_pairwise_distances(q), 4.0), y, H, eig=False)
+    prof = SpectralReml(exp_corr(pairwise_distances(q), 4.0), y, H, eig=False)
     x, obj, t0, t1, s2, _, _ = K.tau_search(*prof.stacked(), 88.0, LB, UB, 8)
     o, th, s = prof.grid(np.array([x]))
     assert obj == pytest.approx(float(o[0]), rel=1e-12)
@@ -106,19 +106,19 @@ def test_pair_lags_and_bins_match_numpy(m):
     rng = np.random.default_rng(m)
     q = rng.uniform(0, 30, (m, 3 if m == 30 else 2))
     r = rng.standard_normal(m)
-    d0, g0 = _pair_lags(q, r)
+    d0, g0 = pair_lags_numpy(q, r)
     d1, g1 = K.pair_lags(q, r)
     np.testing.assert_allclose(d1, d0, rtol=1e-15, atol=0)
     np.testing.assert_allclose(g1, g0, rtol=1e-14, atol=0)
     for frac in (0.2, 0.5, 1.01):
         lag = frac * float(d0.max())
-        a = _bin_pairs(d0, g0, lag, None)
+        a = bin_pairs_numpy(d0, g0, lag, None)
         b = K.bin_pairs(d0, g0, lag, 0, FAST_PAIRS_PER_BIN, FAST_MIN_BINS, FAST_MAX_BINS)
         for u, v in zip(a, b):
             np.testing.assert_allclose(v, u, rtol=1e-12)
     R = K.corr_upper_from_pairs(d0, m, 2.5)
     iu = np.triu_indices(m)
-    np.testing.assert_allclose(R[iu], _exp_corr(_pairwise_distances(q), 2.5)[iu], rtol=1e-14)
+    np.testing.assert_allclose(R[iu], exp_corr(pairwise_distances(q), 2.5)[iu], rtol=1e-14)
     assert not np.any(np.tril(R, -1))
 
 
@@ -132,16 +132,16 @@ def test_variogram_fit_matches_numpy(weights):
         m = int(rng.integers(8, 200))
         q = rng.uniform(0, 40, (m, 2))
         r = rng.standard_normal(m) * rng.uniform(0.5, 4)
-        d, g = _pair_lags(q, r)
-        lags, gamma, counts = _bin_pairs(d, g, 0.5 * float(d.max()), None)
+        d, g = pair_lags_numpy(q, r)
+        lags, gamma, counts = bin_pairs_numpy(d, g, 0.5 * float(d.max()), None)
         if lags.size < 2:
             continue
         lo, hi = 1e-3 * float(d.max()), 10.0 * float(d.max())
-        b0, a0, x0, s0 = _fit_variogram(lags, gamma, counts, lo, hi, weights)
-        b1, a1, x1, s1 = _fit_variogram(lags, gamma, counts, lo, hi, weights, compiled=True)
+        b0, a0, x0, s0 = fit_variogram(lags, gamma, counts, lo, hi, weights)
+        b1, a1, x1, s1 = fit_variogram(lags, gamma, counts, lo, hi, weights, compiled=True)
         assert s1 == pytest.approx(s0, rel=1e-9, abs=1e-12)
         if weights == "counts":
-            s_at = float(_variogram_wls_sse(lags, gamma, counts, np.array([b1]))[0][0])
+            s_at = float(variogram_wls_sse(lags, gamma, counts, np.array([b1]))[0][0])
             assert s_at == pytest.approx(s0, rel=1e-9, abs=1e-12)
             model0 = a0 + x0 * (1 - np.exp(-lags / b0))
             model1 = a1 + x1 * (1 - np.exp(-lags / b1))
@@ -175,14 +175,14 @@ def test_warm_up_compiles_every_kernel():
     K.warm_up()
     for f in (K.tau_search, K.pair_lags, K.bin_pairs, K.variogram_grid_fit, K.corr_upper_from_pairs, K.exp_cov,
               K.exp_neg, K.spatial_blocks, K.gather_upper, LK.lower_solve,
-              LK.uk_variance, LK._tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
+              LK.uk_variance, LK.tri_inverse_inplace, K.tridiagonalize, K.variogram_fit, K.variogram_passes,
               K.tridiagonalize_blocks, K.fit_setup, K.link_design, LK.loo_scores):
         assert f.signatures, f.__name__
 
 
 def test_spatial_blocks_kernel_equals_the_numpy_bisection():
     """Same blocks, same order, on random, tied, collinear and 1-D / 3-D positions."""
-    from commaware.channel.spectral_reml import _spatial_blocks, _spatial_blocks_reference
+    from commaware.channel.spectral_reml import spatial_block_indices, spatial_block_indices_reference
 
     rng = np.random.default_rng(11)
     for trial in range(150):
@@ -193,7 +193,7 @@ def test_spatial_blocks_kernel_equals_the_numpy_bisection():
         if trial % 5 == 0:
             q[:, 0] = 1.0  # no extent along x
         mb = int(rng.integers(1, 200))
-        ref, got = _spatial_blocks_reference(q, mb), _spatial_blocks(q, mb)
+        ref, got = spatial_block_indices_reference(q, mb), spatial_block_indices(q, mb)
         assert len(ref) == len(got)
         assert all(np.array_equal(a, b) for a, b in zip(ref, got))
         assert all(b.size <= mb for b in got) and np.array_equal(np.sort(np.concatenate(got)), np.arange(m))
@@ -204,7 +204,7 @@ def test_gather_upper_matches_numpy():
     rng = np.random.default_rng(12)
     for n in (1, 2, 3, 17, 90, 128):
         q = rng.uniform(0, 30, (n, 2))
-        R = _exp_corr(_pairwise_distances(q), 6.0)
+        R = exp_corr(pairwise_distances(q), 6.0)
         idx = np.sort(rng.choice(n, max(1, n // 2), replace=False))
         G = K.gather_upper(np.ascontiguousarray(np.triu(R)), idx)
         assert np.array_equal(G, np.triu(R[np.ix_(idx, idx)]))
@@ -239,7 +239,7 @@ def test_tridiagonalize_blocks_equals_one_call_per_block():
     rng = np.random.default_rng(15)
     for m, mb in ((300, 128), (129, 128), (90, 40), (7, 3)):
         q = rng.uniform(0, 30, (m, 2))
-        Ru = np.ascontiguousarray(np.triu(_exp_corr(_pairwise_distances(q), 4.0)))
+        Ru = np.ascontiguousarray(np.triu(exp_corr(pairwise_distances(q), 4.0)))
         Y = rng.standard_normal((m, 3))
         perm, off = K.spatial_blocks(q, mb)
         D, E, Z = K.tridiagonalize_blocks(Ru, perm, off, Y)
@@ -252,7 +252,7 @@ def test_tridiagonalize_blocks_equals_one_call_per_block():
 def test_fit_setup_and_link_design_match_numpy():
     """H_Q (design_matrix of link_distances, with the 1 m clip), the bounding-box diameter and the OLS
     residuals of Lemma 1 (lstsq), in 2-D and 3-D and with samples closer than 1 m to q_b."""
-    from commaware.channel.fit_base import D_MIN_M, _diameter
+    from commaware.channel.fit_base import D_MIN_M, bbox_diameter
 
     rng = np.random.default_rng(16)
     for m, d in ((5, 2), (200, 2), (50, 3)):
@@ -264,7 +264,7 @@ def test_fit_setup_and_link_design_match_numpy():
         np.testing.assert_allclose(K.link_design(q, qb, D_MIN_M), H0, rtol=1e-15, atol=0)
         H, diam, lo, hi, r = K.fit_setup(q, qb, y, D_MIN_M)
         np.testing.assert_allclose(H, H0, rtol=1e-15, atol=0)
-        assert diam == pytest.approx(_diameter(q), rel=1e-15)
+        assert diam == pytest.approx(bbox_diameter(q), rel=1e-15)
         assert (lo, hi) == (H0[:, 1].min(), H0[:, 1].max())
         theta, *_ = np.linalg.lstsq(H0, y, rcond=None)
         np.testing.assert_allclose(r, y - H0 @ theta, rtol=0, atol=1e-10)
@@ -306,7 +306,7 @@ def test_tridiagonalize_equals_dsytrd_and_dormqr(n):
     rng = np.random.default_rng(n)
     N = n + 7
     q = rng.uniform(0, 30, (N, 2))
-    R = _exp_corr(_pairwise_distances(q), 5.0)
+    R = exp_corr(pairwise_distances(q), 5.0)
     idx = np.sort(rng.choice(N, n, replace=False))
     Y = rng.standard_normal((n, 3))
     d, e, Z = K.tridiagonalize(np.ascontiguousarray(np.triu(R)), idx, Y)
@@ -321,8 +321,8 @@ def test_tridiagonalize_equals_dsytrd_and_dormqr(n):
         assert np.linalg.slogdet(T + tau * np.eye(n))[1] == pytest.approx(np.linalg.slogdet(S + tau * np.eye(n))[1], abs=1e-9 * n)
     if n >= 3:
         q2, y2, H2 = _link(rng, 60)
-        R2 = _exp_corr(_pairwise_distances(q2), 6.0)
-        a = _SpectralReml(R2, y2, H2, eig=False)
-        b = _SpectralReml(R2.copy(), y2, H2, eig=False, compiled=False)
+        R2 = exp_corr(pairwise_distances(q2), 6.0)
+        a = SpectralReml(R2, y2, H2, eig=False)
+        b = SpectralReml(R2.copy(), y2, H2, eig=False, compiled=False)
         grid = np.linspace(LB, UB, 9)
         np.testing.assert_allclose(a.grid(grid)[0], b.grid(grid)[0], rtol=1e-11)

@@ -126,7 +126,7 @@ def test_canonical_csv_writer_matches_pandas():
         "t_s": np.round(rng.uniform(0, 1e5, n), 1),
     })
     want = frame.to_csv(index=False, lineterminator="\n")
-    assert table._canonical_csv_text(frame) == want
+    assert table.canonical_csv_text(frame) == want
     quoted = frame.copy()
     quoted.loc[3, "tx_id"] = 'a,"b"'
-    assert table._canonical_csv_text(quoted) == quoted.to_csv(index=False, lineterminator="\n")
+    assert table.canonical_csv_text(quoted) == quoted.to_csv(index=False, lineterminator="\n")

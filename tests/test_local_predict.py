@@ -134,6 +134,6 @@ def test_dense_samples_get_small_tiles_that_keep_each_points_nearest_samples():
 
 
 def table_blocks(pts, n):
-    from commaware.channel.spectral_reml import _spatial_blocks
+    from commaware.channel.spectral_reml import spatial_block_indices
 
-    return _spatial_blocks(pts, n)
+    return spatial_block_indices(pts, n)

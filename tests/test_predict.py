@@ -483,7 +483,7 @@ def test_tri_solve_matches_scipy_for_both_memory_orders():
     and a C-ordered factor passed to from_cholesky predicts exactly like from_samples."""
     import scipy.linalg
 
-    from commaware.channel.predict import _tri_solve
+    from commaware.channel.predict import tri_solve
 
     train, test = _pinned_case(90, 11, 8.0)
     p = ChannelParams(alpha_db=-30.0, n_pl=2.5, xi2_db=9.0, beta_m=8.0, rho2_db=4.0)
@@ -493,7 +493,7 @@ def test_tri_solve_matches_scipy_for_both_memory_orders():
     for fac in (np.asfortranarray(L), np.ascontiguousarray(L)):
         for trans in (0, 1):
             np.testing.assert_array_equal(
-                _tri_solve(fac, B, trans),
+                tri_solve(fac, B, trans),
                 scipy.linalg.solve_triangular(fac, B, lower=True, trans=trans, check_finite=False),
             )
     c = ChannelPredictor.from_cholesky(train, p, np.ascontiguousarray(L))
@@ -502,7 +502,7 @@ def test_tri_solve_matches_scipy_for_both_memory_orders():
         np.testing.assert_allclose(a.mean_db, b.mean_db, rtol=1e-12)
         np.testing.assert_allclose(a.var_db, b.var_db, rtol=1e-12)
     with pytest.raises(ChannelError, match="triangular solve"):
-        _tri_solve(np.zeros((3, 3), order="F"), np.ones((3, 1)))
+        tri_solve(np.zeros((3, 3), order="F"), np.ones((3, 1)))
 
 
 @pytest.mark.parametrize("predictor", ["prob_plsh", "prob_plsh_uk", "prob_plsh_cq"])
@@ -528,13 +528,13 @@ def test_inverse_factor_path_equals_triangular_solves(monkeypatch, predictor):
 def test_blocked_triangular_inverse_equals_dtrtri(m):
     from scipy.linalg import lapack
 
-    from commaware.channel.predict import _tri_inverse
+    from commaware.channel.predict import tri_inverse
 
     rng = np.random.default_rng(m)
     A = rng.standard_normal((m, m))
     L = np.asfortranarray(np.linalg.cholesky(A @ A.T + m * np.eye(m)))
     L0 = L.copy()
-    X, info = _tri_inverse(L)
+    X, info = tri_inverse(L)
     assert np.array_equal(L, L0)  # the factor is not overwritten
     assert X.flags.f_contiguous
     ref, info0 = lapack.dtrtri(L, lower=1)
@@ -543,4 +543,4 @@ def test_blocked_triangular_inverse_equals_dtrtri(m):
     assert np.array_equal(np.triu(X, 1), np.zeros((m, m)))
     np.testing.assert_allclose(X @ L, np.eye(m), atol=1e-12)
     L[m // 2 + 1, m // 2 + 1] = 0.0  # singular: info points at the zero pivot (1-based)
-    assert _tri_inverse(L)[1] == m // 2 + 2
+    assert tri_inverse(L)[1] == m // 2 + 2

@@ -477,13 +477,13 @@ def test_load_slowdown_pairs_folds_with_the_quiet_rows():
 
 
 def test_loaded_table_shows_the_loaded_ratio_and_both_slowdowns():
-    from commaware.channel.summary import _loaded_table
+    from commaware.channel.summary import loaded_table
 
     quiet = _rows(n_folds=10, ratio=25.0, schemes=("blocked_k5",), methods=(METHOD,))
     quiet["total_s"] = np.where(quiet["method"] == GS, 1.0, 1.0 / 25.0)
     loaded = quiet.copy()
     loaded["total_s"] = loaded["total_s"] * np.where(loaded["method"] == GS, 3.0, 2.0)  # gstools hit harder
-    t = _loaded_table(loaded, quiet, {"processes": 2})
+    t = loaded_table(loaded, quiet, {"processes": 2})
     assert t["kind"] == "benchmark" and "ch2.faster_than_gstools_loaded" in t["claims"]
     assert "2 background load processes" in t["caption"] and "d: 1" in t["caption"]
     (row,) = t["rows"]

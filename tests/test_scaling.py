@@ -73,13 +73,13 @@ def test_bad_arguments():
 
 
 def test_report_table_joins_accuracy_and_min_time(study, tmp_path):
-    from commaware.channel.summary import _scaling_table
+    from commaware.channel.summary import scaling_table
 
     _, (acc, times) = study
     a, t = tmp_path / "sim.csv", tmp_path / "scaling_sim.csv"
     acc.to_csv(a, index=False)
     times.to_csv(t, index=False)
-    tab = _scaling_table([str(a)], [str(t)], 60)
+    tab = scaling_table([str(a)], [str(t)], 60)
     cols = tab["columns"]
     assert cols[:4] == ["source", "link", "m", "method"] and "total_s" in cols and "repeats" not in cols
     assert len(tab["rows"]) == len(acc) and "m ≤ 60" in tab["caption"]

@@ -10,7 +10,7 @@ import pytest
 from commaware.channel.simulate import (
     RAYLEIGH_DB_VAR,
     Grid,
-    _embedding_sqrt_eigs,
+    embedding_sqrt_eigs,
     make_grid,
     path_loss_db,
     rician_db_moments,
@@ -48,7 +48,7 @@ def test_grid_rejects_irregular_axis_and_bad_step():
 def test_circulant_embedding_is_exact_covariance():
     # the covariance implied by the (clipped) eigenvalues equals xi² exp(-d/beta) on every grid lag
     nx, ny, dx, dy, beta = 17, 11, 1.0, 0.5, 4.0
-    s, pad, rel = _embedding_sqrt_eigs(nx, ny, dx, dy, beta)
+    s, pad, rel = embedding_sqrt_eigs(nx, ny, dx, dy, beta)
     lam = s**2 * s.size  # eigenvalues
     implied = np.fft.ifft2(lam).real  # covariance of the real part on the torus
     ly = np.arange(ny)[:, None] * dy
@@ -57,7 +57,7 @@ def test_circulant_embedding_is_exact_covariance():
 
 
 def test_circulant_embedding_pads_when_beta_is_large():
-    s, pad, rel = _embedding_sqrt_eigs(30, 30, 1.0, 1.0, 30.0)
+    s, pad, rel = embedding_sqrt_eigs(30, 30, 1.0, 1.0, 30.0)
     assert pad > 0  # the minimal torus had negative eigenvalues: padding was increased
     assert rel >= -1e-10
     implied = np.fft.ifft2(s**2 * s.size).real
@@ -67,7 +67,7 @@ def test_circulant_embedding_pads_when_beta_is_large():
 
 def test_shadowing_dense_fallback_when_padding_is_not_enough():
     # beta >> grid: even 16x padding leaves negative eigenvalues -> exact dense draw (small grid)
-    _, _, rel = _embedding_sqrt_eigs(8, 8, 1.0, 1.0, 200.0)
+    _, _, rel = embedding_sqrt_eigs(8, 8, 1.0, 1.0, 200.0)
     assert rel < -1e-10
     g = make_grid(0, 7, 0, 7, 1.0)
     rng = np.random.default_rng(0)

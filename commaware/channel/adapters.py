@@ -39,7 +39,8 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from .table import Campaign, CampaignError, CampaignMeta, _fail, validate_frame
+from .campaign_meta import campaign_error
+from .table import Campaign, CampaignError, CampaignMeta, validate_frame
 
 __all__ = [
     "DANIS_DIR",
@@ -99,7 +100,7 @@ def _danis_sensors(folder: Path) -> tuple[dict[str, tuple[str, tuple[float, floa
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise _fail(path, f"cannot read ({exc})") from None
+        raise campaign_error(path, f"cannot read ({exc})") from None
     for lineno, line in enumerate(text.splitlines(), start=1):
         label, sep, body = line.partition(":")
         if not sep or label.strip() not in ("Dongles", "Beacons"):
@@ -107,20 +108,20 @@ def _danis_sensors(folder: Path) -> tuple[dict[str, tuple[str, tuple[float, floa
         try:
             doc = json.loads(body)
         except json.JSONDecodeError as exc:
-            raise _fail(path, f"malformed {label.strip()} mapping ({exc.msg})", row=lineno) from None
+            raise campaign_error(path, f"malformed {label.strip()} mapping ({exc.msg})", row=lineno) from None
         for mac, entry in doc.items():
             try:
                 pos, _color, alias = entry
             except (TypeError, ValueError):
-                raise _fail(path, f"entry {mac!r} is not [position, color, alias]", row=lineno) from None
+                raise campaign_error(path, f"entry {mac!r} is not [position, color, alias]", row=lineno) from None
             if label.strip() == "Beacons":
                 beacons[str(mac)] = str(alias)
                 continue
             if len(pos) != 3:
-                raise _fail(path, f"sensor {alias!r} position {pos!r} is not [x, y, z]", row=lineno)
+                raise campaign_error(path, f"sensor {alias!r} position {pos!r} is not [x, y, z]", row=lineno)
             sensors[str(mac)] = (str(alias), tuple(float(c) for c in pos))
     if not sensors:
-        raise _fail(path, "no 'Dongles:' sensor mapping found")
+        raise campaign_error(path, "no 'Dongles:' sensor mapping found")
     return sensors, beacons
 
 
@@ -171,7 +172,7 @@ def load_danis(root: str | os.PathLike, sets: Sequence[str] = ("set_1", "set_2")
     available = sorted(table["set"].astype(str).unique())
     for s in sets:
         if s not in available:
-            raise _fail(path, f"set {s!r} not in the file (available: {', '.join(available)})", column="set")
+            raise campaign_error(path, f"set {s!r} not in the file (available: {', '.join(available)})", column="set")
     rows = np.arange(2, len(table) + 2)
     sel = table["set"].astype(str).isin(list(sets)).to_numpy()
     out: dict[str, Campaign] = {}
@@ -185,7 +186,7 @@ def load_danis(root: str | os.PathLike, sets: Sequence[str] = ("set_1", "set_2")
             off = ~(np.abs(vals - ref) <= 0.01)
             if off.any():
                 i = int(np.flatnonzero(off)[0])
-                raise _fail(path, f"sensor {alias} position {sub[c].iloc[i]!r} differs from tetam.dev ({ref})",
+                raise campaign_error(path, f"sensor {alias} position {sub[c].iloc[i]!r} differs from tetam.dev ({ref})",
                             row=int(rows[mask][i]), column=c)
         frame = pd.DataFrame({"x_m": sub["bx"].to_numpy(), "y_m": sub["by"].to_numpy(),
                               "z_m": sub["bz"].to_numpy(), "rssi_dbm": sub["mean_dBm"].to_numpy()})
@@ -246,12 +247,12 @@ def load_danis_tracks(root: str | os.PathLike, tracks: Iterable[str] | None = No
         unknown = ~macs.isin(list(sensors)).to_numpy()
         if unknown.any():
             i = int(np.flatnonzero(unknown)[0])
-            raise _fail(path, f"sensor MAC {macs.iloc[i]!r} is not in tetam.dev", row=int(rows[i]), column="sensor")
+            raise campaign_error(path, f"sensor MAC {macs.iloc[i]!r} is not in tetam.dev", row=int(rows[i]), column="sensor")
         if beacons:
             bad = ~raw["beacon_mac"].astype(str).str.strip().isin(list(beacons)).to_numpy()
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
-                raise _fail(path, f"beacon MAC {raw['beacon_mac'].iloc[i]!r} is not in tetam.dev",
+                raise campaign_error(path, f"beacon MAC {raw['beacon_mac'].iloc[i]!r} is not in tetam.dev",
                             row=int(rows[i]), column="beacon")
         frame = pd.DataFrame({"x_m": raw["x_m"], "y_m": raw["y_m"], "z_m": raw["z_m"], "rssi_dbm": raw["rssi_dbm"],
                               "tx_id": macs.map(lambda m: sensors[m][0]), "t_s": raw["t_s"]})
@@ -308,24 +309,24 @@ def powder_receivers(root: str | os.PathLike) -> dict[str, tuple[float, float]]:
     try:
         tree = ast.parse(path.read_text(encoding="utf-8"), mode="eval")
     except (OSError, UnicodeDecodeError, SyntaxError) as exc:
-        raise _fail(path, f"cannot parse as a Python/JSON literal ({exc})") from None
+        raise campaign_error(path, f"cannot parse as a Python/JSON literal ({exc})") from None
     if not isinstance(tree.body, ast.Dict):
-        raise _fail(path, "expected a mapping receiver -> (lat, lon) or None")
+        raise campaign_error(path, "expected a mapping receiver -> (lat, lon) or None")
     out: dict[str, tuple[float, float]] = {}
     for knode, vnode in zip(tree.body.keys, tree.body.values):
         try:
             name = ast.literal_eval(knode)
             value = ast.literal_eval(vnode)
         except (ValueError, SyntaxError):
-            raise _fail(path, "entry is not a literal", row=getattr(knode, "lineno", None)) from None
+            raise campaign_error(path, "entry is not a literal", row=getattr(knode, "lineno", None)) from None
         if value is None:
             continue
         try:
             lat, lon = (float(v) for v in value)
         except (TypeError, ValueError):
-            raise _fail(path, f"{name!r}: coordinates {value!r} are not (lat, lon)", row=knode.lineno) from None
+            raise campaign_error(path, f"{name!r}: coordinates {value!r} are not (lat, lon)", row=knode.lineno) from None
         if name in out and out[name] != (lat, lon):
-            raise _fail(path, f"{name!r} appears twice with different coordinates {out[name]} and {(lat, lon)}",
+            raise campaign_error(path, f"{name!r} appears twice with different coordinates {out[name]} and {(lat, lon)}",
                         row=knode.lineno)
         out[str(name)] = (lat, lon)
     return dict(sorted(out.items()))
@@ -344,7 +345,7 @@ def _powder_header(path: Path) -> list[str]:
         with open(path, encoding="utf-8") as fh:
             return [h.strip() for h in fh.readline().rstrip("\r\n").split(",")]
     except (OSError, UnicodeDecodeError) as exc:
-        raise _fail(path, f"cannot read header ({exc})") from None
+        raise campaign_error(path, f"cannot read header ({exc})") from None
 
 
 def powder_link_ids(root: str | os.PathLike, min_samples: int = 0) -> list[str]:
@@ -368,7 +369,7 @@ def _powder_sample_counts(path: Path, names: list[str], floor_dbm: float) -> dic
     try:
         table = pd.read_csv(path, usecols=["tx_x_coord", "tx_y_coord"] + names, encoding="utf-8")
     except (OSError, ValueError, UnicodeDecodeError) as exc:
-        raise _fail(path, f"cannot read ({exc})") from None
+        raise campaign_error(path, f"cannot read ({exc})") from None
     out = {}
     for r in names:
         ok = table[r].to_numpy(dtype=float) > floor_dbm
@@ -399,7 +400,7 @@ def load_powder(root: str | os.PathLike, min_samples: int = 30, *,
     header = _powder_header(path)
     names = [r for r in rx if r in header]
     if not names:
-        raise _fail(path, "no column matches a stationary receiver of location_coordinates.json", row=1)
+        raise campaign_error(path, "no column matches a stationary receiver of location_coordinates.json", row=1)
     table = _read_upstream_csv(path, ["timestamp", "tx_x_coord", "tx_y_coord"] + names)
     rows = np.arange(2, len(table) + 2)
     lat = _upstream_numeric(table, "tx_x_coord", path, rows)
@@ -407,10 +408,10 @@ def load_powder(root: str | os.PathLike, min_samples: int = 30, *,
     try:
         stamp = pd.to_datetime(table["timestamp"], utc=True, format="mixed")
     except (ValueError, TypeError) as exc:
-        raise _fail(path, f"timestamps not parseable ({exc})", column="timestamp") from None
+        raise campaign_error(path, f"timestamps not parseable ({exc})", column="timestamp") from None
     if stamp.isna().any():
         i = int(np.flatnonzero(stamp.isna().to_numpy())[0])
-        raise _fail(path, "missing timestamp", row=int(rows[i]), column="timestamp")
+        raise campaign_error(path, "missing timestamp", row=int(rows[i]), column="timestamp")
     t_s = (stamp - pd.Timestamp("1970-01-01", tz="UTC")).dt.total_seconds().to_numpy()
     x, y = latlon_to_local_m(lat, lon, lat0, lon0)
     out: dict[str, Campaign] = {}
@@ -465,15 +466,15 @@ def _read_upstream_csv(path: Path, need: list[str] | None, **kwargs) -> pd.DataF
         frame = pd.read_csv(path, dtype=str, keep_default_na=False, encoding="utf-8",
                             usecols=need if kwargs.get("header", 0) is not None else None, **kwargs)
     except FileNotFoundError:
-        raise _fail(path, "file not found") from None
+        raise campaign_error(path, "file not found") from None
     except UnicodeDecodeError as exc:
-        raise _fail(path, f"not valid UTF-8 ({exc.reason})") from None
+        raise campaign_error(path, f"not valid UTF-8 ({exc.reason})") from None
     except pd.errors.ParserError as exc:
-        raise _fail(path, f"malformed CSV ({exc})") from None
+        raise campaign_error(path, f"malformed CSV ({exc})") from None
     except ValueError as exc:  # usecols with missing columns, malformed rows
-        raise _fail(path, f"cannot read the expected columns ({exc})", row=1) from None
+        raise campaign_error(path, f"cannot read the expected columns ({exc})", row=1) from None
     if frame.empty:
-        raise _fail(path, "no data rows")
+        raise campaign_error(path, "no data rows")
     return frame
 
 
@@ -482,5 +483,5 @@ def _upstream_numeric(table: pd.DataFrame, col: str, path: Path, rows: np.ndarra
     bad = ~np.isfinite(vals)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise _fail(path, f"{table[col].iloc[i]!r} is not a number", row=int(rows[i]), column=col)
+        raise campaign_error(path, f"{table[col].iloc[i]!r} is not a number", row=int(rows[i]), column=col)
     return vals

@@ -1,4 +1,4 @@
-"""Compiled steps of the block-composite REML of the fast fit (:class:`spectral_reml._BlockReml`), by
+"""Compiled steps of the block-composite REML of the fast fit (:class:`spectral_reml.BlockReml`), by
 numba: the spatial blocks (:func:`spatial_blocks`), each block's Householder tridiagonalisation with
 Q^T [y, H] (:func:`tridiagonalize`), and a block's correlation matrix for the other paths (the
 eigendecomposition of small blocks, the LAPACK reference: :func:`gather_upper`).  Re-exported by
@@ -22,7 +22,7 @@ _jit_sum = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"co
 
 @_jit
 def spatial_blocks(xy, max_block):
-    """``spectral_reml._spatial_blocks`` compiled: recursive median bisection of the points ``xy``
+    """``spectral_reml.spatial_block_indices`` compiled: recursive median bisection of the points ``xy``
     (m, d) into blocks of at most ``max_block``, splitting a block along its longer side (the first
     axis on a tie) at the median of a stable sort; the blocks in the same order (depth first, lower
     half first), each sorted.  Returns (perm, offsets): block b is perm[offsets[b]:offsets[b + 1]]."""

@@ -16,7 +16,7 @@ from typing import Any, Mapping
 
 from .types import ChannelError
 
-__all__ = ["CampaignError", "CampaignMeta", "read_meta", "meta_to_dict", "table_schema", "meta_schema", "SCHEMA_DIR"]
+__all__ = ["CampaignError", "CampaignMeta", "read_meta", "meta_to_dict", "table_schema", "meta_schema", "SCHEMA_DIR", "decode_text", "campaign_error"]
 
 #: Package data: the JSON Schemas (as YAML) of the table row and of the metadata.
 SCHEMA_DIR = Path(__file__).with_name("schemas")
@@ -41,7 +41,7 @@ class CampaignError(ChannelError):
         self.key = key
 
 
-def _fail(source: Any, what: str, *, row: int | None = None, column: str | None = None,
+def campaign_error(source: Any, what: str, *, row: int | None = None, column: str | None = None,
           key: str | None = None) -> CampaignError:
     parts = []
     if row is not None:
@@ -109,7 +109,7 @@ def _schema_check(doc: Any, source: str) -> None:
     else:
         key = ".".join(path) if path else "<top level>"
         what = err.message
-    raise _fail(source, what, key=key)
+    raise campaign_error(source, what, key=key)
 
 
 # ----------------------------------------------------------------------------- metadata
@@ -148,13 +148,13 @@ class CampaignMeta:
     def __post_init__(self) -> None:
         source = f"<CampaignMeta {self.name!r}>"
         if not isinstance(self.tx, Mapping):
-            raise _fail(source, f"must be a mapping tx_id -> position, got {type(self.tx).__name__}", key="tx")
+            raise campaign_error(source, f"must be a mapping tx_id -> position, got {type(self.tx).__name__}", key="tx")
         tx = {}
         for k, v in self.tx.items():
             try:
                 tx[str(k)] = tuple(float(c) for c in v)
             except (TypeError, ValueError):
-                raise _fail(source, f"position must be a list of 2 or 3 numbers, got {v!r}", key=f"tx.{k}") from None
+                raise campaign_error(source, f"position must be a list of 2 or 3 numbers, got {v!r}", key=f"tx.{k}") from None
         tx = dict(sorted(tx.items()))
         object.__setattr__(self, "tx", tx)
         for f in ("tx_power_dbm", "noise_dbm", "frequency_hz", "censor_floor_dbm"):
@@ -163,7 +163,7 @@ class CampaignMeta:
                 try:
                     object.__setattr__(self, f, float(v))
                 except (TypeError, ValueError):
-                    raise _fail(source, f"must be a number, got {v!r}", key=f) from None
+                    raise campaign_error(source, f"must be a number, got {v!r}", key=f) from None
         _schema_check(meta_to_dict(self), source)
         _semantic_meta_check(self, source)
 
@@ -182,15 +182,15 @@ def _semantic_meta_check(meta: CampaignMeta, source: str) -> None:
     if len(set(dims.values())) > 1:
         first = next(iter(dims))
         other = next(k for k, d in dims.items() if d != dims[first])
-        raise _fail(source, f"transmitter '{other}' is {dims[other]}-D but '{first}' is {dims[first]}-D; "
+        raise campaign_error(source, f"transmitter '{other}' is {dims[other]}-D but '{first}' is {dims[first]}-D; "
                     "give all positions with the same number of coordinates", key=f"tx.{other}")
     for k, v in meta.tx.items():
         if not all(math.isfinite(c) for c in v):
-            raise _fail(source, f"non-finite coordinate in {list(v)}", key=f"tx.{k}")
+            raise campaign_error(source, f"non-finite coordinate in {list(v)}", key=f"tx.{k}")
     for f in ("tx_power_dbm", "noise_dbm", "frequency_hz", "censor_floor_dbm"):
         v = getattr(meta, f)
         if v is not None and not math.isfinite(v):
-            raise _fail(source, f"must be finite, got {v}", key=f)
+            raise campaign_error(source, f"must be finite, got {v}", key=f)
 
 
 def meta_to_dict(meta: CampaignMeta) -> dict:
@@ -239,10 +239,10 @@ def read_meta(path: str | os.PathLike) -> CampaignMeta:
     try:
         raw = Path(path).read_bytes()
     except FileNotFoundError:
-        raise _fail(source, "metadata file not found") from None
+        raise campaign_error(source, "metadata file not found") from None
     except OSError as exc:
-        raise _fail(source, f"cannot read metadata file ({exc.strerror})") from None
-    text = _decode(raw, source)
+        raise campaign_error(source, f"cannot read metadata file ({exc.strerror})") from None
+    text = decode_text(raw, source)
     try:
         doc = yaml.load(text, Loader=_yaml_loader())  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
@@ -250,11 +250,11 @@ def read_meta(path: str | os.PathLike) -> CampaignMeta:
         line = None if mark is None else mark.line + 1
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         where = f" (line {line})" if line else ""
-        raise _fail(source, f"not valid YAML{where}: {problem}") from None
+        raise campaign_error(source, f"not valid YAML{where}: {problem}") from None
     if doc is None:
-        raise _fail(source, "empty metadata file (needs at least 'name' and 'tx')")
+        raise campaign_error(source, "empty metadata file (needs at least 'name' and 'tx')")
     if not isinstance(doc, dict):
-        raise _fail(source, f"top level must be a mapping of keys, got {type(doc).__name__}")
+        raise campaign_error(source, f"top level must be a mapping of keys, got {type(doc).__name__}")
     if isinstance(doc.get("tx"), dict):
         doc["tx"] = {str(k): v for k, v in doc["tx"].items()}
     _schema_check(doc, source)
@@ -262,14 +262,14 @@ def read_meta(path: str | os.PathLike) -> CampaignMeta:
     try:
         meta = CampaignMeta(**{k: v for k, v in doc.items() if k in fields})
     except CampaignError as exc:
-        raise _fail(source, exc.what, key=exc.key) from None
+        raise campaign_error(source, exc.what, key=exc.key) from None
     return meta
 
 
-def _decode(raw: bytes, source: str) -> str:
+def decode_text(raw: bytes, source: str) -> str:
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
-        raise _fail(source, f"not valid UTF-8 (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+        raise campaign_error(source, f"not valid UTF-8 (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
                     "save the file with UTF-8 encoding", row=line) from None

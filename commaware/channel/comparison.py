@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["paired_folds", "paired_summary", "comparator_scope", "is_refusal", "refusals", "GSTOOLS_METHOD",
-           "FOLD_KEYS", "REFUSAL_PATTERNS"]
+           "FOLD_KEYS", "REFUSAL_PATTERNS", "ok_rows"]
 
 GSTOOLS_METHOD = "gstools/uk"
 #: the columns that identify one fold (whichever of them the per-fold rows have)
@@ -39,7 +39,7 @@ FOLD_KEYS = ("dataset", "campaign", "scheme", "link", "fold")
 
 #: how a compared method refuses a fold as one it cannot fit, in the ``error`` column of
 #: `quality.evaluate_methods`: commaware's fitters below ``fit_base.MIN_SAMPLES`` samples
-#: ("<link>: the fast fit needs at least 5 samples, got 3", ``fit_base._check_count``) and gstools
+#: ("<link>: the fast fit needs at least 5 samples, got 3", ``fit_base.check_count``) and gstools
 #: universal kriging below 4 ("train: <link> has 3 samples, universal kriging needs >= 4",
 #: ``kriging_baseline.gstools_universal_kriging``). Any other error is a failure, not a refusal.
 REFUSAL_PATTERNS = (
@@ -104,7 +104,7 @@ def comparator_scope(rows: pd.DataFrame, method: str, comparator: str = GSTOOLS_
     return rows[~out], counts, note
 
 
-def _ok(d: pd.DataFrame) -> pd.Series:
+def ok_rows(d: pd.DataFrame) -> pd.Series:
     e = d["error"]
     return (e.isna() | e.astype(str).eq("")) & d["rmse_db"].notna()
 
@@ -134,7 +134,7 @@ def paired_folds(df: pd.DataFrame, method: str, baseline: str = GSTOOLS_METHOD) 
     for name in (method, baseline):
         if not (df["method"] == name).any():
             raise ValueError(f"df: no rows of method {name!r}")
-    d = df.assign(_ok=_ok(df), _t=_total_s(df))
+    d = df.assign(_ok=ok_rows(df), _t=_total_s(df))
     cols = keys + ["_ok", "rmse_db", "coverage95", "_t"]
     a = d.loc[d["method"] == method, cols]
     b = d.loc[d["method"] == baseline, cols]

@@ -48,7 +48,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .fit_base import _diameter, link_distances
+from .fit_base import bbox_diameter, link_distances
 from .types import ChannelParams, LinkSamples
 
 __all__ = [
@@ -198,7 +198,7 @@ class SamplingDesign:
         d = link_distances(samples.q, samples.q_b)
         return cls(m=samples.m, sd_log10_d=float(np.std(np.log10(d))) if d.size else 0.0,
                    d_min_m=float(d.min()) if d.size else math.nan, d_max_m=float(d.max()) if d.size else math.nan,
-                   median_spacing_m=_median_spacing(samples.q), diameter_m=_diameter(samples.q) if d.size else 0.0)
+                   median_spacing_m=_median_spacing(samples.q), diameter_m=bbox_diameter(samples.q) if d.size else 0.0)
 
     def n_pl_se(self, sigma_db: float) -> float:
         """Standard error of Lemma 1's n̂_PL for residuals of standard deviation ``sigma_db`` (dB), treated as

@@ -101,7 +101,7 @@ def corr_upper_from_pairs(d, m, beta):
 @_jit_vec
 def exp_cov(a, b, beta, xi2):
     """xi2 exp(-||a_i - b_j|| / beta) (len(a), len(b)), C order: the covariance of Lemma 2 between two
-    point sets (``predict._exp_cov``), distance, scaling and the vectorised exp fused row by row."""
+    point sets (``predict.exp_covariance``), distance, scaling and the vectorised exp fused row by row."""
     n, dim = a.shape
     m = b.shape[0]
     out = np.empty((n, m))

@@ -14,14 +14,14 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .types import ChannelError, ChannelParams, LinkSamples
-from .fit_base import (D_MIN_M, ChannelFit, MIN_SAMPLES, _check_count, _diameter, _exp_corr, _pairwise_distances,
-                       _spatial_setup)
-from .spectral_reml import FAST_EIGH_MAX_M, _block_partition, _BlockReml, _SpectralReml
+from .fit_base import (D_MIN_M, ChannelFit, MIN_SAMPLES, check_count, bbox_diameter, exp_corr, pairwise_distances,
+                       spatial_setup)
+from .spectral_reml import FAST_EIGH_MAX_M, block_partition, BlockReml, SpectralReml
 from . import kernels, linalg_kernels
 from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS
 
 
-__all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'FAST_SILL_BETAS', 'FAST_SELECT_LAG_FRACTION', 'FAST_SELECT_RATIO', 'FAST_BETA_RULES', 'fit_fast', 'fit_fast_factor']
+__all__ = ['FAST_VARIO_MAX_M', 'FAST_BETA_MAX_DIAM', 'FAST_EXACT_MAX_M', 'FAST_MAX_LAG_FRACTION', 'FAST_FULL_MAX_M', 'FAST_LAG_BETAS', 'FAST_TAU_GRID', 'FAST_REML_SUBSAMPLES', 'FAST_SILL_BETAS', 'FAST_SELECT_LAG_FRACTION', 'FAST_SELECT_RATIO', 'FAST_BETA_RULES', 'fit_fast', 'fit_fast_factor', 'fit_fast_core']
 
 
 #: fit_fast: at most this many samples enter the variogram step (seeded subsample above; m²/2 pairs).
@@ -65,7 +65,7 @@ FAST_BETA_RULES = ("variogram", "select")
 FAST_REML_SUBSAMPLES = ("blocks", "compact")
 
 
-def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
+def fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VARIO_MAX_M, exact_max_m=FAST_EXACT_MAX_M,
                    want_factor=False, reml_subsample="blocks", beta_rule="select"):
     """(ChannelFit, Lemma 2's factor L or None, the design matrix H_Q, L⁻¹ [Y - H_Q theta_PL, H_Q] or None)
     of :func:`fit_fast`: the last one when the full-data GLS already computed it (else None)."""
@@ -79,12 +79,12 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         if not (isinstance(v, (int, np.integer)) and v >= MIN_SAMPLES):
             raise ValueError(f"{nm}: must be an integer >= {MIN_SAMPLES}, got {v!r}")
     t0 = time.perf_counter()
-    _check_count(samples, "the fast fit")
+    check_count(samples, "the fast fit")
     # ---- 1. H_Q, the diameter and the OLS residuals (Lemma 1's path loss) in one compiled pass: the
     # closed form on the centred regressor (H = [1, x]: the same least-squares fit as lstsq, without its
-    # SVD), valid once _spatial_setup has refused a constant x
+    # SVD), valid once spatial_setup has refused a constant x
     H, diam, h_lo, h_hi, resid = kernels.fit_setup(samples.q, samples.q_b, samples.y_db, D_MIN_M)
-    H, y, name, m, q, diam = _spatial_setup(samples, "the fast fit", H, (h_lo, h_hi), diam)
+    H, y, name, m, q, diam = spatial_setup(samples, "the fast fit", H, (h_lo, h_hi), diam)
     if not float(resid @ resid) > 0:
         raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
     # ---- 2. variogram beta (seeded subsample of the pairs for large m)
@@ -97,7 +97,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
     qv, rv = np.ascontiguousarray(q[vsub]), np.ascontiguousarray(resid[vsub])
     d_pairs, g_pairs = kernels.pair_lags(qv, rv)
     lo_beta, hi_beta = 1e-3 * diam, FAST_BETA_MAX_DIAM * diam
-    diam_v = diam if qv.shape[0] == m else _diameter(qv)
+    diam_v = diam if qv.shape[0] == m else bbox_diameter(qv)
     half = FAST_MAX_LAG_FRACTION * diam_v
     # both passes (bins up to half the diameter, fit; bins up to FAST_LAG_BETAS beta, fit) in one compiled call
     beta, v_rho2, v_xi2, v_sse, max_lag, n_pass, lags, gamma, counts = kernels.variogram_passes(
@@ -115,7 +115,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
         # (LAPACK on the Fortran view R.T with lower=1, eigh with UPLO="U", sorted sub-blocks)
         if qv.shape[0] == m:
             return kernels.corr_upper_from_pairs(d_pairs, m, b)
-        return _exp_corr(_pairwise_distances(q), b)
+        return exp_corr(pairwise_distances(q), b)
 
     lb, ub = math.log(1e-6), math.log(1e3)
     compact = None
@@ -124,22 +124,22 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
             rng = np.random.default_rng(seed)
         c0 = q[int(rng.integers(m))]
         compact = np.sort(np.argsort(np.sum((q - c0) ** 2, axis=1), kind="stable")[:exact_max_m])
-        d_compact = _pairwise_distances(q[compact])
+        d_compact = pairwise_distances(q[compact])
 
     # the spatial blocks of the block-composite REML depend on q only: computed once for every beta tried
-    partition = _block_partition(q, exact_max_m) if m > exact_max_m and compact is None else None
+    partition = block_partition(q, exact_max_m) if m > exact_max_m and compact is None else None
 
     def reml_at(b):
         """(REML search result, profile, R or None, REML sample indices) at beta = b."""
         if m <= exact_max_m:
             es, R = np.arange(m), full_corr(b)
-            pr = _SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
+            pr = SpectralReml(R, y, H, eig=m <= FAST_EIGH_MAX_M)
         elif compact is None:  # "blocks"
             es, R = np.arange(m), (full_corr(b) if m <= FAST_FULL_MAX_M else None)
-            pr = _BlockReml(q, y, H, b, exact_max_m, R, partition)
+            pr = BlockReml(q, y, H, b, exact_max_m, R, partition)
         else:
-            es, R = compact, _exp_corr(d_compact.copy(), b)
-            pr = _SpectralReml(R, y[es], H[es], eig=es.size <= FAST_EIGH_MAX_M)
+            es, R = compact, exp_corr(d_compact.copy(), b)
+            pr = SpectralReml(R, y[es], H[es], eig=es.size <= FAST_EIGH_MAX_M)
         # the 1-D search over log tau (coarse grid, fine grid, two parabolic steps), compiled
         res = kernels.tau_search(*pr.stacked(), float(pr.m - pr.p), lb, ub, FAST_TAU_GRID)
         return res, pr, R, es
@@ -165,7 +165,7 @@ def _fit_fast_core(samples, vario_weights="counts", seed=0, vario_max_m=FAST_VAR
                 res, prof, R, esub = cand
                 beta = beta_third
             # else beta_v stays, with its profile and R (the kernels only read R)
-    n_blocks = len(prof.blocks) if isinstance(prof, _BlockReml) else 1
+    n_blocks = len(prof.blocks) if isinstance(prof, BlockReml) else 1
     x_t, obj, th0, th1, s2, n_tau_eval, status = res
     if status < 0:
         raise ChannelError(f"{name}: REML profile not finite at any tau (beta = {beta:.4g} m)")
@@ -276,7 +276,7 @@ def fit_fast(
        path loss): gammâ_k = sum (r_i - r_j)² / (2 n_k) over the unordered pairs of lag bin k,
        lag l_k = the bin's mean pair distance (exact pairwise distances in scipy's pdist order,
        binned in one pass: the compiled :func:`kernels.pair_lags` / :func:`kernels.bin_pairs`,
-       with :func:`variogram._pair_lags` / ``_bin_pairs`` as the numpy reference; a seeded subsample of
+       with :func:`variogram.pair_lags_numpy` / ``_bin_pairs`` as the numpy reference; a seeded subsample of
        ``vario_max_m`` = 3000 samples only for this step when m is larger).  Bins: equal width
        up to FAST_MAX_LAG_FRACTION = 1/2 of the sample diameter (the whole diameter if fewer
        than 2 bins are non-empty), about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins.
@@ -305,17 +305,17 @@ def fit_fast(
        fit_ml: obj(tau) = (m - 2) log S + log|V| + log|H^T V^-1 H|, V = R_beta + tau I,
        theta = (H^T V^-1 H)^-1 H^T V^-1 Y (GLS), S = e^T V^-1 e, xi² = S / (m - 2),
        rho² = tau xi².  One spectral factorisation of R_beta makes every tau O(m)
-       (``_SpectralReml``): the eigendecomposition R = U diag(lambda) U^T for m <=
+       (``SpectralReml``): the eigendecomposition R = U diag(lambda) U^T for m <=
        FAST_EIGH_MAX_M = 32, else the Householder tridiagonalisation R = Q T Q^T (LAPACK dsytrd
        + dormqr; cheaper than eigh above ~30-40 samples) with the tridiagonal LDL^T of T + tau I.
        Search: FAST_TAU_GRID = 8 log-tau values over [1e-6, 1e3], 8 more between the
        neighbours of the best, two parabolic steps — the global optimum of the 1-D profile to
        ~1e-4 in -2 log L.  The whole search is one compiled call
        (:func:`kernels.tau_search`: the dpttrf / dptts2 recurrences per tau, block parts stacked);
-       :class:`_SpectralReml`'s LAPACK evaluation is its reference.
+       :class:`SpectralReml`'s LAPACK evaluation is its reference.
        * m <= ``exact_max_m`` (128): exact REML on all samples.
        * m > exact_max_m, ``reml_subsample="blocks"`` (default): composite REML over spatial
-         blocks of <= exact_max_m samples (recursive median bisection, ``_BlockReml``: V
+         blocks of <= exact_max_m samples (recursive median bisection, ``BlockReml``: V
          approximated by its block diagonal, theta and xi² shared) — cost linear in m; then
          theta_PL (GLS) and xi² = S/(m - 2) are recomputed on all samples at (beta, tau) with
          one Cholesky of R + tau I, which is also Lemma 2's factor (:func:`fit_fast_factor`),
@@ -339,7 +339,7 @@ def fit_fast(
     an end of the log-tau interval; "grid": stopped at a grid point it could not refine) and
     ``converged`` (finite objective and tau_search "parabolic" or "bound").
     """
-    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample, beta_rule)[0]
+    return fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, False, reml_subsample, beta_rule)[0]
 
 
 def fit_fast_factor(
@@ -357,5 +357,5 @@ def fit_fast_factor(
     distance matrix is reused.  None if m > exact_max_m (the REML ran on a subsample) or Phi is
     not numerically positive definite; build the predictor with ``from_samples`` then.
     """
-    return _fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample, beta_rule)[:2]
+    return fit_fast_core(samples, vario_weights, seed, vario_max_m, exact_max_m, True, reml_subsample, beta_rule)[:2]
 

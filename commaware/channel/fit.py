@@ -22,8 +22,8 @@ regressor of the path loss is 10 log10 max(||q - q_b||, D_MIN_M) with D_MIN_M = 
 reference distance of alpha_PL (the far-field log-distance law (2.1) is not meant for
 d < 1 m, and the clip keeps the point q = q_b finite).
 
-Layout: each estimator lives in its own module, this module re-exports them all (its public names
-and the private helpers the tests use are unchanged):
+Layout: each estimator lives in its own module, this module re-exports their public names (the
+helpers are public in their own modules):
 
 * :mod:`.fit_base` — ChannelFit, the regressors of (2.1), Lemma 1's least-squares path loss and its
   exact covariance;
@@ -39,18 +39,12 @@ from __future__ import annotations
 from .fit_base import (  # noqa: F401
     D_MIN_M,
     MIN_SAMPLES,
-    _name,
     link_distances,
     design_matrix,
-    _check_samples,
-    _spatial_setup,
-    _diameter,
     ChannelFit,
     fit_path_loss,
     COV_DENSE_MAX_M,
     path_loss_fit_covariance,
-    _pairwise_distances,
-    _exp_corr,
 )
 from .lemma1 import (  # noqa: F401
     LEMMA1_SOLVE_RTOL,
@@ -62,11 +56,7 @@ from .lemma1 import (  # noqa: F401
     PILOT_MIN_PAIRS,
     LEMMA1_WEIGHTS,
     MIN_PAIRS_PER_BIN,
-    _pair_sums,
-    _finish,
     empirical_correlation,
-    _lemma1_shadowing,
-    _efolding_distance,
     fit_lemma1,
 )
 from .likelihood import (  # noqa: F401
@@ -77,13 +67,6 @@ from .likelihood import (  # noqa: F401
     SCAN_BETAS,
     SCAN_TAUS,
     ML_FTOL,
-    _ExactProfile,
-    _gls_terms,
-    _batched_cholesky,
-    _batched_forward_last,
-    _predecessor_neighbors,
-    _VecchiaProfile,
-    _make_profile,
     fit_ml,
 )
 from .variogram import (  # noqa: F401
@@ -92,20 +75,8 @@ from .variogram import (  # noqa: F401
     FAST_MAX_BINS,
     FAST_BETA_GRID,
     FAST_VARIO_WEIGHTS,
-    _pair_lags,
-    _bin_pairs,
-    _semivariogram,
-    _variogram_wls_sse,
-    _variogram_wls_ab,
-    _variogram_wls,
-    _fit_variogram,
 )
 from .spectral_reml import (  # noqa: F401
-    _householder_apply_t,
-    _SpectralReml,
-    _tridiagonal_grams,
-    _BlockReml,
-    _spatial_blocks,
     FAST_EIGH_MAX_M,
 )
 from .fast_fit import (  # noqa: F401
@@ -116,7 +87,6 @@ from .fast_fit import (  # noqa: F401
     FAST_LAG_BETAS,
     FAST_TAU_GRID,
     FAST_REML_SUBSAMPLES,
-    _fit_fast_core,
     fit_fast,
     fit_fast_factor,
 )

@@ -20,7 +20,7 @@ import scipy.optimize
 
 from .types import ChannelError, ChannelParams, LinkSamples
 
-__all__ = ['D_MIN_M', 'MIN_SAMPLES', 'link_distances', 'design_matrix', 'ChannelFit', 'fit_path_loss', 'COV_DENSE_MAX_M', 'path_loss_fit_covariance']
+__all__ = ['D_MIN_M', 'MIN_SAMPLES', 'link_distances', 'design_matrix', 'ChannelFit', 'fit_path_loss', 'COV_DENSE_MAX_M', 'path_loss_fit_covariance', 'link_name', 'check_count', 'spatial_setup', 'bbox_diameter', 'pairwise_distances', 'exp_corr']
 
 #: distances below this are clipped in the path-loss regressor (m): PL(d < D_MIN_M) = PL(D_MIN_M).
 D_MIN_M = 1.0
@@ -29,7 +29,7 @@ D_MIN_M = 1.0
 MIN_SAMPLES = 5
 
 
-def _name(samples: LinkSamples) -> str:
+def link_name(samples: LinkSamples) -> str:
     return samples.name or "link"
 
 
@@ -50,13 +50,13 @@ def design_matrix(distances_m: np.ndarray) -> np.ndarray:
     return out
 
 
-def _check_count(samples: LinkSamples, what: str) -> None:
+def check_count(samples: LinkSamples, what: str) -> None:
     """TypeError unless ``samples`` is a LinkSamples; ChannelError naming the link below MIN_SAMPLES."""
     if not isinstance(samples, LinkSamples):
         raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
     if samples.m < MIN_SAMPLES:
         raise ChannelError(
-            f"{_name(samples)}: {what} needs at least {MIN_SAMPLES} samples, got {samples.m}"
+            f"{link_name(samples)}: {what} needs at least {MIN_SAMPLES} samples, got {samples.m}"
         )
 
 
@@ -64,7 +64,7 @@ def _check_samples(samples: LinkSamples, what: str, H: np.ndarray | None = None,
                    h_range: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(H_Q, Y) of a link with enough samples at more than one distance from q_b; ``H`` (and the range
     ``h_range`` of its second column) if the caller already computed them."""
-    _check_count(samples, what)
+    check_count(samples, what)
     if H is None:
         H = design_matrix(link_distances(samples.q, samples.q_b))
     if h_range is None:
@@ -73,26 +73,26 @@ def _check_samples(samples: LinkSamples, what: str, H: np.ndarray | None = None,
     lo, hi = h_range
     if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # ptp <= 1e-9 max(1, max |d|)
         raise ChannelError(
-            f"{_name(samples)}: all samples are at the same distance from q_b "
+            f"{link_name(samples)}: all samples are at the same distance from q_b "
             f"(H_Q = [1, -D_Q] is singular, the path loss (alpha_PL, n_PL) is not identifiable)"
         )
     return H, samples.y_db
 
 
-def _spatial_setup(samples: LinkSamples, what: str, H: np.ndarray | None = None,
+def spatial_setup(samples: LinkSamples, what: str, H: np.ndarray | None = None,
                    h_range: tuple[float, float] | None = None, diam: float | None = None):
     """Design matrix, CNR, name, m, positions and diameter of a link, refusing a single position;
     ``H``, ``h_range``, ``diam``: as computed by the caller (``kernels.fit_setup``), else computed here."""
     H, y = _check_samples(samples, what, H, h_range)
-    name = _name(samples)
+    name = link_name(samples)
     if diam is None:
-        diam = _diameter(samples.q)
+        diam = bbox_diameter(samples.q)
     if not diam > 0:
         raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
     return H, y, name, samples.m, samples.q, diam
 
 
-def _diameter(q: np.ndarray) -> float:
+def bbox_diameter(q: np.ndarray) -> float:
     """Diagonal of the bounding box, ||ptp(q, axis=0)|| (sqrt of the dot product, as np.linalg.norm)."""
     v = q.max(axis=0) - q.min(axis=0)
     return math.sqrt(float(v @ v))
@@ -160,7 +160,7 @@ def path_loss_fit_covariance(q, q_b, params: ChannelParams, lattice_step_m: floa
             )
         S = rho2 * np.eye(q.shape[0])
         if xi2 > 0 and beta > 0:
-            S += xi2 * _exp_corr(_pairwise_distances(q), beta)
+            S += xi2 * exp_corr(pairwise_distances(q), beta)
         M = H.T @ S @ H
     else:
         import scipy.signal
@@ -178,7 +178,7 @@ def path_loss_fit_covariance(q, q_b, params: ChannelParams, lattice_step_m: floa
             # kernel over every lattice offset, then sum_ij h_a,i h_b,j k(q_i - q_j) by convolution
             offs = [np.arange(-(n - 1), n) * step for n in shape]
             mesh = np.meshgrid(*offs, indexing="ij")
-            kern = xi2 * _exp_corr(np.sqrt(sum(m * m for m in mesh)), beta)
+            kern = xi2 * exp_corr(np.sqrt(sum(m * m for m in mesh)), beta)
             cols = []
             for c in range(2):
                 a = np.zeros(shape)
@@ -195,13 +195,13 @@ def path_loss_fit_covariance(q, q_b, params: ChannelParams, lattice_step_m: floa
     return 0.5 * (V + V.T)
 
 
-def _pairwise_distances(q: np.ndarray) -> np.ndarray:
+def pairwise_distances(q: np.ndarray) -> np.ndarray:
     from scipy.spatial.distance import cdist
 
     return cdist(q, q)  # exact differences (no |a|² + |b|² - 2ab cancellation for large coordinates)
 
 
-def _exp_corr(D: np.ndarray, beta: float) -> np.ndarray:
+def exp_corr(D: np.ndarray, beta: float) -> np.ndarray:
     """exp(-D / beta) computed in place in D (returned)."""
     np.multiply(D, -1.0 / beta, out=D)
     return np.exp(D, out=D)

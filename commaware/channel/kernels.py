@@ -8,12 +8,12 @@ fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled c
 * :func:`tau_search` — the whole 1-D REML search over log tau of step 2 of ``fit_fast``
   (coarse grid, fine grid, two parabolic steps), each evaluation an LDL^T factorisation and
   solve of the tridiagonal (or diagonal) T + tau I with the recurrences of LAPACK dpttrf /
-  dptts2, the GLS drift and the profiled objective of :meth:`spectral_reml._SpectralReml._finish`;
+  dptts2, the GLS drift and the profiled objective of :meth:`spectral_reml.SpectralReml._finish`;
 * :func:`link_design` — H_Q of Lemma 1, and :func:`fit_setup` — with the diameter and the OLS residuals;
 * :func:`pair_lags` — every pair's distance and semivariance (scipy's pdist order);
-* :func:`bin_pairs` — the equal-width lag bins of :func:`variogram._bin_pairs`;
+* :func:`bin_pairs` — the equal-width lag bins of :func:`variogram.bin_pairs_numpy`;
 * :func:`variogram_grid_fit` — the two-stage log-beta grid search of the variogram's 2x2
-  weighted least squares (:func:`variogram._variogram_wls_sse`), :func:`variogram_fit` — with the
+  weighted least squares (:func:`variogram.variogram_wls_sse`), :func:`variogram_fit` — with the
   Cressie reweighting, and :func:`variogram_passes` — both variogram passes of fit_fast (bins,
   fit, bins, fit) in one call,
 
@@ -265,7 +265,7 @@ def link_design(q, q_b, d_min):
 @_jit
 def fit_setup(q, q_b, y, d_min):
     """Step 1 of fit_fast in one pass: H = :func:`link_design`, the diameter of the bounding box of q
-    (``fit_base._diameter``), the range (lo, hi) of H[:, 1] and the OLS residuals of y on H (Lemma 1's
+    (``fit_base.bbox_diameter``), the range (lo, hi) of H[:, 1] and the OLS residuals of y on H (Lemma 1's
     path loss, by the closed form on the centred regressor: slope = xc.y / xc.xc, r = y - mean(y) -
     slope xc).  Returns (H, diam, lo, hi, r)."""
     m, dim = q.shape
@@ -342,7 +342,7 @@ def pair_lags(q, r):
 
 @_jit
 def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
-    """The lag bins of :func:`variogram._bin_pairs`: bin k = {k w <= d < (k+1) w}, w = max_lag /
+    """The lag bins of :func:`variogram.bin_pairs_numpy`: bin k = {k w <= d < (k+1) w}, w = max_lag /
     n_bins (n_bins <= 0: about ``pairs_per_bin`` pairs per bin, clipped to [min_bins, max_bins]);
     returns (lags = mean pair distance, gamma = mean semivariance, counts) of the non-empty bins.
     Branch-free over the pairs (their order is random, a branch per pair mispredicts half the time):
@@ -405,7 +405,7 @@ def bin_pairs(d, g, max_lag, n_bins, pairs_per_bin, min_bins, max_bins):
 
 @_jit
 def _wls_at(lags, gamma, w, beta, sw, swg, swgg):
-    """SSE and (a, b) = (rho², xi²) of the 2x2 WLS at one beta: ``variogram._variogram_wls_sse``
+    """SSE and (a, b) = (rho², xi²) of the 2x2 WLS at one beta: ``variogram.variogram_wls_sse``
     and ``_variogram_wls_ab`` term by term (interior solution, else the better quadrant edge)."""
     swf = 0.0
     swff = 0.0
@@ -447,7 +447,7 @@ def _argmin_first(v, n):
 @_jit
 def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
     """min over beta of the variogram's 2x2 WLS: ``n_grid`` log-spaced betas over [lo, hi], then
-    ``n_grid`` between the neighbours of the best (``variogram._fit_variogram``'s search, one
+    ``n_grid`` between the neighbours of the best (``variogram.fit_variogram``'s search, one
     weighting).  Returns (beta, a, b, sse)."""
     sw = 0.0
     swg = 0.0
@@ -476,7 +476,7 @@ def variogram_grid_fit(lags, gamma, w, log_lo, log_hi, n_grid):
 
 @_jit
 def variogram_fit(lags, gamma, counts, log_lo, log_hi, n_grid, cressie):
-    """``variogram._fit_variogram``: the grid fit with counts weights, and with ``cressie`` one
+    """``variogram.fit_variogram``: the grid fit with counts weights, and with ``cressie`` one
     reweighting pass (Cressie 1985: w_k = n_k / gamma_model(l_k)², the model floored at 1e-3 of the
     largest gamma) and a second grid fit.  Returns (beta, rho2, xi2, sse)."""
     beta, a, b, sse = variogram_grid_fit(lags, gamma, counts, log_lo, log_hi, n_grid)

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from .types import ChannelError, ChannelParams, LinkSamples
-from .fit_base import ChannelFit, _diameter, _name, fit_path_loss
+from .fit_base import ChannelFit, bbox_diameter, link_name, fit_path_loss
 
 __all__ = ['LEMMA1_SOLVE_RTOL', 'MAX_LAG_BETAS', 'DEFAULT_N_BINS', 'TARGET_PAIRS_PER_BIN', 'MIN_BINS', 'FINE_PER_BIN', 'PILOT_MIN_PAIRS', 'LEMMA1_WEIGHTS', 'MIN_PAIRS_PER_BIN', 'empirical_correlation', 'fit_lemma1']
 
@@ -107,7 +107,7 @@ def empirical_correlation(
     if q.shape[0] != r.shape[0]:
         raise ValueError(f"residuals: {r.shape[0]} values for {q.shape[0]} positions")
     if max_lag_m is None:
-        max_lag_m = 0.5 * _diameter(q)
+        max_lag_m = 0.5 * bbox_diameter(q)
     if not (np.isfinite(max_lag_m) and max_lag_m > 0):
         raise ValueError(f"max_lag_m: must be a positive finite distance, got {max_lag_m}")
     if bin_width_m is None:
@@ -220,12 +220,12 @@ def fit_lemma1(
     """
     t0 = time.perf_counter()
     alpha, n_pl, resid = fit_path_loss(samples)
-    name = _name(samples)
+    name = link_name(samples)
     m = samples.m
     chi2 = float(resid @ resid / m)
     if not chi2 > 0:
         raise ChannelError(f"{name}: the path loss explains the samples exactly (chi² = 0)")
-    half_diam = 0.5 * _diameter(samples.q)
+    half_diam = 0.5 * bbox_diameter(samples.q)
     if not half_diam > 0:
         raise ChannelError(f"{name}: all samples at one position, no spatial correlation to fit")
     passes = []

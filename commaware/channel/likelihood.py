@@ -2,8 +2,8 @@
 Lemma 1, Y = H theta + omega_SH + omega_MP, Cov = xi² exp(-D/beta) + rho² I (2.1), fitted by
 restricted (or plain) maximum likelihood with the path-loss drift and xi² profiled out by
 generalised least squares, started from Lemma 1.  The likelihood is exact up to EXACT_MAX_M
-samples (:class:`_ExactProfile`, one Cholesky per evaluation, analytic gradient) and a Vecchia
-approximation above (:class:`_VecchiaProfile`: each sample conditioned on its VECCHIA_NEIGHBORS
+samples (:class:`ExactProfile`, one Cholesky per evaluation, analytic gradient) and a Vecchia
+approximation above (:class:`VecchiaProfile`: each sample conditioned on its VECCHIA_NEIGHBORS
 nearest predecessors in a maximin-like order).
 """
 
@@ -18,10 +18,10 @@ import scipy.optimize
 from scipy.linalg import lapack
 
 from .types import ChannelError, ChannelParams, LinkSamples
-from .fit_base import ChannelFit, _pairwise_distances, _spatial_setup
+from .fit_base import ChannelFit, pairwise_distances, spatial_setup
 from .lemma1 import fit_lemma1
 
-__all__ = ['EXACT_MAX_M', 'VECCHIA_NEIGHBORS', 'SCAN_M', 'SCAN_EXACT_MAX_M', 'SCAN_BETAS', 'SCAN_TAUS', 'ML_FTOL', 'fit_ml']
+__all__ = ['EXACT_MAX_M', 'VECCHIA_NEIGHBORS', 'SCAN_M', 'SCAN_EXACT_MAX_M', 'SCAN_BETAS', 'SCAN_TAUS', 'ML_FTOL', 'fit_ml', 'ExactProfile', 'VecchiaProfile']
 
 #: above this many samples fit_ml uses the Vecchia likelihood (exact likelihood below).
 EXACT_MAX_M = 800
@@ -45,7 +45,7 @@ SCAN_TAUS = (0.15, 1.0)
 ML_FTOL = 1e-9
 
 
-class _ExactProfile:
+class ExactProfile:
     """Profiled (RE)ML objective of Y ~ N(H theta, s² (R_beta + tau I)), exact (one Cholesky).
 
     s² (= xi²) and theta are profiled out in closed form (GLS), so the objective is a function
@@ -54,7 +54,7 @@ class _ExactProfile:
     """
 
     def __init__(self, q, y, H, reml):
-        self.D = _pairwise_distances(q)
+        self.D = pairwise_distances(q)
         self.y, self.H, self.reml = y, H, reml
         self.m, self.p = H.shape
         self.R = np.empty_like(self.D)
@@ -235,7 +235,7 @@ def _predecessor_neighbors(qo: np.ndarray, k: int) -> np.ndarray:
     return nbr
 
 
-class _VecchiaProfile:
+class VecchiaProfile:
     """Profiled (RE)ML objective with the Vecchia approximation of the likelihood.
 
     The samples are put in a fixed pseudo-random order (seed 0, deterministic) and each
@@ -296,8 +296,8 @@ class _VecchiaProfile:
 
 def _make_profile(q, y, H, reml, exact_max_m, k):
     if q.shape[0] > exact_max_m:
-        return _VecchiaProfile(q, y, H, reml, k), True
-    return _ExactProfile(q, y, H, reml), False
+        return VecchiaProfile(q, y, H, reml, k), True
+    return ExactProfile(q, y, H, reml), False
 
 
 def fit_ml(
@@ -328,9 +328,9 @@ def fit_ml(
       tau in SCAN_TAUS); recorded in diagnostics["start"];
     * optimiser: scipy L-BFGS-B on (log beta, log tau), bounds beta in [1e-3, 10] x sample
       diameter, tau in [1e-6, 1e3]; for m <= exact_max_m the exact likelihood, one Cholesky per
-      evaluation, with its analytic gradient (``_ExactProfile.value_and_grad``: V^-1 from the
+      evaluation, with its analytic gradient (``ExactProfile.value_and_grad``: V^-1 from the
       same factor; typically ~10 evaluations);
-    * for m > exact_max_m the Vecchia approximation (``_VecchiaProfile``: each sample
+    * for m > exact_max_m the Vecchia approximation (``VecchiaProfile``: each sample
       conditioned on its ``vecchia_neighbors`` nearest predecessors in a fixed random order)
       replaces the exact likelihood (finite-difference gradient): O(m k³) per evaluation, so a
       3,000-sample link fits in well under a second.  ``method`` is then reported as
@@ -352,7 +352,7 @@ def fit_ml(
     if init is not None and not isinstance(init, ChannelParams):
         raise TypeError(f"init: expected ChannelParams or None, got {type(init).__name__}")
     t0 = time.perf_counter()
-    H, y, name, m, q, diam = _spatial_setup(samples, "the likelihood fit")
+    H, y, name, m, q, diam = spatial_setup(samples, "the likelihood fit")
     reml = method == "reml"
     lb_beta, ub_beta = math.log(1e-3 * diam), math.log(10.0 * diam)
     lb_tau, ub_tau = math.log(1e-6), math.log(1e3)

@@ -29,7 +29,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["tri_inverse", "lower_solve", "uk_variance", "loo_scores", "warm_up", "TRI_INV_LEAF"]
+__all__ = ["tri_inverse", "lower_solve", "uk_variance", "loo_scores", "warm_up", "TRI_INV_LEAF", "tri_inverse_inplace"]
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 #: reductions that may be reassociated (summed in vector lanes, several times faster than one serial
@@ -67,7 +67,7 @@ def _address(module: str, name: str) -> int:
 
 
 @_jit
-def _tri_inverse_inplace(Xt, leaf, p_dtrtri, p_dtrmm):
+def tri_inverse_inplace(Xt, leaf, p_dtrtri, p_dtrmm):
     """L^-1 in place in Xt = L^T (C order, i.e. L in Fortran order, leading dimension m); returns
     info as dtrtri (0, or i + 1 when L[i, i] = 0).  Nodes of the bisection tree in reverse pre-order
     (both children before their parent)."""
@@ -134,7 +134,7 @@ def tri_inverse(L: np.ndarray, leaf: int = TRI_INV_LEAF) -> tuple[np.ndarray, in
     Xt = np.array(L.T, order="C", copy=True)  # the memory of a Fortran-ordered copy of L
     if Xt.shape[0] == 0:
         return Xt.T, 0
-    info = _tri_inverse_inplace(Xt, int(leaf), _address("cython_lapack", "dtrtri"), _address("cython_blas", "dtrmm"))
+    info = tri_inverse_inplace(Xt, int(leaf), _address("cython_lapack", "dtrtri"), _address("cython_blas", "dtrmm"))
     return Xt.T, int(info)
 
 

@@ -51,9 +51,9 @@ from scipy.spatial import cKDTree
 
 from .fit_base import D_MIN_M, design_matrix, link_distances
 from .kernels import link_design
-from .predict import (PREDICTORS, Prediction, _check_params, _exp_cov, _lift_points, _phi_cholesky,
-                      _small_sample_factor_cached, _tri_solve)
-from .spectral_reml import _spatial_blocks
+from .predict import (PREDICTORS, Prediction, check_params, exp_covariance, lift_points, phi_cholesky,
+                      small_sample_factor_cached, tri_solve)
+from .spectral_reml import spatial_block_indices
 from .types import ChannelError, ChannelParams, LinkSamples
 
 __all__ = [
@@ -84,7 +84,7 @@ LOCAL_PREDICTORS = PREDICTORS + ("prob_plsh_uk", "prob_plsh_ukt")
 
 def _phi_factor(q: np.ndarray, p: ChannelParams, name: str) -> np.ndarray:
     """Lower Cholesky factor of Φ = ξ² exp(-D/β) + ρ² I on a neighbourhood's positions q (Lemma 2)."""
-    return _phi_cholesky(q, p, name, what="Φ = Ω + ρ² I of a neighbourhood")
+    return phi_cholesky(q, p, name, what="Φ = Ω + ρ² I of a neighbourhood")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -114,7 +114,7 @@ class LocalPredictor:
         if not isinstance(samples, LinkSamples):
             raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
         name = samples.name or "link"
-        _check_params(params, name)
+        check_params(params, name)
         for nm, v in (("k", k), ("tile_points", tile_points)):
             if not (isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 1):
                 raise ValueError(f"{nm}: must be a positive integer, got {v!r}")
@@ -139,9 +139,9 @@ class LocalPredictor:
         """Σ_b H_bᵀ Φ_b⁻¹ H_b over spatial blocks of at most k samples: the block-diagonal
         approximation of H_Qᵀ Φ⁻¹ H_Q ("prob_plsh_uk"); exact when m <= k."""
         A = np.zeros((2, 2))
-        for idx in _spatial_blocks(self.q, self.k):
+        for idx in spatial_block_indices(self.q, self.k):
             L = _phi_factor(self.q[idx], self.params, self.name or "link")
-            Z = _tri_solve(L, np.asfortranarray(self.h[idx]))
+            Z = tri_solve(L, np.asfortranarray(self.h[idx]))
             A += Z.T @ Z
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
         if not det > 1e-12 * A[0, 0] * A[1, 1]:
@@ -160,7 +160,7 @@ class LocalPredictor:
         (1 - LOCAL_COVER) x that radius in the neighbourhood, whatever the sample density.
         Deterministic.  With k >= m every neighbourhood is all the samples.
         """
-        start = _spatial_blocks(pts, self.tile_points)
+        start = spatial_block_indices(pts, self.tile_points)
         if self.k >= self.m:
             return start, np.broadcast_to(np.arange(self.m), (len(start), self.m))
         done_t, done_n = [], []
@@ -201,7 +201,7 @@ class LocalPredictor:
                 )
             raise ValueError(f"predictor: expected one of {LOCAL_PREDICTORS}, got {predictor!r}")
         name = self.name or "link"
-        pts = _lift_points(points, z_m, self.q.shape[1], name)
+        pts = lift_points(points, z_m, self.q.shape[1], name)
         n = pts.shape[0]
         p = self.params
         chi2 = p.xi2_db + p.rho2_db
@@ -217,7 +217,7 @@ class LocalPredictor:
         uk = predictor in ("prob_plsh_uk", "prob_plsh_ukt")
         if uk:
             Ainv = np.linalg.inv(self.drift_gram)
-            scale = _small_sample_factor_cached(self.m) if predictor == "prob_plsh_ukt" else 1.0
+            scale = small_sample_factor_cached(self.m) if predictor == "prob_plsh_ukt" else 1.0
         if n == 0:
             return Prediction(mean, var, predictor)
         tiles, neigh = self.tiles(pts)
@@ -226,15 +226,15 @@ class LocalPredictor:
             L = _phi_factor(qn, p, name)
             hw = None
             if uk:
-                Z = _tri_solve(L, np.column_stack([self.resid_db[nb], self.h[nb]]))
+                Z = tri_solve(L, np.column_stack([self.resid_db[nb], self.h[nb]]))
                 hw = np.ascontiguousarray(Z[:, 1:])
-                w = _tri_solve(L, Z[:, 0], trans=1)
+                w = tri_solve(L, Z[:, 0], trans=1)
             else:
-                w = _tri_solve(L, _tri_solve(L, self.resid_db[nb]), trans=1)
-            Psi = _exp_cov(pts[t], qn, p)  # (c, k): rows are Ψ_N(q)ᵀ
+                w = tri_solve(L, tri_solve(L, self.resid_db[nb]), trans=1)
+            Psi = exp_covariance(pts[t], qn, p)  # (c, k): rows are Ψ_N(q)ᵀ
             mean[t] += Psi @ w
             if need_var:
-                V = _tri_solve(L, Psi.T)
+                V = tri_solve(L, Psi.T)
                 vb = np.maximum(chi2 - np.einsum("ij,ij->j", V, V), 0.0)
                 if uk:
                     r = hmat[t].T - hw.T @ V  # (2, c)

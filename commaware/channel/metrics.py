@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 
-__all__ = ['TAIL_Z', 'TAIL_NOMINAL', 'interval_metrics']
+__all__ = ['TAIL_Z', 'TAIL_NOMINAL', 'interval_metrics', 'FIT_FAILURES']
 
 
 #: tail threshold of interval_metrics' ``beyond_3p29`` (two-sided 99.9 % Gaussian quantile).
@@ -75,4 +75,4 @@ def interval_metrics(mean_db, var_db, truth_db, z: float = 1.96) -> dict:
     }
 
 
-_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError, RuntimeError)
+FIT_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError, RuntimeError)

@@ -47,6 +47,7 @@ __all__ = [
     "recovery_study",
     "decomposition_figure",
     "summarise_stage",
+    "load_links",
 ]
 
 
@@ -152,7 +153,7 @@ def ingest_real(dataset: str, dataset_dir, outputs: Mapping[str, tuple[str, str]
         write_campaign(campaigns[link_id], csv_path, meta_path)
 
 
-def _load_links(csv_path, meta_path) -> dict[str, LinkSamples]:
+def load_links(csv_path, meta_path) -> dict[str, LinkSamples]:
     from .table import read_campaign
 
     return read_campaign(csv_path, meta_path).links()
@@ -169,7 +170,7 @@ def fit_campaign(csv_path, meta_path, out_json, out_fig, campaign: str) -> None:
     from .diagnostics import SamplingDesign, fit_diagnostics
     from .fit import empirical_correlation, fit_fast, fit_lemma1, fit_ml, fit_path_loss
 
-    links = _load_links(csv_path, meta_path)
+    links = load_links(csv_path, meta_path)
     result: dict[str, Any] = {"campaign": campaign, "links": {}}
     diag_plots = []
     for link_id, samples in sorted(links.items()):
@@ -281,7 +282,7 @@ def predict_campaign(
     """
     from .local_predict import EXACT_MAX_M, LOCAL_K, make_predictor
 
-    links = _load_links(csv_path, meta_path)
+    links = load_links(csv_path, meta_path)
     fits = io.read_json(fit_json)["links"]
     arrays: dict[str, np.ndarray] = {}
     plots = []
@@ -371,7 +372,7 @@ def simulated_quality_step(truth_npz, csv_path, meta_path, fit_json, out_csv) ->
     from .fit import ChannelFit
 
     truth = io.read_npz(truth_npz)
-    (link_id, samples), = _load_links(csv_path, meta_path).items()
+    (link_id, samples), = load_links(csv_path, meta_path).items()
     fits_json = io.read_json(fit_json)["links"][link_id]
     fits = {
         m: ChannelFit(ChannelParams(**fits_json[m]["params"]), m, fits_json[m]["diagnostics"])
@@ -396,7 +397,7 @@ def real_quality_step(link_files: Mapping[str, tuple[str, str]], out_csv, datase
     """
     links = {}
     for link_id, (csv_path, meta_path) in sorted(link_files.items()):
-        (tx, samples), = _load_links(csv_path, meta_path).items()
+        (tx, samples), = load_links(csv_path, meta_path).items()
         links[link_id] = samples
     io.write_csv(out_csv, _comparison(links, dataset, quality))
 

@@ -65,6 +65,7 @@ __all__ = [
     "expected_inverse_cnr_from_db",
     "small_sample_factor",
     "fit_predict_fast",
+    "check_params", "exp_covariance", "lift_points", "phi_cholesky", "small_sample_factor_cached", "tri_solve", "tri_inverse",
 ]
 
 PREDICTORS = ("det_pl", "prob_pl", "det_plsh", "prob_plsh")
@@ -119,7 +120,7 @@ def small_sample_factor(m: int, level: float = 0.95) -> float:
     return float((special.stdtrit(dof, pr) / special.ndtri(pr)) ** 2)
 
 
-def _tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
+def tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
     """L⁻¹ B (trans=0) or L⁻ᵀ B (trans=1) for lower-triangular L: LAPACK dtrtrs called the way
     scipy.linalg.solve_triangular(check_finite=False) calls it (same result), without its
     per-call validation overhead."""
@@ -132,7 +133,7 @@ def _tri_solve(L: np.ndarray, B: np.ndarray, trans: int = 0) -> np.ndarray:
     return X
 
 
-def _tri_inverse(L: np.ndarray) -> tuple[np.ndarray, int]:
+def tri_inverse(L: np.ndarray) -> tuple[np.ndarray, int]:
     """(L⁻¹, info) for a lower-triangular L (strict upper triangle 0, as dpotrf's clean factor; info
     as LAPACK dtrtri: > 0 if L is singular): compiled 2 x 2 block recursion in one buffer
     (:func:`linalg_kernels.tri_inverse`), Fortran-ordered, strict upper triangle 0; the same values
@@ -149,11 +150,11 @@ def _conformal_z() -> float:
 
 
 @functools.lru_cache(maxsize=256)
-def _small_sample_factor_cached(m: int) -> float:
+def small_sample_factor_cached(m: int) -> float:
     return small_sample_factor(m)
 
 
-def _lift_points(points, z_m, d: int, name: str) -> np.ndarray:
+def lift_points(points, z_m, d: int, name: str) -> np.ndarray:
     """Points as a finite (n, d) array; 2-D points with 3-D samples are lifted to the plane z = z_m."""
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     if pts.ndim != 2:
@@ -174,7 +175,7 @@ def _lift_points(points, z_m, d: int, name: str) -> np.ndarray:
     return pts
 
 
-def _exp_cov(a: np.ndarray, b: np.ndarray, params: ChannelParams) -> np.ndarray:
+def exp_covariance(a: np.ndarray, b: np.ndarray, params: ChannelParams) -> np.ndarray:
     """ξ² exp(-||a_i - b_j|| / β), shape (len(a), len(b)), C order: Ω between two point sets (Ψ of
     Lemma 2); compiled (:func:`kernels.exp_cov`: distances and a vectorised exp fused, within a few
     ulp of cdist + np.exp, ~2x faster)."""
@@ -182,11 +183,11 @@ def _exp_cov(a: np.ndarray, b: np.ndarray, params: ChannelParams) -> np.ndarray:
                             float(params.beta_m), float(params.xi2_db))
 
 
-def _phi_cholesky(q: np.ndarray, params: ChannelParams, name: str, what: str = "Φ = Ω + ρ² I") -> np.ndarray:
+def phi_cholesky(q: np.ndarray, params: ChannelParams, name: str, what: str = "Φ = Ω + ρ² I") -> np.ndarray:
     """Lower Cholesky factor of Φ = ξ² exp(-D_Q/β) + ρ² I on the positions q (Lemma 2); ChannelError
     naming ``what`` of link ``name`` when Φ is not positive definite."""
     m = q.shape[0]
-    Phi = _exp_cov(q, q, params)
+    Phi = exp_covariance(q, q, params)
     Phi.flat[:: m + 1] += params.rho2_db
     L, info = lapack.dpotrf(Phi, lower=1, clean=1, overwrite_a=1)
     if info != 0:
@@ -210,7 +211,7 @@ class Prediction:
         return np.sqrt(self.var_db)
 
 
-def _check_params(params: ChannelParams, name: str) -> None:
+def check_params(params: ChannelParams, name: str) -> None:
     if not isinstance(params, ChannelParams):
         raise TypeError(f"params: expected ChannelParams, got {type(params).__name__}")
     for f in ("alpha_db", "n_pl", "xi2_db", "beta_m", "rho2_db"):
@@ -258,12 +259,12 @@ class ChannelPredictor:
         if not isinstance(samples, LinkSamples):
             raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
         name = samples.name or "link"
-        _check_params(params, name)
+        check_params(params, name)
         if samples.m < 1:
             raise ChannelError(f"{name}: no samples to condition on")
         if params.xi2_db == 0 and params.rho2_db == 0:
             raise ChannelError(f"{name}: xi2_db = rho2_db = 0, Φ = 0 is singular")
-        return cls._from_factor(samples, params, _phi_cholesky(samples.q, params, name))
+        return cls._from_factor(samples, params, phi_cholesky(samples.q, params, name))
 
     @classmethod
     def from_cholesky(cls, samples: LinkSamples, params: ChannelParams, chol: np.ndarray) -> "ChannelPredictor":
@@ -273,7 +274,7 @@ class ChannelPredictor:
         if not isinstance(samples, LinkSamples):
             raise TypeError(f"samples: expected LinkSamples, got {type(samples).__name__}")
         name = samples.name or "link"
-        _check_params(params, name)
+        check_params(params, name)
         L = np.asarray(chol, dtype=float)
         if L.shape != (samples.m, samples.m):
             raise ChannelError(f"chol: expected shape ({samples.m}, {samples.m}) for {name}, got {L.shape}")
@@ -296,11 +297,11 @@ class ChannelPredictor:
             rhs = np.column_stack([samples.y_db - H @ theta, H])
             # L⁻¹ [Y - Hθ, H]: compiled forward substitution for a Fortran-ordered factor (dpotrf's; a
             # user's chol from from_cholesky may be C-ordered: LAPACK)
-            Z = _linalg.lower_solve(L, rhs) if L.flags.f_contiguous else _tri_solve(L, rhs)
+            Z = _linalg.lower_solve(L, rhs) if L.flags.f_contiguous else tri_solve(L, rhs)
         # Φ⁻¹ (Y - Hθ) = L⁻ᵀ [L⁻¹ (Y - Hθ)] by LAPACK (a compiled back substitution in vector lanes
         # is ~15 µs faster at m = 300 but sums in another order: every prediction downstream would move
         # by round-off for < 1 % of a fold)
-        w = _tri_solve(L, Z[:, 0], trans=1)
+        w = tri_solve(L, Z[:, 0], trans=1)
         Hw = np.ascontiguousarray(Z[:, 1:])
         A = Hw.T @ Hw
         det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
@@ -311,7 +312,7 @@ class ChannelPredictor:
         Linv = None
         if samples.m <= CHOL_INV_MAX_M:
             Lf = L if L.flags.f_contiguous else np.asfortranarray(L)
-            Linv, info = _tri_inverse(Lf)
+            Linv, info = tri_inverse(Lf)
             if info != 0:
                 Linv = None
         for arr in (L, w, Hw, A, H) + tuple(a for a in (Ainv, Linv) if a is not None):
@@ -338,7 +339,7 @@ class ChannelPredictor:
         Linv = self.chol_inv
         if Linv is None:
             Lf = self.chol if self.chol.flags.f_contiguous else np.asfortranarray(self.chol)
-            Linv, info = _tri_inverse(Lf)  # L⁻¹ (m³/3 flops)
+            Linv, info = tri_inverse(Lf)  # L⁻¹ (m³/3 flops)
             if info != 0:
                 raise ChannelError(f"{name}: chol is singular (dtrtri info = {info})")
         # diag Φ⁻¹ (the column sums of squares of L⁻¹), Φ⁻¹ H = L⁻ᵀ (L⁻¹ H) (the columns of L⁻¹ against
@@ -357,13 +358,13 @@ class ChannelPredictor:
         score; the t factor of "prob_plsh_ukt" when m < CONFORMAL_MIN_M."""
         m = self.m
         if m < CONFORMAL_MIN_M:
-            return _small_sample_factor_cached(m)
+            return small_sample_factor_cached(m)
         k = math.ceil(CONFORMAL_LEVEL * (m + 1))
         q = float(np.partition(self.loo_scores, k - 1)[k - 1])
         return float((q / _conformal_z()) ** 2)
 
     def _points(self, points, z_m) -> np.ndarray:
-        return _lift_points(points, z_m, self.q.shape[1], self.name or "link")
+        return lift_points(points, z_m, self.q.shape[1], self.name or "link")
 
     def path_loss_db(self, points, z_m: float | None = None) -> np.ndarray:
         """H_q θ_PL at the points, dB (3.1)."""
@@ -406,7 +407,7 @@ class ChannelPredictor:
             if self.drift_gram is None:
                 raise ChannelError(f"{self.name or 'link'}: H_Q^T Φ^-1 H_Q is singular, no drift-uncertainty term")
             if predictor == "prob_plsh_ukt":
-                scale = _small_sample_factor_cached(self.m)
+                scale = small_sample_factor_cached(self.m)
             elif predictor == "prob_plsh_cq":
                 scale = self.conformal_factor
             else:
@@ -415,7 +416,7 @@ class ChannelPredictor:
             hq = hmat  # (n, 2)
         for a in range(0, n, chunk_size):
             b = min(n, a + chunk_size)
-            Psi = _exp_cov(pts[a:b], self.q, p)  # (c, m): rows are Ψ(q)^T
+            Psi = exp_covariance(pts[a:b], self.q, p)  # (c, m): rows are Ψ(q)^T
             mean[a:b] += Psi @ self.weights
             if need_var:
                 if self.chol_inv is not None:
@@ -423,7 +424,7 @@ class ChannelPredictor:
                     # was its last use): no copy of the (m, c) block
                     V = blas.dtrmm(1.0, self.chol_inv, Psi.T, lower=1, overwrite_b=1)
                 else:
-                    V = _tri_solve(self.chol, Psi.T)
+                    V = tri_solve(self.chol, Psi.T)
                 if uk and V.flags.f_contiguous:
                     # ||L⁻¹Ψ||², (L⁻¹H)ᵀ(L⁻¹Ψ) and the variance from them in one compiled pass over V
                     var[a:b] = _linalg.uk_variance(V.T, self.h_white, np.ascontiguousarray(hq[a:b]), Ainv, chi2, scale)
@@ -458,9 +459,9 @@ def fit_predict_fast(samples: LinkSamples, **fit_kwargs):
     :func:`commaware.channel.fit.fit_fast_factor`; falls back to :meth:`ChannelPredictor.from_samples`
     when the fit did not produce the factor (m above its exact_max_m).
     """
-    from .fast_fit import _fit_fast_core
+    from .fast_fit import fit_fast_core
 
-    fit, L, H, white = _fit_fast_core(samples, want_factor=True, **fit_kwargs)  # + H_Q and L⁻¹[Y - Hθ, H], reused
+    fit, L, H, white = fit_fast_core(samples, want_factor=True, **fit_kwargs)  # + H_Q and L⁻¹[Y - Hθ, H], reused
     if L is None:
         return fit, ChannelPredictor.from_samples(samples, fit.params)
     return fit, ChannelPredictor._from_factor(samples, fit.params, L, H, white)

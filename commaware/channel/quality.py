@@ -84,7 +84,7 @@ import pandas as pd
 
 from ..claims.ch2 import METHOD as _CLAIM_METHOD
 from .comparison import GSTOOLS_METHOD, is_refusal
-from .metrics import TAIL_NOMINAL, TAIL_Z, _FAILURES, interval_metrics  # noqa: F401 - re-exported
+from .metrics import TAIL_NOMINAL, TAIL_Z, FIT_FAILURES, interval_metrics  # noqa: F401 - re-exported
 from .quality_sim import (  # noqa: F401 - re-exported
     SIMULATED_CASES,
     run_simulated,
@@ -95,7 +95,7 @@ from .quality_summary import goal_check, summarise  # noqa: F401 - re-exported
 from .splits import (  # noqa: F401 - re-exported
     BLOCK_FACTOR,
     MIN_BLOCK_M,
-    _rng,
+    as_generator,
     blocked_kfold_splits,
     cv_block_size_m,
     random_holdout_splits,
@@ -307,7 +307,7 @@ def evaluate_methods(
                 try:
                     mean, var, fit_s, pred_s, max_eval = kriging_baseline.gstools_kriging_refit(train, test.q)
                     met = interval_metrics(mean, var, test.y_db, z)
-                except _FAILURES as exc:
+                except FIT_FAILURES as exc:
                     pending.append(("row", _row(**base, **_error(exc)), None))
                     continue
                 # one gstools call runs both parts: the call is the task, its two clocks the parts
@@ -330,7 +330,7 @@ def evaluate_methods(
                     fit, pred_obj = run_fit()
                     t = time.perf_counter() - t0
                     fitted[fitter] = (pred_obj, fit.params, runs.add((t,), lambda run_fit=run_fit: elapsed(run_fit)))
-                except _FAILURES as exc:
+                except FIT_FAILURES as exc:
                     fitted[fitter] = exc
             entry = fitted[fitter]
             if isinstance(entry, Exception):
@@ -343,7 +343,7 @@ def evaluate_methods(
                 p = fresh.predict(test.q, predictor)
                 t = time.perf_counter() - t1
                 met = interval_metrics(p.mean_db, p.var_db, test.y_db, z)
-            except _FAILURES as exc:
+            except FIT_FAILURES as exc:
                 pending.append(("failed_prediction", {**base, **_params_cols(params), **_error(exc)}, fit_task))
                 continue
             task = runs.add((t,), lambda pred_obj=pred_obj, q=test.q, predictor=predictor: elapsed(
@@ -382,7 +382,7 @@ def subsample_link(samples: LinkSamples, max_points: int | None, rng) -> LinkSam
         return samples
     if max_points < 10:
         raise ValueError(f"max_points must be >= 10, got {max_points}")
-    idx = np.sort(_rng(rng).choice(samples.m, size=max_points, replace=False))
+    idx = np.sort(as_generator(rng).choice(samples.m, size=max_points, replace=False))
     return samples.subset(idx)
 
 
@@ -451,7 +451,7 @@ def run_link_comparison(
     beta_source = "ml"
     try:
         beta = float(_fitter("ml")(cv_link).params.beta_m)
-    except _FAILURES:
+    except FIT_FAILURES:
         beta_source = "lemma1"
         beta = float(_fitter("lemma1")(cv_link).params.beta_m)
     block_m = cv_block_size_m(beta, cv_link.q, k, block_factor, min_block_m)

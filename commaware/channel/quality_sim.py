@@ -14,8 +14,8 @@ import pandas as pd
 
 from .types import ChannelParams, LinkSamples
 from .comparison import GSTOOLS_METHOD
-from .metrics import _FAILURES, interval_metrics
-from .splits import _rng
+from .metrics import FIT_FAILURES, interval_metrics
+from .splits import as_generator
 
 __all__ = ['simulated_quality', 'simulated_campaign_quality', 'SIMULATED_CASES', 'run_simulated']
 
@@ -127,7 +127,7 @@ def simulated_campaign_quality(
     from . import fit as _fit
     from .simulate import sample_field, simulate_channel
 
-    g = _rng(rng)
+    g = as_generator(rng)
     field = simulate_channel(params, grid, q_b, g, multipath=multipath, k_ric=k_ric)
     samples, idx = sample_field(field, fraction, g)
     fits: dict = {"true": params}
@@ -138,7 +138,7 @@ def simulated_campaign_quality(
         try:
             fits[name] = fn(samples)
             fit_s[name] = time.perf_counter() - t0
-        except _FAILURES as exc:
+        except FIT_FAILURES as exc:
             errors.append(f"{name}: {type(exc).__name__}: {exc}")
     df = simulated_quality(field, samples, idx, fits, gstools=gstools)
     mask = df["fitter"].isin(list(fit_s))

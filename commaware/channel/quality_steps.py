@@ -33,7 +33,7 @@ from .types import LinkSamples
 log = logging.getLogger(__name__)
 
 __all__ = ["real_link_quality_step", "table_quality_step", "concat_quality_step", "stress_quality_step", "link_kwargs",
-           "table_link_kwargs", "TABLE_MAX_POINTS", "scaling_step", "scaling_figure_step"]
+           "table_link_kwargs", "TABLE_MAX_POINTS", "scaling_step", "scaling_figure_step", "scaling_kwargs"]
 
 #: default of ``channel.quality.table_max_points``: a user campaign's link is checked on at most this many
 #: samples, for the random hold-outs and for the blocked CV (so every fold trains on fewer)
@@ -98,10 +98,10 @@ def real_link_quality_step(csv_path, meta_path, out_csv, dataset: str, link: str
     (:class:`.background_load.BackgroundLoad`; 0: none).  The load changes the timing columns only.
     """
     from .background_load import BackgroundLoad
-    from .pipeline import _load_links
+    from .pipeline import load_links
     from .quality import run_link_comparison
 
-    links = _load_links(csv_path, meta_path)
+    links = load_links(csv_path, meta_path)
     if len(links) != 1:
         raise ValueError(f"{csv_path}: a real link's table must hold exactly one transmitter, found {len(links)}")
     (samples,) = links.values()
@@ -147,10 +147,10 @@ def table_quality_step(csv_path, meta_path, out_csv, campaign: str, quality: Map
     quality : mapping
         The ``channel.quality`` config.
     """
-    from .pipeline import _load_links
+    from .pipeline import load_links
     from .quality import run_link_comparison
 
-    links = _load_links(csv_path, meta_path)
+    links = load_links(csv_path, meta_path)
     if not links:
         raise ValueError(f"{csv_path}: campaign {campaign!r} has no link to validate")
     kw = table_link_kwargs(quality)
@@ -199,7 +199,7 @@ def stress_quality_step(out_csv, name: str, seed: int, stress: Mapping[str, Any]
               f"{time.perf_counter() - t0:.1f} s")
 
 
-def _scaling_kwargs(scaling: Mapping[str, Any]) -> dict[str, Any]:
+def scaling_kwargs(scaling: Mapping[str, Any]) -> dict[str, Any]:
     """``channel.scaling`` with ``timing_runs`` (the rule workflow/rules/channel.smk adds from channel.quality)."""
     return dict(n_test=int(scaling["n_test"]), m_min=int(scaling["m_min"]), per_decade=int(scaling["per_decade"]),
                 gstools_max_m=scaling.get("gstools_max_m"), timing_runs=_timing_runs(scaling),
@@ -212,26 +212,26 @@ def scaling_step(link_files: Mapping[str, tuple[str, str]] | None, out_accuracy,
     ties: the first name), or, when ``link_files`` is None, on the stress campaign "many" (seed
     ``scaling.seed``) resized to ``scaling.sim_samples`` samples; ``scaling["timing_runs"]``: the runs of the
     timing rule (:mod:`.timing`; the workflow passes ``channel.quality.timing_runs``). Accuracy goes to ``out_accuracy`` (deterministic), wall times to ``out_times``."""
-    from .pipeline import _load_links
+    from .pipeline import load_links
     from .scaling import scaling_study
 
     if link_files is None:
-        from .stress import _SIZES, stress_campaigns
+        from .stress import STRESS_SIZES, stress_campaigns
 
         n = int(scaling.get("sim_samples", 3000))
-        samples = stress_campaigns(seed=int(scaling["seed"]), names=("many",), scale=n / _SIZES["many"])["many"].samples
+        samples = stress_campaigns(seed=int(scaling["seed"]), names=("many",), scale=n / STRESS_SIZES["many"])["many"].samples
     else:
         if not link_files:
             raise ValueError(f"{source}: no links to time")
         links = {}
         for link, (csv_path, meta_path) in sorted(link_files.items()):
-            (s,) = _load_links(csv_path, meta_path).values()
+            (s,) = load_links(csv_path, meta_path).values()
             links[link] = s
         name = max(sorted(links), key=lambda k: links[k].m)
         samples = links[name]
         samples = LinkSamples(samples.q, samples.y_db, samples.q_b, name=name)
     log.info("%s: timing on %s (m = %d)", source, samples.name, samples.m)
-    acc, times = scaling_study(samples, source, progress=log.info, **_scaling_kwargs(scaling))
+    acc, times = scaling_study(samples, source, progress=log.info, **scaling_kwargs(scaling))
     io.write_csv(out_accuracy, acc)
     io.write_csv(out_times, times)
 

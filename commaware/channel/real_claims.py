@@ -36,7 +36,7 @@ import pandas as pd
 from ..claims import decide, evaluate, evaluate_bar, not_computed
 from ..claims import ch2 as c2
 from ..claims.ch2 import LOADED_CLAIM_IDS, METHOD, REAL_CLAIM_IDS, STRESS_CLAIM_IDS
-from .comparison import FOLD_KEYS, GSTOOLS_METHOD, _ok, paired_folds, paired_summary
+from .comparison import FOLD_KEYS, GSTOOLS_METHOD, ok_rows, paired_folds, paired_summary
 
 __all__ = ["analyse", "real_data_claims", "stress_claims", "loaded_claims", "load_slowdown", "REAL_CLAIM_IDS",
            "STRESS_CLAIM_IDS", "LOADED_CLAIM_IDS", "COVERAGE_BAND", "N_BOOT"]
@@ -312,9 +312,9 @@ def _coverage(cid: str, df: pd.DataFrame, choices, notes, details) -> dict[str, 
     method = choices["method"]
     keys = _group_keys(df)
     d = df[df["method"] == method]
-    n_ok, n_total = int(_ok(d).sum()), int(len(d))
+    n_ok, n_total = int(ok_rows(d).sum()), int(len(d))
     per = {}
-    for key, g in d[_ok(d)].groupby(keys, sort=True):
+    for key, g in d[ok_rows(d)].groupby(keys, sort=True):
         key = key if isinstance(key, tuple) else (key,)
         per["/".join(map(str, key))] = (float(g["coverage95"].mean()),
                                         float(g["msse"].mean()) if "msse" in g else float("nan"),

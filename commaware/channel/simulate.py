@@ -48,6 +48,7 @@ __all__ = [
     "rician_db_moments",
     "rician_k_for_variance",
     "path_loss_db",
+    "embedding_sqrt_eigs",
 ]
 
 MULTIPATH_MODELS = ("rician", "lognormal", "none")
@@ -251,7 +252,7 @@ def _multipath(n: int, multipath: str, params: ChannelParams, k_ric, rng) -> tup
 
 
 @functools.lru_cache(maxsize=32)
-def _embedding_sqrt_eigs(nx: int, ny: int, dx: float, dy: float, beta_m: float) -> tuple[np.ndarray, int, float]:
+def embedding_sqrt_eigs(nx: int, ny: int, dx: float, dy: float, beta_m: float) -> tuple[np.ndarray, int, float]:
     """sqrt(eigenvalues / M) of the circulant embedding of exp(-d/beta) (unit variance).
 
     The (ny, nx) grid is embedded in a (My, Mx) torus, M >= 2(n - 1); the base of the block
@@ -301,7 +302,7 @@ def shadowing_on_grid(grid: Grid, xi2_db: float, beta_m: float, rng: np.random.G
     on the same grid cost one FFT each.
 
     Negative eigenvalues (the embedding is not guaranteed non-negative definite in 2-D): the
-    torus is enlarged step by step up to 16x (``_embedding_sqrt_eigs``), which suffices unless
+    torus is enlarged step by step up to 16x (``embedding_sqrt_eigs``), which suffices unless
     beta is several times the grid extent.  If even 16x is not enough, grids of at most
     MAX_DENSE_POINTS cells are drawn exactly with a Cholesky factor of the grid covariance
     (they are small); larger grids keep the embedding with the negative eigenvalues set to 0
@@ -315,7 +316,7 @@ def shadowing_on_grid(grid: Grid, xi2_db: float, beta_m: float, rng: np.random.G
     if xi2_db == 0.0:
         return np.zeros((ny, nx))
     dx, dy = grid.step_m
-    s, _, rel = _embedding_sqrt_eigs(nx, ny, float(dx), float(dy), float(beta_m))
+    s, _, rel = embedding_sqrt_eigs(nx, ny, float(dx), float(dy), float(beta_m))
     if rel < -EIG_TOL:
         if nx * ny <= MAX_DENSE_POINTS:
             L = _dense_grid_factor(nx, ny, float(dx), float(dy), float(beta_m))

@@ -2,10 +2,10 @@
 restricted likelihood of tau = rho²/xi² at a fixed beta, obj(tau) = (m - 2) log S + log|V| +
 log|H^T V^-1 H|, V = R_beta + tau I, with theta_PL and xi² profiled out (the model (2.1)).
 
-* :class:`_SpectralReml` — one spectral factorisation of R_beta (eigendecomposition, or the
+* :class:`SpectralReml` — one spectral factorisation of R_beta (eigendecomposition, or the
   Householder tridiagonalisation R = Q T Q^T with the tridiagonal LDL^T of T + tau I) makes every
   tau O(m);
-* :class:`_BlockReml` — composite REML over spatial blocks (:func:`_spatial_blocks`, recursive
+* :class:`BlockReml` — composite REML over spatial blocks (:func:`spatial_block_indices`, recursive
   median bisection): V approximated by its block diagonal, theta and xi² shared.
 """
 
@@ -16,9 +16,9 @@ from scipy.linalg import lapack
 
 from . import kernels as _kernels
 from .types import ChannelError
-from .fit_base import _exp_corr, _pairwise_distances
+from .fit_base import exp_corr, pairwise_distances
 
-__all__ = ['FAST_EIGH_MAX_M']
+__all__ = ['FAST_EIGH_MAX_M', "block_partition", "BlockReml", "SpectralReml", "spatial_block_indices", "spatial_block_indices_reference", "tridiagonal_grams"]
 
 
 def _householder_apply_t(c: np.ndarray, tau: np.ndarray, X: np.ndarray) -> np.ndarray:
@@ -37,7 +37,7 @@ def _householder_apply_t(c: np.ndarray, tau: np.ndarray, X: np.ndarray) -> np.nd
     return out
 
 
-class _SpectralReml:
+class SpectralReml:
     """Exact REML profile over tau = rho²/xi² at fixed beta, O(m) per tau.
 
     R_beta = Q T Q^T with T tridiagonal (Householder tridiagonalisation, LAPACK dsytrd — about a
@@ -48,8 +48,8 @@ class _SpectralReml:
     vectorised over the tau grid when T is diagonal).  The GLS drift, S = e^T V^-1 e and
     log|H^T V^-1 H| follow from the 3 x 3 Gram G = Z^T (T + tau I)^-1 Z:
     A = G[1:, 1:], theta = A^-1 G[1:, 0], S = G[0, 0] - G[0, 1:] theta.
-    A grid of taus (and, in :class:`_BlockReml`, every block) is evaluated by one stacked
-    dpttrf/dpttrs call (:func:`_tridiagonal_grams`), identical to one factorisation per tau.
+    A grid of taus (and, in :class:`BlockReml`, every block) is evaluated by one stacked
+    dpttrf/dpttrs call (:func:`tridiagonal_grams`), identical to one factorisation per tau.
     """
 
     def __init__(self, R, y, H, eig: bool, overwrite: bool = False, idx=None, compiled: bool = True):
@@ -128,7 +128,7 @@ class _SpectralReml:
             DT = self.d[None, :] + taus[:, None]  # (n, m)
             G = ((1.0 / DT) @ self.ZZ).reshape(-1, 3, 3)
             return G, np.sum(np.log(DT), axis=1)
-        return _tridiagonal_grams([self], taus, self.__dict__.setdefault("_stack_cache", {}))[0]
+        return tridiagonal_grams([self], taus, self.__dict__.setdefault("_stack_cache", {}))[0]
 
     def _gram_loop(self, taus: np.ndarray):
         """One LDL^T (dpttrf/dpttrs) per tau; NaN/inf where T + tau I is not PD."""
@@ -145,14 +145,14 @@ class _SpectralReml:
         return G, logdet
 
 
-def _tridiagonal_grams(parts, taus: np.ndarray, cache: dict | None = None):
+def tridiagonal_grams(parts, taus: np.ndarray, cache: dict | None = None):
     """(G (n, 3, 3), log|T + tau I| (n,)) of every tridiagonal part at every tau, in one LAPACK call.
 
     The n_parts x n tridiagonal systems T_p + tau_k I are stacked into one block-diagonal
     tridiagonal matrix (zero off-diagonal between consecutive systems) and factorised by a single
     dpttrf / solved by a single dpttrs: a zero coupling leaves the LDL^T recurrences of every
     system unchanged (e/d = 0 and d - 0·0 = d exactly), so this is the per-tau loop
-    (:meth:`_SpectralReml._gram_loop`) without its Python overhead.  If any system is not PD
+    (:meth:`SpectralReml._gram_loop`) without its Python overhead.  If any system is not PD
     (dpttrf stops there) the per-tau loop is used instead, which marks the failing taus.
     ``cache`` (a dict owned by the caller) keeps the stacked off-diagonals and right-hand sides
     per grid size n (they do not depend on tau).
@@ -189,11 +189,11 @@ def _tridiagonal_grams(parts, taus: np.ndarray, cache: dict | None = None):
     return out
 
 
-class _BlockReml(_SpectralReml):
+class BlockReml(SpectralReml):
     """Composite REML over spatial blocks (independent-block approximation of V).
 
     The samples are split into blocks of at most ``max_block`` samples by recursive median
-    bisection along the longer horizontal side (:func:`_spatial_blocks`); each block gets its own
+    bisection along the longer horizontal side (:func:`spatial_block_indices`); each block gets its own
     eigendecomposition (O(m_b³), so the cost is linear in m), and V is approximated by its
     block diagonal: log|V| and Z^T V^-1 Z are sums over the blocks, with the drift theta and
     xi² shared (GLS / REML on the summed Gram).  Exact when there is a single block.
@@ -201,8 +201,8 @@ class _BlockReml(_SpectralReml):
 
     def __init__(self, q, y, H, beta, max_block, R_full=None, partition=None):
         self.m, self.p = H.shape
-        # ``partition``: (perm, offsets) of _block_partition(q, max_block), when the caller has them
-        perm, off = partition if partition is not None else _block_partition(q, max_block)
+        # ``partition``: (perm, offsets) of block_partition(q, max_block), when the caller has them
+        perm, off = partition if partition is not None else block_partition(q, max_block)
         self.blocks = [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
         self.parts = []
         self._stacked = None
@@ -212,7 +212,7 @@ class _BlockReml(_SpectralReml):
             Ru = R_full if R_full.flags.c_contiguous else np.ascontiguousarray(R_full)
             D, E, Z = _kernels.tridiagonalize_blocks(Ru, perm, off, np.column_stack([y, H]))
             self._stacked = (D, E, Z)
-            self.parts = [_SpectralReml._from_tridiagonal(D[a:b], E[a:b - 1], Z[a:b], self.p)
+            self.parts = [SpectralReml._from_tridiagonal(D[a:b], E[a:b - 1], Z[a:b], self.p)
                           for a, b in zip(off[:-1].tolist(), off[1:].tolist())]
             return
         for idx in self.blocks:
@@ -220,10 +220,10 @@ class _BlockReml(_SpectralReml):
             if R_full is not None:
                 # the block R_full[np.ix_(idx, idx)] of the full correlation matrix (computed once by
                 # the caller), read from its upper triangle (idx is sorted; all that fit_fast fills)
-                self.parts.append(_SpectralReml(R_full, y[idx], H[idx], eig=eig, idx=idx))
+                self.parts.append(SpectralReml(R_full, y[idx], H[idx], eig=eig, idx=idx))
             else:  # R is a scratch copy here: the spectral step may overwrite it
-                R = _exp_corr(_pairwise_distances(q[idx]), beta)
-                self.parts.append(_SpectralReml(R, y[idx], H[idx], eig=eig, overwrite=True))
+                R = exp_corr(pairwise_distances(q[idx]), beta)
+                self.parts.append(SpectralReml(R, y[idx], H[idx], eig=eig, overwrite=True))
 
     def stacked(self):
         """(D, E, Z) of every block stacked (zero coupling between blocks): the block-composite
@@ -238,7 +238,7 @@ class _BlockReml(_SpectralReml):
     def gram(self, log_taus):
         taus = np.exp(np.asarray(log_taus, dtype=float))
         tri = [pt for pt in self.parts if pt.e is not None]
-        res = dict(zip(map(id, tri), _tridiagonal_grams(tri, taus, self.__dict__.setdefault("_stack_cache", {})))) if tri else {}
+        res = dict(zip(map(id, tri), tridiagonal_grams(tri, taus, self.__dict__.setdefault("_stack_cache", {})))) if tri else {}
         G = logdet = None
         for part in self.parts:
             g, l = res[id(part)] if part.e is not None else part.gram(log_taus)
@@ -250,21 +250,21 @@ class _BlockReml(_SpectralReml):
         return G, logdet
 
 
-def _spatial_blocks(q: np.ndarray, max_block: int) -> list[np.ndarray]:
+def spatial_block_indices(q: np.ndarray, max_block: int) -> list[np.ndarray]:
     """Index blocks of at most max_block samples: recursive median bisection of the horizontal
     plane (split the block along its longer side at the median; deterministic), each block sorted.
-    Compiled (:func:`kernels.spatial_blocks`); :func:`_spatial_blocks_reference` is the same in numpy."""
-    perm, off = _block_partition(q, max_block)
+    Compiled (:func:`kernels.spatial_blocks`); :func:`spatial_block_indices_reference` is the same in numpy."""
+    perm, off = block_partition(q, max_block)
     return [perm[off[b]:off[b + 1]] for b in range(off.size - 1)]
 
 
-def _block_partition(q: np.ndarray, max_block: int) -> tuple[np.ndarray, np.ndarray]:
-    """The blocks of :func:`_spatial_blocks` as (perm, offsets): block b is perm[offsets[b]:offsets[b + 1]]."""
+def block_partition(q: np.ndarray, max_block: int) -> tuple[np.ndarray, np.ndarray]:
+    """The blocks of :func:`spatial_block_indices` as (perm, offsets): block b is perm[offsets[b]:offsets[b + 1]]."""
     return _kernels.spatial_blocks(np.ascontiguousarray(q[:, : min(2, q.shape[1])], dtype=float), int(max_block))
 
 
-def _spatial_blocks_reference(q: np.ndarray, max_block: int) -> list[np.ndarray]:
-    """:func:`_spatial_blocks` in numpy (the reference the tests compare the kernel with)."""
+def spatial_block_indices_reference(q: np.ndarray, max_block: int) -> list[np.ndarray]:
+    """:func:`spatial_block_indices` in numpy (the reference the tests compare the kernel with)."""
     xy = q[:, : min(2, q.shape[1])]
     out, stack = [], [np.arange(q.shape[0])]
     while stack:

@@ -10,7 +10,7 @@ import numpy as np
 
 from .types import ChannelError
 
-__all__ = ['BLOCK_FACTOR', 'MIN_BLOCK_M', 'blocked_kfold_splits', 'random_holdout_splits', 'cv_block_size_m']
+__all__ = ['BLOCK_FACTOR', 'MIN_BLOCK_M', 'blocked_kfold_splits', 'random_holdout_splits', 'cv_block_size_m', 'as_generator']
 
 #: default blocked-CV block side in decorrelation distances
 BLOCK_FACTOR = 3.0
@@ -19,7 +19,7 @@ BLOCK_FACTOR = 3.0
 MIN_BLOCK_M = 1.0
 
 
-def _rng(rng) -> np.random.Generator:
+def as_generator(rng) -> np.random.Generator:
     if isinstance(rng, np.random.Generator):
         return rng
     return np.random.default_rng(rng)
@@ -56,7 +56,7 @@ def blocked_kfold_splits(q, block_m: float, k: int, rng) -> list[tuple[np.ndarra
             f"block_m = {block_m:g} m gives only {n_blocks} occupied blocks, fewer than k = {k} folds"
         )
     sizes = np.bincount(block_of, minlength=n_blocks)
-    order = _rng(rng).permutation(n_blocks)
+    order = as_generator(rng).permutation(n_blocks)
     fold_of_block = np.empty(n_blocks, dtype=np.int64)
     load = np.zeros(k, dtype=np.int64)
     for b in order:
@@ -83,7 +83,7 @@ def random_holdout_splits(m: int, train_fraction: float, n_repeats: int, rng) ->
     n_train = int(round(train_fraction * m))
     if not (1 <= n_train <= m - 1):
         raise ValueError(f"train_fraction = {train_fraction} of m = {m} gives {n_train} training samples")
-    g = _rng(rng)
+    g = as_generator(rng)
     out = []
     for _ in range(n_repeats):
         perm = g.permutation(m)

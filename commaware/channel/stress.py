@@ -26,7 +26,7 @@ import numpy as np
 from .simulate import simulate_at_points
 from .types import ChannelParams, LinkSamples
 
-__all__ = ["StressCampaign", "stress_campaigns", "stress_draws", "STRESS_NAMES"]
+__all__ = ["StressCampaign", "stress_campaigns", "stress_draws", "STRESS_NAMES", "STRESS_SIZES"]
 
 #: indoor parameters (Fig. 3.8 fit of 3.3.3)
 _INDOOR = dict(alpha_db=35.21, n_pl=2.32, xi2_db=11.68, beta_m=1.20, rho2_db=9.99)
@@ -90,7 +90,7 @@ def _layout(name: str, rng, m: int):
 
 
 #: samples per campaign (the held-out set has min(m, N_TEST) more points of the same layout)
-_SIZES = {"robot_log": 800, "clustered": 400, "corridor": 600, "outdoor_sparse": 150, "strong_shadowing": 300,
+STRESS_SIZES = {"robot_log": 800, "clustered": 400, "corridor": 600, "outdoor_sparse": 150, "strong_shadowing": 300,
           "weak_shadowing": 300, "few": 20, "many": 3000}
 N_TEST = 400
 
@@ -102,9 +102,9 @@ def _check_scale(scale: float) -> None:
 
 def _size(name: str, scale: float) -> int:
     """The sample count of campaign ``name`` at ``scale`` (at least 10)."""
-    if name not in _SIZES:
+    if name not in STRESS_SIZES:
         raise ValueError(f"names: unknown stress campaign {name!r}, expected one of {STRESS_NAMES}")
-    return max(10, int(round(_SIZES[name] * scale)))
+    return max(10, int(round(STRESS_SIZES[name] * scale)))
 
 
 def stress_draws(name: str, seeds: int, *, scale: float = 1.0, max_cv_points: int | None = None,

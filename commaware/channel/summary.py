@@ -23,7 +23,7 @@ from .quality import REFINED_METHOD
 
 log = logging.getLogger(__name__)
 
-__all__ = ["summarise_stage"]
+__all__ = ["summarise_stage", "user_campaign_quality", "checked_size", "fit_flag_table", "loaded_table", "scaling_table"]
 
 
 
@@ -84,7 +84,7 @@ def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None
     io.save_figure(fig, path)
 
 
-def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence[str]):
+def user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence[str]):
     """The quality check of every user campaign (issue 14, point 5): the report table (declared method and
     gstools per campaign and scheme) and one measured sentence per campaign for the section's intro."""
     from .comparison import paired_summary
@@ -104,7 +104,7 @@ def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence
                  f"{r.coverage_method:.3f} (gstools {r.coverage_gstools:.3f}) over {int(r.n_paired)} of "
                  f"{int(r.n_folds)} folds" for s, r in zip(g.scheme, g.itertuples())]
         note += (f" User campaign {name}, how far to trust its map ({REFINED_METHOD}): " + "; ".join(parts) + ". "
-                 + _checked_size(rows[rows["dataset"] == name]))
+                 + checked_size(rows[rows["dataset"] == name]))
     tab = _paired_table(paired.rename(columns={"dataset": "campaign"}),
                         "User campaigns (channel.tables), quality check before planning on their maps: the "
                         f"declared method {REFINED_METHOD} and gstools on the same blocked-CV and random hold-out "
@@ -112,7 +112,7 @@ def _user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence
     return tab, note
 
 
-def _checked_size(rows: pd.DataFrame) -> str:
+def checked_size(rows: pd.DataFrame) -> str:
     """The size one user campaign was checked at, from its rows (`quality_steps.table_quality_step`): the sizes
     in force and the bound, then per link each scheme's subset out of the link's samples and the largest
     training set."""
@@ -131,7 +131,7 @@ def _checked_size(rows: pd.DataFrame) -> str:
     return head + ": " + "; ".join(parts) + "."
 
 
-def _scaling_table(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], gstools_max_m: int | None):
+def scaling_table(accuracy_csvs: Sequence[str], time_csvs: Sequence[str], gstools_max_m: int | None):
     """Per source, m and method: RMSE and 95 % coverage on the fixed test set, and the minimum wall time."""
     acc = pd.concat([pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in accuracy_csvs], ignore_index=True)
     keys = ["source", "m", "method"]
@@ -166,7 +166,7 @@ def _paired_table(paired: pd.DataFrame, title: str):
         cols, paired[cols].round(4).values.tolist())
 
 
-def _loaded_table(loaded: pd.DataFrame, quiet: pd.DataFrame, load_check: Mapping[str, Any]):
+def loaded_table(loaded: pd.DataFrame, quiet: pd.DataFrame, load_check: Mapping[str, Any]):
     """The busy-machine rerun: per dataset x scheme, each method's slowdown against the quiet rows (paired
     by fold) and the declared method's paired speed ratio on the loaded rows."""
     from .comparison import GSTOOLS_METHOD, paired_summary
@@ -220,7 +220,7 @@ def _calibration_note(summary: pd.DataFrame | None, method: str) -> str:
     return "".join(parts)
 
 
-def _fit_flag_table(fits: Mapping[str, str]):
+def fit_flag_table(fits: Mapping[str, str]):
     """The fit checks of every campaign, link and fit (:mod:`.diagnostics`): one row per flag, one row saying
     "no flags" for a fit without any ("not checked" for an artifact without checks)."""
     from .diagnostics import (N_PL_MAX, N_PL_MIN, N_PL_SE_MAX, RHO2_MAX_DB2, RHO2_MIN_DB2, XI2_MAX_DB2, XI2_MIN_DB2,
@@ -439,22 +439,22 @@ def summarise_stage(
     tables = [table("Fitted channel parameters per campaign and link: Lemma 1, the likelihood (REML) fit and "
                     "the fast refined fit",
                     ["campaign", "link", "method", "m", "α (dB)", "n_PL", "ξ² (dB²)", "β (m)", "ρ² (dB²)"],
-                    fit_rows), _fit_flag_table(fits)]
+                    fit_rows), fit_flag_table(fits)]
     if len(simq):
         tables.append(table("Simulated campaigns: prediction quality against the true field "
                             "(all unsampled grid points)", ["campaign", *[c for c in simq.columns if c != "campaign"]],
                             simq.round(4).values.tolist()))
     if paired_table is not None:
         tables.append(paired_table)
-    user_table, user_note = _user_campaign_quality(table_quality or {}, user_campaigns)
+    user_table, user_note = user_campaign_quality(table_quality or {}, user_campaigns)
     if user_table is not None:
         tables.append(user_table)
     if real_table is not None:
         tables.append(real_table)
     if scaling:
-        tables.append(_scaling_table(scaling, scaling_times, gstools_max_m))
+        tables.append(scaling_table(scaling, scaling_times, gstools_max_m))
     if loaded_folds is not None and len(loaded_folds) and folds is not None:
-        tables.append(_loaded_table(loaded_folds, folds, load_check or {}))
+        tables.append(loaded_table(loaded_folds, folds, load_check or {}))
     if stress_paired is not None:
         tables.append(_paired_table(
             stress_paired.drop(columns="dataset"),

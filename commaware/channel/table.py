@@ -74,8 +74,8 @@ from .campaign_meta import (  # noqa: F401 - re-exported: the metadata half of t
     SCHEMA_DIR,
     CampaignError,
     CampaignMeta,
-    _decode,
-    _fail,
+    decode_text,
+    campaign_error,
     meta_schema,
     meta_to_dict,
     read_meta,
@@ -100,6 +100,7 @@ __all__ = [
     "NUMERIC_COLUMNS",
     "MIN_DISTANCE_M",
     "DUPLICATE_MODES",
+    "canonical_csv_text",
 ]
 
 REQUIRED_COLUMNS = ("x_m", "y_m", "rssi_dbm")
@@ -243,17 +244,17 @@ def _read_csv_strings(path: str | os.PathLike) -> tuple[pd.DataFrame, np.ndarray
     try:
         raw = Path(path).read_bytes()
     except FileNotFoundError:
-        raise _fail(source, "table file not found") from None
+        raise campaign_error(source, "table file not found") from None
     except IsADirectoryError:
-        raise _fail(source, "is a directory, not a CSV file") from None
+        raise campaign_error(source, "is a directory, not a CSV file") from None
     except OSError as exc:
-        raise _fail(source, f"cannot read table file ({exc.strerror})") from None
+        raise campaign_error(source, f"cannot read table file ({exc.strerror})") from None
     fast = _read_csv_fast(raw)
     if fast is not None:
         return fast
-    text = _decode(raw, source)
+    text = decode_text(raw, source)
     if not text.strip():
-        raise _fail(source, "empty file (expected a header line 'x_m,y_m,rssi_dbm,...' and data rows)")
+        raise campaign_error(source, "empty file (expected a header line 'x_m,y_m,rssi_dbm,...' and data rows)")
     reader = csv.reader(io.StringIO(text, newline=""), strict=True)
     header: list[str] | None = None
     records: list[list[str]] = []
@@ -267,23 +268,23 @@ def _read_csv_strings(path: str | os.PathLike) -> tuple[pd.DataFrame, np.ndarray
                 header_line = reader.line_num
                 continue
             if len(rec) != len(header):
-                raise _fail(source, f"expected {len(header)} fields as in the header, found {len(rec)}",
+                raise campaign_error(source, f"expected {len(header)} fields as in the header, found {len(rec)}",
                             row=reader.line_num)
             records.append(rec)
             lines.append(reader.line_num)
     except csv.Error as exc:
-        raise _fail(source, f"malformed CSV ({exc})", row=reader.line_num) from None
+        raise campaign_error(source, f"malformed CSV ({exc})", row=reader.line_num) from None
     assert header is not None
     seen: dict[str, int] = {}
     for i, h in enumerate(header):
         if not h:
-            raise _fail(source, f"header field {i + 1} is empty", row=header_line)
+            raise campaign_error(source, f"header field {i + 1} is empty", row=header_line)
         if h in seen:
-            raise _fail(source, f"duplicate header name (fields {seen[h] + 1} and {i + 1})",
+            raise campaign_error(source, f"duplicate header name (fields {seen[h] + 1} and {i + 1})",
                         row=header_line, column=h)
         seen[h] = i
     if not records:
-        raise _fail(source, "the file has a header but no data rows", row=header_line)
+        raise campaign_error(source, "the file has a header but no data rows", row=header_line)
     cols = list(zip(*records))
     frame = pd.DataFrame({h: pd.Series(c, dtype=object) for h, c in zip(header, cols)})
     return frame, np.asarray(lines, dtype=np.int64)
@@ -308,10 +309,10 @@ def _numeric(series: pd.Series, col: str, rows: np.ndarray, source: str) -> np.n
             more = int(bad.sum()) - 1
             if more:
                 what += f" (and {more} more bad value{'s' if more > 1 else ''} in this column)"
-            raise _fail(source, what, row=int(rows[i]), column=col)
+            raise campaign_error(source, what, row=int(rows[i]), column=col)
         return values
     if pd.api.types.is_bool_dtype(series.dtype) or not pd.api.types.is_numeric_dtype(series.dtype):
-        raise _fail(source, f"values must be numbers, got dtype {series.dtype}", column=col)
+        raise campaign_error(source, f"values must be numbers, got dtype {series.dtype}", column=col)
     values = series.to_numpy(dtype=float, na_value=np.nan)
     bad = ~np.isfinite(values)
     if bad.any():
@@ -320,7 +321,7 @@ def _numeric(series: pd.Series, col: str, rows: np.ndarray, source: str) -> np.n
         more = int(bad.sum()) - 1
         if more:
             what += f" (and {more} more bad value{'s' if more > 1 else ''} in this column)"
-        raise _fail(source, f"{what} is not allowed", row=int(rows[i]), column=col)
+        raise campaign_error(source, f"{what} is not allowed", row=int(rows[i]), column=col)
     return values
 
 
@@ -350,21 +351,21 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
     names = [str(c).strip() for c in frame.columns]
     dup = pd.Index(names)[pd.Index(names).duplicated()]
     if len(dup):
-        raise _fail(source, "duplicate column name", row=1, column=dup[0])
+        raise campaign_error(source, "duplicate column name", row=1, column=dup[0])
     frame = frame.set_axis(names, axis=1)
     for col in REQUIRED_COLUMNS:
         if col not in frame.columns:
-            raise _fail(source, f"required column is missing (found: {', '.join(names) or 'none'}; "
+            raise campaign_error(source, f"required column is missing (found: {', '.join(names) or 'none'}; "
                         f"required: {', '.join(REQUIRED_COLUMNS)})", row=1, column=col)
     if n == 0:
-        raise _fail(source, "the table has no data rows")
+        raise campaign_error(source, "the table has no data rows")
     dim = 3 if "z_m" in frame.columns else 2
     if dim != meta.dim:
         tx0 = next(iter(meta.tx))
         if dim == 3:
-            raise _fail(source, f"the table is 3-D but the metadata's transmitter positions are 2-D "
+            raise campaign_error(source, f"the table is 3-D but the metadata's transmitter positions are 2-D "
                         f"(tx '{tx0}': {list(meta.tx[tx0])}); give [x, y, z] in the metadata", column="z_m")
-        raise _fail(source, f"required column is missing: the metadata's transmitter positions are 3-D "
+        raise campaign_error(source, f"required column is missing: the metadata's transmitter positions are 3-D "
                     f"(tx '{tx0}': {list(meta.tx[tx0])}) but the table has no z_m", row=1, column="z_m")
     pos_cols = ["x_m", "y_m", "z_m"][:dim]
     has_t = "t_s" in frame.columns
@@ -381,17 +382,17 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
         missing = uniq_ids[codes] == ""
         if missing.any():
             i = int(np.flatnonzero(missing)[0])
-            raise _fail(source, "missing tx_id", row=int(rows[i]), column="tx_id")
+            raise campaign_error(source, "missing tx_id", row=int(rows[i]), column="tx_id")
         uniq_index = pd.Index(known).get_indexer(uniq_ids)
         tx_index = uniq_index[codes]
         unknown = tx_index < 0
         if unknown.any():
             i = int(np.flatnonzero(unknown)[0])
-            raise _fail(source, f"tx_id '{uniq_ids[codes[i]]}' is not in the metadata (known: {', '.join(known)})",
+            raise campaign_error(source, f"tx_id '{uniq_ids[codes[i]]}' is not in the metadata (known: {', '.join(known)})",
                         row=int(rows[i]), column="tx_id")
     else:
         if len(known) != 1:
-            raise _fail(source, f"required column is missing: the metadata lists {len(known)} transmitters "
+            raise campaign_error(source, f"required column is missing: the metadata lists {len(known)} transmitters "
                         f"({', '.join(known)}), so every row must say which (tx_id)", row=1, column="tx_id")
         tx_index = np.zeros(n, dtype=np.intp)
     tx_ids = np.asarray(known, dtype=object)[tx_index]
@@ -403,12 +404,12 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
         dist = np.linalg.norm(pos - tx_pos[tx_index], axis=1)
     if not np.isfinite(dist).all():  # guard: finite coordinates whose distance overflows float64
         i = int(np.flatnonzero(~np.isfinite(dist))[0])
-        raise _fail(source, f"position {pos[i].tolist()} is too far from transmitter '{tx_ids[i]}' "
+        raise campaign_error(source, f"position {pos[i].tolist()} is too far from transmitter '{tx_ids[i]}' "
                     "(the distance overflows float64)", row=int(rows[i]), column=",".join(pos_cols))
     close = dist < MIN_DISTANCE_M
     if close.any():
         i = int(np.flatnonzero(close)[0])
-        raise _fail(source, f"position {pos[i].tolist()} is {dist[i]:.3g} m from transmitter '{tx_ids[i]}' "
+        raise campaign_error(source, f"position {pos[i].tolist()} is {dist[i]:.3g} m from transmitter '{tx_ids[i]}' "
                     f"at {tx_pos[tx_index[i]].tolist()}; samples must be at least {MIN_DISTANCE_M} m away "
                     "(path loss 10 n log10(d) is undefined at d = 0)", row=int(rows[i]), column=",".join(pos_cols))
 
@@ -420,13 +421,13 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
         cnr_ok = np.isfinite(rssi - meta.tx_power_dbm - meta.noise_dbm)
     if not cnr_ok.all():
         i = int(np.flatnonzero(~cnr_ok)[0])
-        raise _fail(source, f"rssi_dbm {rssi[i]!r} minus tx_power_dbm and noise_dbm overflows (CNR not finite)",
+        raise campaign_error(source, f"rssi_dbm {rssi[i]!r} minus tx_power_dbm and noise_dbm overflows (CNR not finite)",
                     row=int(rows[i]), column="rssi_dbm")
     censored = np.zeros(n, dtype=bool) if meta.censor_floor_dbm is None else rssi <= meta.censor_floor_dbm
     cens_tx = _tx_index_counts(known, tx_index, censored)
     keep = ~censored
     if not keep.any():
-        raise _fail(source, f"no usable reading: all {n} rows are censored (rssi_dbm <= "
+        raise campaign_error(source, f"no usable reading: all {n} rows are censored (rssi_dbm <= "
                     f"{meta.censor_floor_dbm} dBm, the metadata's censor_floor_dbm)", column="rssi_dbm")
 
     table = pd.DataFrame({c: data[c][keep] for c in pos_cols + ["rssi_dbm"]})
@@ -444,7 +445,7 @@ def validate_frame(frame: pd.DataFrame, meta: CampaignMeta, source: str = "<fram
         if meta.duplicates == "refuse":
             i = int(np.flatnonzero(dup_mask)[0])
             first = table.index[(table[key] == table.loc[table.index[i], key]).all(axis=1)][0]
-            raise _fail(source, f"same tx_id and position as row {int(kept_rows[first])} "
+            raise campaign_error(source, f"same tx_id and position as row {int(kept_rows[first])} "
                         "(the metadata says duplicates: refuse; use 'average' to merge them)",
                         row=int(kept_rows[i]), column=",".join(pos_cols))
         if meta.duplicates == "average":
@@ -509,7 +510,7 @@ def read_campaign(csv_path: str | os.PathLike, meta_path: str | os.PathLike | Ca
 _CSV_SPECIAL = (",", '"', "\n", "\r")
 
 
-def _canonical_csv_text(frame: pd.DataFrame) -> str:
+def canonical_csv_text(frame: pd.DataFrame) -> str:
     """``frame.to_csv(index=False, lineterminator="\\n")``, built column by column (about 5x
     faster) when every column is finite float64 (written as repr(float), as to_csv writes it) or
     holds non-empty strings that need no CSV quoting; otherwise by pandas itself."""
@@ -547,7 +548,7 @@ def write_campaign(campaign: Campaign, csv_path: str | os.PathLike, meta_path: s
     if not isinstance(campaign, Campaign):
         raise TypeError(f"campaign must be a Campaign, got {type(campaign).__name__}")
     cols = [c for c in campaign.frame.columns if c != "cnr_db"]
-    text = _canonical_csv_text(campaign.frame[cols])
+    text = canonical_csv_text(campaign.frame[cols])
     meta_text = yaml.safe_dump(meta_to_dict(campaign.meta), sort_keys=True, allow_unicode=True,
                                default_flow_style=None, width=100)
     with atomic_path(csv_path) as tmp:

@@ -5,7 +5,7 @@ squares to gamma(l) = rho² + xi² (1 - exp(-l/beta)) — linear in (rho², xi²
 fit is a closed-form 2x2 WLS per beta on a log grid of betas.
 
 fit_fast runs the pair, bin and fit steps compiled (:func:`kernels.variogram_passes`; one fit is
-:func:`_fit_variogram` with ``compiled=True``); the numpy functions here are their reference implementations
+:func:`fit_variogram` with ``compiled=True``); the numpy functions here are their reference implementations
 (tests/test_kernels.py checks that both agree).
 """
 
@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 
-__all__ = ['FAST_PAIRS_PER_BIN', 'FAST_MIN_BINS', 'FAST_MAX_BINS', 'FAST_BETA_GRID', 'FAST_VARIO_WEIGHTS']
+__all__ = ['FAST_PAIRS_PER_BIN', 'FAST_MIN_BINS', 'FAST_MAX_BINS', 'FAST_BETA_GRID', 'FAST_VARIO_WEIGHTS', 'pair_lags_numpy', 'bin_pairs_numpy', 'binned_semivariogram', 'variogram_wls_sse', 'variogram_wls', 'fit_variogram']
 
 #: fit_fast: variogram bins: about this many pairs per bin, between FAST_MIN_BINS and FAST_MAX_BINS.
 FAST_PAIRS_PER_BIN = 30
@@ -34,7 +34,7 @@ FAST_BETA_GRID = 40
 FAST_VARIO_WEIGHTS = ("cressie", "counts")
 
 
-#: _pair_lags: up to this many samples the pairs come from cached upper-triangle indices (numpy
+#: pair_lags_numpy: up to this many samples the pairs come from cached upper-triangle indices (numpy
 #: only; scipy's pdist costs ~0.05 ms of argument handling per call, most of the whole pair
 #: computation at small m; measured break-even ~50 samples); above, from pdist.  Same pairs, same
 #: order, same values.
@@ -49,7 +49,7 @@ def _triu_pairs(m: int) -> tuple[np.ndarray, np.ndarray]:
     return i, j
 
 
-def _pair_lags(q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def pair_lags_numpy(q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Every unordered pair i < j: distance d_ij and semivariance (r_i - r_j)² / 2 (condensed
     order of scipy's pdist; O(m²) memory m(m-1)/2, no Python loop)."""
     m = q.shape[0]
@@ -67,7 +67,7 @@ def _pair_lags(q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return pdist(q), 0.5 * pdist(r[:, None], "sqeuclidean")
 
 
-def _bin_pairs(d: np.ndarray, g: np.ndarray, max_lag: float, n_bins: int | None):
+def bin_pairs_numpy(d: np.ndarray, g: np.ndarray, max_lag: float, n_bins: int | None):
     """Bin the pairs: bin k = {k w <= d < (k+1) w}, k < n_bins, w = max_lag / n_bins (so only
     d < max_lag is used); returns (lags = mean pair distance, gamma = mean semivariance, counts)
     of the non-empty bins.
@@ -85,19 +85,19 @@ def _bin_pairs(d: np.ndarray, g: np.ndarray, max_lag: float, n_bins: int | None)
     return sd[ok] / ct[ok], sg[ok] / ct[ok], ct[ok]
 
 
-def _semivariogram(q: np.ndarray, r: np.ndarray, max_lag: float, n_bins: int | None):
+def binned_semivariogram(q: np.ndarray, r: np.ndarray, max_lag: float, n_bins: int | None):
     """Binned Matheron semivariogram of the residuals r over unordered pairs i < j, exactly.
 
     gamma_k = sum_{pairs in bin k} (r_i - r_j)² / (2 n_k), bin k = {k w <= d_ij < (k+1) w},
-    k < n_bins (d_ij < max_lag), lag l_k = mean pair distance of the bin (:func:`_pair_lags`,
-    :func:`_bin_pairs`).  Returns (lags, gamma, counts) of the non-empty bins.
+    k < n_bins (d_ij < max_lag), lag l_k = mean pair distance of the bin (:func:`pair_lags_numpy`,
+    :func:`bin_pairs_numpy`).  Returns (lags, gamma, counts) of the non-empty bins.
     """
-    d, g = _pair_lags(q, r)
-    return _bin_pairs(d, g, max_lag, n_bins)
+    d, g = pair_lags_numpy(q, r)
+    return bin_pairs_numpy(d, g, max_lag, n_bins)
 
 
-def _variogram_wls_sse(lags, gamma, w, betas):
-    """SSE of :func:`_variogram_wls` at every beta, plus what :func:`_variogram_wls_ab` needs to
+def variogram_wls_sse(lags, gamma, w, betas):
+    """SSE of :func:`variogram_wls` at every beta, plus what :func:`_variogram_wls_ab` needs to
     recover (a, b) at one index.
 
     For every beta: min over a, b >= 0 of sum_k w_k (gamma_k - a - b (1 - exp(-l_k/beta)))².
@@ -114,7 +114,7 @@ def _variogram_wls_sse(lags, gamma, w, betas):
 
 
 def _variogram_wls_sse_raw(lags, gamma, w, betas):
-    """:func:`_variogram_wls_sse` without its np.errstate (the caller holds one)."""
+    """:func:`variogram_wls_sse` without its np.errstate (the caller holds one)."""
     F = 1.0 - np.exp(lags[None, :] * (-1.0 / betas[:, None]))  # (n_beta, n_bins)
     wg = w * gamma
     sw, swg, swgg = float(w.sum()), float(wg.sum()), float(wg @ gamma)
@@ -137,7 +137,7 @@ def _variogram_wls_sse_raw(lags, gamma, w, betas):
 
 
 def _variogram_wls_ab(aux, j: int) -> tuple[float, float]:
-    """(a, b) = (rho², xi²) of :func:`_variogram_wls` at grid index j only (the optimum branch:
+    """(a, b) = (rho², xi²) of :func:`variogram_wls` at grid index j only (the optimum branch:
     interior, a = 0 edge or b = 0 edge), without building the whole vectors."""
     a, b, interior, edge_a0, b_a0, a_b0 = aux
     if interior[j]:
@@ -147,7 +147,7 @@ def _variogram_wls_ab(aux, j: int) -> tuple[float, float]:
     return float(a_b0), 0.0
 
 
-def _variogram_wls(lags, gamma, w, betas):
+def variogram_wls(lags, gamma, w, betas):
     """For every beta: min over a, b >= 0 of sum_k w_k (gamma_k - a - b (1 - exp(-l_k/beta)))².
 
     The exponential-plus-nugget semivariogram gamma(l) = rho² + xi² (1 - exp(-l/beta)) is
@@ -157,13 +157,13 @@ def _variogram_wls(lags, gamma, w, betas):
     better of a = 0, b = max(<wFg>/<wFF>, 0) (pure exponential) and b = 0, a = <wg>/<w>
     (pure nugget).  Returns (sse, a, b), each (n_beta,).
     """
-    sse, (a, b, interior, edge_a0, b_a0, a_b0) = _variogram_wls_sse(lags, gamma, w, betas)
+    sse, (a, b, interior, edge_a0, b_a0, a_b0) = variogram_wls_sse(lags, gamma, w, betas)
     a = np.where(interior, a, np.where(edge_a0, 0.0, a_b0))
     b = np.where(interior, b, np.where(edge_a0, b_a0, 0.0))
     return sse, a, b
 
 
-def _fit_variogram(lags, gamma, counts, lo, hi, weights, compiled: bool = False):
+def fit_variogram(lags, gamma, counts, lo, hi, weights, compiled: bool = False):
     """Weighted LS fit of the exponential-plus-nugget variogram: grid search over log beta.
 
     Returns (beta, rho2, xi2, sse).  ``weights``: "counts" (w_k = n_k) or "cressie"
