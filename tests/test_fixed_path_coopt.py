@@ -252,17 +252,17 @@ def test_kkt_certificate_small_and_labelled_optimal(case):
 
 
 def test_kkt_residual_detects_wrong_multiplier_and_infeasible_point():
-    from commaware.fixed_path.kkt import _kkt_primal, kkt_residual
+    from commaware.fixed_path.kkt import kkt_primal, kkt_residual
 
     p = make(seed=1)
     s = solve_coopt_kkt(p)
     # recover the multipliers of the returned point from a transmitting sub-trajectory
     i = int(np.argmax(s.rate))
     lam = float(np.log(2) * 2 ** s.rate[i] * p.einv_w[i] / p.k)  # λ = ln2 2^R_i E_i/K where R_i > 0 (4.3)
-    rate, tm, st, nu, g = _kkt_primal(p, lam)
+    rate, tm, st, nu, g = kkt_primal(p, lam)
     good = kkt_residual(p, s, lam, nu, g)
     assert good["max"] <= 1e-6
-    rate2, tm2, st2, nu2, g2 = _kkt_primal(p, 2.0 * lam)
+    rate2, tm2, st2, nu2, g2 = kkt_primal(p, 2.0 * lam)
     assert kkt_residual(p, s, 2.0 * lam, nu2, g2)["duality_gap"] > 1e-3  # a wrong λ: a certified gap
     bad = solution_from_times(p, s.rate * 1.01, s.t_mo_s, s.t_st_s)  # sends 1 % too many bits
     assert kkt_residual(p, bad, lam, nu, g)["bits"] == pytest.approx(0.01, rel=1e-6)
@@ -271,8 +271,8 @@ def test_kkt_residual_detects_wrong_multiplier_and_infeasible_point():
 def test_kkt_solver_labels_an_unconverged_result_inaccurate(monkeypatch):
     import commaware.fixed_path.kkt as kkt
 
-    real = kkt._bisect
-    monkeypatch.setattr(kkt, "_bisect", lambda f, lo, hi, n_iter=200: real(f, lo, hi, 3))  # stop bisection early
+    real = kkt.bisect_increasing
+    monkeypatch.setattr(kkt, "bisect_increasing", lambda f, lo, hi, n_iter=200: real(f, lo, hi, 3))  # stop bisection early
     s = kkt.solve_coopt_kkt(make(seed=1))
     assert s.status.startswith("inaccurate (KKT residual") and s.kkt_residual > kkt.KKT_TOL
     assert not s.optimal

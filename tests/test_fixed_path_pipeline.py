@@ -274,7 +274,7 @@ def test_lemma16_check_compares_the_solver_with_the_closed_form(monkeypatch):
 
     e = np.array([2.0, 1.0, 1.5, 2.5, 1.8, 2.2])
     p = FixedPathProblem(np.full(6, 10.0), e, 300.0, 50.0, MotionParams(**MOTION))
-    ok = pl._lemma16_check(p, 0.0)
+    ok = pl.lemma16_check(p, 0.0)
     assert ok["applies"] and ok["status"] == "optimal" and ok["matches"]
     assert ok["t_best_closed_form_s"] == pytest.approx(50.0 - 50.0 / 6.0)
 
@@ -283,7 +283,7 @@ def test_lemma16_check_compares_the_solver_with_the_closed_form(monkeypatch):
         return {**h, "t_best_s": h["t_best_s"] - 1.0}
 
     monkeypatch.setattr(pl, "heavy_load_solution", wrong)
-    assert not pl._lemma16_check(p, 0.0)["matches"]
+    assert not pl.lemma16_check(p, 0.0)["matches"]
 
 
 # ------------------------------------------------------ amended claims: both verdicts from the same draws

@@ -103,14 +103,14 @@ def sweep_draw(out_json: str, *, draw: int, calibration: Mapping[str, Any], path
     from ``[calibration.seed, draw, 1]`` (the same for every station distance).
     """
     from ..channel.simulate import path_loss_db
-    from .pipeline import _motion, build_setup
+    from .pipeline import motion_params, build_setup
 
     seed = int(calibration["seed"])
     dists = [float(h) for h in calibration["station_distance_m"]]
     cnrs = [float(c) for c in calibration["cnr_closest_db"]]
     if not dists or not cnrs:
         raise ValueError("fixed_path.calibration: station_distance_m and cnr_closest_db must not be empty")
-    mp = _motion(motion)
+    mp = motion_params(motion)
     n_pl = float(channel["n_pl"])
     base = build_setup(path, channel, noise_dbm, sample_fraction, predictor, fit)
     sim0 = simulate_path_channel(base, np.random.default_rng([seed, int(draw)]))

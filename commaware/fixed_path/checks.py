@@ -8,11 +8,11 @@ import numpy as np
 
 from .coopt import FixedPathProblem, FixedPathSolution
 
-__all__ = ["check_theorem2", "check_corollary1", "check_corollary2"]
+__all__ = ["check_theorem2", "check_corollary1", "check_corollary2", "strict_pairs"]
 
 
 # ---------------------------------------------------------------------- property checks
-def _strict_pairs(e: np.ndarray, rel_gap: float):
+def strict_pairs(e: np.ndarray, rel_gap: float):
     """Index pairs (i, j) with E_i < E_j by more than ``rel_gap`` (relative)."""
     i, j = np.nonzero(e[:, None] * (1.0 + rel_gap) < e[None, :])
     return i, j
@@ -37,7 +37,7 @@ def check_theorem2(
     e = problem.einv_w
     v = sol.speed_mps
     r = sol.rate
-    i, j = _strict_pairs(e, rel_gap)
+    i, j = strict_pairs(e, rel_gap)
     v_tol = rtol * max(float(np.max(v)), 1.0)
     r_tol = rtol * max(float(np.max(r)), 1.0)
     dv = v[i] - v[j]  # should be <= 0
@@ -91,7 +91,7 @@ def check_corollary2(
     m = problem.motion
     em = (m.kappa1 * problem.d_m / sol.t_mo_s + m.kappa4 * sol.t_mo_s / problem.d_m)
     ec = sol.e_comm_j / problem.d_m
-    i, j = _strict_pairs(e, rel_gap)
+    i, j = strict_pairs(e, rel_gap)
     tm = rtol * max(float(em.max()), 1.0)
     tc = rtol * max(float(ec.max()), 1.0)
     ok_m = bool(np.all(em[i] <= em[j] + tm))

@@ -50,6 +50,7 @@ __all__ = [
     "check_corollary1",
     "check_corollary2",
     "LN2",
+    "build_42", "finish_42", "solve_cvxpy",
 ]
 
 LN2 = math.log(2.0)
@@ -258,12 +259,12 @@ def _status(prob: cp.Problem, error: str | None = None) -> str:
     return "optimal" if prob.status == cp.OPTIMAL else str(prob.status)
 
 
-def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
+def build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
     """cvxpy form of (4.2) (and of (4.12) when prefix constraints A b <= c are given).
 
     Variables are scaled for the solver: times in units of t_s = T_tot/N, bits in units of
     b_s = (Q_tot/B)/N, energies in units of :func:`_scale`. The returned handles (b, T, t_mo, t_s, b_s) are scaled;
-    :func:`_finish_42` undoes the scaling.
+    :func:`finish_42` undoes the scaling.
     """
     n = problem.n
     s = _scale(problem)
@@ -301,7 +302,7 @@ def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
 CLARABEL_OPTS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 
 
-def _solve(prob: cp.Problem, solver: str, tol: float | None = None, verbose: bool = False
+def solve_cvxpy(prob: cp.Problem, solver: str, tol: float | None = None, verbose: bool = False
            ) -> tuple[float, str | None]:
     """Solve; a solver failure is returned as an error string (reported in the status).
 
@@ -320,7 +321,7 @@ def _solve(prob: cp.Problem, solver: str, tol: float | None = None, verbose: boo
     return time.perf_counter() - t0, error
 
 
-def _finish_42(problem, prob, handles, elapsed, error, method) -> FixedPathSolution:
+def finish_42(problem, prob, handles, elapsed, error, method) -> FixedPathSolution:
     b, T, t_mo, ts, bs = handles
     status = _status(prob, error)
     if error is not None or b.value is None:
@@ -345,9 +346,9 @@ def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: flo
     :data:`CLARABEL_OPTS`; very large heavy-load instances may need 1e-8, or use
     :func:`solve_coopt_kkt`). ``verbose``: the solver's log on the console (default: silent).
     """
-    prob, handles = _build_42(problem)
-    elapsed, error = _solve(prob, solver, tol, verbose)
-    return _finish_42(problem, prob, handles, elapsed, error, "co-optimization (4.2)")
+    prob, handles = build_42(problem)
+    elapsed, error = solve_cvxpy(prob, solver, tol, verbose)
+    return finish_42(problem, prob, handles, elapsed, error, "co-optimization (4.2)")
 
 
 def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: float | None = None,
@@ -379,7 +380,7 @@ def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", 
         cp.sum(b) == problem.q_bits_per_hz,
     ]
     prob = cp.Problem(cp.Minimize(obj), cons)
-    elapsed, error = _solve(prob, solver, tol, verbose)
+    elapsed, error = solve_cvxpy(prob, solver, tol, verbose)
     status = _status(prob, error)
     if error is not None or b.value is None:
         nan = np.full(n, np.nan)

@@ -16,11 +16,11 @@ import numpy as np
 
 from .coopt import LN2, FixedPathProblem, FixedPathSolution, solution_from_times
 
-__all__ = ["KKT_TOL", "kkt_residual", "solve_coopt_kkt"]
+__all__ = ["KKT_TOL", "kkt_residual", "solve_coopt_kkt", "kkt_primal", "bisect_increasing"]
 
 
 # ------------------------------------------------------------- (4.2) through its KKT (4.3)
-def _bisect(f, lo: float, hi: float, n_iter: int = 200) -> float:
+def bisect_increasing(f, lo: float, hi: float, n_iter: int = 200) -> float:
     """Root of an increasing function f on [lo, hi] (f(lo) <= 0 <= f(hi)) by bisection."""
     for _ in range(n_iter):
         mid = 0.5 * (lo + hi)
@@ -33,7 +33,7 @@ def _bisect(f, lo: float, hi: float, n_iter: int = 200) -> float:
     return 0.5 * (lo + hi)
 
 
-def _kkt_primal(problem: FixedPathProblem, lam: float):
+def kkt_primal(problem: FixedPathProblem, lam: float):
     """Primal point minimising the Lagrangian of (4.2) for multiplier λ (rate constraint), with
     ν (time budget) chosen so that the time budget holds (stop only at k_best, Theorem 2)."""
     e = problem.einv_w
@@ -64,7 +64,7 @@ def _kkt_primal(problem: FixedPathProblem, lam: float):
         hi = max(1.0, nu0)
         while t_mo(nu0 + hi).sum() > problem.t_tot_s * (1 + 1e-13) and hi < 1e300:
             hi *= 2.0
-        dnu = _bisect(lambda x: problem.t_tot_s - t_mo(nu0 + x).sum(), 0.0, hi)
+        dnu = bisect_increasing(lambda x: problem.t_tot_s - t_mo(nu0 + x).sum(), 0.0, hi)
         nu = nu0 + dnu
         tm = t_mo(nu)
         tm *= min(1.0, problem.t_tot_s / tm.sum())  # remove the bisection residue
@@ -130,7 +130,7 @@ def solve_coopt_kkt(problem: FixedPathProblem) -> FixedPathSolution:
     lam_lo = float(e.min()) * LN2 / problem.k  # below this nothing is sent
 
     def bits(lam: float) -> float:
-        r, tm, st, _, _ = _kkt_primal(problem, lam)
+        r, tm, st, _, _ = kkt_primal(problem, lam)
         return float(np.sum(r * (tm + st)))
 
     hi = lam_lo * 2.0
@@ -138,9 +138,9 @@ def solve_coopt_kkt(problem: FixedPathProblem) -> FixedPathSolution:
         hi *= 2.0
         if hi > 1e300:
             raise ValueError("solve_coopt_kkt: could not bracket the rate multiplier λ")
-    lg = _bisect(lambda x: bits(math.exp(x)) - problem.q_bits_per_hz, math.log(lam_lo), math.log(hi), 300)
+    lg = bisect_increasing(lambda x: bits(math.exp(x)) - problem.q_bits_per_hz, math.log(lam_lo), math.log(hi), 300)
     lam = math.exp(lg)
-    rate, tm, st, nu, g = _kkt_primal(problem, lam)
+    rate, tm, st, nu, g = kkt_primal(problem, lam)
     T = tm + st
     sent = float(np.sum(rate * T))
     if sent > 0:

@@ -39,7 +39,7 @@ from .calibration import calibrated_setting, headline_metrics, plane_figure
 from .scenario import PathSetup, online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 from .sensing import SensingProblem, check_theorem3, solve_online_sensing
 
-__all__ = ["build_setup", "solve_draw", "aggregate_claims", "make_figures", "write_report_section", "dp_check"]
+__all__ = ["build_setup", "solve_draw", "aggregate_claims", "make_figures", "write_report_section", "dp_check", "motion_params", "lemma16_check"]
 
 log = logging.getLogger(__name__)
 
@@ -78,7 +78,7 @@ def build_setup(path: Mapping[str, Any], channel: Mapping[str, Any], noise_dbm: 
     )
 
 
-def _motion(motion: Mapping[str, Any]) -> MotionParams:
+def motion_params(motion: Mapping[str, Any]) -> MotionParams:
     return MotionParams(
         kappa1=float(motion["kappa1"]), kappa2=float(motion["kappa2"]),
         kappa4=float(motion["kappa4"]), v_max=float(motion["v_max"]),
@@ -94,7 +94,7 @@ def _sol_dict(sol) -> dict[str, Any]:
     }  # solve times go to the log, not the artifact (byte-identical reruns)
 
 
-def _lemma16_check(prob: FixedPathProblem, offset_db: float) -> dict[str, Any]:
+def lemma16_check(prob: FixedPathProblem, offset_db: float) -> dict[str, Any]:
     """Lemma 16's closed form against the conic optimum of one heavy-load instance."""
     heavy = heavy_load_solution(prob)
     sol = solve_coopt(prob)
@@ -150,7 +150,7 @@ def solve_draw(
     """
     path, channel = calibrated_setting(calibration_json, path, channel)
     setup = build_setup(path, channel, noise_dbm, sample_fraction, predictor, fit)
-    mp = _motion(motion)
+    mp = motion_params(motion)
     rng = np.random.default_rng([int(seed), int(draw)])
     sim = simulate_path_channel(setup, rng)
     ch = predict_segments(setup, sim, rng)
@@ -217,7 +217,7 @@ def solve_draw(
     # Lemma 16: the conic optimum of the heavy case vs the closed form, at every intercept offset
     hcase = cases["heavy"]
     out["lemma16"] = [
-        _lemma16_check(FixedPathProblem(setup.d_m, ch.einv_w * 10.0 ** (-float(off) / 10.0), float(hcase["q_bits_per_hz"]),
+        lemma16_check(FixedPathProblem(setup.d_m, ch.einv_w * 10.0 ** (-float(off) / 10.0), float(hcase["q_bits_per_hz"]),
                                         float(hcase["t_tot_s"]), mp, p_b_th), float(off))
         for off in sorted({0.0, *[float(o) for o in alpha_offsets_db]})
     ]

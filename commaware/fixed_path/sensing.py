@@ -17,11 +17,11 @@ import numpy as np
 from .coopt import (
     FixedPathProblem,
     FixedPathSolution,
-    _build_42,
-    _finish_42,
-    _solve,
+    build_42,
+    finish_42,
+    solve_cvxpy,
 )
-from .checks import _strict_pairs
+from .checks import strict_pairs
 
 __all__ = ["SensingProblem", "solve_online_sensing", "local_areas", "check_theorem3"]
 
@@ -95,9 +95,9 @@ def solve_online_sensing(problem: SensingProblem, *, solver: str = "CLARABEL", t
                          verbose: bool = False) -> FixedPathSolution:
     """Solve (4.12) (exponential-cone program); status, ``tol`` and ``verbose`` as for :func:`solve_coopt`."""
     A, c = problem.prefix_constraints()
-    prob, handles = _build_42(problem.base, A if A.size else None, c)
-    elapsed, error = _solve(prob, solver, tol, verbose)
-    return _finish_42(problem.base, prob, handles, elapsed, error, "online sensing (4.12)")
+    prob, handles = build_42(problem.base, A if A.size else None, c)
+    elapsed, error = solve_cvxpy(prob, solver, tol, verbose)
+    return finish_42(problem.base, prob, handles, elapsed, error, "online sensing (4.12)")
 
 
 def local_areas(n: int, poi_index) -> list[np.ndarray]:
@@ -123,7 +123,7 @@ def check_theorem3(
     n_pairs = 0
     for area in local_areas(base.n, problem.poi_index):
         ea = e[area]
-        i, j = _strict_pairs(ea, rel_gap)
+        i, j = strict_pairs(ea, rel_gap)
         n_pairs += int(i.size)
         if i.size:
             dv = sol.speed_mps[area][i] - sol.speed_mps[area][j]
