@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from commaware.site_visit.fast import _Flat, _held_karp, solve_site_visit, stop_groups, stop_level_tables
+from commaware.site_visit.fast import FlatRoutes, held_karp, solve_site_visit, stop_groups, stop_level_tables
 from commaware.site_visit.order_lp import solve_order_lp
-from commaware.site_visit.prefix_bound import PrefixBound, _coarsen, _min_stair
+from commaware.site_visit.prefix_bound import PrefixBound, coarsen, min_stair
 from commaware.site_visit.problem import trajectory
 from test_site_visit_milp import instance
 
@@ -31,7 +31,7 @@ def _all_lps(p):
 
 def _rest_lengths(p):
     m, n = p.m, p.m - 1
-    return _held_karp(np.broadcast_to(p.length_matrix(), (n, m, m)), np.zeros(m))
+    return held_karp(np.broadcast_to(p.length_matrix(), (n, m, m)), np.zeros(m))
 
 
 # (seed, POIs, Q_i/B, alpha_dB, T): low demand, high demand, near the time limit (Q close to R_max T)
@@ -81,7 +81,7 @@ def test_prefix_bound_proves_infeasible_completions():
 def test_stop_level_tables_are_below_every_completion(seed, n_poi, qb, alpha, t):
     p = instance(seed, n_poi, qb, alpha, t=t)
     lps = _all_lps(p)
-    flat = _Flat(p)
+    flat = FlatRoutes(p)
     rng = np.random.default_rng(seed)
     for levels in (1, 2, 4):
         groups = stop_groups(p, levels, flat)
@@ -147,8 +147,8 @@ def test_staircases_min_and_coarsening_stay_below():
         t = np.r_[0.0, np.cumsum(rng.uniform(0.5, 3.0, 20))]
         ts.append(t)
         ws.append(np.sort(rng.uniform(0.1, 5.0, t.size))[::-1])
-    t, w = _min_stair(ts, ws)
-    tc, wc = _coarsen(t, w, 5)
+    t, w = min_stair(ts, ws)
+    tc, wc = coarsen(t, w, 5)
     assert tc.size <= 5 and tc[0] == 0.0
     grid = np.linspace(0.0, t[-1] + 5.0, 2000)
     at = lambda tt, ww: ww[np.searchsorted(tt, grid, side="right") - 1]  # noqa: E731

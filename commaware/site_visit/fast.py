@@ -49,7 +49,7 @@ from .prefix_bound import PrefixBound
 from .problem import SiteVisitProblem, Trajectory, trajectory
 
 __all__ = ["SiteVisitSolution", "solve_site_visit", "lagrangian_tables", "stop_groups", "stop_level_tables",
-           "evaluate_order"]
+           "evaluate_order", "FlatRoutes", "held_karp"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,7 +118,7 @@ def _suffix(nu: np.ndarray, n: int) -> np.ndarray:
     return np.append(np.cumsum(nu_full[::-1])[::-1], 0.0)
 
 
-class _Flat:
+class FlatRoutes:
     """All E sub-routes of an instance concatenated (for vectorised leg weights)."""
 
     def __init__(self, p: SiteVisitProblem):
@@ -131,7 +131,7 @@ class _Flat:
         self.jj = np.array([a[1] for a in self.arcs])
 
 
-def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None = None,
+def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: FlatRoutes | None = None,
                       mu: float | None = None, s_max: float | None = None):
     """Leg weights W (n_legs, m, m) by leg position, final weights F[i][j] (per acceptable
     index) and the constant lambda Q/B - mu T - Q_1/B pi_0 of the additive Lagrangian bound
@@ -140,7 +140,7 @@ def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None
     ``mu=None`` takes mu = max(-g) over every sub-route (then no stop term is needed);
     otherwise each stop-capable sub-route adds s_max * min(0, g + mu), with s_max >= the
     stop budget T - L/v_max of every order (valid because each s_h <= s_max)."""
-    g = _prices(p, lam, nu, flat or _Flat(p))
+    g = _prices(p, lam, nu, flat or FlatRoutes(p))
     if mu is None:
         mu, smax = g["mu_max"], 0.0
     else:
@@ -148,7 +148,7 @@ def lagrangian_tables(p: SiteVisitProblem, lam: float, nu=(), flat: _Flat | None
     return _tables_at(p, g, mu, smax)
 
 
-def _prices(p: SiteVisitProblem, lam: float, nu, flat: _Flat) -> dict:
+def _prices(p: SiteVisitProblem, lam: float, nu, flat: FlatRoutes) -> dict:
     """g of every sub-route at bit price lambda and causality prices nu: per leg position on the
     E sub-routes (``g_pos``), on the final routes (``gfin``, price lambda: pi_n = 0), and the
     largest -g over the instance (``mu_max``)."""
@@ -184,13 +184,13 @@ def _tables_at(p: SiteVisitProblem, g: dict, mu: float, smax: float):
     return W, F, const
 
 
-def stop_groups(p: SiteVisitProblem, n_levels: int, flat: _Flat | None = None) -> tuple[int, list]:
+def stop_groups(p: SiteVisitProblem, n_levels: int, flat: FlatRoutes | None = None) -> tuple[int, list]:
     """Partition of the final positions (i, j, k) into at most ``n_levels`` groups by the best
     channel a stop may use: w_k = min(w_E, min_{k' <= k} w(N_k')), w = E{1/Upsilon}/K and w_E the
     least w over every E sub-route of the instance (lambda-free: g is monotone in w). Returns
     (number of groups, per final route L_{i,j} the group index of each position k); group 0
     holds the positions that reach no channel better than w_E."""
-    flat = flat or _Flat(p)
+    flat = flat or FlatRoutes(p)
     w_e = float(flat.w.min())
     wk = {(i, j): np.minimum(w_e, np.minimum.accumulate(fr.einv[fr.n_acpt] / p.comm.k))
           for i, fl in enumerate(p.finals) for j, fr in enumerate(fl)}
@@ -204,7 +204,7 @@ def stop_groups(p: SiteVisitProblem, n_levels: int, flat: _Flat | None = None) -
     return len(chunks), grp
 
 
-def stop_level_tables(p: SiteVisitProblem, lam: float, nu, groups: tuple[int, list], flat: _Flat | None = None,
+def stop_level_tables(p: SiteVisitProblem, lam: float, nu, groups: tuple[int, list], flat: FlatRoutes | None = None,
                       mu: float | None = None, s_max: float = 0.0, only: int | None = None) -> list:
     """The additive bound of :func:`lagrangian_tables` with the stop price chosen per group of
     final positions (:func:`stop_groups`): one (mu_g, W_g, F_g, const_g) per group, F_g finite
@@ -230,7 +230,7 @@ def stop_level_tables(p: SiteVisitProblem, lam: float, nu, groups: tuple[int, li
     is the instance-wide mu = max(-g) of :func:`lagrangian_tables`. ``mu`` given: the
     stop-price variant of :func:`lagrangian_tables` (valid for every position), restricted to
     each group."""
-    g = _prices(p, lam, nu, flat or _Flat(p))
+    g = _prices(p, lam, nu, flat or FlatRoutes(p))
     n_g, grp = groups
     out = []
     for a in range(n_g) if only is None else [only]:
@@ -251,7 +251,7 @@ def stop_level_tables(p: SiteVisitProblem, lam: float, nu, groups: tuple[int, li
     return out
 
 
-def _held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
+def held_karp(W: np.ndarray, f: np.ndarray) -> np.ndarray:
     """C[S, v]: min weight of a path from node v through all POIs in bit-set S (POI u = bit u-1),
     then the final weight f[last]; the leg leaving v has position n - |S| (W[position]).
 
@@ -301,9 +301,9 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
         raise ValueError(f"stop_levels: must be an integer >= 1, got {stop_levels!r}")
     L = p.length_matrix()
     full = (1 << n) - 1
-    Clen = _held_karp(np.broadcast_to(L, (n, m, m)), np.zeros(m))
+    Clen = held_karp(np.broadcast_to(L, (n, m, m)), np.zeros(m))
     vt = p.motion.v_max * p.t_tot_s
-    flat = _Flat(p)
+    flat = FlatRoutes(p)
     groups = stop_groups(p, int(stop_levels), flat)
     n_g = groups[0]
     gk = groups[1]
@@ -319,7 +319,7 @@ def solve_site_visit(p: SiteVisitProblem, rel_gap: float = 1e-6, max_tables: int
         out = []
         for (_, W, F, const) in stop_level_tables(p, lam, nu, groups, flat, mu, s_max, only):
             fmin = np.array([min(float(np.min(x)) for x in row) for row in F])
-            out.append((W, _held_karp(W, fmin), F, const))
+            out.append((W, held_karp(W, fmin), F, const))
         return out
 
     def add(lam, nu, mu=None, parts=None):

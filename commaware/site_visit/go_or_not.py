@@ -36,6 +36,7 @@ __all__ = [
     "lemma22_move_closer",
     "lemma22_threshold",
     "varpi",
+    "solve_pyomo",
 ]
 
 #: (ln 10 / 10)^2 / 2: E{1/Upsilon} = exp(varpi sigma_dB^2) / Upsilon_bar (2.13)
@@ -309,7 +310,7 @@ def solve_final_route_milp(p: FinalRouteProblem, reduced: bool = False, solver: 
         m.c11 = pe.Constraint(range(len(N) - 1), rule=lambda m, k: m.y[k] >= m.y[k + 1])
         m.c12 = pe.Constraint(K, rule=lambda m, k: m.tst[k] <= T * m.y[k])
         m.y[0].fix(1)
-    status, gap = _solve_pyomo(m, solver, mip_rel_gap, time_limit_s, verbose)
+    status, gap = solve_pyomo(m, solver, mip_rel_gap, time_limit_s, verbose)
     y = np.array([round(pe.value(m.y[k])) for k in m.y])
     final_pos = int(np.flatnonzero(y > 0.5)[-1])
     t_tr = np.zeros((n, r.size))
@@ -335,7 +336,7 @@ def solve_final_route_milp(p: FinalRouteProblem, reduced: bool = False, solver: 
     return sol
 
 
-def _solve_pyomo(model, solver: str, mip_rel_gap: float, time_limit_s: float,
+def solve_pyomo(model, solver: str, mip_rel_gap: float, time_limit_s: float,
                  verbose: bool = False) -> tuple[str, float]:
     """Solve a Pyomo model with HiGHS; return (termination status, relative MIP gap). ``verbose``: HiGHS'
     log on the console (off by default)."""

@@ -44,7 +44,7 @@ import time
 import numpy as np
 
 from .causal_bound import truncate_trajectory
-from .fast import SiteVisitSolution, _Flat, lagrangian_tables
+from .fast import SiteVisitSolution, FlatRoutes, lagrangian_tables
 from .large_bound import end_phase_bound, lower_bound_5_26, root_bit_price, shortest_path_length_bound
 from .order_lp import g_price, order_dual_bounds_all_k, relaxed_bounds_all_k, solve_order_lp
 from .problem import SiteVisitProblem, trajectory
@@ -372,7 +372,7 @@ def solve_site_visit_large(p: SiteVisitProblem, time_limit_s: float = 600.0, n_e
     if not (isinstance(n_eval, (int, np.integer)) and not isinstance(n_eval, bool) and n_eval >= 1):
         raise ValueError(f"n_eval: must be an integer >= 1, got {n_eval!r}")
     deadline = t0 + float(time_limit_s)
-    flat = _Flat(p)
+    flat = FlatRoutes(p)
     L = p.length_matrix()
     o_len = path_local_search(L, np.zeros(p.m), deadline=deadline)
     upper_m = float(sum(L[o_len[r], o_len[r + 1]] for r in range(n)))

@@ -84,9 +84,9 @@ import time
 
 import numpy as np
 
-from .fast import _Flat, lagrangian_tables
+from .fast import FlatRoutes, lagrangian_tables
 from .order_lp import g_price
-from .prefix_bound import _min_stair
+from .prefix_bound import min_stair
 from .problem import SiteVisitProblem
 
 __all__ = ["path_one_tree_bound", "shortest_path_length_bound", "lagrangian_path_bound", "time_pressure_bound",
@@ -222,7 +222,7 @@ def _stair_all(p: SiteVisitProblem) -> tuple[np.ndarray, np.ndarray]:
         for fr in p.finals[u]:
             ts.append(np.concatenate([[0.0], np.cumsum(fr.d_m)])[fr.n_acpt] / v)
             ws.append(fr.einv[fr.n_acpt] / k)
-    return _min_stair(ts, ws)
+    return min_stair(ts, ws)
 
 
 def time_pressure_bound(p: SiteVisitProblem, length_lb_m: float) -> float:
@@ -326,7 +326,7 @@ def end_phase_bound(p: SiteVisitProblem, lam: float, flat, length_lb_m: float, o
     p : SiteVisitProblem
     lam : float
         Bit price lambda >= 0, J per bit/Hz.
-    flat : _Flat
+    flat : FlatRoutes
         The flattened E sub-routes of :mod:`.fast`.
     length_lb_m : float
         L_lb, a lower bound on the visiting length of every order, m.
@@ -467,7 +467,7 @@ def lower_bound_5_26(p: SiteVisitProblem, orders, length_lb_m: float, root: tupl
     -------
     LowerBound
     """
-    flat = flat or _Flat(p)
+    flat = flat or FlatRoutes(p)
     lam_best, lag = root
     s_max = max(0.0, p.t_tot_s - length_lb_m / p.motion.v_max)
     trials = [(lam_best, None)] + [(float(b), None) for b, _ in prices if math.isfinite(b) and b > 0] \

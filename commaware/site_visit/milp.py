@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from .fast import SiteVisitSolution
-from .go_or_not import _solve_pyomo
+from .go_or_not import solve_pyomo
 from .order_lp import solve_order_lp
 from .problem import SiteVisitProblem, trajectory
 
@@ -117,7 +117,7 @@ def solve_site_visit_milp(p: SiteVisitProblem, solver: str = "appsi_highs", mip_
 
     t0 = time.perf_counter()
     mdl = build_milp(p)
-    status, gap = _solve_pyomo(mdl, solver, mip_rel_gap, time_limit_s, verbose)
+    status, gap = solve_pyomo(mdl, solver, mip_rel_gap, time_limit_s, verbose)
     elapsed = time.perf_counter() - t0
     m = p.m
     succ = {i: j for (i, j) in mdl.x if pe.value(mdl.x[i, j]) > 0.5}

@@ -56,7 +56,7 @@ import numpy as np
 from .causal_bound import chain_greedy
 from .problem import SiteVisitProblem
 
-__all__ = ["PrefixBound"]
+__all__ = ["PrefixBound", "min_stair", "coarsen"]
 
 
 class PrefixBound:
@@ -114,13 +114,13 @@ class PrefixBound:
             dk = np.concatenate([[0.0], np.cumsum(fr.d_m)])[fr.n_acpt] / self.v
             ts.append(dk)
             ws.append(fr.einv[fr.n_acpt] / k)
-        return _coarsen(*_min_stair(ts, ws), n_seg)
+        return coarsen(*min_stair(ts, ws), n_seg)
 
     def _stair_set(self, mask: int) -> tuple[np.ndarray, np.ndarray]:
         st = self.stair_of_set.get(mask)
         if st is None:
             nodes = np.flatnonzero((mask >> np.arange(self.p.m - 1)) & 1) + 1
-            st = _coarsen(*_min_stair([self.stairs[u][0] for u in nodes], [self.stairs[u][1] for u in nodes]),
+            st = coarsen(*min_stair([self.stairs[u][0] for u in nodes], [self.stairs[u][1] for u in nodes]),
                           self.n_seg)
             self.stair_of_set[mask] = st
         return st
@@ -240,7 +240,7 @@ class PrefixBound:
                 out[i] = float(fill @ cost[srt]) + p.motion.kappa_m * length
         return out
 
-def _min_stair(ts: list, ws: list) -> tuple[np.ndarray, np.ndarray]:
+def min_stair(ts: list, ws: list) -> tuple[np.ndarray, np.ndarray]:
     """Pointwise minimum of nonincreasing staircases (start times, values), each starting at 0."""
     t = np.unique(np.concatenate(ts))
     w = np.full(t.size, np.inf)
@@ -251,7 +251,7 @@ def _min_stair(ts: list, ws: list) -> tuple[np.ndarray, np.ndarray]:
     return t, w
 
 
-def _coarsen(t: np.ndarray, w: np.ndarray, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
+def coarsen(t: np.ndarray, w: np.ndarray, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
     """At most ``n_seg`` segments: merge runs of segments, each run taking its last (least) value."""
     if t.size <= n_seg:
         return t, w
