@@ -42,11 +42,11 @@ def test_bench_gradient_lp_step_10_routers(benchmark, ten_routers):
 def test_bench_fig35_draw_default_size(benchmark):
     import yaml
 
-    from commaware.router.pipeline import _experiment
+    from commaware.router.pipeline import window_experiment
     from commaware.router.montecarlo import run_window_draw
 
     cfg = yaml.safe_load(open("config/config.yaml"))["router"]["window"]
-    exp = _experiment(cfg["experiments"]["fig3_5"], cfg["common"])
+    exp = window_experiment(cfg["experiments"]["fig3_5"], cfg["common"])
     out = benchmark.pedantic(lambda: run_window_draw(exp, np.random.default_rng([1, 0, 0])), rounds=2, iterations=1)
     assert set(out["ber_final"]) == {"det_pl", "prob_pl", "prob_plsh"}
 

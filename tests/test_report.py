@@ -380,14 +380,14 @@ def test_snakemake_report_from_a_finished_run(channel_run, tmp_path):
 
 def test_claim_without_declared_figure_gets_the_figure_its_source_names(tmp_path):
     """ch2.lemma3_convex's source names no figure: nothing matched; a figure number in both matches."""
-    from commaware.report.site import _match_figures_by_number
+    from commaware.report.site import match_figures_by_number
 
     views = {"a": {"id": "a", "stage": "s", "source": "Fig. 3.6, 3.5", "figures": []},
              "b": {"id": "b", "stage": "s", "source": "Lemma 3", "figures": []},
              "c": {"id": "c", "stage": "s", "source": "Fig. 3.6", "figures": [{"id": "declared"}]}}
     pages = {"s": {"figures": [{"id": "f1", "caption": "Fig. 3.6: BER"}, {"id": "f2", "caption": "Fig. 3.60: x"},
                                {"id": "f3", "caption": "Figs. 3.2-3.3"}]}}
-    _match_figures_by_number(views, pages)
+    match_figures_by_number(views, pages)
     assert [f["id"] for f in views["a"]["figures"]] == ["f1"]
     assert views["b"]["figures"] == [] and [f["id"] for f in views["c"]["figures"]] == ["declared"]
 def test_a_claim_that_does_not_pass_needs_a_why(tmp_path):

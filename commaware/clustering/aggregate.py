@@ -33,7 +33,7 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .pipeline import _sensors, alpha_pl_db, build_params  # the stage's configuration helpers
+    from .pipeline import draw_sensors, alpha_pl_db, build_params  # the stage's configuration helpers
     from ..claims import write_stage
     from ..report import assumption, figure, table, write_section
 
@@ -55,7 +55,7 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     for ax, case in zip(axes, CASES):
         params = build_params(setup, float(plans[case]["params"]["sensing_rate_bps"]))
         rng = np.random.default_rng([int(seed), CASES.index(case), 0])  # draw 0, as in realise_draw
-        sensors = _sensors(case, params, nonuniform, rng)
+        sensors = draw_sensors(case, params, nonuniform, rng)
         stops = npz[case]["stops_m"]
         cells, _ = assign_cells(sensor_demand(sensors), stops)
         cmap = plt.get_cmap("tab20")

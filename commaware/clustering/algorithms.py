@@ -19,7 +19,7 @@ from scipy.optimize import minimize
 
 from .bounds import n_c_star
 from .cost import ClusteringParams, Demand, assign_cells, comm_cost_j
-from .motion_times import MotionTimes, _g1, solve_motion_times
+from .motion_times import MotionTimes, g1_denominator, solve_motion_times
 from .sfc import sf, sf_inverse
 from .tours import curve_tour, tour_legs_m, two_opt
 
@@ -155,7 +155,7 @@ def optimize_stops(
     k = params.n_pl
     mo = params.motion
     c = math.sqrt(mo.kappa3 / mo.kappa1)
-    g1 = _g1(np.asarray(times_s, dtype=float), c)
+    g1 = g1_denominator(np.asarray(times_s, dtype=float), c)
     with np.errstate(divide="ignore"):
         a_e = np.where(g1 > 0, mo.kappa1 / np.maximum(g1, 1e-300), 1e12)
     a_e = np.minimum(a_e, 1e12)

@@ -36,6 +36,7 @@ __all__ = [
     "generic_motion_times",
     "MOTION_SOLVERS",
     "solve_motion_times",
+    "g1_denominator",
 ]
 
 MOTION_SOLVERS = ("exact", "generic")
@@ -74,7 +75,7 @@ def _numer(s: np.ndarray) -> np.ndarray:
     return np.where(small, series, s * sech2 - np.tanh(s))
 
 
-def _g1(t: np.ndarray, c: float) -> np.ndarray:
+def g1_denominator(t: np.ndarray, c: float) -> np.ndarray:
     """Denominator of (2.17): t - 2c tanh(t/(2c)) (t for c = 0)."""
     if c == 0.0:
         return np.asarray(t, dtype=float)
@@ -215,7 +216,7 @@ def optimal_motion_times(d_m, budget_s: float, motion, rtol: float = 1e-12) -> M
     lam = k1 * nu * nu - k4 if active else 0.0
     energy = energy_accel_j(d, times, motion)
     # KKT residual: stationarity -dE/dt = lambda on moving legs, and the budget
-    g1 = _g1(t, c)
+    g1 = g1_denominator(t, c)
     gp = np.tanh(t / (2 * c)) ** 2 if c > 0 else np.ones_like(t)
     grad = k1 * dm * dm * gp / (g1 * g1) - k4
     scale = max(k4, lam, 1e-300)
@@ -300,7 +301,7 @@ def generic_motion_times(d_m, budget_s: float, motion, max_iter: int = 500) -> M
     times[moving] = t
     energy = energy_accel_j(d, times, motion)
     c = math.sqrt(k3 / k1)
-    g1 = _g1(t, c)
+    g1 = g1_denominator(t, c)
     gp = np.tanh(t / (2 * c)) ** 2 if c > 0 else np.ones_like(t)
     grad = k1 * dm * dm * gp / (g1 * g1) - k4  # -dE/dt per leg
     active = bool(t.sum() >= budget_s * (1 - 1e-6))

@@ -61,6 +61,7 @@ __all__ = [
     "realise_draw",
     "sweep_point",
     "aggregate",
+    "draw_sensors",
 ]
 
 
@@ -108,7 +109,7 @@ def build_demand(case: str, params: ClusteringParams, nonuniform: Mapping[str, A
     return density_demand(_pdf(case, params, nonuniform), params.workspace, int(n_grid))
 
 
-def _sensors(case, params, nonuniform, rng):
+def draw_sensors(case, params, nonuniform, rng):
     if case == "uniform":
         return sample_sensors(rng, params.m_sensors, params.workspace)
     return sample_sensors(rng, params.m_sensors, params.workspace, nonuniform["means_m"], float(nonuniform["sigma_m"]))
@@ -452,7 +453,7 @@ def _realise(case, params, nonuniform, stops, times, base_stop, rng, depth):
     from .motion_times import energy_accel_j, optimal_motion_times
     from .tours import tour_legs_m
 
-    sensors = _sensors(case, params, nonuniform, rng)
+    sensors = draw_sensors(case, params, nonuniform, rng)
     dem = sensor_demand(sensors)
     motion = float(energy_accel_j(tour_legs_m(stops), times, params.motion).sum())
     total = comm_cost_j(params, dem, stops) + params.varpi * motion

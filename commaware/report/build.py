@@ -24,7 +24,7 @@ import pandas as pd
 from ..claims import MET, REGISTRY, STATUSES, complete, decide, verdicts_differ
 from ..io import read_json, to_jsonable, write_json
 from . import present
-from .site import _rel, write_site
+from .site import rel_path, write_site
 
 log = logging.getLogger(__name__)
 
@@ -350,7 +350,7 @@ def build_report(
     root = Path(root)
     config = to_jsonable(dict(config))
     claims = check_against_registry(gather_claims(claim_paths), config.get("stages"))
-    sections = sorted(((_rel(p, root), read_json(p)) for p in section_paths),
+    sections = sorted(((rel_path(p, root), read_json(p)) for p in section_paths),
                       key=lambda ps: (ps[1]["order"], ps[1]["stage"]))
     bench = read_benchmarks(benchmark_dir)
     per_stage = (bench.groupby("stage").agg(jobs=("job", "size"), s=("s", "sum"), max_rss_mb=("max_rss_mb", "max"))

@@ -37,7 +37,7 @@ from ..claims import MET
 from . import present
 from .provenance import artifact_provenance
 
-__all__ = ["write_site", "CHAPTERS", "page_name", "check_no_issue_numbers", "ISSUE_NUMBER"]
+__all__ = ["write_site", "CHAPTERS", "page_name", "check_no_issue_numbers", "ISSUE_NUMBER", "rel_path", "match_figures_by_number"]
 
 #: Chapter of each stage (the dissertation's numbering); other stages show their section title.
 CHAPTERS = {"channel": "Ch. 2", "router": "Ch. 3", "fixed_path": "Ch. 4", "site_visit": "Ch. 5", "clustering": "Ch. 6"}
@@ -58,7 +58,7 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "-", str(text)).strip("-").lower() or "x"
 
 
-def _rel(path: str | os.PathLike, root: Path) -> str:
+def rel_path(path: str | os.PathLike, root: Path) -> str:
     p = Path(path)
     if p.is_absolute():
         try:
@@ -242,7 +242,7 @@ def write_site(
                                       "claims are listed with the reason they were not computed.",
                              "figures": [], "tables": [], "assumptions": [], "page": page_name(st), "nav": st}
         ordered = sorted(pages.values(), key=lambda s: (s["order"], s["stage"]))
-        _match_figures_by_number(views, pages)
+        match_figures_by_number(views, pages)
         for s in ordered:
             s["chapter"] = CHAPTERS.get(s["stage"], "")
             s["claims"] = sorted((c for c in views.values() if c.get("stage") == s["stage"]),
@@ -296,7 +296,7 @@ def write_site(
 _FIG_NUMBER = re.compile(r"Figs?\.\s*(\d+\.\d+)")
 
 
-def _match_figures_by_number(views: Mapping[str, dict[str, Any]], pages: Mapping[str, dict[str, Any]]) -> None:
+def match_figures_by_number(views: Mapping[str, dict[str, Any]], pages: Mapping[str, dict[str, Any]]) -> None:
     """A claim no figure declares (``figure(..., claims=[...])``) gets the figures of its stage whose
     caption names a figure number its source names (source "Fig. 3.6" -> caption "Fig. 3.6: ...")."""
     for c in views.values():

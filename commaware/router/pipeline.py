@@ -35,6 +35,7 @@ __all__ = [
     "write_claims_and_report",
     "router_assumptions",
     "figure_draws",
+    "window_experiment",
 ]
 
 
@@ -425,7 +426,7 @@ def run_closed_forms(out_json, fig311, fig312, fig313, *, M, seed, lemma9_cases,
 _STRATEGY_LABELS = {"det_pl": "Det PL", "prob_pl": "Prob PL", "det_plsh": "Det PL/SH", "prob_plsh": "Prob PL/SH"}
 
 
-def _experiment(spec: Mapping[str, Any], common: Mapping[str, Any]) -> WindowExperiment:
+def window_experiment(spec: Mapping[str, Any], common: Mapping[str, Any]) -> WindowExperiment:
     strategies = tuple(Strategy(s["name"], s["predictor"], float(s["window_m"]), s.get("jitter_m"), s.get("law", "gamma"))
                        for s in spec["strategies"])
     return WindowExperiment(
@@ -440,7 +441,7 @@ def _experiment(spec: Mapping[str, Any], common: Mapping[str, Any]) -> WindowExp
 
 def run_mc_draw(out_json, *, experiment: str, draw: int, seed: int, spec, common):
     """One channel draw of a window-search experiment (one job per draw); seed = [seed, exp index, draw]."""
-    exp = _experiment(spec, common)
+    exp = window_experiment(spec, common)
     rng = np.random.default_rng([int(seed), int(spec["index"]), int(draw)])
     out = run_window_draw(exp, rng)
     out["experiment"] = experiment
