@@ -7,7 +7,8 @@ solve). Both the exponential-cone program (cvxpy/Clarabel) and the KKT solver ar
 import numpy as np
 import pytest
 
-from commaware.fixed_path.coopt import FixedPathProblem, solve_coopt, solve_coopt_kkt
+from commaware.fixed_path.coopt import FixedPathProblem, solve_coopt
+from commaware.fixed_path.kkt import solve_coopt_kkt
 from commaware.motion import MotionParams
 
 MOTION = MotionParams(kappa1=4.39, kappa2=24.67, kappa4=14.77, v_max=6.0)

@@ -6,11 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from commaware.fixed_path.checks import check_corollary1, check_corollary2, check_theorem2
 from commaware.fixed_path.coopt import (
     FixedPathProblem,
-    check_corollary1,
-    check_corollary2,
-    check_theorem2,
     heavy_load_solution,
     heavy_load_threshold,
     no_planning,
@@ -18,9 +16,9 @@ from commaware.fixed_path.coopt import (
     solution_from_times,
     solve_coopt,
     solve_coopt_general,
-    solve_coopt_kkt,
     water_filling_rates,
 )
+from commaware.fixed_path.kkt import solve_coopt_kkt
 from commaware.motion import MotionParams
 
 MOTION = MotionParams(kappa1=4.39, kappa2=24.67, kappa4=14.77, v_max=6.0)  # 4.3

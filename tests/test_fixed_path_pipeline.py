@@ -9,7 +9,8 @@ import pytest
 
 from commaware.claims import MET, REGISTRY
 from commaware.fixed_path.calibration import calibrate, sweep_draw
-from commaware.fixed_path.coopt import FixedPathProblem, no_planning, solve_coopt_kkt
+from commaware.fixed_path.coopt import FixedPathProblem, no_planning
+from commaware.fixed_path.kkt import solve_coopt_kkt
 from commaware.fixed_path.pipeline import aggregate_claims, build_setup, make_figures, solve_draw, write_report_section
 from commaware.fixed_path.scenario import PathSetup, online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 from commaware.motion import MotionParams

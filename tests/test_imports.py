@@ -4,8 +4,8 @@ Every ``.py`` file under ``commaware/`` and ``tests/`` (and the workflow
 scripts) is parsed with :mod:`ast`; a ``from <commaware module> import _name``
 (absolute or relative) or an attribute access ``<alias>._name`` on an imported
 commaware module fails the test.  What a sibling or a test needs is public in
-its defining module.  A second test lists the cycles of the module-level
-import graph of the package.
+its defining module.  A second test checks that the module-level import graph
+of the package (imports outside functions) has no cycle.
 """
 
 from __future__ import annotations
@@ -169,17 +169,7 @@ def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return sorted(out)
 
 
-#: Module-level import cycles known today (each a strongly connected component of the graph).
-KNOWN_CYCLES = [
-    ["commaware.fixed_path.checks", "commaware.fixed_path.coopt", "commaware.fixed_path.kkt"],
-]
-
-
-@pytest.mark.xfail(strict=True, reason="known cycles: " + "; ".join(" <-> ".join(c) for c in KNOWN_CYCLES))
 def test_import_graph_has_no_cycles():
     cycles = import_cycles(import_graph())
     assert not cycles, "module-level import cycles:\n" + "\n".join(" <-> ".join(c) for c in cycles)
 
-
-def test_known_cycles_are_the_current_ones():
-    assert import_cycles(import_graph()) == KNOWN_CYCLES

@@ -11,12 +11,10 @@
 - :mod:`.pipeline` — the workflow edge (files in, files out).
 """
 
+from .checks import check_corollary1, check_corollary2, check_theorem2
 from .coopt import (
     FixedPathProblem,
     FixedPathSolution,
-    check_corollary1,
-    check_corollary2,
-    check_theorem2,
     heavy_load_solution,
     heavy_load_threshold,
     no_planning,
@@ -24,9 +22,9 @@ from .coopt import (
     solution_from_times,
     solve_coopt,
     solve_coopt_general,
-    solve_coopt_kkt,
     water_filling_rates,
 )
+from .kkt import solve_coopt_kkt
 from .online import (
     brute_force_dp,
     discrete_nested_expectations,

@@ -33,7 +33,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..io import read_json, write_json
-from .coopt import FixedPathProblem, heavy_load_solution, no_planning, separate_optimization, solve_coopt_kkt
+from .coopt import FixedPathProblem, heavy_load_solution, no_planning, separate_optimization
+from .kkt import solve_coopt_kkt
 from .scenario import online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 
 __all__ = ["TARGETS", "HEADLINE", "alpha_for_cnr", "station_xy", "headline_metrics", "sweep_draw",

@@ -37,18 +37,12 @@ __all__ = [
     "FixedPathSolution",
     "solve_coopt",
     "solve_coopt_general",
-    "solve_coopt_kkt",
     "no_planning",
     "separate_optimization",
     "water_filling_rates",
     "solution_from_times",
     "heavy_load_threshold",
-    "kkt_residual",
-    "KKT_TOL",
     "heavy_load_solution",
-    "check_theorem2",
-    "check_corollary1",
-    "check_corollary2",
     "LN2",
     "build_42", "finish_42", "solve_cvxpy",
 ]
@@ -486,8 +480,3 @@ def heavy_load_solution(problem: FixedPathProblem) -> dict[str, Any]:
         and problem.q_bits_per_hz / problem.t_tot_s > heavy_load_threshold(problem)
     )
     return {"k_best": kb, "speed_mps": v, "t_st_s": t_st, "t_best_s": float(rest), "applies": applies}
-
-
-# The KKT solver and the property checks live in their own modules; re-exported here.
-from .checks import check_corollary1, check_corollary2, check_theorem2  # noqa: E402
-from .kkt import KKT_TOL, kkt_residual, solve_coopt_kkt  # noqa: E402

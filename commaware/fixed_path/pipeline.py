@@ -21,18 +21,16 @@ import numpy as np
 from ..channel.types import ChannelParams
 from ..io import read_json, write_json
 from ..motion import MotionParams
+from .checks import check_corollary1, check_corollary2, check_theorem2
 from .coopt import (
     FixedPathProblem,
-    check_corollary1,
-    check_corollary2,
-    check_theorem2,
     heavy_load_solution,
     no_planning,
     separate_optimization,
     solve_coopt,
     solve_coopt_general,
-    solve_coopt_kkt,
 )
+from .kkt import solve_coopt_kkt
 from .aggregate import aggregate_claims, dp_check, per_draw_rows
 from .online import nested_expectations
 from .calibration import calibrated_setting, headline_metrics, plane_figure

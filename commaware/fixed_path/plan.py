@@ -24,7 +24,8 @@ import pandas as pd
 
 from ..channel.maps import ChannelMap
 from ..motion import MotionParams
-from .coopt import FixedPathProblem, FixedPathSolution, no_planning, separate_optimization, solve_coopt, solve_coopt_kkt
+from .coopt import FixedPathProblem, FixedPathSolution, no_planning, separate_optimization, solve_coopt
+from .kkt import solve_coopt_kkt
 
 __all__ = ["DrivePlan", "plan_drive", "split_polyline", "chunk_points", "solve_coopt_checked", "PIONEER_MOTION", "DEFAULT_P_B_TH", "DEFAULT_SEGMENT_M",
            "DRIVE_COLUMNS"]
