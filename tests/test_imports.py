@@ -11,6 +11,7 @@ of the package (imports outside functions) has no cycle.
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -65,9 +66,10 @@ def _submodule_exists(dotted: str) -> bool:
     return (ROOT / rel.with_suffix(".py")).is_file() or (ROOT / rel / "__init__.py").is_file()
 
 
-def private_uses(path: Path) -> list[str]:
-    """``file:line: what`` for each private name taken from a commaware module."""
-    tree = ast.parse(path.read_text(), filename=str(path))
+def private_uses(path: Path, source: str | None = None) -> list[str]:
+    """``file:line: what`` for each private name taken from a commaware module (``source``: the
+    text of ``path``, read when None)."""
+    tree = ast.parse(path.read_text() if source is None else source, filename=str(path))
     rel = path.relative_to(ROOT)
     found = []
     module_aliases: set[str] = set()
@@ -98,9 +100,54 @@ def private_uses(path: Path) -> list[str]:
     return found
 
 
+def _snakemake_files():
+    rules = ROOT / "workflow"
+    return sorted([*rules.rglob("*.smk"), *rules.glob("Snakefile")]) if rules.is_dir() else []
+
+
+def private_uses_snakemake(path: Path) -> list[str]:
+    """The same check on a Snakefile / .smk file: its top-level ``from commaware ... import`` and
+    ``import commaware ...`` lines (Snakemake syntax is not Python, these lines are), then
+    ``<alias>._name`` for the modules they import."""
+    text = path.read_text()
+    lines = [ln if re.match(r"(from|import)\s+commaware\b", ln) and "(" not in ln else "" for ln in text.splitlines()]
+    rel = path.relative_to(ROOT)
+    found = [f"{rel}:{hit.split(':', 1)[1]}" for hit in private_uses(path.with_suffix(".py"), "\n".join(lines))]
+    tree = ast.parse("\n".join(lines))
+    aliases = set()
+    for node in ast.walk(tree):
+        for a in getattr(node, "names", ()):
+            target = node.module if isinstance(node, ast.ImportFrom) else None
+            if isinstance(node, ast.Import) or _submodule_exists(f"{target}.{a.name}"):
+                aliases.add(a.asname or a.name.split(".")[0])
+    for alias in sorted(aliases):
+        for m in re.finditer(rf"(?<![\w.]){re.escape(alias)}((?:\.\w+)*)\.(_\w+)", text):
+            if _private(m.group(2)):
+                found.append(f"{rel}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}")
+    return found
+
+
 def test_no_private_names_across_modules():
     bad = [hit for p in _files() for hit in private_uses(p)]
+    bad += [hit for p in _snakemake_files() for hit in private_uses_snakemake(p)]
     assert not bad, "private names used across modules:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize("source, hits", [
+    ("from commaware.channel.predict import _tri_solve", 1),
+    ("from .predict import _tri_solve, tri_solve", 1),
+    ("from ..fixed_path.coopt import (\n    FixedPathProblem,\n    _vec,\n)", 1),
+    ("from . import predict as _p\n_p._tri_solve(1, 2)", 1),
+    ("import commaware.channel.predict as P\nP._exp_cov", 1),
+    ("import commaware.channel.predict\ncommaware.channel.predict._lift_points", 1),
+    ("from . import kernels as _kernels\n_kernels.link_design", 0),
+    ("from __future__ import annotations\nfrom .predict import __all__, tri_solve", 0),
+    ("from numpy import _globals\nimport numpy as np\nnp._NoValue", 0),
+    ("class A:\n    def f(self):\n        return self._x", 0),
+])
+def test_the_check_finds_private_names(source, hits):
+    probe = ROOT / PACKAGE / "channel" / "probe_module.py"  # never written: the check reads ``source``
+    assert len(private_uses(probe, source)) == hits
 
 
 def _module_level_imports(node):
