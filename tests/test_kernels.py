@@ -10,7 +10,7 @@ import pytest
 
 from commaware.channel import kernels as K
 from commaware.channel import linalg_kernels as LK
-from commaware.channel.fit_base import exp_corr, pairwise_distances, design_matrix, link_distances
+from commaware.channel.fit_base import design_matrix, exp_corr, link_distances, pairwise_distances
 from commaware.channel.spectral_reml import BlockReml, SpectralReml
 from commaware.channel.variogram import (
     FAST_BETA_GRID,

@@ -120,7 +120,7 @@ def test_the_runs_are_interleaved_across_methods(monkeypatch):
 def test_the_workflow_passes_the_configured_runs_to_every_comparison():
     """The real-link comparison and its loaded rerun (link_kwargs), the stress set and the scaling study read
     channel.quality.timing_runs (the scaling rule adds it to channel.scaling's mapping)."""
-    from commaware.channel.quality_steps import scaling_kwargs, link_kwargs
+    from commaware.channel.quality_steps import link_kwargs, scaling_kwargs
 
     quality = dict(kfold=3, block_betas=3.0, min_block_m=2.0, holdout_fractions=[0.1], holdout_repeats=1,
                    timing_runs=7)

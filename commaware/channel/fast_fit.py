@@ -16,7 +16,7 @@ from scipy.linalg import lapack
 from .types import ChannelError, ChannelParams, LinkSamples
 from .fit_base import (D_MIN_M, ChannelFit, MIN_SAMPLES, check_count, bbox_diameter, exp_corr, pairwise_distances,
                        spatial_setup)
-from .spectral_reml import FAST_EIGH_MAX_M, block_partition, BlockReml, SpectralReml
+from .spectral_reml import FAST_EIGH_MAX_M, BlockReml, SpectralReml, block_partition
 from . import kernels, linalg_kernels
 from .variogram import FAST_BETA_GRID, FAST_MAX_BINS, FAST_MIN_BINS, FAST_PAIRS_PER_BIN, FAST_VARIO_WEIGHTS
 

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from .types import ChannelError, ChannelParams, LinkSamples
-from .fit_base import ChannelFit, bbox_diameter, link_name, fit_path_loss
+from .fit_base import ChannelFit, bbox_diameter, fit_path_loss, link_name
 
 __all__ = ['LEMMA1_SOLVE_RTOL', 'MAX_LAG_BETAS', 'DEFAULT_N_BINS', 'TARGET_PAIRS_PER_BIN', 'MIN_BINS', 'FINE_PER_BIN', 'PILOT_MIN_PAIRS', 'LEMMA1_WEIGHTS', 'MIN_PAIRS_PER_BIN', 'empirical_correlation', 'fit_lemma1']
 

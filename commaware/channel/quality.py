@@ -84,7 +84,7 @@ import pandas as pd
 
 from ..claims.ch2 import METHOD as _CLAIM_METHOD
 from .comparison import GSTOOLS_METHOD, is_refusal
-from .metrics import TAIL_NOMINAL, TAIL_Z, FIT_FAILURES, interval_metrics  # noqa: F401 - re-exported
+from .metrics import FIT_FAILURES, TAIL_NOMINAL, TAIL_Z, interval_metrics  # noqa: F401 - re-exported
 from .quality_sim import (  # noqa: F401 - re-exported
     SIMULATED_CASES,
     run_simulated,

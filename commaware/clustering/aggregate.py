@@ -33,7 +33,7 @@ def aggregate(out_claims, out_section, out_summary, fig64, fig65, fig66, fig67, 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .pipeline import draw_sensors, alpha_pl_db, build_params  # the stage's configuration helpers
+    from .pipeline import alpha_pl_db, build_params, draw_sensors  # the stage's configuration helpers
     from ..claims import write_stage
     from ..report import assumption, figure, table, write_section
 

@@ -104,7 +104,7 @@ def sweep_draw(out_json: str, *, draw: int, calibration: Mapping[str, Any], path
     from ``[calibration.seed, draw, 1]`` (the same for every station distance).
     """
     from ..channel.simulate import path_loss_db
-    from .pipeline import motion_params, build_setup
+    from .pipeline import build_setup, motion_params
 
     seed = int(calibration["seed"])
     dists = [float(h) for h in calibration["station_distance_m"]]

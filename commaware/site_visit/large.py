@@ -44,7 +44,7 @@ import time
 import numpy as np
 
 from .causal_bound import truncate_trajectory
-from .fast import SiteVisitSolution, FlatRoutes, lagrangian_tables
+from .fast import FlatRoutes, SiteVisitSolution, lagrangian_tables
 from .large_bound import end_phase_bound, lower_bound_5_26, root_bit_price, shortest_path_length_bound
 from .order_lp import g_price, order_dual_bounds_all_k, relaxed_bounds_all_k, solve_order_lp
 from .problem import SiteVisitProblem, trajectory
