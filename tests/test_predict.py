@@ -479,7 +479,7 @@ def test_fit_predict_fast_pinned_outputs(m, seed, beta_m):
 
 
 def test_tri_solve_matches_scipy_for_both_memory_orders():
-    """_tri_solve (direct dtrtrs) equals scipy.linalg.solve_triangular for F- and C-ordered factors,
+    """tri_solve (direct dtrtrs) equals scipy.linalg.solve_triangular for F- and C-ordered factors,
     and a C-ordered factor passed to from_cholesky predicts exactly like from_samples."""
     import scipy.linalg
 

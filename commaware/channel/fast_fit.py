@@ -276,13 +276,13 @@ def fit_fast(
        path loss): gammâ_k = sum (r_i - r_j)² / (2 n_k) over the unordered pairs of lag bin k,
        lag l_k = the bin's mean pair distance (exact pairwise distances in scipy's pdist order,
        binned in one pass: the compiled :func:`kernels.pair_lags` / :func:`kernels.bin_pairs`,
-       with :func:`variogram.pair_lags_numpy` / ``_bin_pairs`` as the numpy reference; a seeded subsample of
+       with :func:`variogram.pair_lags_numpy` / ``bin_pairs_numpy`` as the numpy reference; a seeded subsample of
        ``vario_max_m`` = 3000 samples only for this step when m is larger).  Bins: equal width
        up to FAST_MAX_LAG_FRACTION = 1/2 of the sample diameter (the whole diameter if fewer
        than 2 bins are non-empty), about FAST_PAIRS_PER_BIN = 30 pairs per bin, 3..25 bins.
        The model gamma(l) = rho² + xi² (1 - exp(-l/beta)) is linear in (rho², xi²) for fixed
        beta, so min_beta min_{rho², xi² >= 0} sum_k w_k (gammâ_k - gamma(l_k))² is a closed-form
-       2x2 weighted LS per beta (edges of the quadrant handled exactly, ``_variogram_wls``),
+       2x2 weighted LS per beta (edges of the quadrant handled exactly, ``variogram_wls``),
        (compiled, :func:`kernels.variogram_grid_fit`) over a log grid of FAST_BETA_GRID = 40 betas in [1e-3, 10] x diameter (the
        fit_ml bounds), then a second grid of 40 between the neighbours of the best.  Second
        pass: if FAST_LAG_BETAS (4) x beta is below the first max lag, the bins are redone over

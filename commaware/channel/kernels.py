@@ -61,7 +61,7 @@ def _objectives(D, E, Z, taus, dof, out):
     """REML objective and (theta0, theta1, s2) at every tau of ``taus`` (K,), the K systems run
     side by side (the loops over tau are innermost, so the recurrences of K taus vectorise instead
     of waiting on one division chain): per tau one LDL^T of T + tau I (dpttrf), the solve
-    X = (T + tau I)^-1 Z (dptts2), the 3 x 3 Gram Z^T X, then ``_SpectralReml._finish``.
+    X = (T + tau I)^-1 Z (dptts2), the 3 x 3 Gram Z^T X, then ``SpectralReml._finish``.
     Writes out[k] = (obj, th0, th1, s2); obj = inf where T + tau I is not positive definite or the
     profile is invalid (the arithmetic of each tau does not depend on the others)."""
     M = D.shape[0]
