@@ -9,7 +9,8 @@ import pytest
 
 from commaware.claims import MET, REGISTRY
 from commaware.fixed_path.calibration import calibrate, sweep_draw
-from commaware.fixed_path.coopt import FixedPathProblem, no_planning, solve_coopt_kkt
+from commaware.fixed_path.coopt import FixedPathProblem, no_planning
+from commaware.fixed_path.kkt import solve_coopt_kkt
 from commaware.fixed_path.pipeline import aggregate_claims, build_setup, make_figures, solve_draw, write_report_section
 from commaware.fixed_path.scenario import PathSetup, online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 from commaware.motion import MotionParams
@@ -274,7 +275,7 @@ def test_lemma16_check_compares_the_solver_with_the_closed_form(monkeypatch):
 
     e = np.array([2.0, 1.0, 1.5, 2.5, 1.8, 2.2])
     p = FixedPathProblem(np.full(6, 10.0), e, 300.0, 50.0, MotionParams(**MOTION))
-    ok = pl._lemma16_check(p, 0.0)
+    ok = pl.lemma16_check(p, 0.0)
     assert ok["applies"] and ok["status"] == "optimal" and ok["matches"]
     assert ok["t_best_closed_form_s"] == pytest.approx(50.0 - 50.0 / 6.0)
 
@@ -283,7 +284,7 @@ def test_lemma16_check_compares_the_solver_with_the_closed_form(monkeypatch):
         return {**h, "t_best_s": h["t_best_s"] - 1.0}
 
     monkeypatch.setattr(pl, "heavy_load_solution", wrong)
-    assert not pl._lemma16_check(p, 0.0)["matches"]
+    assert not pl.lemma16_check(p, 0.0)["matches"]
 
 
 # ------------------------------------------------------ amended claims: both verdicts from the same draws

@@ -33,7 +33,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..io import read_json, write_json
-from .coopt import FixedPathProblem, heavy_load_solution, no_planning, separate_optimization, solve_coopt_kkt
+from .coopt import FixedPathProblem, heavy_load_solution, no_planning, separate_optimization
+from .kkt import solve_coopt_kkt
 from .scenario import online_stop_chunks, predict_segments, realized_energy, simulate_path_channel
 
 __all__ = ["TARGETS", "HEADLINE", "alpha_for_cnr", "station_xy", "headline_metrics", "sweep_draw",
@@ -103,14 +104,14 @@ def sweep_draw(out_json: str, *, draw: int, calibration: Mapping[str, Any], path
     from ``[calibration.seed, draw, 1]`` (the same for every station distance).
     """
     from ..channel.simulate import path_loss_db
-    from .pipeline import _motion, build_setup
+    from .pipeline import build_setup, motion_params
 
     seed = int(calibration["seed"])
     dists = [float(h) for h in calibration["station_distance_m"]]
     cnrs = [float(c) for c in calibration["cnr_closest_db"]]
     if not dists or not cnrs:
         raise ValueError("fixed_path.calibration: station_distance_m and cnr_closest_db must not be empty")
-    mp = _motion(motion)
+    mp = motion_params(motion)
     n_pl = float(channel["n_pl"])
     base = build_setup(path, channel, noise_dbm, sample_fraction, predictor, fit)
     sim0 = simulate_path_channel(base, np.random.default_rng([seed, int(draw)]))

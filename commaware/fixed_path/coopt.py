@@ -37,19 +37,14 @@ __all__ = [
     "FixedPathSolution",
     "solve_coopt",
     "solve_coopt_general",
-    "solve_coopt_kkt",
     "no_planning",
     "separate_optimization",
     "water_filling_rates",
     "solution_from_times",
     "heavy_load_threshold",
-    "kkt_residual",
-    "KKT_TOL",
     "heavy_load_solution",
-    "check_theorem2",
-    "check_corollary1",
-    "check_corollary2",
     "LN2",
+    "build_42", "finish_42", "solve_cvxpy",
 ]
 
 LN2 = math.log(2.0)
@@ -332,12 +327,12 @@ def _status(prob: cp.Problem, error: str | None = None) -> str:
     return "optimal" if prob.status == cp.OPTIMAL else str(prob.status)
 
 
-def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
+def build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
     """cvxpy form of (4.2) (and of (4.12) when prefix constraints A b <= c are given).
 
     Variables are scaled for the solver: times in units of t_s = T_tot/N, bits in units of
     b_s = (Q_tot/B)/N, energies in units of :func:`_scale`. The returned handles (b, T, t_mo, t_s, b_s) are scaled;
-    :func:`_finish_42` undoes the scaling.
+    :func:`finish_42` undoes the scaling.
     """
     n = problem.n
     s = _scale(problem)
@@ -375,7 +370,7 @@ def _build_42(problem: FixedPathProblem, prefix_rows=None, prefix_caps=None):
 CLARABEL_OPTS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 
 
-def _solve(prob: cp.Problem, solver: str, tol: float | None = None, verbose: bool = False
+def solve_cvxpy(prob: cp.Problem, solver: str, tol: float | None = None, verbose: bool = False
            ) -> tuple[float, str | None]:
     """Solve; a solver failure is returned as an error string (reported in the status).
 
@@ -394,7 +389,7 @@ def _solve(prob: cp.Problem, solver: str, tol: float | None = None, verbose: boo
     return time.perf_counter() - t0, error
 
 
-def _finish_42(problem, prob, handles, elapsed, error, method) -> FixedPathSolution:
+def finish_42(problem, prob, handles, elapsed, error, method) -> FixedPathSolution:
     b, T, t_mo, ts, bs = handles
     status = _status(prob, error)
     if error is not None or b.value is None:
@@ -438,9 +433,9 @@ def solve_coopt(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: flo
         unknown or uninstalled ``solver``) does not raise: it is reported in ``status`` and
         the values are NaN.
     """
-    prob, handles = _build_42(problem)
-    elapsed, error = _solve(prob, solver, tol, verbose)
-    return _finish_42(problem, prob, handles, elapsed, error, "co-optimization (4.2)")
+    prob, handles = build_42(problem)
+    elapsed, error = solve_cvxpy(prob, solver, tol, verbose)
+    return finish_42(problem, prob, handles, elapsed, error, "co-optimization (4.2)")
 
 
 def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", tol: float | None = None,
@@ -494,7 +489,7 @@ def solve_coopt_general(problem: FixedPathProblem, *, solver: str = "CLARABEL", 
         cp.sum(b) == problem.q_bits_per_hz,
     ]
     prob = cp.Problem(cp.Minimize(obj), cons)
-    elapsed, error = _solve(prob, solver, tol, verbose)
+    elapsed, error = solve_cvxpy(prob, solver, tol, verbose)
     status = _status(prob, error)
     if error is not None or b.value is None:
         nan = np.full(n, np.nan)
@@ -682,8 +677,3 @@ def heavy_load_solution(problem: FixedPathProblem) -> dict[str, Any]:
         and problem.q_bits_per_hz / problem.t_tot_s > heavy_load_threshold(problem)
     )
     return {"k_best": kb, "speed_mps": v, "t_st_s": t_st, "t_best_s": float(rest), "applies": applies}
-
-
-# The KKT solver and the property checks live in their own modules; re-exported here.
-from .checks import check_corollary1, check_corollary2, check_theorem2  # noqa: E402
-from .kkt import KKT_TOL, kkt_residual, solve_coopt_kkt  # noqa: E402
