@@ -135,3 +135,33 @@ def map100():
     m = ChannelMap.from_db(x, x, mean, np.full_like(mean, 4.0), (0.0, 0.0), prm, unit="1/W")
     assert m.shape == (100, 100)
     return m
+
+
+# ----------------------------------------------------------------------------- the example campaign's map for plans
+EXAMPLE_CSV = REPO / "data" / "example" / "example.csv"
+EXAMPLE_YAML = REPO / "data" / "example" / "example.yaml"
+#: One plan of each task on the example campaign's ap1 map (the task's own keys; ``task`` and ``tx`` added by the test).
+EXAMPLE_TASK_SPECS = {
+    "relay": {"rx": {"campaign": "example", "tx_id": "ap2"}, "n_routers": 1},
+    "drive": {"path_m": [[2.0, 28.0], [38.0, 28.0], [38.0, 2.0]], "q_bits_per_hz": 500.0, "t_tot_s": 120.0},
+    "visit": {"start_m": [38.0, 28.0], "pois_m": [[30.0, 20.0], [20.0, 25.0], [10.0, 28.0]], "q_bits_per_hz": 50.0,
+              "t_tot_s": 200.0},
+    "collect": {"layout": {"kind": "uniform", "m_sensors": 20, "seed": 1}},
+}
+
+
+def example_plan_inputs(tmp: Path, csv: bool = False):
+    """The example campaign fitted and predicted (prob_plsh) into ``tmp``, as ``run_plan`` reads it.
+
+    Returns (fit json path, map npz path, ``inputs`` of run_plan: campaign -> files; with ``csv`` the readings
+    table too)."""
+    from commaware.channel.pipeline import fit_campaign, predict_campaign
+
+    fit, npz = tmp / "fit.json", tmp / "map.npz"
+    fit_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, None, "example")
+    predict_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, npz, None, "example", ["prob_plsh"], None, 20)
+    files = {"fit": str(fit), "npz": str(npz), "meta": str(EXAMPLE_YAML), "truth": None}
+    if csv:
+        files["csv"] = str(EXAMPLE_CSV)
+    return fit, npz, {"example": files}
+

@@ -23,10 +23,8 @@ from commaware.router import plan_relay
 from commaware.router.plan import RELAY_COLUMNS
 from commaware.site_visit import plan_visit
 from commaware.site_visit.plan import VISIT_COLUMNS
-from conftest import REPO
+from conftest import EXAMPLE_CSV, EXAMPLE_TASK_SPECS, EXAMPLE_YAML, REPO, example_plan_inputs
 
-EXAMPLE_CSV = REPO / "data" / "example" / "example.csv"
-EXAMPLE_YAML = REPO / "data" / "example" / "example.yaml"
 PARAMS_MW = ChannelParams(alpha_db=22.0, n_pl=2.5, xi2_db=16.0, beta_m=3.0, rho2_db=2.0)
 COLUMNS = {"relay": RELAY_COLUMNS, "drive": DRIVE_COLUMNS, "visit": VISIT_COLUMNS, "collect": COLLECT_COLUMNS}
 EXTENT = (0.0, 40.0, 0.0, 30.0)
@@ -171,27 +169,17 @@ def test_relay_table_has_one_row_per_router(maps):
 
 
 # ----------------------------------------------------------------------------- the written CSV, the README
-SPECS = {
-    "relay": {"rx": {"campaign": "example", "tx_id": "ap2"}, "n_routers": 1},
-    "drive": {"path_m": [[2.0, 28.0], [38.0, 28.0], [38.0, 2.0]], "q_bits_per_hz": 500.0, "t_tot_s": 120.0},
-    "visit": {"start_m": [38.0, 28.0], "pois_m": [[30.0, 20.0], [20.0, 25.0], [10.0, 28.0]], "q_bits_per_hz": 50.0,
-              "t_tot_s": 200.0},
-    "collect": {"layout": {"kind": "uniform", "m_sensors": 20, "seed": 1}},
-}
+SPECS = EXAMPLE_TASK_SPECS
 
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory):
     """run_plan of each task on the example campaign: (spec, plan.json, plan.csv frame, captured figure)."""
     from commaware import io
-    from commaware.channel.pipeline import fit_campaign, predict_campaign
     from commaware.plans import pipeline
 
     tmp = tmp_path_factory.mktemp("plans")
-    fit, npz = tmp / "fit.json", tmp / "map.npz"
-    fit_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, None, "example")
-    predict_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, npz, None, "example", ["prob_plsh"], None, 20)
-    inputs = {"example": {"fit": str(fit), "npz": str(npz), "meta": str(EXAMPLE_YAML), "truth": None}}
+    _, _, inputs = example_plan_inputs(tmp)
     figures = {}
     save = io.save_figure
     out = {}

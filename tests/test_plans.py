@@ -16,10 +16,8 @@ from commaware.fixed_path.plan import PIONEER_MOTION
 from commaware.plans import active_plans
 from commaware.router import plan_relay
 from commaware.site_visit import plan_visit
-from conftest import REPO
+from conftest import EXAMPLE_CSV, EXAMPLE_YAML, example_plan_inputs
 
-EXAMPLE_CSV = REPO / "data" / "example" / "example.csv"
-EXAMPLE_YAML = REPO / "data" / "example" / "example.yaml"
 PARAMS_MW = ChannelParams(alpha_db=22.0, n_pl=2.5, xi2_db=16.0, beta_m=3.0, rho2_db=2.0)
 
 
@@ -98,11 +96,7 @@ def test_same_plan_from_dbm_campaign_and_from_the_equivalent_map_in_per_w(exampl
 
 
 def test_load_map_reads_the_channel_artifacts(tmp_path):
-    from commaware.channel.pipeline import fit_campaign, predict_campaign
-
-    fit, npz = tmp_path / "fit.json", tmp_path / "map.npz"
-    fit_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, None, "example")
-    predict_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, npz, None, "example", ["prob_plsh"], None, 20)
+    fit, npz, _ = example_plan_inputs(tmp_path)
     m = load_map(fit, npz, EXAMPLE_YAML, "ap2")
     assert m.tx_m.tolist() == [32.0, 24.0] and m.source_unit == "1/mW" and m.tx_power_dbm == 20.0
     with np.load(npz) as z:
@@ -304,13 +298,9 @@ def test_10k_sensors_at_a_feasible_rate_are_planned(example_maps):
 
 def test_bad_plan_leaves_no_artifact(tmp_path):
     """run_plan refuses before any write: no plan.json, CSV or figure appears."""
-    from commaware.channel.pipeline import fit_campaign, predict_campaign
     from commaware.plans.pipeline import run_plan
 
-    fit, npz = tmp_path / "fit.json", tmp_path / "map.npz"
-    fit_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, None, "example")
-    predict_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, npz, None, "example", ["prob_plsh"], None, 20)
-    inputs = {"example": {"fit": str(fit), "npz": str(npz), "meta": str(EXAMPLE_YAML), "truth": None}}
+    fit, npz, inputs = example_plan_inputs(tmp_path)
     out = tmp_path / "out"
     outs = (out / "plan.json", out / "plan.csv", out / "plan.png")
     bad = {"task": "drive", "tx": {"campaign": "example", "tx_id": "ap1"},
@@ -329,13 +319,9 @@ def test_relay_plan_json_records_the_search_keys_status_and_gap(tmp_path):
     """plan.json: the keys as given (inputs), every setting used (defaults_used), what is proven (status, gap)."""
     import json
 
-    from commaware.channel.pipeline import fit_campaign, predict_campaign
     from commaware.plans.pipeline import run_plan
 
-    fit, npz = tmp_path / "fit.json", tmp_path / "map.npz"
-    fit_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, None, "example")
-    predict_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, npz, None, "example", ["prob_plsh"], None, 20)
-    inputs = {"example": {"fit": str(fit), "npz": str(npz), "meta": str(EXAMPLE_YAML), "truth": None}}
+    fit, npz, inputs = example_plan_inputs(tmp_path)
     relay = {"task": "relay", "tx": {"campaign": "example", "tx_id": "ap1"},
              "rx": {"campaign": "example", "tx_id": "ap2"}, "n_routers": 2}
     keys = {"search": "window", "min_spacing_m": 2.0, "n_starts": 3, "seed": 4}

@@ -15,10 +15,8 @@ from commaware.channel import ChannelParams
 from commaware.channel.maps import predict_map
 from commaware.plans.validate import blocked_folds, validation_settings
 from commaware.plans.validate_compare import Z_95, compare_readings, readings_near_segments, summarise_pairs
-from conftest import REPO
+from conftest import EXAMPLE_CSV, EXAMPLE_TASK_SPECS, EXAMPLE_YAML, REPO, example_plan_inputs
 
-EXAMPLE_CSV = REPO / "data" / "example" / "example.csv"
-EXAMPLE_YAML = REPO / "data" / "example" / "example.yaml"
 #: the Fig. 3.8 path loss and shadowing power (dB re 1/W), a 2 m decorrelation and 1 dB² of multipath: 10 % of a
 #: 0.25 m grid resolves the shadowing, so the map predicts much better than the prior sqrt(chi^2)
 PARAMS = ChannelParams(alpha_db=35.21, n_pl=2.32, xi2_db=11.68, beta_m=2.0, rho2_db=1.0)
@@ -111,25 +109,13 @@ def test_radius_default_is_the_larger_of_2_m_and_the_cell_and_folds_default_to_5
 
 
 # ----------------------------------------------------------------------------- plan.json on a measured campaign
-SPECS = {
-    "drive": {"path_m": [[2.0, 28.0], [38.0, 28.0], [38.0, 2.0]], "q_bits_per_hz": 500.0, "t_tot_s": 120.0},
-    "visit": {"start_m": [38.0, 28.0], "pois_m": [[30.0, 20.0], [20.0, 25.0], [10.0, 28.0]], "q_bits_per_hz": 50.0,
-              "t_tot_s": 200.0},
-    "relay": {"rx": {"campaign": "example", "tx_id": "ap2"}, "n_routers": 1},
-    "collect": {"layout": {"kind": "uniform", "m_sensors": 20, "seed": 1}},
-}
+SPECS = EXAMPLE_TASK_SPECS
 
 
 @pytest.fixture(scope="module")
 def example_inputs(tmp_path_factory):
-    from commaware.channel.pipeline import fit_campaign, predict_campaign
-
     tmp = tmp_path_factory.mktemp("validate")
-    fit, npz = tmp / "fit.json", tmp / "map.npz"
-    fit_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, None, "example")
-    predict_campaign(EXAMPLE_CSV, EXAMPLE_YAML, fit, npz, None, "example", ["prob_plsh"], None, 20)
-    return tmp, {"example": {"fit": str(fit), "npz": str(npz), "meta": str(EXAMPLE_YAML), "truth": None,
-                             "csv": str(EXAMPLE_CSV)}}
+    return tmp, example_plan_inputs(tmp, csv=True)[2]
 
 
 DEFAULT_EXAMPLE_PLANS = ["example_relay", "example_drive", "example_visit", "example_collect"]
