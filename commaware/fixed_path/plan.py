@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..channel.maps import ChannelMap
+from ..legs import LEG_GEOMETRY_COLUMNS
 from ..motion import MotionParams
 from .coopt import FixedPathProblem, FixedPathSolution, no_planning, separate_optimization, solve_coopt
 from .kkt import solve_coopt_kkt
@@ -44,12 +45,7 @@ DRIVE_COLUMNS = {
     "leg": "order of execution, 1-based",
     "action": "'stop' (stand at (x0, y0) = (x1, y1)) or 'move' (drive from (x0, y0) to (x1, y1) at speed_mps)",
     "sub_trajectory": "the sub-trajectory T_i (1-based row of plan.json's plan_result.schedule) of the leg",
-    "x0_m": "x where the leg starts, m",
-    "y0_m": "y where the leg starts, m",
-    "x1_m": "x where the leg ends, m (a stop: x0_m)",
-    "y1_m": "y where the leg ends, m (a stop: y0_m)",
-    "length_m": "distance driven, m (0 for a stop)",
-    "t_start_s": "time the leg begins, s after the start",
+    **LEG_GEOMETRY_COLUMNS,
     "duration_s": "time the leg takes, s (t_mo,i for a move, t_st,i for a stop)",
     "speed_mps": "speed, m/s (0 for a stop)",
     "rate_bits_per_s_hz": "spectral efficiency R_i, bits/s/Hz, sent throughout the leg (0: silent)",

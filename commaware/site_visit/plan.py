@@ -37,6 +37,7 @@ import pandas as pd
 
 from ..channel.maps import ChannelMap
 from ..comm import k_coefficient
+from ..legs import LEG_GEOMETRY_COLUMNS
 from .fast import SiteVisitSolution, evaluate_order, solve_site_visit
 from .go_or_not import CommSetup, FinalRouteProblem, LinearMotion, solve_final_route
 from .large import LARGE_MAX_POIS, path_local_search, solve_site_visit_large
@@ -78,12 +79,7 @@ VISIT_COLUMNS = {
     "leg": "order of execution, 1-based",
     "action": "'move' (drive from (x0, y0) to (x1, y1) at v_max) or 'stop' (stand at (x0, y0) = (x1, y1))",
     "sub_route": "the solver's sub-route (1-based row of plan.json's plan_result.route) the leg belongs to",
-    "x0_m": "x where the leg starts, m",
-    "y0_m": "y where the leg starts, m",
-    "x1_m": "x where the leg ends, m (a stop: x0_m)",
-    "y1_m": "y where the leg ends, m (a stop: y0_m)",
-    "length_m": "distance driven, m (0 for a stop)",
-    "t_start_s": "time the leg begins, s after the start",
+    **LEG_GEOMETRY_COLUMNS,
     "duration_s": "time the leg takes, s (length / v_max for a move, the stop time for a stop)",
     "t_transmit_s": "time spent transmitting during the leg, s",
     "t_wait_s": "time stopped without transmitting, s (0 for a move)",
