@@ -58,7 +58,7 @@ FAST_SELECT_LAG_FRACTION = 1.0 / 3.0
 FAST_SELECT_RATIO = 1.5
 
 #: fit_fast's rules for beta: "variogram" (the first variogram fit alone, the estimator before the
-#: check of issue 14) and "select" (default: the check above).
+#: check was added) and "select" (default: the check above).
 FAST_BETA_RULES = ("variogram", "select")
 
 #: how fit_fast picks the REML subsample when m > exact_max_m.
@@ -292,7 +292,7 @@ def fit_fast(
        (``vario_weights``): "counts" (default, w_k = n_k) or "cressie" (w_k = n_k / gamma(l_k)²,
        Cressie 1985, one reweighting pass); on simulated campaigns of the dissertation's cases
        (m = 7-168) both give the same RMSE and coverage to ~0.01 dB / 0.005, "counts" is cheaper.
-       Check of beta (``beta_rule="select"``, the default since issue 14): when 3 beta (95 % of the
+       Check of beta (``beta_rule="select"``, the default): when 3 beta (95 % of the
        exponential sill) lies beyond the first pass's largest lag, the fitted sill is an
        extrapolation and beta poorly identified (a field with structure at the scale of the
        campaign: the variogram keeps rising, beta runs to hundreds of metres); the same bins up to
@@ -355,7 +355,8 @@ def fit_fast(
     reml_subsample : {"blocks", "compact"}, default "blocks"
         REML for m > exact_max_m: composite over spatial blocks, or one compact window.
     beta_rule : {"select", "variogram"}, default "select"
-        The check of β of issue 14 ("select") or the first variogram fit alone.
+        "select": the variogram's β checked against a short-lag re-fit and the REML profile (the
+        check below, :data:`FAST_SILL_BETAS`); "variogram": the first variogram fit alone.
 
     Returns
     -------
