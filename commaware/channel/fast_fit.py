@@ -356,7 +356,7 @@ def fit_fast(
         REML for m > exact_max_m: composite over spatial blocks, or one compact window.
     beta_rule : {"select", "variogram"}, default "select"
         "select": the variogram's β checked against a short-lag re-fit and the REML profile (the
-        check below, :data:`FAST_SILL_BETAS`); "variogram": the first variogram fit alone.
+        check above, :data:`FAST_SILL_BETAS`); "variogram": the first variogram fit alone.
 
     Returns
     -------
