@@ -1,4 +1,4 @@
-"""A declared background load, for timing the method comparison on a busy machine (issue 14).
+"""A declared background load, for timing the method comparison on a busy machine.
 
 ``ch2.faster_than_gstools`` has to survive "a machine that is running other jobs".  Which other jobs a
 user's machine runs is unknown; this module runs a fixed, reproducible stand-in: ``processes``

@@ -1,6 +1,6 @@
 """Paired per-fold comparison of one declared method against gstools universal kriging.
 
-The real-data claims of ch. 2 (issue 12, points 1-2) are decided on ONE method declared before
+The real-data claims of ch. 2 are decided on ONE method declared before
 the comparison runs (``commaware.claims.ch2.METHOD``), paired fold by fold with gstools on the
 same training and test samples:
 
@@ -15,7 +15,7 @@ same training and test samples:
 Folds where either method failed are counted (``n_failed_method``, ``n_failed_gstools``,
 ``n_failed_either``), never silently dropped.
 
-Scope (issue 25, point 4): a fold is out of the scope of a comparison only when EVERY compared method
+Scope: a fold is out of the scope of a comparison only when EVERY compared method
 refused it as one it cannot fit (:func:`is_refusal`: too few training samples), decided fold by fold
 from the methods' own refusals (column ``refused`` of `quality.evaluate_methods`); a fold refused by
 the method under test alone stays in, as a failure of that method (:func:`comparator_scope`).

@@ -3,7 +3,7 @@
 At the sizes users have (m = 50-2,000 samples per link) the fast estimator's arithmetic is small
 and its cost was mostly Python and numpy call overhead: four stacked LAPACK calls per tau grid,
 a dozen small numpy reductions per evaluation of the REML objective, a few hundred numpy calls per
-fit (issue 14, point 1).  These kernels do the same arithmetic in one compiled call each:
+fit.  These kernels do the same arithmetic in one compiled call each:
 
 * :func:`tau_search` — the whole 1-D REML search over log tau of step 2 of ``fit_fast``
   (coarse grid, fine grid, two parabolic steps), each evaluation an LDL^T factorisation and

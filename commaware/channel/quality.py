@@ -59,7 +59,7 @@ Driver: `run_real_comparison` (per dataset: every link, blocked 5-fold CV with b
 extent/4], and 5 % / 10 % random hold-outs; links capped at MAX_LINK_POINTS samples and
 the CV at MAX_CV_POINTS for the runtime budget, same samples for every method; these are the
 command line's defaults: the workflow takes ``channel.quality.max_link_points``/``max_cv_points``
-from the config, 2,000 in the default run (issue 14, point 3), the whole link in config/paper.yaml,
+from the config, 2,000 in the default run, the whole link in config/paper.yaml,
 and runs one job per link, `quality_steps.real_link_quality_step`),
 `summarise` (per dataset/scheme/method, with the speed ratio and the paired RMSE
 difference to gstools), `goal_check` (the issue's goal: RMSE <= gstools, coverage in

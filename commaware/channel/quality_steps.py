@@ -1,4 +1,4 @@
-"""Workflow edge of the channel stage's quality checks at real size (issue 14, points 2-3).
+"""Workflow edge of the channel stage's quality checks at real size.
 
 * :func:`real_link_quality_step` — one real link per job (`quality.run_link_comparison` with the
   seed ``[channel.quality.seed, i]`` that `quality.run_real_comparison` gives the i-th link of the

@@ -1,4 +1,4 @@
-"""Time against the number of training samples m, declared method vs gstools (issue 14, point 3).
+"""Time against the number of training samples m, declared method vs gstools.
 
 Design: on one link (the largest real link of a dataset, or a simulated campaign when the real data
 are absent) a seeded permutation fixes a test set of ``n_test`` held-out samples and, from the other

@@ -1,4 +1,4 @@
-"""Time against training size: the speed evidence of the comparison with gstools (issue 25, point 7).
+"""Time against training size: the speed evidence of the comparison with gstools.
 
 From the per-fold rows of the comparisons (`quality.run_link_comparison` on the real links,
 `stress_quality.stress_comparison` on the stress set; both timed by the one rule of :mod:`.timing`),

@@ -1,4 +1,4 @@
-"""A stress set of simulated campaigns for the channel estimators (issue 14, point 1).
+"""A stress set of simulated campaigns for the channel estimators.
 
 Inputs of very different character, all drawn from the model (2.1) with
 :func:`simulate.simulate_at_points` (exact joint draw of the shadowing at arbitrary positions), so
@@ -112,7 +112,7 @@ def stress_draws(name: str, seeds: int, *, scale: float = 1.0, max_cv_points: in
     """How many draws (``stress_campaigns(seed=0..n-1)``) of campaign ``name`` the stress comparison runs.
 
     ``seeds`` draws, or more until each validation scheme pools at least ``min_heldout_values``
-    held-out values over the draws (issue 14): the blocked CV tests each of the min(m,
+    held-out values over the draws: the blocked CV tests each of the min(m,
     ``max_cv_points``) CV samples once per draw, the held-out scheme min(m, N_TEST) truth points.  A
     group's coverage is a binomial estimate: at 60 values (the 20-sample campaign, 3 draws) its standard
     error is 0.028 and a calibrated 95 % interval lands inside a 0.92-0.97 band only ~60 % of the time;

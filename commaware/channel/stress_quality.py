@@ -1,4 +1,4 @@
-"""The paired comparison of the declared method with gstools on the stress set (issue 14, points 1-2).
+"""The paired comparison of the declared method with gstools on the stress set.
 
 Design (fixed before the comparison first ran; it is also written in the statements of the claims
 ``ch2.stress_*`` and in ``commaware.claims.ch2.STRESS_DESIGN``): for each campaign of

@@ -85,7 +85,7 @@ def _plot_real_quality(path, summary: pd.DataFrame | None, refined: str) -> None
 
 
 def user_campaign_quality(table_quality: Mapping[str, str], campaigns: Sequence[str]):
-    """The quality check of every user campaign (issue 14, point 5): the report table (declared method and
+    """The quality check of every user campaign: the report table (declared method and
     gstools per campaign and scheme) and one measured sentence per campaign for the section's intro."""
     from .comparison import paired_summary
 

@@ -438,7 +438,7 @@ def same_formulation_case(out_json, case: str, setup: Mapping[str, Any], case_cf
                           max_iter: int) -> None:
     """The 6.6 example planned again with general-purpose solvers (:data:`SAME_FORMULATION`) and timed.
 
-    The reference for ch6.runtime (issue 12, point 11): our own straightforward implementation of
+    The reference for ch6.runtime: our own straightforward implementation of
     what the dissertation ran, on this machine, beside the fast planner of :func:`plan_case`.
     """
     params = build_params(setup, float(case_cfg["sensing_rate_bps"]))

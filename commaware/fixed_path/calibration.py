@@ -1,4 +1,4 @@
-"""Calibration of the two set-up parameters of 4.3 that the text omits (issue 13, point 1).
+"""Calibration of the two set-up parameters of 4.3 that the text omits.
 
 The dissertation gives neither the path-loss intercept α_PL,dB nor where the remote station is.
 Both set the balance of communication and motion energy along the 240 m path. They are chosen

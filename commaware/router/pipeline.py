@@ -95,7 +95,7 @@ def _formation_pair(env, q0, obj_ours, grad_ours, fp, n_steps, max_step_m):
 
 
 def flow_status(tr: FM.Trajectory) -> dict[str, Any]:
-    """Solve status of one gradient flow (issue 12, point 9): it counts as *solved* only if every LP
+    """Solve status of one gradient flow: it counts as *solved* only if every LP
     step (3.26)–(3.27) was optimal and the flow stopped because its step fell below the tolerance
     (converged), not because an LP failed or ``n_steps`` ran out. Its final positions are used by
     the claims either way, so this status travels with them."""

@@ -119,7 +119,7 @@ def _case_solve(ws, s, pois_m, q1_bits_per_hz, c, rates, p_b_th, motion, max_sub
 
 def calibrate_step(out_json, ws_npz, pois_m, q1_bits_per_hz, cases, calibration, channel, rates=(0, 2, 4, 6, 8),
                    p_b_th=1e-6, motion=None, max_sub_m=2.0, rel_gap=1e-6, **_):
-    """Calibration rule of 5.3 (issue 13.2): choose alpha_PL,dB and the minimum station distance
+    """Calibration rule of 5.3: choose alpha_PL,dB and the minimum station distance
     of S_i on the Fig. 5.2 trajectory lengths (80.1 m low, 94.9 m high demand), by the grid
     search and the selection rule of :func:`.calibration.choose_calibration`; the headline
     online saving is not used. Every solve's status is recorded; a point counts only if both
